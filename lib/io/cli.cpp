@@ -1,0 +1,114 @@
+#include "io/cli.hpp"
+
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+
+#include "io/error.hpp"
+
+namespace wh::io {
+
+std::string producer(const std::string& program) { return program + " " + WHEELY_VERSION; }
+
+void setup_app(CLI::App& app, const std::string& program, bool with_config) {
+  app.name(program);
+  app.set_version_flag("--version", producer(program));
+  if (with_config) app.set_config("--config", "", "Read settings from a TOML file (flags given on the command line win)");
+  app.option_defaults()->always_capture_default();
+}
+
+void add_output_options(CLI::App& app, OutputOptions& out) {
+  app.add_option("-o,--output", out.output, "Output file (written atomically), or - for stdout")->capture_default_str();
+  app.add_flag("--json", out.json, "Write JSON Lines instead of msgpack");
+}
+
+Map args_map(const CLI::App& app) {
+  Map m;
+  for (const CLI::Option* opt : app.get_options()) {
+    std::string name = opt->get_single_name();
+    if (name.empty() || name == "help" || name == "version" || name == "help-all") continue;
+    std::vector<std::string> res = opt->results();
+    if (res.empty()) {
+      std::string def = opt->get_default_str();
+      if (opt->get_type_size() == 0) {
+        m.put(name, false);
+        continue;
+      }
+      m.put(name, def);
+      continue;
+    }
+    if (opt->get_type_size() == 0) {
+      m.put(name, true);
+    } else if (res.size() == 1 && opt->get_expected_max() <= 1) {
+      m.put(name, res[0]);
+    } else {
+      m.put(name, res);
+    }
+  }
+  return m;
+}
+
+int run_main(CLI::App& app, const std::string& program, int argc, char** argv, const std::function<int()>& body) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "%s: %s (see %s --help)\n", program.c_str(), e.what(), program.c_str());
+    return 2;
+  }
+  try {
+    return body();
+  } catch (const BrokenPipe&) {
+    // Behave like any filter whose reader went away: die of SIGPIPE, silently.
+    std::fflush(stderr);
+    std::signal(SIGPIPE, SIG_DFL);
+    std::raise(SIGPIPE);
+    return 141;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s: %s\n", program.c_str(), e.what());
+    return 2;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "%s: %s\n", program.c_str(), e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "%s: out of memory\n", program.c_str());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", program.c_str(), e.what());
+    return 1;
+  }
+}
+
+namespace {
+std::filesystem::path self_dir() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path() : p.parent_path();
+}
+}  // namespace
+
+std::string share_dir() {
+  if (const char* env = std::getenv("WHEELY_SHARE"); env && *env) return env;
+  std::error_code ec;
+  std::filesystem::path installed = self_dir() / WHEELY_SHARE_RELATIVE;
+  if (std::filesystem::exists(installed / "terrains", ec)) return std::filesystem::weakly_canonical(installed, ec).string();
+  return std::string(WHEELY_SOURCE_DIR);
+}
+
+std::string share_path(const std::string& relative) {
+  std::filesystem::path base = share_dir();
+  // In the source tree terrains live under share/ and robots at the top; installed, both sit in share/wheely/.
+  std::error_code ec;
+  if (std::filesystem::exists(base / relative, ec)) return (base / relative).string();
+  if (std::filesystem::exists(base / "share" / relative, ec)) return (base / "share" / relative).string();
+  return (base / relative).string();
+}
+
+}  // namespace wh::io

@@ -1,0 +1,36 @@
+// The conventions every program follows: --help/--version, exit 2 for usage, 1 for runtime, quiet on a closed pipe.
+#pragma once
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "io/record.hpp"
+#include "io/stream.hpp"
+
+namespace wh::io {
+
+// Output flags shared by every stream-writing program.
+struct OutputOptions {
+  std::string output = "-";
+  bool json = false;
+};
+
+// Create an App with the program's description, --version and a TOML --config (when with_config).
+void setup_app(CLI::App& app, const std::string& program, bool with_config);
+// Add -o/--output and --json.
+void add_output_options(CLI::App& app, OutputOptions& out);
+// The arguments the program ran with, as a map for stream headers (option name -> value or list).
+Map args_map(const CLI::App& app);
+// "program 0.1.0"
+std::string producer(const std::string& program);
+
+// Parse argv, run body, map exceptions to one-line errors and exit statuses. Returns the exit status.
+int run_main(CLI::App& app, const std::string& program, int argc, char** argv, const std::function<int()>& body);
+
+// Where share/ data lives: $WHEELY_SHARE, then next to the installed binary, then the source tree.
+std::string share_dir();
+// A file under share/ (e.g. "terrains/levels.csv") or under the robots directory ("robots/wheely.urdf").
+std::string share_path(const std::string& relative);
+
+}  // namespace wh::io

@@ -1,0 +1,23 @@
+// Error kinds shared by the library and the programs: they decide the exit status (1 runtime, 2 usage).
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace wh {
+
+// A runtime failure (bad input file, solver blow-up, I/O error): exit status 1.
+struct Error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A usage failure (bad flag value, malformed spec): exit status 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The reader of our output went away (closed pipe): stop quietly, as a Unix filter does.
+struct BrokenPipe : std::runtime_error {
+  BrokenPipe() : std::runtime_error("broken pipe") {}
+};
+
+}  // namespace wh

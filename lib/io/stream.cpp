@@ -1,0 +1,366 @@
+#include "io/stream.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "io/error.hpp"
+
+namespace wh::io {
+
+namespace {
+
+constexpr size_t kFlushBytes = 1 << 20;
+constexpr size_t kReadChunk = 1 << 16;
+
+std::string errno_text() { return std::strerror(errno); }
+
+std::string display_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }
+
+void write_all(int fd, const char* data, size_t size, const std::string& name) {
+  while (size > 0) {
+    ssize_t n = ::write(fd, data, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      if (errno == EPIPE) throw BrokenPipe();
+      throw Error(name + ": write failed: " + errno_text());
+    }
+    data += n;
+    size -= static_cast<size_t>(n);
+  }
+}
+
+void json_string(std::string_view s, std::string& out) {
+  out.push_back('"');
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (c < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out.push_back(static_cast<char>(c));
+        }
+    }
+  }
+  out.push_back('"');
+}
+
+}  // namespace
+
+Map header_map(const StreamHeader& h) {
+  Map m;
+  m.put("format", h.format);
+  m.put("version", std::to_string(h.version_major) + "." + std::to_string(h.version_minor));
+  m.put("producer", h.producer);
+  m.put("args", h.args);
+  // Extra fields follow; they are merged by re-packing the extra map's entries.
+  msgpack::sbuffer buf;
+  h.extra.pack_into(buf);
+  msgpack::object_handle oh = msgpack::unpack(buf.data(), buf.size());
+  const auto& em = oh.get().via.map;
+  for (uint32_t i = 0; i < em.size; ++i) {
+    const auto& k = em.ptr[i].key;
+    m.put(std::string_view(k.via.str.ptr, k.via.str.size), em.ptr[i].val);
+  }
+  return m;
+}
+
+void to_json(const msgpack::object& o, std::string& out) {
+  char buf[40];
+  switch (o.type) {
+    case msgpack::type::NIL: out += "null"; break;
+    case msgpack::type::BOOLEAN: out += o.via.boolean ? "true" : "false"; break;
+    case msgpack::type::POSITIVE_INTEGER:
+      std::snprintf(buf, sizeof buf, "%llu", static_cast<unsigned long long>(o.via.u64));
+      out += buf;
+      break;
+    case msgpack::type::NEGATIVE_INTEGER:
+      std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(o.via.i64));
+      out += buf;
+      break;
+    case msgpack::type::FLOAT32:
+    case msgpack::type::FLOAT64:
+      if (!std::isfinite(o.via.f64)) {
+        out += "null";
+      } else {
+        std::snprintf(buf, sizeof buf, o.type == msgpack::type::FLOAT32 ? "%.9g" : "%.17g", o.via.f64);
+        out += buf;
+      }
+      break;
+    case msgpack::type::STR: json_string(std::string_view(o.via.str.ptr, o.via.str.size), out); break;
+    case msgpack::type::BIN: {
+      // Binary has no JSON form; hex keeps it lossless and readable.
+      out.push_back('"');
+      for (uint32_t i = 0; i < o.via.bin.size; ++i) {
+        std::snprintf(buf, sizeof buf, "%02x", static_cast<unsigned char>(o.via.bin.ptr[i]));
+        out += buf;
+      }
+      out.push_back('"');
+      break;
+    }
+    case msgpack::type::ARRAY:
+      out.push_back('[');
+      for (uint32_t i = 0; i < o.via.array.size; ++i) {
+        if (i) out.push_back(',');
+        to_json(o.via.array.ptr[i], out);
+      }
+      out.push_back(']');
+      break;
+    case msgpack::type::MAP:
+      out.push_back('{');
+      for (uint32_t i = 0; i < o.via.map.size; ++i) {
+        if (i) out.push_back(',');
+        const auto& k = o.via.map.ptr[i].key;
+        if (k.type == msgpack::type::STR) {
+          json_string(std::string_view(k.via.str.ptr, k.via.str.size), out);
+        } else {
+          std::string key;
+          to_json(k, key);
+          json_string(key, out);
+        }
+        out.push_back(':');
+        to_json(o.via.map.ptr[i].val, out);
+      }
+      out.push_back('}');
+      break;
+    case msgpack::type::EXT: out += "null"; break;
+  }
+}
+
+// ---------------------------------------------------------------- Writer
+
+Writer::Writer(const std::string& path, WriterOptions options) : path_(path), options_(options) {
+  if (path_ == "-" || path_.empty()) {
+    path_ = "-";
+    fd_ = STDOUT_FILENO;
+    if (!options_.json && !options_.allow_terminal && ::isatty(fd_))
+      throw UsageError("refusing to write a binary msgpack stream to a terminal: use -o FILE, a pipe, or --json");
+    return;
+  }
+  temp_path_ = path_ + ".tmp.XXXXXX";
+  std::vector<char> tmpl(temp_path_.begin(), temp_path_.end());
+  tmpl.push_back('\0');
+  fd_ = ::mkstemp(tmpl.data());
+  if (fd_ < 0) throw Error(path_ + ": cannot create output: " + errno_text());
+  temp_path_.assign(tmpl.data());
+  ::fchmod(fd_, 0644);
+}
+
+Writer::~Writer() {
+  if (fd_ >= 0 && fd_ != STDOUT_FILENO) ::close(fd_);
+  if (!committed_ && !temp_path_.empty()) ::unlink(temp_path_.c_str());
+}
+
+void Writer::flush_buffer() {
+  if (buffer_.size() == 0) return;
+  write_all(fd_, buffer_.data(), buffer_.size(), path_ == "-" ? "<stdout>" : path_);
+  buffer_.clear();
+}
+
+void Writer::write_packed(const char* data, size_t size) {
+  if (options_.json) {
+    msgpack::object_handle oh = msgpack::unpack(data, size);
+    json_line_.clear();
+    to_json(oh.get(), json_line_);
+    json_line_.push_back('\n');
+    buffer_.write(json_line_.data(), json_line_.size());
+  } else {
+    buffer_.write(data, size);
+  }
+  if (buffer_.size() >= kFlushBytes) flush_buffer();
+}
+
+void Writer::write_header(const StreamHeader& h) { write(header_map(h)); }
+
+void Writer::write(const Map& record) {
+  if (committed_) throw Error(path_ + ": write after commit");
+  if (options_.json) {
+    std::string bytes = record.bytes();
+    write_packed(bytes.data(), bytes.size());
+  } else {
+    record.pack_into(buffer_);
+    if (buffer_.size() >= kFlushBytes) flush_buffer();
+  }
+}
+
+void Writer::commit() {
+  if (committed_) return;
+  flush_buffer();
+  if (fd_ != STDOUT_FILENO) {
+    if (::fsync(fd_) != 0) throw Error(path_ + ": fsync failed: " + errno_text());
+    if (::close(fd_) != 0) {
+      fd_ = -1;
+      throw Error(path_ + ": close failed: " + errno_text());
+    }
+    fd_ = -1;
+    if (::rename(temp_path_.c_str(), path_.c_str()) != 0) throw Error(path_ + ": cannot rename into place: " + errno_text());
+  }
+  committed_ = true;
+}
+
+void write_object_file(const std::string& path, const StreamHeader& h, const Map& body, WriterOptions options) {
+  Map m = header_map(h);
+  msgpack::sbuffer buf;
+  body.pack_into(buf);
+  msgpack::object_handle oh = msgpack::unpack(buf.data(), buf.size());
+  const auto& bm = oh.get().via.map;
+  for (uint32_t i = 0; i < bm.size; ++i) {
+    const auto& k = bm.ptr[i].key;
+    m.put(std::string_view(k.via.str.ptr, k.via.str.size), bm.ptr[i].val);
+  }
+  Writer w(path, options);
+  w.write(m);
+  w.commit();
+}
+
+// ---------------------------------------------------------------- Reader
+
+namespace {
+msgpack::unpack_limit to_unpack_limit(const ReaderLimits& l) {
+  return msgpack::unpack_limit(l.max_array, l.max_map, l.max_str, l.max_bin, l.max_ext, l.max_depth);
+}
+}  // namespace
+
+Reader::Reader(std::string name, ReaderLimits limits)
+    : name_(std::move(name)), limits_(limits), unpacker_(nullptr, nullptr, kReadChunk, to_unpack_limit(limits)) {}
+
+Reader::Reader(const std::string& path, const std::string& expected_format, int supported_major, ReaderLimits limits)
+    : Reader(display_name(path), limits) {
+  if (path == "-") {
+    fd_ = STDIN_FILENO;
+  } else {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) throw Error(name_ + ": cannot open: " + errno_text());
+    owns_fd_ = true;
+    struct stat st;
+    if (::fstat(fd_, &st) == 0 && S_ISDIR(st.st_mode)) throw Error(name_ + ": is a directory, expected a stream file");
+  }
+  open_header(expected_format, supported_major);
+}
+
+std::unique_ptr<Reader> Reader::from_memory(const std::string& bytes, const std::string& name,
+                                            const std::string& expected_format, int supported_major,
+                                            ReaderLimits limits) {
+  std::unique_ptr<Reader> r(new Reader(name, limits));
+  r->memory_copy_ = bytes;
+  r->memory_ = &r->memory_copy_;
+  r->open_header(expected_format, supported_major);
+  return r;
+}
+
+Reader::~Reader() {
+  if (owns_fd_ && fd_ >= 0) ::close(fd_);
+}
+
+void Reader::fail(uint64_t offset, const std::string& what) const {
+  throw Error(name_ + ": byte " + std::to_string(offset) + ": " + what);
+}
+
+size_t Reader::fill() {
+  if (eof_) return 0;
+  unpacker_.reserve_buffer(kReadChunk);
+  size_t n = 0;
+  if (memory_) {
+    n = std::min(kReadChunk, memory_->size() - memory_pos_);
+    std::memcpy(unpacker_.buffer(), memory_->data() + memory_pos_, n);
+    memory_pos_ += n;
+  } else {
+    for (;;) {
+      ssize_t r = ::read(fd_, unpacker_.buffer(), kReadChunk);
+      if (r < 0 && errno == EINTR) continue;
+      if (r < 0) throw Error(name_ + ": read failed: " + errno_text());
+      n = static_cast<size_t>(r);
+      break;
+    }
+  }
+  if (n == 0) eof_ = true;
+  unpacker_.buffer_consumed(n);
+  fed_ += n;
+  return n;
+}
+
+bool Reader::next_object() {
+  for (;;) {
+    uint64_t start = next_start_;
+    try {
+      if (unpacker_.next(handle_)) {
+        record_offset_ = start;
+        next_start_ = fed_ - unpacker_.nonparsed_size();
+        return true;
+      }
+    } catch (const msgpack::depth_size_overflow&) {
+      fail(start, "nesting deeper than " + std::to_string(limits_.max_depth) + ": expected a record");
+    } catch (const msgpack::size_overflow& e) {
+      fail(start, std::string("length field out of range (") + e.what() + "): expected a " + format_display() + " record");
+    } catch (const msgpack::parse_error&) {
+      fail(start, "not msgpack data: expected a " + format_display() + " record");
+    } catch (const msgpack::unpack_error& e) {
+      fail(start, std::string("malformed msgpack (") + e.what() + ")");
+    }
+    if (fed_ - start > limits_.max_record_bytes)
+      fail(start, "record longer than " + std::to_string(limits_.max_record_bytes) + " bytes");
+    if (fill() == 0) {
+      if (fed_ > start)
+        fail(start, "truncated record (" + std::to_string(fed_ - start) + " bytes, then the stream ends)");
+      return false;
+    }
+  }
+}
+
+std::string Reader::format_display() const { return format_.empty() ? std::string("wheely") : format_; }
+
+void Reader::open_header(const std::string& expected_format, int supported_major) {
+  if (!next_object()) {
+    fail(0, "empty input: expected a " + (expected_format.empty() ? std::string("wheely") : expected_format) +
+                " stream header");
+  }
+  header_handle_ = std::move(handle_);
+  const msgpack::object& h = header_handle_.get();
+  std::string want = expected_format.empty() ? std::string("a wheely.* stream") : "'" + expected_format + "'";
+  if (h.type != msgpack::type::MAP) fail(0, "expected a stream header map (format " + want + ")");
+  header_.emplace(h, name_ + ": header");
+  const msgpack::object* f = header_->find("format");
+  if (!f || f->type != msgpack::type::STR) fail(0, "header has no 'format' string: expected format " + want);
+  format_.assign(f->via.str.ptr, f->via.str.size);
+  if (!expected_format.empty() && format_ != expected_format)
+    fail(0, "format is '" + format_ + "', expected " + want);
+  if (expected_format.empty() && format_.rfind("wheely.", 0) != 0)
+    fail(0, "format is '" + format_ + "', expected " + want);
+  const msgpack::object* v = header_->find("version");
+  if (!v || v->type != msgpack::type::STR) fail(0, "header has no 'version' string: expected \"MAJOR.MINOR\"");
+  std::string vs(v->via.str.ptr, v->via.str.size);
+  if (std::sscanf(vs.c_str(), "%d.%d", &major_, &minor_) != 2 || major_ < 0 || minor_ < 0)
+    fail(0, "version '" + vs + "' is not \"MAJOR.MINOR\"");
+  if (major_ > supported_major)
+    fail(0, format_ + " version " + vs + " is newer than this program reads (major " + std::to_string(supported_major) +
+                ")");
+}
+
+const Fields* Reader::next() {
+  if (!next_object()) {
+    current_.reset();
+    return nullptr;
+  }
+  ++record_index_;
+  const msgpack::object& o = handle_.get();
+  if (o.type != msgpack::type::MAP) fail(record_offset_, "expected a " + format_ + " record (a map)");
+  for (uint32_t i = 0; i < o.via.map.size; ++i)
+    if (o.via.map.ptr[i].key.type != msgpack::type::STR)
+      fail(record_offset_, "expected a " + format_ + " record with string keys");
+  current_.emplace(o, name_ + ": byte " + std::to_string(record_offset_));
+  return &*current_;
+}
+
+}  // namespace wh::io

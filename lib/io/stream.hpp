@@ -1,0 +1,129 @@
+// msgpack streams: a header map, then records. Constant-memory reading and atomic, pipe-friendly writing.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <msgpack.hpp>
+
+#include "io/record.hpp"
+
+namespace wh::io {
+
+// What a stream header says about itself; every program fills one in.
+struct StreamHeader {
+  std::string format;    // e.g. "wheely.terrain"
+  int version_major = 1;
+  int version_minor = 0;
+  std::string producer;  // "terrain-gen 0.1.0"
+  Map args;              // the arguments the producer ran with
+  Map extra;             // format-specific header fields, merged in after the standard ones
+};
+
+// The header fields as a map: format, version "M.m", producer, args, then the extra fields.
+Map header_map(const StreamHeader& h);
+
+struct WriterOptions {
+  bool json = false;            // JSON Lines instead of msgpack
+  bool allow_terminal = false;  // tests only: permit binary to a terminal
+};
+
+// Writes a stream to a file (atomically: temporary file, then rename on commit) or to stdout ("-").
+class Writer {
+ public:
+  Writer(const std::string& path, WriterOptions options = {});
+  ~Writer();
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  void write_header(const StreamHeader& h);
+  void write(const Map& record);
+  // Flush everything; for files, fsync and rename into place. Without commit a file output is discarded.
+  void commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  void write_packed(const char* data, size_t size);
+  void flush_buffer();
+
+  std::string path_;
+  std::string temp_path_;
+  WriterOptions options_;
+  int fd_ = -1;
+  bool committed_ = false;
+  msgpack::sbuffer buffer_;
+  std::string json_line_;
+};
+
+// Convert one msgpack object to a single line of JSON (no trailing newline). NaN and infinities become null.
+void to_json(const msgpack::object& o, std::string& out);
+
+// Hard limits that keep a hostile or corrupt stream from costing unbounded memory.
+struct ReaderLimits {
+  size_t max_array = 1u << 24;
+  size_t max_map = 1u << 20;
+  size_t max_str = 1u << 24;
+  size_t max_bin = 1u << 28;
+  size_t max_ext = 1u << 20;
+  size_t max_depth = 32;
+  size_t max_record_bytes = size_t(1) << 28;
+};
+
+// Reads a stream from a file or stdin ("-"); checks the header's format and major version.
+class Reader {
+ public:
+  // expected_format empty: accept any wheely.* format (the caller checks format()).
+  Reader(const std::string& path, const std::string& expected_format, int supported_major, ReaderLimits limits = {});
+  ~Reader();
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  const Fields& header() const { return *header_; }
+  const std::string& format() const { return format_; }
+  int version_major() const { return major_; }
+  int version_minor() const { return minor_; }
+  // The next record, or nullptr at a clean end of stream. Valid until the next call.
+  const Fields* next();
+  // Byte offset of the record last returned.
+  uint64_t record_offset() const { return record_offset_; }
+  const std::string& name() const { return name_; }
+
+  // Construct from an in-memory buffer (tests and the fuzzer).
+  static std::unique_ptr<Reader> from_memory(const std::string& bytes, const std::string& name,
+                                             const std::string& expected_format, int supported_major,
+                                             ReaderLimits limits = {});
+
+ private:
+  Reader(std::string name, ReaderLimits limits);
+  void open_header(const std::string& expected_format, int supported_major);
+  bool next_object();  // fills handle_; false at clean EOF
+  size_t fill();       // read more input into the unpacker; returns bytes read
+  [[noreturn]] void fail(uint64_t offset, const std::string& what) const;
+  std::string format_display() const;
+
+  std::string name_;
+  ReaderLimits limits_;
+  int fd_ = -1;
+  bool owns_fd_ = false;
+  const std::string* memory_ = nullptr;
+  std::string memory_copy_;
+  size_t memory_pos_ = 0;
+  bool eof_ = false;
+  msgpack::unpacker unpacker_;
+  msgpack::object_handle handle_;
+  std::optional<Fields> header_;
+  std::optional<Fields> current_;
+  std::string format_;
+  int major_ = 0, minor_ = 0;
+  uint64_t record_offset_ = 0;
+  uint64_t record_index_ = 0;
+  uint64_t fed_ = 0;         // bytes handed to the unpacker so far
+  uint64_t next_start_ = 0;  // offset where the next object begins
+  msgpack::object_handle header_handle_;
+};
+
+// Single-object files (policies, selectors, checkpoints): one map carrying the header keys too.
+void write_object_file(const std::string& path, const StreamHeader& h, const Map& body, WriterOptions options = {});
+
+}  // namespace wh::io

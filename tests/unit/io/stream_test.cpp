@@ -1,0 +1,229 @@
+// Stream library: round trips, and every kind of bad input stops with a one-line error naming the byte offset.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "io/error.hpp"
+#include "io/stream.hpp"
+
+using namespace wh::io;
+
+namespace {
+
+StreamHeader test_header(const std::string& format = "wheely.test", int major = 1) {
+  StreamHeader h;
+  h.format = format;
+  h.version_major = major;
+  h.producer = "stream_test 0";
+  h.args.put("seed", 7);
+  return h;
+}
+
+std::string temp_dir() {
+  auto d = std::filesystem::temp_directory_path() / ("wheely_io_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+std::string stream_bytes(int records) {
+  std::string bytes = header_map(test_header()).bytes();
+  for (int i = 0; i < records; ++i) {
+    Map r;
+    r.put("i", i).put("x", 0.5 * i).put("name", "r" + std::to_string(i));
+    bytes += r.bytes();
+  }
+  return bytes;
+}
+
+std::string error_of(const std::string& bytes, const std::string& format = "wheely.test", int major = 1) {
+  try {
+    auto r = Reader::from_memory(bytes, "in.mp", format, major);
+    while (r->next()) {
+    }
+  } catch (const wh::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Stream, FileRoundTripPreservesValuesAndOrder) {
+  std::string path = temp_dir() + "/rt.mp";
+  {
+    Writer w(path);
+    w.write_header(test_header());
+    for (int i = 0; i < 1000; ++i) {
+      Map r;
+      r.put("i", i).put("v", std::vector<double>{1.0 * i, -2.5, 1e-9}).put("f", std::vector<float>{0.25f}).put("ok", i % 2 == 0);
+      Map nested;
+      nested.put("a", "b");
+      r.put("nested", nested);
+      w.write(r);
+    }
+    w.commit();
+  }
+  Reader r(path, "wheely.test", 1);
+  EXPECT_EQ(r.format(), "wheely.test");
+  EXPECT_EQ(r.header().string("producer"), "stream_test 0");
+  EXPECT_EQ(r.header().map("args").integer("seed"), 7);
+  int n = 0;
+  while (const Fields* f = r.next()) {
+    EXPECT_EQ(f->integer("i"), n);
+    auto v = f->numbers("v", 3);
+    EXPECT_DOUBLE_EQ(v[0], n);
+    EXPECT_DOUBLE_EQ(v[2], 1e-9);
+    EXPECT_FLOAT_EQ(f->floats("f")[0], 0.25f);
+    EXPECT_EQ(f->boolean("ok"), n % 2 == 0);
+    EXPECT_EQ(f->map("nested").string("a"), "b");
+    ++n;
+  }
+  EXPECT_EQ(n, 1000);
+}
+
+TEST(Stream, SameRecordsGiveIdenticalBytes) {
+  std::string d = temp_dir();
+  for (const char* name : {"/a.mp", "/b.mp"}) {
+    Writer w(d + name);
+    w.write_header(test_header());
+    Map r;
+    r.put("x", 1.25).put("y", std::vector<int>{1, 2, 3});
+    w.write(r);
+    w.commit();
+  }
+  EXPECT_EQ(slurp(d + "/a.mp"), slurp(d + "/b.mp"));
+}
+
+TEST(Stream, UncommittedFileLeavesNothingUnderFinalName) {
+  std::string d = temp_dir() + "/uncommitted";
+  std::filesystem::create_directories(d);
+  {
+    Writer w(d + "/out.mp");
+    w.write_header(test_header());
+    // destroyed without commit, as when a program fails part-way
+  }
+  EXPECT_FALSE(std::filesystem::exists(d + "/out.mp"));
+  EXPECT_TRUE(std::filesystem::is_empty(d));
+}
+
+TEST(Stream, CommitReplacesExistingFileAtomically) {
+  std::string path = temp_dir() + "/replace.mp";
+  std::ofstream(path) << "old";
+  Writer w(path);
+  w.write_header(test_header());
+  EXPECT_EQ(slurp(path), "old");  // still the old file until commit
+  w.commit();
+  EXPECT_NE(slurp(path), "old");
+}
+
+TEST(Stream, TruncatedRecordNamesOffset) {
+  std::string bytes = stream_bytes(3);
+  size_t header_len = header_map(test_header()).bytes().size();
+  std::string err = error_of(bytes.substr(0, bytes.size() - 2));
+  EXPECT_NE(err.find("in.mp: byte "), std::string::npos) << err;
+  EXPECT_NE(err.find("truncated"), std::string::npos) << err;
+  (void)header_len;
+}
+
+TEST(Stream, GarbageIsRejected) {
+  std::string err = error_of(std::string("\xc1\xc1\xc1garbage", 10));
+  EXPECT_NE(err.find("byte 0"), std::string::npos) << err;
+  EXPECT_NE(err.find("not msgpack"), std::string::npos) << err;
+  std::string text = error_of("hello world, this is plain text\n");
+  EXPECT_FALSE(text.empty());
+}
+
+TEST(Stream, GarbageAfterHeaderNamesItsOffset) {
+  std::string h = header_map(test_header()).bytes();
+  std::string err = error_of(h + std::string("\xc1", 1));
+  EXPECT_NE(err.find("byte " + std::to_string(h.size())), std::string::npos) << err;
+}
+
+TEST(Stream, WrongFormatIsRejected) {
+  std::string err = error_of(stream_bytes(1), "wheely.policy");
+  EXPECT_NE(err.find("format is 'wheely.test', expected 'wheely.policy'"), std::string::npos) << err;
+}
+
+TEST(Stream, NewerMajorVersionIsRejected) {
+  std::string bytes = header_map(test_header("wheely.test", 2)).bytes();
+  std::string err = error_of(bytes, "wheely.test", 1);
+  EXPECT_NE(err.find("newer"), std::string::npos) << err;
+  EXPECT_EQ(error_of(header_map(test_header("wheely.test", 1)).bytes(), "wheely.test", 1), "");
+}
+
+TEST(Stream, AbsurdLengthFieldIsRejectedWithoutAllocating) {
+  std::string h = header_map(test_header()).bytes();
+  // array32 claiming 4 billion elements, then nothing
+  std::string err = error_of(h + std::string("\xdd\xff\xff\xff\xff", 5) + std::string(64, '\0'));
+  EXPECT_NE(err.find("length field out of range"), std::string::npos) << err;
+  // str32 of 4 GB with 64 bytes behind it: the parser waits for data it never gets, so it is a truncation
+  err = error_of(h + std::string("\xdb\xff\xff\xff\xf0", 5) + std::string(64, 'a'));
+  EXPECT_NE(err.find("byte " + std::to_string(h.size()) + ": truncated"), std::string::npos) << err;
+}
+
+TEST(Stream, OversizedRecordIsRejectedBeforeItIsBuffered) {
+  ReaderLimits small;
+  small.max_record_bytes = 1000;
+  std::string h = header_map(test_header()).bytes();
+  std::string bytes = h + std::string("\xdb\x00\x10\x00\x00", 5) + std::string(1 << 20, 'a');
+  try {
+    auto r = Reader::from_memory(bytes, "big.mp", "wheely.test", 1, small);
+    r->next();
+    FAIL() << "no error";
+  } catch (const wh::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("record longer than 1000 bytes"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Stream, NonMapRecordIsRejected) {
+  msgpack::sbuffer b;
+  msgpack::pack(b, 42);
+  std::string err = error_of(header_map(test_header()).bytes() + std::string(b.data(), b.size()));
+  EXPECT_NE(err.find("(a map)"), std::string::npos) << err;
+}
+
+TEST(Stream, EmptyInputIsRejected) {
+  EXPECT_NE(error_of("").find("empty input"), std::string::npos);
+}
+
+TEST(Stream, MissingFieldNamesRecordAndField) {
+  auto r = Reader::from_memory(stream_bytes(1), "in.mp", "wheely.test", 1);
+  const Fields* f = r->next();
+  ASSERT_NE(f, nullptr);
+  try {
+    f->number("nope");
+    FAIL();
+  } catch (const wh::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("field 'nope'"), std::string::npos);
+  }
+  EXPECT_THROW(f->number("name"), wh::Error);  // a string, not a number
+}
+
+TEST(Stream, JsonLinesAreValidAndNanBecomesNull) {
+  msgpack::sbuffer b;
+  Map m;
+  m.put("s", "a\"b\n").put("n", std::nan("")).put("v", std::vector<int>{1, -2});
+  m.pack_into(b);
+  auto oh = msgpack::unpack(b.data(), b.size());
+  std::string out;
+  to_json(oh.get(), out);
+  EXPECT_EQ(out, "{\"s\":\"a\\\"b\\n\",\"n\":null,\"v\":[1,-2]}");
+}
+
+TEST(Stream, RefusesBinaryToTerminal) {
+  // Only meaningful when stdout is a terminal; otherwise check the JSON path is accepted.
+  if (::isatty(STDOUT_FILENO)) {
+    EXPECT_THROW(Writer("-"), wh::UsageError);
+  }
+  WriterOptions o;
+  o.json = true;
+  EXPECT_NO_THROW(Writer("-", o));
+}
