@@ -47,12 +47,16 @@ demo: build
 install: build
 	DESTDIR="$(DESTDIR)" cmake --install $(BUILD) --prefix $(PREFIX)
 
+# libFuzzer on the stream reader: clang with ASan and UBSan; FUZZ_SECONDS of fuzzing (default 600).
+FUZZ_SECONDS ?= 600
 fuzz:
 	@for p in $(FUZZ_PACKAGES); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || \
 	  { [ "$$(id -u)" = 0 ] && apt-get install -y -q $$p || { echo "fuzz: needs $$p"; exit 1; }; }; done
-	CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWHEELY_FUZZ=ON -DWHEELY_TESTS=OFF
-	cmake --build build-fuzz -j$(JOBS) --target stream_reader_fuzz
-	./scripts/fuzz.sh
+	mkdir -p build-fuzz
+	clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+	  -DMSGPACK_DEFAULT_API_VERSION=3 -DMSGPACK_NO_BOOST -Ilib fuzz/stream_reader_fuzz.cpp lib/io/record.cpp lib/io/stream.cpp \
+	  -o build-fuzz/stream_reader_fuzz
+	./fuzz/run.sh build-fuzz/stream_reader_fuzz $(FUZZ_SECONDS)
 
 bench: build
 	./bench/run.sh

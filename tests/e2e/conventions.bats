@@ -1,0 +1,61 @@
+#!/usr/bin/env bats
+# Conventions every program follows: --help, --version, one-line usage errors, a lint-clean man page.
+
+bats_require_minimum_version 1.5.0
+load '/usr/lib/bats/bats-support/load'
+load '/usr/lib/bats/bats-assert/load'
+
+setup() {
+  ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
+  PROGRAMS=()
+  for src in "$ROOT"/cmd/*.cpp; do PROGRAMS+=("$(basename "$src" .cpp)"); done
+}
+
+@test "there is at least one program" {
+  [ "${#PROGRAMS[@]}" -ge 1 ]
+}
+
+@test "every program answers --help on stdout with exit 0" {
+  for p in "${PROGRAMS[@]}"; do
+    run --separate-stderr "$p" --help
+    [ "$status" -eq 0 ] || fail "$p --help exited $status"
+    [[ "$output" == *"Usage"* ]] || fail "$p --help printed no usage"
+    [ -z "$stderr" ] || fail "$p --help wrote to stderr"
+  done
+}
+
+@test "every program answers --version with its name and version" {
+  for p in "${PROGRAMS[@]}"; do
+    run "$p" --version
+    [ "$status" -eq 0 ] || fail "$p --version exited $status"
+    [[ "$output" =~ ^$p\ [0-9]+\.[0-9]+\.[0-9]+$ ]] || fail "$p --version printed '$output'"
+  done
+}
+
+@test "an unknown flag is a usage error: exit 2, one line on stderr, nothing on stdout" {
+  for p in "${PROGRAMS[@]}"; do
+    run --separate-stderr "$p" --no-such-flag
+    [ "$status" -eq 2 ] || fail "$p --no-such-flag exited $status"
+    [ -z "$output" ] || fail "$p wrote to stdout on a usage error"
+    [ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ] || fail "$p: expected one line, got: $stderr"
+    [[ "$stderr" == "$p: "* ]] || fail "$p: message does not start with the program name: $stderr"
+  done
+}
+
+@test "every program has a man page with the standard sections, and it lints clean" {
+  for p in "${PROGRAMS[@]}"; do
+    page="$ROOT/man/man1/$p.1"
+    [ -f "$page" ] || fail "no man page for $p"
+    for s in NAME SYNOPSIS DESCRIPTION OPTIONS EXAMPLES "EXIT STATUS" FILES "SEE ALSO"; do
+      grep -q "^\.SH \"\?$s\"\?" "$page" || fail "$page lacks section $s"
+    done
+    run groff -man -ww -z "$page"
+    [ "$status" -eq 0 ] && [ -z "$output" ] || fail "groff warnings for $page: $output"
+  done
+}
+
+@test "every man page belongs to a program" {
+  for page in "$ROOT"/man/man1/*.1; do
+    [ -f "$ROOT/cmd/$(basename "$page" .1).cpp" ] || fail "$page has no program"
+  done
+}
