@@ -48,6 +48,10 @@ if(NOT OpenMP_CXX_FOUND)
 endif()
 
 set(WHEELY_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC bug 105329).
+  list(APPEND WHEELY_WARNINGS -Wno-restrict)
+endif()
 
 # The programs find share/ data next to themselves once installed, or in the source tree when run from build/.
 set(WHEELY_SHARE_INSTALL_DIR "${CMAKE_INSTALL_DATADIR}/wheely")

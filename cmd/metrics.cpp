@@ -1,0 +1,49 @@
+// metrics: success rates, torque, speed, energy, paths and learning curves from rollout, moe-run and ppo-train streams.
+#include <cstdio>
+
+#include "io/cli.hpp"
+#include "metrics/report.hpp"
+
+int main(int argc, char** argv) {
+  const std::string name = "metrics";
+  CLI::App app{"Report evaluation figures (the paper's Figs. 6-8) and learning curves from Wheely streams"};
+  wh::io::setup_app(app, name, false);
+  app.require_subcommand(1);
+  wh::metrics::ReportOptions o;
+
+  auto common = [&](CLI::App* sub) {
+    sub->add_option("inputs", o.inputs, "Input streams (files, or - for stdin)")->capture_default_str();
+    sub->add_option("-l,--label", o.labels, "A name per input for the controller column (default: the header's controller)");
+    sub->add_option("-f,--format", o.format, "Output: table, csv, md or json")->capture_default_str();
+    sub->add_option("--plot", o.plot, "Also draw the figure with gnuplot: FILE.png or FILE.svg");
+  };
+  CLI::App* success = app.add_subcommand("success", "Success rate with counts and 95 % intervals by group (Fig. 6)");
+  common(success);
+  success->add_option("--by", o.by, "Group by any of controller,terrain,direction,level")->capture_default_str();
+  CLI::App* episodes = app.add_subcommand("episodes", "Per-group means of speed, peak speed, torque, energy (Figs. 7, 8)");
+  common(episodes);
+  episodes->add_option("--by", o.by, "Group by any of controller,terrain,direction,level")->capture_default_str();
+  episodes->add_option("--plot-y", o.plot_y, "Column to plot against level (default mean_speed)");
+  CLI::App* series = app.add_subcommand("series", "A per-step quantity over one episode (torque, speed, power, height)");
+  common(series);
+  series->add_option("-q,--quantity", o.quantity, "torque, speed, power or height")->capture_default_str();
+  series->add_option("-e,--episode", o.episode, "Episode number (default: the first in each input)");
+  CLI::App* path = app.add_subcommand("path", "The base's path seen from the side, over the terrain profile");
+  common(path);
+  path->add_option("-e,--episode", o.episode, "Episode number (default: the first in each input)");
+  path->add_option("-t,--terrain", o.terrain, "Terrain stream, for the ground profile under the path");
+  CLI::App* curve = app.add_subcommand("curve", "Learning curves from ppo-train logs");
+  common(curve);
+  curve->add_option("--fields", o.fields, "Training-log fields to report")->delimiter(',')->capture_default_str();
+
+  return wh::io::run_main(app, name, argc, argv, [&]() {
+    std::string out;
+    if (success->parsed()) out = wh::metrics::report_success(o);
+    else if (episodes->parsed()) out = wh::metrics::report_episodes(o);
+    else if (series->parsed()) out = wh::metrics::report_series(o);
+    else if (path->parsed()) out = wh::metrics::report_path(o);
+    else out = wh::metrics::report_curve(o);
+    if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size()) throw wh::Error("<stdout>: write failed");
+    return 0;
+  });
+}

@@ -1,0 +1,36 @@
+// The metrics program's logic as library calls: read streams, build a table, print it, optionally plot it.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "metrics/analysis.hpp"
+#include "metrics/plot.hpp"
+
+namespace wh::metrics {
+
+struct ReportOptions {
+  std::vector<std::string> inputs{"-"};
+  std::vector<std::string> labels;      // one per input; default: the header's controller, else the file name
+  std::string format = "table";
+  std::string by = "controller,terrain,direction,level";
+  std::string quantity = "torque";      // series
+  long long episode = -1;               // series/path: -1 = the first episode in each input
+  std::string terrain;                  // path: terrain stream for the ground profile
+  std::vector<std::string> fields{"mean_reward", "success_rate", "mean_level"};  // curve
+  std::string plot;                     // FILE.png or FILE.svg
+  std::string plot_y;                   // episodes: which column to plot against level
+};
+
+// Each returns the rendered table; they write the plot when options.plot is set.
+std::string report_success(const ReportOptions& o);
+std::string report_episodes(const ReportOptions& o);
+std::string report_series(const ReportOptions& o);
+std::string report_path(const ReportOptions& o);
+std::string report_curve(const ReportOptions& o);
+
+// Episode and step records of every input (rollout or moe-run streams), labelled by controller.
+std::vector<Episode> read_episodes(const std::vector<std::string>& inputs, const std::vector<std::string>& labels);
+std::vector<Step> read_steps(const std::vector<std::string>& inputs, const std::vector<std::string>& labels,
+                             long long episode);
+
+}  // namespace wh::metrics
