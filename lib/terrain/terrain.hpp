@@ -2,6 +2,7 @@
 // Coordinates: world frame, z up, metres. Every tile is traversed along +x: spawn strip at low x, goal at high x.
 #pragma once
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@ Direction parse_direction(const std::string& s);
 struct Box {
   std::array<double, 3> center{};
   std::array<double, 3> size{};
+  double top() const { return center[2] + 0.5 * size[2]; }
 };
 
 // A regular grid of ground heights; bilinear between samples. heights[j * nx + i] is at (x0 + i cell, y0 + j cell).
@@ -38,6 +40,9 @@ struct Heightfield {
   double height_at(double x, double y) const;  // clamps to the grid's edge
   double min_height() const;
   double max_height() const;
+  double x1() const { return x0 + (nx - 1) * cell; }  // far edge in x
+  double y1() const { return y0 + (ny - 1) * cell; }  // far edge in y
+  float at(int i, int j) const { return heights[static_cast<size_t>(j) * static_cast<size_t>(nx) + static_cast<size_t>(i)]; }
 };
 
 // Where a robot may start: a rectangle; robots start on its centre line (x) anywhere along y, facing +x.
@@ -73,7 +78,34 @@ struct Piece {
   // Ground height under (x, y), from the boxes' tops and the heightfield; NaN outside the piece.
   double height_at(double x, double y) const;
   bool contains(double x, double y) const { return x >= min[0] && x <= max[0] && y >= min[1] && y <= max[1]; }
+
+  // Added fields (kept after the contract's ones).
+  std::string role;            // segments only: "spawn", "course" or "end"; empty for tiles
+  double step_height = 0;      // stairs: riser height, m
+  double slope_deg = 0;        // slope, rough: incline of the ramp, degrees
+  double rough_amplitude = 0;  // rough: noise in [-a, +a], m
 };
+
+// One row of the difficulty table (Table II of the paper).
+struct Level {
+  int level = 1;
+  double step_height = 0;       // stairs, m
+  double smooth_slope_deg = 0;  // smooth slope, degrees
+  double rough_slope_deg = 0;   // rough slope, degrees
+};
+
+// The difficulty table, levels 1..N in order.
+struct LevelTable {
+  std::string source;  // file name, for error messages
+  std::vector<Level> levels;
+  int count() const { return static_cast<int>(levels.size()); }
+  // The row for a level; throws UsageError naming the table when it is out of range.
+  const Level& at(int level) const;
+};
+
+// Parse a level CSV (header "level,stair_step_height_m,smooth_slope_deg,rough_slope_deg", # comments).
+LevelTable parse_levels(const std::string& text, const std::string& name);
+LevelTable read_levels(const std::string& path);  // throws Error "FILE: line N: expected ..."
 
 // A whole terrain stream: the header's settings and the pieces in stream order.
 struct TerrainSet {
@@ -83,10 +115,71 @@ struct TerrainSet {
   // Pieces of a tile (grid: just that tile) or all segments (course), for building one simulation world.
   const Piece& tile(int index) const;
   double height_at(double x, double y) const;  // over all pieces
+
+  // Added: the settings the stream header carries.
+  Type type = Type::Flat;                  // grid mode: the tiles' type
+  Direction direction = Direction::None;   // grid mode
+  int first_level = 1;                     // grid mode: level of row 0
+  double tile_size = 10;                   // grid mode
+  double strip_length = 1, step_length = 1;
+  double resolution = 0.1, rough_amplitude = 0.05, rough_cell = 0.2;
+  uint64_t seed = 1;
+  std::string course;       // course mode: the spec string
+  double course_width = 0;  // course mode
+  std::vector<Level> levels;
+  // Every piece one simulation world needs: the tile itself (grid) or all segments (course).
+  std::vector<const Piece*> world(int index) const;
 };
 
 io::Map to_record(const Piece& p);
 Piece from_record(const io::Fields& f);  // throws Error naming the record and field on bad input
 TerrainSet read_terrain(const std::string& path);  // "-" for stdin
+
+// The format-specific header keys for a set (mode, rows, cols, sizes, seed, course, levels).
+io::Map header_extra(const TerrainSet& set);
+// Write header and one record per piece; the caller commits.
+void write_terrain(io::Writer& out, const TerrainSet& set, const std::string& producer, const io::Map& args);
+
+// A grid of tiles, row r at level first_level + r (defaults: the paper's 10 x 20 grid of 10 m tiles).
+struct GridSpec {
+  Type type = Type::Flat;
+  Direction direction = Direction::None;
+  int rows = 10, cols = 20;
+  int first_level = 1;
+  double tile_size = 10;       // m
+  double strip_length = 1;     // spawn and end strips, m
+  double step_length = 1;      // stair tread, m
+  double resolution = 0.1;     // heightfield cell, m
+  double rough_amplitude = 0.05;
+  double rough_cell = 0.2;     // noise lattice, m; a multiple of resolution
+  uint64_t seed = 1;
+};
+// Throws UsageError for a bad spec or a level beyond the table.
+TerrainSet generate_grid(const GridSpec& spec, const LevelTable& levels);
+
+// One segment of a course spec: TYPE[-DIRECTION][:LEVEL][@LENGTH_M].
+struct CourseSegment {
+  std::string text;  // as written, for error messages
+  Type type = Type::Flat;
+  Direction direction = Direction::None;
+  int level = 1;
+  double length = 8;
+};
+
+// A course for the switching controller: spawn strip, segments along +x, end strip.
+struct CourseSpec {
+  std::string text;
+  std::vector<CourseSegment> segments;
+  double width = 6;
+  double strip_length = 1, step_length = 1;
+  double resolution = 0.1, rough_amplitude = 0.05, rough_cell = 0.2;
+  uint64_t seed = 1;
+};
+// Parse "flat@4,stairs-up:6,slope-down:8"; only the segments (sizes keep their defaults). Throws UsageError.
+CourseSpec parse_course(const std::string& text);
+TerrainSet generate_course(const CourseSpec& spec, const LevelTable& levels);
+
+// Top-view PNG of ground height (low to high colour ramp, piece borders, goals), written atomically.
+void write_preview(const TerrainSet& set, const std::string& path, double pixel = 0.1);
 
 }  // namespace wh::terrain

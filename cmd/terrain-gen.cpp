@@ -1,0 +1,69 @@
+// terrain-gen: write a wheely.terrain stream, the paper's grid of tiles (one type) or a course of segments.
+#include <CLI/CLI.hpp>
+
+#include "io/cli.hpp"
+#include "io/error.hpp"
+#include "terrain/terrain.hpp"
+
+namespace tr = wh::terrain;
+
+int main(int argc, char** argv) {
+  const std::string program = "terrain-gen";
+  CLI::App app{"Generate terrain: a grid of tiles of one type, one difficulty level per row (Table II), "
+               "or a course of segments for the switching controller."};
+  wh::io::setup_app(app, program, true);
+
+  std::string type, direction, course, preview;
+  std::string levels_path = wh::io::share_path("terrains/levels.csv");
+  tr::GridSpec grid;
+  tr::CourseSpec sizes;
+  double preview_pixel = 0.1;
+  wh::io::OutputOptions out;
+
+  CLI::Option* o_type = app.add_option("--type", type, "Terrain type of every tile: flat, stairs, slope or rough");
+  CLI::Option* o_dir = app.add_option("--direction", direction, "up or down (stairs, slope and rough; not flat)");
+  CLI::Option* o_rows = app.add_option("--rows", grid.rows, "Grid rows; row r has level first-level + r");
+  CLI::Option* o_cols = app.add_option("--cols", grid.cols, "Grid columns (tiles per level)");
+  CLI::Option* o_first = app.add_option("--first-level", grid.first_level, "Difficulty level of row 0");
+  CLI::Option* o_tile = app.add_option("--tile-size", grid.tile_size, "Tile edge, m");
+  app.add_option("--resolution", grid.resolution, "Heightfield cell, m (must divide the tile size)");
+  app.add_option("--rough-amplitude", grid.rough_amplitude, "Rough noise: uniform in [-a, +a], m");
+  app.add_option("--rough-cell", grid.rough_cell, "Rough noise lattice, m (a multiple of the resolution)");
+  app.add_option("--levels", levels_path, "Difficulty table (CSV: level,stair_step_height_m,smooth_slope_deg,rough_slope_deg)");
+  CLI::Option* o_course = app.add_option("--course", course, "A course instead of a grid: e.g. flat@4,stairs-up:6,slope-down:8");
+  CLI::Option* o_width = app.add_option("--course-width", sizes.width, "Course width, m");
+  app.add_option("--seed", grid.seed, "Seed for the rough terrain's noise");
+  wh::io::add_output_options(app, out);
+  app.add_option("--preview", preview, "Also write a top-view PNG of ground height to this file");
+  app.add_option("--preview-pixel", preview_pixel, "Preview pixel size, m");
+  for (CLI::Option* grid_only : {o_type, o_dir, o_rows, o_cols, o_first, o_tile}) o_course->excludes(grid_only);
+  o_width->needs(o_course);
+
+  return wh::io::run_main(app, program, argc, argv, [&] {
+    tr::LevelTable levels = tr::read_levels(levels_path);
+    tr::TerrainSet set;
+    if (!course.empty() || o_course->count() > 0) {
+      tr::CourseSpec spec = tr::parse_course(course);
+      spec.width = sizes.width;
+      spec.resolution = grid.resolution;
+      spec.rough_amplitude = grid.rough_amplitude;
+      spec.rough_cell = grid.rough_cell;
+      spec.seed = grid.seed;
+      set = tr::generate_course(spec, levels);
+    } else {
+      if (type.empty()) throw wh::UsageError("expected --type flat|stairs|slope|rough or --course SPEC (see terrain-gen --help)");
+      grid.type = tr::parse_type(type);
+      grid.direction = direction.empty() ? tr::Direction::None : tr::parse_direction(direction);
+      if (grid.type == tr::Type::Flat && grid.direction != tr::Direction::None)
+        throw wh::UsageError("--direction does not apply to --type flat");
+      if (grid.type != tr::Type::Flat && grid.direction == tr::Direction::None)
+        throw wh::UsageError("--type " + type + " needs --direction up or down");
+      set = tr::generate_grid(grid, levels);
+    }
+    wh::io::Writer writer(out.output, {out.json});
+    tr::write_terrain(writer, set, wh::io::producer(program), wh::io::args_map(app));
+    if (!preview.empty()) tr::write_preview(set, preview, preview_pixel);
+    writer.commit();
+    return 0;
+  });
+}

@@ -1,0 +1,263 @@
+// Top-view PNG previews of ground height, with a self-contained PNG writer (no zlib: stored deflate blocks).
+#include "terrain/preview.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "io/error.hpp"
+#include "terrain/terrain.hpp"
+
+namespace wh::terrain {
+
+// ---------------------------------------------------------------- PNG
+
+namespace png {
+
+namespace {
+
+std::array<uint32_t, 256> make_crc_table() {
+  std::array<uint32_t, 256> t{};
+  for (uint32_t n = 0; n < 256; ++n) {
+    uint32_t c = n;
+    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
+    t[n] = c;
+  }
+  return t;
+}
+
+void put_u32(std::string& out, uint32_t v) {
+  out.push_back(static_cast<char>(v >> 24));
+  out.push_back(static_cast<char>(v >> 16));
+  out.push_back(static_cast<char>(v >> 8));
+  out.push_back(static_cast<char>(v));
+}
+
+// Append a chunk: length, type, data, CRC over type and data.
+void put_chunk(std::string& out, const char* type, const std::string& data) {
+  put_u32(out, static_cast<uint32_t>(data.size()));
+  std::string body(type, 4);
+  body += data;
+  out += body;
+  put_u32(out, crc32(reinterpret_cast<const uint8_t*>(body.data()), body.size()));
+}
+
+}  // namespace
+
+uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc) {
+  static const std::array<uint32_t, 256> table = make_crc_table();
+  uint32_t c = crc ^ 0xffffffffu;
+  for (size_t i = 0; i < size; ++i) c = table[(c ^ data[i]) & 0xffu] ^ (c >> 8);
+  return c ^ 0xffffffffu;
+}
+
+uint32_t adler32(const uint8_t* data, size_t size, uint32_t adler) {
+  constexpr uint32_t kMod = 65521;
+  uint32_t a = adler & 0xffffu, b = adler >> 16;
+  while (size > 0) {
+    // 5552 bytes is the most that cannot overflow 32 bits before the modulo (zlib's NMAX).
+    size_t n = std::min<size_t>(size, 5552);
+    for (size_t i = 0; i < n; ++i) {
+      a += data[i];
+      b += a;
+    }
+    a %= kMod;
+    b %= kMod;
+    data += n;
+    size -= n;
+  }
+  return (b << 16) | a;
+}
+
+std::string encode_rgb(int width, int height, const std::vector<uint8_t>& rgb) {
+  if (width < 1 || height < 1 || rgb.size() != static_cast<size_t>(width) * static_cast<size_t>(height) * 3)
+    throw Error("png: expected " + std::to_string(width) + " x " + std::to_string(height) + " RGB pixels");
+  // Raw scanlines, each with filter byte 0 (none).
+  const size_t stride = static_cast<size_t>(width) * 3;
+  std::string raw;
+  raw.reserve((stride + 1) * static_cast<size_t>(height));
+  for (int y = 0; y < height; ++y) {
+    raw.push_back('\0');
+    raw.append(reinterpret_cast<const char*>(rgb.data()) + static_cast<size_t>(y) * stride, stride);
+  }
+  // zlib stream: header (deflate, 32 KiB window, no dictionary, check bits), stored blocks, Adler-32.
+  std::string z;
+  z.reserve(raw.size() + raw.size() / 65535 * 5 + 16);
+  z.push_back(static_cast<char>(0x78));
+  z.push_back(static_cast<char>(0x01));
+  size_t pos = 0;
+  do {
+    size_t n = std::min<size_t>(raw.size() - pos, 65535);
+    bool final_block = pos + n == raw.size();
+    z.push_back(static_cast<char>(final_block ? 1 : 0));  // BFINAL, BTYPE = 00 (stored)
+    uint16_t len = static_cast<uint16_t>(n), nlen = static_cast<uint16_t>(~len);
+    z.push_back(static_cast<char>(len & 0xff));
+    z.push_back(static_cast<char>(len >> 8));
+    z.push_back(static_cast<char>(nlen & 0xff));
+    z.push_back(static_cast<char>(nlen >> 8));
+    z.append(raw, pos, n);
+    pos += n;
+  } while (pos < raw.size());
+  put_u32(z, adler32(reinterpret_cast<const uint8_t*>(raw.data()), raw.size()));
+
+  std::string out("\x89PNG\r\n\x1a\n", 8);
+  std::string ihdr;
+  put_u32(ihdr, static_cast<uint32_t>(width));
+  put_u32(ihdr, static_cast<uint32_t>(height));
+  ihdr += std::string("\x08\x02\x00\x00\x00", 5);  // 8 bits, RGB, deflate, adaptive filters, no interlace
+  put_chunk(out, "IHDR", ihdr);
+  put_chunk(out, "IDAT", z);
+  put_chunk(out, "IEND", "");
+  return out;
+}
+
+}  // namespace png
+
+// ---------------------------------------------------------------- preview
+
+Rgb height_colour(double t) {
+  // Deep blue (low) through teal, green and sand to near white (high): readable in print and for most colour vision.
+  static constexpr std::array<Rgb, 5> kRamp{{{35, 55, 140}, {35, 150, 165}, {105, 185, 80}, {225, 195, 105}, {250, 248, 240}}};
+  if (!(t >= 0)) t = 0;
+  if (t > 1) t = 1;
+  double f = t * (kRamp.size() - 1);
+  size_t k = std::min(static_cast<size_t>(f), kRamp.size() - 2);
+  double w = f - static_cast<double>(k);
+  Rgb c{};
+  for (size_t ch = 0; ch < 3; ++ch)
+    c[ch] = static_cast<uint8_t>(std::lround((1 - w) * kRamp[k][ch] + w * kRamp[k + 1][ch]));
+  return c;
+}
+
+namespace {
+
+// Write bytes to path through a temporary file and a rename, so a failed run leaves nothing half-written.
+void write_atomically(const std::string& path, const std::string& bytes) {
+  std::string tmpl_s = path + ".tmp.XXXXXX";
+  std::vector<char> tmpl(tmpl_s.begin(), tmpl_s.end());
+  tmpl.push_back('\0');
+  int fd = ::mkstemp(tmpl.data());
+  if (fd < 0) throw Error(path + ": cannot create the preview: " + std::strerror(errno));
+  std::string temp(tmpl.data());
+  ::fchmod(fd, 0644);
+  const char* p = bytes.data();
+  size_t left = bytes.size();
+  while (left > 0) {
+    ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      std::string why = std::strerror(errno);
+      ::close(fd);
+      ::unlink(temp.c_str());
+      throw Error(path + ": cannot write the preview: " + why);
+    }
+    p += n;
+    left -= static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    std::string why = std::strerror(errno);
+    ::unlink(temp.c_str());
+    throw Error(path + ": cannot write the preview: " + why);
+  }
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    std::string why = std::strerror(errno);
+    ::unlink(temp.c_str());
+    throw Error(path + ": cannot rename the preview into place: " + why);
+  }
+}
+
+}  // namespace
+
+void write_preview(const TerrainSet& set, const std::string& path, double pixel) {
+  if (!(std::isfinite(pixel) && pixel > 0)) throw UsageError("the preview pixel size must be a positive number of metres");
+  if (set.pieces.empty()) throw Error(path + ": nothing to preview: the terrain has no pieces");
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double xmin = kInf, ymin = kInf, xmax = -kInf, ymax = -kInf, zmin = kInf, zmax = -kInf;
+  for (const Piece& p : set.pieces) {
+    xmin = std::min(xmin, p.min[0]);
+    ymin = std::min(ymin, p.min[1]);
+    xmax = std::max(xmax, p.max[0]);
+    ymax = std::max(ymax, p.max[1]);
+    for (const Box& b : p.boxes) {
+      zmin = std::min(zmin, b.top());
+      zmax = std::max(zmax, b.top());
+    }
+    if (p.heightfield) {
+      zmin = std::min(zmin, p.heightfield->min_height());
+      zmax = std::max(zmax, p.heightfield->max_height());
+    }
+  }
+  const double wx = std::ceil((xmax - xmin) / pixel - 1e-9), wy = std::ceil((ymax - ymin) / pixel - 1e-9);
+  if (!(wx * wy <= 64e6)) throw UsageError("the preview would be " + std::to_string(static_cast<long long>(wx)) + " x " +
+                                           std::to_string(static_cast<long long>(wy)) + " pixels: use a larger pixel size");
+  const int width = std::max(1, static_cast<int>(wx)), height = std::max(1, static_cast<int>(wy));
+  const double range = zmax - zmin;
+
+  std::vector<uint8_t> rgb(static_cast<size_t>(width) * static_cast<size_t>(height) * 3);
+  auto put = [&](int col, int row, Rgb c) {
+    if (col < 0 || col >= width || row < 0 || row >= height) return;
+    size_t o = (static_cast<size_t>(row) * static_cast<size_t>(width) + static_cast<size_t>(col)) * 3;
+    rgb[o] = c[0];
+    rgb[o + 1] = c[1];
+    rgb[o + 2] = c[2];
+  };
+  // Image rows run from high y (top) to low y, so the picture is a map with +x right and +y up.
+  auto col_of = [&](double x) { return static_cast<int>(std::floor((x - xmin) / pixel)); };
+  auto row_of = [&](double y) { return static_cast<int>(std::floor((ymax - y) / pixel)); };
+
+  std::vector<float> ground(static_cast<size_t>(width) * static_cast<size_t>(height), std::numeric_limits<float>::quiet_NaN());
+  for (const Piece& p : set.pieces) {
+    int c0 = std::max(0, col_of(p.min[0])), c1 = std::min(width - 1, col_of(p.max[0]));
+    int r0 = std::max(0, row_of(p.max[1])), r1 = std::min(height - 1, row_of(p.min[1]));
+    for (int r = r0; r <= r1; ++r) {
+      double y = ymax - (r + 0.5) * pixel;
+      for (int c = c0; c <= c1; ++c) {
+        double h = p.height_at(xmin + (c + 0.5) * pixel, y);
+        if (!std::isfinite(h)) continue;
+        float& g = ground[static_cast<size_t>(r) * static_cast<size_t>(width) + static_cast<size_t>(c)];
+        if (std::isnan(g) || h > g) g = static_cast<float>(h);
+      }
+    }
+  }
+  for (int r = 0; r < height; ++r)
+    for (int c = 0; c < width; ++c) {
+      float g = ground[static_cast<size_t>(r) * static_cast<size_t>(width) + static_cast<size_t>(c)];
+      put(c, r, std::isnan(g) ? kPreviewEmpty : height_colour(range > 1e-9 ? (g - zmin) / range : 0.5));
+    }
+  // Borders: the pixel rows and columns that each piece's outline passes through.
+  for (const Piece& p : set.pieces) {
+    int c0 = std::clamp(col_of(p.min[0]), 0, width - 1), c1 = std::clamp(col_of(p.max[0]), 0, width - 1);
+    int r0 = std::clamp(row_of(p.max[1]), 0, height - 1), r1 = std::clamp(row_of(p.min[1]), 0, height - 1);
+    for (int c = c0; c <= c1; ++c) {
+      put(c, r0, kPreviewBorder);
+      put(c, r1, kPreviewBorder);
+    }
+    for (int r = r0; r <= r1; ++r) {
+      put(c0, r, kPreviewBorder);
+      put(c1, r, kPreviewBorder);
+    }
+  }
+  // Goals: filled discs, at least a few pixels across so a 0.2 m goal stays visible.
+  const Goal* last = nullptr;
+  for (const Piece& p : set.pieces) {
+    if (last && last->center == p.goal.center) continue;
+    last = &p.goal;
+    double rad = std::max(p.goal.radius, 2.5 * pixel);
+    int gc0 = col_of(p.goal.center[0] - rad), gc1 = col_of(p.goal.center[0] + rad);
+    int gr0 = row_of(p.goal.center[1] + rad), gr1 = row_of(p.goal.center[1] - rad);
+    for (int r = gr0; r <= gr1; ++r)
+      for (int c = gc0; c <= gc1; ++c) {
+        double dx = xmin + (c + 0.5) * pixel - p.goal.center[0], dy = ymax - (r + 0.5) * pixel - p.goal.center[1];
+        if (dx * dx + dy * dy <= rad * rad) put(c, r, kPreviewGoal);
+      }
+  }
+  write_atomically(path, png::encode_rgb(width, height, rgb));
+}
+
+}  // namespace wh::terrain

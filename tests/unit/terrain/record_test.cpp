@@ -1,0 +1,269 @@
+// Records and streams: round trips keep every field, and bad records or level tables fail with one-line errors.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <functional>
+
+#include "io/error.hpp"
+#include "io/stream.hpp"
+#include "terrain/terrain.hpp"
+#include "terrain_test_util.hpp"
+
+using namespace wh::terrain;
+using terrain_test::grid_of;
+using terrain_test::shipped_levels;
+
+namespace {
+
+std::string temp_dir() {
+  auto d = std::filesystem::temp_directory_path() / ("wheely_terrain_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+Piece round_trip(const Piece& p) {
+  std::string bytes = to_record(p).bytes();
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  return from_record(wh::io::Fields(oh.get(), "rec"));
+}
+
+void expect_same(const Piece& a, const Piece& b) {
+  EXPECT_EQ(a.kind, b.kind);
+  EXPECT_EQ(a.index, b.index);
+  EXPECT_EQ(a.row, b.row);
+  EXPECT_EQ(a.col, b.col);
+  EXPECT_EQ(a.origin, b.origin);
+  EXPECT_EQ(a.min, b.min);
+  EXPECT_EQ(a.max, b.max);
+  EXPECT_EQ(a.type, b.type);
+  EXPECT_EQ(a.direction, b.direction);
+  EXPECT_EQ(a.level, b.level);
+  EXPECT_EQ(a.role, b.role);
+  EXPECT_EQ(a.step_height, b.step_height);
+  EXPECT_EQ(a.slope_deg, b.slope_deg);
+  EXPECT_EQ(a.rough_amplitude, b.rough_amplitude);
+  EXPECT_EQ(a.goal.center, b.goal.center);
+  EXPECT_EQ(a.goal.radius, b.goal.radius);
+  EXPECT_EQ(a.spawn.min, b.spawn.min);
+  EXPECT_EQ(a.spawn.max, b.spawn.max);
+  EXPECT_EQ(a.spawn.z, b.spawn.z);
+  EXPECT_EQ(a.spawn.heading, b.spawn.heading);
+  EXPECT_EQ(a.spawn.margin, b.spawn.margin);
+  ASSERT_EQ(a.boxes.size(), b.boxes.size());
+  for (size_t k = 0; k < a.boxes.size(); ++k) {
+    EXPECT_EQ(a.boxes[k].center, b.boxes[k].center);
+    EXPECT_EQ(a.boxes[k].size, b.boxes[k].size);
+  }
+  ASSERT_EQ(a.heightfield.has_value(), b.heightfield.has_value());
+  if (a.heightfield) {
+    EXPECT_EQ(a.heightfield->x0, b.heightfield->x0);
+    EXPECT_EQ(a.heightfield->y0, b.heightfield->y0);
+    EXPECT_EQ(a.heightfield->cell, b.heightfield->cell);
+    EXPECT_EQ(a.heightfield->nx, b.heightfield->nx);
+    EXPECT_EQ(a.heightfield->ny, b.heightfield->ny);
+    EXPECT_EQ(a.heightfield->heights, b.heightfield->heights);
+  }
+}
+
+msgpack::object* field(msgpack::object& map, const std::string& key) {
+  for (uint32_t i = 0; i < map.via.map.size; ++i) {
+    msgpack::object_kv& kv = map.via.map.ptr[i];
+    if (std::string(kv.key.via.str.ptr, kv.key.via.str.size) == key) return &kv.val;
+  }
+  return nullptr;
+}
+
+void drop(msgpack::object& map, const std::string& key) {
+  auto& m = map.via.map;
+  for (uint32_t i = 0; i < m.size; ++i)
+    if (std::string(m.ptr[i].key.via.str.ptr, m.ptr[i].key.via.str.size) == key) {
+      m.ptr[i] = m.ptr[m.size - 1];
+      --m.size;
+      return;
+    }
+}
+
+// from_record's message after `edit` changed a valid record's object tree ("" if it was accepted).
+std::string error_after(const Piece& p, const std::function<void(msgpack::object&, msgpack::zone&)>& edit) {
+  std::string bytes = to_record(p).bytes();
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  // The unpacked tree lives in the handle's zone, so it may be edited in place; new strings go there too.
+  msgpack::object& copy = const_cast<msgpack::object&>(oh.get());
+  edit(copy, *oh.zone());
+  try {
+    from_record(wh::io::Fields(copy, "in.mp: byte 1234"));
+  } catch (const wh::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(TerrainRecord, RoundTripKeepsEveryField) {
+  for (Type t : {Type::Flat, Type::Stairs, Type::Slope, Type::Rough}) {
+    TerrainSet set = generate_grid(grid_of(t, t == Type::Flat ? Direction::None : Direction::Down, 3, 2), shipped_levels());
+    for (const Piece& p : set.pieces) expect_same(p, round_trip(p));
+  }
+  CourseSpec c = parse_course("flat@2,stairs-up:6@3,slope-down:8@2,rough-up:3@2");
+  for (const Piece& p : generate_course(c, shipped_levels()).pieces) expect_same(p, round_trip(p));
+}
+
+TEST(TerrainRecord, FieldsOtherProgramsRelyOn) {
+  TerrainSet set = generate_grid(grid_of(Type::Rough, Direction::Up, 2, 2), shipped_levels());
+  std::string bytes = to_record(set.pieces[3]).bytes();
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  wh::io::Fields f(oh.get(), "rec");
+  EXPECT_EQ(f.string("kind"), "tile");
+  EXPECT_EQ(f.integer("index"), 3);
+  EXPECT_EQ(f.integer("row"), 1);
+  EXPECT_EQ(f.integer("col"), 1);
+  EXPECT_EQ(f.string("type"), "rough");
+  EXPECT_EQ(f.string("direction"), "up");
+  EXPECT_EQ(f.integer("level"), 2);
+  EXPECT_DOUBLE_EQ(f.number("slope_deg"), 2.87);
+  EXPECT_DOUBLE_EQ(f.number("rough_amplitude"), 0.05);
+  EXPECT_FALSE(f.has("step_height"));
+  EXPECT_EQ(f.numbers("origin", 3), (std::vector<double>{10, 10, 0}));
+  EXPECT_DOUBLE_EQ(f.map("goal").number("radius"), 0.1);
+  EXPECT_EQ(f.map("goal").numbers("center", 3)[0], 19.5);
+  EXPECT_DOUBLE_EQ(f.map("spawn").number("margin"), 0.3);
+  wh::io::Fields hf = f.map("geometry").map("heightfield");
+  EXPECT_EQ(hf.integer("nx"), 101);
+  // Heights travel as float32 to keep a 10 x 20 grid near 10 MB.
+  const msgpack::object& h = hf.get("heights");
+  ASSERT_EQ(h.type, msgpack::type::ARRAY);
+  EXPECT_EQ(h.via.array.ptr[500].type, msgpack::type::FLOAT32);
+}
+
+TEST(TerrainRecord, BadRecordsNameTheRecordAndField) {
+  TerrainSet set = generate_grid(grid_of(Type::Slope, Direction::Up, 1, 1), shipped_levels());
+  TerrainSet stairs = generate_grid(grid_of(Type::Stairs, Direction::Up, 1, 1), shipped_levels());
+  const Piece& p = set.pieces[0];
+  struct Case {
+    const char* what;
+    const Piece* piece;
+    std::function<void(msgpack::object&, msgpack::zone&)> edit;
+    const char* expect;
+  };
+  std::vector<Case> cases = {
+      {"unknown type", &p, [](auto& o, auto& z) { *field(o, "type") = msgpack::object("hill", z); }, "field 'type'"},
+      {"missing goal", &p, [](auto& o, auto&) { drop(o, "goal"); }, "field 'goal'"},
+      {"bad kind", &p, [](auto& o, auto& z) { *field(o, "kind") = msgpack::object("tiles", z); }, "field 'kind'"},
+      {"flat with a direction", &p, [](auto& o, auto& z) { *field(o, "type") = msgpack::object("flat", z); }, "field 'direction'"},
+      {"nan origin", &p, [](auto& o, auto&) { field(o, "origin")->via.array.ptr[1] = msgpack::object(std::nan("")); }, "field 'origin'"},
+      {"min above max", &p, [](auto& o, auto&) { field(o, "max")->via.array.ptr[0] = msgpack::object(-1.0); }, "field 'max'"},
+      {"zero goal radius", &p, [](auto& o, auto&) { *field(*field(o, "goal"), "radius") = msgpack::object(0.0); }, "goal: field 'radius'"},
+      {"nx * ny != heights", &p,
+       [](auto& o, auto&) { *field(*field(*field(o, "geometry"), "heightfield"), "nx") = msgpack::object(100); }, "field 'heights'"},
+      {"negative cell", &p,
+       [](auto& o, auto&) { *field(*field(*field(o, "geometry"), "heightfield"), "cell") = msgpack::object(-0.1); }, "field 'cell'"},
+      {"nan height", &p,
+       [](auto& o, auto&) {
+         field(*field(*field(o, "geometry"), "heightfield"), "heights")->via.array.ptr[7] = msgpack::object(std::nan(""));
+       },
+       "field 'heights'"},
+      {"no geometry at all", &p, [](auto& o, auto&) { drop(*field(o, "geometry"), "heightfield"); }, "at least one box"},
+      {"slope without its angle", &p, [](auto& o, auto&) { drop(o, "slope_deg"); }, "field 'slope_deg'"},
+      {"zero box size", &stairs.pieces[0],
+       [](auto& o, auto&) { field(*field(o, "geometry"), "boxes")->via.array.ptr[2].via.array.ptr[4] = msgpack::object(0.0); },
+       "box 2"},
+      {"short box", &stairs.pieces[0],
+       [](auto& o, auto&) { field(*field(o, "geometry"), "boxes")->via.array.ptr[1].via.array.size = 5; }, "6 numbers"},
+      {"negative step height", &stairs.pieces[0], [](auto& o, auto&) { *field(o, "step_height") = msgpack::object(-0.01); },
+       "field 'step_height'"},
+      {"margin too wide", &p, [](auto& o, auto&) { *field(*field(o, "spawn"), "margin") = msgpack::object(5.0); },
+       "spawn: field 'margin'"},
+  };
+  for (const Case& c : cases) {
+    std::string msg = error_after(*c.piece, c.edit);
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << c.what << ": " << msg;
+    EXPECT_EQ(msg.rfind("in.mp: byte 1234", 0), 0u) << c.what << ": names the record: " << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << c.what;
+  }
+  EXPECT_EQ(error_after(p, [](auto&, auto&) {}), "") << "the unedited record is valid";
+}
+
+TEST(TerrainRecord, StreamRoundTripThroughAFile) {
+  std::string path = temp_dir() + "/grid.mp";
+  GridSpec spec = grid_of(Type::Rough, Direction::Down, 3, 4);
+  spec.first_level = 2;
+  spec.seed = 99;
+  TerrainSet set = generate_grid(spec, shipped_levels());
+  {
+    wh::io::Writer w(path);
+    wh::io::Map args;
+    args.put("seed", "99");
+    write_terrain(w, set, "terrain_test 0", args);
+    w.commit();
+  }
+  TerrainSet back = read_terrain(path);
+  EXPECT_EQ(back.mode, "grid");
+  EXPECT_EQ(back.rows, 3);
+  EXPECT_EQ(back.cols, 4);
+  EXPECT_EQ(back.type, Type::Rough);
+  EXPECT_EQ(back.direction, Direction::Down);
+  EXPECT_EQ(back.first_level, 2);
+  EXPECT_EQ(back.seed, 99u);
+  EXPECT_DOUBLE_EQ(back.tile_size, 10);
+  EXPECT_DOUBLE_EQ(back.resolution, 0.1);
+  EXPECT_DOUBLE_EQ(back.rough_cell, 0.2);
+  EXPECT_DOUBLE_EQ(back.rough_amplitude, 0.05);
+  ASSERT_EQ(back.levels.size(), 10u);
+  EXPECT_DOUBLE_EQ(back.levels[9].rough_slope_deg, 14.5);
+  ASSERT_EQ(back.pieces.size(), set.pieces.size());
+  for (size_t k = 0; k < set.pieces.size(); ++k) expect_same(set.pieces[k], back.pieces[k]);
+  EXPECT_EQ(back.height_at(25.3, 14.2), set.height_at(25.3, 14.2));
+
+  // A grid stream missing its last tile is refused.
+  {
+    wh::io::Writer w(path);
+    TerrainSet cut = set;
+    cut.pieces.pop_back();
+    write_terrain(w, cut, "terrain_test 0", wh::io::Map());
+    w.commit();
+  }
+  try {
+    read_terrain(path);
+    ADD_FAILURE() << "a short grid was accepted";
+  } catch (const wh::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("11 tiles, expected rows * cols = 12"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(temp_dir());
+}
+
+TEST(TerrainLevels, MalformedTablesNameTheLine) {
+  const std::string header = "level,stair_step_height_m,smooth_slope_deg,rough_slope_deg\n";
+  auto err = [](const std::string& text) -> std::string {
+    try {
+      parse_levels(text, "lv.csv");
+    } catch (const wh::Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  LevelTable ok = parse_levels("# comment\n\n" + header + "1,0.01,0,0\n2,0.02,2.87,3.0\n", "lv.csv");
+  ASSERT_EQ(ok.count(), 2);
+  EXPECT_DOUBLE_EQ(ok.at(2).rough_slope_deg, 3.0);
+  EXPECT_EQ(err("level,step\n1,0.01\n"), "lv.csv: line 1: expected the header '" + header.substr(0, header.size() - 1) + "'");
+  EXPECT_EQ(err(header + "1,0.01,x,0\n"), "lv.csv: line 2: expected a number in column 3, found 'x'");
+  EXPECT_EQ(err(header + "1,0.01,0\n"), "lv.csv: line 2: expected 4 comma-separated values, found 3");
+  EXPECT_EQ(err(header + "1,0.01,0,0\n3,0.03,1,1\n"), "lv.csv: line 3: expected level 2 (levels count up from 1 without gaps)");
+  EXPECT_EQ(err(header + "1,-0.01,0,0\n"), "lv.csv: line 2: expected a step height in [0, 10] m");
+  EXPECT_EQ(err(header), "lv.csv: expected at least one level after the header");
+  EXPECT_EQ(err("# only a comment\n"), "lv.csv: expected the header '" + header.substr(0, header.size() - 1) + "', found no data");
+  try {
+    read_levels("/nonexistent/levels.csv");
+    ADD_FAILURE();
+  } catch (const wh::Error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("/nonexistent/levels.csv: cannot open", 0), 0u);
+  }
+  // A table with fewer levels than the grid needs is a usage error that names the table.
+  try {
+    generate_grid(grid_of(Type::Flat, Direction::None, 3, 1), ok);
+    ADD_FAILURE();
+  } catch (const wh::UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("lv.csv has levels 1..2"), std::string::npos) << e.what();
+  }
+}
