@@ -1,6 +1,7 @@
 // A small, explicitly seeded random generator (xoshiro256**), identical on every platform and compiler,
 // unlike std::uniform_real_distribution whose output is implementation-defined.
 #pragma once
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -45,6 +46,11 @@ class Rng {
     double u2 = uniform();
     if (u1 < 1e-300) u1 = 1e-300;
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+  }
+  // The full generator state, for checkpoints that must resume bit-exactly.
+  std::array<uint64_t, 4> state() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+  void set_state(const std::array<uint64_t, 4>& s) {
+    for (int i = 0; i < 4; ++i) s_[i] = s[i];
   }
   // An independent child generator, for giving each environment or tile its own stream.
   Rng split(uint64_t stream) { return Rng(next_u64() ^ (stream * 0xd1b54a32d192ed03ull)); }

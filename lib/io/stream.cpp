@@ -149,6 +149,21 @@ Writer::Writer(const std::string& path, WriterOptions options) : path_(path), op
       throw UsageError("refusing to write a binary msgpack stream to a terminal: use -o FILE, a pipe, or --json");
     return;
   }
+  if (options_.direct) {
+    int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (options_.resume_at >= 0 ? 0 : O_TRUNC);
+    fd_ = ::open(path_.c_str(), flags, 0644);
+    if (fd_ < 0) throw Error(path_ + ": cannot open for writing: " + errno_text());
+    if (options_.resume_at >= 0) {
+      struct stat st;
+      if (::fstat(fd_, &st) != 0 || st.st_size < options_.resume_at)
+        throw Error(path_ + ": shorter than the " + std::to_string(options_.resume_at) +
+                    " bytes the checkpoint recorded: expected the log of the run being resumed");
+      if (::ftruncate(fd_, options_.resume_at) != 0 || ::lseek(fd_, 0, SEEK_END) < 0)
+        throw Error(path_ + ": cannot cut back to the checkpoint: " + errno_text());
+      written_ = options_.resume_at;
+    }
+    return;
+  }
   temp_path_ = path_ + ".tmp.XXXXXX";
   std::vector<char> tmpl(temp_path_.begin(), temp_path_.end());
   tmpl.push_back('\0');
@@ -166,6 +181,7 @@ Writer::~Writer() {
 void Writer::flush_buffer() {
   if (buffer_.size() == 0) return;
   write_all(fd_, buffer_.data(), buffer_.size(), path_ == "-" ? "<stdout>" : path_);
+  written_ += static_cast<long long>(buffer_.size());
   buffer_.clear();
 }
 
@@ -179,7 +195,7 @@ void Writer::write_packed(const char* data, size_t size) {
   } else {
     buffer_.write(data, size);
   }
-  if (buffer_.size() >= kFlushBytes) flush_buffer();
+  if (buffer_.size() >= kFlushBytes || options_.direct) flush_buffer();
 }
 
 void Writer::write_header(const StreamHeader& h) { write(header_map(h)); }
@@ -191,14 +207,18 @@ void Writer::write(const Map& record) {
     write_packed(bytes.data(), bytes.size());
   } else {
     record.pack_into(buffer_);
-    if (buffer_.size() >= kFlushBytes) flush_buffer();
+    if (buffer_.size() >= kFlushBytes || options_.direct) flush_buffer();
   }
 }
 
 void Writer::commit() {
   if (committed_) return;
   flush_buffer();
-  if (fd_ != STDOUT_FILENO) {
+  if (options_.direct) {
+    if (::fsync(fd_) != 0) throw Error(path_ + ": fsync failed: " + errno_text());
+    ::close(fd_);
+    fd_ = -1;
+  } else if (fd_ != STDOUT_FILENO) {
     if (::fsync(fd_) != 0) throw Error(path_ + ": fsync failed: " + errno_text());
     if (::close(fd_) != 0) {
       fd_ = -1;

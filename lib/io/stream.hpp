@@ -27,6 +27,10 @@ Map header_map(const StreamHeader& h);
 struct WriterOptions {
   bool json = false;            // JSON Lines instead of msgpack
   bool allow_terminal = false;  // tests only: permit binary to a terminal
+  // Logs of long runs: write straight to the file, one whole record per write(2), so a killed run keeps every
+  // record it finished. resume_at >= 0 reopens an existing log cut back to that many bytes (a checkpoint's).
+  bool direct = false;
+  long long resume_at = -1;
 };
 
 // Writes a stream to a file (atomically: temporary file, then rename on commit) or to stdout ("-").
@@ -42,6 +46,8 @@ class Writer {
   // Flush everything; for files, fsync and rename into place. Without commit a file output is discarded.
   void commit();
   const std::string& path() const { return path_; }
+  // Bytes of the stream written so far (direct logs: the file's length).
+  long long bytes_written() const { return written_; }
 
  private:
   void write_packed(const char* data, size_t size);
@@ -52,6 +58,7 @@ class Writer {
   WriterOptions options_;
   int fd_ = -1;
   bool committed_ = false;
+  long long written_ = 0;
   msgpack::sbuffer buffer_;
   std::string json_line_;
 };

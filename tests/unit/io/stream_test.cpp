@@ -227,3 +227,41 @@ TEST(Stream, RefusesBinaryToTerminal) {
   o.json = true;
   EXPECT_NO_THROW(Writer("-", o));
 }
+
+TEST(Stream, DirectLogKeepsFinishedRecordsAndResumesAtACheckpoint) {
+  std::string path = temp_dir() + "/log.mp";
+  long long after_two = 0;
+  {
+    WriterOptions o;
+    o.direct = true;
+    Writer w(path, o);
+    w.write_header(test_header());
+    for (int i = 0; i < 5; ++i) {
+      Map r;
+      r.put("i", i);
+      w.write(r);
+      if (i == 1) after_two = w.bytes_written();
+    }
+    // no commit: as if the program were killed here; the records are on disk all the same
+  }
+  {
+    Reader r(path, "wheely.test", 1);
+    int n = 0;
+    while (r.next()) ++n;
+    EXPECT_EQ(n, 5);
+  }
+  {
+    WriterOptions o;
+    o.direct = true;
+    o.resume_at = after_two;  // a checkpoint taken after record 1
+    Writer w(path, o);
+    Map r;
+    r.put("i", 2);
+    w.write(r);
+    w.commit();
+  }
+  Reader r(path, "wheely.test", 1);
+  std::vector<int64_t> seen;
+  while (const Fields* f = r.next()) seen.push_back(f->integer("i"));
+  EXPECT_EQ(seen, (std::vector<int64_t>{0, 1, 2}));
+}
