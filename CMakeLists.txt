@@ -12,6 +12,9 @@ endif()
 include(GNUInstallDirs)
 
 option(WHEELY_TESTS "Build the unit tests" ON)
+# AVX2/FMA (x86-64-v3, any x86 CPU since 2013) makes the float32 networks about 2.4 times faster than SSE2;
+# "native" is faster still on this machine, "" builds for any x86-64.
+set(WHEELY_MARCH "x86-64-v3" CACHE STRING "Target CPU for -march (x86-64-v3, native, or empty)")
 
 # Each missing dependency stops the configure with the Debian package that provides it.
 find_package(PkgConfig)
@@ -66,6 +69,13 @@ target_compile_definitions(wheely PUBLIC
   WHEELY_SHARE_RELATIVE="../${WHEELY_SHARE_INSTALL_DIR}"
   MSGPACK_NO_BOOST)
 target_compile_options(wheely PRIVATE ${WHEELY_WARNINGS})
+if(WHEELY_MARCH)
+  target_compile_options(wheely PUBLIC -march=${WHEELY_MARCH})
+  if(WHEELY_MARCH STREQUAL "native" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12 warns falsely inside Eigen's AVX-512 kernels.
+    target_compile_options(wheely PUBLIC -Wno-maybe-uninitialized)
+  endif()
+endif()
 set_target_properties(wheely PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB WHEELY_PROGRAMS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cmd/*.cpp)

@@ -1,0 +1,264 @@
+// The MLP: layer views into the flat parameter array, GEMM-based forward and backward over column batches.
+#include "nn/mlp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "io/error.hpp"
+#include "nn/serial.hpp"
+
+namespace wh::nn {
+
+namespace {
+
+constexpr int kMaxLayerSize = 65536;
+constexpr size_t kMaxHiddenLayers = 64;
+
+// Adds the bias to one column and applies the activation in place, fused so the column stays in cache. Written
+// with min/max rather than select, which Eigen 3.4 does not vectorise.
+template <typename Col>
+void bias_activate(Col y, const ConstVectorMap& b, Activation act) {
+  y += b.array();
+  switch (act) {
+    case Activation::elu: y = y.max(0.f) + y.min(0.f).expm1(); break;
+    case Activation::relu: y = y.max(0.f); break;
+    case Activation::tanh: y = y.tanh(); break;
+  }
+}
+
+// Multiplies a delta column by the activation's derivative, written in terms of the activation's output a.
+template <typename Col, typename ACol>
+void times_derivative(Col d, const ACol& a, Activation act) {
+  switch (act) {
+    case Activation::elu: d *= a.min(0.f) + 1.f; break;  // 1 where a > 0, exp(z) = a + 1 elsewhere
+    case Activation::relu: d *= (a > 0.f).template cast<float>(); break;
+    case Activation::tanh: d *= 1.f - a.square(); break;
+  }
+}
+
+}  // namespace
+
+std::string activation_name(Activation a) {
+  switch (a) {
+    case Activation::elu: return "elu";
+    case Activation::relu: return "relu";
+    case Activation::tanh: return "tanh";
+  }
+  return "elu";
+}
+
+Activation parse_activation(const std::string& name, const std::string& context) {
+  if (name == "elu") return Activation::elu;
+  if (name == "relu") return Activation::relu;
+  if (name == "tanh") return Activation::tanh;
+  throw UsageError(context + ": unknown activation '" + name + "' (expected elu, relu or tanh)");
+}
+
+size_t MlpSpec::param_count() const {
+  size_t n = 0;
+  int prev = inputs;
+  for (int h : hidden) {
+    n += static_cast<size_t>(prev) * static_cast<size_t>(h) + static_cast<size_t>(h);
+    prev = h;
+  }
+  n += static_cast<size_t>(prev) * static_cast<size_t>(outputs) + static_cast<size_t>(outputs);
+  return n;
+}
+
+void MlpSpec::validate(const std::string& context) const {
+  auto check = [&](int v, const std::string& what) {
+    if (v < 1 || v > kMaxLayerSize)
+      throw UsageError(context + ": " + what + " " + std::to_string(v) + " out of range (expected 1 to 65536)");
+  };
+  check(inputs, "input size");
+  check(outputs, "output size");
+  if (hidden.size() > kMaxHiddenLayers) throw UsageError(context + ": more than 64 hidden layers");
+  for (int h : hidden) check(h, "hidden size");
+}
+
+void set_threads(int threads) {
+  if (threads < 1) throw UsageError("threads: expected at least 1, got " + std::to_string(threads));
+  Eigen::setNbThreads(threads);
+}
+
+int threads() { return Eigen::nbThreads(); }
+
+Mlp::Mlp(MlpSpec spec) : spec_(std::move(spec)) {
+  spec_.validate("mlp");
+  build_layers();
+  own_params_ = Vector::Zero(static_cast<Eigen::Index>(param_count_));
+  own_grads_ = Vector::Zero(static_cast<Eigen::Index>(param_count_));
+  params_ = own_params_.data();
+  grads_ = own_grads_.data();
+}
+
+Mlp::Mlp(MlpSpec spec, float* params, float* grads) : spec_(std::move(spec)), params_(params), grads_(grads) {
+  spec_.validate("mlp");
+  build_layers();
+}
+
+void Mlp::build_layers() {
+  layers_.clear();
+  size_t offset = 0;
+  int prev = spec_.inputs;
+  max_width_ = spec_.inputs;
+  auto add = [&](int out) {
+    Layer l;
+    l.in = prev;
+    l.out = out;
+    l.w_offset = offset;
+    offset += static_cast<size_t>(prev) * static_cast<size_t>(out);
+    l.b_offset = offset;
+    offset += static_cast<size_t>(out);
+    layers_.push_back(l);
+    max_width_ = std::max(max_width_, out);
+    prev = out;
+  };
+  for (int h : spec_.hidden) add(h);
+  add(spec_.outputs);
+  param_count_ = offset;
+}
+
+MatrixMap Mlp::weight(int l) {
+  const Layer& L = layers_[static_cast<size_t>(l)];
+  return MatrixMap(params_ + L.w_offset, L.out, L.in);
+}
+ConstMatrixMap Mlp::weight(int l) const {
+  const Layer& L = layers_[static_cast<size_t>(l)];
+  return ConstMatrixMap(params_ + L.w_offset, L.out, L.in);
+}
+VectorMap Mlp::bias(int l) {
+  const Layer& L = layers_[static_cast<size_t>(l)];
+  return VectorMap(params_ + L.b_offset, L.out);
+}
+ConstVectorMap Mlp::bias(int l) const {
+  const Layer& L = layers_[static_cast<size_t>(l)];
+  return ConstVectorMap(params_ + L.b_offset, L.out);
+}
+MatrixMap Mlp::weight_grad(int l) {
+  const Layer& L = layers_[static_cast<size_t>(l)];
+  return MatrixMap(grads_ + L.w_offset, L.out, L.in);
+}
+VectorMap Mlp::bias_grad(int l) {
+  const Layer& L = layers_[static_cast<size_t>(l)];
+  return VectorMap(grads_ + L.b_offset, L.out);
+}
+
+void Mlp::init(Rng& rng) {
+  for (const Layer& L : layers_) {
+    const double bound = 1.0 / std::sqrt(static_cast<double>(L.in));
+    float* w = params_ + L.w_offset;
+    for (size_t i = 0; i < static_cast<size_t>(L.in) * static_cast<size_t>(L.out); ++i)
+      w[i] = static_cast<float>(rng.uniform(-bound, bound));
+    float* b = params_ + L.b_offset;
+    for (int i = 0; i < L.out; ++i) b[i] = static_cast<float>(rng.uniform(-bound, bound));
+  }
+}
+
+void Mlp::reserve(int max_batch) {
+  if (max_batch <= capacity_) return;
+  const Eigen::Index cap = max_batch;
+  input_.resize(spec_.inputs * cap);
+  acts_.resize(layers_.size());
+  for (size_t l = 0; l < layers_.size(); ++l) acts_[l].resize(layers_[l].out * cap);
+  delta_a_.resize(max_width_ * cap);
+  delta_b_.resize(max_width_ * cap);
+  capacity_ = max_batch;
+}
+
+ConstMatrixMap Mlp::forward(const ConstMatrixRef& x) {
+  if (x.rows() != spec_.inputs)
+    throw Error("mlp forward: expected " + std::to_string(spec_.inputs) + " input rows, got " + std::to_string(x.rows()));
+  const int batch = static_cast<int>(x.cols());
+  reserve(batch);
+  batch_ = batch;
+  MatrixMap in(input_.data(), spec_.inputs, batch);
+  in = x;
+  const float* prev = input_.data();
+  const int last = layer_count() - 1;
+  for (int l = 0; l <= last; ++l) {
+    const Layer& L = layers_[static_cast<size_t>(l)];
+    ConstMatrixMap X(prev, L.in, batch);
+    MatrixMap Y(acts_[static_cast<size_t>(l)].data(), L.out, batch);
+    Y.noalias() = weight(l) * X;
+    const ConstVectorMap b = std::as_const(*this).bias(l);
+    if (l < last) {
+      for (Eigen::Index j = 0; j < batch; ++j) bias_activate(Y.col(j).array(), b, spec_.activation);
+    } else {
+      Y.colwise() += b;
+    }
+    prev = Y.data();
+  }
+  return ConstMatrixMap(acts_.back().data(), spec_.outputs, batch);
+}
+
+ConstMatrixMap Mlp::backward(const ConstMatrixRef& grad_out, bool want_input_grad) {
+  if (grad_out.rows() != spec_.outputs || grad_out.cols() != batch_)
+    throw Error("mlp backward: expected a gradient of " + std::to_string(spec_.outputs) + " x " + std::to_string(batch_) +
+                " (the last forward), got " + std::to_string(grad_out.rows()) + " x " + std::to_string(grad_out.cols()));
+  const int batch = batch_;
+  float* cur = delta_a_.data();
+  float* other = delta_b_.data();
+  MatrixMap(cur, spec_.outputs, batch) = grad_out;
+  for (int l = layer_count() - 1; l >= 0; --l) {
+    const Layer& L = layers_[static_cast<size_t>(l)];
+    ConstMatrixMap D(cur, L.out, batch);
+    ConstMatrixMap X(l == 0 ? input_.data() : acts_[static_cast<size_t>(l - 1)].data(), L.in, batch);
+    weight_grad(l).noalias() = D * X.transpose();
+    VectorMap db = bias_grad(l);
+    db.setZero();
+    for (Eigen::Index j = 0; j < batch; ++j) db += D.col(j);
+    if (l == 0 && !want_input_grad) break;
+    MatrixMap P(other, L.in, batch);
+    P.noalias() = weight(l).transpose() * D;
+    if (l > 0) {
+      for (Eigen::Index j = 0; j < batch; ++j) times_derivative(P.col(j).array(), X.col(j).array(), spec_.activation);
+    }
+    std::swap(cur, other);
+  }
+  if (!want_input_grad) return ConstMatrixMap(nullptr, 0, 0);
+  return ConstMatrixMap(cur, spec_.inputs, batch);
+}
+
+io::Map Mlp::to_map() const {
+  io::Map m;
+  m.put("inputs", spec_.inputs);
+  m.put("hidden", spec_.hidden);
+  m.put("outputs", spec_.outputs);
+  m.put("activation", activation_name(spec_.activation));
+  m.put("params", std::vector<float>(params_, params_ + param_count_));
+  return m;
+}
+
+MlpSpec Mlp::spec_from_fields(const io::Fields& f) {
+  MlpSpec s;
+  s.inputs = read_size(f, "inputs", kMaxLayerSize);
+  s.outputs = read_size(f, "outputs", kMaxLayerSize);
+  s.hidden = read_sizes(f, "hidden", kMaxLayerSize, kMaxHiddenLayers);
+  const std::string act = f.string("activation");
+  if (act == "elu") {
+    s.activation = Activation::elu;
+  } else if (act == "relu") {
+    s.activation = Activation::relu;
+  } else if (act == "tanh") {
+    s.activation = Activation::tanh;
+  } else {
+    f.fail("activation", "elu, relu or tanh");
+  }
+  return s;
+}
+
+void Mlp::load(const io::Fields& f) {
+  const MlpSpec s = spec_from_fields(f);
+  if (!(s == spec_)) f.fail("inputs", "a network of the shape this one was built with");
+  read_floats_into(f, "params", params_, param_count_);
+}
+
+Mlp Mlp::from_fields(const io::Fields& f) {
+  Mlp m(spec_from_fields(f));
+  read_floats_into(f, "params", m.params_, m.param_count_);
+  return m;
+}
+
+}  // namespace wh::nn

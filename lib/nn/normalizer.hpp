@@ -1,0 +1,50 @@
+// Running observation normalisation: per-feature mean and variance over every sample seen (Chan et al.'s parallel
+// merge of batch statistics, in double), applied as clip((x - mean) / (std + eps), -clip, clip) in float32.
+#pragma once
+#include <cstdint>
+
+#include "io/record.hpp"
+#include "nn/mlp.hpp"
+
+namespace wh::nn {
+
+struct NormalizerConfig {
+  double eps = 1e-2;   // added to the standard deviation (rsl_rl's empirical normaliser uses 1e-2)
+  double clip = 5.0;   // bound on the normalised value
+};
+
+class RunningNormalizer {
+ public:
+  RunningNormalizer() = default;
+  explicit RunningNormalizer(int dim, NormalizerConfig config = {});
+
+  int dim() const { return static_cast<int>(mean_.size()); }
+  double count() const { return count_; }
+  const Eigen::VectorXd& mean() const { return mean_; }
+  // Population variance (sum of squared deviations / count); zero before any sample.
+  Eigen::VectorXd variance() const;
+  const NormalizerConfig& config() const { return config_; }
+
+  // Folds in a batch (dim x B), one sample per column; allocation-free.
+  void update(const ConstMatrixRef& batch);
+  // Folds in statistics gathered elsewhere (another thread's or process's), as if their samples came next.
+  void merge(const RunningNormalizer& other);
+  // out = clip((x - mean) / (std + eps)); out may be x itself. Allocation-free.
+  void normalize(const ConstMatrixRef& x, Eigen::Ref<Matrix> out) const;
+
+  // dim, count, mean and m2 (sums of squared deviations: variance = m2 / count), float64 so a resume is exact;
+  // eps, clip.
+  io::Map to_map() const;
+  static RunningNormalizer from_fields(const io::Fields& f);
+
+ private:
+  void refresh();  // recomputes the float32 shift and scale used by normalize
+
+  NormalizerConfig config_;
+  double count_ = 0;
+  Eigen::VectorXd mean_, m2_;
+  Eigen::VectorXd batch_mean_, batch_m2_;
+  Vector shift_, scale_;
+};
+
+}  // namespace wh::nn

@@ -1,0 +1,111 @@
+// The actor-critic: two MLPs and the std vector viewing one parameter array.
+#include "rl/actor_critic.hpp"
+
+#include <cmath>
+
+#include "io/error.hpp"
+#include "nn/serial.hpp"
+#include "rl/gaussian.hpp"
+
+namespace wh::rl {
+
+void ActorCriticSpec::validate(const std::string& context) const {
+  actor_spec().validate(context + ": actor");
+  critic_spec().validate(context + ": critic");
+  if (critic_obs_dim < 0) throw UsageError(context + ": critic observation size must be 0 (shared) or positive");
+  if (!(init_std > 0.f) || !std::isfinite(init_std)) throw UsageError(context + ": init_std must be positive");
+}
+
+ActorCritic::ActorCritic(const ActorCriticSpec& spec) : spec_(spec) {
+  spec_.validate("actor-critic");
+  const size_t n = spec_.actor_spec().param_count() + spec_.critic_spec().param_count() +
+                   static_cast<size_t>(spec_.action_dim);
+  params_ = nn::Vector::Zero(static_cast<Eigen::Index>(n));
+  grads_ = nn::Vector::Zero(static_cast<Eigen::Index>(n));
+  bind();
+}
+
+ActorCritic::ActorCritic(const ActorCriticSpec& spec, Rng& rng) : ActorCritic(spec) {
+  actor_.init(rng);
+  critic_.init(rng);
+  std().setConstant(spec_.init_std);
+}
+
+void ActorCritic::bind() {
+  actor_ = nn::Mlp(spec_.actor_spec(), params_.data(), grads_.data());
+  critic_ = nn::Mlp(spec_.critic_spec(), params_.data() + actor_.param_count(), grads_.data() + actor_.param_count());
+}
+
+nn::VectorMap ActorCritic::std() { return nn::VectorMap(params_.data() + std_offset(), spec_.action_dim); }
+nn::ConstVectorMap ActorCritic::std() const { return nn::ConstVectorMap(params_.data() + std_offset(), spec_.action_dim); }
+nn::VectorMap ActorCritic::std_grad() { return nn::VectorMap(grads_.data() + std_offset(), spec_.action_dim); }
+
+void ActorCritic::copy_params_from(const ActorCritic& other) {
+  if (other.params_.size() != params_.size() || !(other.spec_.actor_spec() == spec_.actor_spec()) ||
+      !(other.spec_.critic_spec() == spec_.critic_spec()))
+    throw Error("actor-critic: cannot copy parameters between networks of different shapes");
+  params_ = other.params_;
+}
+
+void ActorCritic::reserve(int max_batch) {
+  actor_.reserve(max_batch);
+  critic_.reserve(max_batch);
+}
+
+void ActorCritic::act(const nn::ConstMatrixRef& obs, const nn::ConstMatrixRef& critic_obs, Rng& rng,
+                      Eigen::Ref<nn::Matrix> actions, Eigen::Ref<nn::Matrix> means, Eigen::Ref<nn::RowVector> log_probs,
+                      Eigen::Ref<nn::RowVector> values) {
+  const Eigen::Index batch = obs.cols();
+  const int d = spec_.action_dim;
+  if (critic_obs.cols() != batch || actions.rows() != d || actions.cols() != batch || means.rows() != d ||
+      means.cols() != batch || log_probs.cols() != batch || values.cols() != batch)
+    throw Error("actor-critic act: output shapes do not match the batch of " + std::to_string(batch));
+  means = actor_.forward(obs);
+  values = critic_.forward(critic_obs);
+  const float* sigma = params_.data() + std_offset();
+  for (Eigen::Index j = 0; j < batch; ++j) {
+    for (int i = 0; i < d; ++i) actions(i, j) = means(i, j) + sigma[i] * static_cast<float>(rng.normal());
+    log_probs[j] = gaussian_log_prob(&actions(0, j), &means(0, j), sigma, d);
+  }
+}
+
+io::Map ActorCritic::to_map() const {
+  io::Map m;
+  m.put("obs_dim", spec_.obs_dim);
+  m.put("critic_obs_dim", spec_.critic_obs_dim);
+  m.put("action_dim", spec_.action_dim);
+  m.put("actor", actor_.to_map());
+  m.put("critic", critic_.to_map());
+  const float* s = params_.data() + std_offset();
+  m.put("std", std::vector<float>(s, s + spec_.action_dim));
+  return m;
+}
+
+ActorCritic ActorCritic::from_fields(const io::Fields& f) {
+  ActorCriticSpec spec;
+  spec.obs_dim = nn::read_size(f, "obs_dim", 65536);
+  const int64_t cod = f.integer("critic_obs_dim");
+  if (cod < 0 || cod > 65536) f.fail("critic_obs_dim", "an integer from 0 (shared) to 65536");
+  spec.critic_obs_dim = static_cast<int>(cod);
+  spec.action_dim = nn::read_size(f, "action_dim", 65536);
+  const io::Fields af = f.map("actor");
+  const io::Fields cf = f.map("critic");
+  const nn::MlpSpec as = nn::Mlp::spec_from_fields(af);
+  const nn::MlpSpec cs = nn::Mlp::spec_from_fields(cf);
+  if (as.inputs != spec.obs_dim || as.outputs != spec.action_dim)
+    af.fail("inputs", "obs_dim inputs and action_dim outputs");
+  if (cs.inputs != spec.critic_inputs() || cs.outputs != 1) cf.fail("inputs", "the critic's observation size and 1 output");
+  if (cs.activation != as.activation) cf.fail("activation", "the actor's activation");
+  spec.actor_hidden = as.hidden;
+  spec.critic_hidden = cs.hidden;
+  spec.activation = as.activation;
+  ActorCritic ac(spec);
+  ac.actor_.load(af);
+  ac.critic_.load(cf);
+  nn::read_floats_into(f, "std", ac.params_.data() + ac.std_offset(), static_cast<size_t>(spec.action_dim));
+  for (int i = 0; i < spec.action_dim; ++i)
+    if (!(ac.std()[i] > 0.f)) f.fail("std", "positive standard deviations");
+  return ac;
+}
+
+}  // namespace wh::rl

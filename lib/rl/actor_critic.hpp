@@ -1,0 +1,82 @@
+// rsl_rl's ActorCritic: a Gaussian actor (MLP mean, a learned state-independent standard deviation, the std itself
+// rather than its log) and a separate critic MLP, all parameters in one flat array: [actor | critic | std].
+#pragma once
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "io/record.hpp"
+#include "nn/mlp.hpp"
+
+namespace wh::rl {
+
+struct ActorCriticSpec {
+  int obs_dim = 0;
+  int critic_obs_dim = 0;  // 0: the critic sees the actor's observations
+  int action_dim = 0;
+  std::vector<int> actor_hidden{512, 256, 128};
+  std::vector<int> critic_hidden{512, 256, 128};
+  nn::Activation activation = nn::Activation::elu;
+  float init_std = 1.0f;
+
+  int critic_inputs() const { return critic_obs_dim > 0 ? critic_obs_dim : obs_dim; }
+  nn::MlpSpec actor_spec() const { return {obs_dim, actor_hidden, action_dim, activation}; }
+  nn::MlpSpec critic_spec() const { return {critic_inputs(), critic_hidden, 1, activation}; }
+  // Throws wh::UsageError naming `context` for a bad size or a non-positive init_std.
+  void validate(const std::string& context) const;
+};
+
+class ActorCritic {
+ public:
+  // Initialises the actor, then the critic, with PyTorch's default Linear init from rng; std = init_std.
+  ActorCritic(const ActorCriticSpec& spec, Rng& rng);
+  ActorCritic(ActorCritic&&) = default;
+  ActorCritic& operator=(ActorCritic&&) = default;
+  ActorCritic(const ActorCritic&) = delete;
+  ActorCritic& operator=(const ActorCritic&) = delete;
+
+  const ActorCriticSpec& spec() const { return spec_; }
+  nn::Mlp& actor() { return actor_; }
+  nn::Mlp& critic() { return critic_; }
+  const nn::Mlp& actor() const { return actor_; }
+  const nn::Mlp& critic() const { return critic_; }
+  nn::VectorMap std();
+  nn::ConstVectorMap std() const;
+  nn::VectorMap std_grad();
+
+  float* params() { return params_.data(); }
+  const float* params() const { return params_.data(); }
+  float* grads() { return grads_.data(); }
+  size_t param_count() const { return static_cast<size_t>(params_.size()); }
+  size_t critic_offset() const { return actor_.param_count(); }
+  size_t std_offset() const { return actor_.param_count() + critic_.param_count(); }
+  // Copies another network's parameters (same spec), e.g. into an inference copy.
+  void copy_params_from(const ActorCritic& other);
+
+  // Sizes both networks' work buffers for batches of up to max_batch samples.
+  void reserve(int max_batch);
+
+  // A rollout step over B environments: means = actor(obs), actions = means + std * N(0, 1) drawn from rng sample by
+  // sample, dimension by dimension; log-probabilities of those actions, values = critic(critic_obs).
+  void act(const nn::ConstMatrixRef& obs, const nn::ConstMatrixRef& critic_obs, Rng& rng, Eigen::Ref<nn::Matrix> actions,
+           Eigen::Ref<nn::Matrix> means, Eigen::Ref<nn::RowVector> log_probs, Eigen::Ref<nn::RowVector> values);
+  // The deterministic policy: action means (action_dim x B), valid until the next actor forward.
+  nn::ConstMatrixMap act_inference(const nn::ConstMatrixRef& obs) { return actor_.forward(obs); }
+  // Values (1 x B), valid until the next critic forward.
+  nn::ConstMatrixMap evaluate(const nn::ConstMatrixRef& critic_obs) { return critic_.forward(critic_obs); }
+
+  // {obs_dim, critic_obs_dim, action_dim, actor: network, critic: network, std: float32 array}.
+  io::Map to_map() const;
+  static ActorCritic from_fields(const io::Fields& f);
+
+ private:
+  ActorCritic(const ActorCriticSpec& spec);
+  void bind();
+
+  ActorCriticSpec spec_;
+  nn::Vector params_, grads_;
+  nn::Mlp actor_, critic_;
+};
+
+}  // namespace wh::rl

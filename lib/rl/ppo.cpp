@@ -1,0 +1,216 @@
+// The PPO update: gather, forward, per-sample loss gradients, backward, clip, Adam; sums in sample order.
+#include "rl/ppo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "io/error.hpp"
+#include "rl/gaussian.hpp"
+
+namespace wh::rl {
+
+namespace {
+
+// Gradient of torch.maximum(a, b) with respect to its two inputs: split evenly on a tie.
+LossTerm max_term(float a, float da, float b, float db) {
+  if (a > b) return {a, da};
+  if (b > a) return {b, db};
+  return {a, 0.5f * (da + db)};
+}
+
+}  // namespace
+
+void PpoConfig::validate(const std::string& context) const {
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) throw UsageError(context + ": " + what);
+  };
+  need(steps_per_env >= 1, "steps_per_env must be at least 1");
+  need(epochs >= 1, "epochs must be at least 1");
+  need(minibatches >= 1, "minibatches must be at least 1");
+  need(gamma >= 0 && gamma <= 1, "gamma must be in [0, 1]");
+  need(lambda >= 0 && lambda <= 1, "lambda must be in [0, 1]");
+  need(clip > 0 && clip < 1, "clip must be in (0, 1)");
+  need(value_coef >= 0 && std::isfinite(value_coef), "value_coef must be non-negative");
+  need(std::isfinite(entropy_coef), "entropy_coef must be finite");
+  need(learning_rate > 0 && std::isfinite(learning_rate), "learning_rate must be positive");
+  need(desired_kl > 0 && std::isfinite(desired_kl), "desired_kl must be positive");
+  need(lr_min > 0 && lr_max >= lr_min && std::isfinite(lr_max), "lr_min and lr_max must satisfy 0 < lr_min <= lr_max");
+  need(lr_factor > 1 && std::isfinite(lr_factor), "lr_factor must be above 1");
+  need(max_grad_norm > 0 && std::isfinite(max_grad_norm), "max_grad_norm must be positive");
+  need(min_std > 0 && min_std < 1, "min_std must be in (0, 1)");
+}
+
+io::Map PpoConfig::to_map() const {
+  io::Map m;
+  m.put("steps_per_env", steps_per_env).put("epochs", epochs).put("minibatches", minibatches);
+  m.put("gamma", gamma).put("lambda", lambda).put("clip", clip).put("value_coef", value_coef);
+  m.put("clipped_value_loss", clipped_value_loss).put("entropy_coef", entropy_coef);
+  m.put("learning_rate", learning_rate).put("adaptive_lr", adaptive_lr).put("desired_kl", desired_kl);
+  m.put("lr_min", lr_min).put("lr_max", lr_max).put("lr_factor", lr_factor);
+  m.put("max_grad_norm", max_grad_norm).put("min_std", min_std);
+  return m;
+}
+
+LossTerm surrogate_term(float ratio, float advantage, float clip) {
+  const float lo = 1.f - clip, hi = 1.f + clip;
+  const float clipped = std::clamp(ratio, lo, hi);
+  const float inside = (ratio >= lo && ratio <= hi) ? 1.f : 0.f;
+  return max_term(-advantage * ratio, -advantage, -advantage * clipped, -advantage * inside);
+}
+
+LossTerm value_term(float value, float old_value, float ret, float clip, bool clipped) {
+  const float du = value - ret;
+  if (!clipped) return {du * du, 2.f * du};
+  const float change = value - old_value;
+  const float vc = old_value + std::clamp(change, -clip, clip);
+  const float inside = (change >= -clip && change <= clip) ? 1.f : 0.f;
+  const float dc = vc - ret;
+  return max_term(du * du, 2.f * du, dc * dc, 2.f * dc * inside);
+}
+
+double adapt_learning_rate(double lr, double kl, const PpoConfig& c) {
+  if (kl > c.desired_kl * 2.0) return std::max(c.lr_min, lr / c.lr_factor);
+  if (kl < c.desired_kl / 2.0 && kl > 0.0) return std::min(c.lr_max, lr * c.lr_factor);
+  return lr;
+}
+
+io::Map PpoStats::to_map() const {
+  io::Map m;
+  m.put("surrogate_loss", surrogate_loss).put("value_loss", value_loss).put("entropy", entropy).put("kl", kl);
+  m.put("clip_fraction", clip_fraction).put("grad_norm", grad_norm).put("learning_rate", learning_rate);
+  m.put("updates", updates);
+  return m;
+}
+
+Ppo::Ppo(const PpoConfig& config, ActorCritic& ac, int batch_size)
+    : config_(config), ac_(ac), batch_size_(batch_size), lr_(config.learning_rate), adam_(ac.param_count()) {
+  config_.validate("ppo");
+  if (batch_size < config_.minibatches)
+    throw UsageError("ppo: a batch of " + std::to_string(batch_size) + " samples cannot make " +
+                     std::to_string(config_.minibatches) + " minibatches");
+  minibatch_size_ = batch_size / config_.minibatches;
+  perm_.resize(static_cast<size_t>(minibatch_size_) * static_cast<size_t>(config_.minibatches));
+  const ActorCriticSpec& s = ac_.spec();
+  mb_.resize(minibatch_size_, s.obs_dim, s.critic_obs_dim, s.action_dim);
+  dmean_.resize(s.action_dim, minibatch_size_);
+  dvalue_.resize(minibatch_size_);
+  dstd_.resize(s.action_dim);
+  log_std_.resize(s.action_dim);
+  inv_var_.resize(s.action_dim);
+  ac_.reserve(minibatch_size_);
+}
+
+LossStats Ppo::compute_gradient(const Minibatch& mb) {
+  const int m = mb.size();
+  const int d = ac_.spec().action_dim;
+  if (m < 1 || m > dmean_.cols() || mb.actions.rows() != d)
+    throw Error("ppo: minibatch of " + std::to_string(m) + " samples does not fit the update's buffers");
+  const nn::ConstMatrixMap mu = ac_.actor().forward(mb.obs);
+  const nn::ConstMatrixMap value = ac_.critic().forward(mb.critic_input());
+  const nn::ConstVectorMap sigma = std::as_const(ac_).std();
+  for (int i = 0; i < d; ++i) {
+    log_std_[i] = std::log(sigma[i]);
+    inv_var_[i] = 1.f / (sigma[i] * sigma[i]);
+  }
+  const float clip = static_cast<float>(config_.clip);
+  const float inv_m = 1.f / static_cast<float>(m);
+  const float value_scale = static_cast<float>(config_.value_coef) * inv_m;
+  const float log_c = static_cast<float>(kLogSqrt2Pi);
+  LossStats st;
+  dstd_.setZero();
+  for (int j = 0; j < m; ++j) {
+    float logp = 0.f;
+    for (int i = 0; i < d; ++i) {
+      const float diff = mb.actions(i, j) - mu(i, j);
+      logp += -(diff * diff) / (2.f * sigma[i] * sigma[i]) - log_std_[i] - log_c;
+    }
+    const float ratio = std::exp(logp - mb.old_log_probs[j]);
+    const LossTerm s = surrogate_term(ratio, mb.advantages[j], clip);
+    st.surrogate += s.loss;
+    if (std::fabs(ratio - 1.f) > clip) st.clip_fraction += 1;
+    // d(loss)/d(log p) = d(loss)/d(ratio) * ratio, then through log p to the mean and the std.
+    const float g = s.grad * ratio * inv_m;
+    for (int i = 0; i < d; ++i) {
+      const float diff = mb.actions(i, j) - mu(i, j);
+      dmean_(i, j) = g * diff * inv_var_[i];
+      dstd_[i] += static_cast<double>(g * (diff * diff * inv_var_[i] - 1.f) / sigma[i]);
+    }
+    const LossTerm v = value_term(value(0, j), mb.old_values[j], mb.returns[j], clip, config_.clipped_value_loss);
+    st.value += v.loss;
+    dvalue_[j] = v.grad * value_scale;
+    st.kl += gaussian_kl(&mb.old_means(0, j), &mb.old_stds(0, j), mu.data() + static_cast<Eigen::Index>(j) * d, sigma.data(), d);
+  }
+  st.entropy = gaussian_entropy(sigma.data(), d);
+  st.surrogate /= m;
+  st.value /= m;
+  st.kl /= m;
+  st.clip_fraction /= m;
+  ac_.actor().backward(dmean_.leftCols(m));
+  ac_.critic().backward(dvalue_.leftCols(m));
+  nn::VectorMap gstd = ac_.std_grad();
+  const double ent = config_.entropy_coef;
+  for (int i = 0; i < d; ++i) gstd[i] = static_cast<float>(dstd_[i] - ent / static_cast<double>(sigma[i]));
+  return st;
+}
+
+PpoStats Ppo::update(RolloutStorage& storage, Rng& rng) {
+  if (storage.size() != batch_size_)
+    throw Error("ppo update: storage holds " + std::to_string(storage.size()) + " samples, the update was sized for " +
+                std::to_string(batch_size_));
+  // One shuffle for all epochs, as rsl_rl v1.0.2's minibatch generator (Fisher-Yates from the top).
+  const int used = static_cast<int>(perm_.size());
+  for (int i = 0; i < used; ++i) perm_[static_cast<size_t>(i)] = i;
+  for (int i = used - 1; i > 0; --i) {
+    const auto j = static_cast<size_t>(rng.below(static_cast<uint64_t>(i) + 1));
+    std::swap(perm_[static_cast<size_t>(i)], perm_[j]);
+  }
+  PpoStats out;
+  const size_t n = ac_.param_count();
+  const float min_std = static_cast<float>(config_.min_std);
+  for (int e = 0; e < config_.epochs; ++e) {
+    for (int b = 0; b < config_.minibatches; ++b) {
+      storage.gather(perm_.data() + static_cast<size_t>(b) * static_cast<size_t>(minibatch_size_), minibatch_size_, mb_);
+      const LossStats st = compute_gradient(mb_);
+      if (!std::isfinite(st.surrogate) || !std::isfinite(st.value) || !std::isfinite(st.kl))
+        throw Error("ppo update: non-finite loss at epoch " + std::to_string(e) + ", minibatch " + std::to_string(b) +
+                    " (learning rate " + std::to_string(lr_) + ")");
+      if (config_.adaptive_lr) lr_ = adapt_learning_rate(lr_, st.kl, config_);
+      out.grad_norm += nn::clip_grad_norm(ac_.grads(), n, config_.max_grad_norm);
+      adam_.step(ac_.params(), ac_.grads(), lr_);
+      nn::VectorMap sigma = ac_.std();
+      sigma = sigma.cwiseMax(min_std);
+      out.surrogate_loss += st.surrogate;
+      out.value_loss += st.value;
+      out.entropy += st.entropy;
+      out.kl += st.kl;
+      out.clip_fraction += st.clip_fraction;
+      ++out.updates;
+    }
+  }
+  const double k = out.updates;
+  out.surrogate_loss /= k;
+  out.value_loss /= k;
+  out.entropy /= k;
+  out.kl /= k;
+  out.clip_fraction /= k;
+  out.grad_norm /= k;
+  out.learning_rate = lr_;
+  return out;
+}
+
+io::Map Ppo::state_to_map() const {
+  io::Map m;
+  m.put("learning_rate", lr_);
+  m.put("adam", adam_.to_map());
+  return m;
+}
+
+void Ppo::load_state(const io::Fields& f) {
+  const double lr = f.number("learning_rate");
+  if (!(lr > 0)) f.fail("learning_rate", "a positive number");
+  adam_.load(f.map("adam"));
+  lr_ = lr;
+}
+
+}  // namespace wh::rl

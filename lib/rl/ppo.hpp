@@ -1,0 +1,110 @@
+// rsl_rl v1.0.2's PPO update: E epochs over the same M shuffled minibatches, clipped surrogate, clipped value loss,
+// entropy bonus, one Adam over [actor | critic | std] with global gradient-norm clipping, and the adaptive learning
+// rate on the Gaussian KL, checked on every minibatch before its step.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "io/record.hpp"
+#include "nn/adam.hpp"
+#include "rl/actor_critic.hpp"
+#include "rl/storage.hpp"
+
+namespace wh::rl {
+
+// rsl_rl / legged_gym defaults.
+struct PpoConfig {
+  int steps_per_env = 24;          // rollout length per environment and iteration
+  int epochs = 5;
+  int minibatches = 4;
+  double gamma = 0.99;
+  double lambda = 0.95;
+  double clip = 0.2;               // ratio clip, and the value clip
+  double value_coef = 1.0;
+  bool clipped_value_loss = true;
+  double entropy_coef = 0.01;
+  double learning_rate = 1e-3;     // initial; adapted when adaptive_lr
+  bool adaptive_lr = true;         // rsl_rl's schedule "adaptive"
+  double desired_kl = 0.01;
+  double lr_min = 1e-5;
+  double lr_max = 1e-2;
+  double lr_factor = 1.5;
+  double max_grad_norm = 1.0;
+  double min_std = 1e-6;           // floor on the std after each step: keeps log(std) finite (not in rsl_rl)
+
+  // Throws wh::UsageError naming `context` and the setting for an out-of-range value.
+  void validate(const std::string& context) const;
+  io::Map to_map() const;
+};
+
+// One loss term and its derivative with respect to its argument (ratio or value). Where torch.max ties, the
+// gradient is split evenly between the branches, and clamp passes gradient on its closed interval, as in PyTorch.
+struct LossTerm {
+  float loss = 0.f;
+  float grad = 0.f;
+};
+// max(-A r, -A clip(r, 1 - c, 1 + c)).
+LossTerm surrogate_term(float ratio, float advantage, float clip);
+// max((V - R)^2, (V_old + clip(V - V_old, -c, c) - R)^2), or (R - V)^2 when not clipped.
+LossTerm value_term(float value, float old_value, float ret, float clip, bool clipped);
+// rsl_rl's rule: lr / factor (not below lr_min) when kl > 2 desired; lr * factor (not above lr_max) when
+// 0 < kl < desired / 2; otherwise unchanged.
+double adapt_learning_rate(double lr, double kl, const PpoConfig& config);
+
+// Means over one minibatch.
+struct LossStats {
+  double surrogate = 0;      // mean clipped surrogate
+  double value = 0;          // mean (clipped) value loss
+  double entropy = 0;        // mean entropy
+  double kl = 0;             // mean KL(old || current)
+  double clip_fraction = 0;  // share of samples with |ratio - 1| > clip
+};
+
+// Means over all minibatch updates of one PPO update.
+struct PpoStats {
+  double surrogate_loss = 0, value_loss = 0, entropy = 0, kl = 0, clip_fraction = 0;
+  double grad_norm = 0;      // before clipping
+  double learning_rate = 0;  // after the update
+  int updates = 0;
+  io::Map to_map() const;
+};
+
+class Ppo {
+ public:
+  // batch_size: steps_per_env x envs, the storage's size; minibatches of batch_size / minibatches samples.
+  Ppo(const PpoConfig& config, ActorCritic& ac, int batch_size);
+
+  const PpoConfig& config() const { return config_; }
+  int minibatch_size() const { return minibatch_size_; }
+  double learning_rate() const { return lr_; }
+  void set_learning_rate(double lr) { lr_ = lr; }
+  nn::Adam& optimizer() { return adam_; }
+
+  // The whole update from a storage whose returns are computed. The shuffle draws from rng.
+  PpoStats update(RolloutStorage& storage, Rng& rng);
+  // Forward over mb, the loss terms, and the gradient of surrogate + value_coef value - entropy_coef entropy written
+  // into the actor-critic's grads(); no step.
+  LossStats compute_gradient(const Minibatch& mb);
+
+  // Learning rate and optimiser state, for checkpoints.
+  io::Map state_to_map() const;
+  void load_state(const io::Fields& f);
+
+ private:
+  PpoConfig config_;
+  ActorCritic& ac_;
+  int batch_size_ = 0;
+  int minibatch_size_ = 0;
+  double lr_ = 0;
+  nn::Adam adam_;
+  std::vector<int32_t> perm_;
+  Minibatch mb_;
+  nn::Matrix dmean_;
+  nn::RowVector dvalue_;
+  Eigen::VectorXd dstd_;
+  nn::Vector log_std_, inv_var_;
+};
+
+}  // namespace wh::rl

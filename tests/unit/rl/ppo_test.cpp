@@ -1,0 +1,372 @@
+// PPO's pieces on fixed numbers (Gaussian formulas, KL, surrogate and value terms, the adaptive rule), the whole
+// minibatch gradient against finite differences of an independent double-precision loss, determinism and resume.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <msgpack.hpp>
+
+#include "../nn/reference_mlp.hpp"
+#include "core/rng.hpp"
+#include "io/error.hpp"
+#include "rl/actor_critic.hpp"
+#include "rl/gaussian.hpp"
+#include "rl/ppo.hpp"
+#include "rl/storage.hpp"
+
+using namespace wh;
+using namespace wh::rl;
+
+namespace {
+
+msgpack::object_handle unpack(const io::Map& m) {
+  const std::string bytes = m.bytes();
+  return msgpack::unpack(bytes.data(), bytes.size());
+}
+
+ActorCriticSpec small_spec() {
+  ActorCriticSpec s;
+  s.obs_dim = 3;
+  s.action_dim = 2;
+  s.actor_hidden = {5, 4};
+  s.critic_hidden = {6};
+  return s;
+}
+
+// The PPO loss in double from parameters laid out as ActorCritic lays them.
+struct ReferenceLoss {
+  double surrogate = 0, value = 0, entropy = 0, total = 0;
+};
+
+ReferenceLoss reference_loss(const ActorCriticSpec& spec, const std::vector<double>& p, const Minibatch& mb,
+                             const PpoConfig& c) {
+  const nn::MlpSpec as = spec.actor_spec(), cs = spec.critic_spec();
+  const double* pa = p.data();
+  const double* pc = pa + as.param_count();
+  const double* ps = pc + cs.param_count();
+  const int d = spec.action_dim;
+  ReferenceLoss r;
+  for (int j = 0; j < mb.size(); ++j) {
+    std::vector<double> x(static_cast<size_t>(spec.obs_dim));
+    for (int i = 0; i < spec.obs_dim; ++i) x[static_cast<size_t>(i)] = mb.obs(i, j);
+    const std::vector<double> mu = nn::reference::reference_forward(as, pa, x);
+    const double v = nn::reference::reference_forward(cs, pc, x)[0];
+    double logp = 0;
+    for (int i = 0; i < d; ++i) {
+      const double diff = mb.actions(i, j) - mu[static_cast<size_t>(i)];
+      logp += -diff * diff / (2 * ps[i] * ps[i]) - std::log(ps[i]) - kLogSqrt2Pi;
+    }
+    const double ratio = std::exp(logp - mb.old_log_probs[j]);
+    const double adv = mb.advantages[j];
+    r.surrogate += std::max(-adv * ratio, -adv * std::clamp(ratio, 1 - c.clip, 1 + c.clip));
+    const double vold = mb.old_values[j], ret = mb.returns[j];
+    const double vc = vold + std::clamp(v - vold, -c.clip, c.clip);
+    r.value += std::max((v - ret) * (v - ret), (vc - ret) * (vc - ret));
+  }
+  r.surrogate /= mb.size();
+  r.value /= mb.size();
+  for (int i = 0; i < d; ++i) r.entropy += 0.5 + kLogSqrt2Pi + std::log(ps[i]);
+  r.total = r.surrogate + c.value_coef * r.value - c.entropy_coef * r.entropy;
+  return r;
+}
+
+// A minibatch around the current policy, with ratios and value changes on both sides of the clip.
+Minibatch perturbed_minibatch(ActorCritic& ac, int m, Rng& rng) {
+  const ActorCriticSpec& s = ac.spec();
+  Minibatch mb;
+  mb.resize(m, s.obs_dim, 0, s.action_dim);
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < s.obs_dim; ++i) mb.obs(i, j) = static_cast<float>(rng.uniform(-2, 2));
+  const nn::Matrix mu = ac.actor().forward(mb.obs);
+  const nn::Matrix v = ac.critic().forward(mb.obs);
+  for (int j = 0; j < m; ++j) {
+    for (int i = 0; i < s.action_dim; ++i) {
+      mb.old_means(i, j) = mu(i, j) + static_cast<float>(0.4 * rng.normal());
+      mb.old_stds(i, j) = 0.8f;
+      mb.actions(i, j) = mb.old_means(i, j) + static_cast<float>(0.8 * rng.normal());
+    }
+    mb.old_log_probs[j] = gaussian_log_prob(&mb.actions(0, j), &mb.old_means(0, j), &mb.old_stds(0, j), s.action_dim);
+    mb.advantages[j] = static_cast<float>(rng.normal());
+    mb.old_values[j] = v(0, j) + static_cast<float>(rng.uniform(-0.5, 0.5));
+    mb.returns[j] = static_cast<float>(rng.normal());
+  }
+  return mb;
+}
+
+// Random rollout data drawn from the policy itself.
+void fill_storage(RolloutStorage& st, ActorCritic& ac, Rng& rng) {
+  for (int t = 0; t < st.steps(); ++t) {
+    nn::MatrixMap obs = st.obs(t);
+    for (int j = 0; j < obs.cols(); ++j)
+      for (int i = 0; i < obs.rows(); ++i) obs(i, j) = static_cast<float>(rng.uniform(-1, 1));
+    ac.act(obs, obs, rng, st.actions(t), st.means(t), st.log_probs(t), st.values(t));
+    st.set_stds(t, std::as_const(ac).std());
+    for (int e = 0; e < st.envs(); ++e) {
+      st.rewards(t)[e] = static_cast<float>(rng.normal());
+      st.dones(t)[e] = rng.uniform() < 0.05 ? 1.f : 0.f;
+    }
+  }
+  const std::vector<float> last(static_cast<size_t>(st.envs()), 0.f);
+  st.compute_returns(nn::ConstRowVectorMap(last.data(), st.envs()), 0.99f, 0.95f);
+}
+
+}  // namespace
+
+TEST(RlGaussian, LogProbEntropyAndKlOnFixedNumbers) {
+  const float a[3] = {0.5f, -1.0f, 2.0f}, mu[3] = {0.0f, 0.5f, 1.0f}, sd[3] = {1.0f, 0.5f, 2.0f};
+  // -0.125 - 4.5 - 0.125 - log(1 * 0.5 * 2) - 3 log sqrt(2 pi)
+  EXPECT_NEAR(gaussian_log_prob(a, mu, sd, 3), -7.506815600, 1e-5);
+  // 3 (0.5 + log sqrt(2 pi)) + log(1) + log(0.5) + log(2)
+  EXPECT_NEAR(gaussian_entropy(sd, 3), 4.256815600, 1e-5);
+  // dim 1: log(1 + 1e-5) + (1 + 0.25) / 2 - 0.5; dim 2: log(0.5 + 1e-5) + 4 / 2 - 0.5.
+  const float mo[2] = {0, 1}, so[2] = {1, 2}, mn[2] = {0.5f, 1}, sn[2] = {1, 1};
+  EXPECT_NEAR(gaussian_kl(mo, so, mn, sn, 2), 0.931882819, 1e-6);
+  const float mo3[3] = {0.3f, -0.2f, 1.0f}, so3[3] = {0.5f, 1.5f, 2.0f}, mn3[3] = {0.1f, 0.0f, 1.5f},
+              sn3[3] = {0.6f, 1.2f, 2.5f};
+  EXPECT_NEAR(gaussian_kl(mo3, so3, mn3, sn3, 3), 0.220267057, 1e-6);
+  // Identical distributions: only the 1e-5 inside the log remains.
+  EXPECT_NEAR(gaussian_kl(mo3, so3, mo3, so3, 3), 3e-5, 1e-7);
+}
+
+TEST(RlPpoLoss, SurrogateClippingActiveAndInactive) {
+  // Inside the clip range both branches agree: loss -A r, gradient -A.
+  LossTerm t = surrogate_term(1.1f, 2.f, 0.2f);
+  EXPECT_FLOAT_EQ(t.loss, -2.2f);
+  EXPECT_FLOAT_EQ(t.grad, -2.f);
+  // A > 0, r above 1 + clip: the clipped branch wins and carries no gradient.
+  t = surrogate_term(1.5f, 2.f, 0.2f);
+  EXPECT_FLOAT_EQ(t.loss, -2.4f);
+  EXPECT_FLOAT_EQ(t.grad, 0.f);
+  // A > 0, r below 1 - clip: the pessimistic unclipped branch wins.
+  t = surrogate_term(0.5f, 2.f, 0.2f);
+  EXPECT_FLOAT_EQ(t.loss, -1.f);
+  EXPECT_FLOAT_EQ(t.grad, -2.f);
+  // A < 0, r above 1 + clip: unclipped wins.
+  t = surrogate_term(1.5f, -1.f, 0.2f);
+  EXPECT_FLOAT_EQ(t.loss, 1.5f);
+  EXPECT_FLOAT_EQ(t.grad, 1.f);
+  // A < 0, r below 1 - clip: clipped wins.
+  t = surrogate_term(0.5f, -1.f, 0.2f);
+  EXPECT_FLOAT_EQ(t.loss, 0.8f);
+  EXPECT_FLOAT_EQ(t.grad, 0.f);
+}
+
+TEST(RlPpoLoss, ClippedValueLoss) {
+  // V moved 0.5 from V_old towards R = 2, beyond the 0.2 clip: the clipped value 1.2 is further from R,
+  // (1.2 - 2)^2 = 0.64 > (1.5 - 2)^2 = 0.25, so the clipped branch wins, and outside the clip it has no gradient.
+  LossTerm t = value_term(1.5f, 1.0f, 2.0f, 0.2f, true);
+  EXPECT_FLOAT_EQ(t.loss, 0.64f);
+  EXPECT_FLOAT_EQ(t.grad, 0.f);
+  // Inside the clip both branches are (V - R)^2: gradient 2 (V - R).
+  t = value_term(1.1f, 1.0f, 2.0f, 0.2f, true);
+  EXPECT_NEAR(t.loss, 0.81f, 1e-6);
+  EXPECT_NEAR(t.grad, -1.8f, 1e-6);
+  // V overshoots past R: the unclipped error is larger and wins.
+  t = value_term(1.5f, 1.0f, 0.0f, 0.2f, true);
+  EXPECT_FLOAT_EQ(t.loss, 2.25f);
+  EXPECT_FLOAT_EQ(t.grad, 3.f);
+  // Without clipping: plain squared error.
+  t = value_term(1.5f, 1.0f, 2.0f, 0.2f, false);
+  EXPECT_FLOAT_EQ(t.loss, 0.25f);
+  EXPECT_FLOAT_EQ(t.grad, -1.f);
+}
+
+TEST(RlPpoLoss, AdaptiveLearningRateRule) {
+  const PpoConfig c;
+  EXPECT_DOUBLE_EQ(adapt_learning_rate(1e-3, 0.03, c), 1e-3 / 1.5);    // above 2 x desired
+  EXPECT_DOUBLE_EQ(adapt_learning_rate(1e-3, 0.004, c), 1e-3 * 1.5);   // below desired / 2
+  EXPECT_DOUBLE_EQ(adapt_learning_rate(1e-3, 0.01, c), 1e-3);          // in the band
+  EXPECT_DOUBLE_EQ(adapt_learning_rate(1e-3, 0.02, c), 1e-3);          // the band's top is inclusive
+  EXPECT_DOUBLE_EQ(adapt_learning_rate(1e-3, 0.0, c), 1e-3);           // zero KL leaves it
+  EXPECT_DOUBLE_EQ(adapt_learning_rate(1e-3, -1e-4, c), 1e-3);         // a negative estimate too
+  EXPECT_DOUBLE_EQ(adapt_learning_rate(1.2e-5, 1.0, c), 1e-5);         // floor
+  EXPECT_DOUBLE_EQ(adapt_learning_rate(9e-3, 1e-3, c), 1e-2);          // ceiling
+}
+
+TEST(RlPpo, MinibatchGradientMatchesFiniteDifferences) {
+  Rng rng(17);
+  const ActorCriticSpec spec = small_spec();
+  ActorCritic ac(spec, rng);
+  ac.std() << 0.7f, 1.3f;
+  PpoConfig c;
+  c.entropy_coef = 0.1;
+  c.value_coef = 0.7;
+  Ppo ppo(c, ac, 48);
+  Minibatch mb = perturbed_minibatch(ac, 12, rng);
+  const LossStats st = ppo.compute_gradient(mb);
+  // Both sides of the clip are exercised.
+  EXPECT_GT(st.clip_fraction, 0.0);
+  EXPECT_LT(st.clip_fraction, 1.0);
+
+  std::vector<double> p(ac.params(), ac.params() + ac.param_count());
+  const ReferenceLoss ref = reference_loss(spec, p, mb, c);
+  EXPECT_NEAR(st.surrogate, ref.surrogate, 1e-5);
+  EXPECT_NEAR(st.value, ref.value, 1e-5);
+  EXPECT_NEAR(st.entropy, ref.entropy, 1e-5);
+
+  const double h = 1e-6;
+  for (size_t k = 0; k < p.size(); ++k) {
+    std::vector<double> pp = p, pm = p;
+    pp[k] += h;
+    pm[k] -= h;
+    const double fd = (reference_loss(spec, pp, mb, c).total - reference_loss(spec, pm, mb, c).total) / (2 * h);
+    EXPECT_NEAR(ac.grads()[k], fd, 2e-4 * std::max(1.0, std::fabs(fd))) << "parameter " << k << " of " << p.size();
+  }
+}
+
+TEST(RlPpo, KlOfTheCollectingPolicyIsNearZeroAndRaisesTheLearningRate) {
+  Rng rng(5);
+  ActorCritic ac(small_spec(), rng);
+  RolloutStorage st(4, 8, 3, 0, 2);
+  fill_storage(st, ac, rng);
+  PpoConfig c;
+  c.epochs = 1;
+  c.minibatches = 1;
+  Ppo ppo(c, ac, st.size());
+  const PpoStats s = ppo.update(st, rng);
+  // The first minibatch sees the collecting policy: KL = 2 log(1 + 1e-5), positive and tiny, so lr x 1.5.
+  EXPECT_NEAR(s.kl, 2e-5, 1e-6);
+  EXPECT_DOUBLE_EQ(s.learning_rate, 1.5e-3);
+  EXPECT_EQ(s.updates, 1);
+}
+
+TEST(RlPpo, LargeKlLowersTheLearningRate) {
+  Rng rng(6);
+  ActorCritic ac(small_spec(), rng);
+  RolloutStorage st(4, 8, 3, 0, 2);
+  fill_storage(st, ac, rng);
+  // Pretend the data came from a policy whose means were 1 std away: KL = 2 x 0.5 = 1 >> 0.02.
+  for (int t = 0; t < 4; ++t) st.means(t).array() += 1.0f;
+  PpoConfig c;
+  c.epochs = 2;
+  c.minibatches = 2;
+  Ppo ppo(c, ac, st.size());
+  const PpoStats s = ppo.update(st, rng);
+  EXPECT_GT(s.kl, 0.5);
+  EXPECT_NEAR(s.learning_rate, 1e-3 / std::pow(1.5, 4), 1e-12);
+}
+
+TEST(RlPpo, UpdateIsDeterministicAndChangesEveryPart) {
+  std::vector<float> result[2];
+  std::vector<float> initial;
+  for (int run = 0; run < 2; ++run) {
+    Rng rng(99);
+    ActorCritic ac(small_spec(), rng);
+    initial.assign(ac.params(), ac.params() + ac.param_count());
+    RolloutStorage st(6, 10, 3, 0, 2);
+    fill_storage(st, ac, rng);
+    Ppo ppo(PpoConfig{}, ac, st.size());
+    ppo.update(st, rng);
+    result[run].assign(ac.params(), ac.params() + ac.param_count());
+    // Actor, critic and std all moved.
+    EXPECT_NE(std::memcmp(initial.data(), result[run].data(), ac.critic_offset() * sizeof(float)), 0);
+    EXPECT_NE(std::memcmp(initial.data() + ac.critic_offset(), result[run].data() + ac.critic_offset(),
+                          (ac.std_offset() - ac.critic_offset()) * sizeof(float)), 0);
+    EXPECT_NE(initial.back(), result[run].back());
+  }
+  EXPECT_EQ(result[0], result[1]);
+}
+
+TEST(RlPpo, ResumeFromSavedStateMatchesAnUninterruptedRun) {
+  auto iteration = [](ActorCritic& ac, Ppo& ppo, RolloutStorage& st, uint64_t it) {
+    Rng rng(1000 + it);
+    fill_storage(st, ac, rng);
+    ppo.update(st, rng);
+  };
+  Rng init(3);
+  ActorCritic a(small_spec(), init);
+  RolloutStorage st(5, 6, 3, 0, 2);
+  Ppo pa(PpoConfig{}, a, st.size());
+  iteration(a, pa, st, 0);
+  auto net = unpack(a.to_map());
+  auto state = unpack(pa.state_to_map());
+  iteration(a, pa, st, 1);
+
+  ActorCritic b = ActorCritic::from_fields(io::Fields(net.get(), "ckpt.mp: policy"));
+  Ppo pb(PpoConfig{}, b, st.size());
+  pb.load_state(io::Fields(state.get(), "ckpt.mp: ppo"));
+  iteration(b, pb, st, 1);
+  EXPECT_EQ(pb.learning_rate(), pa.learning_rate());
+  EXPECT_EQ(0, std::memcmp(a.params(), b.params(), a.param_count() * sizeof(float)));
+}
+
+TEST(RlActorCritic, SamplesFollowTheGaussianAndRoundTrip) {
+  Rng rng(12);
+  ActorCritic ac(small_spec(), rng);
+  ac.std() << 0.5f, 2.0f;
+  const int n = 20000;
+  nn::Matrix obs = nn::Matrix::Zero(3, n);
+  nn::Matrix actions(2, n), means(2, n);
+  nn::RowVector logp(n), values(n);
+  ac.act(obs, obs, rng, actions, means, logp, values);
+  const nn::Matrix noise = actions - means;
+  for (int i = 0; i < 2; ++i) {
+    const double mean = noise.row(i).cast<double>().mean();
+    const double sd = std::sqrt(noise.row(i).cast<double>().array().square().mean());
+    EXPECT_NEAR(mean, 0.0, 0.05);
+    EXPECT_NEAR(sd, ac.std()[i], 0.03 * ac.std()[i]);
+  }
+  EXPECT_FLOAT_EQ(logp[7], gaussian_log_prob(&actions(0, 7), &means(0, 7), std::as_const(ac).std().data(), 2));
+  EXPECT_EQ(values[0], values[n - 1]);  // same observation, same value
+
+  auto oh = unpack(ac.to_map());
+  ActorCritic back = ActorCritic::from_fields(io::Fields(oh.get(), "policy.mp: policy"));
+  ASSERT_EQ(back.param_count(), ac.param_count());
+  EXPECT_EQ(0, std::memcmp(ac.params(), back.params(), ac.param_count() * sizeof(float)));
+  EXPECT_EQ(back.spec().actor_hidden, ac.spec().actor_hidden);
+  EXPECT_EQ(back.spec().critic_hidden, ac.spec().critic_hidden);
+}
+
+TEST(RlActorCritic, SeparateCriticObservations) {
+  Rng rng(1);
+  ActorCriticSpec s = small_spec();
+  s.critic_obs_dim = 5;
+  ActorCritic ac(s, rng);
+  EXPECT_EQ(ac.critic().inputs(), 5);
+  RolloutStorage st(2, 3, 3, 5, 2);
+  nn::MatrixMap o = st.obs(0);
+  nn::MatrixMap co = st.critic_obs(0);
+  o.setOnes();
+  co.setConstant(0.5f);
+  ac.act(o, co, rng, st.actions(0), st.means(0), st.log_probs(0), st.values(0));
+  EXPECT_FLOAT_EQ(st.values(0)[2], ac.evaluate(co)(0, 2));
+  EXPECT_THROW(ac.act(o, o, rng, st.actions(0), st.means(0), st.log_probs(0), st.values(0)), Error);
+}
+
+TEST(RlPpo, BadConfigurationIsAUsageError) {
+  Rng rng(1);
+  ActorCritic ac(small_spec(), rng);
+  PpoConfig c;
+  c.minibatches = 0;
+  EXPECT_THROW(Ppo(c, ac, 10), UsageError);
+  c = PpoConfig{};
+  c.clip = 1.5;
+  EXPECT_THROW(Ppo(c, ac, 10), UsageError);
+  EXPECT_THROW(Ppo(PpoConfig{}, ac, 3), UsageError);  // fewer samples than minibatches
+}
+
+TEST(RlPpo, UpdateIsDeterministicWithEigenThreads) {
+  // Products large enough for Eigen to split them across its threads.
+  const int saved = nn::threads();
+  nn::set_threads(2);
+  std::vector<float> result[2];
+  for (int run = 0; run < 2; ++run) {
+    Rng rng(41);
+    ActorCriticSpec spec = small_spec();
+    spec.actor_hidden = {64, 64};
+    spec.critic_hidden = {64, 64};
+    ActorCritic ac(spec, rng);
+    RolloutStorage st(4, 1024, 3, 0, 2);
+    fill_storage(st, ac, rng);
+    PpoConfig c;
+    c.epochs = 2;
+    Ppo ppo(c, ac, st.size());
+    ppo.update(st, rng);
+    result[run].assign(ac.params(), ac.params() + ac.param_count());
+  }
+  nn::set_threads(saved);
+  EXPECT_EQ(result[0], result[1]);
+}
