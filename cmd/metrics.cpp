@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "io/cli.hpp"
+#include "io/error.hpp"
 #include "metrics/report.hpp"
 
 int main(int argc, char** argv) {

@@ -1,0 +1,188 @@
+// ppo-train: train one PPO expert on one terrain with the goal-reaching task and the game-inspired curriculum.
+#include <omp.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "io/cli.hpp"
+#include "io/error.hpp"
+#include "rl/trainer.hpp"
+#include "robot/model.hpp"
+#include "task/settings.hpp"
+
+namespace {
+
+std::atomic<int> g_signal{0};
+extern "C" void on_signal(int sig) { g_signal.store(sig); }
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw wh::Error(path + ": cannot read the robot description");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::vector<int> parse_sizes(const std::string& s, const char* flag) {
+  std::vector<int> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end || v < 1 || v > 4096)
+      throw wh::UsageError(std::string(flag) + ": '" + s + "': expected comma-separated layer sizes in 1..4096");
+    out.push_back(static_cast<int>(v));
+  }
+  if (out.empty()) throw wh::UsageError(std::string(flag) + ": expected at least one hidden layer size");
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string name = "ppo-train";
+  CLI::App app{"Train a PPO locomotion expert for Wheely on one terrain (goal-reaching task, curriculum)"};
+  wh::io::setup_app(app, name, true);
+
+  std::string terrain_path, robot_path = wh::io::share_path("robots/wheely.urdf"), output, log_path, checkpoint, resume;
+  int iterations = 300, threads = 0, checkpoint_every = 50;
+  std::string hidden = "128,64,32", critic_hidden;
+  bool json = false;
+  wh::rl::TrainOptions topt;
+  wh::rl::PpoConfig ppo;
+  ppo.entropy_coef = 0.01;
+  wh::rl::ActorCriticSpec net;
+  wh::sim::SimConfig sim;
+  wh::task::TaskConfig task;
+
+  app.add_option("-t,--terrain", terrain_path, "Terrain stream from terrain-gen (a grid), or - for stdin")->required();
+  app.add_option("-r,--robot", robot_path, "Robot URDF")->capture_default_str();
+  app.add_option("-o,--output", output, "Policy file to write (wheely.policy), atomically")->required();
+  app.add_option("-l,--log", log_path, "Training log stream (wheely.trainlog), one record per iteration");
+  app.add_flag("--json", json, "Write the log as JSON Lines");
+  app.add_option("-n,--iterations", iterations, "Iterations to run (in total, counting a resumed run's)")->capture_default_str();
+  app.add_option("--num-envs", topt.num_envs, "Parallel robots")->capture_default_str();
+  app.add_option("--seed", topt.seed, "Random seed")->capture_default_str();
+  app.add_option("--threads", threads, "Threads (0: all cores)")->capture_default_str();
+  app.add_option("--checkpoint", checkpoint, "Checkpoint file, written every --checkpoint-every iterations and on SIGINT/SIGTERM");
+  app.add_option("--checkpoint-every", checkpoint_every, "Iterations between checkpoints")->capture_default_str();
+  app.add_option("--resume", resume, "Continue from this checkpoint (same seed and threads reproduce the run exactly)");
+  app.add_option("--hidden", hidden, "Actor hidden layer sizes")->capture_default_str()->group("Network");
+  app.add_option("--critic-hidden", critic_hidden, "Critic hidden layer sizes (default: as the actor)")->group("Network");
+  app.add_option("--init-std", net.init_std, "Initial action standard deviation")->capture_default_str()->group("Network");
+  app.add_option("--normalize-obs", topt.normalize_obs, "Running observation normalisation (true/false)")->capture_default_str()->group("Network");
+  app.add_option("--log-window", topt.log_window, "Episodes averaged for success and reward")->capture_default_str();
+  auto P = [&](const char* flag, double& v, const char* help) {
+    app.add_option(flag, v, help)->capture_default_str()->group("PPO");
+  };
+  app.add_option("--steps-per-env", ppo.steps_per_env, "Steps per robot per iteration")->capture_default_str()->group("PPO");
+  app.add_option("--epochs", ppo.epochs, "Epochs per update")->capture_default_str()->group("PPO");
+  app.add_option("--minibatches", ppo.minibatches, "Minibatches per epoch")->capture_default_str()->group("PPO");
+  P("--gamma", ppo.gamma, "Discount");
+  P("--lambda", ppo.lambda, "GAE lambda");
+  P("--clip", ppo.clip, "Ratio and value clip");
+  P("--value-coef", ppo.value_coef, "Value loss coefficient");
+  P("--entropy-coef", ppo.entropy_coef, "Entropy bonus coefficient");
+  P("--learning-rate", ppo.learning_rate, "Initial learning rate");
+  P("--desired-kl", ppo.desired_kl, "Target KL of the adaptive learning rate");
+  P("--max-grad-norm", ppo.max_grad_norm, "Gradient norm clip");
+  app.add_option("--adaptive-lr", ppo.adaptive_lr, "Adapt the learning rate on the KL (true/false)")->capture_default_str()->group("PPO");
+  wh::task::add_sim_options(app, sim);
+  wh::task::add_task_options(app, task);
+
+  return wh::io::run_main(app, name, argc, argv, [&]() {
+    if (iterations < 1) throw wh::UsageError("--iterations must be >= 1");
+    if (checkpoint_every < 1) throw wh::UsageError("--checkpoint-every must be >= 1");
+    if (threads < 0) throw wh::UsageError("--threads must be >= 0");
+    if (threads > 0) omp_set_num_threads(threads);
+    net.actor_hidden = parse_sizes(hidden, "--hidden");
+    net.critic_hidden = critic_hidden.empty() ? net.actor_hidden : parse_sizes(critic_hidden, "--critic-hidden");
+
+    std::string urdf = read_text(robot_path);
+    auto model = std::make_shared<const wh::robot::Model>(
+        wh::robot::load_urdf(robot_path, wh::robot::LoadOptions{.allow_meshes = false}));
+    auto terrain = std::make_shared<const wh::terrain::TerrainSet>(wh::terrain::read_terrain(terrain_path));
+    std::string label = terrain->pieces.empty() ? "none"
+                                                : std::string(wh::terrain::type_name(terrain->pieces[0].type)) + "-" +
+                                                      wh::terrain::direction_name(terrain->pieces[0].direction);
+    wh::rl::Trainer trainer(topt, ppo, net, sim, task, model, urdf, terrain, label);
+
+    long long log_offset = -1;
+    if (!resume.empty()) {
+      wh::io::Reader r(resume, wh::rl::kCheckpointFormat, 1);
+      trainer.load_checkpoint(r.header());
+      if (r.header().has("log_bytes")) log_offset = r.header().integer("log_bytes");
+      std::fprintf(stderr, "%s: resumed %s at iteration %d\n", name.c_str(), resume.c_str(), trainer.iteration());
+    }
+    wh::io::StreamHeader header;
+    header.format = wh::rl::kTrainLogFormat;
+    header.producer = wh::io::producer(name);
+    header.args = wh::io::args_map(app);
+    header.extra.put("terrain", label);
+    std::vector<std::string> terms;
+    for (int k = 0; k < wh::task::kTermCount; ++k) terms.push_back(wh::task::term_name(k));
+    header.extra.put("reward_terms", terms);
+    std::unique_ptr<wh::io::Writer> log;
+    if (!log_path.empty()) {
+      wh::io::WriterOptions lo;
+      lo.json = json;
+      lo.direct = log_path != "-";
+      lo.resume_at = log_offset;
+      log = std::make_unique<wh::io::Writer>(log_path, lo);
+      if (log_offset < 0) log->write_header(header);
+    }
+
+    auto policy_header = [&](const char* format) {
+      wh::io::StreamHeader h;
+      h.format = format;
+      h.producer = wh::io::producer(name);
+      h.args = wh::io::args_map(app);
+      return h;
+    };
+    auto save_checkpoint = [&]() {
+      if (checkpoint.empty()) return;
+      wh::io::Map body = trainer.checkpoint_map();
+      body.put("log_bytes", log ? log->bytes_written() : 0LL);
+      wh::io::write_object_file(checkpoint, policy_header(wh::rl::kCheckpointFormat), body);
+    };
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+
+    bool tty = ::isatty(STDERR_FILENO);
+    int threads_used = omp_get_max_threads();
+    std::fprintf(stderr, "%s: %d robots on %s, %d threads, %d samples per iteration\n", name.c_str(), topt.num_envs,
+                 label.c_str(), threads_used, topt.num_envs * ppo.steps_per_env);
+    double elapsed = 0;
+    int start_iteration = trainer.iteration();
+    while (trainer.iteration() < iterations && g_signal.load() == 0) {
+      wh::io::Map rec = trainer.run_iteration();
+      if (log) log->write(rec);
+      const auto& t = trainer.last_times();
+      elapsed += t.total;
+      int done = trainer.iteration() - start_iteration;
+      double left = elapsed / done * (iterations - trainer.iteration());
+      std::fprintf(stderr, "%sit %5d/%d  reward %8.3f  success %5.1f%%  level %5.2f  %7.0f samples/s  %5.0fs left%s",
+                   tty ? "\r" : "", trainer.iteration(), iterations, trainer.window_mean_reward(), 100.0 * trainer.window_success_rate(),
+                   trainer.mean_level(), static_cast<double>(topt.num_envs * ppo.steps_per_env) / t.total, left,
+                   tty ? "" : "\n");
+      if (trainer.iteration() % checkpoint_every == 0) save_checkpoint();
+    }
+    if (tty) std::fprintf(stderr, "\n");
+    if (g_signal.load() != 0) {
+      save_checkpoint();
+      std::fprintf(stderr, "%s: stopped by signal %d at iteration %d%s\n", name.c_str(), g_signal.load(),
+                   trainer.iteration(), checkpoint.empty() ? "" : ", checkpoint written");
+    } else if (trainer.iteration() % checkpoint_every != 0) {
+      save_checkpoint();
+    }
+    wh::io::write_object_file(output, policy_header(wh::rl::kPolicyFormat), trainer.policy_map());
+    if (log) log->commit();
+    return g_signal.load() != 0 ? 128 + g_signal.load() : 0;
+  });
+}

@@ -1,0 +1,62 @@
+// wheely-sim: Wheely in ODE on one terrain tile: hold the default pose, drive, replay actions, or run in lockstep
+// with a controller through a pipe; writes a wheely.trajectory stream.
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "io/cli.hpp"
+#include "io/error.hpp"
+#include "sim/runner.hpp"
+
+int main(int argc, char** argv) {
+  const std::string program = "wheely-sim";
+  CLI::App app{"Simulate Wheely (ODE) on a terrain tile and write a wheely.trajectory stream: hold the default pose, "
+               "drive at a wheel speed, replay an action stream, or step in lockstep with actions read from stdin."};
+  wh::io::setup_app(app, program, true);
+  wh::sim::SimOptions o;
+  o.robot = wh::io::share_path("robots/wheely.urdf");
+  std::string solver = "auto";
+  bool no_self_collision = false;
+
+  app.add_option("--mode", o.mode, "hold, drive, replay or pipe")->capture_default_str();
+  app.add_option("--robot", o.robot, "Robot URDF")->capture_default_str();
+  app.add_option("--terrain", o.terrain, "wheely.terrain stream from terrain-gen (default: a flat plane)");
+  app.add_option("--tile", o.tile, "Tile index in the terrain (grid: row-major)")->capture_default_str();
+  app.add_option("--spawn", o.spawn, "centre, random (seeded) or X,Y on the tile")->capture_default_str();
+  std::string heading = "strip";
+  app.add_option("--heading", heading, "Yaw at spawn, rad, or strip for the spawn strip's")->capture_default_str();
+  app.add_option("--seed", o.seed, "Seed for the random spawn and the solver")->capture_default_str();
+  app.add_option("--duration", o.duration,
+                 "Seconds to simulate (default: 10 for hold and drive, until the input ends for replay and pipe)");
+  app.add_option("--wheel-speed", o.wheel_speed, "drive: wheel speed target, rad/s (positive: forward)")
+      ->capture_default_str();
+  app.add_option("--actions", o.actions, "replay: wheely.actions or wheely.trajectory stream (- for stdin)");
+  app.add_option("--dt", o.sim.dt, "Physics step, s")->capture_default_str();
+  app.add_option("--decimation", o.sim.decimation, "Physics steps per control step")->capture_default_str();
+  app.add_option("--friction", o.sim.friction, "Ground friction coefficient")->capture_default_str();
+  app.add_option("--solver", solver, "auto, worldstep or quickstep")->capture_default_str();
+  app.add_option("--iterations", o.sim.quickstep_iterations, "quickstep: iterations")->capture_default_str();
+  app.add_option("--leg-kp", o.sim.leg_kp, "Leg PD stiffness, N m/rad")->capture_default_str();
+  app.add_option("--leg-kd", o.sim.leg_kd, "Leg PD damping, N m s/rad")->capture_default_str();
+  app.add_option("--leg-action-scale", o.sim.leg_action_scale, "Leg action scale, rad")->capture_default_str();
+  app.add_option("--wheel-kp", o.sim.wheel_kp, "Wheel velocity gain, N m s/rad")->capture_default_str();
+  app.add_option("--wheel-kd", o.sim.wheel_kd, "Wheel damping gain, N m s^2/rad")->capture_default_str();
+  app.add_option("--wheel-action-scale", o.sim.wheel_action_scale, "Wheel action scale, rad/s")->capture_default_str();
+  app.add_option("--spawn-height", o.sim.spawn_height, "Base height above the ground at spawn, m")->capture_default_str();
+  app.add_option("--added-mass", o.added_mass, "Mass added to the base, kg")->capture_default_str();
+  app.add_flag("--no-self-collision", no_self_collision, "Let non-adjacent links pass through each other");
+  wh::io::add_output_options(app, o.out);
+
+  return wh::io::run_main(app, program, argc, argv, [&]() {
+    o.sim.solver = wh::sim::parse_solver(solver);
+    if (heading != "strip") {
+      char* end = nullptr;
+      o.heading = std::strtod(heading.c_str(), &end);
+      if (end == heading.c_str() || *end || !std::isfinite(o.heading))
+        throw wh::UsageError("--heading '" + heading + "': expected radians or strip");
+    }
+    o.sim.self_collision = !no_self_collision;
+    return wh::sim::run_sim(o, wh::io::args_map(app));
+  });
+}

@@ -1,0 +1,238 @@
+#include "rl/trainer.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <utility>
+
+#include "io/error.hpp"
+#include "task/settings.hpp"
+
+namespace wh::rl {
+
+namespace {
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorCriticSpec& net,
+                 const sim::SimConfig& sim, const task::TaskConfig& task, std::shared_ptr<const robot::Model> model,
+                 std::string urdf_xml, std::shared_ptr<const terrain::TerrainSet> terrain, std::string terrain_label)
+    : opt_(options), ppo_cfg_(ppo), sim_cfg_(sim), task_cfg_(task), model_(std::move(model)),
+      urdf_xml_(std::move(urdf_xml)), terrain_label_(std::move(terrain_label)), rng_(options.seed) {
+  ppo_cfg_.validate("ppo");
+  sim_cfg_.validate();
+  task_cfg_.validate();
+  if (opt_.num_envs < ppo_cfg_.minibatches)
+    throw UsageError("num-envs (" + std::to_string(opt_.num_envs) + ") must be at least the number of minibatches");
+  Rng env_seed = rng_.split(1);
+  venv_ = std::make_unique<task::VecEnv>(model_, sim_cfg_, task_cfg_, std::move(terrain), opt_.num_envs,
+                                         env_seed.next_u64());
+  ActorCriticSpec spec = net;
+  spec.obs_dim = task::kObsSize;
+  spec.action_dim = task::kActionSize;
+  Rng init = rng_.split(2);
+  ac_ = std::make_unique<ActorCritic>(spec, init);
+  ac_->reserve(std::max(opt_.num_envs, opt_.num_envs * ppo_cfg_.steps_per_env / ppo_cfg_.minibatches));
+  int batch = opt_.num_envs * ppo_cfg_.steps_per_env;
+  ppo_ = std::make_unique<Ppo>(ppo_cfg_, *ac_, batch);
+  storage_ = RolloutStorage(ppo_cfg_.steps_per_env, opt_.num_envs, task::kObsSize, 0, task::kActionSize);
+  normalizer_ = nn::RunningNormalizer(task::kObsSize, opt_.normalizer);
+  obs_norm_.resize(task::kObsSize, opt_.num_envs);
+  last_values_.resize(opt_.num_envs);
+  venv_->reset_all();
+  if (opt_.normalize_obs) normalizer_.update(nn::ConstMatrixMap(venv_->observations(), task::kObsSize, opt_.num_envs));
+}
+
+void Trainer::normalize_into(const float* raw, nn::MatrixMap out) {
+  nn::ConstMatrixMap in(raw, task::kObsSize, opt_.num_envs);
+  if (opt_.normalize_obs) normalizer_.normalize(in, out);
+  else out = in;
+}
+
+double Trainer::window_success_rate() const {
+  if (window_.empty()) return 0.0;
+  double s = 0;
+  for (const auto& e : window_) s += e.success;
+  return s / static_cast<double>(window_.size());
+}
+
+double Trainer::window_mean_reward() const {
+  if (window_.empty()) return 0.0;
+  double s = 0;
+  for (const auto& e : window_) s += e.reward;
+  return s / static_cast<double>(window_.size());
+}
+
+io::Map Trainer::run_iteration() {
+  const int n = opt_.num_envs;
+  const double t_start = now();
+  double t_phys = 0, t_inf = 0;
+  int finished = 0, successes = 0;
+  std::array<double, task::kTermCount> step_terms{};
+  for (int t = 0; t < ppo_cfg_.steps_per_env; ++t) {
+    double t0 = now();
+    nn::MatrixMap obs_t = storage_.obs(t);
+    normalize_into(venv_->observations(), obs_t);
+    ac_->act(obs_t, obs_t, rng_, storage_.actions(t), storage_.means(t), storage_.log_probs(t), storage_.values(t));
+    storage_.set_stds(t, std::as_const(*ac_).std());
+    double t1 = now();
+    venv_->step(storage_.actions(t).data());
+    double t2 = now();
+    storage_.rewards(t) = nn::ConstRowVectorMap(venv_->rewards(), n);
+    for (int i = 0; i < n; ++i) {
+      storage_.dones(t)[i] = venv_->dones()[i];
+      storage_.time_outs(t)[i] = venv_->timeouts()[i];
+    }
+    for (int k = 0; k < task::kTermCount; ++k) step_terms[k] += venv_->term_sums()[k];
+    for (const task::Finished& f : venv_->finished()) {
+      ++finished;
+      successes += f.stats.success;
+      window_.push_back({f.stats.success, f.stats.reward, static_cast<double>(f.stats.steps),
+                         static_cast<double>(f.stats.level), f.stats.terms});
+      if (static_cast<int>(window_.size()) > opt_.log_window) window_.pop_front();
+    }
+    if (opt_.normalize_obs) normalizer_.update(nn::ConstMatrixMap(venv_->observations(), task::kObsSize, n));
+    t_inf += t1 - t0;
+    t_phys += t2 - t1;
+  }
+  double t3 = now();
+  normalize_into(venv_->observations(), nn::MatrixMap(obs_norm_.data(), task::kObsSize, n));
+  last_values_ = ac_->evaluate(obs_norm_);
+  double t4 = now();
+  t_inf += t4 - t3;
+  storage_.compute_returns(nn::ConstRowVectorMap(last_values_.data(), n), static_cast<float>(ppo_cfg_.gamma),
+                           static_cast<float>(ppo_cfg_.lambda));
+  PpoStats stats = ppo_->update(storage_, rng_);
+  double t5 = now();
+  ++iteration_;
+  long long batch = static_cast<long long>(n) * ppo_cfg_.steps_per_env;
+  samples_ += batch;
+  times_ = {t_phys, t_inf, t5 - t4, t5 - t_start};
+
+  double w_reward = 0, w_len = 0;
+  std::array<double, task::kTermCount> w_terms{};
+  for (const auto& e : window_) {
+    w_reward += e.reward;
+    w_len += e.length;
+    for (int k = 0; k < task::kTermCount; ++k) w_terms[k] += e.terms[k];
+  }
+  double wn = window_.empty() ? 1.0 : static_cast<double>(window_.size());
+  io::Map terms;
+  io::Map step_term_means;
+  for (int k = 0; k < task::kTermCount; ++k) {
+    terms.put(task::term_name(k), w_terms[k] / wn);
+    step_term_means.put(task::term_name(k), step_terms[k] / static_cast<double>(batch));
+  }
+  double std_mean = 0;
+  for (int k = 0; k < task::kActionSize; ++k) std_mean += ac_->std()[k];
+  std_mean /= task::kActionSize;
+
+  io::Map rec;
+  rec.put("iteration", iteration_);
+  rec.put("samples", samples_);
+  rec.put("mean_reward", w_reward / wn);
+  rec.put("mean_step_reward", storage_.all_rewards().mean());
+  rec.put("success_rate", window_success_rate());
+  rec.put("episodes", finished);
+  rec.put("iteration_success_rate", finished ? static_cast<double>(successes) / finished : 0.0);
+  rec.put("mean_level", venv_->mean_level());
+  rec.put("mean_episode_length", w_len / wn * sim_cfg_.control_dt());
+  rec.put("reward_terms", terms);
+  rec.put("step_reward_terms", step_term_means);
+  rec.put("value_loss", stats.value_loss);
+  rec.put("surrogate_loss", stats.surrogate_loss);
+  rec.put("entropy", stats.entropy);
+  rec.put("kl", stats.kl);
+  rec.put("clip_fraction", stats.clip_fraction);
+  rec.put("grad_norm", stats.grad_norm);
+  rec.put("learning_rate", stats.learning_rate);
+  rec.put("action_std", std_mean);
+  rec.put("samples_per_second", static_cast<double>(batch) / times_.total);
+  rec.put("time_physics", times_.physics);
+  rec.put("time_inference", times_.inference);
+  rec.put("time_learning", times_.learning);
+  rec.put("time_total", times_.total);
+  return rec;
+}
+
+io::Map Trainer::policy_map() const {
+  io::Map m;
+  io::Map robot;
+  robot.put("name", model_->name);
+  robot.put("urdf", urdf_xml_);
+  m.put("robot", robot);
+  m.put("sim", task::to_map(sim_cfg_));
+  m.put("task", task::to_map(task_cfg_));
+  std::vector<std::string> obs_names(task::observation_names().begin(), task::observation_names().end());
+  std::vector<std::string> act_names(robot::wheely_joint_names().begin(), robot::wheely_joint_names().end());
+  m.put("observation_names", obs_names);
+  m.put("action_names", act_names);
+  m.put("normalize_obs", opt_.normalize_obs);
+  m.put("normalizer", normalizer_.to_map());
+  m.put("actor", ac_->actor().to_map());
+  std::vector<float> stdv(ac_->std().data(), ac_->std().data() + task::kActionSize);
+  m.put("action_std", stdv);
+  io::Map training;
+  training.put("terrain", terrain_label_);
+  training.put("iterations", iteration_);
+  training.put("samples", samples_);
+  training.put("seed", opt_.seed);
+  training.put("success_rate", window_success_rate());
+  training.put("mean_level", venv_->mean_level());
+  m.put("training", training);
+  return m;
+}
+
+io::Map Trainer::checkpoint_map() const {
+  io::Map m = policy_map();
+  m.put("iteration", iteration_);
+  m.put("samples_total", samples_);
+  m.put("actor_critic", ac_->to_map());
+  m.put("ppo", ppo_->state_to_map());
+  auto st = rng_.state();
+  m.put("rng", std::vector<uint64_t>(st.begin(), st.end()));
+  m.put("envs", venv_->save_state());
+  std::vector<io::Map> window;
+  for (const auto& e : window_) {
+    io::Map w;
+    w.put("success", e.success).put("reward", e.reward).put("length", e.length).put("level", e.level);
+    w.put("terms", std::vector<double>(e.terms.begin(), e.terms.end()));
+    window.push_back(w);
+  }
+  m.put("window", window);
+  return m;
+}
+
+void Trainer::load_checkpoint(const io::Fields& f) {
+  iteration_ = static_cast<int>(f.integer("iteration"));
+  samples_ = f.integer("samples_total");
+  ActorCritic loaded = ActorCritic::from_fields(f.map("actor_critic"));
+  ac_->copy_params_from(loaded);
+  ppo_->load_state(f.map("ppo"));
+  normalizer_ = nn::RunningNormalizer::from_fields(f.map("normalizer"));
+  const msgpack::object& rng_obj = f.get("rng");
+  if (rng_obj.type != msgpack::type::ARRAY || rng_obj.via.array.size != 4) f.fail("rng", "four unsigned 64-bit integers");
+  std::array<uint64_t, 4> s{};
+  for (int i = 0; i < 4; ++i) {
+    const msgpack::object& o = rng_obj.via.array.ptr[i];
+    if (o.type != msgpack::type::POSITIVE_INTEGER) f.fail("rng", "four unsigned 64-bit integers");
+    s[i] = o.via.u64;
+  }
+  rng_.set_state(s);
+  venv_->load_state(f.map("envs"));
+  window_.clear();
+  for (const io::Fields& w : f.maps("window")) {
+    EpisodeRecord e{};
+    e.success = w.boolean("success");
+    e.reward = w.number("reward");
+    e.length = w.number("length");
+    e.level = w.number("level");
+    std::vector<double> terms = w.numbers("terms", task::kTermCount);
+    for (int k = 0; k < task::kTermCount; ++k) e.terms[k] = terms[k];
+    window_.push_back(e);
+  }
+}
+
+}  // namespace wh::rl

@@ -1,0 +1,84 @@
+// The PPO training loop over the goal-reaching task. Physics (task::VecEnv), inference (ActorCritic::act) and
+// learning (Ppo::update) are separate phases with their own timers, so each can be parallelised or distributed.
+#pragma once
+#include <deque>
+#include <memory>
+#include <string>
+
+#include "nn/normalizer.hpp"
+#include "rl/actor_critic.hpp"
+#include "rl/ppo.hpp"
+#include "rl/storage.hpp"
+#include "task/vec_env.hpp"
+
+namespace wh::rl {
+
+inline constexpr const char* kPolicyFormat = "wheely.policy";
+inline constexpr const char* kCheckpointFormat = "wheely.checkpoint";
+inline constexpr const char* kTrainLogFormat = "wheely.trainlog";
+
+struct TrainOptions {
+  int num_envs = 2048;
+  uint64_t seed = 1;
+  bool normalize_obs = true;
+  nn::NormalizerConfig normalizer;
+  int log_window = 200;  // success rate and episode figures over the last N finished episodes
+};
+
+// Where the wall time of one iteration went.
+struct IterationTimes {
+  double physics = 0, inference = 0, learning = 0, total = 0;
+};
+
+class Trainer {
+ public:
+  Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorCriticSpec& net, const sim::SimConfig& sim,
+          const task::TaskConfig& task, std::shared_ptr<const robot::Model> model, std::string urdf_xml,
+          std::shared_ptr<const terrain::TerrainSet> terrain, std::string terrain_label);
+
+  int iteration() const { return iteration_; }
+  long long samples() const { return samples_; }
+  // Collect steps_per_env x num_envs samples, then update; returns the wheely.trainlog record.
+  io::Map run_iteration();
+  const IterationTimes& last_times() const { return times_; }
+  double window_success_rate() const;
+  double window_mean_reward() const;
+  double mean_level() const { return venv_->mean_level(); }
+
+  // The body of a wheely.policy file: everything needed to run the policy with no other flags.
+  io::Map policy_map() const;
+  // Everything needed to continue exactly where this run is: networks, optimiser, normaliser, generators,
+  // curriculum and every environment's physical state.
+  io::Map checkpoint_map() const;
+  void load_checkpoint(const io::Fields& f);
+
+ private:
+  void normalize_into(const float* raw, nn::MatrixMap out);
+
+  TrainOptions opt_;
+  PpoConfig ppo_cfg_;
+  sim::SimConfig sim_cfg_;
+  task::TaskConfig task_cfg_;
+  std::shared_ptr<const robot::Model> model_;
+  std::string urdf_xml_;
+  std::string terrain_label_;
+  std::unique_ptr<task::VecEnv> venv_;
+  Rng rng_;
+  std::unique_ptr<ActorCritic> ac_;
+  std::unique_ptr<Ppo> ppo_;
+  RolloutStorage storage_;
+  nn::RunningNormalizer normalizer_;
+  nn::Matrix obs_norm_;
+  nn::RowVector last_values_;
+  int iteration_ = 0;
+  long long samples_ = 0;
+  IterationTimes times_;
+  struct EpisodeRecord {
+    bool success;
+    double reward, length, level;
+    std::array<double, task::kTermCount> terms;
+  };
+  std::deque<EpisodeRecord> window_;
+};
+
+}  // namespace wh::rl

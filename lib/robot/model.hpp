@@ -1,0 +1,102 @@
+// A robot as rigid bodies and joints, loaded from URDF (urdfdom): what the simulator builds in ODE.
+// Fixed joints are merged into their parent, so every Body here is one rigid body and every Joint moves.
+#pragma once
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+namespace wh::robot {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Transform = Eigen::Isometry3d;
+
+enum class GeomType { Box, Cylinder, Sphere, Capsule, Mesh };
+const char* geom_type_name(GeomType t);
+
+// A triangle mesh (from STL), vertices in metres in the mesh's own frame, scale applied.
+struct TriMesh {
+  std::string path;
+  std::vector<double> vertices;  // x y z per vertex
+  std::vector<int> indices;      // three per triangle
+  size_t triangle_count() const { return indices.size() / 3; }
+};
+
+// One collision shape. Cylinders and capsules run along their local z axis (as in URDF).
+struct Collision {
+  GeomType type = GeomType::Box;
+  Transform origin = Transform::Identity();  // shape frame in the body's link frame
+  Vec3 size = Vec3::Zero();                  // box edge lengths
+  double radius = 0;                         // sphere, cylinder, capsule
+  double length = 0;                         // cylinder; capsule: between the cap centres
+  std::shared_ptr<const TriMesh> mesh;
+  std::string link;  // the URDF link it came from (a merged link keeps its own name here)
+};
+
+// One rigid body: a URDF link and every link fixed to it. Its frame is the first link's frame.
+struct Body {
+  std::string name;
+  std::vector<std::string> links;  // this link first, then the links merged into it
+  double mass = 0;
+  Vec3 com = Vec3::Zero();      // centre of mass in the link frame
+  Mat3 inertia = Mat3::Zero();  // about the centre of mass, in link-frame axes
+  std::vector<Collision> collisions;
+  int parent_joint = -1;  // index into Model::joints, -1 for the root
+  bool is_world = false;  // a root link named "world": fixed to the ground, not simulated
+};
+
+enum class JointType { Revolute, Continuous, Prismatic };
+const char* joint_type_name(JointType t);
+
+struct Joint {
+  std::string name;
+  JointType type = JointType::Revolute;
+  int parent = -1, child = -1;                // body indices
+  Transform origin = Transform::Identity();   // child link frame at q = 0, in the parent body's link frame
+  Vec3 axis = Vec3::UnitX();                  // unit axis in the child link frame
+  bool limited = false;
+  double lower = 0, upper = 0;                // rad or m (limited joints)
+  double effort = 0;                          // N m or N; 0 means passive
+  double velocity = 0;                        // rad/s or m/s, from the file (not enforced)
+  double damping = 0;                         // URDF <dynamics damping>
+};
+
+struct Model {
+  std::string name;
+  std::string path;  // the URDF file
+  std::vector<Body> bodies;    // bodies[0] is the root; parents come before children
+  std::vector<Joint> joints;   // moving joints, in the bodies' (depth-first, by name) order
+
+  double total_mass() const;
+  bool fixed_base() const { return !bodies.empty() && bodies[0].is_world; }
+  bool has_meshes() const;
+  // Index of a joint or body by name, -1 if absent. Joint lookup ignores '_' and case ("FL_HU" matches "FLHU").
+  int joint_index(const std::string& name) const;
+  int body_index(const std::string& name) const;
+  // Link frames of every body in the root's frame for joint positions q (one per joint).
+  std::vector<Transform> forward_kinematics(const std::vector<double>& q) const;
+  void forward_kinematics(const double* q, Transform* out) const;
+};
+
+struct LoadOptions {
+  bool allow_meshes = true;  // false: a mesh collision is an error (thread-parallel simulation)
+};
+
+// Parse a URDF file; mesh paths resolve relative to the file. Throws wh::Error naming the file and element.
+Model load_urdf(const std::string& path, const LoadOptions& options = {});
+// Parse URDF text; base_dir resolves mesh paths, name is used in messages.
+Model parse_urdf(const std::string& xml, const std::string& base_dir, const std::string& name,
+                 const LoadOptions& options = {});
+
+// Binary or ASCII STL, scaled per axis. Throws wh::Error naming the file.
+TriMesh read_stl(const std::string& path, const Vec3& scale = Vec3::Ones());
+
+// Inertia of uniform solids about their centre (cylinder and capsule along z).
+Mat3 box_inertia(double mass, const Vec3& size);
+Mat3 cylinder_inertia(double mass, double radius, double length);
+Mat3 sphere_inertia(double mass, double radius);
+
+}  // namespace wh::robot

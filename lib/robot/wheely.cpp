@@ -1,0 +1,49 @@
+#include "robot/wheely.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace wh::robot {
+
+const std::array<const char*, kWheelyJointCount>& wheely_joint_names() {
+  static const std::array<const char*, kWheelyJointCount> names = {
+      "FL_HU", "FL_HL", "FL_K", "FR_HU", "FR_HL", "FR_K", "BL_HU", "BL_HL",
+      "BL_K",  "BR_HU", "BR_HL", "BR_K", "FL_W",  "FR_W",  "BL_W",  "BR_W"};
+  return names;
+}
+
+const std::array<double, kWheelyJointCount>& wheely_default_pose() {
+  constexpr double d = M_PI / 180.0;
+  static const std::array<double, kWheelyJointCount> pose = {
+      -5 * d, 30 * d, -60 * d, 5 * d, -30 * d, 60 * d, -5 * d, 30 * d, -60 * d, 5 * d, -30 * d, 60 * d, 0, 0, 0, 0};
+  return pose;
+}
+
+JointMap joint_map(const Model& model) {
+  JointMap map;
+  std::vector<int> found;
+  for (const char* n : wheely_joint_names()) found.push_back(model.joint_index(n));
+  map.wheely = std::none_of(found.begin(), found.end(), [](int i) { return i < 0; });
+  if (map.wheely) {
+    for (int k = 0; k < kWheelyJointCount; ++k) {
+      const Joint& j = model.joints[found[k]];
+      map.names.push_back(j.name);
+      map.model_joint.push_back(found[k]);
+      double q0 = wheely_default_pose()[k];
+      if (j.limited) q0 = std::clamp(q0, j.lower, j.upper);
+      map.default_pos.push_back(q0);
+      map.velocity_control.push_back(j.type == JointType::Continuous);
+    }
+    return map;
+  }
+  for (size_t i = 0; i < model.joints.size(); ++i) {
+    const Joint& j = model.joints[i];
+    map.names.push_back(j.name);
+    map.model_joint.push_back(static_cast<int>(i));
+    map.default_pos.push_back(j.limited ? std::clamp(0.0, j.lower, j.upper) : 0.0);
+    map.velocity_control.push_back(j.type == JointType::Continuous);
+  }
+  return map;
+}
+
+}  // namespace wh::robot

@@ -1,0 +1,112 @@
+#include "sim/ode_runtime.hpp"
+
+#include <atomic>
+#include <cstdarg>
+#include <cstdio>
+#include <mutex>
+
+#include <ode/ode.h>
+
+namespace {
+
+thread_local uint64_t* t_reorder_seed = nullptr;
+std::atomic<uint64_t> g_interposed_calls{0};
+std::atomic<uint64_t> g_fallback_seed{0};
+std::atomic<uint64_t> g_messages{0};
+
+uint32_t lcg_next(uint64_t& s) {
+  s = s * 6364136223846793005ull + 1442695040888963407ull;
+  return static_cast<uint32_t>(s >> 33);
+}
+
+}  // namespace
+
+// Replaces libode's dRandInt (QuickStep's only caller goes through the PLT, so this definition wins).
+extern "C" int dRandInt(int n) {
+  g_interposed_calls.fetch_add(1, std::memory_order_relaxed);
+  if (n <= 1) return 0;
+  uint32_t r;
+  if (t_reorder_seed) {
+    r = lcg_next(*t_reorder_seed);
+  } else {
+    uint64_t s = g_fallback_seed.load(std::memory_order_relaxed);
+    uint64_t next;
+    do {
+      next = s;
+      r = lcg_next(next);
+    } while (!g_fallback_seed.compare_exchange_weak(s, next, std::memory_order_relaxed));
+  }
+  return static_cast<int>((static_cast<uint64_t>(r) * static_cast<uint64_t>(n)) >> 32);
+}
+
+namespace wh::sim::ode {
+
+namespace {
+
+void on_message(int, const char*, va_list) { g_messages.fetch_add(1, std::memory_order_relaxed); }
+
+// ODE errors and internal assertions abort the process; say so on one line first.
+void on_fatal(int num, const char* msg, va_list ap) {
+  char buf[512];
+  std::vsnprintf(buf, sizeof buf, msg, ap);
+  std::fprintf(stderr, "wheely: ODE internal error %d: %s\n", num, buf);
+  std::fflush(stderr);
+}
+
+bool g_per_world = false;
+
+// Steps a two-body world with QuickStep and sees whether our dRandInt was called.
+bool probe_reorder() {
+  uint64_t before = g_interposed_calls.load();
+  dWorldID w = dWorldCreate();
+  dBodyID a = dBodyCreate(w), b = dBodyCreate(w);
+  dMass m;
+  dMassSetBox(&m, 1, 0.1, 0.1, 0.1);
+  dBodySetMass(a, &m);
+  dBodySetMass(b, &m);
+  dBodySetPosition(b, 0.2, 0, 0);
+  dJointID j = dJointCreateHinge(w, nullptr);
+  dJointAttach(j, a, b);
+  dJointSetHingeAnchor(j, 0.1, 0, 0);
+  dJointSetHingeAxis(j, 0, 1, 0);
+  uint64_t seed = 1;
+  t_reorder_seed = &seed;
+  dWorldQuickStep(w, 0.005);
+  t_reorder_seed = nullptr;
+  dWorldDestroy(w);
+  return g_interposed_calls.load() > before && seed != 1;
+}
+
+}  // namespace
+
+void ensure_initialized() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    dInitODE2(0);
+    dAllocateODEDataForThread(dAllocateMaskAll);
+    dSetMessageHandler(on_message);
+    dSetErrorHandler(on_fatal);
+    dSetDebugHandler(on_fatal);
+    g_per_world = probe_reorder();
+  });
+}
+
+void ensure_thread() {
+  thread_local bool done = false;
+  if (done) return;
+  ensure_initialized();
+  dAllocateODEDataForThread(dAllocateMaskAll);
+  done = true;
+}
+
+ReorderSeedScope::ReorderSeedScope(uint64_t* seed) : previous_(t_reorder_seed) { t_reorder_seed = seed; }
+ReorderSeedScope::~ReorderSeedScope() { t_reorder_seed = previous_; }
+
+bool reorder_is_per_world() {
+  ensure_initialized();
+  return g_per_world;
+}
+
+uint64_t message_count() { return g_messages.load(std::memory_order_relaxed); }
+
+}  // namespace wh::sim::ode

@@ -1,0 +1,32 @@
+// ODE as a process-wide library: initialisation, per-thread data, and per-world QuickStep reordering.
+#pragma once
+#include <cstdint>
+
+namespace wh::sim::ode {
+
+// Initialise ODE once per process (thread-safe) and install quiet message handlers.
+void ensure_initialized();
+// Allocate ODE's per-thread data for the calling thread (cheap after the first call in a thread).
+void ensure_thread();
+
+// QuickStep shuffles its constraint rows with dRandInt, which draws from one process-wide seed, so worlds
+// stepped in several threads would not be reproducible. We interpose dRandInt: while a world steps, it draws
+// from that world's own seed (bound here), so a world's trajectory depends only on its own seed and inputs.
+class ReorderSeedScope {
+ public:
+  explicit ReorderSeedScope(uint64_t* seed);
+  ~ReorderSeedScope();
+  ReorderSeedScope(const ReorderSeedScope&) = delete;
+  ReorderSeedScope& operator=(const ReorderSeedScope&) = delete;
+
+ private:
+  uint64_t* previous_;
+};
+
+// True when ODE's QuickStep really calls our dRandInt (checked once by stepping a tiny world).
+bool reorder_is_per_world();
+
+// Number of non-fatal ODE messages (e.g. "LCP internal error") since start; they are counted, not printed.
+uint64_t message_count();
+
+}  // namespace wh::sim::ode

@@ -1,0 +1,208 @@
+#include "sim/runner.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "core/rng.hpp"
+#include "io/error.hpp"
+#include "robot/model.hpp"
+#include "robot/wheely.hpp"
+#include "sim/trajectory.hpp"
+#include "sim/world.hpp"
+#include "terrain/terrain.hpp"
+
+namespace wh::sim {
+
+std::vector<double> forward_wheel_signs(const robot::Model& model) {
+  const robot::JointMap map = robot::joint_map(model);
+  std::vector<double> q(model.joints.size(), 0.0);
+  for (size_t k = 0; k < map.size(); ++k) q[map.model_joint[k]] = map.default_pos[k];
+  std::vector<robot::Transform> fk = model.forward_kinematics(q);
+  std::vector<double> signs(map.size(), 0.0);
+  for (size_t k = 0; k < map.size(); ++k) {
+    if (!map.velocity_control[k]) continue;
+    const robot::Joint& j = model.joints[map.model_joint[k]];
+    // A wheel spinning at w about axis a rolls its centre along w a x (its radius up), i.e. along a x z.
+    const robot::Vec3 a = fk[j.child].linear() * j.axis;
+    const robot::Vec3 d = a.cross(robot::Vec3::UnitZ());
+    if (std::abs(d.x()) < 0.5)
+      throw UsageError(model.path + ": joint '" + j.name + "' does not roll along the base's x axis, so 'forward' "
+                       "is not defined for it (drive mode needs wheels whose axes are across the base)");
+    signs[k] = d.x() > 0 ? 1.0 : -1.0;
+  }
+  return signs;
+}
+
+namespace {
+
+struct Terrain {
+  std::shared_ptr<const Ground> ground;
+  terrain::TerrainSet set;
+  std::vector<const terrain::Piece*> pieces;
+  const terrain::Piece* tile = nullptr;
+};
+
+std::array<double, 2> parse_xy(const std::string& s) {
+  double x, y;
+  char extra;
+  if (std::sscanf(s.c_str(), "%lf,%lf%c", &x, &y, &extra) != 2 || !std::isfinite(x) || !std::isfinite(y))
+    throw UsageError("--spawn '" + s + "': expected centre, random, or X,Y in metres");
+  return {x, y};
+}
+
+// The spawn point on the tile's strip (or the plane) and the heading.
+Spawn choose_spawn(const SimOptions& o, const Terrain& t, Rng& rng) {
+  Spawn s;
+  if (o.spawn == "centre" || o.spawn == "center") {
+    s.ground = t.tile ? t.tile->spawn.centre() : std::array<double, 3>{0, 0, 0};
+  } else if (o.spawn == "random") {
+    if (t.tile) {
+      s.ground = t.tile->spawn.sample(rng);
+    } else {
+      s.ground = {rng.uniform(-1, 1), rng.uniform(-1, 1), 0};  // legged_gym's spread about the origin
+    }
+  } else {
+    auto xy = parse_xy(o.spawn);
+    double z = 0;
+    if (t.tile) {
+      z = t.set.height_at(xy[0], xy[1]);
+      if (!std::isfinite(z))
+        throw UsageError("--spawn " + o.spawn + ": outside the terrain (tile " + std::to_string(o.tile) + " spans x " +
+                         std::to_string(t.tile->min[0]) + ".." + std::to_string(t.tile->max[0]) + ", y " +
+                         std::to_string(t.tile->min[1]) + ".." + std::to_string(t.tile->max[1]) + ")");
+    }
+    s.ground = {xy[0], xy[1], z};
+  }
+  s.heading = std::isfinite(o.heading) ? o.heading : (t.tile ? t.tile->spawn.heading : 0.0);
+  return s;
+}
+
+StepLabels labels_at(const Terrain& t, const State& s, int episode, int tile) {
+  StepLabels l;
+  l.episode = episode;
+  l.tile = tile;
+  if (!t.tile) {
+    l.terrain = "flat";
+    l.level = 0;
+    return l;
+  }
+  const terrain::Piece* p = t.tile;
+  for (const terrain::Piece* q : t.pieces)
+    if (q->contains(s.base_pos[0], s.base_pos[1])) p = q;
+  l.terrain = terrain::type_name(p->type);
+  l.level = p->level;
+  return l;
+}
+
+}  // namespace
+
+int run_sim(const SimOptions& o, const io::Map& args) {
+  if (o.mode != "hold" && o.mode != "drive" && o.mode != "replay" && o.mode != "pipe")
+    throw UsageError("--mode '" + o.mode + "': expected hold, drive, replay or pipe");
+  if (!std::isfinite(o.duration)) throw UsageError("--duration must be a number of seconds");
+  if (o.mode == "replay" && o.actions.empty()) throw UsageError("--mode replay needs --actions FILE");
+  if (o.mode != "replay" && !o.actions.empty()) throw UsageError("--actions is for --mode replay");
+  if (!std::isfinite(o.wheel_speed)) throw UsageError("--wheel-speed must be a finite number of rad/s");
+  if (o.tile < 0) throw UsageError("--tile must be 0 or more");
+  if (o.mode == "pipe" && o.out.output != "-")
+    throw UsageError("--mode pipe writes its states to stdout, in lockstep: drop -o (use tee to keep a copy)");
+  o.sim.validate();
+
+  auto model = std::make_shared<const robot::Model>(robot::load_urdf(o.robot));
+  std::vector<double> drive(robot::joint_map(*model).size(), 0.0);
+  if (o.mode == "drive") {
+    std::vector<double> signs = forward_wheel_signs(*model);
+    for (size_t k = 0; k < drive.size(); ++k) drive[k] = signs[k] * o.wheel_speed / o.sim.wheel_action_scale;
+  }
+
+  Terrain t;
+  if (o.terrain.empty()) {
+    t.ground = Ground::plane(0);
+  } else {
+    t.set = terrain::read_terrain(o.terrain);
+    if (t.set.pieces.empty()) throw Error(o.terrain + ": the terrain stream has no pieces");
+    const int count = t.set.mode == "course" ? 1 : static_cast<int>(t.set.pieces.size());
+    if (o.tile >= count)
+      throw UsageError("--tile " + std::to_string(o.tile) + ": " + o.terrain + " has " + std::to_string(count) +
+                       (count == 1 ? " tile (0)" : " tiles (0.." + std::to_string(count - 1) + ")"));
+    t.pieces = t.set.world(o.tile);
+    t.tile = t.set.mode == "course" ? t.pieces.front() : &t.set.tile(o.tile);
+    t.ground = Ground::from_pieces(t.pieces, o.sim.floor_depth);
+  }
+
+  Rng rng(o.seed);
+  World w(model, o.sim, t.ground, o.seed);
+  if (o.added_mass != 0) w.set_added_base_mass(o.added_mass);
+  Spawn spawn = choose_spawn(o, t, rng);
+  w.reset(spawn);
+
+  std::unique_ptr<ActionInput> input;
+  if (o.mode == "replay") input = std::make_unique<ActionInput>(o.actions);
+  if (o.mode == "pipe") input = std::make_unique<ActionInput>("-");
+
+  io::StreamHeader h;
+  h.format = kTrajectoryFormat;
+  h.version_major = kTrajectoryMajor;
+  h.version_minor = kTrajectoryMinor;
+  h.producer = io::producer("wheely-sim");
+  h.args = args;
+  h.extra = trajectory_header(w);
+  h.extra.put("mode", o.mode);
+  h.extra.put("terrain", o.terrain.empty() ? std::string("plane") : o.terrain);
+  h.extra.put("tile", o.tile);
+  h.extra.put("spawn", spawn.ground);
+  h.extra.put("heading", spawn.heading);
+  h.extra.put("seed", o.seed);
+  if (t.tile) {
+    h.extra.put("terrain_type", terrain::type_name(t.tile->type));
+    h.extra.put("terrain_direction", terrain::direction_name(t.tile->direction));
+    h.extra.put("level", t.tile->level);
+    io::Map goal;
+    goal.put("center", t.tile->goal.center).put("radius", t.tile->goal.radius);
+    h.extra.put("goal", goal);
+  }
+
+  const bool lockstep = o.mode == "pipe";
+  RecordSink sink(o.out.output, o.out.json, lockstep);
+  sink.write(io::header_map(h));
+  int episode = 0;
+  sink.write(state_record(w, labels_at(t, w.state(), episode, o.tile), nullptr));
+
+  const double duration = o.duration >= 0 ? o.duration : (input ? INFINITY : 10.0);
+  const double steps_d = std::isfinite(duration) ? std::round(duration / o.sim.control_dt()) : INFINITY;
+  std::vector<double> action(w.action_size(), 0.0);
+  for (double n = 0; n < steps_d; n += 1) {
+    if (o.mode == "drive") action = drive;
+    if (input) {
+      const io::Fields* r = input->next();
+      // A trajectory carries records without actions (its first state): skip them when replaying.
+      while (r && o.mode == "replay" && !r->has("action")) r = input->next();
+      if (!r) break;
+      if (r->has("reset") && r->boolean("reset")) {
+        ++episode;
+        if (o.spawn == "random") spawn = choose_spawn(o, t, rng);
+        w.reset(spawn);
+        sink.write(state_record(w, labels_at(t, w.state(), episode, o.tile), nullptr));
+        continue;
+      }
+      input->action(*r, w.action_size(), action.data());
+    }
+    w.set_action(action.data());
+    w.step();
+    if (w.blown_up()) {
+      // The last good state, flagged; then a fresh episode from the same spawn.
+      sink.write(state_record(w, labels_at(t, w.state(), episode, o.tile), action.data()));
+      ++episode;
+      if (o.spawn == "random") spawn = choose_spawn(o, t, rng);
+      w.reset(spawn);
+      sink.write(state_record(w, labels_at(t, w.state(), episode, o.tile), nullptr));
+      continue;
+    }
+    sink.write(state_record(w, labels_at(t, w.state(), episode, o.tile), action.data()));
+  }
+  sink.commit();
+  return 0;
+}
+
+}  // namespace wh::sim

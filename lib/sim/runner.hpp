@@ -1,0 +1,39 @@
+// wheely-sim's job: one robot on one terrain tile, held, driven, replayed or piped, written as a wheely.trajectory.
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/cli.hpp"
+#include "io/record.hpp"
+#include "robot/model.hpp"
+#include "sim/config.hpp"
+
+namespace wh::sim {
+
+struct SimOptions {
+  std::string robot;              // URDF file
+  std::string terrain;            // wheely.terrain stream; empty: a flat plane at z = 0
+  int tile = 0;                   // tile index (grid) or course index
+  std::string spawn = "centre";   // "centre", "random" (seeded), or "X,Y"
+  double heading = NAN;           // rad; NaN: the spawn strip's heading (0 on the plane)
+  uint64_t seed = 1;
+  double duration = -1;           // s; < 0: 10 s for hold and drive, until the input ends for replay and pipe
+  std::string mode = "hold";      // hold, drive, replay, pipe
+  double wheel_speed = 10;        // drive: wheel speed target, rad/s (positive rolls forward)
+  std::string actions;            // replay: the action stream ("-" for stdin)
+  double added_mass = 0;          // kg at the base's centre of mass
+  SimConfig sim;
+  io::OutputOptions out;
+};
+
+// Run the simulation and write its stream; `args` goes into the header. Throws UsageError / Error.
+int run_sim(const SimOptions& options, const io::Map& args);
+
+// Per wheel (velocity-controlled joint, action order): +1 if a positive speed rolls the robot forward (+x of
+// the base), -1 if backward; 0 for position-controlled joints. Throws UsageError when a wheel's axis does not
+// tell (it lies along the base's x axis).
+std::vector<double> forward_wheel_signs(const robot::Model& model);
+
+}  // namespace wh::sim

@@ -1,0 +1,203 @@
+// One simulated environment: a robot (from a Model) on a Ground in its own ODE world, stepped at the control rate.
+// Everything the step loop touches is allocated at construction; step() allocates nothing itself.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "io/record.hpp"
+#include "robot/model.hpp"
+#include "robot/wheely.hpp"
+#include "sim/config.hpp"
+#include "sim/ground.hpp"
+
+struct dxWorld;
+struct dxSpace;
+struct dxBody;
+struct dxJoint;
+struct dxJointGroup;
+struct dxGeom;
+struct dxThreadingImplementation;
+
+namespace wh::sim {
+
+// Where and how a robot starts: base frame spawn_height above `ground`, facing `heading`, at rest.
+struct Spawn {
+  std::array<double, 3> ground{0, 0, 0};  // the ground point under the base
+  double heading = 0;                     // yaw, rad (0: the base's +x along world +x)
+  double height = -1;                     // base frame above the ground point; < 0: SimConfig::spawn_height
+  std::vector<double> joint_pos;          // in action order; empty: the default pose
+};
+
+// What the simulator knows after each control step (ground truth and sensor readings). Vectors are sized once.
+struct State {
+  double t = 0;          // simulated time since the last reset, s
+  int64_t step = 0;      // control steps since the last reset
+  std::array<double, 3> base_pos{};       // base link frame origin, world
+  std::array<double, 4> base_quat{1, 0, 0, 0};  // w x y z, world
+  std::array<double, 3> base_lin_vel{};   // of the base frame origin, world
+  std::array<double, 3> base_ang_vel{};   // world
+  std::array<double, 3> base_lin_vel_body{};  // the same two in the base frame
+  std::array<double, 3> base_ang_vel_body{};
+  std::array<double, 3> imu_ang_vel{};        // gyro: angular velocity in the base frame
+  std::array<double, 3> projected_gravity{};  // unit gravity direction in the base frame ((0,0,-1) when level)
+  std::array<double, 3> imu_lin_acc{};        // accelerometer: (dv/dt - g) in the base frame, over the control step
+  std::vector<double> joint_pos, joint_vel, joint_torque, joint_target;  // action order
+  std::vector<uint8_t> body_contact;    // per body: touched the ground during the control step
+  std::vector<double> contact_force;    // per body: magnitude of the net ground force, last physics step, N
+  std::array<double, 3> ground_force{}; // sum of every ground force on the robot, last physics step, world, N
+  double power = 0;    // mean over the control step of sum |tau * qdot| over the driven joints, W
+  double energy = 0;   // integral of that since the reset, J
+  int contacts = 0;    // ground contact points in the last physics step
+  bool blown_up = false;  // the physics diverged; the other fields hold the last good state. Reset before stepping.
+};
+
+class World {
+ public:
+  World(std::shared_ptr<const robot::Model> model, const SimConfig& config, std::shared_ptr<const Ground> ground,
+        uint64_t seed = 0);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const robot::Model& model() const { return *model_; }
+  const robot::JointMap& joint_map() const { return map_; }
+  const SimConfig& config() const { return cfg_; }
+  const Ground& ground() const { return *ground_; }
+  size_t action_size() const { return map_.size(); }
+  Solver solver() const { return solver_; }
+
+  // Place the robot at rest in the spawn pose; clears time, energy and the blow-up flag.
+  void reset(const Spawn& spawn);
+  // Policy actions (action order): clipped, then scaled about the default pose (legs) or zero (wheels).
+  void set_action(const double* action);
+  // Targets directly: position (rad or m) for position-controlled joints, velocity for the others.
+  void set_targets(const double* targets);
+  // Ground friction for this world's contacts (domain randomisation).
+  void set_friction(double mu);
+  double friction() const { return friction_; }
+  // Mass added at the base's centre of mass (domain randomisation; the authors use 0 to 1.5 kg).
+  void set_added_base_mass(double kg);
+  double added_base_mass() const { return added_mass_; }
+  // Replace the terrain (between episodes; the robot should be reset afterwards).
+  void set_ground(std::shared_ptr<const Ground> ground);
+  // A push: set the base's horizontal velocity, carrying every link with it (joint velocities unchanged).
+  void push_base(double vx, double vy);
+
+  // One control step: `decimation` physics steps, then sensing. No-op once blown up.
+  void step();
+  // One physics step (tests); the state is not refreshed until sense().
+  void physics_step();
+  void sense();
+  const State& state() const { return state_; }
+  bool blown_up() const { return state_.blown_up; }
+  // Why and where the last blow-up was detected ("non-finite state", "... speed over the limit"; a body index).
+  const char* blow_up_reason() const { return blow_up_reason_; }
+  int blow_up_body() const { return blow_up_body_; }
+
+  // Direct access for tests and tools.
+  dxWorld* ode_world() const { return world_; }
+  dxBody* body(size_t i) const { return bodies_[i]; }
+  // The hinge or slider of a driven joint (action order).
+  dxJoint* ode_joint(size_t k) const { return motors_[map_.model_joint[k]].joint; }
+  size_t base_body() const { return base_; }
+  // Joint torque read back from the motor constraint in the last physics step (action order).
+  double applied_torque(size_t k) const { return torque_[k]; }
+  // Whether joint k's motor held its rated speed in the last physics step instead of applying the PD.
+  bool speed_held(size_t k) const { const Motor& m = motors_[map_.model_joint[k]]; return m.holding && m.max_speed > 0; }
+  // Joint position and velocity as ODE reports them now (action order).
+  double joint_position(size_t k) const { return q_[k]; }
+  double joint_velocity(size_t k) const;
+  // Centre-of-mass position and velocity of the whole robot, world.
+  std::array<double, 3> com_position() const;
+  std::array<double, 3> com_velocity() const;
+  // Kinetic and potential energy of the robot (world frame, potential from z = 0).
+  double mechanical_energy() const;
+  // The complete dynamic state (bodies, joint unwrapping, controller memory, sensing, episode clock), so that a
+  // checkpointed world continues bit-exactly (lib/sim/world_state.cpp). The ground and the model are not included.
+  io::Map save_state() const;
+  void load_state(const io::Fields& f);
+
+ private:
+  struct GeomInfo {
+    int body = -1;        // index into the model's bodies, -1 for terrain
+    int wheel_joint = -1; // the continuous joint that spins this body, for wheel contacts
+  };
+  struct Motor {
+    dxJoint* joint = nullptr;  // hinge or slider
+    dxJoint* motor = nullptr;  // AMotor or LMotor: the PD as one implicit constraint row
+    int model_joint = -1;
+    bool prismatic = false, continuous = false;
+    bool velocity_control = false;
+    double kp = 0, kd = 0, effort = 0;
+    double max_speed = 0;  // the URDF velocity limit when enforced, else 0
+    bool holding = false;  // this step the motor holds max_speed instead of the PD
+    bool unbounded = false;  // this step the motor row is solved without its effort bound (checked after)
+    double wrapped = 0;   // last raw hinge angle, to unwrap continuous joints
+  };
+
+  void build_robot();
+  double body_mass(size_t i) const { return model_->bodies[i].mass + (i == base_ ? added_mass_ : 0.0); }
+  void apply_motors();
+  void read_joints();
+  bool check_finite_and_sane();
+  void accumulate_contacts();
+  void save_bodies();
+  void restore_bodies();
+  bool fix_motors();
+  static void near_callback(void* data, dxGeom* a, dxGeom* b);
+  static void self_callback(void* data, dxGeom* a, dxGeom* b);
+  void add_contacts(dxGeom* robot_geom, dxGeom* other, bool with_terrain);
+
+  std::shared_ptr<const robot::Model> model_;
+  SimConfig cfg_;
+  std::shared_ptr<const Ground> ground_;
+  robot::JointMap map_;
+  Solver solver_ = Solver::QuickStep;
+  double friction_ = 1.0;
+  double added_mass_ = 0;
+  const char* blow_up_reason_ = "";
+  int blow_up_body_ = -1;
+  uint64_t seed_ = 0;
+  uint64_t reorder_seed_ = 0;
+
+  dxWorld* world_ = nullptr;
+  dxSpace* robot_space_ = nullptr;
+  dxSpace* terrain_space_ = nullptr;
+  dxJointGroup* contact_group_ = nullptr;
+  dxThreadingImplementation* threading_ = nullptr;
+  std::vector<dxBody*> bodies_;  // nullptr for a fixed 'world' root
+  size_t base_ = 0;
+  std::vector<dxGeom*> geoms_;
+  std::vector<GeomInfo> geom_info_;
+  std::vector<void*> trimesh_data_;
+  std::vector<Motor> motors_;            // one per model joint
+  std::vector<int> action_of_model_;     // model joint -> action index, -1 if not driven
+  std::vector<uint8_t> adjacent_;        // bodies x bodies: share a joint
+  std::vector<std::array<double, 3>> axis_;  // per model joint: world axis at the start of this physics step
+
+  // Per physics step buffers
+  std::vector<double> q_, qdot_, target_, torque_;  // action order
+  std::vector<double> q_model_, qd_model_, tau_model_;  // model joint order
+  std::vector<double> q_ref_;  // per model joint: the position its hinge was made at (ODE's zero angle)
+  std::vector<robot::Transform> fk_;
+  struct ContactRecord {
+    int body;
+    bool wheel;
+  };
+  std::vector<ContactRecord> contact_bodies_;
+  std::vector<std::array<double, 16>> feedback_;  // dJointFeedback storage (f1 t1 f2 t2), one per contact
+  std::vector<std::array<double, 16>> motor_feedback_;
+  std::vector<std::array<double, 3>> net_force_;
+  std::vector<std::array<double, 13>> saved_;  // per body: position, quaternion, velocities before the step
+  bool has_speed_limits_ = false;
+  int contact_count_ = 0;
+  std::vector<uint8_t> touched_;
+  double power_acc_ = 0;
+  int substeps_ = 0;
+  std::array<double, 3> prev_base_vel_{};
+  State state_;
+};
+
+}  // namespace wh::sim

@@ -1,0 +1,76 @@
+// Settings of the goal-reaching task (paper section III.E): observations, rewards, terminations, curriculum and
+// domain randomisation. Defaults are the paper's and the authors' values where they gave them.
+#pragma once
+#include <array>
+#include <string>
+
+namespace wh::task {
+
+// Reward terms, in the order they are reported. Per-step terms are multiplied by the control dt (as legged_gym);
+// event terms (success, termination) are paid once, unscaled.
+enum Term {
+  kProximity,      // - planar distance to the goal (Table I)
+  kPosition,       // +1 while within position_radius (Table I)
+  kHeading,        // - |heading error| (Table I)
+  kSuccess,        // +1 on reaching success_radius, which also cancels the termination penalty (Table I)
+  kTorques,        // - sum tau^2
+  kDofAcc,         // - sum ((qdot - qdot_prev) / dt)^2
+  kActionRate,     // - sum (a - a_prev)^2
+  kCollision,      // - number of non-wheel links touching the ground, other than those that end the episode
+  kDofPosLimits,   // - sum of overshoot beyond the soft joint limits
+  kTermination,    // -1 on a fall (not on time-out, not on success)
+  kTermCount
+};
+const char* term_name(int term);
+inline constexpr int kTermCountInt = kTermCount;
+
+struct TaskConfig {
+  // Episode
+  double episode_length_s = 60;
+  double success_radius = 0.1;    // ends the episode as a success (planar)
+  double position_radius = 0.25;  // pays the position reward; also the 'reached' command
+  double max_tilt = 1.2;          // rad: the base tipped over past this ends the episode as a fall
+  double fall_below = 1.0;        // m below the tile's lowest ground: fell off the edge
+
+  // Observations (blind): scales as legged_gym; noise is uniform in +-(level x scale) per element
+  double obs_scale_ang_vel = 0.25, obs_scale_gravity = 1.0, obs_scale_dof_pos = 1.0, obs_scale_dof_vel = 0.05;
+  double obs_scale_heading = 1.0;
+  double obs_clip = 100;
+  bool obs_noise = false;
+  double noise_level = 1.0;
+  double noise_ang_vel = 0.2, noise_gravity = 0.05, noise_dof_pos = 0.01, noise_dof_vel = 1.5, noise_heading = 0.05;
+
+  // Reward scales (per-step terms times dt). Authors' Wheely values, with the success bonus of Table I.
+  std::array<double, kTermCount> scale{
+      0.1,      // proximity
+      10.0,     // position
+      1.0,      // heading
+      10.0,     // success (once)
+      -2.5e-7,  // torques  (scales of penalties carry their sign, as in legged_gym)
+      -2.5e-7,  // dof_acc
+      -1e-4,    // action_rate
+      -2.5,     // collision
+      -10.0,    // dof_pos_limits
+      -200.0 * 0.02,  // termination (once): the authors' -200 times their dt
+  };
+  double soft_dof_pos_limit = 0.9;  // fraction of the URDF range beyond which dof_pos_limits counts
+
+  // Curriculum (game-inspired, position-based)
+  int initial_levels = 8;        // robots start spread evenly over levels 1..initial_levels
+  bool curriculum = true;        // false: robots stay on their starting level
+  double demote_fraction = 0.5;  // demoted when it covered less than this fraction of the distance to the goal
+
+  // Domain randomisation
+  bool randomize_friction = true;
+  double friction_min = 0.25, friction_max = 1.25;
+  bool randomize_base_mass = true;
+  double added_mass_min = 0.0, added_mass_max = 1.5;  // kg
+  bool push_robots = false;
+  double push_interval_s = 15, push_max_vel = 1.0;
+  bool random_start_time = true;  // stagger the first episodes' lengths so resets spread out (legged_gym)
+
+  // Throws UsageError naming the first setting out of range.
+  void validate() const;
+};
+
+}  // namespace wh::task

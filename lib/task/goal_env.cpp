@@ -1,0 +1,329 @@
+#include "task/goal_env.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "io/error.hpp"
+
+namespace wh::task {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+double planar_distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return std::hypot(a[0] - b[0], a[1] - b[1]);
+}
+
+bool name_ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+}  // namespace
+
+const char* term_name(int term) {
+  static const char* names[kTermCount] = {"proximity", "position", "heading",      "success",        "torques",
+                                          "dof_acc",   "action_rate", "collision", "dof_pos_limits", "termination"};
+  return term >= 0 && term < kTermCount ? names[term] : "?";
+}
+
+void TaskConfig::validate() const {
+  auto need = [](bool ok, const char* what) {
+    if (!ok) throw UsageError(std::string("task setting out of range: ") + what);
+  };
+  need(episode_length_s > 0, "episode_length_s must be > 0");
+  need(success_radius > 0 && position_radius >= success_radius, "need 0 < success_radius <= position_radius");
+  need(max_tilt > 0 && max_tilt <= kPi, "max_tilt must be in (0, pi]");
+  need(obs_clip > 0, "obs_clip must be > 0");
+  need(noise_level >= 0, "noise_level must be >= 0");
+  need(initial_levels >= 1 && initial_levels <= 10, "initial_levels must be in 1..10");
+  need(demote_fraction >= 0 && demote_fraction <= 1, "demote_fraction must be in [0, 1]");
+  need(friction_min > 0 && friction_max >= friction_min, "need 0 < friction_min <= friction_max");
+  need(added_mass_min >= 0 && added_mass_max >= added_mass_min, "need 0 <= added_mass_min <= added_mass_max");
+  need(push_interval_s > 0 && push_max_vel >= 0, "push_interval_s must be > 0 and push_max_vel >= 0");
+  need(soft_dof_pos_limit > 0 && soft_dof_pos_limit <= 1, "soft_dof_pos_limit must be in (0, 1]");
+}
+
+const std::array<const char*, kObsSize>& observation_names() {
+  static const std::array<const char*, kObsSize> names = [] {
+    static std::vector<std::string> store;
+    const auto& joints = robot::wheely_joint_names();
+    for (const char* a : {"x", "y", "z"}) store.push_back(std::string("ang_vel_") + a);
+    for (const char* a : {"x", "y", "z"}) store.push_back(std::string("gravity_") + a);
+    for (int k = 0; k < kLegJoints; ++k) store.push_back(std::string("dof_pos_") + joints[k]);
+    for (int k = 0; k < kActionSize; ++k) store.push_back(std::string("dof_vel_") + joints[k]);
+    for (int k = 0; k < kActionSize; ++k) store.push_back(std::string("last_action_") + joints[k]);
+    store.push_back("cmd_reached");
+    store.push_back("cmd_heading_error");
+    std::array<const char*, kObsSize> out{};
+    for (int i = 0; i < kObsSize; ++i) out[i] = store[i].c_str();
+    return out;
+  }();
+  return names;
+}
+
+double yaw_of(const std::array<double, 4>& q) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+}
+
+double wrap_angle(double a) {
+  a = std::fmod(a + kPi, 2 * kPi);
+  if (a < 0) a += 2 * kPi;
+  return a - kPi;
+}
+
+const char* end_reason_name(EndReason r) {
+  switch (r) {
+    case EndReason::None: return "none";
+    case EndReason::Success: return "success";
+    case EndReason::Fall: return "fall";
+    case EndReason::Timeout: return "timeout";
+    case EndReason::BlowUp: return "blowup";
+  }
+  return "?";
+}
+
+GoalEnv::GoalEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& sim_config,
+                 const TaskConfig& task_config, uint64_t seed)
+    : model_(std::move(model)), sim_cfg_(sim_config), cfg_(task_config), rng_(seed) {
+  world_ = std::make_unique<sim::World>(model_, sim_cfg_, sim::Ground::plane(0), seed);
+  const robot::JointMap& map = world_->joint_map();
+  if (!map.wheely || map.size() != static_cast<size_t>(kActionSize))
+    throw Error(model_->path + ": the goal task needs Wheely's 16 joints (FL/FR/BL/BR x HU/HL/K/W)");
+  default_pos_ = map.default_pos;
+  soft_lower_.assign(kActionSize, -1e9);
+  soft_upper_.assign(kActionSize, 1e9);
+  for (int k = 0; k < kActionSize; ++k) {
+    const robot::Joint& j = model_->joints[map.model_joint[k]];
+    if (!j.limited) continue;
+    double mid = 0.5 * (j.lower + j.upper), half = 0.5 * (j.upper - j.lower) * cfg_.soft_dof_pos_limit;
+    soft_lower_[k] = mid - half;
+    soft_upper_[k] = mid + half;
+  }
+  for (size_t b = 0; b < model_->bodies.size(); ++b) {
+    const std::string& n = model_->bodies[b].name;
+    if (b == world_->base_body() || name_ends_with(n, "upper_leg")) terminal_bodies_.push_back(static_cast<int>(b));
+    else if (!name_ends_with(n, "wheel")) penalised_bodies_.push_back(static_cast<int>(b));
+  }
+  prev_joint_vel_.assign(kActionSize, 0.0);
+  max_steps_ = static_cast<long long>(std::llround(cfg_.episode_length_s / sim_cfg_.control_dt()));
+}
+
+double GoalEnv::goal_distance() const { return planar_distance(world_->state().base_pos, goal_); }
+
+double GoalEnv::heading_error() const {
+  const sim::State& s = world_->state();
+  double to_goal = std::atan2(goal_[1] - s.base_pos[1], goal_[0] - s.base_pos[0]);
+  return wrap_angle(to_goal - yaw_of(s.base_quat));
+}
+
+void GoalEnv::reset(const terrain::Piece& piece, std::shared_ptr<const sim::Ground> ground, int level) {
+  piece_ = &piece;
+  if (ground != ground_) {
+    world_->set_ground(ground);
+    ground_ = std::move(ground);
+  }
+  ground_low_ = ground_->lowest();
+  goal_ = piece.goal.center;
+  if (cfg_.randomize_friction) world_->set_friction(rng_.uniform(cfg_.friction_min, cfg_.friction_max));
+  if (cfg_.randomize_base_mass) world_->set_added_base_mass(rng_.uniform(cfg_.added_mass_min, cfg_.added_mass_max));
+  sim::Spawn spawn;
+  spawn.ground = piece.spawn.sample(rng_);
+  spawn.heading = piece.spawn.heading;
+  world_->reset(spawn);
+  action_.fill(0.0);
+  last_action_.fill(0.0);
+  std::fill(prev_joint_vel_.begin(), prev_joint_vel_.end(), 0.0);
+  stats_ = EpisodeStats{};
+  stats_.level = level;
+  stats_.start_distance = goal_distance();
+  stats_.final_distance = stats_.start_distance;
+  elapsed_offset_ = 0;
+  write_observation();
+}
+
+void GoalEnv::write_observation() {
+  const sim::State& s = world_->state();
+  float* o = obs_.data();
+  auto noise = [&](double scale) {
+    return cfg_.obs_noise ? cfg_.noise_level * scale * rng_.uniform(-1.0, 1.0) : 0.0;
+  };
+  auto put = [&](int i, double v) {
+    o[i] = static_cast<float>(std::clamp(v, -cfg_.obs_clip, cfg_.obs_clip));
+  };
+  for (int a = 0; a < 3; ++a) put(a, (s.imu_ang_vel[a] + noise(cfg_.noise_ang_vel)) * cfg_.obs_scale_ang_vel);
+  for (int a = 0; a < 3; ++a) put(3 + a, (s.projected_gravity[a] + noise(cfg_.noise_gravity)) * cfg_.obs_scale_gravity);
+  for (int k = 0; k < kLegJoints; ++k)
+    put(6 + k, (s.joint_pos[k] - default_pos_[k] + noise(cfg_.noise_dof_pos)) * cfg_.obs_scale_dof_pos);
+  for (int k = 0; k < kActionSize; ++k)
+    put(18 + k, (s.joint_vel[k] + noise(cfg_.noise_dof_vel)) *
+                    cfg_.obs_scale_dof_vel);
+  for (int k = 0; k < kActionSize; ++k) put(34 + k, action_[k]);
+  put(50, goal_distance() < cfg_.position_radius ? 1.0 : 0.0);
+  put(51, (heading_error() + noise(cfg_.noise_heading)) * cfg_.obs_scale_heading);
+}
+
+StepResult GoalEnv::step(const float* action) {
+  StepResult r;
+  last_action_ = action_;
+  for (int k = 0; k < kActionSize; ++k) action_[k] = std::clamp(static_cast<double>(action[k]), -sim_cfg_.action_clip, sim_cfg_.action_clip);
+  world_->set_action(action_.data());
+  if (cfg_.push_robots && stats_.steps > 0) {
+    long long interval = std::max<long long>(1, std::llround(cfg_.push_interval_s / sim_cfg_.control_dt()));
+    if ((stats_.steps + elapsed_offset_) % interval == 0)
+      world_->push_base(rng_.uniform(-cfg_.push_max_vel, cfg_.push_max_vel), rng_.uniform(-cfg_.push_max_vel, cfg_.push_max_vel));
+  }
+  world_->step();
+  const sim::State& s = world_->state();
+  const double dt = sim_cfg_.control_dt();
+  ++stats_.steps;
+
+  if (world_->blown_up()) {
+    // The physics diverged: end the episode as a failure; the last good state stays in the observation.
+    r.done = true;
+    r.reason = EndReason::BlowUp;
+    stats_.fell = true;
+    stats_.duration = static_cast<double>(stats_.steps) * dt;
+    return r;
+  }
+
+  const double dist = goal_distance();
+  const double head = heading_error();
+  std::array<double, kTermCount> v{};
+  v[kProximity] = -dist * dt;
+  v[kPosition] = (dist < cfg_.position_radius ? 1.0 : 0.0) * dt;
+  v[kHeading] = -std::fabs(head) * dt;
+  double tau2 = 0, acc2 = 0, rate2 = 0, limits = 0;
+  for (int k = 0; k < kActionSize; ++k) {
+    tau2 += s.joint_torque[k] * s.joint_torque[k];
+    double acc = (s.joint_vel[k] - prev_joint_vel_[k]) / dt;
+    acc2 += acc * acc;
+    double da = action_[k] - last_action_[k];
+    rate2 += da * da;
+    limits += std::max(0.0, soft_lower_[k] - s.joint_pos[k]) + std::max(0.0, s.joint_pos[k] - soft_upper_[k]);
+    prev_joint_vel_[k] = s.joint_vel[k];
+  }
+  v[kTorques] = tau2 * dt;
+  v[kDofAcc] = acc2 * dt;
+  v[kActionRate] = rate2 * dt;
+  v[kDofPosLimits] = limits * dt;
+  int collisions = 0;
+  for (int b : penalised_bodies_) collisions += s.body_contact[b] ? 1 : 0;
+  v[kCollision] = collisions * dt;
+
+  bool fell = false;
+  for (int b : terminal_bodies_) fell = fell || s.body_contact[b];
+  // projected gravity z is -cos(tilt)
+  fell = fell || s.projected_gravity[2] > -std::cos(cfg_.max_tilt);
+  fell = fell || s.base_pos[2] < ground_low_ - cfg_.fall_below;
+  bool success = dist < cfg_.success_radius;
+  bool timeout = !success && !fell && stats_.steps + elapsed_offset_ >= max_steps_;
+
+  if (success) {
+    r.done = true;
+    r.reason = EndReason::Success;
+    v[kSuccess] = 1.0;  // and no termination penalty
+  } else if (fell) {
+    r.done = true;
+    r.reason = EndReason::Fall;
+    v[kTermination] = 1.0;
+  } else if (timeout) {
+    r.done = true;
+    r.timeout = true;
+    r.reason = EndReason::Timeout;
+  }
+  for (int t = 0; t < kTermCount; ++t) {
+    r.terms[t] = v[t] * cfg_.scale[t];
+    r.reward += r.terms[t];
+    stats_.terms[t] += r.terms[t];
+  }
+  stats_.reward += r.reward;
+  double speed = std::hypot(s.base_lin_vel[0], s.base_lin_vel[1]);
+  stats_.speed_sum += speed;
+  stats_.max_speed = std::max(stats_.max_speed, speed);
+  for (int k = 0; k < kActionSize; ++k) stats_.torque_sum += std::fabs(s.joint_torque[k]);
+  stats_.energy = s.energy;
+  stats_.final_distance = dist;
+  stats_.duration = static_cast<double>(stats_.steps) * dt;
+  stats_.success = success;
+  stats_.fell = fell;
+  stats_.timeout = timeout;
+  write_observation();
+  return r;
+}
+
+}  // namespace wh::task
+
+namespace wh::task {
+
+namespace {
+template <size_t N>
+std::vector<double> vec(const std::array<double, N>& a) { return std::vector<double>(a.begin(), a.end()); }
+template <size_t N>
+void unvec(const io::Fields& f, const char* key, std::array<double, N>& out) {
+  std::vector<double> v = f.numbers(key, N);
+  for (size_t i = 0; i < N; ++i) out[i] = v[i];
+}
+}  // namespace
+
+io::Map GoalEnv::save_state() const {
+  io::Map m;
+  m.put("world", world_->save_state());
+  auto st = rng_.state();
+  m.put("rng", std::vector<uint64_t>(st.begin(), st.end()));
+  m.put("goal", vec(goal_));
+  m.put("action", vec(action_));
+  m.put("last_action", vec(last_action_));
+  m.put("prev_joint_vel", prev_joint_vel_);
+  m.put("elapsed_offset", elapsed_offset_);
+  m.put("obs", std::vector<float>(obs_.begin(), obs_.end()));  // float32 in msgpack: exact
+  io::Map e;
+  e.put("success", stats_.success).put("fell", stats_.fell).put("timeout", stats_.timeout);
+  e.put("duration", stats_.duration).put("start_distance", stats_.start_distance);
+  e.put("final_distance", stats_.final_distance).put("speed_sum", stats_.speed_sum).put("max_speed", stats_.max_speed);
+  e.put("torque_sum", stats_.torque_sum).put("steps", stats_.steps).put("energy", stats_.energy);
+  e.put("reward", stats_.reward).put("terms", vec(stats_.terms)).put("level", stats_.level);
+  m.put("episode", e);
+  return m;
+}
+
+void GoalEnv::load_state(const io::Fields& f, const terrain::Piece& piece, std::shared_ptr<const sim::Ground> ground) {
+  piece_ = &piece;
+  if (ground != ground_) {
+    world_->set_ground(ground);
+    ground_ = std::move(ground);
+  }
+  ground_low_ = ground_->lowest();
+  world_->load_state(f.map("world"));
+  const msgpack::object& r = f.get("rng");
+  if (r.type != msgpack::type::ARRAY || r.via.array.size != 4) f.fail("rng", "four unsigned integers");
+  std::array<uint64_t, 4> s{};
+  for (int i = 0; i < 4; ++i) {
+    if (r.via.array.ptr[i].type != msgpack::type::POSITIVE_INTEGER) f.fail("rng", "four unsigned integers");
+    s[i] = r.via.array.ptr[i].via.u64;
+  }
+  rng_.set_state(s);
+  unvec(f, "goal", goal_);
+  unvec(f, "action", action_);
+  unvec(f, "last_action", last_action_);
+  prev_joint_vel_ = f.numbers("prev_joint_vel", kActionSize);
+  elapsed_offset_ = f.integer("elapsed_offset");
+  io::Fields e = f.map("episode");
+  stats_.success = e.boolean("success");
+  stats_.fell = e.boolean("fell");
+  stats_.timeout = e.boolean("timeout");
+  stats_.duration = e.number("duration");
+  stats_.start_distance = e.number("start_distance");
+  stats_.final_distance = e.number("final_distance");
+  stats_.speed_sum = e.number("speed_sum");
+  stats_.max_speed = e.number("max_speed");
+  stats_.torque_sum = e.number("torque_sum");
+  stats_.steps = e.integer("steps");
+  stats_.energy = e.number("energy");
+  stats_.reward = e.number("reward");
+  unvec(e, "terms", stats_.terms);
+  stats_.level = static_cast<int>(e.integer("level"));
+  std::vector<float> obs = f.floats("obs", kObsSize);
+  std::copy(obs.begin(), obs.end(), obs_.begin());
+}
+
+}  // namespace wh::task

@@ -1,0 +1,103 @@
+// One robot doing the goal-reaching task on one tile: blind observations, Table I rewards, terminations.
+// It owns its World; the vectorised environment steps many of these in parallel (one per thread at a time).
+#pragma once
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "sim/world.hpp"
+#include "task/config.hpp"
+#include "terrain/terrain.hpp"
+
+namespace wh::task {
+
+// 3 gyro + 3 gravity + 12 leg positions + 16 joint velocities + 16 last actions + reached + heading error.
+inline constexpr int kObsSize = 52;
+inline constexpr int kActionSize = 16;
+inline constexpr int kLegJoints = 12;
+
+// Names of the observation elements in order (for stream headers and docs).
+const std::array<const char*, kObsSize>& observation_names();
+
+// Planar yaw of a w-x-y-z quaternion (the heading of the base's +x axis).
+double yaw_of(const std::array<double, 4>& q);
+// Angle wrapped into [-pi, pi).
+double wrap_angle(double a);
+
+// Why an episode ended.
+enum class EndReason { None, Success, Fall, Timeout, BlowUp };
+const char* end_reason_name(EndReason r);
+
+// Outcome of one control step.
+struct StepResult {
+  double reward = 0;
+  std::array<double, kTermCount> terms{};  // each term's contribution (already scaled) this step
+  bool done = false;
+  bool timeout = false;  // time-out: bootstrapped by PPO, not a failure
+  EndReason reason = EndReason::None;
+};
+
+// Summary of a finished episode (for the curriculum, the training log and rollout).
+struct EpisodeStats {
+  bool success = false, fell = false, timeout = false;
+  double duration = 0;
+  double start_distance = 0, final_distance = 0;
+  double distance_covered() const { return start_distance - final_distance; }
+  double speed_sum = 0, max_speed = 0, torque_sum = 0;
+  long long steps = 0;
+  double energy = 0;
+  double reward = 0;
+  std::array<double, kTermCount> terms{};
+  int level = 1;
+};
+
+class GoalEnv {
+ public:
+  GoalEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& sim_config, const TaskConfig& task_config,
+          uint64_t seed);
+
+  // Start an episode on a piece: spawn on its strip (seeded), goal from the piece; friction and mass randomised.
+  // `ground` is the piece's collision geometry (shared between environments).
+  void reset(const terrain::Piece& piece, std::shared_ptr<const sim::Ground> ground, int level);
+  // Apply an action (kActionSize values), advance one control step, fill obs and return the reward.
+  StepResult step(const float* action);
+  // Current observation (kObsSize floats), valid after reset and every step.
+  const float* observation() const { return obs_.data(); }
+  const EpisodeStats& episode() const { return stats_; }
+  const sim::World& world() const { return *world_; }
+  sim::World& world() { return *world_; }
+  const terrain::Piece* piece() const { return piece_; }
+  double goal_distance() const;
+  // Stagger the episode clock (legged_gym's random episode start), in control steps.
+  void set_elapsed_steps(long long steps) { elapsed_offset_ = steps; }
+  long long max_steps() const { return max_steps_; }
+  // Everything needed to continue this episode exactly (world, task memory, generator); the piece is the caller's.
+  io::Map save_state() const;
+  void load_state(const io::Fields& f, const terrain::Piece& piece, std::shared_ptr<const sim::Ground> ground);
+
+ private:
+  void write_observation();
+  double heading_error() const;
+
+  std::shared_ptr<const robot::Model> model_;
+  sim::SimConfig sim_cfg_;
+  TaskConfig cfg_;
+  std::unique_ptr<sim::World> world_;
+  std::shared_ptr<const sim::Ground> ground_;
+  const terrain::Piece* piece_ = nullptr;
+  Rng rng_;
+  std::array<double, 3> goal_{};
+  std::array<float, kObsSize> obs_{};
+  std::array<double, kActionSize> action_{}, last_action_{};
+  std::vector<double> prev_joint_vel_;
+  std::vector<double> default_pos_, soft_lower_, soft_upper_;
+  std::vector<int> terminal_bodies_;   // base and upper legs: touching the ground is a fall
+  std::vector<int> penalised_bodies_;  // other non-wheel links: touching the ground costs the collision term
+  long long max_steps_ = 0;
+  long long elapsed_offset_ = 0;
+  double ground_low_ = 0;
+  EpisodeStats stats_;
+};
+
+}  // namespace wh::task

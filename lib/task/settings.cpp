@@ -1,0 +1,205 @@
+#include "task/settings.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "io/error.hpp"
+
+namespace wh::task {
+
+namespace {
+
+// One table per config type: name, help, and accessors, so flags, maps and parsing cannot drift apart.
+template <typename C>
+struct Field {
+  const char* name;
+  const char* help;
+  std::function<double&(C&)> num;  // numeric fields
+  std::function<bool&(C&)> flag;   // boolean fields
+  std::function<int&(C&)> integer; // integer fields
+};
+
+template <typename C>
+Field<C> num(const char* n, const char* h, std::function<double&(C&)> f) { return {n, h, f, nullptr, nullptr}; }
+template <typename C>
+Field<C> flag(const char* n, const char* h, std::function<bool&(C&)> f) { return {n, h, nullptr, f, nullptr}; }
+template <typename C>
+Field<C> integer(const char* n, const char* h, std::function<int&(C&)> f) { return {n, h, nullptr, nullptr, f}; }
+
+using S = sim::SimConfig;
+const std::vector<Field<S>>& sim_fields() {
+  static const std::vector<Field<S>> f{
+      num<S>("dt", "Physics step, s", [](S& c) -> double& { return c.dt; }),
+      integer<S>("decimation", "Physics steps per control step", [](S& c) -> int& { return c.decimation; }),
+      num<S>("gravity", "Gravity, m/s^2", [](S& c) -> double& { return c.gravity; }),
+      integer<S>("quickstep-iterations", "QuickStep iterations", [](S& c) -> int& { return c.quickstep_iterations; }),
+      num<S>("quickstep-sor", "QuickStep over-relaxation", [](S& c) -> double& { return c.quickstep_sor; }),
+      num<S>("erp", "Joint error reduction", [](S& c) -> double& { return c.erp; }),
+      num<S>("cfm", "Joint constraint force mixing", [](S& c) -> double& { return c.cfm; }),
+      num<S>("friction", "Ground friction coefficient", [](S& c) -> double& { return c.friction; }),
+      num<S>("wheel-roll-friction", "Wheel friction along the rolling direction (x friction)",
+             [](S& c) -> double& { return c.wheel_roll_friction; }),
+      num<S>("wheel-side-friction", "Wheel friction along the axle (x friction)",
+             [](S& c) -> double& { return c.wheel_side_friction; }),
+      num<S>("contact-erp", "Contact error reduction", [](S& c) -> double& { return c.contact_erp; }),
+      num<S>("contact-cfm", "Contact constraint force mixing", [](S& c) -> double& { return c.contact_cfm; }),
+      num<S>("contact-layer", "Allowed penetration, m", [](S& c) -> double& { return c.contact_layer; }),
+      num<S>("contact-max-correcting-vel", "Penetration correction speed cap, m/s",
+             [](S& c) -> double& { return c.contact_max_correcting_vel; }),
+      integer<S>("max-contacts-per-pair", "Contact points per geom pair", [](S& c) -> int& { return c.max_contacts_per_pair; }),
+      flag<S>("self-collision", "Non-adjacent links collide with each other", [](S& c) -> bool& { return c.self_collision; }),
+      num<S>("floor-depth", "Safety plane below the lowest ground, m", [](S& c) -> double& { return c.floor_depth; }),
+      num<S>("leg-kp", "Leg PD stiffness, N m/rad", [](S& c) -> double& { return c.leg_kp; }),
+      num<S>("leg-kd", "Leg PD damping, N m s/rad", [](S& c) -> double& { return c.leg_kd; }),
+      num<S>("leg-action-scale", "Leg action scale, rad per unit", [](S& c) -> double& { return c.leg_action_scale; }),
+      num<S>("wheel-kp", "Wheel velocity gain, N m s/rad", [](S& c) -> double& { return c.wheel_kp; }),
+      num<S>("wheel-kd", "Wheel velocity damping, N m s^2/rad", [](S& c) -> double& { return c.wheel_kd; }),
+      num<S>("wheel-action-scale", "Wheel action scale, rad/s per unit", [](S& c) -> double& { return c.wheel_action_scale; }),
+      num<S>("action-clip", "Clip on |action| before scaling", [](S& c) -> double& { return c.action_clip; }),
+      flag<S>("urdf-damping", "Add the URDF joint damping", [](S& c) -> bool& { return c.urdf_damping; }),
+      num<S>("spawn-height", "Base above the spawn point, m", [](S& c) -> double& { return c.spawn_height; }),
+      num<S>("max-linear-speed", "Blow-up threshold, m/s", [](S& c) -> double& { return c.max_linear_speed; }),
+      num<S>("max-angular-speed", "Blow-up threshold, rad/s", [](S& c) -> double& { return c.max_angular_speed; }),
+  };
+  return f;
+}
+
+using T = TaskConfig;
+const std::vector<Field<T>>& task_fields() {
+  static const std::vector<Field<T>> f = [] {
+    std::vector<Field<T>> v{
+        num<T>("episode-length", "Episode length, s", [](T& c) -> double& { return c.episode_length_s; }),
+        num<T>("success-radius", "Success within this planar distance, m", [](T& c) -> double& { return c.success_radius; }),
+        num<T>("position-radius", "Position reward within this distance, m", [](T& c) -> double& { return c.position_radius; }),
+        num<T>("max-tilt", "Tilt that ends the episode as a fall, rad", [](T& c) -> double& { return c.max_tilt; }),
+        num<T>("fall-below", "Depth below the lowest ground that counts as falling off, m",
+               [](T& c) -> double& { return c.fall_below; }),
+        num<T>("obs-scale-ang-vel", "Observation scale", [](T& c) -> double& { return c.obs_scale_ang_vel; }),
+        num<T>("obs-scale-gravity", "Observation scale", [](T& c) -> double& { return c.obs_scale_gravity; }),
+        num<T>("obs-scale-dof-pos", "Observation scale", [](T& c) -> double& { return c.obs_scale_dof_pos; }),
+        num<T>("obs-scale-dof-vel", "Observation scale", [](T& c) -> double& { return c.obs_scale_dof_vel; }),
+        num<T>("obs-scale-heading", "Observation scale", [](T& c) -> double& { return c.obs_scale_heading; }),
+        num<T>("obs-clip", "Observation clip", [](T& c) -> double& { return c.obs_clip; }),
+        flag<T>("obs-noise", "Add uniform observation noise", [](T& c) -> bool& { return c.obs_noise; }),
+        num<T>("noise-level", "Noise multiplier", [](T& c) -> double& { return c.noise_level; }),
+        num<T>("noise-ang-vel", "Noise, rad/s", [](T& c) -> double& { return c.noise_ang_vel; }),
+        num<T>("noise-gravity", "Noise", [](T& c) -> double& { return c.noise_gravity; }),
+        num<T>("noise-dof-pos", "Noise, rad", [](T& c) -> double& { return c.noise_dof_pos; }),
+        num<T>("noise-dof-vel", "Noise, rad/s", [](T& c) -> double& { return c.noise_dof_vel; }),
+        num<T>("noise-heading", "Noise, rad", [](T& c) -> double& { return c.noise_heading; }),
+        num<T>("soft-dof-pos-limit", "Fraction of the joint range free of the limit penalty",
+               [](T& c) -> double& { return c.soft_dof_pos_limit; }),
+        integer<T>("initial-levels", "Robots start spread over levels 1..N", [](T& c) -> int& { return c.initial_levels; }),
+        flag<T>("curriculum", "Promote and demote robots between levels", [](T& c) -> bool& { return c.curriculum; }),
+        num<T>("demote-fraction", "Demote below this fraction of the distance covered",
+               [](T& c) -> double& { return c.demote_fraction; }),
+        flag<T>("randomize-friction", "Randomise ground friction per episode", [](T& c) -> bool& { return c.randomize_friction; }),
+        num<T>("friction-min", "Friction range", [](T& c) -> double& { return c.friction_min; }),
+        num<T>("friction-max", "Friction range", [](T& c) -> double& { return c.friction_max; }),
+        flag<T>("randomize-base-mass", "Add a random mass to the base per episode",
+                [](T& c) -> bool& { return c.randomize_base_mass; }),
+        num<T>("added-mass-min", "Added base mass range, kg", [](T& c) -> double& { return c.added_mass_min; }),
+        num<T>("added-mass-max", "Added base mass range, kg", [](T& c) -> double& { return c.added_mass_max; }),
+        flag<T>("push-robots", "Push the base at intervals", [](T& c) -> bool& { return c.push_robots; }),
+        num<T>("push-interval", "Seconds between pushes", [](T& c) -> double& { return c.push_interval_s; }),
+        num<T>("push-max-vel", "Push speed bound, m/s", [](T& c) -> double& { return c.push_max_vel; }),
+        flag<T>("random-start-time", "Stagger the first episodes", [](T& c) -> bool& { return c.random_start_time; }),
+    };
+    return v;
+  }();
+  return f;
+}
+
+std::string reward_flag(int t) {
+  std::string n = std::string("reward-") + term_name(t);
+  for (char& ch : n)
+    if (ch == '_') ch = '-';
+  return n;
+}
+
+template <typename C>
+void add_options(CLI::App& app, C& c, const std::vector<Field<C>>& fields, const char* group) {
+  for (const auto& f : fields) {
+    std::string flagname = std::string("--") + f.name;
+    CLI::Option* o = nullptr;
+    if (f.num) o = app.add_option(flagname, f.num(c), f.help);
+    else if (f.integer) o = app.add_option(flagname, f.integer(c), f.help);
+    else o = app.add_option(flagname, f.flag(c), std::string(f.help) + " (true/false)");
+    o->group(group)->capture_default_str();
+  }
+}
+
+template <typename C>
+io::Map fields_to_map(C c, const std::vector<Field<C>>& fields) {
+  io::Map m;
+  for (const auto& f : fields) {
+    if (f.num) m.put(f.name, f.num(c));
+    else if (f.integer) m.put(f.name, f.integer(c));
+    else m.put(f.name, f.flag(c));
+  }
+  return m;
+}
+
+template <typename C>
+void fields_from(C& c, const io::Fields& in, const std::vector<Field<C>>& fields) {
+  for (const auto& f : fields) {
+    if (!in.has(f.name)) continue;
+    if (f.num) f.num(c) = in.number(f.name);
+    else if (f.integer) f.integer(c) = static_cast<int>(in.integer(f.name));
+    else f.flag(c) = in.boolean(f.name);
+  }
+}
+
+}  // namespace
+
+void add_sim_options(CLI::App& app, sim::SimConfig& c) {
+  add_options(app, c, sim_fields(), "Simulation");
+  app.add_option_function<std::string>(
+         "--solver", [&c](const std::string& s) { c.solver = sim::parse_solver(s); },
+         "ODE solver: auto, quickstep or worldstep")
+      ->group("Simulation")
+      ->default_str(sim::solver_name(c.solver));
+}
+
+void add_task_options(CLI::App& app, TaskConfig& c) {
+  add_options(app, c, task_fields(), "Task");
+  for (int t = 0; t < kTermCount; ++t)
+    app.add_option("--" + reward_flag(t), c.scale[t], std::string("Reward scale of the ") + term_name(t) + " term")
+        ->group("Rewards")
+        ->capture_default_str();
+}
+
+io::Map to_map(const sim::SimConfig& c) {
+  io::Map m = fields_to_map(c, sim_fields());
+  m.put("solver", sim::solver_name(c.solver));
+  return m;
+}
+
+io::Map to_map(const TaskConfig& c) {
+  io::Map m = fields_to_map(c, task_fields());
+  io::Map scales;
+  for (int t = 0; t < kTermCount; ++t) scales.put(term_name(t), c.scale[t]);
+  m.put("reward_scales", scales);
+  return m;
+}
+
+sim::SimConfig sim_config_from_fields(const io::Fields& f) {
+  sim::SimConfig c;
+  fields_from(c, f, sim_fields());
+  if (f.has("solver")) c.solver = sim::parse_solver(f.string("solver"));
+  return c;
+}
+
+TaskConfig task_config_from_fields(const io::Fields& f) {
+  TaskConfig c;
+  fields_from(c, f, task_fields());
+  if (f.has("reward_scales")) {
+    io::Fields s = f.map("reward_scales");
+    for (int t = 0; t < kTermCount; ++t)
+      if (s.has(term_name(t))) c.scale[t] = s.number(term_name(t));
+  }
+  return c;
+}
+
+}  // namespace wh::task

@@ -1,0 +1,22 @@
+// Every simulator and task setting as a command-line flag (and so a TOML key), and as a map inside policy and
+// checkpoint files, so a policy carries the exact settings it was trained with.
+#pragma once
+#include <CLI/CLI.hpp>
+
+#include "io/record.hpp"
+#include "sim/config.hpp"
+#include "task/config.hpp"
+
+namespace wh::task {
+
+// Flags named after the fields (--dt, --leg-kp, --reward-proximity, ...), grouped in --help.
+void add_sim_options(CLI::App& app, sim::SimConfig& c);
+void add_task_options(CLI::App& app, TaskConfig& c);
+
+io::Map to_map(const sim::SimConfig& c);
+io::Map to_map(const TaskConfig& c);
+// Fields absent from the map keep their defaults (older files); present ones are type-checked.
+sim::SimConfig sim_config_from_fields(const io::Fields& f);
+TaskConfig task_config_from_fields(const io::Fields& f);
+
+}  // namespace wh::task

@@ -1,0 +1,68 @@
+// Many GoalEnvs on a terrain grid, stepped in parallel (OpenMP, static schedule), with the game-inspired
+// curriculum: promote on success, demote when less than half the distance was covered, and after the top
+// level go back to a random lower one. Physics only: inference and learning live elsewhere.
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "sim/ground.hpp"
+#include "task/goal_env.hpp"
+
+namespace wh::task {
+
+// A finished episode, reported in environment order after each step.
+struct Finished {
+  int env = 0;
+  int tile = 0;
+  EndReason reason = EndReason::None;
+  EpisodeStats stats;
+};
+
+class VecEnv {
+ public:
+  VecEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& sim_config, const TaskConfig& task_config,
+         std::shared_ptr<const terrain::TerrainSet> terrain, int num_envs, uint64_t seed);
+
+  int size() const { return static_cast<int>(envs_.size()); }
+  int rows() const { return rows_; }
+  // Start every environment on its initial level (levels spread evenly over the first initial_levels rows).
+  void reset_all();
+  // Step all environments: actions is size() x kActionSize, row-major. Finished environments are reset at once,
+  // so obs holds the first observation of their next episode. Allocation-free once running (except a tile change).
+  void step(const float* actions);
+  const float* observations() const { return obs_.data(); }  // size() x kObsSize
+  const float* rewards() const { return rewards_.data(); }
+  const uint8_t* dones() const { return dones_.data(); }
+  const uint8_t* timeouts() const { return timeouts_.data(); }
+  const std::vector<Finished>& finished() const { return finished_; }
+  // Reward terms summed over this step's environments (for the log).
+  const std::array<double, kTermCount>& term_sums() const { return term_sums_; }
+  // Mean curriculum level over the environments (1-based Table II level).
+  double mean_level() const;
+  int level_of(int env) const { return first_level_ + row_[env]; }
+  const GoalEnv& env(int i) const { return *envs_[i]; }
+  // Every environment's episode and curriculum state, for checkpoints that resume exactly.
+  io::Map save_state() const;
+  void load_state(const io::Fields& f);
+
+ private:
+  void start_episode(int i);
+  void update_curriculum(int i, const EpisodeStats& stats);
+
+  std::shared_ptr<const terrain::TerrainSet> terrain_;
+  TaskConfig cfg_;
+  int rows_ = 1, cols_ = 1, first_level_ = 1;
+  std::vector<std::shared_ptr<const sim::Ground>> grounds_;  // one per tile, shared by every env on it
+  std::vector<std::unique_ptr<GoalEnv>> envs_;
+  std::vector<int> row_, col_;
+  std::vector<Rng> curriculum_rng_;
+  std::vector<float> obs_, rewards_;
+  std::vector<uint8_t> dones_, timeouts_;
+  std::vector<StepResult> results_;
+  std::vector<uint8_t> ended_;
+  std::vector<Finished> pending_;   // per env, filled in the parallel loop
+  std::vector<Finished> finished_;  // gathered in env order
+  std::array<double, kTermCount> term_sums_{};
+};
+
+}  // namespace wh::task
