@@ -108,9 +108,12 @@ int main(int argc, char** argv) {
     auto model = std::make_shared<const wh::robot::Model>(
         wh::robot::load_urdf(robot_path, wh::robot::LoadOptions{.allow_meshes = false}));
     auto terrain = std::make_shared<const wh::terrain::TerrainSet>(wh::terrain::read_terrain(terrain_path));
-    std::string label = terrain->pieces.empty() ? "none"
-                                                : std::string(wh::terrain::type_name(terrain->pieces[0].type)) + "-" +
-                                                      wh::terrain::direction_name(terrain->pieces[0].direction);
+    std::string label = "none";
+    if (!terrain->pieces.empty()) {
+      const auto& p = terrain->pieces[0];
+      label = wh::terrain::type_name(p.type);
+      if (p.direction != wh::terrain::Direction::None) label += std::string("-") + wh::terrain::direction_name(p.direction);
+    }
     wh::rl::Trainer trainer(topt, ppo, net, sim, task, model, urdf, terrain, label);
 
     long long log_offset = -1;

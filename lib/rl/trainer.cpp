@@ -69,6 +69,10 @@ io::Map Trainer::run_iteration() {
   const int n = opt_.num_envs;
   const double t_start = now();
   double t_phys = 0, t_inf = 0;
+  // Inference batches are small: Eigen's own threads would only wake and wait (and stall under load), so the
+  // rollout's products run on one thread; the update's large minibatches use them all.
+  const int update_threads = nn::threads();
+  nn::set_threads(1);
   int finished = 0, successes = 0;
   std::array<double, task::kTermCount> step_terms{};
   for (int t = 0; t < ppo_cfg_.steps_per_env; ++t) {
@@ -102,6 +106,7 @@ io::Map Trainer::run_iteration() {
   last_values_ = ac_->evaluate(obs_norm_);
   double t4 = now();
   t_inf += t4 - t3;
+  nn::set_threads(update_threads);
   storage_.compute_returns(nn::ConstRowVectorMap(last_values_.data(), n), static_cast<float>(ppo_cfg_.gamma),
                            static_cast<float>(ppo_cfg_.lambda));
   PpoStats stats = ppo_->update(storage_, rng_);
