@@ -80,3 +80,18 @@ log_values() {
   run --separate-stderr ppo-train -t "$T/course.mp" -o "$T/x.policy"
   [ "$status" -eq 2 ]
 }
+
+@test "smoke: a short run on flat ground learns (reward and success rise past thresholds)" {
+  # 64 robots, 30 iterations, a 3 m tile (goal about 2 m away), 8 s episodes and a lenient 0.6 m goal, with the
+  # proximity term scaled up so progress pays within PPO's horizon. Deterministic for the seed and thread count.
+  terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o "$T/flat3.mp"
+  ppo-train -t "$T/flat3.mp" -o "$T/smoke.policy" -l "$T/smoke.jsonl" --json -n 30 --threads 2 --num-envs 64 --seed 1 \
+    --wheel-action-scale 5 --episode-length 8 --success-radius 0.6 --position-radius 0.6 --init-std 0.5 \
+    --minibatches 2 --desired-kl 0.02 --reward-proximity 2 --reward-heading 0.2
+  first=$(tail -n +2 "$T/smoke.jsonl" | jq -s '[.[:5][].mean_step_reward] | add / 5')
+  last=$(tail -n +2 "$T/smoke.jsonl" | jq -s '[.[-5:][].mean_step_reward] | add / 5')
+  echo "mean step reward: first 5 iterations $first, last 5 $last"
+  jq -n --argjson a "$first" --argjson b "$last" '$b - $a >= 0.01' | grep -q true || fail "reward rose by less than 0.01"
+  [ "$(tail -n +2 "$T/smoke.jsonl" | head -n 5 | jq -s 'map(.success_rate) | max')" = 0 ]
+  jq -e '.success_rate > 0' <(tail -n 1 "$T/smoke.jsonl") >/dev/null || fail "no episode reached the goal"
+}
