@@ -58,8 +58,10 @@ fuzz:
 	  -o build-fuzz/stream_reader_fuzz
 	./fuzz/run.sh build-fuzz/stream_reader_fuzz $(FUZZ_SECONDS)
 
+# Benchmarks (need libmujoco-dev, python3-torch and libopenblas0-pthread; never part of the tests).
 bench: build
-	./bench/run.sh
+	./bench/sim/run.sh $(BUILD)
+	BUILD=$(BUILD) ./bench/nn/run.sh
 
 clean:
 	rm -rf $(BUILD) build-fuzz

@@ -32,6 +32,7 @@ struct SimConfig {
   double contact_layer = 0.001;       // penetration allowed before correction, m
   double contact_max_correcting_vel = 1.0;  // m/s; caps how fast penetration is pushed out
   int max_contacts_per_pair = 4;
+  double contact_merge_distance = 0.01;  // contacts of one pair closer than this (same normal) merge; 0: never
   bool self_collision = true;         // links that share a joint never collide; this switches the rest
   double floor_depth = 2.0;           // a safety plane this far below the lowest terrain point; <= 0: none
 
@@ -50,6 +51,8 @@ struct SimConfig {
   // Blow-up detection: any body faster than these, or any non-finite value, flags the episode
   double max_linear_speed = 50;    // m/s
   double max_angular_speed = 1000; // rad/s
+
+  bool profile = false;             // time the phases of each physics step (World::timing)
 
   double control_dt() const { return dt * decimation; }
   // Throws UsageError naming the first setting out of range.

@@ -55,7 +55,7 @@ io::Map state_record(const World& world, const StepLabels& labels, const double*
   r.put("power", s.power).put("energy", s.energy);
   std::vector<bool> touch(s.body_contact.begin(), s.body_contact.end());
   r.put("body_contact", touch).put("contact_force", s.contact_force).put("ground_force", s.ground_force);
-  r.put("contacts", s.contacts);
+  r.put("contacts", s.contacts).put("self_contacts", s.self_contacts);
   r.put("blown_up", s.blown_up);
   if (action) r.put("action", std::vector<double>(action, action + world.action_size()));
   return r;

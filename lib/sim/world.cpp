@@ -1,6 +1,7 @@
 #include "sim/world.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <ode/ode.h>
@@ -326,7 +327,11 @@ void World::reset(const Spawn& spawn) {
   }
   dJointGroupEmpty(contact_group_);
   contact_count_ = 0;
+  self_contact_count_ = 0;
   std::fill(touched_.begin(), touched_.end(), 0);
+  std::fill(state_.contact_force.begin(), state_.contact_force.end(), 0.0);
+  state_.ground_force = {0, 0, 0};
+  state_.contacts = state_.self_contacts = 0;
   power_acc_ = 0;
   substeps_ = 0;
   prev_base_vel_ = {0, 0, 0};
@@ -336,9 +341,7 @@ void World::reset(const Spawn& spawn) {
   state_.step = 0;
   state_.energy = 0;
   state_.blown_up = false;
-  sense();
-  state_.imu_lin_acc = {0, 0, 0};
-  for (size_t i = 0; i < 3; ++i) state_.imu_lin_acc[i] = -state_.projected_gravity[i] * cfg_.gravity;
+  sense();  // at rest: the accelerometer reads -g in the base frame
 }
 
 void World::set_action(const double* action) {
@@ -490,12 +493,32 @@ void World::self_callback(void* data, dGeomID a, dGeomID b) {
 
 void World::add_contacts(dGeomID g1, dGeomID g2, bool with_terrain) {
   dContactGeom cg[8];
-  const int n = dCollide(g1, g2, cfg_.max_contacts_per_pair, cg, sizeof(dContactGeom));
+  int n = dCollide(g1, g2, cfg_.max_contacts_per_pair, cg, sizeof(dContactGeom));
   if (n <= 0) return;
+  // Colliders often report one touch as several points a few millimetres apart (a wheel's rim on a box):
+  // keep the deepest of each such cluster. Every contact costs the exact solver three rows.
+  if (cfg_.contact_merge_distance > 0 && n > 1) {
+    const double d2 = cfg_.contact_merge_distance * cfg_.contact_merge_distance;
+    int kept = 0;
+    for (int i = 0; i < n; ++i) {
+      int same = -1;
+      for (int k = 0; k < kept && same < 0; ++k) {
+        const dReal* a = cg[i].pos;
+        const dReal* b = cg[k].pos;
+        const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        const double cosn = cg[i].normal[0] * cg[k].normal[0] + cg[i].normal[1] * cg[k].normal[1] +
+                            cg[i].normal[2] * cg[k].normal[2];
+        if (dx * dx + dy * dy + dz * dz < d2 && cosn > 0.95) same = k;
+      }
+      if (same < 0) cg[kept++] = cg[i];
+      else if (cg[i].depth > cg[same].depth) cg[same] = cg[i];
+    }
+    n = kept;
+  }
   const auto* info = static_cast<const GeomInfo*>(dGeomGetData(g1));
   dBodyID b1 = dGeomGetBody(g1), b2 = dGeomGetBody(g2);
   for (int i = 0; i < n; ++i) {
-    if (contact_count_ >= static_cast<int>(kContactCapacity)) return;
+    if (contact_count_ + self_contact_count_ >= static_cast<int>(kContactCapacity)) return;
     dContact c;
     c.geom = cg[i];
     c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
@@ -550,6 +573,8 @@ void World::add_contacts(dGeomID g1, dGeomID g2, bool with_terrain) {
       dJointSetFeedback(j, as_feedback(feedback_[contact_count_]));
       contact_bodies_[contact_count_] = {info->body, info->wheel_joint >= 0};
       ++contact_count_;
+    } else {
+      ++self_contact_count_;
     }
   }
 }
@@ -582,12 +607,17 @@ bool World::check_finite_and_sane() {
 
 void World::physics_step() {
   if (state_.blown_up) return;
+  const bool timed = cfg_.profile;
+  auto t0 = timed ? Clock::now() : Clock::time_point();
   apply_motors();
+  auto t1 = timed ? Clock::now() : t0;
   dJointGroupEmpty(contact_group_);
   contact_count_ = 0;
+  self_contact_count_ = 0;
   dSpaceCollide2(reinterpret_cast<dGeomID>(robot_space_), reinterpret_cast<dGeomID>(terrain_space_), this,
                  &World::near_callback);
   if (cfg_.self_collision) dSpaceCollide(robot_space_, this, &World::self_callback);
+  auto t2 = timed ? Clock::now() : t1;
   for (auto& fb : motor_feedback_) fb.fill(0);
   save_bodies();
   // Step; if a motor drove its joint past its rated speed (it must hold that speed instead) or an unbounded
@@ -601,7 +631,9 @@ void World::physics_step() {
     if (pass == 4 || !fix_motors()) break;
     restore_bodies();
     for (auto& fb : motor_feedback_) fb.fill(0);
+    ++timing_.resteps;
   }
+  auto t3 = timed ? Clock::now() : t2;
   if (!check_finite_and_sane()) {
     state_.blown_up = true;
     return;
@@ -620,6 +652,14 @@ void World::physics_step() {
   state_.energy += power * cfg_.dt;
   accumulate_contacts();
   ++substeps_;
+  ++timing_.steps;
+  if (timed) {
+    auto t4 = Clock::now();
+    timing_.control += std::chrono::duration<double>(t1 - t0).count();
+    timing_.collision += std::chrono::duration<double>(t2 - t1).count();
+    timing_.solver += std::chrono::duration<double>(t3 - t2).count();
+    timing_.sensing += std::chrono::duration<double>(t4 - t3).count();
+  }
 }
 
 void World::save_bodies() {
@@ -697,6 +737,7 @@ void World::accumulate_contacts() {
     for (int k = 0; k < 3; ++k) state_.ground_force[k] += f[k];
   }
   state_.contacts = contact_count_;
+  state_.self_contacts = self_contact_count_;
 }
 
 void World::step() {

@@ -2,6 +2,7 @@
 // Everything the step loop touches is allocated at construction; step() allocates nothing itself.
 #pragma once
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -50,6 +51,7 @@ struct State {
   double power = 0;    // mean over the control step of sum |tau * qdot| over the driven joints, W
   double energy = 0;   // integral of that since the reset, J
   int contacts = 0;    // ground contact points in the last physics step
+  int self_contacts = 0;  // contact points between the robot's own (non-adjacent) links, last physics step
   bool blown_up = false;  // the physics diverged; the other fields hold the last good state. Reset before stepping.
 };
 
@@ -95,6 +97,15 @@ class World {
   // Why and where the last blow-up was detected ("non-finite state", "... speed over the limit"; a body index).
   const char* blow_up_reason() const { return blow_up_reason_; }
   int blow_up_body() const { return blow_up_body_; }
+
+  // Where the time goes (SimConfig::profile): seconds in the motor update, collision, the solver (with any
+  // re-solves) and the read-back, and counts of physics steps and re-solves.
+  struct Timing {
+    double control = 0, collision = 0, solver = 0, sensing = 0;
+    uint64_t steps = 0, resteps = 0;
+  };
+  const Timing& timing() const { return timing_; }
+  void clear_timing() { timing_ = Timing{}; }
 
   // Direct access for tests and tools.
   dxWorld* ode_world() const { return world_; }
@@ -193,11 +204,14 @@ class World {
   std::vector<std::array<double, 13>> saved_;  // per body: position, quaternion, velocities before the step
   bool has_speed_limits_ = false;
   int contact_count_ = 0;
+  int self_contact_count_ = 0;
   std::vector<uint8_t> touched_;
   double power_acc_ = 0;
   int substeps_ = 0;
   std::array<double, 3> prev_base_vel_{};
   State state_;
+  Timing timing_;
+  using Clock = std::chrono::steady_clock;
 };
 
 }  // namespace wh::sim

@@ -204,6 +204,43 @@ TEST(SimPhysics, HeightfieldSitsWhereTheTerrainSaysZUp) {
   dSpaceDestroy(space);
 }
 
+// A chain of 0.1 m cubes hinged to the world 0.06 m apart, so each overlaps the next and the one after.
+std::shared_ptr<const robot::Model> cube_chain(int links) {
+  std::string xml = "<robot name='chain'><link name='world'/>";
+  const std::string inertial =
+      "<inertial><mass value='1'/><inertia ixx='0.00167' ixy='0' ixz='0' iyy='0.00167' iyz='0' izz='0.00167'/></inertial>"
+      "<collision><geometry><box size='0.1 0.1 0.1'/></geometry></collision>";
+  std::string parent = "world";
+  for (int i = 0; i < links; ++i) {
+    const std::string name = "l" + std::to_string(i);
+    xml += "<link name='" + name + "'>" + inertial + "</link><joint name='j" + std::to_string(i) +
+           "' type='continuous'><parent link='" + parent + "'/><child link='" + name + "'/><origin xyz='" +
+           (i == 0 ? "0 0 1" : "0.03 0 0") + "'/><axis xyz='0 0 1'/></joint>";
+    parent = name;
+  }
+  return std::make_shared<const robot::Model>(robot::parse_urdf(xml + "</robot>", kData, "chain.urdf"));
+}
+
+int self_contacts(const std::shared_ptr<const robot::Model>& m, bool self) {
+  SimConfig cfg;
+  cfg.gravity = 0;
+  cfg.self_collision = self;
+  cfg.wheel_kp = cfg.wheel_kd = 0;  // passive hinges
+  World w(m, cfg, Ground::plane(-10), 1);
+  w.physics_step();
+  w.sense();
+  EXPECT_EQ(w.state().contacts, 0);
+  return w.state().self_contacts;
+}
+
+TEST(SimPhysics, AdjacentLinksNeverCollideOthersOnlyWithSelfCollision) {
+  // Two overlapping links that share a joint: never.
+  EXPECT_EQ(self_contacts(cube_chain(2), true), 0);
+  // The first and third overlap too and share no joint: they collide, unless self-collision is off.
+  EXPECT_GT(self_contacts(cube_chain(3), true), 0);
+  EXPECT_EQ(self_contacts(cube_chain(3), false), 0);
+}
+
 TEST(SimWheely, StandsStillFor10Seconds) {
   SimConfig cfg;
   auto w = landed(cfg);
@@ -219,6 +256,7 @@ TEST(SimWheely, StandsStillFor10Seconds) {
   EXPECT_LT(zmax - zmin, 0.01) << "base height steady within 1 cm";
   EXPECT_LT(std::hypot(s.base_pos[0] - start.base_pos[0], s.base_pos[1] - start.base_pos[1]), 0.01) << "drift";
   EXPECT_GT(zmin, 0.12) << "standing on its wheels, not on its belly";
+  EXPECT_EQ(s.self_contacts, 0);
   // Only the wheels touch; the ground carries the weight exactly (the legs' sideways pushes cancel out).
   const robot::Model& m = w->model();
   const double weight = m.total_mass() * cfg.gravity;
@@ -393,9 +431,10 @@ TEST(SimWheely, AuthorsUrdfStands) {
     zmax = std::max(zmax, w.state().base_pos[2]);
   }
   EXPECT_LT(zmax - zmin, 0.01);
-  // Standing on its four wheels only, which carry the whole weight.
+  // Standing on its four wheels only, which carry the whole weight (within 2 %: its mesh wheels are polygonal
+  // prisms and rock a little on their facets).
   const double weight = w.model().total_mass() * cfg.gravity;
-  EXPECT_NEAR(w.state().ground_force[2], weight, 1e-3 * weight);
+  EXPECT_NEAR(w.state().ground_force[2], weight, 0.02 * weight);
   for (size_t b = 0; b < w.model().bodies.size(); ++b)
     EXPECT_EQ(w.state().body_contact[b] != 0, w.model().bodies[b].name.back() == 'W') << w.model().bodies[b].name;
 }

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Simulator benchmark: Wheely in ODE (lib/sim) and in MuJoCo 2.2.2 on the same URDF and terrain tiles (flat,
+# stairs, rough slope), 1 and 2 threads, dt 0.005, every robot rolling forward at 10 rad/s.
+# Usage: bench/sim/run.sh [BUILD_DIR] [SECONDS]   (BUILD_DIR has libwheely.a and bin/terrain-gen; default build)
+# Needs libmujoco-dev (benchmark-only): installed here with apt-get when missing and run as root.
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
+BUILD="$(cd "${1:-$ROOT/build}" && pwd)"
+SECONDS_TIMED="${2:-4}"
+OUT="$BUILD/bench-sim"
+mkdir -p "$OUT"
+
+if ! dpkg-query -W -f='${Status}' libmujoco-dev 2>/dev/null | grep -q "install ok installed"; then
+  if [ "$(id -u)" = 0 ]; then apt-get install -y -q libmujoco-dev >/dev/null; else echo "bench/sim: needs libmujoco-dev"; exit 1; fi
+fi
+[ -f "$BUILD/libwheely.a" ] || cmake --build "$BUILD" --target wheely terrain-gen -j"$(nproc)"
+[ -x "$BUILD/bin/terrain-gen" ] || cmake --build "$BUILD" --target terrain-gen -j"$(nproc)"
+
+# Compile with exactly the library's flags (its -march decides Eigen's alignment, so it must match).
+FLAGS="$(python3 - "$BUILD/compile_commands.json" <<'PY'
+import json, shlex, sys
+for e in json.load(open(sys.argv[1])):
+    if e["file"].endswith("lib/sim/world.cpp"):
+        args = shlex.split(e["command"])[1:]
+        keep, skip = [], False
+        for a in args:
+            if skip: skip = False; continue
+            if a in ("-o", "-c"): skip = True; continue
+            if a.endswith(".cpp"): continue
+            keep.append(a)
+        print(" ".join(shlex.quote(a) for a in keep))
+PY
+)"
+LIBS="$BUILD/libwheely.a $(pkg-config --libs ode urdfdom) -fopenmp"
+eval c++ $FLAGS "$ROOT/bench/sim/ode_bench.cpp" -o "$OUT/ode_bench" $LIBS
+eval c++ $FLAGS "$ROOT/bench/sim/mujoco_bench.cpp" -o "$OUT/mujoco_bench" $LIBS -lmujoco
+
+# One tile each: flat, stairs up at level 5 (5 cm steps), rough slope up at level 5.
+"$BUILD/bin/terrain-gen" --type flat --rows 1 --cols 1 -o "$OUT/flat.mp"
+"$BUILD/bin/terrain-gen" --type stairs --direction up --rows 1 --cols 1 --first-level 5 -o "$OUT/stairs.mp"
+"$BUILD/bin/terrain-gen" --type rough --direction up --rows 1 --cols 1 --first-level 5 -o "$OUT/rough.mp"
+
+echo "# $(date -u +%Y-%m-%dT%H:%M:%SZ) $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), $SECONDS_TIMED s timed per run"
+for terrain in plane flat stairs rough; do
+  t="$OUT/$terrain.mp"; [ "$terrain" = plane ] && t=plane
+  for threads in 1 2; do
+    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile
+    "$OUT/mujoco_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile
+  done
+done
