@@ -1,0 +1,19 @@
+#include "control/controller.hpp"
+
+#include "control/bezier_gait.hpp"
+#include "io/error.hpp"
+
+namespace wh::control {
+
+std::unique_ptr<Controller> make_builtin(const std::string& name, std::shared_ptr<const robot::Model> model,
+                                         const GaitConfig& gait) {
+  if (name == "bezier") {
+    Setup s;
+    s.name = "bezier";
+    s.model = std::move(model);
+    return std::make_unique<BezierGait>(std::move(s), gait);
+  }
+  throw UsageError("--controller: unknown controller '" + name + "': expected bezier");
+}
+
+}  // namespace wh::control

@@ -1,0 +1,51 @@
+// Controllers for the goal-reaching task: each control step they turn the policy's blind observation (52 values,
+// task::observation_names) and the episode clock into the task's 16 actions (legs q* = q0 + leg-action-scale a,
+// wheels w* = wheel-action-scale a). A controller carries the robot and the settings it must be run with.
+#pragma once
+#include <memory>
+#include <string>
+
+#include "io/record.hpp"
+#include "robot/model.hpp"
+#include "sim/config.hpp"
+#include "task/config.hpp"
+
+namespace wh::control {
+
+// What a controller must be simulated with: the robot, the simulator and the task settings.
+struct Setup {
+  std::string name;  // for stream headers and records: "bezier", the policy file's name
+  std::shared_ptr<const robot::Model> model;
+  sim::SimConfig sim;
+  task::TaskConfig task;
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  const Setup& setup() const { return setup_; }
+  const std::string& name() const { return setup_.name; }
+
+  // An independent controller with the same settings (one per thread: act() is not thread-safe).
+  virtual std::unique_ptr<Controller> clone() const = 0;
+  // The controller's own settings, for stream headers (a gait's parameters, a policy's file and training).
+  virtual io::Map describe() const = 0;
+  // Forget any state of the previous episode.
+  virtual void reset() = 0;
+  // The action (task::kActionSize floats) for observation obs (task::kObsSize floats) at episode time t, s.
+  // Allocation-free.
+  virtual void act(const float* obs, double t, float* action) = 0;
+
+ protected:
+  explicit Controller(Setup setup) : setup_(std::move(setup)) {}
+  Controller(const Controller&) = default;
+  Setup setup_;
+};
+
+struct GaitConfig;
+// A built-in controller by name ("bezier") on a model, with default sim and task settings; throws UsageError for
+// other names.
+std::unique_ptr<Controller> make_builtin(const std::string& name, std::shared_ptr<const robot::Model> model,
+                                         const GaitConfig& gait);
+
+}  // namespace wh::control

@@ -1,0 +1,106 @@
+#include "control/policy.hpp"
+
+#include <cstring>
+#include <filesystem>
+
+#include "io/error.hpp"
+#include "io/stream.hpp"
+#include "nn/serial.hpp"
+#include "robot/wheely.hpp"
+#include "task/goal_env.hpp"
+#include "task/settings.hpp"
+
+namespace wh::control {
+
+namespace {
+
+// Checks that field `key` is exactly the list of names `want`, in order.
+template <typename Names>
+void expect_names(const io::Fields& f, std::string_view key, const Names& want, const char* what) {
+  const msgpack::object& o = f.get(key);
+  const std::string expected = std::string("the ") + std::to_string(want.size()) + " " + what + " of this version";
+  if (o.type != msgpack::type::ARRAY || o.via.array.size != want.size()) f.fail(key, expected);
+  for (uint32_t i = 0; i < o.via.array.size; ++i) {
+    const msgpack::object& e = o.via.array.ptr[i];
+    if (e.type != msgpack::type::STR || std::string_view(e.via.str.ptr, e.via.str.size) != std::string_view(want[i]))
+      f.fail(key, expected + " (element " + std::to_string(i) + " should be '" + std::string(want[i]) + "')");
+  }
+}
+
+}  // namespace
+
+std::shared_ptr<const Policy> read_policy(const std::string& path) {
+  auto p = std::make_shared<Policy>();
+  p->path = path;
+  io::Reader in(path, kPolicyFormat, kPolicyMajor);
+  const io::Fields& f = in.header();
+  try {
+    const io::Fields robot = f.map("robot");
+    p->urdf = robot.string("urdf");
+    const std::string base_dir = std::filesystem::path(path).parent_path().string();
+    p->setup.model = std::make_shared<const robot::Model>(
+        robot::parse_urdf(p->urdf, base_dir.empty() ? "." : base_dir, in.name() + ": robot.urdf"));
+    p->setup.sim = task::sim_config_from_fields(f.map("sim"));
+    p->setup.task = task::task_config_from_fields(f.map("task"));
+    p->setup.sim.validate();
+    p->setup.task.validate();
+    expect_names(f, "observation_names", task::observation_names(), "observation names");
+    expect_names(f, "action_names", robot::wheely_joint_names(), "action names");
+    p->normalize_obs = f.boolean("normalize_obs");
+    p->normalizer = nn::RunningNormalizer::from_fields(f.map("normalizer"));
+    if (p->normalizer.dim() != task::kObsSize) f.fail("normalizer", "a normaliser of dimension 52");
+    nn::Mlp actor = nn::Mlp::from_fields(f.map("actor"));
+    if (actor.inputs() != task::kObsSize || actor.outputs() != task::kActionSize)
+      f.fail("actor", "a network of 52 inputs and 16 outputs");
+    p->actor_spec = actor.spec();
+    p->actor_params.assign(actor.params(), actor.params() + actor.param_count());
+    if (f.has("action_std")) p->action_std = f.floats("action_std", task::kActionSize);
+    if (f.has("training")) {
+      const io::Fields t = f.map("training");
+      if (const msgpack::object* o = t.find("terrain"); o && o->type == msgpack::type::STR)
+        p->trained_on.assign(o->via.str.ptr, o->via.str.size);
+    }
+  } catch (const UsageError& e) {
+    // A setting out of range inside a file is the file's fault, not the command line's.
+    throw Error(in.name() + ": " + e.what());
+  }
+  if (in.next() != nullptr) throw Error(in.name() + ": expected a single-object policy file, found more records");
+  p->setup.name = std::filesystem::path(path).stem().string();
+  return p;
+}
+
+PolicyController::PolicyController(std::shared_ptr<const Policy> policy, int max_batch)
+    : Controller(policy->setup), policy_(std::move(policy)), max_batch_(std::max(1, max_batch)), actor_(policy_->actor_spec) {
+  std::memcpy(actor_.params(), policy_->actor_params.data(), policy_->actor_params.size() * sizeof(float));
+  actor_.reserve(max_batch_);
+  input_.resize(task::kObsSize, max_batch_);
+}
+
+io::Map PolicyController::describe() const {
+  io::Map m;
+  m.put("kind", "policy").put("path", policy_->path).put("trained_on", policy_->trained_on);
+  m.put("normalize_obs", policy_->normalize_obs).put("actor_hidden", policy_->actor_spec.hidden);
+  m.put("activation", nn::activation_name(policy_->actor_spec.activation));
+  return m;
+}
+
+std::unique_ptr<Controller> PolicyController::clone() const {
+  return std::make_unique<PolicyController>(policy_, max_batch_);
+}
+
+void PolicyController::act(const float* obs, double, float* action) { act_batch(obs, 1, action); }
+
+void PolicyController::act_batch(const float* obs, int count, float* actions) {
+  if (count < 1 || count > max_batch_)
+    throw Error("policy " + policy_->path + ": batch of " + std::to_string(count) + " exceeds its " +
+                std::to_string(max_batch_));
+  // Row-major environments are column-major (features x environments), the layout the network takes.
+  nn::ConstMatrixMap raw(obs, task::kObsSize, count);
+  auto x = input_.leftCols(count);
+  if (policy_->normalize_obs) policy_->normalizer.normalize(raw, x);
+  else x = raw;
+  nn::ConstMatrixMap mean = actor_.forward(x);
+  std::memcpy(actions, mean.data(), sizeof(float) * static_cast<size_t>(task::kActionSize) * static_cast<size_t>(count));
+}
+
+}  // namespace wh::control

@@ -1,0 +1,56 @@
+// A trained policy (a wheely.policy file, written by ppo-train) as a controller: the robot from the URDF text the
+// file embeds, the simulator and task settings it was trained with, its observation normaliser and the actor
+// network; it acts with the Gaussian's mean (the deterministic policy), one environment or a batch at a time.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "control/controller.hpp"
+#include "nn/mlp.hpp"
+#include "nn/normalizer.hpp"
+
+namespace wh::control {
+
+inline constexpr const char* kPolicyFormat = "wheely.policy";
+inline constexpr int kPolicyMajor = 1;
+
+// Everything a policy file holds that running it needs; read-only once loaded and shared by every thread.
+struct Policy {
+  std::string path;
+  Setup setup;  // name: the file's name without its directory and extension
+  std::string urdf;
+  bool normalize_obs = true;
+  nn::RunningNormalizer normalizer;
+  nn::MlpSpec actor_spec;
+  std::vector<float> actor_params;
+  std::vector<float> action_std;
+  std::string trained_on;  // training.terrain, when the file says
+};
+
+// Reads and checks a policy file: its format, the 52 observation and 16 action names of this version, a network
+// of 52 inputs and 16 outputs, a 52-wide normaliser. Throws Error naming the file and the field.
+std::shared_ptr<const Policy> read_policy(const std::string& path);
+
+class PolicyController : public Controller {
+ public:
+  // max_batch: the most environments one act_batch call serves (its buffers are sized once here).
+  explicit PolicyController(std::shared_ptr<const Policy> policy, int max_batch = 1);
+
+  std::unique_ptr<Controller> clone() const override;
+  io::Map describe() const override;
+  void reset() override {}
+  void act(const float* obs, double t, float* action) override;
+  // Actions for `count` environments at once: obs is count x kObsSize, actions count x kActionSize (row-major:
+  // one environment after another). Allocation-free for count <= max_batch.
+  void act_batch(const float* obs, int count, float* actions);
+  const Policy& policy() const { return *policy_; }
+
+ private:
+  std::shared_ptr<const Policy> policy_;
+  int max_batch_ = 1;
+  nn::Mlp actor_;
+  nn::Matrix input_;
+};
+
+}  // namespace wh::control

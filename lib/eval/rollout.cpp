@@ -1,0 +1,373 @@
+#include "eval/rollout.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <exception>
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "io/error.hpp"
+#include "robot/wheely.hpp"
+#include "sim/batch.hpp"
+#include "sim/ground.hpp"
+#include "sim/ode_runtime.hpp"
+#include "task/goal_env.hpp"
+#include "task/settings.hpp"
+
+namespace wh::eval {
+
+namespace {
+
+// Everything one episode writes, gathered in its thread and written by the main thread in episode order.
+struct EpisodeOutput {
+  std::deque<io::Map> records;
+  std::exception_ptr error;
+};
+
+// The labels of the ground under the robot.
+struct Label {
+  const char* terrain = "flat";
+  const char* direction = "none";
+  int level = 1;
+  int tile = 0;
+};
+
+Label label_of(const terrain::Piece& p) {
+  return {terrain::type_name(p.type), terrain::direction_name(p.direction), p.level, p.index};
+}
+
+int parse_int(const std::string& item, const std::string& flag, const std::string& text) {
+  size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(item, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (item.empty() || used != item.size() || v < 0 || v > std::numeric_limits<int>::max())
+    throw UsageError(flag + ": '" + text + "': expected a comma-separated list of non-negative integers or ranges "
+                     "such as 6,8,10 or 1-5");
+  return static_cast<int>(v);
+}
+
+// What a whole-course episode is labelled with: the hardest segment's level.
+int course_level(const terrain::TerrainSet& set) {
+  int level = 1;
+  for (const terrain::Piece& p : set.pieces)
+    if (p.role != "spawn" && p.role != "end") level = std::max(level, p.level);
+  return level;
+}
+
+}  // namespace
+
+std::vector<int> parse_int_list(const std::string& text, const std::string& flag) {
+  std::vector<int> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const size_t dash = item.find('-', 1);
+    if (dash == std::string::npos) {
+      out.push_back(parse_int(item, flag, text));
+    } else {
+      const int lo = parse_int(item.substr(0, dash), flag, text), hi = parse_int(item.substr(dash + 1), flag, text);
+      if (hi < lo) throw UsageError(flag + ": '" + item + "': a range must run from low to high");
+      if (hi - lo > 1000000) throw UsageError(flag + ": '" + item + "': range too long");
+      for (int v = lo; v <= hi; ++v) out.push_back(v);
+    }
+  }
+  if (out.empty() || (!text.empty() && text.back() == ','))
+    throw UsageError(flag + ": '" + text + "': expected a comma-separated list of integers such as 6,8,10");
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+uint64_t episode_seed(uint64_t seed, long long episode) {
+  return Rng(seed).split(static_cast<uint64_t>(episode)).next_u64();
+}
+
+std::vector<EpisodePlan> plan_episodes(const terrain::TerrainSet& set, const RolloutOptions& o) {
+  if (o.episodes_per_tile < 1) throw UsageError("--episodes-per-tile must be at least 1");
+  if (set.pieces.empty()) throw Error("terrain: the stream has no tiles or segments");
+  std::vector<int> selected;
+  if (set.mode == "course") {
+    if (!o.levels.empty() || !o.tiles.empty())
+      throw UsageError("--levels and --tiles select tiles of a grid; this terrain is a course (one world)");
+    selected.push_back(0);
+  } else {
+    const int n = static_cast<int>(set.pieces.size());
+    for (int t : o.tiles)
+      if (t >= n)
+        throw UsageError("--tiles: tile " + std::to_string(t) + " is not in the terrain (tiles 0.." +
+                         std::to_string(n - 1) + ")");
+    for (int l : o.levels)
+      if (std::none_of(set.pieces.begin(), set.pieces.end(), [&](const terrain::Piece& p) { return p.level == l; }))
+        throw UsageError("--levels: level " + std::to_string(l) + " is not in the terrain");
+    for (int i = 0; i < n; ++i) {
+      const terrain::Piece& p = set.pieces[i];
+      if (!o.tiles.empty() && !std::binary_search(o.tiles.begin(), o.tiles.end(), i)) continue;
+      if (!o.levels.empty() && !std::binary_search(o.levels.begin(), o.levels.end(), p.level)) continue;
+      selected.push_back(i);
+    }
+    if (selected.empty()) throw UsageError("--levels and --tiles together select no tile of the terrain");
+  }
+  std::vector<EpisodePlan> plans;
+  for (int tile : selected)
+    for (int k = 0; k < o.episodes_per_tile; ++k) {
+      EpisodePlan e;
+      e.episode = static_cast<long long>(plans.size());
+      e.tile = tile;
+      e.seed = episode_seed(o.seed, e.episode);
+      plans.push_back(e);
+    }
+  return plans;
+}
+
+const terrain::Piece& piece_under(const std::vector<const terrain::Piece*>& world, double x, double y) {
+  const terrain::Piece* best = world.front();
+  double best_gap = std::numeric_limits<double>::infinity();
+  for (const terrain::Piece* p : world) {
+    if (p->contains(x, y)) return *p;
+    const double gap = x < p->min[0] ? p->min[0] - x : x > p->max[0] ? x - p->max[0] : 0.0;
+    if (gap < best_gap) {
+      best_gap = gap;
+      best = p;
+    }
+  }
+  return *best;
+}
+
+io::Map header_args(const io::Map& args) {
+  msgpack::sbuffer buf;
+  args.pack_into(buf);
+  const msgpack::object_handle oh = msgpack::unpack(buf.data(), buf.size());
+  io::Map out;
+  const msgpack::object_map& m = oh.get().via.map;
+  for (uint32_t i = 0; i < m.size; ++i) {
+    const std::string_view key(m.ptr[i].key.via.str.ptr, m.ptr[i].key.via.str.size);
+    if (key != "threads") out.put(key, m.ptr[i].val);
+  }
+  return out;
+}
+
+task::TaskConfig rollout_task_config(const control::Controller& c, const RolloutOptions& o) {
+  task::TaskConfig t = c.setup().task;
+  if (o.episode_length > 0) t.episode_length_s = o.episode_length;
+  if (!o.domain_randomization) {
+    // As legged_gym's play(): the robot as built, on the nominal friction, with clean sensors.
+    t.randomize_friction = false;
+    t.randomize_base_mass = false;
+    t.obs_noise = false;
+    t.push_robots = false;
+  }
+  t.random_start_time = false;
+  t.validate();
+  return t;
+}
+
+namespace {
+
+// Runs one episode and gathers its records.
+class EpisodeRunner {
+ public:
+  EpisodeRunner(const terrain::TerrainSet& set, const std::vector<const terrain::Piece*>& world,
+                std::shared_ptr<const sim::Ground> ground, const sim::SimConfig& sim, const task::TaskConfig& task,
+                const RolloutOptions& o)
+      : set_(set), world_(world), ground_(std::move(ground)), sim_(sim), task_(task), o_(o) {
+    const double dt = sim.control_dt();
+    if (o.history_every > 0) {
+      window_ = std::max<long long>(1, std::llround(o.history / dt));
+      every_ = std::max<long long>(1, std::llround(o.history_every / dt));
+      ring_.assign(static_cast<size_t>(window_) * task::kObsSize, 0.f);
+      ring_labels_.assign(static_cast<size_t>(window_), nullptr);
+      flat_.resize(ring_.size());
+    }
+  }
+
+  void run(const EpisodePlan& plan, control::Controller& controller, const std::string& name, EpisodeOutput& out) {
+    task::GoalEnv env(controller.setup().model, sim_, task_, plan.seed);
+    const terrain::Piece& start = set_.pieces[static_cast<size_t>(plan.tile)];
+    const bool course = set_.mode == "course";
+    const int level = course ? course_level(set_) : start.level;
+    env.reset(start, ground_, level);
+    controller.reset();
+    const sim::State& s = env.world().state();
+    const std::array<double, 3> spawn = s.base_pos;
+    std::array<float, task::kActionSize> action{};
+    std::vector<double> action_d(task::kActionSize);
+    long long seen = 0;
+    task::EndReason reason = task::EndReason::None;
+    for (;;) {
+      const float* obs = env.observation();
+      if (window_ > 0) push_history(plan, env, obs, seen++, out);
+      controller.act(obs, s.t, action.data());
+      const task::StepResult r = env.step(action.data());
+      if (!o_.summary_only) {
+        for (int k = 0; k < task::kActionSize; ++k) action_d[k] = action[k];
+        write_step(plan, env, action_d, out);
+      }
+      if (r.done) {
+        reason = r.reason;
+        break;
+      }
+    }
+    const task::EpisodeStats& st = env.episode();
+    io::Map& e = out.records.emplace_back();
+    const double steps = static_cast<double>(std::max<long long>(1, st.steps));
+    e.put("kind", "episode").put("episode", plan.episode).put("controller", name);
+    if (course) {
+      e.put("terrain", "course").put("direction", "none").put("course", set_.course);
+    } else {
+      e.put("terrain", terrain::type_name(start.type)).put("direction", terrain::direction_name(start.direction));
+    }
+    e.put("level", level).put("tile", plan.tile).put("seed", plan.seed);
+    e.put("success", st.success).put("fell", st.fell).put("timeout", st.timeout);
+    e.put("end", task::end_reason_name(reason));
+    e.put("duration", st.duration).put("steps", st.steps);
+    e.put("start_distance", st.start_distance).put("distance_covered", st.distance_covered());
+    e.put("final_distance", st.final_distance);
+    e.put("mean_speed", st.speed_sum / steps).put("max_speed", st.max_speed);
+    e.put("energy", st.energy).put("mean_torque", st.torque_sum / steps);
+    e.put("reward", st.reward);
+    e.put("spawn", spawn).put("goal", start.goal.center).put("final_pos", s.base_pos);
+    e.put("friction", env.world().friction()).put("added_mass", env.world().added_base_mass());
+  }
+
+ private:
+  void write_step(const EpisodePlan& plan, const task::GoalEnv& env, const std::vector<double>& action,
+                  EpisodeOutput& out) const {
+    const sim::State& s = env.world().state();
+    const Label l = label_of(piece_under(world_, s.base_pos[0], s.base_pos[1]));
+    io::Map& r = out.records.emplace_back();
+    r.put("kind", "step").put("episode", plan.episode).put("t", s.t).put("step", s.step);
+    r.put("terrain", l.terrain).put("direction", l.direction).put("level", l.level).put("tile", l.tile);
+    r.put("base_pos", s.base_pos).put("base_quat", s.base_quat);
+    r.put("base_lin_vel", s.base_lin_vel).put("base_ang_vel", s.base_ang_vel);
+    r.put("joint_pos", s.joint_pos).put("joint_vel", s.joint_vel).put("joint_torque", s.joint_torque);
+    r.put("power", s.power).put("energy", s.energy).put("action", action);
+  }
+
+  // Adds the observation the controller is about to act on; writes a window when one is due.
+  void push_history(const EpisodePlan& plan, const task::GoalEnv& env, const float* obs, long long index,
+                    EpisodeOutput& out) {
+    const sim::State& s = env.world().state();
+    const size_t slot = static_cast<size_t>(index % window_);
+    std::copy(obs, obs + task::kObsSize, ring_.begin() + static_cast<long>(slot * task::kObsSize));
+    ring_labels_[slot] = &piece_under(world_, s.base_pos[0], s.base_pos[1]);
+    const long long count = index + 1;
+    if (count < window_ || count % every_ != 0) return;
+    bool uniform = true;
+    const terrain::Piece* now = ring_labels_[slot];
+    for (size_t k = 0; k < static_cast<size_t>(window_); ++k) {
+      const size_t src = static_cast<size_t>((count + static_cast<long long>(k)) % window_);  // oldest first
+      std::copy(ring_.begin() + static_cast<long>(src * task::kObsSize),
+                ring_.begin() + static_cast<long>((src + 1) * task::kObsSize),
+                flat_.begin() + static_cast<long>(k * task::kObsSize));
+      const terrain::Piece* p = ring_labels_[src];
+      uniform = uniform && p->type == now->type && p->direction == now->direction;
+    }
+    const Label l = label_of(*now);
+    io::Map& r = out.records.emplace_back();
+    r.put("kind", "history").put("episode", plan.episode).put("t", s.t);
+    r.put("terrain", l.terrain).put("direction", l.direction).put("level", l.level).put("tile", l.tile);
+    r.put("uniform", uniform).put("steps", window_).put("obs_size", task::kObsSize).put("obs", flat_);
+  }
+
+  const terrain::TerrainSet& set_;
+  const std::vector<const terrain::Piece*>& world_;
+  std::shared_ptr<const sim::Ground> ground_;
+  const sim::SimConfig& sim_;
+  const task::TaskConfig& task_;
+  const RolloutOptions& o_;
+  long long window_ = 0, every_ = 0;
+  std::vector<float> ring_, flat_;
+  std::vector<const terrain::Piece*> ring_labels_;
+};
+
+}  // namespace
+
+long long run_rollout(const terrain::TerrainSet& set, const control::Controller& controller, const RolloutOptions& o,
+                      io::Writer& out, const io::Map& args, const std::string& producer) {
+  if (o.threads < 0) throw UsageError("--threads must be >= 0 (0: every core)");
+  if (o.history_every < 0 || !std::isfinite(o.history_every)) throw UsageError("--history-every must be >= 0");
+  if (o.history_every > 0 && !(o.history > 0 && std::isfinite(o.history)))
+    throw UsageError("--history must be a positive number of seconds");
+  if (o.episode_length < 0 || !std::isfinite(o.episode_length)) throw UsageError("--episode-length must be > 0");
+  const std::vector<EpisodePlan> plans = plan_episodes(set, o);
+  const int threads = o.threads > 0 ? o.threads : std::max(1, omp_get_max_threads());
+  const control::Setup& setup = controller.setup();
+  if (threads > 1 && setup.model->has_meshes())
+    throw UsageError(setup.model->path + ": mesh collision shapes cannot be simulated in several threads: use --threads 1");
+  sim::SimConfig sim = setup.sim;
+  sim.validate();
+  sim.solver = sim::resolve_solver(sim.solver, threads);
+  const task::TaskConfig task = rollout_task_config(controller, o);
+  sim::ode::ensure_initialized();
+
+  // One ground per world used, shared (read-only) by every thread.
+  std::map<int, std::shared_ptr<const sim::Ground>> grounds;
+  std::map<int, std::vector<const terrain::Piece*>> worlds;
+  for (const EpisodePlan& p : plans) {
+    if (grounds.count(p.tile)) continue;
+    worlds[p.tile] = set.world(p.tile);
+    grounds[p.tile] = sim::Ground::from_pieces(worlds[p.tile], sim.floor_depth);
+  }
+
+  io::StreamHeader h;
+  h.format = kRolloutFormat;
+  h.version_major = kRolloutMajor;
+  h.version_minor = kRolloutMinor;
+  h.producer = producer;
+  h.args = header_args(args);
+  h.extra.put("controller", controller.name());
+  h.extra.put("controller_settings", controller.describe());
+  std::vector<std::string> joints(robot::wheely_joint_names().begin(), robot::wheely_joint_names().end());
+  h.extra.put("joint_names", joints);
+  std::vector<std::string> obs_names(task::observation_names().begin(), task::observation_names().end());
+  h.extra.put("observation_names", obs_names);
+  h.extra.put("terrain", terrain::header_extra(set));
+  h.extra.put("seed", o.seed);
+  h.extra.put("episodes", static_cast<long long>(plans.size())).put("episodes_per_tile", o.episodes_per_tile);
+  h.extra.put("control_dt", sim.control_dt()).put("episode_length", task.episode_length_s);
+  h.extra.put("robot", setup.model->name);
+  h.extra.put("sim", task::to_map(sim)).put("task", task::to_map(task));
+  out.write_header(h);
+
+  std::vector<std::unique_ptr<control::Controller>> controllers;
+  for (int i = 0; i < threads; ++i) controllers.push_back(controller.clone());
+  // A wave of a few episodes per thread: records wait in memory only until their wave is written.
+  const size_t wave = static_cast<size_t>(threads) * 4;
+  for (size_t first = 0; first < plans.size(); first += wave) {
+    const size_t count = std::min(wave, plans.size() - first);
+    std::vector<EpisodeOutput> outputs(count);
+#pragma omp parallel num_threads(threads)
+    {
+      sim::ode::ensure_thread();
+      control::Controller& mine = *controllers[static_cast<size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static, 1)
+      for (long i = 0; i < static_cast<long>(count); ++i) {
+        const EpisodePlan& plan = plans[first + static_cast<size_t>(i)];
+        EpisodeOutput& eo = outputs[static_cast<size_t>(i)];
+        try {
+          EpisodeRunner runner(set, worlds.at(plan.tile), grounds.at(plan.tile), sim, task, o);
+          runner.run(plan, mine, controller.name(), eo);
+        } catch (...) {
+          eo.error = std::current_exception();
+        }
+      }
+    }
+    for (EpisodeOutput& eo : outputs) {
+      if (eo.error) std::rethrow_exception(eo.error);
+      for (const io::Map& r : eo.records) out.write(r);
+      eo.records.clear();
+    }
+  }
+  return static_cast<long long>(plans.size());
+}
+
+}  // namespace wh::eval

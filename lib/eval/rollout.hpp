@@ -1,0 +1,65 @@
+// Evaluation rollouts: a controller on every selected tile (or the course) of a terrain stream, N seeded episodes
+// each, episodes in parallel (OpenMP, static schedule), written as a wheely.rollout stream in episode order, so the
+// bytes depend on the seed and settings only, never on the thread count. An episode is the task's own episode
+// (task::GoalEnv), so the controller sees exactly the observations a policy was trained on.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "control/controller.hpp"
+#include "io/record.hpp"
+#include "io/stream.hpp"
+#include "terrain/terrain.hpp"
+
+namespace wh::eval {
+
+inline constexpr const char* kRolloutFormat = "wheely.rollout";
+inline constexpr int kRolloutMajor = 1;
+inline constexpr int kRolloutMinor = 1;
+
+struct RolloutOptions {
+  int episodes_per_tile = 1;
+  std::vector<int> levels;  // only tiles of these levels (grid); empty: all
+  std::vector<int> tiles;   // only these tile indices (grid); empty: all
+  uint64_t seed = 1;
+  int threads = 0;          // 0: every core OpenMP offers
+  bool summary_only = false;
+  double history = 5;        // s: length of each history window
+  double history_every = 0;  // s: a history window this often (0: none)
+  double episode_length = 0; // s: overrides the controller's task setting when > 0
+  bool domain_randomization = false;  // keep the task's friction, mass, noise and push randomisation
+};
+
+// One planned episode: its number in the stream, the piece it runs on and the seed of its spawn (and
+// randomisation).
+struct EpisodePlan {
+  long long episode = 0;
+  int tile = 0;  // index of the piece whose goal and spawn strip it uses (0 for a course: the spawn segment)
+  uint64_t seed = 0;
+};
+
+// A comma-separated list of integers and ranges ("6,8,10", "1-5,9") for flag `flag`; UsageError otherwise.
+std::vector<int> parse_int_list(const std::string& text, const std::string& flag);
+// The episodes in stream order: the selected tiles in index order, episodes_per_tile each (one course counts as
+// one tile). Throws UsageError when the selection is empty or names a tile or level the terrain lacks.
+std::vector<EpisodePlan> plan_episodes(const terrain::TerrainSet& set, const RolloutOptions& o);
+// The seed of episode e of a run seeded `seed` (independent of every other episode).
+uint64_t episode_seed(uint64_t seed, long long episode);
+// The piece under planar point (x, y) among a world's pieces: the one containing it, else the nearest along x.
+const terrain::Piece& piece_under(const std::vector<const terrain::Piece*>& world, double x, double y);
+
+// The sim and task settings a rollout runs with: the controller's, with the episode length and randomisation
+// options applied.
+task::TaskConfig rollout_task_config(const control::Controller& c, const RolloutOptions& o);
+
+// The program's arguments for the stream header without --threads, which never changes the output, so that the
+// whole stream (header included) is the same bytes for any thread count.
+io::Map header_args(const io::Map& args);
+
+// Runs every planned episode and writes the header and records to `out` (the caller commits).
+// `args` and `producer` go into the header. Returns the number of episodes.
+long long run_rollout(const terrain::TerrainSet& set, const control::Controller& controller, const RolloutOptions& o,
+                      io::Writer& out, const io::Map& args, const std::string& producer);
+
+}  // namespace wh::eval

@@ -1,0 +1,117 @@
+#!/usr/bin/env bats
+# rollout end to end: conventions, one-line errors for bad inputs, the stream's records, determinism over threads.
+
+bats_require_minimum_version 1.5.0
+load '/usr/lib/bats/bats-support/load'
+load '/usr/lib/bats/bats-assert/load'
+
+setup() {
+  mkdir -p "$BATS_TEST_TMPDIR/run"
+  cd "$BATS_TEST_TMPDIR/run"
+  # Two 3 m flat tiles: a 1 m spawn strip, 1 m of ground, a 1 m end strip.
+  [ -f ../flat.mp ] || terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o ../flat.mp
+}
+
+# Run rollout with the given arguments: it must exit with status $1, print exactly one line on stderr naming
+# the program, and leave no output file.
+expect_error() {
+  local want=$1
+  shift
+  run --separate-stderr rollout "$@" -o out.mp
+  [ "$status" -eq "$want" ] || fail "rollout $*: exit $status, expected $want (stderr: $stderr)"
+  [ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ] || fail "rollout $*: expected one line on stderr, got: $stderr"
+  [[ "$stderr" == rollout:* ]] || fail "rollout $*: message does not name the program: $stderr"
+  [ ! -e out.mp ] || fail "rollout $*: left out.mp behind"
+}
+
+@test "rollout --help and --version exit 0" {
+  run rollout --help
+  assert_success
+  assert_output --partial "--policy"
+  assert_output --partial "--controller"
+  assert_output --partial "--episodes-per-tile"
+  assert_output --partial "--history-every"
+  run rollout --version
+  assert_success
+  assert_output --regexp '^rollout [0-9]+\.[0-9]+\.[0-9]+$'
+}
+
+@test "rollout: bad controllers, policies and selections exit 1 or 2 with one line" {
+  expect_error 2 --terrain ../flat.mp
+  expect_error 2 --controller wobble --terrain ../flat.mp
+  expect_error 2 --controller bezier --policy x.policy --terrain ../flat.mp
+  expect_error 2 --controller bezier --terrain ../flat.mp --levels 1,x
+  expect_error 2 --controller bezier --terrain ../flat.mp --levels 5-2
+  expect_error 2 --controller bezier --terrain ../flat.mp --levels 3
+  expect_error 2 --controller bezier --terrain ../flat.mp --tiles 7
+  expect_error 2 --controller bezier --terrain ../flat.mp --episodes-per-tile 0
+  expect_error 2 --controller bezier --terrain ../flat.mp --step-height -1
+  expect_error 1 --policy missing.policy --terrain ../flat.mp
+  printf 'not a policy at all\n' > corrupt.policy
+  expect_error 1 --policy corrupt.policy --terrain ../flat.mp
+  # A policy-format file without its contents: the message names the missing field.
+  python3 -c 'import sys; sys.stdout.buffer.write(bytes([0x84,0xa6])+b"format"+bytes([0xad])+b"wheely.policy"+bytes([0xa7])+b"version"+bytes([0xa3])+b"1.0"+bytes([0xa8])+b"producer"+bytes([0xa4])+b"test"+bytes([0xa4])+b"args"+bytes([0x80]))' > empty.policy
+  expect_error 1 --policy empty.policy --terrain ../flat.mp
+  [[ "$stderr" == *"robot"* ]] || fail "message does not name the missing field: $stderr"
+  expect_error 1 --controller bezier --terrain missing.mp
+  terrain-gen --type flat --rows 1 --cols 1 --tile-size 3 | head -c 300 > cut.mp
+  expect_error 1 --controller bezier --terrain cut.mp
+}
+
+@test "rollout --json: header, steps, histories and episode records" {
+  rollout --controller bezier --terrain ../flat.mp --episodes-per-tile 2 --episode-length 2 \
+    --history 1 --history-every 0.5 --seed 4 --json > r.jsonl
+  run python3 - r.jsonl <<'PY'
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1])]
+h = lines[0]
+assert h["format"] == "wheely.rollout" and h["controller"] == "bezier" and h["seed"] == 4, h
+assert len(h["joint_names"]) == 16 and h["terrain"]["mode"] == "grid" and h["episodes"] == 4, h
+recs = lines[1:]
+eps = [r for r in recs if r["kind"] == "episode"]
+steps = [r for r in recs if r["kind"] == "step"]
+hist = [r for r in recs if r["kind"] == "history"]
+assert [e["episode"] for e in eps] == [0, 1, 2, 3], eps
+assert [e["tile"] for e in eps] == [0, 0, 1, 1]
+assert len(steps) == 4 * 100 and len(hist) == 4 * 3, (len(steps), len(hist))
+for e in eps:
+    for k in ["success", "duration", "distance_covered", "final_distance", "mean_speed", "max_speed", "energy",
+              "mean_torque", "fell", "timeout", "terrain", "direction", "level", "seed", "controller"]:
+        assert k in e, k
+    assert e["terrain"] == "flat" and e["direction"] == "none" and e["level"] == 1 and e["duration"] == 2
+    assert e["timeout"] and not e["success"] and not e["fell"]
+assert len(set(e["seed"] for e in eps)) == 4
+for s in steps:
+    assert len(s["joint_pos"]) == 16 and len(s["action"]) == 16 and len(s["base_quat"]) == 4
+    assert s["terrain"] == "flat" and s["level"] == 1
+for w in hist:
+    assert w["steps"] == 50 and w["obs_size"] == 52 and len(w["obs"]) == 50 * 52 and w["uniform"]
+# Records come in episode order: each episode's steps, then its summary.
+order = [r["episode"] for r in recs]
+assert order == sorted(order)
+print("ok")
+PY
+  assert_success
+  assert_output "ok"
+}
+
+@test "rollout: the same seed gives the same bytes for any thread count; --summary-only keeps the summaries" {
+  rollout --controller bezier --terrain ../flat.mp --episodes-per-tile 3 --episode-length 1.5 --threads 1 > t1.mp
+  rollout --controller bezier --terrain ../flat.mp --episodes-per-tile 3 --episode-length 1.5 --threads 2 > t2.mp
+  [ -s t1.mp ]
+  cmp t1.mp t2.mp
+  # The terrain from stdin: the same records (only the header's args say where it came from).
+  rollout --controller bezier --episodes-per-tile 3 --episode-length 1.5 --json < ../flat.mp | tail -n +2 > stdin.jsonl
+  rollout --controller bezier --terrain ../flat.mp --episodes-per-tile 3 --episode-length 1.5 --json | tail -n +2 > file.jsonl
+  [ -s stdin.jsonl ]
+  cmp stdin.jsonl file.jsonl
+  rollout --controller bezier --terrain ../flat.mp --episodes-per-tile 3 --episode-length 1.5 --seed 2 > s2.mp
+  run cmp -s t1.mp s2.mp
+  assert_failure
+  rollout --controller bezier --terrain ../flat.mp --episodes-per-tile 3 --episode-length 1.5 --summary-only --json |
+    jq -c 'select(.kind == "episode")' > summary.jsonl
+  rollout --controller bezier --terrain ../flat.mp --episodes-per-tile 3 --episode-length 1.5 --json |
+    jq -c 'select(.kind == "episode")' > full.jsonl
+  [ "$(wc -l < summary.jsonl)" -eq 6 ]
+  cmp summary.jsonl full.jsonl
+}
