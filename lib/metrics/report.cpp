@@ -30,6 +30,21 @@ std::string kind_of(const io::Fields& f) {
   return std::string(k->via.str.ptr, k->via.str.size);
 }
 
+// A plot against the difficulty level, one line per controller/terrain/direction present in the table.
+PlotSpec level_plot(const Table& t, const ReportOptions& o, const GroupBy& by, const std::string& y,
+                    const char* command) {
+  if (!o.plot.empty() && !by.level) throw UsageError(std::string("--plot for ") + command + " needs 'level' in --by");
+  PlotSpec p;
+  p.output = o.plot;
+  p.xlabel = "difficulty level";
+  p.x = "level";
+  p.y = y;
+  for (const char* c : {"controller", "terrain", "direction"})
+    for (const auto& col : t.columns)
+      if (col == c) p.series.push_back(c);
+  return p;
+}
+
 std::string finish(const Table& t, const ReportOptions& o, const PlotSpec* spec) {
   if (!o.plot.empty() && spec) plot(t, *spec);
   return t.render(parse_format(o.format));
@@ -72,37 +87,21 @@ std::vector<Step> read_steps(const std::vector<std::string>& inputs, const std::
 std::string report_success(const ReportOptions& o) {
   GroupBy by = parse_group_by(o.by);
   Table t = success_table(read_episodes(o.inputs, o.labels), by);
-  PlotSpec p;
-  p.output = o.plot;
+  PlotSpec p = level_plot(t, o, by, "success_rate", "success");
   p.title = "Success rate by difficulty level (95 % Wilson intervals)";
-  p.xlabel = "difficulty level";
   p.ylabel = "success rate";
-  p.x = "level";
-  p.y = "success_rate";
   p.y_low = "ci95_low";
   p.y_high = "ci95_high";
   p.y_unit_range = true;
-  for (const char* c : {"controller", "terrain", "direction"})
-    for (const auto& col : t.columns)
-      if (col == c) p.series.push_back(c);
-  if (!o.plot.empty() && !by.level) throw UsageError("--plot for success needs 'level' in --by");
   return finish(t, o, &p);
 }
 
 std::string report_episodes(const ReportOptions& o) {
   GroupBy by = parse_group_by(o.by);
   Table t = episode_table(read_episodes(o.inputs, o.labels), by);
-  PlotSpec p;
-  p.output = o.plot;
-  p.y = o.plot_y.empty() ? "mean_speed" : o.plot_y;
+  PlotSpec p = level_plot(t, o, by, o.plot_y.empty() ? "mean_speed" : o.plot_y, "episodes");
   p.title = p.y + " by difficulty level";
-  p.xlabel = "difficulty level";
   p.ylabel = p.y;
-  p.x = "level";
-  for (const char* c : {"controller", "terrain", "direction"})
-    for (const auto& col : t.columns)
-      if (col == c) p.series.push_back(c);
-  if (!o.plot.empty() && !by.level) throw UsageError("--plot for episodes needs 'level' in --by");
   return finish(t, o, &p);
 }
 
