@@ -128,19 +128,16 @@ class JsonParser {
       sub.value(depth + 1);
       i_ = sub.i_;
       ++n;
-      skip_ws();
-      if (i_ < s_.size() && s_[i_] == ',') {
-        ++i_;
-        continue;
-      }
-      if (i_ < s_.size() && s_[i_] == '}') {
-        ++i_;
-        break;
-      }
-      fail("expected ',' or '}'");
+      if (!another_item('}')) break;
     }
     pk_.pack_map(n);
     out_.write(inner.data(), inner.size());
+  }
+  // After an element: true on ',' (another follows), false on the closing bracket; anything else is an error.
+  bool another_item(char close) {
+    skip_ws();
+    if (i_ < s_.size() && (s_[i_] == ',' || s_[i_] == close)) return s_[i_++] == ',';
+    fail(std::string("expected ',' or '") + close + "'");
   }
   void array(int depth) {
     ++i_;
@@ -158,16 +155,7 @@ class JsonParser {
       sub.value(depth + 1);
       i_ = sub.i_;
       ++n;
-      skip_ws();
-      if (i_ < s_.size() && s_[i_] == ',') {
-        ++i_;
-        continue;
-      }
-      if (i_ < s_.size() && s_[i_] == ']') {
-        ++i_;
-        break;
-      }
-      fail("expected ',' or ']'");
+      if (!another_item(']')) break;
     }
     pk_.pack_array(n);
     out_.write(inner.data(), inner.size());
