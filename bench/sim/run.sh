@@ -44,7 +44,8 @@ echo "# $(date -u +%Y-%m-%dT%H:%M:%SZ) $(nproc) cores, load $(cut -d' ' -f1-3 /p
 for terrain in plane flat stairs rough; do
   t="$OUT/$terrain.mp"; [ "$terrain" = plane ] && t=plane
   for threads in 1 2; do
-    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile
+    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile --ode-kernels libode
+    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile --ode-kernels ours
     "$OUT/mujoco_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile
   done
 done

@@ -56,7 +56,7 @@ void Batch::step() {
 #pragma omp parallel num_threads(threads_)
   {
     ode::ensure_thread();
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 2)  // worlds cost unequal time; each is independent
     for (long i = 0; i < n; ++i) {
       World& w = *worlds_[i];
       w.step();

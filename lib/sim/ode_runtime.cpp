@@ -1,5 +1,7 @@
 #include "sim/ode_runtime.hpp"
 
+#include "sim/ode_linalg.hpp"
+
 #include <atomic>
 #include <cstdarg>
 #include <cstdio>
@@ -88,6 +90,8 @@ void ensure_initialized() {
     dSetErrorHandler(on_fatal);
     dSetDebugHandler(on_fatal);
     g_per_world = probe_reorder();
+    // Also links ode_linalg.o (and so its interposed kernels) into every program that uses ODE.
+    (void)wh::sim::ode::fast_kernels();
   });
 }
 

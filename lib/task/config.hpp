@@ -13,6 +13,8 @@ enum Term {
   kPosition,       // +1 while within position_radius (Table I)
   kHeading,        // - |heading error| (Table I)
   kSuccess,        // +1 on reaching success_radius, which also cancels the termination penalty (Table I)
+  kProgress,       // planar approach speed to the goal (m/s): shaping, ours, not in Table I (scale 0 = the paper)
+  kTurn,           // rate at which |heading error| shrinks (rad/s): shaping, ours, not in Table I (scale 0 = the paper)
   kTorques,        // - sum tau^2
   kDofAcc,         // - sum ((qdot - qdot_prev) / dt)^2
   kActionRate,     // - sum (a - a_prev)^2
@@ -46,6 +48,8 @@ struct TaskConfig {
       10.0,     // position
       1.0,      // heading
       10.0,     // success (once)
+      2.0,      // progress: without it the 60 s return barely depends on moving (docs/training.md)
+      1.0,      // turn: pays turning towards the goal at once, not only through |heading error| later
       -2.5e-7,  // torques  (scales of penalties carry their sign, as in legged_gym)
       -2.5e-7,  // dof_acc
       -1e-4,    // action_rate

@@ -20,8 +20,9 @@ bool name_ends_with(const std::string& s, const std::string& suffix) {
 }  // namespace
 
 const char* term_name(int term) {
-  static const char* names[kTermCount] = {"proximity", "position", "heading",      "success",        "torques",
-                                          "dof_acc",   "action_rate", "collision", "dof_pos_limits", "termination"};
+  static const char* names[kTermCount] = {"proximity", "position",    "heading",   "success",        "progress", "turn",
+                                          "torques",   "dof_acc",     "action_rate", "collision", "dof_pos_limits",
+                                          "termination"};
   return term >= 0 && term < kTermCount ? names[term] : "?";
 }
 
@@ -137,6 +138,7 @@ void GoalEnv::reset(const terrain::Piece& piece, std::shared_ptr<const sim::Grou
   stats_.level = level;
   stats_.start_distance = goal_distance();
   stats_.final_distance = stats_.start_distance;
+  prev_abs_heading_ = std::fabs(heading_error());
   elapsed_offset_ = 0;
   write_observation();
 }
@@ -192,6 +194,11 @@ StepResult GoalEnv::step(const float* action) {
   v[kProximity] = -dist * dt;
   v[kPosition] = (dist < cfg_.position_radius ? 1.0 : 0.0) * dt;
   v[kHeading] = -std::fabs(head) * dt;
+  // Both shaping terms are differences of a potential (distance, |heading error|), so an episode's sum depends
+  // only on where it started and ended: they speed learning up without changing what is best to do.
+  v[kProgress] = stats_.final_distance - dist;  // = approach speed x dt; final_distance is still last step's
+  v[kTurn] = prev_abs_heading_ - std::fabs(head);
+  prev_abs_heading_ = std::fabs(head);
   double tau2 = 0, acc2 = 0, rate2 = 0, limits = 0;
   for (int k = 0; k < kActionSize; ++k) {
     tau2 += s.joint_torque[k] * s.joint_torque[k];
@@ -275,6 +282,7 @@ io::Map GoalEnv::save_state() const {
   m.put("last_action", vec(last_action_));
   m.put("prev_joint_vel", prev_joint_vel_);
   m.put("elapsed_offset", elapsed_offset_);
+  m.put("prev_abs_heading", prev_abs_heading_);
   m.put("obs", std::vector<float>(obs_.begin(), obs_.end()));  // float32 in msgpack: exact
   io::Map e;
   e.put("success", stats_.success).put("fell", stats_.fell).put("timeout", stats_.timeout);
@@ -307,6 +315,7 @@ void GoalEnv::load_state(const io::Fields& f, const terrain::Piece& piece, std::
   unvec(f, "last_action", last_action_);
   prev_joint_vel_ = f.numbers("prev_joint_vel", kActionSize);
   elapsed_offset_ = f.integer("elapsed_offset");
+  prev_abs_heading_ = f.number("prev_abs_heading");
   io::Fields e = f.map("episode");
   stats_.success = e.boolean("success");
   stats_.fell = e.boolean("fell");

@@ -96,6 +96,7 @@ class GoalEnv {
   std::vector<int> penalised_bodies_;  // other non-wheel links: touching the ground costs the collision term
   long long max_steps_ = 0;
   long long elapsed_offset_ = 0;
+  double prev_abs_heading_ = 0;  // |heading error| after the last step, for the turn term
   double ground_low_ = 0;
   EpisodeStats stats_;
 };

@@ -58,7 +58,7 @@ void VecEnv::start_episode(int i) {
 }
 
 void VecEnv::reset_all() {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 4)  // robots cost unequal time; each is independent
   for (int i = 0; i < size(); ++i) {
     sim::ode::ensure_thread();
     start_episode(i);
@@ -79,7 +79,7 @@ void VecEnv::update_curriculum(int i, const EpisodeStats& s) {
 }
 
 void VecEnv::step(const float* actions) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 4)  // robots cost unequal time; each is independent
   for (int i = 0; i < size(); ++i) {
     sim::ode::ensure_thread();
     StepResult r = envs_[i]->step(actions + static_cast<size_t>(i) * kActionSize);

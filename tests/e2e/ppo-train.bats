@@ -26,7 +26,8 @@ log_values() {
            samples_per_second time_physics time_inference time_learning; do
     [ "$(tail -n 1 "$T/log.jsonl" | jq "has(\"$f\")")" = true ] || fail "log lacks $f"
   done
-  [ "$(tail -n 1 "$T/log.jsonl" | jq '.reward_terms | keys | length')" -eq 10 ]
+  # Table I (4), our two shaping terms (progress, turn) and the six regularisers, each logged separately
+  [ "$(tail -n 1 "$T/log.jsonl" | jq '.reward_terms | keys | length')" -eq 12 ]
 }
 
 @test "same seed and threads: identical policy bytes and log values" {
