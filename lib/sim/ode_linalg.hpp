@@ -20,5 +20,10 @@ void original_solve_lt(const double* L, double* b, unsigned n, unsigned skip);
 void fast_factor_ldlt(double* A, double* d, unsigned n, unsigned skip);
 void fast_solve_l(const double* L, double* b, unsigned n, unsigned skip);
 void fast_solve_lt(const double* L, double* b, unsigned n, unsigned skip);
+// The same solves on every second element of b (libode's stride-2 variants), ours as interposed and libode's.
+void interposed_solve_l2(const double* L, double* b, unsigned n, unsigned skip);
+void interposed_solve_lt2(const double* L, double* b, unsigned n, unsigned skip);
+void original_solve_l2(const double* L, double* b, unsigned n, unsigned skip);
+void original_solve_lt2(const double* L, double* b, unsigned n, unsigned skip);
 
 }  // namespace wh::sim::ode
