@@ -25,11 +25,20 @@ if have rollout && have metrics; then
   metrics episodes --by controller,terrain "$out/bezier.mp" >&2
 fi
 
+if have rollout && have metrics && [ -f share/policies/flat.policy ]; then
+  step "rollout | metrics: the shipped flat-ground expert (share/policies/flat.md) from 40 random spawn points"
+  terrain-gen --type flat --rows 10 --cols 2 --seed 1001 -o "$out/flat-eval.mp"
+  rollout --policy share/policies/flat.policy --terrain "$out/flat-eval.mp" --episodes-per-tile 2 --seed 7 \
+    --summary-only -o "$out/flat-expert.mp"
+  metrics success --by controller,terrain "$out/flat-expert.mp" >&2
+  metrics episodes --by controller,terrain "$out/flat-expert.mp" >&2
+fi
+
 if have ppo-train; then
   step "ppo-train: a short PPO run on a small flat grid (the shipped experts take longer: see docs/)"
   terrain-gen --type flat --rows 1 --cols 4 --tile-size 4 -o "$out/flat-small.mp"
-  ppo-train -t "$out/flat-small.mp" -o "$out/demo.policy" -l "$out/demo-train.mp" -n 5 --num-envs 32 \
-    --episode-length 20 --wheel-action-scale 5 --seed 1
+  ppo-train --config share/configs/expert.toml -t "$out/flat-small.mp" -o "$out/demo.policy" \
+    -l "$out/demo-train.mp" -n 5 --num-envs 32 --episode-length 20 --seed 1
   metrics curve "$out/demo-train.mp" >&2
 fi
 

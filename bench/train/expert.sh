@@ -18,7 +18,7 @@ cmd=("$BIN/ppo-train" --config "$ROOT/share/configs/expert.toml" -t "$OUT/train.
      -l "$OUT/train.jsonl" --json -n "$ITERS" --seed "$SEED" --threads 0 --checkpoint "$OUT/train.ckpt")
 printf '%q ' "${cmd[@]}" | sed "s|$ROOT/||g; s|$BUILD/bin/||g" > "$OUT/command.txt"; echo >> "$OUT/command.txt"
 start=$(date +%s)
-"${cmd[@]}" 2> >(tr '\r' '\n' > "$OUT/train.log")
+"${cmd[@]}" 2> "$OUT/train.log"
 end=$(date +%s)
 echo "wall_s=$((end - start))" >> "$OUT/command.txt"
 # 20 episodes on each of the 20 evaluation tiles (400), spawn points drawn from the strip with seed 7.

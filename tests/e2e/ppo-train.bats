@@ -82,17 +82,23 @@ log_values() {
   [ "$status" -eq 2 ]
 }
 
-@test "smoke: a short run on flat ground learns (its reward per step rises past a threshold)" {
-  # 64 robots, 30 iterations, a 3 m tile (goal about 2 m away), 8 s episodes and a lenient 0.6 m goal, with the
-  # proximity term scaled up so progress pays within PPO's horizon. Deterministic for the seed and thread count.
+@test "smoke: a short run on flat ground learns to reach the goal (success and reward rise past thresholds)" {
+  # The shipped expert settings on a small problem: 128 robots, 80 iterations, 3 m tiles (goal about 2.4 m
+  # away, up to 1.2 m off the spawn's centre line), 8 s episodes, a 0.3 m goal. Deterministic for the seed and
+  # thread count; about 40 s on 2 cores. (This early policy still leans on its exploration noise: its mean action,
+  # which rollout runs, drives too slowly to reach the goal in 8 s. The shipped expert trains 300 iterations.)
   terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o "$T/flat3.mp"
-  ppo-train -t "$T/flat3.mp" -o "$T/smoke.policy" -l "$T/smoke.jsonl" --json -n 30 --threads 2 --num-envs 64 --seed 1 \
-    --wheel-action-scale 5 --episode-length 8 --success-radius 0.6 --position-radius 0.6 --init-std 0.5 \
-    --minibatches 2 --desired-kl 0.02 --reward-proximity 2 --reward-heading 0.2
-  first=$(tail -n +2 "$T/smoke.jsonl" | jq -s '[.[:5][].mean_step_reward] | add / 5')
-  last=$(tail -n +2 "$T/smoke.jsonl" | jq -s '[.[-5:][].mean_step_reward] | add / 5')
-  echo "mean step reward: first 5 iterations $first, last 5 $last"
-  # The proximity term dominates: the robots learn to close the distance to the goal (measured: -0.086 -> -0.072).
-  # Reaching the goal within this budget is not yet reliable (issue 4), so success is not asserted here.
-  jq -n --argjson a "$first" --argjson b "$last" '$b - $a >= 0.01' | grep -q true || fail "reward rose by less than 0.01"
+  ppo-train --config "$BATS_TEST_DIRNAME/../../share/configs/expert.toml" -t "$T/flat3.mp" -o "$T/smoke.policy" \
+    -l "$T/smoke.jsonl" --json -n 80 --threads 2 --num-envs 128 --seed 1 \
+    --episode-length 8 --success-radius 0.3 --position-radius 0.3
+  log() { tail -n +2 "$T/smoke.jsonl" | jq -s "$1"; }
+  first_reward=$(log '[.[:5][].mean_step_reward] | add / 5')
+  last_reward=$(log '[.[-5:][].mean_step_reward] | add / 5')
+  first_success=$(log '.[9].success_rate')
+  last_success=$(log '.[-1].success_rate')
+  echo "mean step reward: first 5 iterations $first_reward, last 5 $last_reward"
+  echo "success rate (last 200 episodes): iteration 10 $first_success, iteration 80 $last_success"
+  jq -n --argjson a "$first_reward" --argjson b "$last_reward" '$b - $a >= 0.01' | grep -q true || fail "reward rose by less than 0.01"
+  jq -n --argjson a "$first_success" '$a <= 0.05' | grep -q true || fail "already succeeding at iteration 10?"
+  jq -n --argjson b "$last_success" '$b >= 0.5' | grep -q true || fail "success rate under 50 % after 80 iterations"
 }
