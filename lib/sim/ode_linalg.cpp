@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <cstddef>
+#include <vector>
 
 #if defined(__AVX2__) && defined(__FMA__)
 #include <immintrin.h>
@@ -311,36 +312,29 @@ void solveL1Transposed<1u>(const double* L, double* B, unsigned rowCount, unsign
   solve_lt(L, B, rowCount, rowSkip);
 }
 
-// The stride-2 solves: gathered into a contiguous vector, solved, scattered back (n is at most a few hundred
-// rows; a larger system, never seen on one robot, goes to libode's own).
-constexpr unsigned kStridedMax = 1024;
+// The stride-2 solves: every second element of B gathered into a contiguous vector, solved, scattered back.
+constexpr unsigned kStridedMax = 1024;  // on the stack up to here (one robot has a few hundred rows at most)
+template <void (*Solve)(const double*, double*, unsigned, unsigned)>
+void solve_stride2(const double* L, double* B, unsigned n, unsigned skip, SolveFn original) {
+  if (!g_fast.load(std::memory_order_relaxed) && original) return original(L, B, n, skip);
+  alignas(32) double stack[kStridedMax];
+  thread_local std::vector<double> heap;
+  double* b = stack;
+  if (n > kStridedMax) {
+    if (heap.size() < n) heap.resize(n);
+    b = heap.data();
+  }
+  for (unsigned i = 0; i < n; ++i) b[i] = B[2 * i];
+  Solve(L, b, n, skip);
+  for (unsigned i = 0; i < n; ++i) B[2 * i] = b[i];
+}
 template <>
 void solveL1Straight<2u>(const double* L, double* B, unsigned rowCount, unsigned rowSkip) {
-  if ((!g_fast.load(std::memory_order_relaxed) || rowCount > kStridedMax) && originals().straight2)
-    return originals().straight2(L, B, rowCount, rowSkip);
-  if (rowCount > kStridedMax) {  // libode's own not found: the plain loop
-    for (unsigned i = 0; i < rowCount; ++i)
-      for (unsigned k = 0; k < i; ++k) B[2 * i] -= L[static_cast<size_t>(i) * rowSkip + k] * B[2 * k];
-    return;
-  }
-  alignas(32) double b[kStridedMax];
-  for (unsigned i = 0; i < rowCount; ++i) b[i] = B[2 * i];
-  solve_l(L, b, rowCount, rowSkip);
-  for (unsigned i = 0; i < rowCount; ++i) B[2 * i] = b[i];
+  solve_stride2<solve_l>(L, B, rowCount, rowSkip, originals().straight2);
 }
 template <>
 void solveL1Transposed<2u>(const double* L, double* B, unsigned rowCount, unsigned rowSkip) {
-  if ((!g_fast.load(std::memory_order_relaxed) || rowCount > kStridedMax) && originals().transposed2)
-    return originals().transposed2(L, B, rowCount, rowSkip);
-  if (rowCount > kStridedMax) {  // libode's own not found: the plain loop
-    for (unsigned r = rowCount; r-- > 0;)
-      for (unsigned k = 0; k < r; ++k) B[2 * k] -= L[static_cast<size_t>(r) * rowSkip + k] * B[2 * r];
-    return;
-  }
-  alignas(32) double b[kStridedMax];
-  for (unsigned i = 0; i < rowCount; ++i) b[i] = B[2 * i];
-  solve_lt(L, b, rowCount, rowSkip);
-  for (unsigned i = 0; i < rowCount; ++i) B[2 * i] = b[i];
+  solve_stride2<solve_lt>(L, B, rowCount, rowSkip, originals().transposed2);
 }
 
 namespace wh::sim::ode {

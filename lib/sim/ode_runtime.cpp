@@ -60,6 +60,16 @@ bool g_per_world = false;
 // Steps a two-body world with QuickStep and sees whether our dRandInt was called.
 bool probe_reorder() {
   uint64_t before = g_interposed_calls.load();
+  uint64_t seed = 1;
+  t_reorder_seed = &seed;
+  wh::sim::ode::step_hinge_pair(true);
+  t_reorder_seed = nullptr;
+  return g_interposed_calls.load() > before && seed != 1;
+}
+
+}  // namespace
+
+void step_hinge_pair(bool quickstep) {
   dWorldID w = dWorldCreate();
   dBodyID a = dBodyCreate(w), b = dBodyCreate(w);
   dMass m;
@@ -71,15 +81,10 @@ bool probe_reorder() {
   dJointAttach(j, a, b);
   dJointSetHingeAnchor(j, 0.1, 0, 0);
   dJointSetHingeAxis(j, 0, 1, 0);
-  uint64_t seed = 1;
-  t_reorder_seed = &seed;
-  dWorldQuickStep(w, 0.005);
-  t_reorder_seed = nullptr;
+  if (quickstep) dWorldQuickStep(w, 0.005);
+  else dWorldStep(w, 0.005);
   dWorldDestroy(w);
-  return g_interposed_calls.load() > before && seed != 1;
 }
-
-}  // namespace
 
 void ensure_initialized() {
   static std::once_flag once;

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <vector>
 
-#include <ode/ode.h>
-
 #include "core/rng.hpp"
 #include "sim/ode_linalg.hpp"
 #include "sim/ode_runtime.hpp"
@@ -154,18 +152,6 @@ TEST(OdeLinalg, WorldStepCallsOurKernels) {
   ode::ensure_initialized();
   ASSERT_TRUE(ode::fast_kernels());
   const uint64_t before = ode::fast_kernel_calls();
-  dWorldID w = dWorldCreate();
-  dBodyID a = dBodyCreate(w), b = dBodyCreate(w);
-  dMass m;
-  dMassSetBox(&m, 1, 0.1, 0.1, 0.1);
-  dBodySetMass(a, &m);
-  dBodySetMass(b, &m);
-  dBodySetPosition(b, 0.2, 0, 0);
-  dJointID j = dJointCreateHinge(w, nullptr);
-  dJointAttach(j, a, b);
-  dJointSetHingeAnchor(j, 0.1, 0, 0);
-  dJointSetHingeAxis(j, 0, 1, 0);
-  dWorldStep(w, 0.005);
-  dWorldDestroy(w);
+  ode::step_hinge_pair(false);
   EXPECT_GT(ode::fast_kernel_calls(), before) << "libode did not call the interposed factorisation";
 }
