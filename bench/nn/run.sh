@@ -1,6 +1,7 @@
 #!/bin/bash
 # PPO update throughput, ours against PyTorch's on the CPU, for the network sizes issue 4 compares.
-# Usage: bench/nn/run.sh [threads...]   (default: 1 and all cores). BUILD=build selects the CMake build to link.
+# Usage: bench/nn/run.sh [threads...]   (default: 1 and all cores). BUILD=build selects the CMake build to link;
+# BUILD_ONLY=1 only builds $BUILD/bench/update_bench.
 # Builds bench/nn/update_bench.cpp against $BUILD/libwheely.a with the flags that build used (so -march agrees).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -13,6 +14,7 @@ mkdir -p "$BUILD/bench"
 # shellcheck disable=SC2086
 g++ -std=c++20 $flags $release -fopenmp -Ilib -isystem /usr/include/eigen3 -DMSGPACK_NO_BOOST \
   bench/nn/update_bench.cpp "$BUILD/libwheely.a" -o "$bin"
+[ "${BUILD_ONLY:-0}" = 1 ] && exit 0  # bench/train/throughput.sh only needs the binary
 threads=("$@")
 [ ${#threads[@]} -gt 0 ] || threads=(1 "$(nproc)")
 have_torch=0

@@ -3,7 +3,7 @@
 # docs/BENCHMARKS.md "Experts". Not a test: it takes minutes to hours.
 # Usage: bench/train/expert.sh BUILD_DIR TYPE DIRECTION ITERATIONS OUT_DIR [SEED]
 #   e.g. bench/train/expert.sh build flat none 150 runs/flat
-# Writes OUT_DIR/{train.mp,expert.policy,train.jsonl,train.log,eval.mp,success.md,curve.png,command.txt}.
+# Writes OUT_DIR/{train.mp,expert.policy,train.trainlog,train.log,eval.mp,eval.rollout,success*.md,curve.png,command.txt}.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 BUILD="$(cd "${1:?build dir}" && pwd)"; TYPE="${2:?type}"; DIRECTION="${3:?direction}"; ITERS="${4:?iterations}"
@@ -15,7 +15,7 @@ dir=(); [ "$TYPE" = flat ] || dir=(--direction "$DIRECTION")
 "$BIN/terrain-gen" --type "$TYPE" "${dir[@]}" --rows 10 --cols 4 --seed "$SEED" -o "$OUT/train.mp"
 "$BIN/terrain-gen" --type "$TYPE" "${dir[@]}" --rows 10 --cols 2 --seed $((SEED + 1000)) -o "$OUT/eval.mp"
 cmd=("$BIN/ppo-train" --config "$ROOT/share/configs/expert.toml" -t "$OUT/train.mp" -o "$OUT/expert.policy"
-     -l "$OUT/train.jsonl" --json -n "$ITERS" --seed "$SEED" --threads 0 --checkpoint "$OUT/train.ckpt")
+     -l "$OUT/train.trainlog" -n "$ITERS" --seed "$SEED" --threads 0 --checkpoint "$OUT/train.ckpt")
 printf '%q ' "${cmd[@]}" | sed "s|$ROOT/||g; s|$BUILD/bin/||g" > "$OUT/command.txt"; echo >> "$OUT/command.txt"
 start=$(date +%s)
 "${cmd[@]}" 2> "$OUT/train.log"
@@ -26,6 +26,6 @@ echo "wall_s=$((end - start))" >> "$OUT/command.txt"
   --summary-only -o "$OUT/eval.rollout"
 "$BIN/metrics" success "$OUT/eval.rollout" --format md --by controller,terrain > "$OUT/success.md"
 "$BIN/metrics" success "$OUT/eval.rollout" --by level --format md > "$OUT/success_by_level.md"
-"$BIN/metrics" curve "$OUT/train.jsonl" --fields success_rate,mean_level --plot "$OUT/curve.png" \
+"$BIN/metrics" curve "$OUT/train.trainlog" --fields success_rate,mean_level --plot "$OUT/curve.png" \
   > "$OUT/curve.txt"
 cat "$OUT/success.md"
