@@ -7,12 +7,11 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 BUILD=${BUILD:-build}
 [ -f "$BUILD/libwheely.a" ] || { echo "bench/nn: $BUILD/libwheely.a not found: run 'make build' first" >&2; exit 1; }
-flags=$(sed -n 's/^CMAKE_CXX_FLAGS:STRING=//p' "$BUILD/CMakeCache.txt")
-release=$(sed -n 's/^CMAKE_CXX_FLAGS_RELEASE:STRING=//p' "$BUILD/CMakeCache.txt")
+flags="$(bench/lib_flags.sh "$BUILD")"
 bin="$BUILD/bench/update_bench"
 mkdir -p "$BUILD/bench"
 # shellcheck disable=SC2086
-g++ -std=c++20 $flags $release -fopenmp -Ilib -isystem /usr/include/eigen3 -DMSGPACK_NO_BOOST \
+eval g++ $flags -fopenmp \
   bench/nn/update_bench.cpp "$BUILD/libwheely.a" -o "$bin"
 [ "${BUILD_ONLY:-0}" = 1 ] && exit 0  # bench/train/throughput.sh only needs the binary
 threads=("$@")

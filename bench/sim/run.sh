@@ -17,20 +17,7 @@ fi
 [ -x "$BUILD/bin/terrain-gen" ] || cmake --build "$BUILD" --target terrain-gen -j"$(nproc)"
 
 # Compile with exactly the library's flags (its -march decides Eigen's alignment, so it must match).
-FLAGS="$(python3 - "$BUILD/compile_commands.json" <<'PY'
-import json, shlex, sys
-for e in json.load(open(sys.argv[1])):
-    if e["file"].endswith("lib/sim/world.cpp"):
-        args = shlex.split(e["command"])[1:]
-        keep, skip = [], False
-        for a in args:
-            if skip: skip = False; continue
-            if a in ("-o", "-c"): skip = True; continue
-            if a.endswith(".cpp"): continue
-            keep.append(a)
-        print(" ".join(shlex.quote(a) for a in keep))
-PY
-)"
+FLAGS="$("$ROOT/bench/lib_flags.sh" "$BUILD")"
 LIBS="$BUILD/libwheely.a $(pkg-config --libs ode urdfdom) -fopenmp"
 eval c++ $FLAGS "$ROOT/bench/sim/ode_bench.cpp" -o "$OUT/ode_bench" $LIBS
 eval c++ $FLAGS "$ROOT/bench/sim/mujoco_bench.cpp" -o "$OUT/mujoco_bench" $LIBS -lmujoco
