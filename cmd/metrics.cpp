@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
 
   auto common = [&](CLI::App* sub) {
     sub->add_option("inputs", o.inputs, "Input streams (files, or - for stdin)")->capture_default_str();
-    sub->add_option("-l,--label", o.labels, "A name per input for the controller column (default: the header's controller)");
+    sub->add_option("-l,--label", o.labels, "A name per input for the controller column (default: the header's controller)")
+        ->allow_extra_args(false);  // one name per -l, so the inputs that follow stay inputs
     sub->add_option("-f,--format", o.format, "Output: table, csv, md or json")->capture_default_str();
     sub->add_option("--plot", o.plot, "Also draw the figure with gnuplot: FILE.png or FILE.svg");
   };

@@ -59,7 +59,10 @@ std::vector<Episode> read_episodes(const std::vector<std::string>& inputs, const
     io::Reader r(inputs[i], kRolloutFormat, 1);
     std::string label = label_for(r, labels, i, inputs[i]);
     while (const io::Fields* f = r.next())
-      if (kind_of(*f) == "episode") out.push_back(episode_from_record(*f, label));
+      if (kind_of(*f) == "episode") {
+        out.push_back(episode_from_record(*f, label));
+        if (i < labels.size()) out.back().controller = label;  // an explicit label beats the record's controller
+      }
   }
   return out;
 }
@@ -76,7 +79,9 @@ std::vector<Step> read_steps(const std::vector<std::string>& inputs, const std::
       if (kind_of(*f) != "step") continue;
       long long e = f->has("episode") ? f->integer("episode") : 0;
       if (want < 0) want = e;
-      if (e == want) out.push_back(step_from_record(*f, label));
+      if (e != want) continue;
+      out.push_back(step_from_record(*f, label));
+      if (i < labels.size()) out.back().controller = label;
     }
     if (want >= 0 && out.empty() && episode >= 0)
       throw Error(r.name() + ": no step records for episode " + std::to_string(episode));

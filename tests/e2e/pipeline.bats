@@ -62,3 +62,15 @@ PY
   assert_success
   assert_output --partial "ok"
 }
+
+@test "metrics --label names each input, over the controller its records carry" {
+  terrain-gen --type flat --rows 1 --cols 1 --tile-size 3 |
+    rollout --controller bezier --episodes-per-tile 1 --episode-length 1 --summary-only -o a.mp
+  cp a.mp b.mp
+  run metrics success -f csv --by controller -l before -l after a.mp b.mp
+  assert_success
+  assert_line --regexp '^before,1,'
+  assert_line --regexp '^after,1,'
+  run metrics success -f csv --by controller a.mp b.mp
+  assert_line --index 1 --regexp '^bezier,2,'
+}
