@@ -62,6 +62,7 @@ fuzz:
 bench: build
 	./bench/sim/run.sh $(BUILD)
 	BUILD=$(BUILD) ./bench/nn/run.sh
+	./bench/train/throughput.sh $(BUILD)
 
 clean:
 	rm -rf $(BUILD) build-fuzz
