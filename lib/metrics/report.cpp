@@ -79,9 +79,7 @@ std::vector<Step> read_steps(const std::vector<std::string>& inputs, const std::
       if (kind_of(*f) != "step") continue;
       long long e = f->has("episode") ? f->integer("episode") : 0;
       if (want < 0) want = e;
-      if (e != want) continue;
-      out.push_back(step_from_record(*f, label));
-      if (i < labels.size()) out.back().controller = label;
+      if (e == want) out.push_back(step_from_record(*f, label));
     }
     if (want >= 0 && out.empty() && episode >= 0)
       throw Error(r.name() + ": no step records for episode " + std::to_string(episode));

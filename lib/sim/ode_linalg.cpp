@@ -35,7 +35,7 @@ using FactorFn = void (*)(double*, double*, unsigned, unsigned);
 using SolveFn = void (*)(const double*, double*, unsigned, unsigned);
 
 std::atomic<bool> g_fast{true};
-std::atomic<uint64_t> g_calls{0};
+thread_local uint64_t t_calls = 0;  // per thread: no cache line shared across the physics threads
 
 // libode's own definitions, the next ones after ours in the lookup order.
 struct Originals {
@@ -52,6 +52,16 @@ struct Originals {
 const Originals& originals() {
   static const Originals o;
   return o;
+}
+
+// Scratch space for n elements: the caller's stack array when it is big enough, else a per-thread vector that
+// only grows (one robot never needs it; a larger system allocates once per thread, not once per step).
+template <typename T, size_t N>
+T* scratch(T (&stack)[N], size_t n) {
+  if (n <= N) return stack;
+  thread_local std::vector<T> heap;
+  if (heap.size() < n) heap.resize(n);
+  return heap.data();
 }
 
 #ifdef WH_LINALG_AVX2
@@ -84,7 +94,7 @@ inline double dot(const double* x, const double* y, unsigned n) {
 }
 
 // out[q] = dot(l[0:n], z[q][0:n]) for four rows z[q]: one load of l serves all four.
-inline void dot_1x4(const double* l, double* const z[4], unsigned n, double out[4]) {
+inline void dot_1x4(const double* l, const double* const z[4], unsigned n, double out[4]) {
   unsigned k = 0;
   double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
 #ifdef WH_LINALG_AVX2
@@ -110,7 +120,8 @@ inline void dot_1x4(const double* l, double* const z[4], unsigned n, double out[
 }
 
 // out0[q] = dot(l0[0:n], z[q][0:n]) and out1[q] = dot(l1[0:n], z[q][0:n]): each load serves two or four sums.
-inline void dot_2x4(const double* l0, const double* l1, double* const z[4], unsigned n, double out0[4], double out1[4]) {
+inline void dot_2x4(const double* l0, const double* l1, const double* const z[4], unsigned n, double out0[4],
+                    double out1[4]) {
   unsigned k = 0;
   double t0[4] = {0, 0, 0, 0}, t1[4] = {0, 0, 0, 0};
 #ifdef WH_LINALG_AVX2
@@ -138,13 +149,6 @@ inline void dot_2x4(const double* l0, const double* l1, double* const z[4], unsi
   for (int q = 0; q < 4; ++q) out0[q] = t0[q], out1[q] = t1[q];
 }
 
-// out[q] = dot(l[q][0:n], z[0:n]) for four rows l[q]: one load of z serves all four.
-inline void dot_4x1(const double* const l[4], const double* z, unsigned n, double out[4]) {
-  double* lz[4] = {const_cast<double*>(l[0]), const_cast<double*>(l[1]), const_cast<double*>(l[2]),
-                   const_cast<double*>(l[3])};
-  dot_1x4(z, lz, n, out);  // the same sums with the roles of the shared and the four vectors swapped
-}
-
 // A = L D Lᵀ in place, ODE's contract: rows of A (leading dimension skip) hold the lower triangle; on return its
 // strict lower part is L (unit diagonal implied) and d[i] = 1 / D_ii; the diagonal and upper part are untouched.
 //
@@ -152,23 +156,10 @@ inline void dot_4x1(const double* const l[4], const double* z, unsigned n, doubl
 // It also skips each row's leading zeros (a profile, or skyline, factorisation): a row of J M⁻¹ Jᵀ is zero
 // left of the first earlier constraint that shares a body with it, L keeps those zeros exactly, and in the order
 // ODE lays out Wheely's joints this leaves about 14 % of the dense work (measured on the flat-tile benchmark).
-constexpr unsigned kProfileMax = 1024;
+constexpr unsigned kProfileMax = 1024;  // first[] on the stack up to here (one robot has a few hundred rows)
 void factor_ldlt(double* A, double* d, unsigned n, unsigned skip) {
-  if (n > kProfileMax) {  // never on one robot; the same algorithm with no profile
-    for (unsigned r = 0; r < n; ++r) {
-      double* zr = A + static_cast<size_t>(r) * skip;
-      for (unsigned j = 0; j < r; ++j) zr[j] -= dot(A + static_cast<size_t>(j) * skip, zr, j);
-      double sum = 0;
-      for (unsigned k = 0; k < r; ++k) {
-        double zk = zr[k], lk = zk * d[k];
-        zr[k] = lk;
-        sum += zk * lk;
-      }
-      d[r] = 1.0 / (zr[r] - sum);
-    }
-    return;
-  }
-  unsigned first[kProfileMax];  // first[r]: the first non-zero column of row r (r itself if none)
+  unsigned stack[kProfileMax];
+  unsigned* first = scratch(stack, n);  // first[r]: the first non-zero column of row r (r itself if none)
   for (unsigned r = 0; r < n; ++r) {
     const double* ar = A + static_cast<size_t>(r) * skip;
     unsigned k = 0;
@@ -193,7 +184,7 @@ void factor_ldlt(double* A, double* d, unsigned n, unsigned skip) {
       if (k0 < fb) k0 = fb;
       double s0[4] = {0, 0, 0, 0}, s1[4] = {0, 0, 0, 0};
       if (k0 < j) {
-        double* zk[4] = {z[0] + k0, z[1] + k0, z[2] + k0, z[3] + k0};
+        const double* zk[4] = {z[0] + k0, z[1] + k0, z[2] + k0, z[3] + k0};
         dot_2x4(l0 + k0, l1 + k0, zk, j - k0, s0, s1);
       }
       for (unsigned q = 0; q < nb; ++q) {
@@ -243,7 +234,7 @@ void solve_l(const double* L, double* b, unsigned n, unsigned skip) {
                           L + static_cast<size_t>(j0 + 2) * skip, L + static_cast<size_t>(j0 + 3) * skip};
     const double* lf[4] = {l[0] + f, l[1] + f, l[2] + f, l[3] + f};
     double s[4];
-    dot_4x1(lf, b + f, j0 - f, s);
+    dot_1x4(b + f, lf, j0 - f, s);  // the four rows of L against the one b
     double x0 = b[j0] - s[0];
     double x1 = b[j0 + 1] - s[1] - l[1][j0] * x0;
     double x2 = b[j0 + 2] - s[2] - l[2][j0] * x0 - l[2][j0 + 1] * x1;
@@ -296,7 +287,7 @@ void solve_lt(const double* L, double* b, unsigned n, unsigned skip) {
 // The interposed definitions (explicit specialisations give exactly libode's mangled names).
 template <>
 void factorMatrixAsLDLT<1u>(double* A, double* d, unsigned rowCount, unsigned rowSkip) {
-  g_calls.fetch_add(1, std::memory_order_relaxed);
+  ++t_calls;
   if (!g_fast.load(std::memory_order_relaxed) && originals().factor) return originals().factor(A, d, rowCount, rowSkip);
   factor_ldlt(A, d, rowCount, rowSkip);
 }
@@ -318,12 +309,7 @@ template <void (*Solve)(const double*, double*, unsigned, unsigned)>
 void solve_stride2(const double* L, double* B, unsigned n, unsigned skip, SolveFn original) {
   if (!g_fast.load(std::memory_order_relaxed) && original) return original(L, B, n, skip);
   alignas(32) double stack[kStridedMax];
-  thread_local std::vector<double> heap;
-  double* b = stack;
-  if (n > kStridedMax) {
-    if (heap.size() < n) heap.resize(n);
-    b = heap.data();
-  }
+  double* b = scratch(stack, n);
   for (unsigned i = 0; i < n; ++i) b[i] = B[2 * i];
   Solve(L, b, n, skip);
   for (unsigned i = 0; i < n; ++i) B[2 * i] = b[i];
@@ -341,7 +327,7 @@ namespace wh::sim::ode {
 
 void set_fast_kernels(bool on) { g_fast.store(on, std::memory_order_relaxed); }
 bool fast_kernels() { return g_fast.load(std::memory_order_relaxed); }
-uint64_t fast_kernel_calls() { return g_calls.load(std::memory_order_relaxed); }
+uint64_t fast_kernel_calls() { return t_calls; }
 bool original_kernels_found() {
   const Originals& o = originals();
   return o.factor && o.straight && o.transposed && o.straight2 && o.transposed2;

@@ -7,7 +7,8 @@ namespace wh::sim::ode {
 // Route libode's factorisation and triangular solves to our kernels (the default) or back to libode's own.
 void set_fast_kernels(bool on);
 bool fast_kernels();
-// Calls of the interposed factorisation so far: non-zero once a world stepped with dWorldStep uses ours.
+// Calls of the interposed factorisation so far on this thread: non-zero once a world it stepped with dWorldStep
+// used ours.
 uint64_t fast_kernel_calls();
 // True when libode's original kernels were found behind ours (needed to switch back and to compare).
 bool original_kernels_found();

@@ -7,6 +7,7 @@
 #include <ode/ode.h>
 
 #include "io/error.hpp"
+#include "sim/ode_pose.hpp"
 #include "sim/ode_runtime.hpp"
 
 namespace wh::sim {
@@ -24,27 +25,23 @@ static_assert(sizeof(dTriIndex) == sizeof(int), "trimesh index size");
 using robot::Transform;
 using robot::Vec3;
 
+dJointFeedback* as_feedback(std::array<double, 16>& a) { return reinterpret_cast<dJointFeedback*>(a.data()); }
+
+inline double dot3(const dReal* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+}  // namespace
+
 void set_body_pose(dBodyID b, const Transform& link, const Vec3& com) {
   Vec3 p = link * com;
   dBodySetPosition(b, p.x(), p.y(), p.z());
   dMatrix3 R;
-  const auto& L = link.linear();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) R[4 * r + c] = L(r, c);
-    R[4 * r + 3] = 0;
-  }
+  to_ode_rotation(link.linear(), R);
   dBodySetRotation(b, R);
   dBodySetLinearVel(b, 0, 0, 0);
   dBodySetAngularVel(b, 0, 0, 0);
   dBodySetForce(b, 0, 0, 0);
   dBodySetTorque(b, 0, 0, 0);
 }
-
-dJointFeedback* as_feedback(std::array<double, 16>& a) { return reinterpret_cast<dJointFeedback*>(a.data()); }
-
-inline double dot3(const dReal* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
-}  // namespace
 
 const char* solver_name(Solver s) {
   switch (s) {
@@ -207,10 +204,7 @@ void World::build_robot() {
       Vec3 off = c.origin.translation() - b.com;
       dGeomSetOffsetPosition(g, off.x(), off.y(), off.z());
       dMatrix3 R;
-      for (int r = 0; r < 3; ++r) {
-        for (int k = 0; k < 3; ++k) R[4 * r + k] = c.origin.linear()(r, k);
-        R[4 * r + 3] = 0;
-      }
+      to_ode_rotation(c.origin.linear(), R);
       dGeomSetOffsetRotation(g, R);
       geom_info_.push_back({static_cast<int>(i), -1});
       dGeomSetData(g, &geom_info_.back());
@@ -760,9 +754,7 @@ void World::sense() {
   const robot::Body& body = model_->bodies[base_];
   const dReal* R = dBodyGetRotation(b);
   const dReal* pc = dBodyGetPosition(b);
-  Eigen::Matrix3d Rm;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) Rm(r, c) = R[4 * r + c];
+  const Eigen::Matrix3d Rm = from_ode_rotation(R);
   Vec3 origin = Vec3(pc[0], pc[1], pc[2]) - Rm * body.com;
   dVector3 v;
   dBodyGetPointVel(b, origin.x(), origin.y(), origin.z(), v);
@@ -831,9 +823,7 @@ double World::mechanical_energy() const {
     const dReal* v = dBodyGetLinearVel(bodies_[i]);
     const dReal* w = dBodyGetAngularVel(bodies_[i]);
     const dReal* R = dBodyGetRotation(bodies_[i]);
-    Eigen::Matrix3d Rm;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) Rm(r, c) = R[4 * r + c];
+    const Eigen::Matrix3d Rm = from_ode_rotation(R);
     Vec3 wv(w[0], w[1], w[2]);
     Vec3 wl = Rm.transpose() * wv;
     const double m = body_mass(i);

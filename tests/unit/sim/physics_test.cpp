@@ -9,6 +9,7 @@
 #include "core/rng.hpp"
 #include "robot/model.hpp"
 #include "sim/batch.hpp"
+#include "sim/ode_pose.hpp"
 #include "sim/world.hpp"
 
 using namespace wh;
@@ -44,17 +45,10 @@ terrain::Heightfield ramp(double tan_theta) {
 
 // Place a free body's link frame at p with rotation R, at rest.
 void place(World& w, size_t body, const Eigen::Vector3d& p, const Eigen::Matrix3d& R) {
-  dBodyID b = w.body(body);
-  Eigen::Vector3d c = p + R * w.model().bodies[body].com;
-  dBodySetPosition(b, c.x(), c.y(), c.z());
-  dMatrix3 m;
-  for (int r = 0; r < 3; ++r) {
-    for (int k = 0; k < 3; ++k) m[4 * r + k] = R(r, k);
-    m[4 * r + 3] = 0;
-  }
-  dBodySetRotation(b, m);
-  dBodySetLinearVel(b, 0, 0, 0);
-  dBodySetAngularVel(b, 0, 0, 0);
+  robot::Transform link = robot::Transform::Identity();
+  link.linear() = R;
+  link.translation() = p;
+  set_body_pose(w.body(body), link, w.model().bodies[body].com);
 }
 
 // Land Wheely on a flat plane and let it settle for `settle` seconds of default-pose control.
