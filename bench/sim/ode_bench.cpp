@@ -11,6 +11,7 @@
 #include "io/cli.hpp"
 #include "robot/model.hpp"
 #include "sim/batch.hpp"
+#include "sim/ode_lcp.hpp"
 #include "sim/ode_linalg.hpp"
 #include "sim/runner.hpp"
 #include "terrain/terrain.hpp"
@@ -28,8 +29,8 @@ int main(int argc, char** argv) {
   std::string robot = io::share_path("robots/wheely.urdf"), terrain = "plane", solver = "auto";
   int tile = 0, threads = 1, envs_per_thread = 8, iterations = 20, max_contacts = 4;
   double seconds = 4.0, wheel = 10.0;
-  bool profile = false, unbounded = true, self_collision = true;
-  std::string kernels = "ours";
+  bool profile = false, unbounded = true, self_collision = true, fast_contacts = true;
+  std::string kernels = "ours", lcp = "ours";
   app.add_option("--robot", robot);
   app.add_option("--terrain", terrain, "wheely.terrain stream, or plane");
   app.add_option("--tile", tile);
@@ -43,11 +44,15 @@ int main(int argc, char** argv) {
   app.add_flag("--profile", profile, "time the phases of each step (adds a little overhead)");
   app.add_flag("!--bounded-motors", unbounded, "solve every motor row with its effort bound");
   app.add_flag("!--no-self-collision", self_collision);
+  app.add_flag("!--general-collider", fast_contacts, "wheels on box faces through ODE's cylinder-box collider too");
   app.add_option("--ode-kernels", kernels, "LDLT kernels of dWorldStep: ours (AVX2, lib/sim/ode_linalg) or libode")
+      ->check(CLI::IsMember({"ours", "libode"}));
+  app.add_option("--ode-lcp", lcp, "LCP driver of dWorldStep: ours (sparse Schur complement, lib/sim/ode_lcp) or libode")
       ->check(CLI::IsMember({"ours", "libode"}));
   CLI11_PARSE(app, argc, argv);
 
   sim::ode::set_fast_kernels(kernels == "ours");
+  sim::ode::set_fast_lcp(lcp == "ours");
   auto model = std::make_shared<const robot::Model>(robot::load_urdf(robot));
   sim::SimConfig cfg;
   cfg.solver = sim::parse_solver(solver);
@@ -56,6 +61,7 @@ int main(int argc, char** argv) {
   cfg.profile = profile;
   cfg.unbounded_motors = unbounded;
   cfg.self_collision = self_collision;
+  cfg.wheel_face_contacts = fast_contacts;
   std::shared_ptr<const sim::Ground> ground;
   terrain::TerrainSet set;
   const terrain::Piece* piece = nullptr;
@@ -110,8 +116,8 @@ int main(int argc, char** argv) {
     t.resteps += e.resteps;
   }
   std::printf("ode terrain=%s solver=%s threads=%d envs=%zu steps_per_s=%.0f per_thread_cpu_steps_per_s=%.0f "
-              "blowups=%zu mean_x=%.2f kernels=%s",
-              label.c_str(), sim::solver_name(batch.solver()), threads, n, steps / wall, steps / cpu, batch.blow_ups(), x, kernels.c_str());
+              "blowups=%zu mean_x=%.4f kernels=%s lcp=%s",
+              label.c_str(), sim::solver_name(batch.solver()), threads, n, steps / wall, steps / cpu, batch.blow_ups(), x, kernels.c_str(), lcp.c_str());
   if (profile) {
     const double total = t.control + t.collision + t.solver + t.sensing;
     std::printf(" control=%.1f%% collision=%.1f%% solver=%.1f%% readback=%.1f%% resolves_per_step=%.3f us_per_step=%.1f",

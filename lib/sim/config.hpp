@@ -33,6 +33,7 @@ struct SimConfig {
   double contact_max_correcting_vel = 1.0;  // m/s; caps how fast penetration is pushed out
   int max_contacts_per_pair = 4;
   double contact_merge_distance = 0.01;  // contacts of one pair closer than this (same normal) merge; 0: never
+  bool wheel_face_contacts = true;   // a cylinder over a box's top face collides with that face's plane (exact there)
   bool self_collision = true;         // links that share a joint never collide; this switches the rest
   double floor_depth = 2.0;           // a safety plane this far below the lowest terrain point; <= 0: none
 
@@ -44,6 +45,7 @@ struct SimConfig {
   bool urdf_damping = false;      // add each joint's URDF <dynamics damping> (Isaac Gym's effort mode ignores it)
   bool velocity_limits = true;    // motors never drive a joint past its URDF velocity limit (as PhysX enforces it)
   bool unbounded_motors = true;   // solve motors far from their effort as unbounded rows (same result, faster)
+  bool sparse_lcp = true;         // dWorldStep's LCP by our sparse driver (lib/sim/ode_lcp); false: libode's Dantzig
 
   // Spawn
   double spawn_height = 0.375;    // base frame above the ground point, m (as the authors)

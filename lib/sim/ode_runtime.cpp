@@ -1,5 +1,6 @@
 #include "sim/ode_runtime.hpp"
 
+#include "sim/ode_lcp.hpp"
 #include "sim/ode_linalg.hpp"
 
 #include <atomic>
@@ -95,8 +96,10 @@ void ensure_initialized() {
     dSetErrorHandler(on_fatal);
     dSetDebugHandler(on_fatal);
     g_per_world = probe_reorder();
-    // Also links ode_linalg.o (and so its interposed kernels) into every program that uses ODE.
+    // Also links ode_linalg.o and ode_lcp.o (and so the interposed kernels and LCP driver) into every program
+    // that uses ODE.
     (void)wh::sim::ode::fast_kernels();
+    (void)wh::sim::ode::fast_lcp();
   });
 }
 

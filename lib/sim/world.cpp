@@ -1,5 +1,7 @@
 #include "sim/world.hpp"
 
+#include "sim/wheel_contact.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -282,6 +284,7 @@ void World::build_robot() {
 
 void World::reset(const Spawn& spawn) {
   const robot::Model& m = *model_;
+  lcp_cache_->set_at_bound({});  // an episode's physics must not depend on the one before it
   const size_t na = map_.size();
   if (!spawn.joint_pos.empty() && spawn.joint_pos.size() != na)
     throw UsageError("spawn joint positions: got " + std::to_string(spawn.joint_pos.size()) + ", expected " +
@@ -418,6 +421,7 @@ void World::read_joints() {
 // ODE solves J v' = vel - CFM lambda, so with CFM = 1 / D the row's torque is lambda = D (vel - qd').
 void World::apply_motors() {
   const double h = cfg_.dt;
+  const bool lcp_tries_unbounded = solver_ == Solver::WorldStep && cfg_.sparse_lcp && ode::fast_lcp();
   for (size_t j = 0; j < motors_.size(); ++j) {
     Motor& mo = motors_[j];
     const double damping = cfg_.urdf_damping ? model_->joints[j].damping : 0.0;
@@ -446,7 +450,9 @@ void World::apply_motors() {
     if (!on) mo.holding = true;  // nothing to hold: a passive joint is never switched
     // A motor well inside its effort last step is solved as an unbounded row (part of the solver's direct
     // factorisation, much cheaper than a bounded one); the step is redone bounded if it overshoots the effort.
-    mo.unbounded = on && cfg_.unbounded_motors && !mo.holding && std::abs(tau_model_[j]) < 0.7 * mo.effort;
+    // (Our LCP driver, ode_lcp.cpp, does this itself inside one solve, so with it every motor row keeps its bound.)
+    mo.unbounded = on && cfg_.unbounded_motors && !lcp_tries_unbounded && !mo.holding &&
+                   std::abs(tau_model_[j]) < 0.7 * mo.effort;
     const double fmax = !on ? 0.0 : mo.unbounded ? dInfinity : mo.effort;
     if (mo.prismatic) {
       dJointSetLMotorParam(mo.motor, dParamVel, vel);
@@ -487,7 +493,10 @@ void World::self_callback(void* data, dGeomID a, dGeomID b) {
 
 void World::add_contacts(dGeomID g1, dGeomID g2, bool with_terrain) {
   dContactGeom cg[8];
-  int n = dCollide(g1, g2, cfg_.max_contacts_per_pair, cg, sizeof(dContactGeom));
+  int n = -1;
+  if (with_terrain && cfg_.wheel_face_contacts && dGeomGetClass(g1) == dCylinderClass && dGeomGetClass(g2) == dBoxClass)
+    n = collide_cylinder_box_top(g1, g2, cfg_.max_contacts_per_pair, cg);
+  if (n < 0) n = dCollide(g1, g2, cfg_.max_contacts_per_pair, cg, sizeof(dContactGeom));
   if (n <= 0) return;
   // Colliders often report one touch as several points a few millimetres apart (a wheel's rim on a box):
   // keep the deepest of each such cluster. Every contact costs the exact solver three rows.
@@ -619,6 +628,7 @@ void World::physics_step() {
   for (int pass = 0;; ++pass) {
     {
       ode::ReorderSeedScope scope(&reorder_seed_);
+      ode::LcpCacheScope cache(lcp_cache_.get(), cfg_.sparse_lcp);
       if (solver_ == Solver::WorldStep) dWorldStep(world_, cfg_.dt);
       else dWorldQuickStep(world_, cfg_.dt);
     }

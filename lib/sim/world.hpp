@@ -12,6 +12,7 @@
 #include "robot/wheely.hpp"
 #include "sim/config.hpp"
 #include "sim/ground.hpp"
+#include "sim/ode_lcp.hpp"
 
 struct dxWorld;
 struct dxSpace;
@@ -172,6 +173,7 @@ class World {
   int blow_up_body_ = -1;
   uint64_t seed_ = 0;
   uint64_t reorder_seed_ = 0;
+  std::unique_ptr<ode::LcpCache> lcp_cache_ = std::make_unique<ode::LcpCache>();
 
   dxWorld* world_ = nullptr;
   dxSpace* robot_space_ = nullptr;

@@ -92,6 +92,7 @@ io::Map World::save_state() const {
   put_raw(m, "body_contact", s.body_contact);
   put_raw(m, "prev_base_vel", std::vector<double>(prev_base_vel_.begin(), prev_base_vel_.end()));
   m.put("reorder_seed", reorder_seed_);
+  put_raw(m, "lcp_at_bound", lcp_cache_->at_bound());
   m.put("step", s.step);
   m.put("contacts", s.contacts);
   m.put("blown_up", s.blown_up);
@@ -151,6 +152,11 @@ void World::load_state(const io::Fields& f) {
   const msgpack::object& rs = f.get("reorder_seed");
   if (rs.type != msgpack::type::POSITIVE_INTEGER) f.fail("reorder_seed", "an unsigned integer");
   reorder_seed_ = rs.via.u64;
+  // (Checkpoints from before our LCP driver have none: it starts from no motor at its bound.)
+  if (const msgpack::object* o = f.find("lcp_at_bound"); o && o->type == msgpack::type::BIN)
+    lcp_cache_->set_at_bound(get_raw<uint64_t>(f, "lcp_at_bound", o->via.bin.size / sizeof(uint64_t)));
+  else
+    lcp_cache_->set_at_bound({});
   s.step = f.integer("step");
   s.contacts = static_cast<int>(f.integer("contacts"));
   s.blown_up = f.boolean("blown_up");

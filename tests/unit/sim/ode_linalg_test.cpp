@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/rng.hpp"
+#include "sim/ode_lcp.hpp"
 #include "sim/ode_linalg.hpp"
 #include "sim/ode_runtime.hpp"
 
@@ -148,10 +149,16 @@ TEST(OdeLinalg, StrideTwoSolvesAgreeWithLibodeAndLeaveTheOtherElements) {
   }
 }
 
-TEST(OdeLinalg, WorldStepCallsOurKernels) {
+// libode's own Dantzig driver (our LCP driver off) calls our kernels; with our driver on, dWorldStep calls it.
+TEST(OdeLinalg, WorldStepCallsOurKernelsAndDriver) {
   ode::ensure_initialized();
   ASSERT_TRUE(ode::fast_kernels());
+  ode::set_fast_lcp(false);
   const uint64_t before = ode::fast_kernel_calls();
   ode::step_hinge_pair(false);
+  ode::set_fast_lcp(true);
   EXPECT_GT(ode::fast_kernel_calls(), before) << "libode did not call the interposed factorisation";
+  const uint64_t calls = ode::lcp_stats().calls;
+  ode::step_hinge_pair(false);
+  EXPECT_GT(ode::lcp_stats().calls, calls) << "libode did not call the interposed LCP driver";
 }
