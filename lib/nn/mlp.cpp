@@ -84,6 +84,16 @@ void set_threads(int threads) {
 
 int threads() { return Eigen::nbThreads(); }
 
+namespace {
+
+// A batch is cut into this many column blocks, run on the cores in parallel (each block's products on one
+// thread). The count depends on the batch alone, never on the thread count, so results are the same on any
+// number of cores: backward sums the blocks' gradients in block order.
+int column_blocks(int batch) { return std::clamp(batch / 256, 1, 4); }
+int block_begin(int batch, int blocks, int k) { return static_cast<int>(static_cast<long long>(batch) * k / blocks); }
+
+}  // namespace
+
 Mlp::Mlp(MlpSpec spec) : spec_(std::move(spec)) {
   spec_.validate("mlp");
   build_layers();
@@ -164,6 +174,7 @@ void Mlp::reserve(int max_batch) {
   for (size_t l = 0; l < layers_.size(); ++l) acts_[l].resize(layers_[l].out * cap);
   delta_a_.resize(max_width_ * cap);
   delta_b_.resize(max_width_ * cap);
+  input_grad_.resize(spec_.inputs * cap);
   capacity_ = max_batch;
 }
 
@@ -175,20 +186,25 @@ ConstMatrixMap Mlp::forward(const ConstMatrixRef& x) {
   batch_ = batch;
   MatrixMap in(input_.data(), spec_.inputs, batch);
   in = x;
-  const float* prev = input_.data();
   const int last = layer_count() - 1;
-  for (int l = 0; l <= last; ++l) {
-    const Layer& L = layers_[static_cast<size_t>(l)];
-    ConstMatrixMap X(prev, L.in, batch);
-    MatrixMap Y(acts_[static_cast<size_t>(l)].data(), L.out, batch);
-    Y.noalias() = weight(l) * X;
-    const ConstVectorMap b = std::as_const(*this).bias(l);
-    if (l < last) {
-      for (Eigen::Index j = 0; j < batch; ++j) bias_activate(Y.col(j).array(), b, spec_.activation);
-    } else {
-      Y.colwise() += b;
+  const int blocks = column_blocks(batch);
+#pragma omp parallel for schedule(static) if (blocks > 1)
+  for (int k = 0; k < blocks; ++k) {
+    const int c0 = block_begin(batch, blocks, k), nc = block_begin(batch, blocks, k + 1) - c0;
+    const float* prev = input_.data() + static_cast<Eigen::Index>(c0) * spec_.inputs;
+    for (int l = 0; l <= last; ++l) {
+      const Layer& L = layers_[static_cast<size_t>(l)];
+      ConstMatrixMap X(prev, L.in, nc);
+      MatrixMap Y(acts_[static_cast<size_t>(l)].data() + static_cast<Eigen::Index>(c0) * L.out, L.out, nc);
+      Y.noalias() = weight(l) * X;
+      const ConstVectorMap b = std::as_const(*this).bias(l);
+      if (l < last) {
+        for (Eigen::Index j = 0; j < nc; ++j) bias_activate(Y.col(j).array(), b, spec_.activation);
+      } else {
+        Y.colwise() += b;
+      }
+      prev = Y.data();
     }
-    prev = Y.data();
   }
   return ConstMatrixMap(acts_.back().data(), spec_.outputs, batch);
 }
@@ -198,27 +214,47 @@ ConstMatrixMap Mlp::backward(const ConstMatrixRef& grad_out, bool want_input_gra
     throw Error("mlp backward: expected a gradient of " + std::to_string(spec_.outputs) + " x " + std::to_string(batch_) +
                 " (the last forward), got " + std::to_string(grad_out.rows()) + " x " + std::to_string(grad_out.cols()));
   const int batch = batch_;
-  float* cur = delta_a_.data();
-  float* other = delta_b_.data();
-  MatrixMap(cur, spec_.outputs, batch) = grad_out;
-  for (int l = layer_count() - 1; l >= 0; --l) {
-    const Layer& L = layers_[static_cast<size_t>(l)];
-    ConstMatrixMap D(cur, L.out, batch);
-    ConstMatrixMap X(l == 0 ? input_.data() : acts_[static_cast<size_t>(l - 1)].data(), L.in, batch);
-    weight_grad(l).noalias() = D * X.transpose();
-    VectorMap db = bias_grad(l);
-    db.setZero();
-    for (Eigen::Index j = 0; j < batch; ++j) db += D.col(j);
-    if (l == 0 && !want_input_grad) break;
-    MatrixMap P(other, L.in, batch);
-    P.noalias() = weight(l).transpose() * D;
-    if (l > 0) {
-      for (Eigen::Index j = 0; j < batch; ++j) times_derivative(P.col(j).array(), X.col(j).array(), spec_.activation);
+  const int blocks = column_blocks(batch);
+  if (block_grads_.size() < static_cast<size_t>(blocks)) block_grads_.resize(static_cast<size_t>(blocks));
+  for (int k = 0; k < blocks; ++k)
+    if (block_grads_[static_cast<size_t>(k)].size() != static_cast<Eigen::Index>(param_count_))
+      block_grads_[static_cast<size_t>(k)].resize(static_cast<Eigen::Index>(param_count_));
+  // Each block keeps its deltas in its own stretch of the two delta buffers (max_width_ rows a column), since
+  // the layers' widths differ and blocks run at their own pace.
+  const int w = max_width_;
+#pragma omp parallel for schedule(static) if (blocks > 1)
+  for (int k = 0; k < blocks; ++k) {
+    const int c0 = block_begin(batch, blocks, k), nc = block_begin(batch, blocks, k + 1) - c0;
+    float* g = block_grads_[static_cast<size_t>(k)].data();
+    float* cur = delta_a_.data() + static_cast<Eigen::Index>(c0) * w;
+    float* other = delta_b_.data() + static_cast<Eigen::Index>(c0) * w;
+    MatrixMap(cur, spec_.outputs, nc) = grad_out.middleCols(c0, nc);
+    for (int l = layer_count() - 1; l >= 0; --l) {
+      const Layer& L = layers_[static_cast<size_t>(l)];
+      ConstMatrixMap D(cur, L.out, nc);
+      const float* xin = l == 0 ? input_.data() : acts_[static_cast<size_t>(l - 1)].data();
+      ConstMatrixMap X(xin + static_cast<Eigen::Index>(c0) * L.in, L.in, nc);
+      MatrixMap(g + L.w_offset, L.out, L.in).noalias() = D * X.transpose();
+      VectorMap db(g + L.b_offset, L.out);
+      db.setZero();
+      for (Eigen::Index j = 0; j < nc; ++j) db += D.col(j);
+      if (l == 0 && !want_input_grad) break;
+      MatrixMap P(other, L.in, nc);
+      P.noalias() = weight(l).transpose() * D;
+      if (l > 0) {
+        for (Eigen::Index j = 0; j < nc; ++j) times_derivative(P.col(j).array(), X.col(j).array(), spec_.activation);
+      }
+      std::swap(cur, other);
     }
-    std::swap(cur, other);
+    // dL/d(input) of this block, at its place in the input-sized work buffer.
+    if (want_input_grad) MatrixMap(input_grad_.data() + static_cast<Eigen::Index>(c0) * spec_.inputs, spec_.inputs, nc) = ConstMatrixMap(cur, spec_.inputs, nc);
   }
+  // The blocks' gradients, summed in block order.
+  VectorMap grads(grads_, static_cast<Eigen::Index>(param_count_));
+  grads = block_grads_[0];
+  for (int k = 1; k < blocks; ++k) grads += block_grads_[static_cast<size_t>(k)];
   if (!want_input_grad) return ConstMatrixMap(nullptr, 0, 0);
-  return ConstMatrixMap(cur, spec_.inputs, batch);
+  return ConstMatrixMap(input_grad_.data(), spec_.inputs, batch);
 }
 
 io::Map Mlp::to_map() const {

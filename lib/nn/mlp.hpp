@@ -120,7 +120,9 @@ class Mlp {
   int batch_ = 0;
   Vector input_;
   std::vector<Vector> acts_;
-  Vector delta_a_, delta_b_;
+  Vector delta_a_, delta_b_, input_grad_;
+  // Backward's parameter gradients of each column block (see column_blocks), summed in block order.
+  std::vector<Vector> block_grads_;
 };
 
 }  // namespace wh::nn
