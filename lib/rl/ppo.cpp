@@ -117,29 +117,49 @@ LossStats Ppo::compute_gradient(const Minibatch& mb) {
   const float inv_m = 1.f / static_cast<float>(m);
   const float value_scale = static_cast<float>(config_.value_coef) * inv_m;
   const float log_c = static_cast<float>(kLogSqrt2Pi);
+  // The per-sample terms over fixed blocks of samples in parallel (their count depends on m alone, and the
+  // blocks' sums are added in block order: the same result on any number of cores).
+  const int blocks = std::clamp(m / 256, 1, 4);
+  block_stats_.assign(static_cast<size_t>(blocks), LossStats{});
+  block_dstd_.setZero(d, blocks);
+#pragma omp parallel for schedule(static) if (blocks > 1)
+  for (int k = 0; k < blocks; ++k) {
+    const int j0 = static_cast<int>(static_cast<long long>(m) * k / blocks);
+    const int j1 = static_cast<int>(static_cast<long long>(m) * (k + 1) / blocks);
+    LossStats& bs = block_stats_[static_cast<size_t>(k)];
+    double* bdstd = block_dstd_.col(k).data();
+    for (int j = j0; j < j1; ++j) {
+      float logp = 0.f;
+      for (int i = 0; i < d; ++i) {
+        const float diff = mb.actions(i, j) - mu(i, j);
+        logp += -(diff * diff) / (2.f * sigma[i] * sigma[i]) - log_std_[i] - log_c;
+      }
+      const float ratio = std::exp(logp - mb.old_log_probs[j]);
+      const LossTerm s = surrogate_term(ratio, mb.advantages[j], clip);
+      bs.surrogate += s.loss;
+      if (std::fabs(ratio - 1.f) > clip) bs.clip_fraction += 1;
+      // d(loss)/d(log p) = d(loss)/d(ratio) * ratio, then through log p to the mean and the std.
+      const float g = s.grad * ratio * inv_m;
+      for (int i = 0; i < d; ++i) {
+        const float diff = mb.actions(i, j) - mu(i, j);
+        dmean_(i, j) = g * diff * inv_var_[i];
+        bdstd[i] += static_cast<double>(g * (diff * diff * inv_var_[i] - 1.f) / sigma[i]);
+      }
+      const LossTerm v = value_term(value(0, j), mb.old_values[j], mb.returns[j], clip, config_.clipped_value_loss);
+      bs.value += v.loss;
+      dvalue_[j] = v.grad * value_scale;
+      bs.kl += gaussian_kl(&mb.old_means(0, j), &mb.old_stds(0, j), mu.data() + static_cast<Eigen::Index>(j) * d, sigma.data(), d);
+    }
+  }
   LossStats st;
   dstd_.setZero();
-  for (int j = 0; j < m; ++j) {
-    float logp = 0.f;
-    for (int i = 0; i < d; ++i) {
-      const float diff = mb.actions(i, j) - mu(i, j);
-      logp += -(diff * diff) / (2.f * sigma[i] * sigma[i]) - log_std_[i] - log_c;
-    }
-    const float ratio = std::exp(logp - mb.old_log_probs[j]);
-    const LossTerm s = surrogate_term(ratio, mb.advantages[j], clip);
-    st.surrogate += s.loss;
-    if (std::fabs(ratio - 1.f) > clip) st.clip_fraction += 1;
-    // d(loss)/d(log p) = d(loss)/d(ratio) * ratio, then through log p to the mean and the std.
-    const float g = s.grad * ratio * inv_m;
-    for (int i = 0; i < d; ++i) {
-      const float diff = mb.actions(i, j) - mu(i, j);
-      dmean_(i, j) = g * diff * inv_var_[i];
-      dstd_[i] += static_cast<double>(g * (diff * diff * inv_var_[i] - 1.f) / sigma[i]);
-    }
-    const LossTerm v = value_term(value(0, j), mb.old_values[j], mb.returns[j], clip, config_.clipped_value_loss);
-    st.value += v.loss;
-    dvalue_[j] = v.grad * value_scale;
-    st.kl += gaussian_kl(&mb.old_means(0, j), &mb.old_stds(0, j), mu.data() + static_cast<Eigen::Index>(j) * d, sigma.data(), d);
+  for (int k = 0; k < blocks; ++k) {
+    const LossStats& bs = block_stats_[static_cast<size_t>(k)];
+    st.surrogate += bs.surrogate;
+    st.value += bs.value;
+    st.kl += bs.kl;
+    st.clip_fraction += bs.clip_fraction;
+    dstd_ += block_dstd_.col(k);
   }
   st.entropy = gaussian_entropy(sigma.data(), d);
   st.surrogate /= m;

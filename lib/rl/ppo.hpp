@@ -104,6 +104,8 @@ class Ppo {
   nn::Matrix dmean_;
   nn::RowVector dvalue_;
   Eigen::VectorXd dstd_;
+  std::vector<LossStats> block_stats_;  // compute_gradient's per-block sums
+  Eigen::MatrixXd block_dstd_;
   nn::Vector log_std_, inv_var_;
 };
 

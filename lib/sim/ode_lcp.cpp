@@ -71,6 +71,9 @@ struct Symbolic {
   std::vector<unsigned> upd_start;    // s's update matrix for its parent: (front - pivots)², at upd[upd_start[s]]
   // A's entries in s's front: position in it, and the entry's U rows (the later one first; U ascends as A's rows).
   std::vector<unsigned> fa_start, fa_pos, fa_hi, fa_lo;
+  // The same entries' offsets in A, and the permuted rows' places in the LCP, for the rows U had when they were
+  // last worked out (a world's joint rows keep their places from step to step; contacts come after them).
+  std::vector<unsigned> placed_u, placed_skip, fa_off, prow;
   std::vector<unsigned> ch_start, ch;              // the children of s
   std::vector<unsigned> rel;  // per s (at upd_start's row offsets): where its update rows sit in the parent's front
   std::vector<unsigned> rel_start;
@@ -112,7 +115,7 @@ struct Workspace {
   std::vector<std::array<unsigned, 2>> pairs;
   std::vector<double> lx, upd, front, d, invd, yb, t, v4;
   std::vector<double> Y, Z, S, bx, lh;
-  std::vector<unsigned> first, prow, prefix;
+  std::vector<unsigned> first, prefix;
   std::vector<uint64_t> memb;
   std::vector<int> fidx;
 };
@@ -425,7 +428,18 @@ void expand(Workspace& w, const ClassAnalysis& ca, Symbolic& s) {
   }
 }
 
-const Symbolic& symbolic(Workspace& w, const double* A, unsigned skip) {
+// s's offsets into A for the current rows of U.
+void place(const Workspace& w, Symbolic& s, unsigned skip) {
+  if (s.placed_u == w.u && !s.placed_skip.empty() && s.placed_skip[0] == skip) return;
+  s.placed_u = w.u;
+  s.placed_skip.assign(1, skip);
+  s.fa_off.resize(s.fa_hi.size());
+  for (size_t e = 0; e < s.fa_hi.size(); ++e) s.fa_off[e] = w.u[s.fa_hi[e]] * skip + w.u[s.fa_lo[e]];
+  s.prow.resize(s.nu);
+  for (unsigned i = 0; i < s.nu; ++i) s.prow[i] = w.u[s.urow[i]];
+}
+
+Symbolic& symbolic(Workspace& w, const double* A, unsigned skip) {
   make_key(w, A, skip);
   uint64_t h = 0x9e3779b97f4a7c15ull;
   for (uint64_t k : w.key) h = (h ^ k) * 0x100000001b3ull;
@@ -458,6 +472,7 @@ const Symbolic& symbolic(Workspace& w, const double* A, unsigned skip) {
     analyse_classes(w, *ca);
   }
   expand(w, *ca, *slot);
+  slot->placed_u.clear();
   ++t_stats.analyses;
   return *slot;
 }
@@ -465,7 +480,7 @@ const Symbolic& symbolic(Workspace& w, const double* A, unsigned skip) {
 // A_UU = L D Lᵀ in the cached order, multifrontal: each supernode's front (its columns and the rows below them,
 // a dense matrix of a dozen or two rows) gathers its entries of A and its children's updates, eliminates its
 // pivots, and leaves the Schur complement of the rest to its parent.
-void factor(Workspace& w, const Symbolic& s, const double* A, unsigned skip) {
+void factor(Workspace& w, const Symbolic& s, const double* A) {
   const unsigned nu = s.nu, ns = static_cast<unsigned>(s.sn.size()) - 1;
   const unsigned max_ld = (s.max_front + 3) & ~3u;
   grow(w.lx, s.panel_start[ns]);
@@ -474,14 +489,12 @@ void factor(Workspace& w, const Symbolic& s, const double* A, unsigned skip) {
   grow(w.d, nu);
   grow(w.invd, nu);
   double* F = w.front.data();
-  const unsigned* u = w.u.data();
   for (unsigned q = 0; q < ns; ++q) {
     // The front, column-major with its leading dimension padded to four rows (padding rows stay zero), so that
     // each column update is whole AVX vectors.
     const unsigned c0 = s.sn[q], pv = s.sn[q + 1] - c0, f = s.fr_start[q + 1] - s.fr_start[q], ld = (f + 3) & ~3u;
     std::fill(F, F + static_cast<size_t>(ld) * f, 0.0);
-    for (unsigned e = s.fa_start[q]; e < s.fa_start[q + 1]; ++e)
-      F[s.fa_pos[e]] = A[static_cast<size_t>(u[s.fa_hi[e]]) * skip + u[s.fa_lo[e]]];
+    for (unsigned e = s.fa_start[q]; e < s.fa_start[q + 1]; ++e) F[s.fa_pos[e]] = A[s.fa_off[e]];
     for (unsigned e = s.ch_start[q]; e < s.ch_start[q + 1]; ++e) {
       const unsigned c = s.ch[e];
       const unsigned fu = s.rel_start[c + 1] - s.rel_start[c];
@@ -603,11 +616,10 @@ bool solve_split(dxWorldProcessMemArena* arena, unsigned n, double* A, double* b
       if (findex[r] >= 0 && (findex[r] >= static_cast<int>(n) || w.local[findex[r]] >= 0)) return false;
   if (nbd > 0 && !original()) return false;
 
-  const Symbolic& s = symbolic(w, A, skip);
-  grow(w.prow, nu);
-  for (unsigned i = 0; i < nu; ++i) w.prow[i] = w.u[s.urow[i]];
-  const unsigned* prow = w.prow.data();
-  factor(w, s, A, skip);
+  Symbolic& s = symbolic(w, A, skip);
+  place(w, s, skip);
+  const unsigned* prow = s.prow.data();
+  factor(w, s, A);
   // yb = L⁻¹ b_U.
   grow(w.yb, nu);
   for (unsigned i = 0; i < nu; ++i) w.yb[i] = bx[2 * prow[i]];
