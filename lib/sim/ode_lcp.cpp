@@ -60,24 +60,24 @@ inline unsigned pad(unsigned n) { return n > 1 ? ((n + 3) & ~3u) : n; }
 // One ordering and symbolic factorisation of the unbounded block, for one non-zero pattern.
 struct Symbolic {
   std::vector<uint64_t> key;   // n, the unbounded rows and the pattern among them (see make_key)
-  uint64_t hash = 0;           // of key
   uint64_t used = 0;           // last use, for replacement
   unsigned nu = 0;
   std::vector<unsigned> urow;  // elimination position -> row of U
   // Supernodes (runs of columns whose columns of L share one structure: a joint's rows): s spans columns
   // [sn[s], sn[s+1]); its front is its own columns then the rows below them, fr[fr_start[s] .. fr_start[s+1]).
   std::vector<unsigned> sn, fr_start, fr;
-  std::vector<unsigned> panel_start;  // L's columns of s: front x pivots, column-major, at lx[panel_start[s]]
-  std::vector<unsigned> upd_start;    // s's update matrix for its parent: (front - pivots)², at upd[upd_start[s]]
+  // s's whole front, column-major with its rows padded to four, at lx[panel_start[s]]: after the factorisation
+  // its first (pivot) columns are L's, the rest below them the update matrix for its parent.
+  std::vector<unsigned> panel_start;
   // A's entries in s's front: position in it, and the entry's U rows (the later one first; U ascends as A's rows).
   std::vector<unsigned> fa_start, fa_pos, fa_hi, fa_lo;
   // The same entries' offsets in A, and the permuted rows' places in the LCP, for the rows U had when they were
   // last worked out (a world's joint rows keep their places from step to step; contacts come after them).
   std::vector<unsigned> placed_u, placed_skip, fa_off, prow;
   std::vector<unsigned> ch_start, ch;              // the children of s
-  std::vector<unsigned> rel;  // per s (at upd_start's row offsets): where its update rows sit in the parent's front
+  std::vector<unsigned> rel;  // per s, from rel_start[s]: where its update rows sit in its parent's front
   std::vector<unsigned> rel_start;
-  unsigned max_front = 0;
+  unsigned max_front = 0;     // rows of the largest front
 };
 
 // The class-level analysis (see analyse_classes), for one class graph.
@@ -96,6 +96,7 @@ struct wh::sim::ode::LcpCache::Impl {
   std::vector<ClassAnalysis> classes;
   uint64_t clock = 0;
   unsigned next_class = 0;
+  size_t last = 0;  // the entry used last
   std::vector<uint64_t> at_bound;  // rows (bounded symmetrically) at their bound in the last LCP
 };
 
@@ -113,7 +114,7 @@ struct Workspace {
   std::vector<int> cls, flag, sparent, where;
   std::vector<unsigned> first_row, csize, mem_start, mem, fill, cstart, rcls, sn_of;
   std::vector<std::array<unsigned, 2>> pairs;
-  std::vector<double> lx, upd, front, d, invd, yb, t, v4;
+  std::vector<double> lx, d, invd, yb, t, v4;
   std::vector<double> Y, Z, S, bx, lh;
   std::vector<unsigned> first, prefix;
   std::vector<uint64_t> memb;
@@ -361,7 +362,6 @@ void expand(Workspace& w, const ClassAnalysis& ca, Symbolic& s) {
   s.fr_start.assign(ns + 1, 0);
   s.fr.clear();
   s.panel_start.assign(ns + 1, 0);
-  s.upd_start.assign(ns + 1, 0);
   s.rel_start.assign(ns + 1, 0);
   s.max_front = 0;
   w.sn_of.resize(nc);
@@ -378,8 +378,7 @@ void expand(Workspace& w, const ClassAnalysis& ca, Symbolic& s) {
     s.fr_start[q + 1] = static_cast<unsigned>(s.fr.size());
     const unsigned f = s.fr_start[q + 1] - s.fr_start[q], pv = w.cstart[i1] - w.cstart[i0];
     s.max_front = std::max(s.max_front, f);
-    s.panel_start[q + 1] = s.panel_start[q] + ((f + 3) & ~3u) * pv;
-    s.upd_start[q + 1] = s.upd_start[q] + (f - pv) * (f - pv);
+    s.panel_start[q + 1] = s.panel_start[q] + ((f + 3) & ~3u) * f;
     s.rel_start[q + 1] = s.rel_start[q] + (f - pv);
     if (ca.parent[i1 - 1] >= 0) w.sparent[q] = static_cast<int>(w.sn_of[static_cast<unsigned>(ca.parent[i1 - 1])]);
   }
@@ -441,14 +440,18 @@ void place(const Workspace& w, Symbolic& s, unsigned skip) {
 
 Symbolic& symbolic(Workspace& w, const double* A, unsigned skip) {
   make_key(w, A, skip);
-  uint64_t h = 0x9e3779b97f4a7c15ull;
-  for (uint64_t k : w.key) h = (h ^ k) * 0x100000001b3ull;
   auto& c = *(t_cache ? t_cache : &w.own)->impl();
   ++c.clock;
-  for (Symbolic& s : c.entries)
-    if (s.hash == h && s.key == w.key) {
-      s.used = c.clock;
-      return s;
+  // The last one used first: a world's pattern rarely changes between steps.
+  if (c.last < c.entries.size() && c.entries[c.last].key == w.key) {
+    c.entries[c.last].used = c.clock;
+    return c.entries[c.last];
+  }
+  for (size_t e = 0; e < c.entries.size(); ++e)
+    if (c.entries[e].key == w.key) {
+      c.entries[e].used = c.clock;
+      c.last = e;
+      return c.entries[e];
     }
   constexpr size_t kCacheSize = 8;
   Symbolic* slot;
@@ -459,8 +462,8 @@ Symbolic& symbolic(Workspace& w, const double* A, unsigned skip) {
                               [](const Symbolic& a, const Symbolic& b) { return a.used < b.used; });
   }
   slot->key = w.key;
-  slot->hash = h;
   slot->used = c.clock;
+  c.last = static_cast<size_t>(slot - c.entries.data());
   classes(w);
   ClassAnalysis* ca = nullptr;
   for (ClassAnalysis& e : c.classes)
@@ -482,27 +485,25 @@ Symbolic& symbolic(Workspace& w, const double* A, unsigned skip) {
 // pivots, and leaves the Schur complement of the rest to its parent.
 void factor(Workspace& w, const Symbolic& s, const double* A) {
   const unsigned nu = s.nu, ns = static_cast<unsigned>(s.sn.size()) - 1;
-  const unsigned max_ld = (s.max_front + 3) & ~3u;
   grow(w.lx, s.panel_start[ns]);
-  grow(w.upd, s.upd_start[ns]);
-  grow(w.front, static_cast<size_t>(max_ld) * max_ld);
   grow(w.d, nu);
   grow(w.invd, nu);
-  double* F = w.front.data();
   for (unsigned q = 0; q < ns; ++q) {
     // The front, column-major with its leading dimension padded to four rows (padding rows stay zero), so that
-    // each column update is whole AVX vectors.
+    // each column update is whole AVX vectors; it stays where it is, L's columns and the parent's update both.
     const unsigned c0 = s.sn[q], pv = s.sn[q + 1] - c0, f = s.fr_start[q + 1] - s.fr_start[q], ld = (f + 3) & ~3u;
+    double* F = w.lx.data() + s.panel_start[q];
     std::fill(F, F + static_cast<size_t>(ld) * f, 0.0);
     for (unsigned e = s.fa_start[q]; e < s.fa_start[q + 1]; ++e) F[s.fa_pos[e]] = A[s.fa_off[e]];
     for (unsigned e = s.ch_start[q]; e < s.ch_start[q + 1]; ++e) {
       const unsigned c = s.ch[e];
       const unsigned fu = s.rel_start[c + 1] - s.rel_start[c];
-      const double* U = w.upd.data() + s.upd_start[c];
+      const unsigned fc = s.fr_start[c + 1] - s.fr_start[c], pc = fc - fu, ldc = (fc + 3) & ~3u;
+      const double* U = w.lx.data() + s.panel_start[c] + static_cast<size_t>(pc) * ldc + pc;
       const unsigned* R = s.rel.data() + s.rel_start[c];
       for (unsigned b = 0; b < fu; ++b) {
         double* fb = F + static_cast<size_t>(R[b]) * ld;
-        const double* ub = U + static_cast<size_t>(b) * fu;
+        const double* ub = U + static_cast<size_t>(b) * ldc;
         for (unsigned a = b; a < fu; ++a) fb[R[a]] += ub[a];
       }
     }
@@ -527,11 +528,6 @@ void factor(Workspace& w, const Symbolic& s, const double* A) {
       }
       for (unsigned i = j + 1; i < f; ++i) cj[i] *= inv;
     }
-    std::copy(F, F + static_cast<size_t>(ld) * pv, w.lx.data() + s.panel_start[q]);
-    const unsigned fu = f - pv;
-    double* U = w.upd.data() + s.upd_start[q];
-    for (unsigned b = 0; b < fu; ++b)
-      std::copy(F + static_cast<size_t>(pv + b) * ld + pv, F + static_cast<size_t>(pv + b) * ld + f, U + static_cast<size_t>(b) * fu);
   }
 }
 
