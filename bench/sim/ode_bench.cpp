@@ -116,8 +116,8 @@ int main(int argc, char** argv) {
     t.resteps += e.resteps;
   }
   std::printf("ode terrain=%s solver=%s threads=%d envs=%zu steps_per_s=%.0f per_thread_cpu_steps_per_s=%.0f "
-              "blowups=%zu mean_x=%.4f kernels=%s lcp=%s",
-              label.c_str(), sim::solver_name(batch.solver()), threads, n, steps / wall, steps / cpu, batch.blow_ups(), x, kernels.c_str(), lcp.c_str());
+              "blowups=%zu mean_x=%.4f kernels=%s lcp=%s collider=%s",
+              label.c_str(), sim::solver_name(batch.solver()), threads, n, steps / wall, steps / cpu, batch.blow_ups(), x, kernels.c_str(), lcp.c_str(), fast_contacts ? "wheel-face" : "ode");
   if (profile) {
     const double total = t.control + t.collision + t.solver + t.sensing;
     std::printf(" control=%.1f%% collision=%.1f%% solver=%.1f%% readback=%.1f%% resolves_per_step=%.3f us_per_step=%.1f",

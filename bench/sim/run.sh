@@ -31,8 +31,12 @@ echo "# $(date -u +%Y-%m-%dT%H:%M:%SZ) $(nproc) cores, load $(cut -d' ' -f1-3 /p
 for terrain in plane flat stairs rough; do
   t="$OUT/$terrain.mp"; [ "$terrain" = plane ] && t=plane
   for threads in 1 2; do
-    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile --ode-kernels libode
-    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile --ode-kernels ours
+    # libode as Debian builds it; with our LDLT kernels; and with our LCP driver and wheel-on-face contacts too.
+    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile --ode-kernels libode \
+      --ode-lcp libode --general-collider
+    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile --ode-kernels ours \
+      --ode-lcp libode --general-collider
+    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile
     "$OUT/mujoco_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile
   done
 done

@@ -44,6 +44,9 @@ struct SimConfig {
   double action_clip = 100;       // |a| is clipped to this before scaling
   bool urdf_damping = false;      // add each joint's URDF <dynamics damping> (Isaac Gym's effort mode ignores it)
   bool velocity_limits = true;    // motors never drive a joint past its URDF velocity limit (as PhysX enforces it)
+  // A joint held at its velocity limit last step that reads up to this fraction under it is held again (checked
+  // after the step; ODE reads the rate about the end-of-step axis, a hair under the held one). 0: never.
+  double held_read_tolerance = 1e-3;
   bool unbounded_motors = true;   // solve motors far from their effort as unbounded rows (same result, faster)
   bool sparse_lcp = true;         // dWorldStep's LCP by our sparse driver (lib/sim/ode_lcp); false: libode's Dantzig
 

@@ -72,6 +72,7 @@ void SimConfig::validate() const {
   if (!(erp >= 0 && erp <= 1) || !(contact_erp >= 0 && contact_erp <= 1)) bad("ERP must be in [0, 1]");
   if (!(cfm >= 0 && finite(cfm)) || !(contact_cfm >= 0 && finite(contact_cfm))) bad("CFM must be >= 0");
   if (!(friction >= 0 && finite(friction))) bad("friction must be >= 0");
+  if (!(held_read_tolerance >= 0 && held_read_tolerance < 0.1)) bad("held read tolerance must be in [0, 0.1)");
   if (!(wheel_roll_friction >= 0 && finite(wheel_roll_friction)) || !(wheel_side_friction >= 0 && finite(wheel_side_friction)))
     bad("wheel friction factors must be >= 0");
   if (!(contact_layer >= 0 && finite(contact_layer))) bad("contact layer must be >= 0");
@@ -442,7 +443,15 @@ void World::apply_motors() {
     const bool on = denom > 0 && mo.effort > 0;
     double cfm = on ? 1.0 / denom : 0.0;
     // At its rated speed a motor cannot drive the joint faster: it holds that speed (within its effort).
-    mo.holding = on && k >= 0 && mo.max_speed > 0 && std::abs(qd) >= mo.max_speed && (vel - qd) * qd > 0;
+    // (A joint held last step reads a hair under its rated speed: ODE reports the rate about the end-of-step axis,
+    // the row held it about the start-of-step one. Without the tolerance it would flicker out and back, each time
+    // costing a second step.)
+    const double at_limit = mo.holding ? mo.max_speed * (1 - cfg_.held_read_tolerance) : mo.max_speed;
+    mo.holding = on && k >= 0 && mo.max_speed > 0 && std::abs(qd) >= at_limit && (vel - qd) * qd > 0;
+    // Held on only by that tolerance: checked after the step (fix_motors), as a guess.
+    mo.predicted = mo.holding && std::abs(qd) < mo.max_speed;
+    mo.pd_vel = vel;
+    mo.pd_gain = denom;
     if (mo.holding) {
       vel = std::copysign(mo.max_speed, qd);
       cfm = 0;
@@ -699,6 +708,26 @@ bool World::fix_motors() {
     Motor& mo = motors_[j];
     const auto* fb = reinterpret_cast<const dJointFeedback*>(motor_feedback_[j].data());
     const double tau = mo.prismatic ? dot3(fb->f1, axis_[j].data()) : dot3(fb->t1, axis_[j].data());
+    if (mo.predicted) {
+      // Holding was a guess: right if the PD at the rated speed (clipped to its effort) pushes outward, and at least
+      // as hard as holding took, so that the PD alone would have driven the joint past its rated speed (and been
+      // switched to holding after); else this step is the PD's.
+      mo.predicted = false;
+      const double s = mo.pd_vel > 0 ? 1.0 : -1.0;
+      const double pd = std::clamp(mo.pd_gain * (mo.pd_vel - s * mo.max_speed), -mo.effort, mo.effort);
+      if (!(s * pd > 0 && s * pd >= s * tau)) {
+        mo.holding = false;
+        if (mo.prismatic) {
+          dJointSetLMotorParam(mo.motor, dParamVel, mo.pd_vel);
+          dJointSetLMotorParam(mo.motor, dParamCFM, 1.0 / mo.pd_gain);
+        } else {
+          dJointSetAMotorParam(mo.motor, dParamVel, mo.pd_vel);
+          dJointSetAMotorParam(mo.motor, dParamCFM, 1.0 / mo.pd_gain);
+        }
+        any = true;
+      }
+      continue;
+    }
     if (mo.unbounded && std::abs(tau) > mo.effort) {
       mo.unbounded = false;
       if (mo.prismatic) dJointSetLMotorParam(mo.motor, dParamFMax, mo.effort);

@@ -145,6 +145,8 @@ class World {
     double kp = 0, kd = 0, effort = 0;
     double max_speed = 0;  // the URDF velocity limit when enforced, else 0
     bool holding = false;  // this step the motor holds max_speed instead of the PD
+    bool predicted = false;  // holding on a guess (held last step, reads a hair under): checked after the step
+    double pd_vel = 0, pd_gain = 0;  // this step's PD as tau = pd_gain (pd_vel - qd')
     bool unbounded = false;  // this step the motor row is solved without its effort bound (checked after)
     double wrapped = 0;   // last raw hinge angle, to unwrap continuous joints
   };

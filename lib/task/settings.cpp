@@ -51,6 +51,8 @@ const std::vector<Field<S>>& sim_fields() {
       flag<S>("self-collision", "Non-adjacent links collide with each other", [](S& c) -> bool& { return c.self_collision; }),
       flag<S>("wheel-face-contacts", "Wheels over a box's top face collide with its plane (exact there; else ODE's cylinder-box)",
               [](S& c) -> bool& { return c.wheel_face_contacts; }),
+      num<S>("held-read-tolerance", "A joint held at its velocity limit stays held while it reads this fraction under it",
+             [](S& c) -> double& { return c.held_read_tolerance; }),
       flag<S>("sparse-lcp", "Solve each step's LCP with our sparse driver (else libode's Dantzig driver)",
               [](S& c) -> bool& { return c.sparse_lcp; }),
       num<S>("floor-depth", "Safety plane below the lowest ground, m", [](S& c) -> double& { return c.floor_depth; }),

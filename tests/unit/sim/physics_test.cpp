@@ -368,6 +368,36 @@ TEST(SimWheely, MotorsNeverDriveJointsPastTheirRatedSpeed) {
   EXPECT_LE(fastest_wheel, 25.0 * 1.01) << "wheels reach their target, 0.25 x 100 rad/s";
 }
 
+// A joint held at its rated speed reads a hair under it (ODE reports the rate about the end-of-step axis), so
+// without a tolerance it drops out of holding and is caught again a step later at the cost of a second physics
+// step. With it: under random saturating leg targets no motor ever drives its joint past the rated speed, and the
+// world re-steps far less often.
+TEST(SimWheely, HeldJointsStayHeldWithoutSecondSteps) {
+  uint64_t resteps[2] = {0, 0};
+  for (int variant = 0; variant < 2; ++variant) {
+    SimConfig cfg;
+    cfg.held_read_tolerance = variant == 0 ? 0.0 : 1e-3;
+    World w(wheely(), cfg, Ground::plane(0), 2);
+    w.reset(Spawn{});
+    Rng rng(9);
+    std::vector<double> act(16);
+    w.clear_timing();
+    double worst = 0;
+    for (int i = 0; i < 150; ++i) {
+      for (size_t k = 0; k < 16; ++k) act[k] = (k < 12 ? 6.0 : 60.0) * (rng.uniform() - 0.5);
+      w.set_action(act.data());
+      w.step();
+      ASSERT_FALSE(w.blown_up());
+      for (size_t k = 0; k < 12; ++k)
+        if (w.state().joint_torque[k] * w.state().joint_vel[k] > 0) worst = std::max(worst, std::abs(w.state().joint_vel[k]));
+    }
+    if (variant == 1) EXPECT_LT(worst, 8.06 * (1 + 1e-3)) << "a motor drove its joint past its rated speed";
+    resteps[variant] = w.timing().resteps;
+  }
+  EXPECT_GT(resteps[0], 0u);
+  EXPECT_LT(resteps[1], resteps[0] * 3 / 4) << "held joints kept dropping out";
+}
+
 TEST(SimWheely, EnergyIsTheIntegralOfPower) {
   SimConfig cfg;
   auto w = landed(cfg, 0.5);
