@@ -3,20 +3,21 @@
 //
 // After our dense kernels (ode_linalg.cpp), libode's Dantzig driver was still 45 % of a training step: it
 // factors the ~100 unbounded joint rows densely (a profile at best: Wheely's four legs meet at the base, so
-// each hip row's profile spans the legs before it), then, for each of the 12 to 40 bounded rows (contacts,
+// each hip row's profile spans the legs before it), then, for each of the 8 to 40 bounded rows (contacts,
 // motors at their effort), runs two triangular solves and an update over the whole factor. Here:
-//  1. the unbounded rows U (the first nub, and any later row with infinite bounds and no friction index, as
-//     libode's driver also gathers them) are ordered by minimum degree, which eliminates each leg from the
-//     wheel up before the hips, and factored by an up-looking sparse LDLᵀ: no fill but the hips' block. The
-//     ordering and the symbolic factorisation depend only on the non-zero pattern, so they are cached per
-//     thread (a robot's pattern changes only when a motor switches between bounded and unbounded);
+//  1. the unbounded rows U (the first nub, any later row with infinite bounds and no friction index, as libode's
+//     driver also gathers them, and motor rows bounded by their effort, tried unbounded: see solve) are ordered
+//     by minimum degree on the graph of row classes (a joint's rows), which eliminates each leg from the wheel up
+//     before the hips, and factored by a multifrontal sparse LDLᵀ: no fill but the hips' block. The analysis
+//     depends only on the non-zero pattern, so it is cached per world (a few patterns, reused every step);
 //  2. the bounded rows B see the Schur complement S = A_BB - A_BU A_UU⁻¹ A_UB, right-hand side
 //     b_B - A_BU A_UU⁻¹ b_U: eliminating variables that are always in the clamped set is exact, so the pivots
 //     the Dantzig driver takes on S, the friction bounds it sets and its result are the ones it takes on the
 //     whole problem (up to rounding). libode's own driver solves that small problem;
 //  3. x_U = A_UU⁻¹ (b_U - A_UB x_B).
 // libode calls dxSolveLCP through its PLT, so the definition below, linked into our programs, replaces libode's
-// (as for the kernels); set_fast_lcp(false) routes every call back to the original (dlsym(RTLD_NEXT)).
+// (as for the kernels); set_fast_lcp(false), or a world's sparse_lcp = false, routes calls back to the original
+// (dlsym(RTLD_NEXT)).
 #include "sim/ode_lcp.hpp"
 
 #include <dlfcn.h>
@@ -59,7 +60,7 @@ inline unsigned pad(unsigned n) { return n > 1 ? ((n + 3) & ~3u) : n; }
 
 // One ordering and symbolic factorisation of the unbounded block, for one non-zero pattern.
 struct Symbolic {
-  std::vector<uint64_t> key;   // n, the unbounded rows and the pattern among them (see make_key)
+  std::vector<uint64_t> key;   // the number of rows in U and their pattern (see make_key)
   uint64_t used = 0;           // last use, for replacement
   unsigned nu = 0;
   std::vector<unsigned> urow;  // elimination position -> row of U
@@ -73,7 +74,8 @@ struct Symbolic {
   std::vector<unsigned> fa_start, fa_pos, fa_hi, fa_lo;
   // The same entries' offsets in A, and the permuted rows' places in the LCP, for the rows U had when they were
   // last worked out (a world's joint rows keep their places from step to step; contacts come after them).
-  std::vector<unsigned> placed_u, placed_skip, fa_off, prow;
+  std::vector<unsigned> placed_u, fa_off, prow;
+  unsigned placed_skip = 0;
   std::vector<unsigned> ch_start, ch;              // the children of s
   std::vector<unsigned> rel;  // per s, from rel_start[s]: where its update rows sit in its parent's front
   std::vector<unsigned> rel_start;
@@ -429,9 +431,9 @@ void expand(Workspace& w, const ClassAnalysis& ca, Symbolic& s) {
 
 // s's offsets into A for the current rows of U.
 void place(const Workspace& w, Symbolic& s, unsigned skip) {
-  if (s.placed_u == w.u && !s.placed_skip.empty() && s.placed_skip[0] == skip) return;
+  if (s.placed_skip == skip && s.placed_u == w.u) return;
   s.placed_u = w.u;
-  s.placed_skip.assign(1, skip);
+  s.placed_skip = skip;
   s.fa_off.resize(s.fa_hi.size());
   for (size_t e = 0; e < s.fa_hi.size(); ++e) s.fa_off[e] = w.u[s.fa_hi[e]] * skip + w.u[s.fa_lo[e]];
   s.prow.resize(s.nu);
@@ -475,7 +477,7 @@ Symbolic& symbolic(Workspace& w, const double* A, unsigned skip) {
     analyse_classes(w, *ca);
   }
   expand(w, *ca, *slot);
-  slot->placed_u.clear();
+  slot->placed_skip = 0;  // offsets to be worked out
   ++t_stats.analyses;
   return *slot;
 }
