@@ -20,6 +20,8 @@
 // (dlsym(RTLD_NEXT)).
 #include "sim/ode_lcp.hpp"
 
+#include "sim/simd.hpp"
+
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -137,22 +139,7 @@ inline double entry(const double* A, unsigned skip, unsigned r, unsigned c) {
   return r >= c ? A[static_cast<size_t>(r) * skip + c] : A[static_cast<size_t>(c) * skip + r];
 }
 
-inline double dot(const double* x, const double* y, unsigned n) {
-  unsigned k = 0;
-  double s = 0;
-#ifdef WH_LCP_AVX2
-  __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd();
-  for (; k + 8 <= n; k += 8) {
-    a0 = _mm256_fmadd_pd(_mm256_loadu_pd(x + k), _mm256_loadu_pd(y + k), a0);
-    a1 = _mm256_fmadd_pd(_mm256_loadu_pd(x + k + 4), _mm256_loadu_pd(y + k + 4), a1);
-  }
-  __m256d a = _mm256_add_pd(a0, a1);
-  __m128d h = _mm_add_pd(_mm256_castpd256_pd128(a), _mm256_extractf128_pd(a, 1));
-  s = _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)));
-#endif
-  for (; k < n; ++k) s += x[k] * y[k];
-  return s;
-}
+using wh::sim::simd::dot;
 
 // The key of the unbounded block's pattern: the number of rows in U, then for each row of U (in U's order) the
 // bits of its non-zero columns left of the diagonal, in U's indices. It does not depend on where U's rows sit
@@ -707,6 +694,23 @@ inline bool symmetric(const double* lh, const int* findex, unsigned r) {
   return (!findex || findex[r] < 0) && lh[2 * r + 1] < dInfinity && lh[2 * r + 1] > 0 && lh[2 * r] == -lh[2 * r + 1];
 }
 
+// Moves the rows of U that `pick' selects to B (both stay ascending); true if any moved.
+template <typename Pick>
+bool move_to_bounded(Workspace& w, Pick pick) {
+  bool moved = false;
+  for (size_t a = 0; a < w.u.size();) {
+    const unsigned r = w.u[a];
+    if (!pick(r)) {
+      ++a;
+      continue;
+    }
+    w.b.insert(std::upper_bound(w.b.begin(), w.b.end(), r), r);
+    w.u.erase(w.u.begin() + static_cast<std::ptrdiff_t>(a));
+    moved = true;
+  }
+  return moved;
+}
+
 // Our driver. A motor bounded by its effort rarely reaches it, so such rows are first solved as unbounded (in the
 // factorisation) unless they were at their bound in this world's last LCP; any that then exceed their bound move
 // to the bounded sub-problem and the LCP is solved again. What comes out satisfies every row's conditions (rows in
@@ -730,31 +734,15 @@ bool solve(dxWorldProcessMemArena* arena, unsigned n, double* A, double* bx, dou
   for (int round = 0;; ++round) {
     if (!solve_split(arena, n, A, bx, lh, findex)) return false;
     // Rows tried as unbounded that went past their bound move to the sub-problem.
-    bool moved = false;
-    for (size_t a = 0; a < w.u.size();) {
-      const unsigned r = w.u[a];
+    const bool moved = move_to_bounded(w, [&](unsigned r) {
       const double x = bx[2 * r + 1];
-      if (r >= nub && symmetric(lh, findex, r) && (x > lh[2 * r + 1] || x < lh[2 * r])) {
-        w.b.insert(std::upper_bound(w.b.begin(), w.b.end(), r), r);
-        w.u.erase(w.u.begin() + static_cast<std::ptrdiff_t>(a));
-        moved = true;
-      } else {
-        ++a;
-      }
-    }
+      return r >= nub && symmetric(lh, findex, r) && (x > lh[2 * r + 1] || x < lh[2 * r]);
+    });
     if (!moved) break;
     ++t_stats.resolves;
     if (round + 1 == kRounds) {
       // Give every such row to the sub-problem (the exact driver) and stop.
-      for (size_t a = 0; a < w.u.size();) {
-        const unsigned r = w.u[a];
-        if (r >= nub && symmetric(lh, findex, r)) {
-          w.b.insert(std::upper_bound(w.b.begin(), w.b.end(), r), r);
-          w.u.erase(w.u.begin() + static_cast<std::ptrdiff_t>(a));
-        } else {
-          ++a;
-        }
-      }
+      move_to_bounded(w, [&](unsigned r) { return r >= nub && symmetric(lh, findex, r); });
       if (!solve_split(arena, n, A, bx, lh, findex)) return false;
       break;
     }
@@ -797,6 +785,7 @@ LcpCache::LcpCache() : impl_(new Impl) {}
 LcpCache::~LcpCache() { delete impl_; }
 std::vector<uint64_t> LcpCache::at_bound() const { return impl_->at_bound; }
 void LcpCache::set_at_bound(std::vector<uint64_t> rows) { impl_->at_bound = std::move(rows); }
+void LcpCache::clear_at_bound() { std::fill(impl_->at_bound.begin(), impl_->at_bound.end(), 0); }
 LcpCacheScope::LcpCacheScope(LcpCache* cache, bool sparse) : previous_(t_cache), previous_sparse_(t_sparse) {
   t_cache = cache;
   t_sparse = sparse;

@@ -35,6 +35,7 @@ class LcpCache {
   // a world's state, so a checkpoint carries it and a reset clears it.
   std::vector<uint64_t> at_bound() const;
   void set_at_bound(std::vector<uint64_t> rows);
+  void clear_at_bound();  // none at its bound (keeps the storage: a reset allocates nothing)
   struct Impl;
   Impl* impl() { return impl_; }
 

@@ -9,6 +9,8 @@
 // originals (found with dlsym(RTLD_NEXT)), so benchmarks compare both in one run and tests compare results.
 #include "sim/ode_linalg.hpp"
 
+#include "sim/simd.hpp"
+
 #include <dlfcn.h>
 
 #include <atomic>
@@ -70,28 +72,12 @@ inline __m256d sum4(__m256d a0, __m256d a1, __m256d a2, __m256d a3) {
   __m256d s01 = _mm256_hadd_pd(a0, a1), s23 = _mm256_hadd_pd(a2, a3);
   return _mm256_add_pd(_mm256_permute2f128_pd(s01, s23, 0x20), _mm256_permute2f128_pd(s01, s23, 0x31));
 }
-inline double sum1(__m256d a) {
-  __m128d s = _mm_add_pd(_mm256_castpd256_pd128(a), _mm256_extractf128_pd(a, 1));
-  return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
-}
 #endif
 
-// dot(x[0:n], y[0:n])
-inline double dot(const double* x, const double* y, unsigned n) {
-  unsigned k = 0;
-  double s = 0;
+using wh::sim::simd::dot;
 #ifdef WH_LINALG_AVX2
-  __m256d a = _mm256_setzero_pd(), b = _mm256_setzero_pd();
-  for (; k + 8 <= n; k += 8) {
-    a = _mm256_fmadd_pd(_mm256_loadu_pd(x + k), _mm256_loadu_pd(y + k), a);
-    b = _mm256_fmadd_pd(_mm256_loadu_pd(x + k + 4), _mm256_loadu_pd(y + k + 4), b);
-  }
-  for (; k + 4 <= n; k += 4) a = _mm256_fmadd_pd(_mm256_loadu_pd(x + k), _mm256_loadu_pd(y + k), a);
-  s = sum1(_mm256_add_pd(a, b));
+using wh::sim::simd::sum1;
 #endif
-  for (; k < n; ++k) s += x[k] * y[k];
-  return s;
-}
 
 // out[q] = dot(l[0:n], z[q][0:n]) for four rows z[q]: one load of l serves all four.
 inline void dot_1x4(const double* l, const double* const z[4], unsigned n, double out[4]) {

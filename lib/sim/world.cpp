@@ -285,7 +285,7 @@ void World::build_robot() {
 
 void World::reset(const Spawn& spawn) {
   const robot::Model& m = *model_;
-  lcp_cache_->set_at_bound({});  // an episode's physics must not depend on the one before it
+  lcp_cache_->clear_at_bound();  // an episode's physics must not depend on the one before it
   const size_t na = map_.size();
   if (!spawn.joint_pos.empty() && spawn.joint_pos.size() != na)
     throw UsageError("spawn joint positions: got " + std::to_string(spawn.joint_pos.size()) + ", expected " +

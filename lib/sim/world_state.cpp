@@ -156,7 +156,7 @@ void World::load_state(const io::Fields& f) {
   if (const msgpack::object* o = f.find("lcp_at_bound"); o && o->type == msgpack::type::BIN)
     lcp_cache_->set_at_bound(get_raw<uint64_t>(f, "lcp_at_bound", o->via.bin.size / sizeof(uint64_t)));
   else
-    lcp_cache_->set_at_bound({});
+    lcp_cache_->clear_at_bound();
   s.step = f.integer("step");
   s.contacts = static_cast<int>(f.integer("contacts"));
   s.blown_up = f.boolean("blown_up");
