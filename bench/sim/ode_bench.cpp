@@ -1,5 +1,6 @@
 // Robot-steps per second of Wheely in ODE (lib/sim), on a terrain tile, with N threads: the same workload as
 // mujoco_bench.cpp (every robot rolling forward at 10 rad/s from the spawn strip), plus where the time goes.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +13,7 @@
 #include "robot/model.hpp"
 #include "sim/batch.hpp"
 #include "sim/ode_lcp.hpp"
+#include "sim/ode_runtime.hpp"
 #include "sim/ode_linalg.hpp"
 #include "sim/runner.hpp"
 #include "terrain/terrain.hpp"
@@ -29,7 +31,7 @@ int main(int argc, char** argv) {
   std::string robot = io::share_path("robots/wheely.urdf"), terrain = "plane", solver = "auto";
   int tile = 0, threads = 1, envs_per_thread = 8, iterations = 20, max_contacts = 4;
   double seconds = 4.0, wheel = 10.0;
-  bool profile = false, unbounded = true, self_collision = true, fast_contacts = true;
+  bool profile = false, unbounded = true, self_collision = true, fast_contacts = true, shared_memory = true;
   std::string kernels = "ours", lcp = "ours";
   app.add_option("--robot", robot);
   app.add_option("--terrain", terrain, "wheely.terrain stream, or plane");
@@ -45,6 +47,7 @@ int main(int argc, char** argv) {
   app.add_flag("!--bounded-motors", unbounded, "solve every motor row with its effort bound");
   app.add_flag("!--no-self-collision", self_collision);
   app.add_flag("!--general-collider", fast_contacts, "wheels on box faces through ODE's cylinder-box collider too");
+  app.add_flag("!--own-memory", shared_memory, "each world steps in its own working memory (ODE's default), not its thread's");
   app.add_option("--ode-kernels", kernels, "LDLT kernels of dWorldStep: ours (AVX2, lib/sim/ode_linalg) or libode")
       ->check(CLI::IsMember({"ours", "libode"}));
   app.add_option("--ode-lcp", lcp, "LCP driver of dWorldStep: ours (sparse Schur complement, lib/sim/ode_lcp) or libode")
@@ -53,6 +56,7 @@ int main(int argc, char** argv) {
 
   sim::ode::set_fast_kernels(kernels == "ours");
   sim::ode::set_fast_lcp(lcp == "ours");
+  sim::ode::set_shared_memory(shared_memory);
   auto model = std::make_shared<const robot::Model>(robot::load_urdf(robot));
   sim::SimConfig cfg;
   cfg.solver = sim::parse_solver(solver);
@@ -116,13 +120,22 @@ int main(int argc, char** argv) {
     t.resteps += e.resteps;
   }
   std::printf("ode terrain=%s solver=%s threads=%d envs=%zu steps_per_s=%.0f per_thread_cpu_steps_per_s=%.0f "
-              "blowups=%zu mean_x=%.4f kernels=%s lcp=%s collider=%s",
-              label.c_str(), sim::solver_name(batch.solver()), threads, n, steps / wall, steps / cpu, batch.blow_ups(), x, kernels.c_str(), lcp.c_str(), fast_contacts ? "wheel-face" : "ode");
+              "blowups=%zu mean_x=%.4f kernels=%s lcp=%s collider=%s memory=%s",
+              label.c_str(), sim::solver_name(batch.solver()), threads, n, steps / wall, steps / cpu, batch.blow_ups(), x, kernels.c_str(), lcp.c_str(), fast_contacts ? "wheel-face" : "ode", shared_memory ? "thread" : "world");
   if (profile) {
     const double total = t.control + t.collision + t.solver + t.sensing;
     std::printf(" control=%.1f%% collision=%.1f%% solver=%.1f%% readback=%.1f%% resolves_per_step=%.3f us_per_step=%.1f",
                 100 * t.control / total, 100 * t.collision / total, 100 * t.solver / total, 100 * t.sensing / total,
                 static_cast<double>(t.resteps) / static_cast<double>(t.steps), 1e6 * total / static_cast<double>(t.steps));
+  }
+  if (threads == 1 && lcp == "ours") {
+    // Our driver's counters (per thread: one thread steps every world here).
+    const sim::ode::LcpStats ls = sim::ode::lcp_stats();
+    const double calls = static_cast<double>(std::max<uint64_t>(ls.calls, 1));
+    std::printf(" lcp_unbounded_rows=%.1f lcp_bounded_rows=%.1f lcp_analyses=%llu lcp_resolves=%llu lcp_calls=%llu",
+                static_cast<double>(ls.unbounded) / calls, static_cast<double>(ls.bounded) / calls,
+                static_cast<unsigned long long>(ls.analyses), static_cast<unsigned long long>(ls.resolves),
+                static_cast<unsigned long long>(ls.calls));
   }
   std::printf("\n");
   return 0;

@@ -66,6 +66,7 @@ struct Symbolic {
   uint64_t used = 0;           // last use, for replacement
   unsigned nu = 0;
   std::vector<unsigned> urow;  // elimination position -> row of U
+  std::vector<unsigned> upos;  // row of U -> elimination position
   // Supernodes (runs of columns whose columns of L share one structure: a joint's rows): s spans columns
   // [sn[s], sn[s+1]); its front is its own columns then the rows below them, fr[fr_start[s] .. fr_start[s+1]).
   std::vector<unsigned> sn, fr_start, fr;
@@ -338,12 +339,14 @@ void expand(Workspace& w, const ClassAnalysis& ca, Symbolic& s) {
   for (unsigned i = 0; i < nc; ++i) w.cstart[i + 1] = w.cstart[i] + w.csize[ca.order[i]];
   s.nu = nu;
   s.urow.resize(nu);
+  s.upos.resize(nu);
   w.rcls.resize(nu);
   for (unsigned i = 0; i < nc; ++i) {
     const unsigned k = ca.order[i];
     for (unsigned e = 0; e < w.csize[k]; ++e) {
       const unsigned p = w.cstart[i] + e;
       s.urow[p] = w.mem[w.mem_start[k] + e];
+      s.upos[s.urow[p]] = p;
       w.rcls[p] = i;
     }
   }
@@ -619,27 +622,46 @@ bool solve_split(dxWorldProcessMemArena* arena, unsigned n, double* A, double* b
     double* v4 = w.v4.data();
     for (unsigned q0 = 0; q0 < nbd; q0 += 4) {
       const unsigned m = std::min(4u, nbd - q0);
-      for (unsigned c = 0; c < 4; ++c) {
-        const unsigned q = q0 + c;
+      std::fill(v4, v4 + 4 * static_cast<size_t>(nu), 0.0);
+      for (unsigned c = 0; c < m; ++c) {
+        // Column r of A_UB, from A's row r left of the diagonal and its column r below it: a contact's row couples
+        // a few joints of one leg, so the scan skips zeros four at a time and places only the non-zeros.
+        const unsigned q = q0 + c, r = w.b[q];
         unsigned f = nu;
-        if (c < m) {
-          const unsigned r = w.b[q];
-          for (unsigned i = 0; i < nu; ++i) {
-            const double a = entry(A, skip, r, prow[i]);
-            v4[4 * i + c] = a;
-            if (a != 0.0 && f == nu) f = i;
+        const double* ar = A + static_cast<size_t>(r) * skip;
+        auto put = [&](unsigned col, double a) {
+          const int l = w.local[col];
+          if (l < 0) return;
+          const unsigned i = s.upos[static_cast<unsigned>(l)];
+          v4[4 * i + c] = a;
+          f = std::min(f, i);
+        };
+        unsigned col = 0;
+#ifdef WH_LCP_AVX2
+        const __m256d zero = _mm256_setzero_pd();
+        for (; col + 4 <= r; col += 4) {
+          unsigned mask = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(ar + col), zero, _CMP_NEQ_UQ)));
+          for (; mask; mask &= mask - 1) {
+            const unsigned k = col + static_cast<unsigned>(std::countr_zero(mask));
+            put(k, ar[k]);
           }
-          w.first[q] = f;
-        } else {
-          for (unsigned i = 0; i < nu; ++i) v4[4 * i + c] = 0.0;
         }
+#endif
+        for (; col < r; ++col)
+          if (ar[col] != 0.0) put(col, ar[col]);
+        for (unsigned row = r + 1; row < n; ++row) {
+          const double a = A[static_cast<size_t>(row) * skip + r];
+          if (a != 0.0) put(row, a);
+        }
+        w.first[q] = f;
       }
       forward4(w, s, v4);
+      // Y's and Z's entries above first[q] stay zero (L is lower triangular) and are never read.
       for (unsigned c = 0; c < m; ++c) {
         const unsigned q = q0 + c;
         double* yq = w.Y.data() + static_cast<size_t>(q) * nu;
         double* zq = w.Z.data() + static_cast<size_t>(q) * nu;
-        for (unsigned i = 0; i < nu; ++i) {
+        for (unsigned i = w.first[q]; i < nu; ++i) {
           yq[i] = v4[4 * i + c];
           zq[i] = yq[i] * w.invd[i];
         }

@@ -111,6 +111,38 @@ void ensure_thread() {
   done = true;
 }
 
+namespace {
+std::atomic<bool> g_shared_memory{true};
+}  // namespace
+
+void set_shared_memory(bool on) { g_shared_memory.store(on, std::memory_order_relaxed); }
+
+SharedMemoryScope::SharedMemoryScope(dxWorld* world)
+    : world_(g_shared_memory.load(std::memory_order_relaxed) ? world : nullptr) {
+  if (!world_) return;
+  // The thread's arena belongs to an empty world of its own, kept for the thread's life. ODE binds an arena's
+  // synchronisation objects to the first world stepped in it and reaches them through that world's threading
+  // implementation at every step, so that world is the owner, stepped once, with an implementation of its own:
+  // binding them to a lent world would leave them dangling once that world is destroyed.
+  struct Owner {
+    dThreadingImplementationID threading;
+    dWorldID world;
+    Owner() {
+      ensure_thread();
+      world = dWorldCreate();
+      threading = dThreadingAllocateSelfThreadedImplementation();
+      dWorldSetStepThreadingImplementation(world, dThreadingImplementationGetFunctions(threading), threading);
+      dWorldStep(world, 0.001);
+    }
+  };
+  thread_local const Owner owner;
+  dWorldUseSharedWorkingMemory(world_, nullptr);  // drop the world's own arena, if it had one
+  dWorldUseSharedWorkingMemory(world_, owner.world);
+}
+SharedMemoryScope::~SharedMemoryScope() {
+  if (world_) dWorldUseSharedWorkingMemory(world_, nullptr);
+}
+
 ReorderSeedScope::ReorderSeedScope(uint64_t* seed) : previous_(t_reorder_seed) { t_reorder_seed = seed; }
 ReorderSeedScope::~ReorderSeedScope() { t_reorder_seed = previous_; }
 

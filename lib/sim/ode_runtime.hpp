@@ -2,6 +2,8 @@
 #pragma once
 #include <cstdint>
 
+struct dxWorld;  // ODE's dWorldID
+
 namespace wh::sim::ode {
 
 // Initialise ODE once per process (thread-safe) and install quiet message handlers.
@@ -22,6 +24,24 @@ class ReorderSeedScope {
  private:
   uint64_t* previous_;
 };
+
+// ODE gives each world its own working memory (the step's arena: the LCP matrix and the Jacobians, some 200 KB
+// for Wheely), so stepping hundreds of worlds in turn streams each one's arena in from memory. While a world
+// steps, this scope lends it the calling thread's one arena instead (dWorldUseSharedWorkingMemory), which stays
+// in cache; the arena is scratch, written before it is read, so results do not change.
+class SharedMemoryScope {
+ public:
+  explicit SharedMemoryScope(dxWorld* world);
+  ~SharedMemoryScope();
+  SharedMemoryScope(const SharedMemoryScope&) = delete;
+  SharedMemoryScope& operator=(const SharedMemoryScope&) = delete;
+
+ private:
+  dxWorld* world_;
+};
+
+// Whether SharedMemoryScope lends the thread's arena (default true; false only to measure what it saves).
+void set_shared_memory(bool on);
 
 // True when ODE's QuickStep really calls our dRandInt (checked once by stepping a tiny world).
 bool reorder_is_per_world();

@@ -638,6 +638,7 @@ void World::physics_step() {
     {
       ode::ReorderSeedScope scope(&reorder_seed_);
       ode::LcpCacheScope cache(lcp_cache_.get(), cfg_.sparse_lcp);
+      ode::SharedMemoryScope memory(world_);
       if (solver_ == Solver::WorldStep) dWorldStep(world_, cfg_.dt);
       else dWorldQuickStep(world_, cfg_.dt);
     }

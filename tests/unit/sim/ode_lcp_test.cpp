@@ -1,5 +1,6 @@
 // Our LCP driver (lib/sim/ode_lcp) against libode's Dantzig driver on Wheely's own steps, and the wheel-on-face
-// collider (lib/sim/wheel_contact) against ODE's cylinder-box collider.
+// collider (lib/sim/wheel_contact) against ODE's cylinder-box collider; and worlds stepping in their thread's
+// working memory (lib/sim/ode_runtime) as in their own.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -145,6 +146,37 @@ TEST(OdeLcp, RestoredWorldStepsBitForBit) {
     b.step();
     ASSERT_EQ(bodies(a), bodies(b)) << "step " << i;
   }
+}
+
+// Three worlds, on flat boxes and stairs, stepped in turn under random saturating actions: lent the thread's one
+// working memory (the default) they move bit for bit as each in its own (ODE's default), step after step.
+TEST(OdeRuntime, WorldsSharingTheThreadsMemoryStepAsInTheirOwn) {
+  ode::ensure_initialized();
+  SimConfig cfg;
+  auto run = [&](bool shared) {
+    ode::set_shared_memory(shared);
+    std::vector<std::unique_ptr<World>> worlds;
+    for (int i = 0; i < 3; ++i) {
+      worlds.push_back(std::make_unique<World>(wheely(), cfg, boxes(i == 1), 11 + i));
+      worlds.back()->reset(Spawn{});
+    }
+    Rng rng(8);
+    std::vector<double> act(worlds[0]->action_size()), trace;
+    for (int step = 0; step < 50; ++step)
+      for (auto& w : worlds) {
+        for (size_t k = 0; k < act.size(); ++k) act[k] = (k >= 12 ? 8.0 : 2.0) * (rng.uniform() - 0.5);
+        w->set_action(act.data());
+        w->step();
+        const auto b = bodies(*w);
+        trace.insert(trace.end(), b.begin(), b.end());
+      }
+    ode::set_shared_memory(true);
+    return trace;
+  };
+  const auto own = run(false), shared = run(true);
+  ASSERT_EQ(own.size(), shared.size());
+  EXPECT_GT(own.size(), 3u * 50u * 9u);
+  for (size_t i = 0; i < own.size(); ++i) ASSERT_EQ(own[i], shared[i]) << "value " << i;
 }
 
 // Random wheel poses over a box, away from its edges: the same contacts as ODE's cylinder-box collider, once both
