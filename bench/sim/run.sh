@@ -27,7 +27,7 @@ eval c++ $FLAGS "$ROOT/bench/sim/mujoco_bench.cpp" -o "$OUT/mujoco_bench" $LIBS 
 "$BUILD/bin/terrain-gen" --type stairs --direction up --rows 1 --cols 1 --first-level 5 -o "$OUT/stairs.mp"
 "$BUILD/bin/terrain-gen" --type rough --direction up --rows 1 --cols 1 --first-level 5 -o "$OUT/rough.mp"
 
-echo "# $(date -u +%Y-%m-%dT%H:%M:%SZ) $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), $SECONDS_TIMED s timed per run"
+echo "# $(date -u +%Y-%m-%dT%H:%M:%SZ) $(sed -n "s/^model name[[:space:]]*: //p" /proc/cpuinfo | head -1), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), $SECONDS_TIMED s timed per run"
 for terrain in plane flat stairs rough; do
   t="$OUT/$terrain.mp"; [ "$terrain" = plane ] && t=plane
   for threads in 1 2; do
