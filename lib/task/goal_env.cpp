@@ -252,7 +252,7 @@ StepResult GoalEnv::step(const float* action) {
   stats_.final_distance = dist;
   stats_.duration = static_cast<double>(stats_.steps) * dt;
   stats_.success = success;
-  stats_.fell = fell;
+  stats_.fell = fell && !success;  // the episode ended as a success (the fall is forgiven, as its penalty is)
   stats_.timeout = timeout;
   write_observation();
   return r;

@@ -102,6 +102,33 @@ TEST(TaskTermination, SuccessPaysBonusWithoutPenalty) {
   EXPECT_TRUE(env.episode().success);
 }
 
+// Reaching the goal in the step the robot counts as fallen ends the episode as a success, and the
+// episode's record says so: a success, not also a fall (the evaluation's fall counts read that record).
+TEST(TaskTermination, SuccessInTheStepOfAFallIsNotAFall) {
+  TaskConfig c = quiet_task();
+  c.fall_below = -5.0;  // a base less than 5 m above the lowest ground has "fallen off": every step is a fall
+  GoalEnv env(wheely(), sim::SimConfig{}, c, 1);
+  terrain::Piece tile = flat_tile(0, 0.0);
+  tile.spawn.min = {0, 5};
+  tile.spawn.max = {1, 5};
+  tile.spawn.margin = 0;
+  env.reset(tile, sim::Ground::from_piece(tile, 2.0), 1);
+  float zero[kActionSize] = {};
+  StepResult r = env.step(zero);
+  ASSERT_TRUE(r.done);
+  EXPECT_EQ(r.reason, EndReason::Success);
+  EXPECT_EQ(r.terms[kTermination], 0.0);
+  EXPECT_TRUE(env.episode().success);
+  EXPECT_FALSE(env.episode().fell);
+  // The same robot away from the goal: that alone ends it as a fall.
+  terrain::Piece far = flat_tile(0, 9.0);
+  env.reset(far, sim::Ground::from_piece(far, 2.0), 1);
+  r = env.step(zero);
+  ASSERT_TRUE(r.done);
+  EXPECT_EQ(r.reason, EndReason::Fall);
+  EXPECT_TRUE(env.episode().fell);
+}
+
 TEST(TaskTermination, TimeoutIsNotAFall) {
   TaskConfig c = quiet_task();
   c.episode_length_s = 0.2;  // 10 control steps
