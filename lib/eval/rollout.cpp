@@ -309,7 +309,9 @@ long long run_rollout(const terrain::TerrainSet& set, const control::Controller&
   const task::TaskConfig task = rollout_task_config(controller, o);
   sim::ode::ensure_initialized();
 
-  // One ground per world used, shared (read-only) by every thread.
+  // One ground per world used, built here (so that bad terrain fails before any output), for the first thread.
+  // Every other thread builds its own copies: worlds built and stepped in several threads at once on one shared
+  // heightfield ground did not reproduce their episodes from run to run (box grounds did).
   std::map<int, std::shared_ptr<const sim::Ground>> grounds;
   std::map<int, std::vector<const terrain::Piece*>> worlds;
   for (const EpisodePlan& p : plans) {
@@ -340,6 +342,8 @@ long long run_rollout(const terrain::TerrainSet& set, const control::Controller&
 
   std::vector<std::unique_ptr<control::Controller>> controllers;
   for (int i = 0; i < threads; ++i) controllers.push_back(controller.clone());
+  std::vector<std::map<int, std::shared_ptr<const sim::Ground>>> thread_grounds(static_cast<size_t>(threads));
+  thread_grounds[0] = grounds;
   // A wave of a few episodes per thread: records wait in memory only until their wave is written.
   const size_t wave = static_cast<size_t>(threads) * 4;
   for (size_t first = 0; first < plans.size(); first += wave) {
@@ -349,12 +353,15 @@ long long run_rollout(const terrain::TerrainSet& set, const control::Controller&
     {
       sim::ode::ensure_thread();
       control::Controller& mine = *controllers[static_cast<size_t>(omp_get_thread_num())];
+      auto& my_grounds = thread_grounds[static_cast<size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static, 1)
       for (long i = 0; i < static_cast<long>(count); ++i) {
         const EpisodePlan& plan = plans[first + static_cast<size_t>(i)];
         EpisodeOutput& eo = outputs[static_cast<size_t>(i)];
         try {
-          EpisodeRunner runner(set, worlds.at(plan.tile), grounds.at(plan.tile), sim, task, o);
+          std::shared_ptr<const sim::Ground>& ground = my_grounds[plan.tile];
+          if (!ground) ground = sim::Ground::from_pieces(worlds.at(plan.tile), sim.floor_depth);
+          EpisodeRunner runner(set, worlds.at(plan.tile), ground, sim, task, o);
           runner.run(plan, mine, controller.name(), eo);
         } catch (...) {
           eo.error = std::current_exception();

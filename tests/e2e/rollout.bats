@@ -58,6 +58,22 @@ expect_error() {
   expect_error 1 --controller bezier --terrain cut.mp
 }
 
+@test "rollout: heightfield tiles too give the same episodes on 1 and 2 threads, run after run" {
+  # Worlds built in both threads on one shared heightfield ground gave different episodes from run to run; each
+  # thread now simulates its own copy. The shipped slope expert, 20 episodes on the ten slopes of Table II.
+  terrain-gen --type slope --direction up --rows 10 --cols 1 --seed 2 -o slopes.mp
+  policy="$BATS_TEST_DIRNAME/../../share/policies/slope-up.policy"
+  for run in a b; do
+    rollout --policy "$policy" --terrain slopes.mp --episodes-per-tile 2 --episode-length 20 --seed 3 --threads 2 \
+      --summary-only --json | tail -n +2 > "t2$run.jsonl"
+  done
+  rollout --policy "$policy" --terrain slopes.mp --episodes-per-tile 2 --episode-length 20 --seed 3 --threads 1 \
+    --summary-only --json | tail -n +2 > t1.jsonl
+  [ "$(wc -l < t1.jsonl)" -eq 20 ]
+  cmp t1.jsonl t2a.jsonl
+  cmp t1.jsonl t2b.jsonl
+}
+
 @test "rollout --json: header, steps, histories and episode records" {
   rollout --controller bezier --terrain ../flat.mp --episodes-per-tile 2 --episode-length 2 \
     --history 1 --history-every 0.5 --seed 4 --json > r.jsonl
