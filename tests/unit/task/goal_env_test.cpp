@@ -34,6 +34,15 @@ terrain::Piece flat_tile(double x0, double goal_dx, int level = 1) {
   return p;
 }
 
+// A flat tile whose spawn strip is a single point, under the goal: the first step reaches it.
+terrain::Piece tile_under_goal() {
+  terrain::Piece p = flat_tile(0, 0.0);
+  p.spawn.min = {0, 5};
+  p.spawn.max = {1, 5};
+  p.spawn.margin = 0;
+  return p;
+}
+
 std::shared_ptr<terrain::TerrainSet> grid_of(int rows, double goal_dx) {
   auto ts = std::make_shared<terrain::TerrainSet>();
   ts->mode = "grid";
@@ -86,10 +95,7 @@ TEST(TaskObservation, BlindLayoutAtSpawn) {
 TEST(TaskTermination, SuccessPaysBonusWithoutPenalty) {
   TaskConfig c = quiet_task();
   GoalEnv env(wheely(), sim::SimConfig{}, c, 1);
-  terrain::Piece tile = flat_tile(0, 0.0);
-  tile.spawn.min = {0, 5};
-  tile.spawn.max = {1, 5};  // a single spawn point, under the goal
-  tile.spawn.margin = 0;
+  const terrain::Piece tile = tile_under_goal();
   env.reset(tile, sim::Ground::from_piece(tile, 2.0), 1);
   float zero[kActionSize] = {};
   StepResult r = env.step(zero);
@@ -108,10 +114,7 @@ TEST(TaskTermination, SuccessInTheStepOfAFallIsNotAFall) {
   TaskConfig c = quiet_task();
   c.fall_below = -5.0;  // a base less than 5 m above the lowest ground has "fallen off": every step is a fall
   GoalEnv env(wheely(), sim::SimConfig{}, c, 1);
-  terrain::Piece tile = flat_tile(0, 0.0);
-  tile.spawn.min = {0, 5};
-  tile.spawn.max = {1, 5};
-  tile.spawn.margin = 0;
+  const terrain::Piece tile = tile_under_goal();
   env.reset(tile, sim::Ground::from_piece(tile, 2.0), 1);
   float zero[kActionSize] = {};
   StepResult r = env.step(zero);
