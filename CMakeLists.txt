@@ -63,11 +63,10 @@ file(GLOB WHEELY_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/*/*.cpp)
 add_library(wheely STATIC ${WHEELY_LIB_SOURCES})
 target_include_directories(wheely PUBLIC ${CMAKE_SOURCE_DIR}/lib ${CLI11_INCLUDE_DIR} ${BOOST_INCLUDE_DIR})
 target_link_libraries(wheely PUBLIC PkgConfig::ODE PkgConfig::URDFDOM Eigen3::Eigen msgpackc-cxx OpenMP::OpenMP_CXX)
-target_compile_definitions(wheely PUBLIC
-  WHEELY_VERSION="${PROJECT_VERSION}"
-  WHEELY_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  WHEELY_SHARE_RELATIVE="../${WHEELY_SHARE_INSTALL_DIR}"
-  MSGPACK_NO_BOOST)
+target_compile_definitions(wheely PUBLIC MSGPACK_NO_BOOST)
+# Only the file that finds share/ needs the checkout's path and the version: other objects do not change with them.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/io/cli.cpp PROPERTIES COMPILE_DEFINITIONS
+  "WHEELY_VERSION=\"${PROJECT_VERSION}\";WHEELY_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";WHEELY_SHARE_RELATIVE=\"../${WHEELY_SHARE_INSTALL_DIR}\"")
 target_compile_options(wheely PRIVATE ${WHEELY_WARNINGS})
 if(WHEELY_MARCH)
   target_compile_options(wheely PUBLIC -march=${WHEELY_MARCH})
@@ -102,7 +101,8 @@ if(WHEELY_TESTS)
   file(GLOB WHEELY_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/unit/*/*_test.cpp)
   add_executable(wheely_unit_tests ${WHEELY_UNIT_TESTS})
   target_link_libraries(wheely_unit_tests PRIVATE wheely GTest::gtest GTest::gtest_main)
-  target_compile_definitions(wheely_unit_tests PRIVATE WHEELY_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
+  target_compile_definitions(wheely_unit_tests PRIVATE WHEELY_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
+    WHEELY_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   include(GoogleTest)
   gtest_discover_tests(wheely_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endif()

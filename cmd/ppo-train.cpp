@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "control/policy.hpp"
 #include "io/cli.hpp"
 #include "io/error.hpp"
 #include "rl/trainer.hpp"
@@ -50,7 +51,9 @@ int main(int argc, char** argv) {
   CLI::App app{"Train a PPO locomotion expert for Wheely on one terrain (goal-reaching task, curriculum)"};
   wh::io::setup_app(app, name, true);
 
-  std::string terrain_path, robot_path = wh::io::share_path("robots/wheely.urdf"), output, log_path, checkpoint, resume;
+  std::vector<std::string> terrain_paths;
+  std::string init_policy;
+  std::string robot_path = wh::io::share_path("robots/wheely.urdf"), output, log_path, checkpoint, resume;
   int iterations = 300, threads = 0, checkpoint_every = 50;
   std::string hidden = "128,64,32", critic_hidden;
   bool json = false;
@@ -61,7 +64,9 @@ int main(int argc, char** argv) {
   wh::sim::SimConfig sim;
   wh::task::TaskConfig task;
 
-  app.add_option("-t,--terrain", terrain_path, "Terrain stream from terrain-gen (a grid), or - for stdin")->required();
+  app.add_option("-t,--terrain", terrain_paths,
+                 "Terrain grid from terrain-gen, or - for stdin; repeat for several kinds (robots spread over them, "
+                 "one curriculum per kind)")->required();
   app.add_option("-r,--robot", robot_path, "Robot URDF")->capture_default_str();
   app.add_option("-o,--output", output, "Policy file to write (wheely.policy), atomically")->required();
   app.add_option("-l,--log", log_path, "Training log stream (wheely.trainlog), one record per iteration");
@@ -73,6 +78,11 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint", checkpoint, "Checkpoint file, written every --checkpoint-every iterations and on SIGINT/SIGTERM");
   app.add_option("--checkpoint-every", checkpoint_every, "Iterations between checkpoints")->capture_default_str();
   app.add_option("--resume", resume, "Continue from this checkpoint (same seed and threads reproduce the run exactly)");
+  app.add_option("--init-policy", init_policy,
+                 "Start the actor, its action std and the normaliser from this policy file (fine-tuning); the critic "
+                 "starts fresh")->group("Network");
+  app.add_option("--critic-warmup", topt.critic_warmup,
+                 "Iterations at the start in which only the critic learns (with --init-policy)")->capture_default_str()->group("Network");
   app.add_option("--hidden", hidden, "Actor hidden layer sizes")->capture_default_str()->group("Network");
   app.add_option("--critic-hidden", critic_hidden, "Critic hidden layer sizes (default: as the actor)")->group("Network");
   app.add_option("--init-std", net.init_std, "Initial action standard deviation")->capture_default_str()->group("Network");
@@ -107,14 +117,39 @@ int main(int argc, char** argv) {
     std::string urdf = read_text(robot_path);
     auto model = std::make_shared<const wh::robot::Model>(
         wh::robot::load_urdf(robot_path, wh::robot::LoadOptions{.allow_meshes = false}));
-    auto terrain = std::make_shared<const wh::terrain::TerrainSet>(wh::terrain::read_terrain(terrain_path));
-    std::string label = "none";
-    if (!terrain->pieces.empty()) {
-      const auto& p = terrain->pieces[0];
-      label = wh::terrain::type_name(p.type);
-      if (p.direction != wh::terrain::Direction::None) label += std::string("-") + wh::terrain::direction_name(p.direction);
+    std::vector<std::shared_ptr<const wh::terrain::TerrainSet>> terrains;
+    std::vector<std::string> labels;
+    int stdin_uses = 0;
+    for (const std::string& path : terrain_paths) {
+      if (path == "-" && ++stdin_uses > 1) throw wh::UsageError("--terrain: standard input (-) can be read only once");
+      auto set = std::make_shared<const wh::terrain::TerrainSet>(wh::terrain::read_terrain(path));
+      std::string label = "none";
+      if (!set->pieces.empty())
+        label = wh::terrain::kind_name({set->pieces[0].type, set->pieces[0].direction});
+      for (const std::string& l : labels)
+        if (l == label) throw wh::UsageError("--terrain " + path + ": a second grid of kind " + label + " (give one per kind)");
+      terrains.push_back(std::move(set));
+      labels.push_back(label);
     }
-    wh::rl::Trainer trainer(topt, ppo, net, sim, task, model, urdf, terrain, label);
+    const std::string label = labels.size() == 1 ? labels[0] : "mixed";
+    if (topt.critic_warmup > 0 && init_policy.empty()) throw wh::UsageError("--critic-warmup needs --init-policy");
+    wh::rl::Trainer trainer(topt, ppo, net, sim, task, model, urdf, terrains, labels);
+    if (!init_policy.empty() && resume.empty()) {
+      auto p = wh::control::read_policy(init_policy);
+      if (p->setup.sim.wheel_action_scale != sim.wheel_action_scale || p->setup.sim.leg_action_scale != sim.leg_action_scale)
+        throw wh::UsageError("--init-policy " + init_policy + ": trained with action scales leg " +
+                             std::to_string(p->setup.sim.leg_action_scale) + ", wheel " +
+                             std::to_string(p->setup.sim.wheel_action_scale) + "; give the same scales");
+      if (p->normalize_obs != topt.normalize_obs)
+        throw wh::UsageError("--init-policy " + init_policy + ": its observation normalisation differs from --normalize-obs");
+      wh::nn::Mlp actor(p->actor_spec);
+      std::copy(p->actor_params.begin(), p->actor_params.end(), actor.params());
+      try {
+        trainer.warm_start(actor, p->action_std, p->normalizer);
+      } catch (const wh::UsageError& e) {
+        throw wh::UsageError("--init-policy " + init_policy + ": " + e.what());
+      }
+    }
 
     long long log_offset = -1;
     if (!resume.empty()) {
@@ -128,6 +163,7 @@ int main(int argc, char** argv) {
     header.producer = wh::io::producer(name);
     header.args = wh::io::args_map(app);
     header.extra.put("terrain", label);
+    if (labels.size() > 1) header.extra.put("terrains", labels);
     std::vector<std::string> terms;
     for (int k = 0; k < wh::task::kTermCount; ++k) terms.push_back(wh::task::term_name(k));
     header.extra.put("reward_terms", terms);

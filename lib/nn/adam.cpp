@@ -14,6 +14,12 @@ Adam::Adam(size_t n, AdamConfig config) : config_(config) {
   v_ = Vector::Zero(static_cast<Eigen::Index>(n));
 }
 
+void Adam::reset() {
+  m_.setZero();
+  v_.setZero();
+  t_ = 0;
+}
+
 void Adam::step(float* params, const float* grads, double lr) {
   ++t_;
   // The scalars are formed in double and rounded once, as PyTorch passes Python floats to float32 kernels.

@@ -22,6 +22,8 @@ class Adam {
 
   // One step: m = b1 m + (1-b1) g, v = b2 v + (1-b2) g^2, p -= lr/(1-b1^t) * m / (sqrt(v)/sqrt(1-b2^t) + eps).
   void step(float* params, const float* grads, double lr);
+  // Forgets the moments and the step count, as a fresh optimiser of the same size.
+  void reset();
   size_t size() const { return static_cast<size_t>(m_.size()); }
   int64_t steps() const { return t_; }
   const Vector& first_moment() const { return m_; }

@@ -174,7 +174,7 @@ LossStats Ppo::compute_gradient(const Minibatch& mb) {
   return st;
 }
 
-PpoStats Ppo::update(RolloutStorage& storage, Rng& rng) {
+PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor) {
   if (storage.size() != batch_size_)
     throw Error("ppo update: storage holds " + std::to_string(storage.size()) + " samples, the update was sized for " +
                 std::to_string(batch_size_));
@@ -195,7 +195,12 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng) {
       if (!std::isfinite(st.surrogate) || !std::isfinite(st.value) || !std::isfinite(st.kl))
         throw Error("ppo update: non-finite loss at epoch " + std::to_string(e) + ", minibatch " + std::to_string(b) +
                     " (learning rate " + std::to_string(lr_) + ")");
-      if (config_.adaptive_lr) lr_ = adapt_learning_rate(lr_, st.kl, config_);
+      if (!train_actor) {
+        std::fill(ac_.grads(), ac_.grads() + ac_.critic_offset(), 0.f);
+        std::fill(ac_.grads() + ac_.std_offset(), ac_.grads() + n, 0.f);
+      } else if (config_.adaptive_lr) {
+        lr_ = adapt_learning_rate(lr_, st.kl, config_);
+      }
       out.grad_norm += nn::clip_grad_norm(ac_.grads(), n, config_.max_grad_norm);
       adam_.step(ac_.params(), ac_.grads(), lr_);
       nn::VectorMap sigma = ac_.std();

@@ -82,8 +82,10 @@ class Ppo {
   void set_learning_rate(double lr) { lr_ = lr; }
   nn::Adam& optimizer() { return adam_; }
 
-  // The whole update from a storage whose returns are computed. The shuffle draws from rng.
-  PpoStats update(RolloutStorage& storage, Rng& rng);
+  // The whole update from a storage whose returns are computed. The shuffle draws from rng. With train_actor
+  // false only the critic learns (the actor's and std's gradients are zeroed, the learning rate is not adapted):
+  // a critic warm-up under a policy loaded from a file.
+  PpoStats update(RolloutStorage& storage, Rng& rng, bool train_actor = true);
   // Forward over mb, the loss terms, and the gradient of surrogate + value_coef value - entropy_coef entropy written
   // into the actor-critic's grads(); no step.
   LossStats compute_gradient(const Minibatch& mb);

@@ -11,6 +11,13 @@
 namespace wh::rl {
 
 namespace {
+// "52-128-64-32-16 elu", for messages.
+std::string describe(const nn::MlpSpec& s) {
+  std::string out = std::to_string(s.inputs);
+  for (int h : s.hidden) out += "-" + std::to_string(h);
+  return out + "-" + std::to_string(s.outputs) + " " + nn::activation_name(s.activation);
+}
+
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -18,16 +25,20 @@ double now() {
 
 Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorCriticSpec& net,
                  const sim::SimConfig& sim, const task::TaskConfig& task, std::shared_ptr<const robot::Model> model,
-                 std::string urdf_xml, std::shared_ptr<const terrain::TerrainSet> terrain, std::string terrain_label)
+                 std::string urdf_xml, std::vector<std::shared_ptr<const terrain::TerrainSet>> terrains,
+                 std::vector<std::string> terrain_labels)
     : opt_(options), ppo_cfg_(ppo), sim_cfg_(sim), task_cfg_(task), model_(std::move(model)),
-      urdf_xml_(std::move(urdf_xml)), terrain_label_(std::move(terrain_label)), rng_(options.seed) {
+      urdf_xml_(std::move(urdf_xml)), terrain_labels_(std::move(terrain_labels)), rng_(options.seed) {
+  if (terrain_labels_.size() != terrains.size()) throw Error("trainer: one label per terrain grid expected");
+  terrain_label_ = terrain_labels_.size() == 1 ? terrain_labels_[0] : "mixed";
+  if (opt_.critic_warmup < 0) throw UsageError("critic-warmup must be >= 0");
   ppo_cfg_.validate("ppo");
   sim_cfg_.validate();
   task_cfg_.validate();
   if (opt_.num_envs < ppo_cfg_.minibatches)
     throw UsageError("num-envs (" + std::to_string(opt_.num_envs) + ") must be at least the number of minibatches");
   Rng env_seed = rng_.split(1);
-  venv_ = std::make_unique<task::VecEnv>(model_, sim_cfg_, task_cfg_, std::move(terrain), opt_.num_envs,
+  venv_ = std::make_unique<task::VecEnv>(model_, sim_cfg_, task_cfg_, std::move(terrains), opt_.num_envs,
                                          env_seed.next_u64());
   ActorCriticSpec spec = net;
   spec.obs_dim = task::kObsSize;
@@ -43,6 +54,23 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
   last_values_.resize(opt_.num_envs);
   venv_->reset_all();
   if (opt_.normalize_obs) normalizer_.update(nn::ConstMatrixMap(venv_->observations(), task::kObsSize, opt_.num_envs));
+}
+
+void Trainer::warm_start(const nn::Mlp& actor, const std::vector<float>& action_std,
+                         const nn::RunningNormalizer& normalizer) {
+  nn::Mlp& mine = ac_->actor();
+  const nn::MlpSpec& a = actor.spec();
+  const nn::MlpSpec& b = mine.spec();
+  if (a.inputs != b.inputs || a.outputs != b.outputs || a.hidden != b.hidden || a.activation != b.activation)
+    throw UsageError("the initial policy's actor (" + describe(a) + ") differs from this run's (" + describe(b) +
+                     "): give the same --hidden");
+  if (action_std.size() != static_cast<size_t>(task::kActionSize))
+    throw UsageError("the initial policy has " + std::to_string(action_std.size()) + " action stds, expected " +
+                     std::to_string(task::kActionSize));
+  if (normalizer.dim() != task::kObsSize) throw UsageError("the initial policy's normaliser is not 52 wide");
+  std::copy(actor.params(), actor.params() + actor.param_count(), mine.params());
+  for (int k = 0; k < task::kActionSize; ++k) ac_->std()[k] = action_std[static_cast<size_t>(k)];
+  normalizer_ = normalizer;
 }
 
 void Trainer::normalize_into(const float* raw, nn::MatrixMap out) {
@@ -93,11 +121,13 @@ io::Map Trainer::run_iteration() {
     for (const task::Finished& f : venv_->finished()) {
       ++finished;
       successes += f.stats.success;
-      window_.push_back({f.stats.success, f.stats.reward, static_cast<double>(f.stats.steps),
+      window_.push_back({venv_->grid_of(f.env), f.stats.success, f.stats.reward, static_cast<double>(f.stats.steps),
                          static_cast<double>(f.stats.level), f.stats.terms});
       if (static_cast<int>(window_.size()) > opt_.log_window) window_.pop_front();
     }
-    if (opt_.normalize_obs) normalizer_.update(nn::ConstMatrixMap(venv_->observations(), task::kObsSize, n));
+    // During a critic warm-up the policy stays exactly the loaded one: its normaliser included.
+    if (opt_.normalize_obs && iteration_ >= opt_.critic_warmup)
+      normalizer_.update(nn::ConstMatrixMap(venv_->observations(), task::kObsSize, n));
     t_inf += t1 - t0;
     t_phys += t2 - t1;
   }
@@ -109,7 +139,10 @@ io::Map Trainer::run_iteration() {
   nn::set_threads(update_threads);
   storage_.compute_returns(nn::ConstRowVectorMap(last_values_.data(), n), static_cast<float>(ppo_cfg_.gamma),
                            static_cast<float>(ppo_cfg_.lambda));
-  PpoStats stats = ppo_->update(storage_, rng_);
+  // The actor's first update after a critic warm-up starts a fresh Adam: moments that only the critic filled
+  // (zero for the actor, with a bias correction long gone) would make its first steps about 3x the learning rate.
+  if (opt_.critic_warmup > 0 && iteration_ == opt_.critic_warmup) ppo_->optimizer().reset();
+  PpoStats stats = ppo_->update(storage_, rng_, iteration_ >= opt_.critic_warmup);
   double t5 = now();
   ++iteration_;
   long long batch = static_cast<long long>(n) * ppo_cfg_.steps_per_env;
@@ -143,6 +176,22 @@ io::Map Trainer::run_iteration() {
   rec.put("episodes", finished);
   rec.put("iteration_success_rate", finished ? static_cast<double>(successes) / finished : 0.0);
   rec.put("mean_level", venv_->mean_level());
+  if (venv_->grid_count() > 1) {
+    // Per kind: its robots' mean level, and success over its episodes in the window.
+    io::Map levels, success;
+    for (int g = 0; g < venv_->grid_count(); ++g) {
+      double wins = 0, count = 0;
+      for (const auto& e : window_) {
+        if (e.grid != g) continue;
+        wins += e.success;
+        count += 1;
+      }
+      levels.put(terrain_labels_[static_cast<size_t>(g)], venv_->mean_level_of_grid(g));
+      success.put(terrain_labels_[static_cast<size_t>(g)], count > 0 ? wins / count : 0.0);
+    }
+    rec.put("mean_level_by_terrain", levels);
+    rec.put("success_rate_by_terrain", success);
+  }
   rec.put("mean_episode_length", w_len / wn * sim_cfg_.control_dt());
   rec.put("reward_terms", terms);
   rec.put("step_reward_terms", step_term_means);
@@ -181,6 +230,7 @@ io::Map Trainer::policy_map() const {
   m.put("action_std", stdv);
   io::Map training;
   training.put("terrain", terrain_label_);
+  if (terrain_labels_.size() > 1) training.put("terrains", terrain_labels_);
   training.put("iterations", iteration_);
   training.put("samples", samples_);
   training.put("seed", opt_.seed);
@@ -202,6 +252,7 @@ io::Map Trainer::checkpoint_map() const {
   std::vector<io::Map> window;
   for (const auto& e : window_) {
     io::Map w;
+    if (venv_->grid_count() > 1) w.put("grid", e.grid);
     w.put("success", e.success).put("reward", e.reward).put("length", e.length).put("level", e.level);
     w.put("terms", std::vector<double>(e.terms.begin(), e.terms.end()));
     window.push_back(w);
@@ -230,6 +281,8 @@ void Trainer::load_checkpoint(const io::Fields& f) {
   window_.clear();
   for (const io::Fields& w : f.maps("window")) {
     EpisodeRecord e{};
+    e.grid = w.has("grid") ? static_cast<int>(w.integer("grid")) : 0;
+    if (e.grid < 0 || e.grid >= venv_->grid_count()) w.fail("grid", "a terrain grid of this run");
     e.success = w.boolean("success");
     e.reward = w.number("reward");
     e.length = w.number("length");

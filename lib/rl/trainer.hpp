@@ -23,6 +23,7 @@ struct TrainOptions {
   bool normalize_obs = true;
   nn::NormalizerConfig normalizer;
   int log_window = 200;  // success rate and episode figures over the last N finished episodes
+  int critic_warmup = 0;  // iterations at the start of a warm-started run in which only the critic learns
 };
 
 // Where the wall time of one iteration went.
@@ -32,9 +33,14 @@ struct IterationTimes {
 
 class Trainer {
  public:
+  // One grid per terrain kind, each with its kind's name (terrain::kind_name); robot i trains on grid i % K.
   Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorCriticSpec& net, const sim::SimConfig& sim,
           const task::TaskConfig& task, std::shared_ptr<const robot::Model> model, std::string urdf_xml,
-          std::shared_ptr<const terrain::TerrainSet> terrain, std::string terrain_label);
+          std::vector<std::shared_ptr<const terrain::TerrainSet>> terrains, std::vector<std::string> terrain_labels);
+
+  // Starts from a trained actor (its parameters and action std) and its observation normaliser, as a policy file
+  // holds them; the critic keeps its fresh initialisation. Throws UsageError when the network's shape differs.
+  void warm_start(const nn::Mlp& actor, const std::vector<float>& action_std, const nn::RunningNormalizer& normalizer);
 
   int iteration() const { return iteration_; }
   long long samples() const { return samples_; }
@@ -61,7 +67,8 @@ class Trainer {
   task::TaskConfig task_cfg_;
   std::shared_ptr<const robot::Model> model_;
   std::string urdf_xml_;
-  std::string terrain_label_;
+  std::vector<std::string> terrain_labels_;
+  std::string terrain_label_;  // the one kind, or "mixed"
   std::unique_ptr<task::VecEnv> venv_;
   Rng rng_;
   std::unique_ptr<ActorCritic> ac_;
@@ -74,6 +81,7 @@ class Trainer {
   long long samples_ = 0;
   IterationTimes times_;
   struct EpisodeRecord {
+    int grid;
     bool success;
     double reward, length, level;
     std::array<double, task::kTermCount> terms;

@@ -13,20 +13,32 @@ namespace wh::task {
 VecEnv::VecEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& sim_config,
                const TaskConfig& task_config, std::shared_ptr<const terrain::TerrainSet> terrain, int num_envs,
                uint64_t seed)
-    : terrain_(std::move(terrain)), cfg_(task_config) {
+    : VecEnv(std::move(model), sim_config, task_config, std::vector{std::move(terrain)}, num_envs, seed) {}
+
+VecEnv::VecEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& sim_config,
+               const TaskConfig& task_config, std::vector<std::shared_ptr<const terrain::TerrainSet>> grids,
+               int num_envs, uint64_t seed)
+    : cfg_(task_config) {
   if (num_envs < 1) throw UsageError("number of environments must be >= 1");
-  if (terrain_->pieces.empty()) throw Error("terrain stream has no tiles");
-  if (terrain_->mode == "grid") {
-    rows_ = std::max(1, terrain_->rows);
-    cols_ = std::max(1, terrain_->cols);
-    if (static_cast<size_t>(rows_ * cols_) != terrain_->pieces.size())
-      throw Error("terrain grid: " + std::to_string(terrain_->pieces.size()) + " tiles for " + std::to_string(rows_) +
-                  " x " + std::to_string(cols_));
-    first_level_ = terrain_->pieces[0].level;
-  } else {
-    throw UsageError("training needs a terrain grid (terrain-gen --type), not a course");
+  if (grids.empty()) throw UsageError("training needs at least one terrain grid");
+  if (static_cast<int>(grids.size()) > num_envs)
+    throw UsageError(std::to_string(grids.size()) + " terrain grids need at least as many environments (got " +
+                     std::to_string(num_envs) + ")");
+  for (auto& set : grids) {
+    if (set->pieces.empty()) throw Error("terrain stream has no tiles");
+    if (set->mode != "grid") throw UsageError("training needs a terrain grid (terrain-gen --type), not a course");
+    Grid g;
+    g.rows = std::max(1, set->rows);
+    g.cols = std::max(1, set->cols);
+    if (static_cast<size_t>(g.rows * g.cols) != set->pieces.size())
+      throw Error("terrain grid: " + std::to_string(set->pieces.size()) + " tiles for " + std::to_string(g.rows) +
+                  " x " + std::to_string(g.cols));
+    g.first_level = set->pieces[0].level;
+    g.first_ground = grounds_.size();
+    for (const terrain::Piece& p : set->pieces) grounds_.push_back(sim::Ground::from_piece(p, sim_config.floor_depth));
+    g.set = std::move(set);
+    grids_.push_back(std::move(g));
   }
-  for (const terrain::Piece& p : terrain_->pieces) grounds_.push_back(sim::Ground::from_piece(p, sim_config.floor_depth));
 
   Rng master(seed);
   envs_.reserve(num_envs);
@@ -36,10 +48,13 @@ VecEnv::VecEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& 
   }
   row_.assign(num_envs, 0);
   col_.assign(num_envs, 0);
-  int initial = std::min(cfg_.initial_levels, rows_);
+  const int k = grid_count();
   for (int i = 0; i < num_envs; ++i) {
-    row_[i] = i % initial;
-    col_[i] = (i / initial) % cols_;
+    const Grid& g = grids_[grid_of(i)];
+    int initial = std::min(cfg_.initial_levels, g.rows);
+    int j = i / k;  // index among this grid's environments
+    row_[i] = j % initial;
+    col_[i] = (j / initial) % g.cols;
   }
   obs_.assign(static_cast<size_t>(num_envs) * kObsSize, 0.f);
   rewards_.assign(num_envs, 0.f);
@@ -52,8 +67,9 @@ VecEnv::VecEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& 
 }
 
 void VecEnv::start_episode(int i) {
-  int tile = row_[i] * cols_ + col_[i];
-  envs_[i]->reset(terrain_->pieces[tile], grounds_[tile], first_level_ + row_[i]);
+  const Grid& g = grids_[grid_of(i)];
+  int tile = tile_of(i);
+  envs_[i]->reset(g.set->pieces[tile], grounds_[g.first_ground + tile], g.first_level + row_[i]);
   std::memcpy(&obs_[static_cast<size_t>(i) * kObsSize], envs_[i]->observation(), sizeof(float) * kObsSize);
 }
 
@@ -70,8 +86,9 @@ void VecEnv::reset_all() {
 
 void VecEnv::update_curriculum(int i, const EpisodeStats& s) {
   if (!cfg_.curriculum) return;
+  const int rows = grids_[grid_of(i)].rows;
   if (s.success) {
-    if (row_[i] + 1 >= rows_) row_[i] = rows_ > 1 ? static_cast<int>(curriculum_rng_[i].below(static_cast<uint64_t>(rows_ - 1))) : 0;
+    if (row_[i] + 1 >= rows) row_[i] = rows > 1 ? static_cast<int>(curriculum_rng_[i].below(static_cast<uint64_t>(rows - 1))) : 0;
     else ++row_[i];
   } else if (s.distance_covered() < cfg_.demote_fraction * s.start_distance) {
     row_[i] = std::max(0, row_[i] - 1);
@@ -91,7 +108,7 @@ void VecEnv::step(const float* actions) {
     if (r.done) {
       Finished& f = pending_[i];
       f.env = i;
-      f.tile = row_[i] * cols_ + col_[i];
+      f.tile = tile_of(i);
       f.reason = r.reason;
       f.stats = envs_[i]->episode();
       update_curriculum(i, f.stats);
@@ -111,6 +128,7 @@ void VecEnv::step(const float* actions) {
 io::Map VecEnv::save_state() const {
   io::Map m;
   m.put("count", size());
+  if (grid_count() > 1) m.put("grids", grid_count());  // absent for one grid: one-grid checkpoints keep their bytes
   m.put("row", row_);
   m.put("col", col_);
   std::vector<uint64_t> rng;
@@ -127,6 +145,8 @@ io::Map VecEnv::save_state() const {
 void VecEnv::load_state(const io::Fields& f) {
   if (f.integer("count") != size())
     f.fail("count", std::to_string(size()) + " environments (the checkpoint was made with another --num-envs)");
+  if ((f.has("grids") ? f.integer("grids") : 1) != grid_count())
+    f.fail("grids", std::to_string(grid_count()) + " terrain grids (the checkpoint was made on another number of them)");
   std::vector<double> row = f.numbers("row", size()), col = f.numbers("col", size());
   const msgpack::object& rng = f.get("curriculum_rng");
   if (rng.type != msgpack::type::ARRAY || rng.via.array.size != 4u * size()) f.fail("curriculum_rng", "4 words per environment");
@@ -135,7 +155,8 @@ void VecEnv::load_state(const io::Fields& f) {
   for (int i = 0; i < size(); ++i) {
     row_[i] = static_cast<int>(row[i]);
     col_[i] = static_cast<int>(col[i]);
-    if (row_[i] < 0 || row_[i] >= rows_ || col_[i] < 0 || col_[i] >= cols_) f.fail("row", "tiles inside this terrain grid");
+    const Grid& g = grids_[grid_of(i)];
+    if (row_[i] < 0 || row_[i] >= g.rows || col_[i] < 0 || col_[i] >= g.cols) f.fail("row", "tiles inside this terrain grid");
     std::array<uint64_t, 4> s{};
     for (int w = 0; w < 4; ++w) {
       const msgpack::object& o = rng.via.array.ptr[4 * i + w];
@@ -143,8 +164,8 @@ void VecEnv::load_state(const io::Fields& f) {
       s[w] = o.via.u64;
     }
     curriculum_rng_[i].set_state(s);
-    int tile = row_[i] * cols_ + col_[i];
-    envs_[i]->load_state(envs[i], terrain_->pieces[tile], grounds_[tile]);
+    int tile = tile_of(i);
+    envs_[i]->load_state(envs[i], g.set->pieces[tile], grounds_[g.first_ground + tile]);
   }
   std::vector<float> obs = f.floats("obs", obs_.size());
   std::copy(obs.begin(), obs.end(), obs_.begin());
@@ -152,8 +173,15 @@ void VecEnv::load_state(const io::Fields& f) {
 
 double VecEnv::mean_level() const {
   double s = 0;
-  for (int r : row_) s += first_level_ + r;
+  for (int i = 0; i < size(); ++i) s += level_of(i);
   return s / static_cast<double>(row_.size());
+}
+
+double VecEnv::mean_level_of_grid(int grid) const {
+  double s = 0;
+  int n = 0;
+  for (int i = grid; i < size(); i += grid_count(), ++n) s += level_of(i);
+  return n ? s / n : 0.0;
 }
 
 }  // namespace wh::task

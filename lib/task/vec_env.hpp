@@ -1,6 +1,8 @@
-// Many GoalEnvs on a terrain grid, stepped in parallel (OpenMP, static schedule), with the game-inspired
+// Many GoalEnvs on one or several terrain grids, stepped in parallel (OpenMP), with the game-inspired
 // curriculum: promote on success, demote when less than half the distance was covered, and after the top
-// level go back to a random lower one. Physics only: inference and learning live elsewhere.
+// level go back to a random lower one. With several grids (one per terrain kind), environment i trains on
+// grid i % K and its curriculum moves over that grid's rows alone. Physics only: inference and learning live
+// elsewhere.
 #pragma once
 #include <memory>
 #include <vector>
@@ -22,9 +24,14 @@ class VecEnv {
  public:
   VecEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& sim_config, const TaskConfig& task_config,
          std::shared_ptr<const terrain::TerrainSet> terrain, int num_envs, uint64_t seed);
+  // Several grids: environment i on grids[i % grids.size()]. One grid gives exactly the one-grid constructor.
+  VecEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& sim_config, const TaskConfig& task_config,
+         std::vector<std::shared_ptr<const terrain::TerrainSet>> grids, int num_envs, uint64_t seed);
 
   int size() const { return static_cast<int>(envs_.size()); }
-  int rows() const { return rows_; }
+  int rows() const { return grids_[0].rows; }
+  int grid_count() const { return static_cast<int>(grids_.size()); }
+  int grid_of(int env) const { return env % grid_count(); }
   // Start every environment on its initial level (levels spread evenly over the first initial_levels rows).
   void reset_all();
   // Step all environments: actions is size() x kActionSize, row-major. Finished environments are reset at once,
@@ -39,7 +46,9 @@ class VecEnv {
   const std::array<double, kTermCount>& term_sums() const { return term_sums_; }
   // Mean curriculum level over the environments (1-based Table II level).
   double mean_level() const;
-  int level_of(int env) const { return first_level_ + row_[env]; }
+  // Mean level over the environments of one grid.
+  double mean_level_of_grid(int grid) const;
+  int level_of(int env) const { return grids_[grid_of(env)].first_level + row_[env]; }
   const GoalEnv& env(int i) const { return *envs_[i]; }
   // Every environment's episode and curriculum state, for checkpoints that resume exactly.
   io::Map save_state() const;
@@ -49,10 +58,17 @@ class VecEnv {
   void start_episode(int i);
   void update_curriculum(int i, const EpisodeStats& stats);
 
-  std::shared_ptr<const terrain::TerrainSet> terrain_;
+  // One training grid: its tiles, shape, first level and where its tiles' grounds start in grounds_.
+  struct Grid {
+    std::shared_ptr<const terrain::TerrainSet> set;
+    int rows = 1, cols = 1, first_level = 1;
+    size_t first_ground = 0;
+  };
+  int tile_of(int env) const { return row_[env] * grids_[grid_of(env)].cols + col_[env]; }
+
   TaskConfig cfg_;
-  int rows_ = 1, cols_ = 1, first_level_ = 1;
-  std::vector<std::shared_ptr<const sim::Ground>> grounds_;  // one per tile, shared by every env on it
+  std::vector<Grid> grids_;
+  std::vector<std::shared_ptr<const sim::Ground>> grounds_;  // one per tile of every grid, shared by every env on it
   std::vector<std::unique_ptr<GoalEnv>> envs_;
   std::vector<int> row_, col_;
   std::vector<Rng> curriculum_rng_;

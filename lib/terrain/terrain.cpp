@@ -127,6 +127,30 @@ Direction parse_direction(const std::string& s) {
   throw UsageError("unknown direction '" + s + "': expected up or down (none for flat)");
 }
 
+const std::array<Kind, kKindCount>& all_kinds() {
+  static const std::array<Kind, kKindCount> kinds{{{Type::Flat, Direction::None},
+                                                   {Type::Stairs, Direction::Up},
+                                                   {Type::Stairs, Direction::Down},
+                                                   {Type::Slope, Direction::Up},
+                                                   {Type::Slope, Direction::Down},
+                                                   {Type::Rough, Direction::Up},
+                                                   {Type::Rough, Direction::Down}}};
+  return kinds;
+}
+
+std::string kind_name(Kind k) {
+  if (k.type == Type::Flat || k.direction == Direction::None) return type_name(k.type);
+  return std::string(type_name(k.type)) + "-" + direction_name(k.direction);
+}
+
+Kind parse_kind(const std::string& s) {
+  for (const Kind& k : all_kinds())
+    if (kind_name(k) == s) return k;
+  std::string names;
+  for (const Kind& k : all_kinds()) names += (names.empty() ? "" : ", ") + kind_name(k);
+  throw UsageError("unknown terrain kind '" + s + "': expected one of " + names);
+}
+
 // ---------------------------------------------------------------- geometry queries
 
 double Heightfield::height_at(double x, double y) const {

@@ -25,6 +25,20 @@ const char* direction_name(Direction d);  // "none", "up", "down"
 Type parse_type(const std::string& s);    // throws UsageError naming the accepted values
 Direction parse_direction(const std::string& s);
 
+// A terrain kind: a type and, for all but flat, a direction. Seven of them, named "flat", "stairs-up",
+// "stairs-down", "slope-up", "slope-down", "rough-up", "rough-down"; every program names kinds this way.
+struct Kind {
+  Type type = Type::Flat;
+  Direction direction = Direction::None;
+  bool operator==(const Kind&) const = default;
+};
+inline constexpr int kKindCount = 7;
+// All seven kinds, in the order above.
+const std::array<Kind, kKindCount>& all_kinds();
+std::string kind_name(Kind k);
+// Parses a kind's name; throws UsageError listing the seven names.
+Kind parse_kind(const std::string& s);
+
 // An axis-aligned solid box (stair treads, flat strips). Its top face is walkable ground.
 struct Box {
   std::array<double, 3> center{};

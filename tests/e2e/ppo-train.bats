@@ -82,6 +82,39 @@ log_values() {
   [ "$status" -eq 2 ]
 }
 
+@test "several grids: robots spread over the kinds, one curriculum each, and the run resumes exactly" {
+  terrain-gen --type stairs --direction down --rows 2 --cols 1 --tile-size 3 -o "$T/sd.mp"
+  ppo-train -t "$T/flat.mp" -t "$T/sd.mp" -o "$T/m.policy" -l "$T/m.jsonl" --json -n 3 "${SMALL[@]}"
+  [ "$(head -n 1 "$T/m.jsonl" | jq -c .terrains)" = '["flat","stairs-down"]' ]
+  [ "$(tail -n 1 "$T/m.jsonl" | jq -c '.mean_level_by_terrain | keys')" = '["flat","stairs-down"]' ]
+  # flat.mp has one row: its robots stay on level 1; stairs-down's four robots started on levels 1 and 2
+  [ "$(tail -n 1 "$T/m.jsonl" | jq .mean_level_by_terrain.flat)" = 1 ]
+  ppo-train -t "$T/flat.mp" -t "$T/sd.mp" -o "$T/p.policy" -l "$T/p.jsonl" --json -n 1 --checkpoint "$T/ck" "${SMALL[@]}"
+  ppo-train -t "$T/flat.mp" -t "$T/sd.mp" -o "$T/p.policy" -l "$T/p.jsonl" --json -n 3 --resume "$T/ck" "${SMALL[@]}"
+  diff <(log_values "$T/m.jsonl") <(log_values "$T/p.jsonl")
+  # a checkpoint of two grids does not resume on one
+  run --separate-stderr ppo-train -t "$T/flat.mp" -o "$T/q.policy" -n 4 --resume "$T/ck" "${SMALL[@]}"
+  [ "$status" -eq 1 ]; [[ "$stderr" == *"grids"* ]]
+  run --separate-stderr ppo-train -t "$T/flat.mp" -t "$T/flat.mp" -o "$T/q.policy" -n 1 "${SMALL[@]}"
+  [ "$status" -eq 2 ]; [[ "$stderr" == *"second grid of kind flat"* ]]
+}
+
+@test "--init-policy: the actor starts from the file and stays it through the critic warm-up" {
+  ppo-train -t "$T/flat.mp" -o "$T/base.policy" -n 2 "${SMALL[@]}"
+  ppo-train -t "$T/flat.mp" -o "$T/warm.policy" -n 2 --init-policy "$T/base.policy" --critic-warmup 2 "${SMALL[@]}"
+  ppo-train -t "$T/flat.mp" -o "$T/moved.policy" -n 2 --init-policy "$T/base.policy" "${SMALL[@]}"
+  ep() { rollout --policy "$1" --terrain "$T/flat.mp" --episodes-per-tile 2 --seed 5 --episode-length 4 --json |
+         jq -c 'select(.kind == "episode") | del(.controller)'; }
+  # Same actor: the same episodes; once the actor learns, they differ.
+  diff <(ep "$T/base.policy") <(ep "$T/warm.policy")
+  ! diff -q <(ep "$T/base.policy") <(ep "$T/moved.policy") >/dev/null
+  run --separate-stderr ppo-train -t "$T/flat.mp" -o "$T/x.policy" -n 1 --init-policy "$T/base.policy" \
+    --num-envs 8 --wheel-action-scale 5 --hidden 16
+  [ "$status" -eq 2 ]; [[ "$stderr" == *"base.policy"*"--hidden"* ]]
+  run --separate-stderr ppo-train -t "$T/flat.mp" -o "$T/x.policy" -n 1 --critic-warmup 2 "${SMALL[@]}"
+  [ "$status" -eq 2 ]
+}
+
 @test "smoke: a short run on flat ground learns to reach the goal (success and reward rise past thresholds)" {
   # The shipped expert settings on a small problem: 128 robots, 80 iterations, 3 m tiles (goal about 2.4 m
   # away, up to 1.2 m off the spawn's centre line), 8 s episodes, a 0.3 m goal. Deterministic for the seed and

@@ -187,3 +187,35 @@ TEST(TaskCurriculum, DemotesWhenLessThanHalfTheWayCovered) {
   EXPECT_EQ(venv.level_of(2), 2);
   EXPECT_EQ(venv.level_of(0), 1);  // already at the bottom: stays
 }
+
+TEST(TaskCurriculum, SeveralGridsKeepOneCurriculumEach) {
+  // Grid A: every episode succeeds at once (promotion); grid B: every episode times out far from the goal
+  // (demotion). Robot i trains on grid i % 2, and each moves over its own grid's rows only.
+  TaskConfig c = quiet_task();
+  c.initial_levels = 2;
+  c.episode_length_s = 0.1;
+  auto a = grid_of(4, 0.0);
+  for (auto& p : a->pieces) {
+    p.spawn.min[1] = p.spawn.max[1] = 5;
+    p.spawn.margin = 0;
+  }
+  auto b = grid_of(2, 9.0);
+  VecEnv venv(wheely(), sim::SimConfig{}, c, std::vector<std::shared_ptr<const terrain::TerrainSet>>{a, b}, 4, 7);
+  ASSERT_EQ(venv.grid_count(), 2);
+  EXPECT_EQ(venv.grid_of(0), 0);
+  EXPECT_EQ(venv.grid_of(3), 1);
+  venv.reset_all();
+  // Robots 0, 2 on grid A start on levels 1, 2; robots 1, 3 on grid B on levels 1, 2.
+  EXPECT_EQ(venv.level_of(0), 1);
+  EXPECT_EQ(venv.level_of(2), 2);
+  EXPECT_EQ(venv.level_of(3), 2);
+  float zero[4 * kActionSize] = {};
+  venv.step(zero);  // A succeeds at once
+  EXPECT_EQ(venv.level_of(0), 2);
+  EXPECT_EQ(venv.level_of(2), 3);
+  EXPECT_DOUBLE_EQ(venv.mean_level_of_grid(0), 2.5);
+  for (int i = 0; i < 5; ++i) venv.step(zero);  // B times out: demoted to its first row and kept there
+  EXPECT_EQ(venv.level_of(1), 1);
+  EXPECT_EQ(venv.level_of(3), 1);
+  EXPECT_LE(venv.level_of(0), 4);  // A's robots stay inside A's four rows
+}

@@ -267,3 +267,15 @@ TEST(TerrainLevels, MalformedTablesNameTheLine) {
     EXPECT_NE(std::string(e.what()).find("lv.csv has levels 1..2"), std::string::npos) << e.what();
   }
 }
+
+TEST(TerrainKind, SevenNamesParseBackToTheirKinds) {
+  std::vector<std::string> names;
+  for (const Kind& k : all_kinds()) {
+    names.push_back(kind_name(k));
+    EXPECT_EQ(parse_kind(kind_name(k)), k);
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"flat", "stairs-up", "stairs-down", "slope-up", "slope-down", "rough-up",
+                                             "rough-down"}));
+  EXPECT_THROW(parse_kind("stairs"), wh::UsageError);
+  EXPECT_THROW(parse_kind("flat-up"), wh::UsageError);
+}
