@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# The cross matrix: every policy on every terrain kind, on evaluation grids whose seeds no shipped training run
+# used, through rollout | metrics. Prints a Markdown table of success (%) with 95 % intervals, one row per policy,
+# one column per kind, the best cell of each column in bold (and any whose interval holds that best figure).
+# Not a test: minutes to an hour.
+# Usage: bench/experts/matrix.sh BUILD_DIR OUT_DIR [POLICY...]
+#   default policies: share/policies/*.policy
+#   EPISODES=N per tile (default 5: 10 levels x 2 tiles x 5 = 100 a cell); SEED (default 4242: grids seed
+#   SEED + k, spawns seed SEED); KINDS (default the seven); LEVELS (terrain-gen --levels table); DR=1 adds
+#   --domain-randomization.
+# Writes OUT_DIR/POLICY.KIND.rollout, OUT_DIR/success.csv (one row per policy and kind) and OUT_DIR/matrix.md.
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
+BIN="$(cd "${1:?build dir}" && pwd)/bin"; OUT="${2:?output dir}"; shift 2
+policies=("$@")
+[ ${#policies[@]} -gt 0 ] || policies=("$ROOT"/share/policies/*.policy)
+EPISODES="${EPISODES:-5}"; SEED="${SEED:-4242}"
+KINDS="${KINDS:-flat,stairs-up,stairs-down,slope-up,slope-down,rough-up,rough-down}"
+IFS=, read -r -a kinds <<< "$KINDS"
+mkdir -p "$OUT"
+echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(nproc) cores" >&2
+levels=(); [ -n "${LEVELS:-}" ] && levels=(--levels "$LEVELS")
+dr=(); [ "${DR:-0}" = 1 ] && dr=(--domain-randomization)
+
+k=0
+for kind in "${kinds[@]}"; do
+  case "$kind" in
+    flat) flags=(--type flat) ;;
+    *-up|*-down) flags=(--type "${kind%-*}" --direction "${kind##*-}") ;;
+    *) echo "matrix.sh: unknown kind '$kind'" >&2; exit 2 ;;
+  esac
+  "$BIN/terrain-gen" "${flags[@]}" "${levels[@]}" --rows 10 --cols 2 --seed $((SEED + k)) -o "$OUT/eval-$kind.mp"
+  k=$((k + 1))
+done
+
+echo "policy,kind,episodes,successes,success_rate,ci95_low,ci95_high,falls,mean_speed" > "$OUT/success.csv"
+for policy in "${policies[@]}"; do
+  name="$(basename "$policy" .policy)"
+  for kind in "${kinds[@]}"; do
+    r="$OUT/$name.$kind.rollout"
+    "$BIN/rollout" --policy "$policy" --terrain "$OUT/eval-$kind.mp" --episodes-per-tile "$EPISODES" --seed "$SEED" \
+      --summary-only "${dr[@]}" -o "$r"
+    row=$("$BIN/metrics" success "$r" --by controller -f csv | tail -n 1 | cut -d, -f2-)
+    speed=$("$BIN/metrics" episodes "$r" --by controller -f csv | python3 -c '
+import csv, sys
+rows = list(csv.DictReader(sys.stdin))
+print(rows[-1].get("mean_speed", "") if rows else "")')
+    echo "$name,$kind,$row,$speed" >> "$OUT/success.csv"
+    echo "$name on $kind: $row" >&2
+  done
+done
+
+python3 - "$OUT/success.csv" "$KINDS" > "$OUT/matrix.md" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+kinds = sys.argv[2].split(",")
+policies = list(dict.fromkeys(r["policy"] for r in rows))
+cell = {(r["policy"], r["kind"]): r for r in rows}
+best = {k: max(float(cell[p, k]["success_rate"]) for p in policies if (p, k) in cell) for k in kinds}
+print("| policy \\ terrain | " + " | ".join(kinds) + " |")
+print("|---|" + "---|" * len(kinds))
+for p in policies:
+    out = []
+    for k in kinds:
+        r = cell.get((p, k))
+        if r is None:
+            out.append("")
+            continue
+        s, lo, hi = (100 * float(r[f]) for f in ("success_rate", "ci95_low", "ci95_high"))
+        text = f"{s:.0f} ({lo:.0f}-{hi:.0f})"
+        # Bold: the column's best, or tied with it within this cell's interval.
+        out.append(f"**{text}**" if hi >= 100 * best[k] - 1e-9 else text)
+    print(f"| {p} | " + " | ".join(out) + " |")
+n = {r["episodes"] for r in rows}
+print(f"\nSuccess in % (95 % interval), {', '.join(sorted(n))} episodes a cell; bold: best in its column or tied with it.")
+PY
+cat "$OUT/matrix.md"
