@@ -10,11 +10,15 @@
 #include <sstream>
 
 #include "control/policy.hpp"
+#include "core/comm.hpp"
 #include "io/cli.hpp"
 #include "io/error.hpp"
 #include "rl/trainer.hpp"
 #include "robot/model.hpp"
 #include "task/settings.hpp"
+#ifdef WHEELY_MPI
+#include "mpi/mpi_comm.hpp"
+#endif
 
 namespace {
 
@@ -108,7 +112,9 @@ int main(int argc, char** argv) {
   wh::task::add_sim_options(app, sim);
   wh::task::add_task_options(app, task);
 
-  return wh::io::run_main(app, name, argc, argv, [&]() {
+  std::unique_ptr<wh::Comm> comm;
+  auto body = [&]() -> int {
+    const bool lead = comm->rank() == 0;  // writes the policy, the log and the checkpoints
     if (iterations < 1) throw wh::UsageError("--iterations must be >= 1");
     if (checkpoint_every < 1) throw wh::UsageError("--checkpoint-every must be >= 1");
     if (threads < 0) throw wh::UsageError("--threads must be >= 0");
@@ -135,7 +141,7 @@ int main(int argc, char** argv) {
     }
     const std::string label = labels.size() == 1 ? labels[0] : "mixed";
     if (topt.critic_warmup > 0 && init_policy.empty()) throw wh::UsageError("--critic-warmup needs --init-policy");
-    wh::rl::Trainer trainer(topt, ppo, net, sim, task, model, urdf, terrains, labels);
+    wh::rl::Trainer trainer(topt, ppo, net, sim, task, model, urdf, terrains, labels, comm.get());
     if (!init_policy.empty() && resume.empty()) {
       auto p = wh::control::read_policy(init_policy);
       if (p->setup.sim.wheel_action_scale != sim.wheel_action_scale || p->setup.sim.leg_action_scale != sim.leg_action_scale)
@@ -158,7 +164,7 @@ int main(int argc, char** argv) {
       wh::io::Reader r(resume, wh::rl::kCheckpointFormat, 1);
       trainer.load_checkpoint(r.header());
       if (r.header().has("log_bytes")) log_offset = r.header().integer("log_bytes");
-      std::fprintf(stderr, "%s: resumed %s at iteration %d\n", name.c_str(), resume.c_str(), trainer.iteration());
+      if (lead) std::fprintf(stderr, "%s: resumed %s at iteration %d\n", name.c_str(), resume.c_str(), trainer.iteration());
     }
     wh::io::StreamHeader header;
     header.format = wh::rl::kTrainLogFormat;
@@ -170,7 +176,7 @@ int main(int argc, char** argv) {
     for (int k = 0; k < wh::task::kTermCount; ++k) terms.push_back(wh::task::term_name(k));
     header.extra.put("reward_terms", terms);
     std::unique_ptr<wh::io::Writer> log;
-    if (!log_path.empty()) {
+    if (!log_path.empty() && lead) {
       wh::io::WriterOptions lo;
       lo.json = json;
       lo.direct = log_path != "-";
@@ -188,42 +194,69 @@ int main(int argc, char** argv) {
     };
     auto save_checkpoint = [&]() {
       if (checkpoint.empty()) return;
-      wh::io::Map body = trainer.checkpoint_map();
-      body.put("log_bytes", log ? log->bytes_written() : 0LL);
-      wh::io::write_object_file(checkpoint, policy_header(wh::rl::kCheckpointFormat), body);
+      wh::io::Map state = trainer.checkpoint_map();  // every rank takes part
+      if (!lead) return;
+      state.put("log_bytes", log ? log->bytes_written() : 0LL);
+      wh::io::write_object_file(checkpoint, policy_header(wh::rl::kCheckpointFormat), state);
     };
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
     bool tty = ::isatty(STDERR_FILENO);
     int threads_used = omp_get_max_threads();
-    std::fprintf(stderr, "%s: %d robots on %s, %d threads, %d samples per iteration\n", name.c_str(), topt.num_envs,
-                 label.c_str(), threads_used, topt.num_envs * ppo.steps_per_env);
+    if (lead && comm->size() > 1)
+      std::fprintf(stderr, "%s: %d processes, %d robots each\n", name.c_str(), comm->size(), topt.num_envs / comm->size());
+    if (lead)
+      std::fprintf(stderr, "%s: %d robots on %s, %d threads, %d samples per iteration\n", name.c_str(), topt.num_envs,
+                   label.c_str(), threads_used, topt.num_envs * ppo.steps_per_env);
     double elapsed = 0;
     int start_iteration = trainer.iteration();
-    while (trainer.iteration() < iterations && g_signal.load() == 0) {
+    // Every rank stops at the same iteration: a signal to any of them stops all.
+    bool stop = false;
+    while (trainer.iteration() < iterations && !(stop = comm->any(g_signal.load() != 0))) {
       wh::io::Map rec = trainer.run_iteration();
       if (log) log->write(rec);
       const auto& t = trainer.last_times();
       elapsed += t.total;
       int done = trainer.iteration() - start_iteration;
       double left = elapsed / done * (iterations - trainer.iteration());
-      std::fprintf(stderr, "%sit %5d/%d  reward %8.3f  success %5.1f%%  level %5.2f  %7.0f samples/s  %5.0fs left%s",
+      const double level = trainer.mean_level();
+      if (lead)
+        std::fprintf(stderr, "%sit %5d/%d  reward %8.3f  success %5.1f%%  level %5.2f  %7.0f samples/s  %5.0fs left%s",
                    tty ? "\r" : "", trainer.iteration(), iterations, trainer.window_mean_reward(), 100.0 * trainer.window_success_rate(),
-                   trainer.mean_level(), static_cast<double>(topt.num_envs * ppo.steps_per_env) / t.total, left,
+                   level, static_cast<double>(topt.num_envs * ppo.steps_per_env) / t.total, left,
                    tty ? "" : "\n");
       if (trainer.iteration() % checkpoint_every == 0) save_checkpoint();
     }
-    if (tty) std::fprintf(stderr, "\n");
-    if (g_signal.load() != 0) {
+    if (tty && lead) std::fprintf(stderr, "\n");
+    const int sig = stop ? (g_signal.load() != 0 ? g_signal.load() : SIGTERM) : 0;
+    if (stop) {
       save_checkpoint();
-      std::fprintf(stderr, "%s: stopped by signal %d at iteration %d%s\n", name.c_str(), g_signal.load(),
-                   trainer.iteration(), checkpoint.empty() ? "" : ", checkpoint written");
+      if (lead)
+        std::fprintf(stderr, "%s: stopped by signal %d at iteration %d%s\n", name.c_str(), sig, trainer.iteration(),
+                     checkpoint.empty() ? "" : ", checkpoint written");
     } else if (trainer.iteration() % checkpoint_every != 0) {
       save_checkpoint();
     }
-    wh::io::write_object_file(output, policy_header(wh::rl::kPolicyFormat), trainer.policy_map());
+    wh::io::Map policy = trainer.policy_map();  // every rank takes part
+    if (lead) wh::io::write_object_file(output, policy_header(wh::rl::kPolicyFormat), policy);
     if (log) log->commit();
-    return g_signal.load() != 0 ? 128 + g_signal.load() : 0;
+    return stop ? 128 + sig : 0;
+  };
+
+  return wh::io::run_main(app, name, argc, argv, [&]() {
+#ifdef WHEELY_MPI
+    if (wh::mpi::launched_by_mpi()) comm = wh::mpi::world(nullptr, nullptr);
+#endif
+    if (!comm) comm = std::make_unique<wh::Comm>();
+    if (comm->size() == 1) return body();
+    try {
+      return body();
+    } catch (const std::exception& e) {
+      // One rank's error would leave the others waiting in a collective: say it, then end them all.
+      std::fprintf(stderr, "%s: process %d: %s\n", name.c_str(), comm->rank(), e.what());
+      comm->abort(dynamic_cast<const wh::UsageError*>(&e) ? 2 : 1);
+      throw;
+    }
   });
 }

@@ -48,6 +48,34 @@ void RunningNormalizer::update(const ConstMatrixRef& batch) {
   refresh();
 }
 
+void RunningNormalizer::clear() {
+  count_ = 0;
+  mean_.setZero();
+  m2_.setZero();
+  refresh();
+}
+
+void RunningNormalizer::pack(double* out) const {
+  out[0] = count_;
+  for (Eigen::Index i = 0; i < mean_.size(); ++i) {
+    out[1 + i] = mean_[i];
+    out[1 + mean_.size() + i] = m2_[i];
+  }
+}
+
+void RunningNormalizer::merge_packed(const double* in) {
+  const double other_count = in[0];
+  if (other_count <= 0) return;
+  const double total = count_ + other_count;
+  for (Eigen::Index i = 0; i < mean_.size(); ++i) {
+    const double delta = in[1 + i] - mean_[i];
+    mean_[i] += delta * other_count / total;
+    m2_[i] += in[1 + mean_.size() + i] + delta * delta * count_ * other_count / total;
+  }
+  count_ = total;
+  refresh();
+}
+
 void RunningNormalizer::merge(const RunningNormalizer& other) {
   if (other.dim() != dim()) throw Error("normalizer merge: dimensions differ");
   if (other.count_ <= 0) return;

@@ -29,6 +29,12 @@ class RunningNormalizer {
   void update(const ConstMatrixRef& batch);
   // Folds in statistics gathered elsewhere (another thread's or process's), as if their samples came next.
   void merge(const RunningNormalizer& other);
+  // Forgets every sample (count 0), keeping the dimension.
+  void clear();
+  // The statistics as 1 + 2 dim doubles (count, mean, m2), to send to another process; merge_packed folds them in.
+  size_t packed_size() const { return 1 + 2 * static_cast<size_t>(dim()); }
+  void pack(double* out) const;
+  void merge_packed(const double* in);
   // out = clip((x - mean) / (std + eps)); out may be x itself. Allocation-free.
   void normalize(const ConstMatrixRef& x, Eigen::Ref<Matrix> out) const;
 

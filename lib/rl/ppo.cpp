@@ -191,7 +191,13 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor) {
   for (int e = 0; e < config_.epochs; ++e) {
     for (int b = 0; b < config_.minibatches; ++b) {
       storage.gather(perm_.data() + static_cast<size_t>(b) * static_cast<size_t>(minibatch_size_), minibatch_size_, mb_);
-      const LossStats st = compute_gradient(mb_);
+      LossStats st = compute_gradient(mb_);
+      if (comm_ && comm_->size() > 1) {
+        comm_->mean_in_rank_order(ac_.grads(), n, grad_scratch_);
+        double figures[5] = {st.surrogate, st.value, st.entropy, st.kl, st.clip_fraction};
+        comm_->mean_in_rank_order(figures, 5, stat_scratch_);
+        st = {figures[0], figures[1], figures[2], figures[3], figures[4]};
+      }
       if (!std::isfinite(st.surrogate) || !std::isfinite(st.value) || !std::isfinite(st.kl))
         throw Error("ppo update: non-finite loss at epoch " + std::to_string(e) + ", minibatch " + std::to_string(b) +
                     " (learning rate " + std::to_string(lr_) + ")");

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/comm.hpp"
 #include "core/rng.hpp"
 #include "io/record.hpp"
 #include "nn/adam.hpp"
@@ -81,6 +82,9 @@ class Ppo {
   double learning_rate() const { return lr_; }
   void set_learning_rate(double lr) { lr_ = lr; }
   nn::Adam& optimizer() { return adam_; }
+  // Data-parallel training: each minibatch's gradient and loss figures are averaged over the ranks before the
+  // step, so every rank takes the same step. Null (the default): this process alone.
+  void set_comm(Comm* comm) { comm_ = comm; }
 
   // The whole update from a storage whose returns are computed. The shuffle draws from rng. With train_actor
   // false only the critic learns (the actor's and std's gradients are zeroed, the learning rate is not adapted):
@@ -106,6 +110,9 @@ class Ppo {
   nn::Matrix dmean_;
   nn::RowVector dvalue_;
   Eigen::VectorXd dstd_;
+  Comm* comm_ = nullptr;
+  std::vector<float> grad_scratch_;
+  std::vector<double> stat_scratch_;
   std::vector<LossStats> block_stats_;  // compute_gradient's per-block sums
   Eigen::MatrixXd block_dstd_;
   nn::Vector log_std_, inv_var_;

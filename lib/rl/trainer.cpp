@@ -1,6 +1,7 @@
 #include "rl/trainer.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <cstring>
 #include <utility>
@@ -26,34 +27,113 @@ double now() {
 Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorCriticSpec& net,
                  const sim::SimConfig& sim, const task::TaskConfig& task, std::shared_ptr<const robot::Model> model,
                  std::string urdf_xml, std::vector<std::shared_ptr<const terrain::TerrainSet>> terrains,
-                 std::vector<std::string> terrain_labels)
+                 std::vector<std::string> terrain_labels, Comm* comm)
     : opt_(options), ppo_cfg_(ppo), sim_cfg_(sim), task_cfg_(task), model_(std::move(model)),
       urdf_xml_(std::move(urdf_xml)), terrain_labels_(std::move(terrain_labels)), rng_(options.seed) {
+  if (comm == nullptr) {
+    own_comm_ = std::make_unique<Comm>();
+    comm = own_comm_.get();
+  }
+  comm_ = comm;
+  if (opt_.num_envs % comm_->size() != 0)
+    throw UsageError("num-envs (" + std::to_string(opt_.num_envs) + ") must divide evenly over the " +
+                     std::to_string(comm_->size()) + " processes");
+  local_envs_ = opt_.num_envs / comm_->size();
   if (terrain_labels_.size() != terrains.size()) throw Error("trainer: one label per terrain grid expected");
   terrain_label_ = terrain_labels_.size() == 1 ? terrain_labels_[0] : "mixed";
   if (opt_.critic_warmup < 0) throw UsageError("critic-warmup must be >= 0");
   ppo_cfg_.validate("ppo");
   sim_cfg_.validate();
   task_cfg_.validate();
-  if (opt_.num_envs < ppo_cfg_.minibatches)
-    throw UsageError("num-envs (" + std::to_string(opt_.num_envs) + ") must be at least the number of minibatches");
+  if (local_envs_ < ppo_cfg_.minibatches)
+    throw UsageError("num-envs (" + std::to_string(local_envs_) + " a process) must be at least the number of minibatches");
+  // Rank 0 draws exactly what one process would; other ranks simulate and sample from streams of their own. The
+  // networks start from the same draw on every rank.
   Rng env_seed = rng_.split(1);
-  venv_ = std::make_unique<task::VecEnv>(model_, sim_cfg_, task_cfg_, std::move(terrains), opt_.num_envs,
-                                         env_seed.next_u64());
+  uint64_t env_stream = env_seed.next_u64();
+  if (comm_->rank() > 0) env_stream = Rng(env_stream).split(static_cast<uint64_t>(comm_->rank())).next_u64();
+  venv_ = std::make_unique<task::VecEnv>(model_, sim_cfg_, task_cfg_, std::move(terrains), local_envs_, env_stream);
   ActorCriticSpec spec = net;
   spec.obs_dim = task::kObsSize;
   spec.action_dim = task::kActionSize;
   Rng init = rng_.split(2);
   ac_ = std::make_unique<ActorCritic>(spec, init);
-  ac_->reserve(std::max(opt_.num_envs, opt_.num_envs * ppo_cfg_.steps_per_env / ppo_cfg_.minibatches));
-  int batch = opt_.num_envs * ppo_cfg_.steps_per_env;
+  if (comm_->rank() > 0) rng_ = rng_.split(1000 + static_cast<uint64_t>(comm_->rank()));
+  ac_->reserve(std::max(local_envs_, local_envs_ * ppo_cfg_.steps_per_env / ppo_cfg_.minibatches));
+  int batch = local_envs_ * ppo_cfg_.steps_per_env;
   ppo_ = std::make_unique<Ppo>(ppo_cfg_, *ac_, batch);
-  storage_ = RolloutStorage(ppo_cfg_.steps_per_env, opt_.num_envs, task::kObsSize, 0, task::kActionSize);
+  ppo_->set_comm(comm_);
+  storage_ = RolloutStorage(ppo_cfg_.steps_per_env, local_envs_, task::kObsSize, 0, task::kActionSize);
   normalizer_ = nn::RunningNormalizer(task::kObsSize, opt_.normalizer);
-  obs_norm_.resize(task::kObsSize, opt_.num_envs);
-  last_values_.resize(opt_.num_envs);
+  batch_moments_ = nn::RunningNormalizer(task::kObsSize, opt_.normalizer);
+  obs_norm_.resize(task::kObsSize, local_envs_);
+  last_values_.resize(local_envs_);
   venv_->reset_all();
-  if (opt_.normalize_obs) normalizer_.update(nn::ConstMatrixMap(venv_->observations(), task::kObsSize, opt_.num_envs));
+  if (opt_.normalize_obs) update_normalizer();
+}
+
+void Trainer::update_normalizer() {
+  nn::ConstMatrixMap obs(venv_->observations(), task::kObsSize, local_envs_);
+  if (comm_->size() == 1) {
+    normalizer_.update(obs);
+    return;
+  }
+  // Every rank's batch moments, merged in rank order: the same statistics on every rank.
+  batch_moments_.clear();
+  batch_moments_.update(obs);
+  const size_t width = batch_moments_.packed_size();
+  packed_.resize(width);
+  batch_moments_.pack(packed_.data());
+  gathered_.resize(width * static_cast<size_t>(comm_->size()));
+  comm_->all_gather(packed_.data(), width, gathered_.data());
+  for (int r = 0; r < comm_->size(); ++r) normalizer_.merge_packed(gathered_.data() + width * static_cast<size_t>(r));
+}
+
+double Trainer::mean_level() const {
+  if (comm_->size() == 1) return venv_->mean_level();
+  double sum[2] = {venv_->mean_level() * venv_->size(), static_cast<double>(venv_->size())};
+  std::vector<double> scratch;
+  comm_->sum_in_rank_order(sum, 2, scratch);
+  return sum[0] / sum[1];
+}
+
+double Trainer::mean_level_of_grid(int grid) const {
+  if (comm_->size() == 1) return venv_->mean_level_of_grid(grid);
+  int mine = 0;
+  for (int i = grid; i < venv_->size(); i += venv_->grid_count()) ++mine;
+  double sum[2] = {venv_->mean_level_of_grid(grid) * mine, static_cast<double>(mine)};
+  std::vector<double> scratch;
+  comm_->sum_in_rank_order(sum, 2, scratch);
+  return sum[1] > 0 ? sum[0] / sum[1] : 0.0;
+}
+
+uint64_t Trainer::parameter_hash() const {
+  // FNV-1a over the parameters' bytes: equal on every rank exactly when the parameters are.
+  uint64_t h = 1469598103934665603ull;
+  const auto* b = reinterpret_cast<const unsigned char*>(ac_->params());
+  for (size_t i = 0; i < ac_->param_count() * sizeof(float); ++i) h = (h ^ b[i]) * 1099511628211ull;
+  return h;
+}
+
+void Trainer::gather_episodes() {
+  if (comm_->size() > 1) {
+    // Every rank's finished episodes, in rank order, so the window (and the log) covers all robots.
+    std::string mine(reinterpret_cast<const char*>(new_episodes_.data()), new_episodes_.size() * sizeof(EpisodeRecord));
+    std::vector<std::string> all = comm_->all_gather_bytes(mine);
+    new_episodes_.clear();
+    for (const std::string& part : all) {
+      const size_t count = part.size() / sizeof(EpisodeRecord);
+      for (size_t k = 0; k < count; ++k) {
+        EpisodeRecord e;
+        std::memcpy(&e, part.data() + k * sizeof(EpisodeRecord), sizeof(EpisodeRecord));
+        new_episodes_.push_back(e);
+      }
+    }
+  }
+  for (const EpisodeRecord& e : new_episodes_) {
+    window_.push_back(e);
+    if (static_cast<int>(window_.size()) > opt_.log_window) window_.pop_front();
+  }
 }
 
 void Trainer::warm_start(const nn::Mlp& actor, const std::vector<float>& action_std,
@@ -74,7 +154,7 @@ void Trainer::warm_start(const nn::Mlp& actor, const std::vector<float>& action_
 }
 
 void Trainer::normalize_into(const float* raw, nn::MatrixMap out) {
-  nn::ConstMatrixMap in(raw, task::kObsSize, opt_.num_envs);
+  nn::ConstMatrixMap in(raw, task::kObsSize, local_envs_);
   if (opt_.normalize_obs) normalizer_.normalize(in, out);
   else out = in;
 }
@@ -94,14 +174,14 @@ double Trainer::window_mean_reward() const {
 }
 
 io::Map Trainer::run_iteration() {
-  const int n = opt_.num_envs;
+  const int n = local_envs_;
   const double t_start = now();
   double t_phys = 0, t_inf = 0;
   // Inference batches are small: Eigen's own threads would only wake and wait (and stall under load), so the
   // rollout's products run on one thread; the update's large minibatches use them all.
   const int update_threads = nn::threads();
   nn::set_threads(1);
-  int finished = 0, successes = 0;
+  new_episodes_.clear();
   std::array<double, task::kTermCount> step_terms{};
   for (int t = 0; t < ppo_cfg_.steps_per_env; ++t) {
     double t0 = now();
@@ -118,16 +198,11 @@ io::Map Trainer::run_iteration() {
       storage_.time_outs(t)[i] = venv_->timeouts()[i];
     }
     for (int k = 0; k < task::kTermCount; ++k) step_terms[k] += venv_->term_sums()[k];
-    for (const task::Finished& f : venv_->finished()) {
-      ++finished;
-      successes += f.stats.success;
-      window_.push_back({venv_->grid_of(f.env), f.stats.success, f.stats.reward, static_cast<double>(f.stats.steps),
-                         static_cast<double>(f.stats.level), f.stats.terms});
-      if (static_cast<int>(window_.size()) > opt_.log_window) window_.pop_front();
-    }
+    for (const task::Finished& f : venv_->finished())
+      new_episodes_.push_back({venv_->grid_of(f.env), f.stats.success, f.stats.reward, static_cast<double>(f.stats.steps),
+                               static_cast<double>(f.stats.level), f.stats.terms});
     // During a critic warm-up the policy stays exactly the loaded one: its normaliser included.
-    if (opt_.normalize_obs && iteration_ >= opt_.critic_warmup)
-      normalizer_.update(nn::ConstMatrixMap(venv_->observations(), task::kObsSize, n));
+    if (opt_.normalize_obs && iteration_ >= opt_.critic_warmup) update_normalizer();
     t_inf += t1 - t0;
     t_phys += t2 - t1;
   }
@@ -145,9 +220,14 @@ io::Map Trainer::run_iteration() {
   PpoStats stats = ppo_->update(storage_, rng_, iteration_ >= opt_.critic_warmup);
   double t5 = now();
   ++iteration_;
-  long long batch = static_cast<long long>(n) * ppo_cfg_.steps_per_env;
+  gather_episodes();
+  int finished = static_cast<int>(new_episodes_.size()), successes = 0;
+  for (const EpisodeRecord& e : new_episodes_) successes += e.success;
+  long long batch = static_cast<long long>(n) * ppo_cfg_.steps_per_env * comm_->size();
   samples_ += batch;
   times_ = {t_phys, t_inf, t5 - t4, t5 - t_start};
+  std::vector<double> scratch;
+  comm_->sum_in_rank_order(step_terms.data(), step_terms.size(), scratch);
 
   double w_reward = 0, w_len = 0;
   std::array<double, task::kTermCount> w_terms{};
@@ -171,11 +251,17 @@ io::Map Trainer::run_iteration() {
   rec.put("iteration", iteration_);
   rec.put("samples", samples_);
   rec.put("mean_reward", w_reward / wn);
-  rec.put("mean_step_reward", storage_.all_rewards().mean());
+  if (comm_->size() == 1) {
+    rec.put("mean_step_reward", storage_.all_rewards().mean());
+  } else {
+    double mean_reward = storage_.all_rewards().cast<double>().mean();
+    comm_->mean_in_rank_order(&mean_reward, 1, scratch);
+    rec.put("mean_step_reward", mean_reward);
+  }
   rec.put("success_rate", window_success_rate());
   rec.put("episodes", finished);
   rec.put("iteration_success_rate", finished ? static_cast<double>(successes) / finished : 0.0);
-  rec.put("mean_level", venv_->mean_level());
+  rec.put("mean_level", mean_level());
   if (venv_->grid_count() > 1) {
     // Per kind: its robots' mean level, and success over its episodes in the window.
     io::Map levels, success;
@@ -186,7 +272,7 @@ io::Map Trainer::run_iteration() {
         wins += e.success;
         count += 1;
       }
-      levels.put(terrain_labels_[static_cast<size_t>(g)], venv_->mean_level_of_grid(g));
+      levels.put(terrain_labels_[static_cast<size_t>(g)], mean_level_of_grid(g));
       success.put(terrain_labels_[static_cast<size_t>(g)], count > 0 ? wins / count : 0.0);
     }
     rec.put("mean_level_by_terrain", levels);
@@ -208,6 +294,24 @@ io::Map Trainer::run_iteration() {
   rec.put("time_inference", times_.inference);
   rec.put("time_learning", times_.learning);
   rec.put("time_total", times_.total);
+  if (comm_->size() > 1) {
+    // Data-parallel: every rank's parameter hash (they must agree) and the time spent in collectives.
+    std::vector<uint64_t> hashes(static_cast<size_t>(comm_->size()));
+    const uint64_t mine = parameter_hash();
+    comm_->all_gather(&mine, 1, hashes.data());
+    std::vector<std::string> hex;
+    for (uint64_t h : hashes) {
+      char buf[17];
+      std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+      hex.emplace_back(buf);
+      if (h != hashes[0]) throw Error("data-parallel training: the processes' parameters differ after iteration " +
+                                      std::to_string(iteration_));
+    }
+    rec.put("processes", comm_->size());
+    rec.put("param_hashes", hex);
+    rec.put("time_communication", comm_->seconds() - comm_seconds_);
+    comm_seconds_ = comm_->seconds();
+  }
   return rec;
 }
 
@@ -235,7 +339,7 @@ io::Map Trainer::policy_map() const {
   training.put("samples", samples_);
   training.put("seed", opt_.seed);
   training.put("success_rate", window_success_rate());
-  training.put("mean_level", venv_->mean_level());
+  training.put("mean_level", mean_level());
   m.put("training", training);
   return m;
 }
@@ -258,16 +362,21 @@ io::Map Trainer::checkpoint_map() const {
     window.push_back(w);
   }
   m.put("window", window);
+  if (comm_->size() > 1) {
+    // Every other rank's own robots and generator, as msgpack maps in byte strings, rank after rank.
+    io::Map local;
+    local.put("rng", std::vector<uint64_t>(st.begin(), st.end()));
+    local.put("envs", venv_->save_state());
+    std::vector<std::string> all = comm_->all_gather_bytes(local.bytes());
+    std::vector<std::vector<char>> others;
+    for (size_t r = 1; r < all.size(); ++r) others.emplace_back(all[r].begin(), all[r].end());
+    m.put("processes", comm_->size());
+    m.put("rank_states", others);
+  }
   return m;
 }
 
-void Trainer::load_checkpoint(const io::Fields& f) {
-  iteration_ = static_cast<int>(f.integer("iteration"));
-  samples_ = f.integer("samples_total");
-  ActorCritic loaded = ActorCritic::from_fields(f.map("actor_critic"));
-  ac_->copy_params_from(loaded);
-  ppo_->load_state(f.map("ppo"));
-  normalizer_ = nn::RunningNormalizer::from_fields(f.map("normalizer"));
+void Trainer::load_rank_state(const io::Fields& f) {
   const msgpack::object& rng_obj = f.get("rng");
   if (rng_obj.type != msgpack::type::ARRAY || rng_obj.via.array.size != 4) f.fail("rng", "four unsigned 64-bit integers");
   std::array<uint64_t, 4> s{};
@@ -278,6 +387,30 @@ void Trainer::load_checkpoint(const io::Fields& f) {
   }
   rng_.set_state(s);
   venv_->load_state(f.map("envs"));
+}
+
+void Trainer::load_checkpoint(const io::Fields& f) {
+  iteration_ = static_cast<int>(f.integer("iteration"));
+  samples_ = f.integer("samples_total");
+  ActorCritic loaded = ActorCritic::from_fields(f.map("actor_critic"));
+  ac_->copy_params_from(loaded);
+  ppo_->load_state(f.map("ppo"));
+  normalizer_ = nn::RunningNormalizer::from_fields(f.map("normalizer"));
+  const int64_t processes = f.has("processes") ? f.integer("processes") : 1;
+  if (processes != comm_->size())
+    f.fail("processes", std::to_string(comm_->size()) + " process" + (comm_->size() == 1 ? "" : "es") +
+                            " (the checkpoint was made by " + std::to_string(processes) + "; resume with as many)");
+  if (comm_->rank() == 0) {
+    load_rank_state(f);
+  } else {
+    const msgpack::object& states = f.get("rank_states");
+    if (states.type != msgpack::type::ARRAY || states.via.array.size != static_cast<uint32_t>(comm_->size() - 1))
+      f.fail("rank_states", "one state for each process after the first");
+    const msgpack::object& mine = states.via.array.ptr[comm_->rank() - 1];
+    if (mine.type != msgpack::type::BIN) f.fail("rank_states", "byte strings");
+    msgpack::object_handle h = msgpack::unpack(mine.via.bin.ptr, mine.via.bin.size);
+    load_rank_state(io::Fields(h.get(), f.context() + ": rank_states[" + std::to_string(comm_->rank() - 1) + "]"));
+  }
   window_.clear();
   for (const io::Fields& w : f.maps("window")) {
     EpisodeRecord e{};

@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "core/comm.hpp"
 #include "nn/normalizer.hpp"
 #include "rl/actor_critic.hpp"
 #include "rl/ppo.hpp"
@@ -36,7 +37,8 @@ class Trainer {
   // One grid per terrain kind, each with its kind's name (terrain::kind_name); robot i trains on grid i % K.
   Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorCriticSpec& net, const sim::SimConfig& sim,
           const task::TaskConfig& task, std::shared_ptr<const robot::Model> model, std::string urdf_xml,
-          std::vector<std::shared_ptr<const terrain::TerrainSet>> terrains, std::vector<std::string> terrain_labels);
+          std::vector<std::shared_ptr<const terrain::TerrainSet>> terrains, std::vector<std::string> terrain_labels,
+          Comm* comm = nullptr);
 
   // Starts from a trained actor (its parameters and action std) and its observation normaliser, as a policy file
   // holds them; the critic keeps its fresh initialisation. Throws UsageError when the network's shape differs.
@@ -49,19 +51,32 @@ class Trainer {
   const IterationTimes& last_times() const { return times_; }
   double window_success_rate() const;
   double window_mean_reward() const;
-  double mean_level() const { return venv_->mean_level(); }
+  // Over every process's robots (collective when data-parallel: every rank calls it).
+  double mean_level() const;
+  double mean_level_of_grid(int grid) const;
+  // FNV-1a of the parameters' bytes.
+  uint64_t parameter_hash() const;
 
   // The body of a wheely.policy file: everything needed to run the policy with no other flags.
   io::Map policy_map() const;
   // Everything needed to continue exactly where this run is: networks, optimiser, normaliser, generators,
-  // curriculum and every environment's physical state.
+  // curriculum and every environment's physical state (every process's, gathered: a collective).
   io::Map checkpoint_map() const;
   void load_checkpoint(const io::Fields& f);
 
  private:
   void normalize_into(const float* raw, nn::MatrixMap out);
+  // Folds this step's observations (every rank's) into the normaliser.
+  void update_normalizer();
+  // Moves the iteration's finished episodes (every rank's, in rank order) into the window.
+  void gather_episodes();
+  void load_rank_state(const io::Fields& f);
 
   TrainOptions opt_;
+  std::unique_ptr<Comm> own_comm_;  // one process, when no communicator was given
+  Comm* comm_ = nullptr;
+  int local_envs_ = 0;              // this process's robots
+  double comm_seconds_ = 0;
   PpoConfig ppo_cfg_;
   sim::SimConfig sim_cfg_;
   task::TaskConfig task_cfg_;
@@ -87,6 +102,9 @@ class Trainer {
     std::array<double, task::kTermCount> terms;
   };
   std::deque<EpisodeRecord> window_;
+  std::vector<EpisodeRecord> new_episodes_;  // finished in this iteration
+  nn::RunningNormalizer batch_moments_;
+  std::vector<double> packed_, gathered_;
 };
 
 }  // namespace wh::rl
