@@ -7,7 +7,8 @@
 #   default policies: share/policies/*.policy
 #   EPISODES=N per tile (default 5: 10 levels x 2 tiles x 5 = 100 a cell); SEED (default 4242: grids seed
 #   SEED + k, spawns seed SEED); KINDS (default the seven); LEVELS (terrain-gen --levels table); DR=1 adds
-#   --domain-randomization.
+#   --domain-randomization; OWN=1 runs each policy only on the kind it is named after (all kinds for a policy
+#   named after none, e.g. generalist).
 # Writes OUT_DIR/POLICY.KIND.rollout, OUT_DIR/success.csv (one row per policy and kind) and OUT_DIR/matrix.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -36,7 +37,10 @@ done
 echo "policy,kind,episodes,successes,success_rate,ci95_low,ci95_high,falls,mean_speed" > "$OUT/success.csv"
 for policy in "${policies[@]}"; do
   name="$(basename "$policy" .policy)"
+  own=0
+  for kind in "${kinds[@]}"; do [ "$kind" = "$name" ] && own=1; done
   for kind in "${kinds[@]}"; do
+    [ "${OWN:-0}" = 1 ] && [ "$own" = 1 ] && [ "$kind" != "$name" ] && continue
     r="$OUT/$name.$kind.rollout"
     "$BIN/rollout" --policy "$policy" --terrain "$OUT/eval-$kind.mp" --episodes-per-tile "$EPISODES" --seed "$SEED" \
       --summary-only "${dr[@]}" -o "$r"
