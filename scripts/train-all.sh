@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Reproduces every shipped policy from scratch with the recipes in share/policies/*.md, in the order they depend
+# on each other: flat, stairs-up and slope-up from random networks; the descent experts fine-tuned from
+# stairs-up; the generalist fine-tuned from stairs-up on all seven kinds. Resumable: run it again after an
+# interruption and every stage continues from its checkpoint (finished stages are kept).
+# Usage: scripts/train-all.sh BUILD_DIR OUT_DIR
+# On 2 cores (AMD EPYC, 2026-12-16) at about 5,000-8,000 samples/s: flat 300 iterations about 10 min,
+# stairs-up 1,493 about 60 min, slope-up 500 about 20 min, the three descents 600 about 25 min, the generalist
+# 600 about 25 min; about 2.5 hours in all. The same commands on another machine or thread count train
+# equivalent policies, not the same bytes (ppo-train(1): same seed, settings and threads give the same bytes).
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+BUILD="$(cd "${1:?build dir}" && pwd)"; OUT="${2:?output dir}"
+mkdir -p "$OUT"
+OUT="$(cd "$OUT" && pwd)"
+stage() {  # stage NAME: skipped when OUT/NAME/done exists
+  [ -f "$OUT/$1/done" ] && { echo "train-all: $1 already trained"; return 1; }
+  echo "train-all: $1 ($(date -u +%T))"
+  return 0
+}
+finish() { touch "$OUT/$1/done"; }
+
+if stage flat; then "$ROOT/bench/train/kinds.sh" "$BUILD" flat 300 "$OUT/flat" 1; finish flat; fi
+if stage stairs-up; then "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 1493 "$OUT/stairs-up" 1; finish stairs-up; fi
+if stage slope-up; then "$ROOT/bench/train/kinds.sh" "$BUILD" slope-up 500 "$OUT/slope-up" 1; finish slope-up; fi
+base="$OUT/stairs-up/expert.policy"
+for job in "stairs-down 200" "rough-down 250" "slope-down 150"; do
+  set -- $job
+  if stage "$1"; then
+    INIT_POLICY="$base" CRITIC_WARMUP=10 "$ROOT/bench/train/kinds.sh" "$BUILD" "$1" "$2" "$OUT/$1" 1
+    finish "$1"
+  fi
+done
+if stage generalist; then
+  INIT_POLICY="$base" CRITIC_WARMUP=10 EVAL_EPISODES=5 "$ROOT/bench/train/kinds.sh" "$BUILD" all 600 "$OUT/generalist" 1
+  finish generalist
+fi
+echo "train-all: every policy in $OUT/*/expert.policy"
