@@ -4,7 +4,7 @@
 # one column per kind, the best cell of each column in bold (and any whose interval holds that best figure).
 # Not a test: minutes to an hour.
 # Usage: bench/experts/matrix.sh BUILD_DIR OUT_DIR [POLICY...]
-#   default policies: share/policies/*.policy
+#   default policies: share/policies/*.policy (a policy linked under several names counted once)
 #   EPISODES=N per tile (default 5: 10 levels x 2 tiles x 5 = 100 a cell); SEED (default 4242: grids seed
 #   SEED + k, spawns seed SEED); KINDS (default the seven); LEVELS (terrain-gen --levels table); DR=1 adds
 #   --domain-randomization; OWN=1 runs each policy only on the kind it is named after (all kinds for a policy
@@ -13,8 +13,17 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 BIN="$(cd "${1:?build dir}" && pwd)/bin"; OUT="${2:?output dir}"; shift 2
-policies=("$@")
-[ ${#policies[@]} -gt 0 ] || policies=("$ROOT"/share/policies/*.policy)
+given=("$@")
+[ ${#given[@]} -gt 0 ] || given=("$ROOT"/share/policies/*.policy)
+# A policy linked under several kinds' names (slope-up.policy -> stairs-up.policy) is evaluated once, under the
+# name of the file it links to, with its other names noted in the table.
+policies=(); declare -A aliases=()
+for p in "${given[@]}"; do
+  real="$(readlink -f "$p")"
+  name="$(basename "$p" .policy)"; target="$(basename "$real" .policy)"
+  if [ -z "${aliases[$real]+x}" ]; then policies+=("$real"); aliases[$real]=""; fi
+  [ "$name" != "$target" ] && aliases[$real]="${aliases[$real]:+${aliases[$real]}, }$name"
+done
 EPISODES="${EPISODES:-5}"; SEED="${SEED:-4242}"
 KINDS="${KINDS:-flat,stairs-up,stairs-down,slope-up,slope-down,rough-up,rough-down}"
 IFS=, read -r -a kinds <<< "$KINDS"
@@ -34,13 +43,14 @@ for kind in "${kinds[@]}"; do
   k=$((k + 1))
 done
 
-echo "policy,kind,episodes,successes,success_rate,ci95_low,ci95_high,falls,mean_speed" > "$OUT/success.csv"
+echo "policy,kind,episodes,successes,success_rate,ci95_low,ci95_high,falls,mean_speed,aliases" > "$OUT/success.csv"
 for policy in "${policies[@]}"; do
   name="$(basename "$policy" .policy)"
+  names=" $name ${aliases[$policy]//,/ } "
   own=0
-  for kind in "${kinds[@]}"; do [ "$kind" = "$name" ] && own=1; done
+  for kind in "${kinds[@]}"; do [[ "$names" == *" $kind "* ]] && own=1; done
   for kind in "${kinds[@]}"; do
-    [ "${OWN:-0}" = 1 ] && [ "$own" = 1 ] && [ "$kind" != "$name" ] && continue
+    [ "${OWN:-0}" = 1 ] && [ "$own" = 1 ] && [[ "$names" != *" $kind "* ]] && continue
     r="$OUT/$name.$kind.rollout"
     "$BIN/rollout" --policy "$policy" --terrain "$OUT/eval-$kind.mp" --episodes-per-tile "$EPISODES" --seed "$SEED" \
       --summary-only "${dr[@]}" -o "$r"
@@ -49,7 +59,7 @@ for policy in "${policies[@]}"; do
 import csv, sys
 rows = list(csv.DictReader(sys.stdin))
 print(rows[-1].get("mean_speed", "") if rows else "")')
-    echo "$name,$kind,$row,$speed" >> "$OUT/success.csv"
+    echo "$name,$kind,$row,$speed,\"${aliases[$policy]}\"" >> "$OUT/success.csv"
     echo "$name on $kind: $row" >&2
   done
 done
@@ -74,7 +84,9 @@ for p in policies:
         text = f"{s:.0f} ({lo:.0f}-{hi:.0f})"
         # Bold: the column's best, or tied with it within this cell's interval.
         out.append(f"**{text}**" if hi >= 100 * best[k] - 1e-9 else text)
-    print(f"| {p} | " + " | ".join(out) + " |")
+    alias = next((r["aliases"] for r in rows if r["policy"] == p and r.get("aliases")), "")
+    label = f"{p} (= {alias})" if alias else p
+    print(f"| {label} | " + " | ".join(out) + " |")
 n = {r["episodes"] for r in rows}
 print(f"\nSuccess in % (95 % interval), {', '.join(sorted(n))} episodes a cell; bold: best in its column or tied with it.")
 PY
