@@ -70,7 +70,7 @@ rows = list(csv.DictReader(open(sys.argv[1])))
 kinds = sys.argv[2].split(",")
 policies = list(dict.fromkeys(r["policy"] for r in rows))
 cell = {(r["policy"], r["kind"]): r for r in rows}
-best = {k: max(float(cell[p, k]["success_rate"]) for p in policies if (p, k) in cell) for k in kinds}
+best = {k: max((float(cell[p, k]["success_rate"]) for p in policies if (p, k) in cell), default=0.0) for k in kinds}
 print("| policy \\ terrain | " + " | ".join(kinds) + " |")
 print("|---|" + "---|" * len(kinds))
 for p in policies:
