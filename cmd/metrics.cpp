@@ -38,12 +38,18 @@ int main(int argc, char** argv) {
   common(curve);
   curve->add_option("--fields", o.fields, "Training-log fields to report")->delimiter(',')->capture_default_str();
 
+  CLI::App* selection = app.add_subcommand("selection", "A mixture's selection accuracy, switches and delay after a "
+                                                        "terrain change (moe-run step records)");
+  common(selection);
+  selection->add_option("--bin", o.bin, "Accuracy over episode time in bins of this many seconds instead");
+
   return wh::io::run_main(app, name, argc, argv, [&]() {
     std::string out;
     if (success->parsed()) out = wh::metrics::report_success(o);
     else if (episodes->parsed()) out = wh::metrics::report_episodes(o);
     else if (series->parsed()) out = wh::metrics::report_series(o);
     else if (path->parsed()) out = wh::metrics::report_path(o);
+    else if (selection->parsed()) out = wh::metrics::report_selection(o);
     else out = wh::metrics::report_curve(o);
     if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size()) throw wh::Error("<stdout>: write failed");
     return 0;

@@ -3,6 +3,7 @@
 
 #include "control/bezier_gait.hpp"
 #include "control/policy.hpp"
+#include "eval/episode_options.hpp"
 #include "eval/rollout.hpp"
 #include "io/cli.hpp"
 #include "io/error.hpp"
@@ -15,30 +16,15 @@ int main(int argc, char** argv) {
                "every selected tile, in parallel, written in episode order as a wheely.rollout stream."};
   wh::io::setup_app(app, program, true);
 
-  std::string policy_path, controller_name, terrain_path = "-", levels, tiles;
+  std::string policy_path, controller_name;
   std::string robot_path = wh::io::share_path("robots/wheely.urdf");
-  wh::eval::RolloutOptions ro;
+  wh::eval::EpisodeFlags ep;
   wh::control::GaitConfig gait;
-  wh::io::OutputOptions out;
 
   CLI::Option* o_policy = app.add_option("--policy", policy_path, "A wheely.policy file (ppo-train): run its mean action");
   CLI::Option* o_ctrl = app.add_option("--controller", controller_name, "A built-in controller instead: bezier");
   o_policy->excludes(o_ctrl);
-  app.add_option("--terrain", terrain_path, "Terrain stream (terrain-gen), - for stdin")->capture_default_str();
-  app.add_option("--episodes-per-tile", ro.episodes_per_tile, "Episodes on each selected tile (or the course)")
-      ->capture_default_str();
-  app.add_option("--levels", levels, "Only tiles of these levels: e.g. 6,8,10 or 1-5");
-  app.add_option("--tiles", tiles, "Only these tile indices (row-major): e.g. 0,3 or 0-9");
-  app.add_option("--seed", ro.seed, "Seed of the spawn points (and of any randomisation)")->capture_default_str();
-  app.add_option("--threads", ro.threads, "Episodes run in parallel on this many threads (0: every core); the output "
-                                          "does not depend on it")->capture_default_str();
-  app.add_flag("--summary-only", ro.summary_only, "Write only the episode records (and history windows), no steps");
-  app.add_option("--history", ro.history, "Length of each history window, s")->capture_default_str();
-  app.add_option("--history-every", ro.history_every, "Write a history window every this many seconds (0: none)")
-      ->capture_default_str();
-  app.add_option("--episode-length", ro.episode_length, "Episode time limit, s (default: the controller's task setting, 60)");
-  app.add_flag("--domain-randomization", ro.domain_randomization,
-               "Keep the task's friction, mass, observation-noise and push randomisation (off: as built, clean sensors)");
+  wh::eval::add_episode_options(app, ep);
   app.add_option("--robot", robot_path, "Robot URDF for a built-in controller")->capture_default_str();
   const std::string g = "Bezier gait";
   app.add_option("--step-length", gait.step_length, "Wheel travel per stance, m")->group(g)->capture_default_str();
@@ -51,15 +37,11 @@ int main(int argc, char** argv) {
       ->group(g)->capture_default_str();
   app.add_option("--steer-gain", gait.steer_gain, "Step-length difference per rad of heading error")
       ->group(g)->capture_default_str();
-  wh::io::add_output_options(app, out);
 
   return wh::io::run_main(app, program, argc, argv, [&] {
     if (policy_path.empty() && controller_name.empty())
       throw wh::UsageError("expected --policy FILE or --controller bezier (see rollout --help)");
-    if (!levels.empty() || app.count("--levels")) ro.levels = wh::eval::parse_int_list(levels, "--levels");
-    if (!tiles.empty() || app.count("--tiles")) ro.tiles = wh::eval::parse_int_list(tiles, "--tiles");
-    for (int l : ro.levels)
-      if (l < 1) throw wh::UsageError("--levels: levels start at 1");
+    wh::eval::finish_episode_options(app, ep);
     std::unique_ptr<wh::control::Controller> controller;
     if (!policy_path.empty()) {
       for (const char* gait_flag : {"--step-length", "--step-height", "--gait-period", "--overshoot", "--duty", "--stance-height",
@@ -72,9 +54,9 @@ int main(int argc, char** argv) {
       auto model = std::make_shared<const wh::robot::Model>(wh::robot::load_urdf(robot_path));
       controller = wh::control::make_builtin(controller_name, model, gait);
     }
-    wh::terrain::TerrainSet set = wh::terrain::read_terrain(terrain_path);
-    wh::io::Writer writer(out.output, {out.json});
-    wh::eval::run_rollout(set, *controller, ro, writer, wh::io::args_map(app), wh::io::producer(program));
+    wh::terrain::TerrainSet set = wh::terrain::read_terrain(ep.terrain);
+    wh::io::Writer writer(ep.output.output, {ep.output.json});
+    wh::eval::run_rollout(set, *controller, ep.options, writer, wh::io::args_map(app), wh::io::producer(program));
     writer.commit();
     return 0;
   });

@@ -9,6 +9,7 @@
 #include "robot/model.hpp"
 #include "sim/config.hpp"
 #include "task/config.hpp"
+#include "terrain/terrain.hpp"
 
 namespace wh::control {
 
@@ -35,6 +36,12 @@ class Controller {
   // The action (task::kActionSize floats) for observation obs (task::kObsSize floats) at episode time t, s.
   // Allocation-free.
   virtual void act(const float* obs, double t, float* action) = 0;
+  // The kind of ground under the robot, told before each act() by rollout's runner; only an oracle looks.
+  virtual void see_ground(terrain::Kind) {}
+  // Adds this controller's own fields to the step record of the step it just acted in (a mixture: which expert).
+  virtual void annotate_step(io::Map&) const {}
+  // Adds this controller's own fields to the record of the episode just ended (a mixture: its switches).
+  virtual void annotate_episode(io::Map&) const {}
 
  protected:
   explicit Controller(Setup setup) : setup_(std::move(setup)) {}

@@ -11,7 +11,9 @@
 #include <memory>
 #include <sstream>
 
+#include "control/history.hpp"
 #include "io/error.hpp"
+#include "task/observation.hpp"
 #include "robot/wheely.hpp"
 #include "sim/batch.hpp"
 #include "sim/ground.hpp"
@@ -33,12 +35,25 @@ struct EpisodeOutput {
 struct Label {
   const char* terrain = "flat";
   const char* direction = "none";
+  terrain::Kind kind;
   int level = 1;
   int tile = 0;
 };
 
 Label label_of(const terrain::Piece& p) {
-  return {terrain::type_name(p.type), terrain::direction_name(p.direction), p.level, p.index};
+  return {terrain::type_name(p.type), terrain::direction_name(p.direction), {p.type, p.direction}, p.level, p.index};
+}
+
+// Writes a label's fields into a step or history record.
+void put_label(io::Map& r, const Label& l) {
+  r.put("terrain", l.terrain).put("direction", l.direction).put("terrain_kind", terrain::kind_name(l.kind));
+  r.put("level", l.level).put("tile", l.tile);
+}
+
+// A history row's tag: the kind's place in terrain::all_kinds().
+int kind_tag(terrain::Kind k) {
+  const auto& kinds = terrain::all_kinds();
+  return static_cast<int>(std::find(kinds.begin(), kinds.end(), k) - kinds.begin());
 }
 
 int parse_int(const std::string& item, const std::string& flag, const std::string& text) {
@@ -181,11 +196,9 @@ class EpisodeRunner {
       : set_(set), world_(world), ground_(std::move(ground)), sim_(sim), task_(task), o_(o) {
     const double dt = sim.control_dt();
     if (o.history_every > 0) {
-      window_ = std::max<long long>(1, std::llround(o.history / dt));
+      history_ = control::ObsHistory(static_cast<int>(std::max<long long>(1, std::llround(o.history / dt))),
+                                     task::kObsSize);
       every_ = std::max<long long>(1, std::llround(o.history_every / dt));
-      ring_.assign(static_cast<size_t>(window_) * task::kObsSize, 0.f);
-      ring_labels_.assign(static_cast<size_t>(window_), nullptr);
-      flat_.resize(ring_.size());
     }
   }
 
@@ -200,16 +213,17 @@ class EpisodeRunner {
     const std::array<double, 3> spawn = s.base_pos;
     std::array<float, task::kActionSize> action{};
     std::vector<double> action_d(task::kActionSize);
-    long long seen = 0;
     task::EndReason reason = task::EndReason::None;
     for (;;) {
       const float* obs = env.observation();
-      if (window_ > 0) push_history(plan, env, obs, seen++, out);
+      const terrain::Piece& under = piece_under(world_, s.base_pos[0], s.base_pos[1]);
+      if (every_ > 0) push_history(plan, env, obs, under, out);
+      controller.see_ground({under.type, under.direction});
       controller.act(obs, s.t, action.data());
       const task::StepResult r = env.step(action.data());
       if (!o_.summary_only) {
         for (int k = 0; k < task::kActionSize; ++k) action_d[k] = action[k];
-        write_step(plan, env, action_d, out);
+        controller.annotate_step(write_step(plan, env, action_d, out));
       }
       if (r.done) {
         reason = r.reason;
@@ -224,6 +238,7 @@ class EpisodeRunner {
       e.put("terrain", "course").put("direction", "none").put("course", set_.course);
     } else {
       e.put("terrain", terrain::type_name(start.type)).put("direction", terrain::direction_name(start.direction));
+      e.put("terrain_kind", terrain::kind_name({start.type, start.direction}));
     }
     e.put("level", level).put("tile", plan.tile).put("seed", plan.seed);
     e.put("success", st.success).put("fell", st.fell).put("timeout", st.timeout);
@@ -236,46 +251,37 @@ class EpisodeRunner {
     e.put("reward", st.reward);
     e.put("spawn", spawn).put("goal", start.goal.center).put("final_pos", s.base_pos);
     e.put("friction", env.world().friction()).put("added_mass", env.world().added_base_mass());
+    controller.annotate_episode(e);
   }
 
  private:
-  void write_step(const EpisodePlan& plan, const task::GoalEnv& env, const std::vector<double>& action,
-                  EpisodeOutput& out) const {
+  // Writes the step record of the state just reached and returns it (for the controller's fields).
+  io::Map& write_step(const EpisodePlan& plan, const task::GoalEnv& env, const std::vector<double>& action,
+                      EpisodeOutput& out) const {
     const sim::State& s = env.world().state();
     const Label l = label_of(piece_under(world_, s.base_pos[0], s.base_pos[1]));
     io::Map& r = out.records.emplace_back();
     r.put("kind", "step").put("episode", plan.episode).put("t", s.t).put("step", s.step);
-    r.put("terrain", l.terrain).put("direction", l.direction).put("level", l.level).put("tile", l.tile);
+    put_label(r, l);
     r.put("base_pos", s.base_pos).put("base_quat", s.base_quat);
     r.put("base_lin_vel", s.base_lin_vel).put("base_ang_vel", s.base_ang_vel);
     r.put("joint_pos", s.joint_pos).put("joint_vel", s.joint_vel).put("joint_torque", s.joint_torque);
     r.put("power", s.power).put("energy", s.energy).put("action", action);
+    return r;
   }
 
   // Adds the observation the controller is about to act on; writes a window when one is due.
-  void push_history(const EpisodePlan& plan, const task::GoalEnv& env, const float* obs, long long index,
+  void push_history(const EpisodePlan& plan, const task::GoalEnv& env, const float* obs, const terrain::Piece& under,
                     EpisodeOutput& out) {
-    const sim::State& s = env.world().state();
-    const size_t slot = static_cast<size_t>(index % window_);
-    std::copy(obs, obs + task::kObsSize, ring_.begin() + static_cast<long>(slot * task::kObsSize));
-    ring_labels_[slot] = &piece_under(world_, s.base_pos[0], s.base_pos[1]);
-    const long long count = index + 1;
-    if (count < window_ || count % every_ != 0) return;
-    bool uniform = true;
-    const terrain::Piece* now = ring_labels_[slot];
-    for (size_t k = 0; k < static_cast<size_t>(window_); ++k) {
-      const size_t src = static_cast<size_t>((count + static_cast<long long>(k)) % window_);  // oldest first
-      std::copy(ring_.begin() + static_cast<long>(src * task::kObsSize),
-                ring_.begin() + static_cast<long>((src + 1) * task::kObsSize),
-                flat_.begin() + static_cast<long>(k * task::kObsSize));
-      const terrain::Piece* p = ring_labels_[src];
-      uniform = uniform && p->type == now->type && p->direction == now->direction;
-    }
-    const Label l = label_of(*now);
+    history_.push(obs, kind_tag({under.type, under.direction}));
+    if (!history_.full() || history_.count() % every_ != 0) return;
+    const float* window = history_.window();
+    const size_t size = static_cast<size_t>(history_.steps()) * static_cast<size_t>(history_.obs_size());
     io::Map& r = out.records.emplace_back();
-    r.put("kind", "history").put("episode", plan.episode).put("t", s.t);
-    r.put("terrain", l.terrain).put("direction", l.direction).put("level", l.level).put("tile", l.tile);
-    r.put("uniform", uniform).put("steps", window_).put("obs_size", task::kObsSize).put("obs", flat_);
+    r.put("kind", "history").put("episode", plan.episode).put("t", env.world().state().t);
+    put_label(r, label_of(under));
+    r.put("uniform", history_.uniform()).put("steps", history_.steps()).put("obs_size", history_.obs_size());
+    r.put("obs", std::vector<float>(window, window + size));
   }
 
   const terrain::TerrainSet& set_;
@@ -284,9 +290,8 @@ class EpisodeRunner {
   const sim::SimConfig& sim_;
   const task::TaskConfig& task_;
   const RolloutOptions& o_;
-  long long window_ = 0, every_ = 0;
-  std::vector<float> ring_, flat_;
-  std::vector<const terrain::Piece*> ring_labels_;
+  control::ObsHistory history_;
+  long long every_ = 0;  // control steps between history windows (0: none)
 };
 
 }  // namespace
@@ -332,6 +337,7 @@ long long run_rollout(const terrain::TerrainSet& set, const control::Controller&
   h.extra.put("joint_names", joints);
   std::vector<std::string> obs_names(task::observation_names().begin(), task::observation_names().end());
   h.extra.put("observation_names", obs_names);
+  h.extra.put("observation_layout", task::to_map(task::observation_layout(task)));
   h.extra.put("terrain", terrain::header_extra(set));
   h.extra.put("seed", o.seed);
   h.extra.put("episodes", static_cast<long long>(plans.size())).put("episodes_per_tile", o.episodes_per_tile);

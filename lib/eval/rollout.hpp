@@ -16,7 +16,7 @@ namespace wh::eval {
 
 inline constexpr const char* kRolloutFormat = "wheely.rollout";
 inline constexpr int kRolloutMajor = 1;
-inline constexpr int kRolloutMinor = 1;
+inline constexpr int kRolloutMinor = 2;
 
 struct RolloutOptions {
   int episodes_per_tile = 1;

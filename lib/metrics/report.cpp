@@ -5,6 +5,7 @@
 
 #include "io/error.hpp"
 #include "io/stream.hpp"
+#include "metrics/selection.hpp"
 #include "terrain/terrain.hpp"
 
 namespace wh::metrics {
@@ -149,6 +150,21 @@ std::string report_path(const ReportOptions& o) {
   p.series = {"line"};
   if (!o.plot.empty()) plot(view, p);
   return t.render(parse_format(o.format));
+}
+
+std::string report_selection(const ReportOptions& o) {
+  check_labels(o.inputs, o.labels);
+  std::vector<SelectionStep> steps;
+  for (size_t i = 0; i < o.inputs.size(); ++i) {
+    io::Reader r(o.inputs[i], kRolloutFormat, 1);
+    const std::string label = label_for(r, o.labels, i, o.inputs[i]);
+    const size_t before = steps.size();
+    while (const io::Fields* f = r.next())
+      if (kind_of(*f) == "step") steps.push_back(selection_step_from_record(*f, label));
+    if (steps.size() == before) throw Error(r.name() + ": no step records (run moe-run without --summary-only)");
+  }
+  const Table t = o.bin > 0 ? selection_time_table(steps, o.bin) : selection_table(steps);
+  return finish(t, o, nullptr);
 }
 
 std::string report_curve(const ReportOptions& o) {

@@ -19,6 +19,7 @@ struct ReportOptions {
   std::vector<std::string> fields{"mean_reward", "success_rate", "mean_level"};  // curve
   std::string plot;                     // FILE.png or FILE.svg
   std::string plot_y;                   // episodes: which column to plot against level
+  double bin = 0;                       // selection: accuracy over time in bins of this many seconds (0: totals)
 };
 
 // Each returns the rendered table; they write the plot when options.plot is set.
@@ -27,6 +28,7 @@ std::string report_episodes(const ReportOptions& o);
 std::string report_series(const ReportOptions& o);
 std::string report_path(const ReportOptions& o);
 std::string report_curve(const ReportOptions& o);
+std::string report_selection(const ReportOptions& o);
 
 // Episode and step records of every input (rollout or moe-run streams), labelled by controller.
 std::vector<Episode> read_episodes(const std::vector<std::string>& inputs, const std::vector<std::string>& labels);

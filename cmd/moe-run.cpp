@@ -1,0 +1,54 @@
+// moe-run: the mixture of experts (a selector and one expert policy per terrain kind) on rollout's runner.
+#include "eval/episode_options.hpp"
+#include "eval/rollout.hpp"
+#include "io/cli.hpp"
+#include "io/error.hpp"
+#include "moe/mixture.hpp"
+#include "terrain/terrain.hpp"
+
+int main(int argc, char** argv) {
+  const std::string program = "moe-run";
+  CLI::App app{"Run the mixture of experts on a terrain stream (grids or terrain-gen --course): each selection step "
+               "the selector names the terrain kind from the last window of blind observations and that kind's "
+               "expert acts. Writes rollout's wheely.rollout stream, with the acting expert, the selector's "
+               "probabilities and the true kind in every step record."};
+  wh::io::setup_app(app, program, true);
+
+  std::string selector_path;
+  std::vector<std::string> expert_specs;
+  wh::moe::MixtureOptions mo;
+  wh::eval::EpisodeFlags ep;
+  app.add_option("--selector", selector_path, "A wheely.selector file (selector-fit)");
+  app.add_option("--expert", expert_specs, "An expert per class: KIND=POLICY, e.g. stairs-up=stairs-up.policy (repeat; "
+                                           "in a --config TOML: expert = [\"flat=flat.policy\", ...])")
+      ->allow_extra_args(false);
+  app.add_option("--default-expert", mo.default_expert, "The kind whose expert acts until a whole window exists")
+      ->capture_default_str();
+  app.add_option("--select-every", mo.select_every, "Seconds between selections")->capture_default_str();
+  app.add_option("--min-dwell", mo.min_dwell, "Seconds an expert acts at least before another may take over")
+      ->capture_default_str();
+  app.add_option("--margin", mo.margin, "A new kind must lead the acting one's probability by this much")
+      ->capture_default_str();
+  app.add_flag("--oracle", mo.oracle, "Switch on the true kind under the robot instead of the selector (no --selector)");
+  wh::eval::add_episode_options(app, ep);
+
+  return wh::io::run_main(app, program, argc, argv, [&] {
+    wh::eval::finish_episode_options(app, ep);
+    if (mo.oracle && !selector_path.empty()) throw wh::UsageError("--oracle switches on the true kind: drop --selector");
+    if (!mo.oracle && selector_path.empty()) throw wh::UsageError("expected --selector FILE (or --oracle)");
+    if (expert_specs.empty()) throw wh::UsageError("expected at least one --expert KIND=POLICY");
+    std::vector<wh::moe::Expert> experts;
+    for (const std::string& spec : expert_specs) {
+      auto [kind, path] = wh::moe::parse_expert_spec(spec);
+      experts.push_back({kind, wh::control::read_policy(path)});
+    }
+    std::shared_ptr<const wh::selector::Selector> selector;
+    if (!selector_path.empty()) selector = wh::selector::read_selector(selector_path);
+    wh::moe::MixtureController controller(selector, std::move(experts), mo);
+    wh::terrain::TerrainSet set = wh::terrain::read_terrain(ep.terrain);
+    wh::io::Writer writer(ep.output.output, {ep.output.json});
+    wh::eval::run_rollout(set, controller, ep.options, writer, wh::io::args_map(app), wh::io::producer(program));
+    writer.commit();
+    return 0;
+  });
+}

@@ -1,0 +1,34 @@
+#include "eval/episode_options.hpp"
+
+#include "io/error.hpp"
+
+namespace wh::eval {
+
+void add_episode_options(CLI::App& app, EpisodeFlags& f) {
+  RolloutOptions& ro = f.options;
+  app.add_option("--terrain", f.terrain, "Terrain stream (terrain-gen), - for stdin")->capture_default_str();
+  app.add_option("--episodes-per-tile", ro.episodes_per_tile, "Episodes on each selected tile (or the course)")
+      ->capture_default_str();
+  app.add_option("--levels", f.levels, "Only tiles of these levels: e.g. 6,8,10 or 1-5");
+  app.add_option("--tiles", f.tiles, "Only these tile indices (row-major): e.g. 0,3 or 0-9");
+  app.add_option("--seed", ro.seed, "Seed of the spawn points (and of any randomisation)")->capture_default_str();
+  app.add_option("--threads", ro.threads, "Episodes run in parallel on this many threads (0: every core); the output "
+                                          "does not depend on it")->capture_default_str();
+  app.add_flag("--summary-only", ro.summary_only, "Write only the episode records (and history windows), no steps");
+  app.add_option("--history", ro.history, "Length of each history window, s")->capture_default_str();
+  app.add_option("--history-every", ro.history_every, "Write a history window every this many seconds (0: none)")
+      ->capture_default_str();
+  app.add_option("--episode-length", ro.episode_length, "Episode time limit, s (default: the controller's task setting, 60)");
+  app.add_flag("--domain-randomization", ro.domain_randomization,
+               "Keep the task's friction, mass, observation-noise and push randomisation (off: as built, clean sensors)");
+  io::add_output_options(app, f.output);
+}
+
+void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
+  if (!f.levels.empty() || app.count("--levels")) f.options.levels = parse_int_list(f.levels, "--levels");
+  if (!f.tiles.empty() || app.count("--tiles")) f.options.tiles = parse_int_list(f.tiles, "--tiles");
+  for (int l : f.options.levels)
+    if (l < 1) throw UsageError("--levels: levels start at 1");
+}
+
+}  // namespace wh::eval

@@ -1,0 +1,26 @@
+// The episode options every evaluation program takes (rollout, moe-run): terrain, tile and level selection,
+// episodes, seed, threads, length, randomisation, history windows and the output, declared once.
+#pragma once
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "eval/rollout.hpp"
+#include "io/cli.hpp"
+
+namespace wh::eval {
+
+struct EpisodeFlags {
+  std::string terrain = "-";
+  std::string levels, tiles;  // as given; parsed into options by finish_episode_options
+  RolloutOptions options;
+  io::OutputOptions output;
+};
+
+// Adds --terrain, --episodes-per-tile, --levels, --tiles, --seed, --threads, --summary-only, --history,
+// --history-every, --episode-length, --domain-randomization, -o and --json.
+void add_episode_options(CLI::App& app, EpisodeFlags& f);
+// After parsing: the level and tile lists into options (UsageError on a bad list or a level below 1).
+void finish_episode_options(const CLI::App& app, EpisodeFlags& f);
+
+}  // namespace wh::eval

@@ -1,0 +1,188 @@
+#include "moe/mixture.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "io/error.hpp"
+#include "task/goal_env.hpp"
+#include "task/settings.hpp"
+
+namespace wh::moe {
+
+std::pair<terrain::Kind, std::string> parse_expert_spec(const std::string& spec) {
+  const size_t eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+    throw UsageError("--expert: '" + spec + "': expected KIND=POLICY, e.g. stairs-up=stairs-up.policy");
+  return {terrain::parse_kind(spec.substr(0, eq)), spec.substr(eq + 1)};
+}
+
+namespace {
+
+control::Setup mixture_setup(const std::vector<Expert>& experts, int default_expert, bool oracle) {
+  control::Setup s = experts[static_cast<size_t>(default_expert)].policy->setup;
+  s.name = oracle ? "oracle" : "moe";
+  return s;
+}
+
+int find_default(const std::vector<Expert>& experts, const std::string& name) {
+  const terrain::Kind k = terrain::parse_kind(name);
+  for (size_t i = 0; i < experts.size(); ++i)
+    if (experts[i].kind == k) return static_cast<int>(i);
+  throw UsageError("--default-expert " + name + ": no --expert " + name + "=POLICY was given");
+}
+
+}  // namespace
+
+MixtureController::MixtureController(std::shared_ptr<const selector::Selector> sel, std::vector<Expert> experts,
+                                     MixtureOptions o)
+    : Controller(mixture_setup(experts.empty() ? throw UsageError("expected at least one --expert KIND=POLICY")
+                                               : experts,
+                               find_default(experts, o.default_expert), o.oracle)),
+      selector_(std::move(sel)), experts_(std::move(experts)), o_(std::move(o)) {
+  default_ = find_default(experts_, o_.default_expert);
+  for (size_t i = 0; i < experts_.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (experts_[i].kind == experts_[j].kind)
+        throw UsageError("--expert " + terrain::kind_name(experts_[i].kind) + " given twice");
+  const control::Policy& base = *experts_[static_cast<size_t>(default_)].policy;
+  const std::string base_sim = task::to_map(base.setup.sim).bytes();
+  const task::ObsLayout base_layout = task::observation_layout(base.setup.task);
+  for (const Expert& e : experts_) {
+    const control::Policy& p = *e.policy;
+    if (p.urdf != base.urdf)
+      throw Error(p.path + ": the expert was trained on another robot than the default expert " + base.path);
+    if (task::to_map(p.setup.sim).bytes() != base_sim)
+      throw Error(p.path + ": the expert was trained with other simulator settings than the default expert " + base.path);
+    if (const std::string d = task::layout_difference(task::observation_layout(p.setup.task), base_layout); !d.empty())
+      throw Error(p.path + ": the expert was trained with other observations than the default expert " + base.path +
+                  ": " + d);
+  }
+  const double dt = base.setup.sim.control_dt();
+  if (!(o_.select_every > 0) || !std::isfinite(o_.select_every)) throw UsageError("--select-every must be > 0");
+  if (!(o_.min_dwell >= 0) || !std::isfinite(o_.min_dwell)) throw UsageError("--min-dwell must be >= 0");
+  if (!(o_.margin >= 0 && o_.margin < 1)) throw UsageError("--margin must be in [0, 1)");
+  select_steps_ = std::max<long long>(1, std::llround(o_.select_every / dt));
+  dwell_steps_ = std::llround(o_.min_dwell / dt);
+  if (!o_.oracle) {
+    if (!selector_) throw UsageError("expected --selector FILE (or --oracle)");
+    const selector::Selector& s = *selector_;
+    if (std::abs(s.control_dt - dt) > 1e-12)
+      throw Error(s.path + ": the selector was fitted on histories at " + std::to_string(s.control_dt) +
+                  " s a step, the experts run at " + std::to_string(dt) + " s");
+    if (const std::string d = task::layout_difference(base_layout, s.layout); !d.empty())
+      throw Error(base.path + ": the expert was trained with other observations than selector " + s.path +
+                  " expects: " + d);
+    for (size_t c = 0; c < s.classes.size(); ++c) {
+      const int e = expert_of(s.kinds[c]);
+      if (e < 0)
+        throw Error(s.path + ": selector class '" + s.classes[c] + "' has no expert: give --expert " +
+                    terrain::kind_name(s.kinds[c]) + "=POLICY");
+      class_expert_.push_back(e);
+    }
+  }
+  for (const Expert& e : experts_) policies_.push_back(std::make_unique<control::PolicyController>(e.policy));
+  if (selector_ && !o_.oracle) {
+    classifier_ = std::make_unique<selector::Classifier>(selector_);
+    history_ = control::ObsHistory(selector_->shape.steps, selector_->obs_size());
+    probs_.assign(selector_->classes.size(), 0.f);
+  }
+  expert_steps_.assign(experts_.size(), 0);
+  reset();
+}
+
+MixtureController::MixtureController(const MixtureController& other)
+    : Controller(other), selector_(other.selector_), experts_(other.experts_), o_(other.o_), default_(other.default_),
+      class_expert_(other.class_expert_), select_steps_(other.select_steps_), dwell_steps_(other.dwell_steps_),
+      history_(other.history_), probs_(other.probs_), expert_steps_(other.expert_steps_) {
+  for (const Expert& e : experts_) policies_.push_back(std::make_unique<control::PolicyController>(e.policy));
+  if (other.classifier_) classifier_ = std::make_unique<selector::Classifier>(selector_);
+  reset();
+}
+
+std::unique_ptr<control::Controller> MixtureController::clone() const {
+  return std::unique_ptr<control::Controller>(new MixtureController(*this));
+}
+
+int MixtureController::expert_of(terrain::Kind k) const {
+  for (size_t i = 0; i < experts_.size(); ++i)
+    if (experts_[i].kind == k) return static_cast<int>(i);
+  return -1;
+}
+
+io::Map MixtureController::describe() const {
+  std::vector<io::Map> experts;
+  for (const Expert& e : experts_) {
+    io::Map m;
+    m.put("kind", terrain::kind_name(e.kind)).put("path", e.policy->path).put("trained_on", e.policy->trained_on);
+    experts.push_back(m);
+  }
+  io::Map m;
+  m.put("kind", o_.oracle ? "oracle" : "moe").put("experts", experts);
+  m.put("default_expert", terrain::kind_name(experts_[static_cast<size_t>(default_)].kind));
+  if (selector_ && !o_.oracle) {
+    m.put("selector", selector_->path).put("classes", selector_->classes);
+    m.put("window_s", selector_->window_s()).put("rate_s", selector_->rate_s());
+  }
+  m.put("select_every", o_.select_every).put("select_steps", select_steps_);
+  m.put("min_dwell", o_.min_dwell).put("margin", o_.margin);
+  return m;
+}
+
+void MixtureController::reset() {
+  for (auto& p : policies_) p->reset();
+  history_.clear();
+  std::fill(probs_.begin(), probs_.end(), 0.f);
+  std::fill(expert_steps_.begin(), expert_steps_.end(), 0);
+  acting_ = default_;
+  best_class_ = -1;
+  steps_ = held_ = switches_ = selections_ = 0;
+  first_selection_t_ = -1;
+}
+
+void MixtureController::act(const float* obs, double t, float* action) {
+  int want = acting_;
+  if (o_.oracle) {
+    // The true kind's expert at once; on a kind without an expert the acting one goes on.
+    if (const int e = expert_of(ground_); e >= 0) want = e;
+  } else {
+    history_.push(obs);
+    if (history_.full() && (history_.count() - history_.steps()) % select_steps_ == 0) {
+      const float* p = classifier_->classify(history_.window());
+      std::copy(p, p + probs_.size(), probs_.begin());
+      best_class_ = static_cast<int>(std::max_element(probs_.begin(), probs_.end()) - probs_.begin());
+      if (selections_++ == 0) first_selection_t_ = t;
+      const int candidate = class_expert_[static_cast<size_t>(best_class_)];
+      const int acting_class = selector_->class_of(experts_[static_cast<size_t>(acting_)].kind);
+      const float acting_p = acting_class >= 0 ? probs_[static_cast<size_t>(acting_class)] : 0.f;
+      if (candidate != acting_ && held_ >= dwell_steps_ &&
+          probs_[static_cast<size_t>(best_class_)] - acting_p >= static_cast<float>(o_.margin))
+        want = candidate;
+    }
+  }
+  if (want != acting_) {
+    acting_ = want;
+    held_ = 0;
+    ++switches_;
+  }
+  policies_[static_cast<size_t>(acting_)]->act(obs, t, action);
+  ++held_;
+  ++steps_;
+  ++expert_steps_[static_cast<size_t>(acting_)];
+}
+
+void MixtureController::annotate_step(io::Map& r) const {
+  r.put("expert", terrain::kind_name(experts_[static_cast<size_t>(acting_)].kind));
+  if (best_class_ >= 0) {
+    r.put("selected", selector_->classes[static_cast<size_t>(best_class_)]);
+    r.put("probs", probs_);
+  }
+}
+
+void MixtureController::annotate_episode(io::Map& r) const {
+  io::Map steps;
+  for (size_t i = 0; i < experts_.size(); ++i) steps.put(terrain::kind_name(experts_[i].kind), expert_steps_[i]);
+  r.put("switches", switches_).put("selections", selections_).put("first_selection_t", first_selection_t_);
+  r.put("expert_steps", steps);
+}
+
+}  // namespace wh::moe

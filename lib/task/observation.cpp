@@ -1,0 +1,75 @@
+#include "task/observation.hpp"
+
+#include <sstream>
+
+#include "task/goal_env.hpp"
+
+namespace wh::task {
+
+namespace {
+
+// The scales in a fixed order, with their names, so maps and comparisons walk one list.
+std::vector<std::pair<const char*, double ObsLayout::*>> scale_fields() {
+  return {{"ang_vel", &ObsLayout::scale_ang_vel}, {"gravity", &ObsLayout::scale_gravity},
+          {"dof_pos", &ObsLayout::scale_dof_pos}, {"dof_vel", &ObsLayout::scale_dof_vel},
+          {"heading", &ObsLayout::scale_heading}};
+}
+
+}  // namespace
+
+ObsLayout observation_layout(const TaskConfig& c) {
+  ObsLayout l;
+  l.names.assign(observation_names().begin(), observation_names().end());
+  l.scale_ang_vel = c.obs_scale_ang_vel;
+  l.scale_gravity = c.obs_scale_gravity;
+  l.scale_dof_pos = c.obs_scale_dof_pos;
+  l.scale_dof_vel = c.obs_scale_dof_vel;
+  l.scale_heading = c.obs_scale_heading;
+  l.clip = c.obs_clip;
+  return l;
+}
+
+io::Map to_map(const ObsLayout& l) {
+  io::Map scales;
+  for (const auto& [name, field] : scale_fields()) scales.put(name, l.*field);
+  io::Map m;
+  m.put("names", l.names).put("scales", scales).put("clip", l.clip);
+  return m;
+}
+
+ObsLayout obs_layout_from_fields(const io::Fields& f) {
+  ObsLayout l;
+  const msgpack::object& names = f.get("names");
+  if (names.type != msgpack::type::ARRAY) f.fail("names", "an array of observation names");
+  for (uint32_t i = 0; i < names.via.array.size; ++i) {
+    const msgpack::object& e = names.via.array.ptr[i];
+    if (e.type != msgpack::type::STR) f.fail("names", "an array of strings");
+    l.names.emplace_back(e.via.str.ptr, e.via.str.size);
+  }
+  const io::Fields scales = f.map("scales");
+  for (const auto& [name, field] : scale_fields()) l.*field = scales.number(name);
+  l.clip = f.number("clip");
+  return l;
+}
+
+std::string layout_difference(const ObsLayout& have, const ObsLayout& want) {
+  std::ostringstream s;
+  if (have.names.size() != want.names.size()) {
+    s << have.names.size() << " observations against " << want.names.size();
+    return s.str();
+  }
+  for (size_t i = 0; i < have.names.size(); ++i)
+    if (have.names[i] != want.names[i]) {
+      s << "observation " << i << " is " << have.names[i] << " against " << want.names[i];
+      return s.str();
+    }
+  for (const auto& [name, field] : scale_fields())
+    if (have.*field != want.*field) {
+      s << "observation scale " << name << " " << have.*field << " against " << want.*field;
+      return s.str();
+    }
+  if (have.clip != want.clip) s << "observation clip " << have.clip << " against " << want.clip;
+  return s.str();
+}
+
+}  // namespace wh::task

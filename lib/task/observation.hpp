@@ -1,0 +1,29 @@
+// The observation layout: which blind values a controller sees, in which order, scaled and clipped how. Policies
+// and selectors are only interchangeable when their layouts agree, so this is the one place that says what an
+// observation is (names from observation_names(), scales and clip from the task settings).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "io/record.hpp"
+#include "task/config.hpp"
+
+namespace wh::task {
+
+struct ObsLayout {
+  std::vector<std::string> names;  // the kObsSize element names, in order
+  double scale_ang_vel = 0, scale_gravity = 0, scale_dof_pos = 0, scale_dof_vel = 0, scale_heading = 0;
+  double clip = 0;
+  bool operator==(const ObsLayout&) const = default;
+};
+
+// The layout of this version's observations under task settings c.
+ObsLayout observation_layout(const TaskConfig& c);
+// {names, scales: {ang_vel, gravity, dof_pos, dof_vel, heading}, clip}.
+io::Map to_map(const ObsLayout& l);
+// Reads what to_map wrote; errors name the record and field.
+ObsLayout obs_layout_from_fields(const io::Fields& f);
+// The first difference between two layouts in words ("element 3: gravity_x against ang_vel_x"); empty when equal.
+std::string layout_difference(const ObsLayout& have, const ObsLayout& want);
+
+}  // namespace wh::task
