@@ -49,13 +49,13 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
   const task::ObsLayout base_layout = task::observation_layout(base.setup.task);
   for (const Expert& e : experts_) {
     const control::Policy& p = *e.policy;
+    if (const std::string d = task::layout_difference(task::observation_layout(p.setup.task), base_layout); !d.empty())
+      throw Error(p.path + ": the expert was trained with other observations than the default expert " + base.path +
+                  ": " + d);
     if (p.urdf != base.urdf)
       throw Error(p.path + ": the expert was trained on another robot than the default expert " + base.path);
     if (task::to_map(p.setup.sim).bytes() != base_sim)
       throw Error(p.path + ": the expert was trained with other simulator settings than the default expert " + base.path);
-    if (const std::string d = task::layout_difference(task::observation_layout(p.setup.task), base_layout); !d.empty())
-      throw Error(p.path + ": the expert was trained with other observations than the default expert " + base.path +
-                  ": " + d);
   }
   const double dt = base.setup.sim.control_dt();
   if (!(o_.select_every > 0) || !std::isfinite(o_.select_every)) throw UsageError("--select-every must be > 0");

@@ -328,7 +328,10 @@ std::string report_text(const FitResult& r) {
     s << arch_name(c.arch) << (static_cast<int>(m) == r.chosen ? "*" : " ") << "  " << c.net->param_count() << "  "
       << c.epochs_run << "  " << c.best_epoch << "  " << c.validation_balanced << "  " << c.held_out.accuracy << "  "
       << c.held_out.balanced;
-    for (const Evaluation::Band& b : c.held_out.bands) s << "  " << b.balanced << " (" << b.windows << ")";
+    for (const Evaluation::Band& b : c.held_out.bands) {
+      if (b.windows) s << "  " << b.balanced << " (" << b.windows << ")";
+      else s << "  - (0)";
+    }
     s << "\n";
   }
   const Evaluation& e = r.candidates[static_cast<size_t>(r.chosen)].held_out;
