@@ -47,8 +47,10 @@ void Conv1d::forward(const ConstMatrixRef& x, Eigen::Ref<Matrix> y) const {
     // Column o of this view is output step o's input stretch: the windows overlap in memory.
     StridedConstMap patches(x.col(j).data(), patch, outs, Eigen::OuterStride<>(spec_.stride * spec_.channels));
     MatrixMap out(y.col(j).data(), spec_.out_channels, outs);
-    out.noalias() = w * patches;
-    out.colwise() += b;
+    // One matrix-vector product per output step: a matrix product this small would be handed to Eigen's
+    // multithreaded kernel, whose thread start-up inside rollout's parallel region cost a hundred times the
+    // arithmetic (moe-run ran 2.5 times slower than rollout).
+    for (int o = 0; o < outs; ++o) out.col(o).noalias() = w * patches.col(o) + b;
   }
 }
 

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The mixture against its oracle and against each single expert on three mixed courses (four kinds each).
+# Usage: bench/selector/courses.sh OUT_DIR SELECTOR KIND=POLICY...
+# Kinds without an expert of their own must be given a stand-in (e.g. slope-down=flat.policy): the selector names
+# all seven kinds. The mixture's and the oracle's default expert (acting until the first 5 s window exists) is
+# stairs-up: the flat expert's 2.6 m/s carries it onto the first stairs before any window.
+set -euo pipefail
+out=$1
+selector=$2
+shift 2
+mkdir -p "$out"
+experts=()
+for spec in "$@"; do experts+=(--expert "$spec"); done
+courses=("flat@2,stairs-up:5,flat@2,slope-up:6@6,stairs-down:4"
+         "flat@2,slope-up:4@5,stairs-down:5,flat@2,stairs-up:6"
+         "flat@2,rough-down:5@6,flat@2,stairs-up:4,stairs-down:4")
+n=${EPISODES:-40}
+singles=${SINGLE_EPISODES:-20}
+run=(--threads 1 --seed 11)
+for i in "${!courses[@]}"; do
+  c=course$((i + 1))
+  terrain-gen --course "${courses[$i]}" --seed $((20 + i)) -o "$out/$c.mp"
+  moe-run --selector "$selector" "${experts[@]}" --default-expert stairs-up --terrain "$out/$c.mp" \
+    --episodes-per-tile "$n" "${run[@]}" -o "$out/$c-moe.mp"
+  moe-run --oracle "${experts[@]}" --default-expert stairs-up --terrain "$out/$c.mp" \
+    --episodes-per-tile "$n" "${run[@]}" -o "$out/$c-oracle.mp"
+  for spec in "$@"; do
+    kind=${spec%%=*}
+    policy=${spec#*=}
+    # One run per policy file (stand-ins are not run twice).
+    grep -q "$policy" "$out/.done-$c" 2>/dev/null && continue
+    rollout --policy "$policy" --terrain "$out/$c.mp" --episodes-per-tile "$singles" "${run[@]}" --summary-only \
+      -o "$out/$c-single-$kind.mp"
+    echo "$policy" >> "$out/.done-$c"
+  done
+done
+for i in "${!courses[@]}"; do
+  c=course$((i + 1))
+  echo "== $c: ${courses[$i]}"
+  labels=()
+  files=("$out/$c-moe.mp" "$out/$c-oracle.mp")
+  labels+=(-l moe -l oracle)
+  for f in "$out/$c"-single-*.mp; do files+=("$f"); labels+=(-l "$(basename "$f" .mp | sed "s/^$c-single-//")"); done
+  metrics success "${files[@]}" "${labels[@]}" --by controller
+  metrics selection "$out/$c-moe.mp" "$out/$c-oracle.mp" -l moe -l oracle
+done

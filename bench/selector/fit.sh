@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Fits the terrain selector on every expert acting on every terrain kind, and reports it on fresh terrain.
+# Usage: bench/selector/fit.sh OUT_DIR EXPERT.policy...   (each expert's kind is its file's name or its
+# directory's: flat.policy, /work/runs/stairs-down/expert.policy)
+# Histories: 5 s windows every 0.5 s on 20 m tiles (the flat expert crosses a 10 m tile in about 4 s, shorter
+# than a window), levels 1-10 of all seven kinds; training on terrain seed 1 and spawn seed 1, the report on
+# terrain seed 2 and spawn seed 2 (windows training never saw).
+set -euo pipefail
+out=$1
+shift
+mkdir -p "$out"
+kinds=(flat stairs-up stairs-down slope-up slope-down rough-up rough-down)
+episodes=${EPISODES:-3}
+length=${EPISODE_LENGTH:-15}
+for kind in "${kinds[@]}"; do
+  type=${kind%-*}
+  direction=${kind#*-}
+  [ "$kind" = flat ] && direction=none
+  for seed in 1 2; do
+    args=(--type "$type" --rows 10 --cols 1 --tile-size 20 --seed "$seed")
+    [ "$kind" != flat ] && args+=(--direction "$direction")
+    terrain-gen "${args[@]}" -o "$out/terrain-$kind-$seed.mp"
+  done
+done
+for policy in "$@"; do
+  name=$(basename "$policy" .policy)
+  [ "$name" = expert ] && name=$(basename "$(dirname "$policy")")
+  for kind in "${kinds[@]}"; do
+    for seed in 1 2; do
+      n=$episodes
+      [ "$seed" = 2 ] && n=1
+      rollout --policy "$policy" --terrain "$out/terrain-$kind-$seed.mp" --episodes-per-tile "$n" --seed "$seed" \
+        --episode-length "$length" --history 5 --history-every 0.5 --summary-only --threads 1 \
+        -o "$out/history-$seed-$name-on-$kind.mp"
+    done
+  done
+done
+selector-fit "$out"/history-1-*.mp --test "$out"/history-2-*.mp --seed 1 --threads 1 -o "$out/terrain.selector" \
+  ${FIT_ARGS:-} > "$out/report.txt" 2> "$out/fit.log"
+cat "$out/report.txt"
