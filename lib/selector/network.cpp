@@ -11,7 +11,7 @@ namespace {
 
 nn::MlpSpec head_spec(const NetSpec& s) {
   nn::MlpSpec m;
-  m.inputs = s.arch == Arch::mlp ? s.rows * s.channels : 2 * s.conv_channels;
+  m.inputs = s.arch == Arch::mlp ? s.rows * s.channels : 3 * s.conv_channels;
   m.hidden = s.hidden;
   m.outputs = s.classes;
   m.activation = s.activation;
@@ -47,6 +47,8 @@ SelectorNet::SelectorNet(NetSpec spec) : spec_(std::move(spec)) {
   head_ = nn::Mlp(hs, params_.data() + conv_count, grads_.data() + conv_count);
 }
 
+int SelectorNet::recent() const { return std::max(1, conv_.spec().out_steps() / 4); }
+
 void SelectorNet::init(Rng& rng) {
   if (spec_.arch == Arch::conv) conv_.init(rng);
   head_.init(rng);
@@ -67,6 +69,7 @@ nn::ConstMatrixMap SelectorNet::forward(const nn::ConstMatrixRef& x) {
   for (Eigen::Index j = 0; j < batch; ++j) {
     nn::ConstMatrixMap a(act_.col(j).data(), c, outs);
     pool_.col(j).head(c) = a.rowwise().mean();
+    pool_.col(j).tail(c) = a.rightCols(recent()).rowwise().mean();
     for (int k = 0; k < c; ++k) {
       Eigen::Index at = 0;
       pool_(c + k, j) = a.row(k).maxCoeff(&at);
@@ -88,6 +91,7 @@ void SelectorNet::backward(const nn::ConstMatrixRef& grad_logits) {
   for (Eigen::Index j = 0; j < batch; ++j) {
     nn::MatrixMap d(d_act_.col(j).data(), c, outs);
     d.colwise() = d_pool.col(j).head(c) / static_cast<float>(outs);
+    d.rightCols(recent()).colwise() += d_pool.col(j).tail(c) / static_cast<float>(recent());
     for (int k = 0; k < c; ++k) d(k, argmax_[static_cast<size_t>(j) * c + k]) += d_pool(c + k, j);
   }
   d_act_.array() *= act_.array().min(0.f) + 1.f;  // elu' in terms of its output

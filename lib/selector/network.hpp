@@ -1,6 +1,7 @@
 // The selector's classifier networks over a window of observations (rows x channels, time-major, normalised):
 // an MLP over the whole (subsampled) window, or a 1-D convolution over time whose activations are pooled over
-// time (mean and max per channel) into a small MLP head. Either gives one logit per class; parameters in one
+// time (per channel: the mean and the maximum over the window, and the mean over its newest quarter, which
+// tells the terrain just reached from the one left behind) into a small MLP head. Either gives one logit per class; parameters in one
 // flat array (the convolution's, then the MLP's) so one Adam steps them all.
 #pragma once
 #include <memory>
@@ -55,7 +56,8 @@ class SelectorNet {
   static std::unique_ptr<SelectorNet> from_fields(const io::Fields& f);
 
  private:
-  int pooled() const { return 2 * spec_.conv_channels; }  // mean and max of each channel
+  int pooled() const { return 3 * spec_.conv_channels; }  // mean, max and recent mean of each channel
+  int recent() const;  // output steps of the newest quarter
 
   NetSpec spec_;
   nn::Vector params_, grads_;

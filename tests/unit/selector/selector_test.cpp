@@ -8,6 +8,8 @@
 #include "core/rng.hpp"
 #include "io/error.hpp"
 #include "selector/fit.hpp"
+#include "nn/softmax.hpp"
+#include "selector/network.hpp"
 #include "selector/selector.hpp"
 
 using namespace wh;
@@ -118,4 +120,41 @@ TEST(SelectorWindow, SubsampleEndsAtTheNewestRow) {
   for (int i = 0; i < 20; ++i) window[static_cast<size_t>(i)] = static_cast<float>(i);
   subsample(s, 2, window.data(), out.data());
   EXPECT_EQ(out, (std::vector<float>{2, 3, 10, 11, 18, 19}));
+}
+
+TEST(SelectorNetwork, ConvGradientsAgreeWithFiniteDifferences) {
+  NetSpec spec;
+  spec.arch = Arch::conv;
+  spec.rows = 9;
+  spec.channels = 3;
+  spec.classes = 3;
+  spec.hidden = {5};
+  spec.conv_channels = 4;
+  spec.kernel = 3;
+  spec.stride = 2;
+  SelectorNet net(spec);
+  Rng rng(7);
+  net.init(rng);
+  nn::Matrix x(net.inputs(), 4);
+  for (int j = 0; j < x.cols(); ++j)
+    for (int i = 0; i < x.rows(); ++i) x(i, j) = static_cast<float>(rng.uniform(-2, 2));
+  const std::vector<int> labels{0, 2, 1, 2};
+  nn::Matrix grad(3, 4);
+  auto loss = [&] { return nn::softmax_cross_entropy(net.forward(x), labels.data(), nullptr, grad); };
+  loss();
+  net.backward(grad);
+  const std::vector<float> analytic(net.grads(), net.grads() + net.param_count());
+  const float h = 1e-3f;
+  int checked = 0;
+  for (size_t p = 0; p < net.param_count(); p += 3) {
+    const float keep = net.params()[p];
+    net.params()[p] = keep + h;
+    const double up = loss();
+    net.params()[p] = keep - h;
+    const double down = loss();
+    net.params()[p] = keep;
+    EXPECT_NEAR(analytic[p], (up - down) / (2 * h), 2e-3) << "parameter " << p;
+    ++checked;
+  }
+  EXPECT_GT(checked, 30);
 }
