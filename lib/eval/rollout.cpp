@@ -50,11 +50,6 @@ void put_label(io::Map& r, const Label& l) {
   r.put("level", l.level).put("tile", l.tile);
 }
 
-// A history row's tag: the kind's place in terrain::all_kinds().
-int kind_tag(terrain::Kind k) {
-  const auto& kinds = terrain::all_kinds();
-  return static_cast<int>(std::find(kinds.begin(), kinds.end(), k) - kinds.begin());
-}
 
 int parse_int(const std::string& item, const std::string& flag, const std::string& text) {
   size_t used = 0;
@@ -273,7 +268,7 @@ class EpisodeRunner {
   // Adds the observation the controller is about to act on; writes a window when one is due.
   void push_history(const EpisodePlan& plan, const task::GoalEnv& env, const float* obs, const terrain::Piece& under,
                     EpisodeOutput& out) {
-    history_.push(obs, kind_tag({under.type, under.direction}));
+    history_.push(obs, terrain::kind_index({under.type, under.direction}));
     if (!history_.full() || history_.count() % every_ != 0) return;
     const float* window = history_.window();
     const size_t size = static_cast<size_t>(history_.steps()) * static_cast<size_t>(history_.obs_size());

@@ -26,10 +26,9 @@ int kind_index(const io::Fields& r) {
   } catch (const UsageError& e) {
     r.fail("terrain", std::string("a terrain type and direction (") + e.what() + ")");
   }
-  const auto& kinds = terrain::all_kinds();
-  const auto it = std::find(kinds.begin(), kinds.end(), k);
-  if (it == kinds.end()) r.fail("direction", "one of the seven terrain kinds (flat has direction none)");
-  return static_cast<int>(it - kinds.begin());
+  const int index = terrain::kind_index(k);
+  if (index < 0) r.fail("direction", "one of the seven terrain kinds (flat has direction none)");
+  return index;
 }
 
 }  // namespace

@@ -143,6 +143,12 @@ std::string kind_name(Kind k) {
   return std::string(type_name(k.type)) + "-" + direction_name(k.direction);
 }
 
+int kind_index(Kind k) {
+  const auto& kinds = all_kinds();
+  const auto it = std::find(kinds.begin(), kinds.end(), k);
+  return it == kinds.end() ? -1 : static_cast<int>(it - kinds.begin());
+}
+
 Kind parse_kind(const std::string& s) {
   for (const Kind& k : all_kinds())
     if (kind_name(k) == s) return k;

@@ -36,6 +36,8 @@ inline constexpr int kKindCount = 7;
 // All seven kinds, in the order above.
 const std::array<Kind, kKindCount>& all_kinds();
 std::string kind_name(Kind k);
+// The kind's place in all_kinds(), or -1 for a type and direction that are no kind (flat with a direction).
+int kind_index(Kind k);
 // Parses a kind's name; throws UsageError listing the seven names.
 Kind parse_kind(const std::string& s);
 
