@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
     else if (series->parsed()) out = wh::metrics::report_series(o);
     else if (path->parsed()) out = wh::metrics::report_path(o);
     else out = wh::metrics::report_curve(o);
-    if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size()) throw wh::Error("<stdout>: write failed");
+    wh::io::write_file("-", out);
     return 0;
   });
 }

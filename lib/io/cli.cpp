@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "io/error.hpp"
+#include "io/limits.hpp"
 
 namespace wh::io {
 
@@ -19,16 +20,44 @@ void setup_app(CLI::App& app, const std::string& program, bool with_config) {
   app.option_defaults()->always_capture_default();
 }
 
+CLI::Validator thread_count() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        long long n = 0;
+        size_t used = 0;
+        try {
+          n = std::stoll(value, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != value.size()) return "expected a whole number of threads, got '" + value + "'";
+        if (n < 0 || n > kMaxThreads)
+          return value + " threads: expected 0 (every core) to " + std::to_string(kMaxThreads) +
+                 " (more threads than cores only wait)";
+        return "";
+      },
+      "0.." + std::to_string(kMaxThreads));
+}
+
 void add_output_options(CLI::App& app, OutputOptions& out) {
   app.add_option("-o,--output", out.output, "Output file (written atomically), or - for stdout")->capture_default_str();
   app.add_flag("--json", out.json, "Write JSON Lines instead of msgpack");
 }
+
+namespace {
+// Options that only say where outputs go: the bytes written do not depend on them, so headers leave them out
+// (the same run written to two names gives the same bytes).
+bool names_a_destination(const std::string& name) {
+  return name == "output" || name == "log" || name == "checkpoint" || name == "preview" || name == "plot";
+}
+}  // namespace
 
 Map args_map(const CLI::App& app) {
   Map m;
   for (const CLI::Option* opt : app.get_options()) {
     std::string name = opt->get_single_name();
     if (name.empty() || name == "help" || name == "version" || name == "help-all") continue;
+    if (names_a_destination(name)) continue;
     std::vector<std::string> res = opt->results();
     if (res.empty()) {
       std::string def = opt->get_default_str();

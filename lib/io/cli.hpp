@@ -18,9 +18,12 @@ struct OutputOptions {
 
 // Create an App with the program's description, --version and a TOML --config (when with_config).
 void setup_app(CLI::App& app, const std::string& program, bool with_config);
+// --threads N: 0 (every core) to kMaxThreads; above it, refused with the cap and the reason.
+CLI::Validator thread_count();
 // Add -o/--output and --json.
 void add_output_options(CLI::App& app, OutputOptions& out);
-// The arguments the program ran with, as a map for stream headers (option name -> value or list).
+// The arguments the program ran with, as a map for stream headers (option name -> value or list), less the
+// options that only name a destination (-o, --log, --checkpoint, --preview, --plot).
 Map args_map(const CLI::App& app);
 // "program 0.1.0"
 std::string producer(const std::string& program);

@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "io/error.hpp"
+#include "io/output_file.hpp"
 
 namespace wh::io {
 
@@ -17,23 +18,11 @@ namespace {
 
 constexpr size_t kFlushBytes = 1 << 20;
 constexpr size_t kReadChunk = 1 << 16;
+constexpr uint64_t kJsonExactMax = uint64_t{1} << 53;  // the largest integer every JSON reader keeps exactly
 
 std::string errno_text() { return std::strerror(errno); }
 
 std::string display_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }
-
-void write_all(int fd, const char* data, size_t size, const std::string& name) {
-  while (size > 0) {
-    ssize_t n = ::write(fd, data, size);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      if (errno == EPIPE) throw BrokenPipe();
-      throw Error(name + ": write failed: " + errno_text());
-    }
-    data += n;
-    size -= static_cast<size_t>(n);
-  }
-}
 
 void json_string(std::string_view s, std::string& out) {
   out.push_back('"');
@@ -83,11 +72,14 @@ void to_json(const msgpack::object& o, std::string& out) {
     case msgpack::type::NIL: out += "null"; break;
     case msgpack::type::BOOLEAN: out += o.via.boolean ? "true" : "false"; break;
     case msgpack::type::POSITIVE_INTEGER:
-      std::snprintf(buf, sizeof buf, "%llu", static_cast<unsigned long long>(o.via.u64));
+      // Beyond 2^53 a JSON number is rounded by jq and JavaScript: such integers (seeds) are written as strings.
+      std::snprintf(buf, sizeof buf, o.via.u64 > kJsonExactMax ? "\"%llu\"" : "%llu",
+                    static_cast<unsigned long long>(o.via.u64));
       out += buf;
       break;
     case msgpack::type::NEGATIVE_INTEGER:
-      std::snprintf(buf, sizeof buf, "%lld", static_cast<long long>(o.via.i64));
+      std::snprintf(buf, sizeof buf, o.via.i64 < -static_cast<int64_t>(kJsonExactMax) ? "\"%lld\"" : "%lld",
+                    static_cast<long long>(o.via.i64));
       out += buf;
       break;
     case msgpack::type::FLOAT32:
@@ -144,43 +136,38 @@ void to_json(const msgpack::object& o, std::string& out) {
 Writer::Writer(const std::string& path, WriterOptions options) : path_(path), options_(options) {
   if (path_ == "-" || path_.empty()) {
     path_ = "-";
-    fd_ = STDOUT_FILENO;
-    if (!options_.json && !options_.allow_terminal && ::isatty(fd_))
+    if (!options_.json && !options_.allow_terminal && ::isatty(STDOUT_FILENO))
       throw UsageError("refusing to write a binary msgpack stream to a terminal: use -o FILE, a pipe, or --json");
+  }
+  if (!options_.direct || path_ == "-") {
+    out_ = std::make_unique<OutputFile>(path_);
     return;
   }
-  if (options_.direct) {
-    int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (options_.resume_at >= 0 ? 0 : O_TRUNC);
-    fd_ = ::open(path_.c_str(), flags, 0644);
-    if (fd_ < 0) throw Error(path_ + ": cannot open for writing: " + errno_text());
-    if (options_.resume_at >= 0) {
-      struct stat st;
-      if (::fstat(fd_, &st) != 0 || st.st_size < options_.resume_at)
-        throw Error(path_ + ": shorter than the " + std::to_string(options_.resume_at) +
-                    " bytes the checkpoint recorded: expected the log of the run being resumed");
-      if (::ftruncate(fd_, options_.resume_at) != 0 || ::lseek(fd_, 0, SEEK_END) < 0)
-        throw Error(path_ + ": cannot cut back to the checkpoint: " + errno_text());
-      written_ = options_.resume_at;
-    }
-    return;
+  // A resumed log must already be there: creating it would leave an empty log behind a failed resume.
+  const bool resuming = options_.resume_at >= 0;
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC | (resuming ? 0 : O_CREAT | O_TRUNC), 0644);
+  if (fd_ < 0 && resuming && errno == ENOENT)
+    throw Error(path_ + ": not found: expected the log of the run being resumed");
+  if (fd_ < 0) throw Error(path_ + ": cannot open for writing: " + errno_text());
+  if (options_.resume_at >= 0) {
+    struct stat st;
+    if (::fstat(fd_, &st) != 0 || st.st_size < options_.resume_at)
+      throw Error(path_ + ": shorter than the " + std::to_string(options_.resume_at) +
+                  " bytes the checkpoint recorded: expected the log of the run being resumed");
+    if (::ftruncate(fd_, options_.resume_at) != 0 || ::lseek(fd_, 0, SEEK_END) < 0)
+      throw Error(path_ + ": cannot cut back to the checkpoint: " + errno_text());
+    written_ = options_.resume_at;
   }
-  temp_path_ = path_ + ".tmp.XXXXXX";
-  std::vector<char> tmpl(temp_path_.begin(), temp_path_.end());
-  tmpl.push_back('\0');
-  fd_ = ::mkstemp(tmpl.data());
-  if (fd_ < 0) throw Error(path_ + ": cannot create output: " + errno_text());
-  temp_path_.assign(tmpl.data());
-  ::fchmod(fd_, 0644);
 }
 
 Writer::~Writer() {
-  if (fd_ >= 0 && fd_ != STDOUT_FILENO) ::close(fd_);
-  if (!committed_ && !temp_path_.empty()) ::unlink(temp_path_.c_str());
+  if (fd_ >= 0) ::close(fd_);
 }
 
 void Writer::flush_buffer() {
   if (buffer_.size() == 0) return;
-  write_all(fd_, buffer_.data(), buffer_.size(), path_ == "-" ? "<stdout>" : path_);
+  if (out_) out_->write(buffer_.data(), buffer_.size());
+  else write_all(fd_, buffer_.data(), buffer_.size(), path_);
   written_ += static_cast<long long>(buffer_.size());
   buffer_.clear();
 }
@@ -214,18 +201,13 @@ void Writer::write(const Map& record) {
 void Writer::commit() {
   if (committed_) return;
   flush_buffer();
-  if (options_.direct) {
+  if (out_) {
+    out_->commit();
+  } else {
     if (::fsync(fd_) != 0) throw Error(path_ + ": fsync failed: " + errno_text());
-    ::close(fd_);
+    int rc = ::close(fd_);
     fd_ = -1;
-  } else if (fd_ != STDOUT_FILENO) {
-    if (::fsync(fd_) != 0) throw Error(path_ + ": fsync failed: " + errno_text());
-    if (::close(fd_) != 0) {
-      fd_ = -1;
-      throw Error(path_ + ": close failed: " + errno_text());
-    }
-    fd_ = -1;
-    if (::rename(temp_path_.c_str(), path_.c_str()) != 0) throw Error(path_ + ": cannot rename into place: " + errno_text());
+    if (rc != 0) throw Error(path_ + ": close failed: " + errno_text());
   }
   committed_ = true;
 }

@@ -7,6 +7,7 @@
 
 #include <msgpack.hpp>
 
+#include "io/output_file.hpp"
 #include "io/record.hpp"
 
 namespace wh::io {
@@ -33,7 +34,8 @@ struct WriterOptions {
   long long resume_at = -1;
 };
 
-// Writes a stream to a file (atomically: temporary file, then rename on commit) or to stdout ("-").
+// Writes a stream to a file or stdout ("-") through an OutputFile (atomically onto regular files); direct logs
+// are written in place.
 class Writer {
  public:
   Writer(const std::string& path, WriterOptions options = {});
@@ -54,16 +56,17 @@ class Writer {
   void flush_buffer();
 
   std::string path_;
-  std::string temp_path_;
   WriterOptions options_;
-  int fd_ = -1;
+  std::unique_ptr<OutputFile> out_;
+  int fd_ = -1;  // direct logs only
   bool committed_ = false;
   long long written_ = 0;
   msgpack::sbuffer buffer_;
   std::string json_line_;
 };
 
-// Convert one msgpack object to a single line of JSON (no trailing newline). NaN and infinities become null.
+// Convert one msgpack object to a single line of JSON (no trailing newline). NaN and infinities become null;
+// integers beyond +-2^53 (seeds) become decimal strings, which jq and JavaScript keep exactly.
 void to_json(const msgpack::object& o, std::string& out);
 
 // Hard limits that keep a hostile or corrupt stream from costing unbounded memory.

@@ -6,9 +6,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 
 #include "io/error.hpp"
+#include "io/output_file.hpp"
 
 namespace wh::metrics {
 
@@ -27,6 +29,16 @@ std::string quote(const std::string& s) {
     else out += c;
   }
   return out + "'";
+}
+
+// Whether gnuplot finished the figure: it exits 0 even when a full disk cut the file short.
+bool figure_complete(const std::string& bytes, const std::string& ext) {
+  if (ext == ".png") {
+    static const std::string kIend("IEND\xae\x42\x60\x82", 8);
+    return bytes.size() >= kIend.size() && bytes.compare(bytes.size() - kIend.size(), kIend.size(), kIend) == 0;
+  }
+  size_t end = bytes.rfind("</svg>");
+  return end != std::string::npos && bytes.find_first_not_of(" \r\n", end + 6) == std::string::npos;
 }
 
 }  // namespace
@@ -66,7 +78,8 @@ void plot(const Table& table, const PlotSpec& spec) {
     std::ofstream d(data);
     for (const auto& n : names) d << blocks[n] << "\n\n";
   }
-  std::string temp_out = spec.output + ".tmp." + std::to_string(::getpid());
+  // gnuplot draws into our private directory; the figure then goes out through OutputFile like every output.
+  std::string temp_out = temp_dir + "/figure" + ext;
   std::string script = "set terminal " + terminal + "\nset output " + quote(temp_out) + "\n";
   script += "set title " + quote(spec.title) + " noenhanced\nset xlabel " + quote(spec.xlabel) + " noenhanced\n";
   script += "set ylabel " + quote(spec.ylabel) + " noenhanced\nset grid\nset key outside right noenhanced\n";
@@ -88,19 +101,24 @@ void plot(const Table& table, const PlotSpec& spec) {
 
   std::string cmd = "gnuplot " + quote(script_path) + " 2>" + quote(temp_dir + "/err.txt");
   int rc = std::system(cmd.c_str());
-  std::string err;
+  std::string err, figure;
   {
     std::ifstream e(temp_dir + "/err.txt");
     std::getline(e, err);
+    std::ifstream f(temp_out, std::ios::binary);
+    figure.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
   }
+  const bool drawn = fs::exists(temp_out);
   fs::remove_all(temp_dir);
-  if (rc != 0 || !fs::exists(temp_out)) {
-    fs::remove(temp_out);
+  if (rc != 0 || !drawn) {
     if (WIFEXITED(rc) && WEXITSTATUS(rc) == 127)
       throw Error("plot: gnuplot not found: install the Debian package 'gnuplot-nox'");
     throw Error(spec.output + ": gnuplot failed" + (err.empty() ? std::string() : ": " + err));
   }
-  fs::rename(temp_out, spec.output);
+  if (!figure_complete(figure, ext))
+    throw Error(spec.output + ": gnuplot wrote an incomplete figure (" + std::to_string(figure.size()) +
+                " bytes; is the disk full?): the old file, if any, is kept");
+  io::write_file(spec.output, figure);
 }
 
 }  // namespace wh::metrics

@@ -280,6 +280,7 @@ ActionInput::ActionInput(const std::string& path)
     unpacker_.reserve_buffer(buffer_.size());
     std::memcpy(unpacker_.buffer(), buffer_.data(), buffer_.size());
     unpacker_.buffer_consumed(buffer_.size());
+    fed_ = buffer_.size();
     buffer_.clear();
   }
   const io::Fields* h = next();
@@ -345,9 +346,14 @@ bool ActionInput::next_object(msgpack::object_handle& out) {
   }
   for (;;) {
     try {
-      if (unpacker_.next(out)) return true;
+      if (unpacker_.next(out)) {
+        record_offset_ = next_start_;
+        next_start_ = fed_ - unpacker_.nonparsed_size();
+        return true;
+      }
     } catch (const std::exception& e) {
-      throw Error(name_ + ": record " + std::to_string(record_ + 1) + ": not msgpack data (" + e.what() + ")");
+      throw Error(name_ + ": byte " + std::to_string(next_start_) + ": record " + std::to_string(record_ + 1) +
+                  ": not msgpack data (" + e.what() + ")");
     }
     char buf[1 << 16];
     ssize_t r;
@@ -357,13 +363,16 @@ bool ActionInput::next_object(msgpack::object_handle& out) {
     if (r < 0) throw Error(name_ + ": read failed: " + std::strerror(errno));
     if (r == 0) {
       eof_ = true;
-      if (unpacker_.nonparsed_size() > 0)
-        throw Error(name_ + ": record " + std::to_string(record_ + 1) + ": truncated (the input ends inside it)");
+      // The unpacker keeps a partial object in its own state, so the bytes fed decide, not nonparsed_size().
+      if (fed_ > next_start_)
+        throw Error(name_ + ": byte " + std::to_string(next_start_) + ": record " + std::to_string(record_ + 1) +
+                    ": truncated (" + std::to_string(fed_ - next_start_) + " bytes, then the stream ends)");
       return false;
     }
     unpacker_.reserve_buffer(static_cast<size_t>(r));
     std::memcpy(unpacker_.buffer(), buf, static_cast<size_t>(r));
     unpacker_.buffer_consumed(static_cast<size_t>(r));
+    fed_ += static_cast<uint64_t>(r);
   }
 }
 
@@ -383,7 +392,7 @@ const io::Fields* ActionInput::next() {
 
 std::string ActionInput::where() const {
   if (json_) return name_ + ": line " + std::to_string(line_);
-  return name_ + ": record " + std::to_string(record_);
+  return name_ + ": byte " + std::to_string(record_offset_) + ": record " + std::to_string(record_);
 }
 
 void ActionInput::action(const io::Fields& record, size_t n, double* out) const {
@@ -421,18 +430,7 @@ void RecordSink::write(const io::Map& record) {
     line_.push_back('\n');
     bytes.swap(line_);
   }
-  const char* p = bytes.data();
-  size_t left = bytes.size();
-  while (left > 0) {
-    ssize_t w = ::write(STDOUT_FILENO, p, left);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      if (errno == EPIPE) throw BrokenPipe();
-      throw Error(std::string("<stdout>: write failed: ") + std::strerror(errno));
-    }
-    p += w;
-    left -= static_cast<size_t>(w);
-  }
+  io::write_all(STDOUT_FILENO, bytes.data(), bytes.size(), "<stdout>");
 }
 
 void RecordSink::commit() {

@@ -49,7 +49,7 @@ class ActionInput {
   const std::string& format() const { return format_; }
   // The next record, or nullptr at the end of the input. Valid until the next call.
   const io::Fields* next();
-  // Where the last record came from, for messages: "<stdin>: line 3" or "actions.mp: record 2".
+  // Where the last record came from, for messages: "<stdin>: line 3" or "actions.mp: byte 118: record 2".
   std::string where() const;
   // The record's "action": exactly n finite numbers (throws Error naming the record otherwise).
   void action(const io::Fields& record, size_t n, double* out) const;
@@ -66,6 +66,9 @@ class ActionInput {
   std::string buffer_;  // JSON: unread text
   size_t line_ = 0;
   uint64_t record_ = 0;
+  uint64_t fed_ = 0;            // msgpack: bytes handed to the unpacker so far
+  uint64_t next_start_ = 0;     // msgpack: offset where the next record begins
+  uint64_t record_offset_ = 0;  // msgpack: offset of the record last returned
   msgpack::unpacker unpacker_;
   msgpack::object_handle handle_;
   std::optional<io::Fields> current_;

@@ -1,17 +1,12 @@
 // Top-view PNG previews of ground height, with a self-contained PNG writer (no zlib: stored deflate blocks).
 #include "terrain/preview.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <limits>
 
 #include "io/error.hpp"
+#include "io/output_file.hpp"
 #include "terrain/terrain.hpp"
 
 namespace wh::terrain {
@@ -135,45 +130,6 @@ Rgb height_colour(double t) {
   return c;
 }
 
-namespace {
-
-// Write bytes to path through a temporary file and a rename, so a failed run leaves nothing half-written.
-void write_atomically(const std::string& path, const std::string& bytes) {
-  std::string tmpl_s = path + ".tmp.XXXXXX";
-  std::vector<char> tmpl(tmpl_s.begin(), tmpl_s.end());
-  tmpl.push_back('\0');
-  int fd = ::mkstemp(tmpl.data());
-  if (fd < 0) throw Error(path + ": cannot create the preview: " + std::strerror(errno));
-  std::string temp(tmpl.data());
-  ::fchmod(fd, 0644);
-  const char* p = bytes.data();
-  size_t left = bytes.size();
-  while (left > 0) {
-    ssize_t n = ::write(fd, p, left);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      std::string why = std::strerror(errno);
-      ::close(fd);
-      ::unlink(temp.c_str());
-      throw Error(path + ": cannot write the preview: " + why);
-    }
-    p += n;
-    left -= static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    std::string why = std::strerror(errno);
-    ::unlink(temp.c_str());
-    throw Error(path + ": cannot write the preview: " + why);
-  }
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    std::string why = std::strerror(errno);
-    ::unlink(temp.c_str());
-    throw Error(path + ": cannot rename the preview into place: " + why);
-  }
-}
-
-}  // namespace
-
 void write_preview(const TerrainSet& set, const std::string& path, double pixel) {
   if (!(std::isfinite(pixel) && pixel > 0)) throw UsageError("the preview pixel size must be a positive number of metres");
   if (set.pieces.empty()) throw Error(path + ": nothing to preview: the terrain has no pieces");
@@ -257,7 +213,7 @@ void write_preview(const TerrainSet& set, const std::string& path, double pixel)
         if (dx * dx + dy * dy <= rad * rad) put(c, r, kPreviewGoal);
       }
   }
-  write_atomically(path, png::encode_rgb(width, height, rgb));
+  io::write_file(path, png::encode_rgb(width, height, rgb));
 }
 
 }  // namespace wh::terrain

@@ -265,3 +265,13 @@ TEST(Stream, DirectLogKeepsFinishedRecordsAndResumesAtACheckpoint) {
   while (const Fields* f = r.next()) seen.push_back(f->integer("i"));
   EXPECT_EQ(seen, (std::vector<int64_t>{0, 1, 2}));
 }
+
+TEST(Stream, JsonKeepsIntegersBeyondTwoToThe53ExactAsStrings) {
+  Map m;
+  m.put("small", uint64_t{1} << 53).put("seed", uint64_t{18446744073709551557ull}).put("low", int64_t{-(1LL << 60)});
+  std::string bytes = m.bytes();
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  std::string json;
+  to_json(oh.get(), json);
+  EXPECT_EQ(json, "{\"small\":9007199254740992,\"seed\":\"18446744073709551557\",\"low\":\"-1152921504606846976\"}");
+}

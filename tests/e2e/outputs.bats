@@ -1,0 +1,133 @@
+#!/usr/bin/env bats
+# Where -o, --preview and --plot write: regular files whole or not at all (mode kept), FIFOs, devices and
+# process substitutions straight through, symbolic links followed, read-only files refused; nothing else
+# damaged and no temporary file left behind, even after a signal or a full disk.
+
+bats_require_minimum_version 1.5.0
+load '/usr/lib/bats/bats-support/load'
+load '/usr/lib/bats/bats-assert/load'
+
+setup() {
+  mkdir -p "$BATS_TEST_TMPDIR/run"
+  cd "$BATS_TEST_TMPDIR/run"
+  ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
+  TERRAIN=(terrain-gen --type flat --rows 1 --cols 1)
+}
+
+no_temporaries() {
+  local left
+  left=$(find . -name '*.tmp.*')
+  [ -z "$left" ] || fail "temporary files left behind: $left"
+}
+
+@test "-o onto a FIFO writes through it and leaves the FIFO" {
+  "${TERRAIN[@]}" -o expected.mp
+  mkfifo pipe
+  timeout 20 cat pipe > got.mp &
+  run timeout 20 "${TERRAIN[@]}" -o pipe
+  assert_success
+  wait
+  [ -p pipe ] || fail "the FIFO was replaced"
+  cmp expected.mp got.mp
+  no_temporaries
+}
+
+@test "-o /dev/null, /dev/stdout and a process substitution write through" {
+  "${TERRAIN[@]}" -o expected.mp
+  run "${TERRAIN[@]}" -o /dev/null
+  assert_success
+  [ -c /dev/null ] || fail "/dev/null is no longer a character device"
+  "${TERRAIN[@]}" -o /dev/stdout | cat > stdout.mp
+  cmp expected.mp stdout.mp
+  run timeout 20 bash -c "${TERRAIN[*]} -o >(cat > procsub.mp); wait \$!"
+  assert_success
+  cmp expected.mp procsub.mp
+  no_temporaries
+}
+
+@test "-o through a symbolic link writes its target and keeps the link" {
+  echo old > target.mp
+  ln -s target.mp link.mp
+  run "${TERRAIN[@]}" -o link.mp
+  assert_success
+  [ -L link.mp ] || fail "the link was replaced by a file"
+  "${TERRAIN[@]}" -o expected.mp
+  cmp expected.mp target.mp
+  no_temporaries
+}
+
+@test "-o onto an existing file keeps its mode; a read-only file is refused and kept" {
+  echo old > out.mp
+  chmod 600 out.mp
+  run "${TERRAIN[@]}" -o out.mp
+  assert_success
+  [ "$(stat -c %a out.mp)" = 600 ] || fail "mode became $(stat -c %a out.mp)"
+  echo old > ro.mp
+  chmod 444 ro.mp
+  run --separate-stderr "${TERRAIN[@]}" -o ro.mp
+  [ "$status" -eq 1 ] || fail "exit $status writing over a read-only file"
+  [[ "$stderr" == *"ro.mp: is read-only"* ]] || fail "stderr: $stderr"
+  [ "$(cat ro.mp)" = old ] || fail "the read-only file was replaced"
+  no_temporaries
+}
+
+@test "--preview onto a FIFO and a directory" {
+  mkfifo preview
+  timeout 20 cat preview > got.png &
+  run timeout 20 "${TERRAIN[@]}" -o /dev/null --preview preview
+  assert_success
+  wait
+  [ -p preview ] && [ -s got.png ] || fail "the preview did not go through the FIFO"
+  mkdir dir.png
+  run --separate-stderr "${TERRAIN[@]}" -o /dev/null --preview dir.png
+  [ "$status" -eq 1 ] || fail "exit $status"
+  [[ "$stderr" == *"dir.png: is a directory"* ]] || fail "stderr: $stderr"
+  [ -d dir.png ]
+  no_temporaries
+}
+
+@test "a signal leaves no temporary file and no output" {
+  wheely-sim --duration 3600 -o out.mp &
+  pid=$!
+  # Wait until the output is being written, then stop the run.
+  for _ in $(seq 100); do [ -n "$(find . -name 'out.mp.tmp.*' -size +1k)" ] && break; sleep 0.1; done
+  kill -TERM "$pid"
+  wait "$pid" || true
+  [ ! -e out.mp ] || fail "a stopped run left out.mp"
+  no_temporaries
+}
+
+@test "metrics: a failed write to stdout is an error" {
+  run --separate-stderr metrics curve "$ROOT/share/policies/slope-up-train.trainlog"
+  assert_success
+  run --separate-stderr bash -c "metrics curve '$ROOT/share/policies/slope-up-train.trainlog' > /dev/full"
+  [ "$status" -eq 1 ] || fail "exit $status writing to /dev/full"
+  [[ "$stderr" == "metrics: <stdout>: write failed: No space left on device" ]] || fail "stderr: $stderr"
+}
+
+@test "metrics --plot on a full disk fails and keeps the old plot" {
+  log="$ROOT/share/policies/slope-up-train.trainlog"
+  metrics curve "$log" --plot curve.png > /dev/null
+  cp curve.png old.png
+  # A file size limit, with SIGXFSZ ignored, fails writes as a full disk does.
+  run --separate-stderr bash -c "trap '' XFSZ; ulimit -f 8; metrics curve '$log' --plot curve.png > /dev/null"
+  [ "$status" -eq 1 ] || fail "exit $status with the disk full"
+  [[ "$stderr" == "metrics: curve.png: "* ]] || fail "stderr: $stderr"
+  cmp old.png curve.png
+  ln -s /dev/full full.png
+  run --separate-stderr metrics curve "$log" --plot full.png
+  [ "$status" -eq 1 ] || fail "exit $status plotting onto /dev/full"
+  [ -L full.png ] || fail "the link to /dev/full was replaced"
+  no_temporaries
+}
+
+@test "the same run written under other names gives the same bytes (timing fields of the log aside)" {
+  terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o flat.mp
+  small=(-t flat.mp -n 1 --num-envs 4 --steps-per-env 4 --hidden 8 --threads 1 --seed 5)
+  ppo-train "${small[@]}" -o a.policy -l a.log --checkpoint a.ck
+  ppo-train "${small[@]}" -o b.policy -l b.log --checkpoint b.ck
+  cmp a.policy b.policy
+  # msgpack floats have one size, so the log's length (the checkpoint's log_bytes) does not vary with the timings.
+  cmp a.ck b.ck
+  diff <(metrics curve -f csv -l run a.log) <(metrics curve -f csv -l run b.log)
+}
