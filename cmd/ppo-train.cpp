@@ -12,6 +12,7 @@
 #include "control/policy.hpp"
 #include "io/cli.hpp"
 #include "io/error.hpp"
+#include "io/limits.hpp"
 #include "rl/trainer.hpp"
 #include "robot/model.hpp"
 #include "task/settings.hpp"
@@ -71,10 +72,12 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", output, "Policy file to write (wheely.policy), atomically")->required();
   app.add_option("-l,--log", log_path, "Training log stream (wheely.trainlog), one record per iteration");
   app.add_flag("--json", json, "Write the log as JSON Lines");
-  app.add_option("-n,--iterations", iterations, "Iterations to run (in total, counting a resumed run's)")->capture_default_str();
+  app.add_option("-n,--iterations", iterations, "Iterations to run (in total, counting a resumed run's)")
+      ->check(CLI::Range(1LL, wh::io::kMaxIterations))
+      ->capture_default_str();
   app.add_option("--num-envs", topt.num_envs, "Parallel robots")->capture_default_str();
   app.add_option("--seed", topt.seed, "Random seed")->capture_default_str();
-  app.add_option("--threads", threads, "Threads (0: all cores)")->capture_default_str();
+  app.add_option("--threads", threads, "Threads (0: all cores)")->check(wh::io::thread_count())->capture_default_str();
   app.add_option("--checkpoint", checkpoint, "Checkpoint file, written every --checkpoint-every iterations and on SIGINT/SIGTERM");
   app.add_option("--checkpoint-every", checkpoint_every, "Iterations between checkpoints")->capture_default_str();
   app.add_option("--resume", resume, "Continue from this checkpoint (same seed and threads reproduce the run exactly)");

@@ -31,7 +31,9 @@ int main(int argc, char** argv) {
   app.add_option("--tiles", tiles, "Only these tile indices (row-major): e.g. 0,3 or 0-9");
   app.add_option("--seed", ro.seed, "Seed of the spawn points (and of any randomisation)")->capture_default_str();
   app.add_option("--threads", ro.threads, "Episodes run in parallel on this many threads (0: every core); the output "
-                                          "does not depend on it")->capture_default_str();
+                                          "does not depend on it")
+      ->check(wh::io::thread_count())
+      ->capture_default_str();
   app.add_flag("--summary-only", ro.summary_only, "Write only the episode records (and history windows), no steps");
   app.add_option("--history", ro.history, "Length of each history window, s")->capture_default_str();
   app.add_option("--history-every", ro.history_every, "Write a history window every this many seconds (0: none)")

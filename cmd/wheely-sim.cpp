@@ -8,6 +8,7 @@
 #include "io/cli.hpp"
 #include "io/error.hpp"
 #include "sim/runner.hpp"
+#include "task/settings.hpp"
 
 int main(int argc, char** argv) {
   const std::string program = "wheely-sim";
@@ -28,23 +29,26 @@ int main(int argc, char** argv) {
   app.add_option("--heading", heading, "Yaw at spawn, rad, or strip for the spawn strip's")->capture_default_str();
   app.add_option("--seed", o.seed, "Seed for the random spawn and the solver")->capture_default_str();
   app.add_option("--duration", o.duration,
-                 "Seconds to simulate (default: 10 for hold and drive, until the input ends for replay and pipe)");
+                 "Seconds to simulate (default: 10 for hold and drive, until the input ends for replay and pipe)")
+      ->check(CLI::Range(0.0, wh::sim::kMaxDuration));
   app.add_option("--wheel-speed", o.wheel_speed, "drive: wheel speed target, rad/s (positive: forward)")
       ->capture_default_str();
   app.add_option("--actions", o.actions, "replay: wheely.actions or wheely.trajectory stream (- for stdin)");
-  app.add_option("--dt", o.sim.dt, "Physics step, s")->capture_default_str();
-  app.add_option("--decimation", o.sim.decimation, "Physics steps per control step")->capture_default_str();
-  app.add_option("--friction", o.sim.friction, "Ground friction coefficient")->capture_default_str();
+  app.add_option("--dt", o.sim.dt, "Physics step, s")->check(wh::task::sim_range("dt"))->capture_default_str();
+  app.add_option("--decimation", o.sim.decimation, "Physics steps per control step")->check(wh::task::sim_range("decimation"))->capture_default_str();
+  app.add_option("--friction", o.sim.friction, "Ground friction coefficient")->check(wh::task::sim_range("friction"))->capture_default_str();
   app.add_option("--solver", solver, "auto, worldstep or quickstep")->capture_default_str();
-  app.add_option("--iterations", o.sim.quickstep_iterations, "quickstep: iterations")->capture_default_str();
-  app.add_option("--leg-kp", o.sim.leg_kp, "Leg PD stiffness, N m/rad")->capture_default_str();
-  app.add_option("--leg-kd", o.sim.leg_kd, "Leg PD damping, N m s/rad")->capture_default_str();
-  app.add_option("--leg-action-scale", o.sim.leg_action_scale, "Leg action scale, rad")->capture_default_str();
-  app.add_option("--wheel-kp", o.sim.wheel_kp, "Wheel velocity gain, N m s/rad")->capture_default_str();
-  app.add_option("--wheel-kd", o.sim.wheel_kd, "Wheel damping gain, N m s^2/rad")->capture_default_str();
-  app.add_option("--wheel-action-scale", o.sim.wheel_action_scale, "Wheel action scale, rad/s")->capture_default_str();
-  app.add_option("--spawn-height", o.sim.spawn_height, "Base height above the ground at spawn, m")->capture_default_str();
-  app.add_option("--added-mass", o.added_mass, "Mass added to the base, kg")->capture_default_str();
+  app.add_option("--iterations", o.sim.quickstep_iterations, "quickstep: iterations")->check(wh::task::sim_range("quickstep-iterations"))->capture_default_str();
+  app.add_option("--leg-kp", o.sim.leg_kp, "Leg PD stiffness, N m/rad")->check(wh::task::sim_range("leg-kp"))->capture_default_str();
+  app.add_option("--leg-kd", o.sim.leg_kd, "Leg PD damping, N m s/rad")->check(wh::task::sim_range("leg-kd"))->capture_default_str();
+  app.add_option("--leg-action-scale", o.sim.leg_action_scale, "Leg action scale, rad")->check(wh::task::sim_range("leg-action-scale"))->capture_default_str();
+  app.add_option("--wheel-kp", o.sim.wheel_kp, "Wheel velocity gain, N m s/rad")->check(wh::task::sim_range("wheel-kp"))->capture_default_str();
+  app.add_option("--wheel-kd", o.sim.wheel_kd, "Wheel damping gain, N m s^2/rad")->check(wh::task::sim_range("wheel-kd"))->capture_default_str();
+  app.add_option("--wheel-action-scale", o.sim.wheel_action_scale, "Wheel action scale, rad/s")->check(wh::task::sim_range("wheel-action-scale"))->capture_default_str();
+  app.add_option("--spawn-height", o.sim.spawn_height, "Base height above the ground at spawn, m")->check(wh::task::sim_range("spawn-height"))->capture_default_str();
+  app.add_option("--added-mass", o.added_mass, "Mass added to the base, kg")
+      ->check(CLI::Range(0.0, wh::sim::kMaxAddedMass))
+      ->capture_default_str();
   app.add_flag("--no-self-collision", no_self_collision, "Let non-adjacent links pass through each other");
   wh::io::add_output_options(app, o.out);
 

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "io/error.hpp"
+#include "io/limits.hpp"
 #include "robot/wheely.hpp"
 #include "sim/batch.hpp"
 #include "sim/ground.hpp"
@@ -293,7 +294,9 @@ class EpisodeRunner {
 
 long long run_rollout(const terrain::TerrainSet& set, const control::Controller& controller, const RolloutOptions& o,
                       io::Writer& out, const io::Map& args, const std::string& producer) {
-  if (o.threads < 0) throw UsageError("--threads must be >= 0 (0: every core)");
+  if (o.threads < 0 || o.threads > io::kMaxThreads)
+    throw UsageError("--threads " + std::to_string(o.threads) + ": expected 0 (every core) to " +
+                     std::to_string(io::kMaxThreads));
   if (o.history_every < 0 || !std::isfinite(o.history_every)) throw UsageError("--history-every must be >= 0");
   if (o.history_every > 0 && !(o.history > 0 && std::isfinite(o.history)))
     throw UsageError("--history must be a positive number of seconds");

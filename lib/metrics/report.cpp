@@ -1,7 +1,9 @@
 #include "metrics/report.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "io/error.hpp"
 #include "io/stream.hpp"
@@ -22,6 +24,53 @@ void check_labels(const std::vector<std::string>& inputs, const std::vector<std:
   if (!labels.empty() && labels.size() != inputs.size())
     throw UsageError("--label given " + std::to_string(labels.size()) + " times for " + std::to_string(inputs.size()) +
                      " inputs: expected one label per input");
+}
+
+// What a rollout stream's own header allows its records to hold: the levels of its terrain's table (empty: any)
+// and the number of joints.
+struct StreamBounds {
+  std::set<int64_t> levels;
+  size_t joints = 16;
+};
+
+StreamBounds bounds_of(const io::Reader& r) {
+  StreamBounds b;
+  const io::Fields& h = r.header();
+  if (h.has("terrain") && h.map("terrain").has("levels"))
+    for (const io::Fields& row : h.map("terrain").maps("levels")) b.levels.insert(row.integer("level"));
+  if (const msgpack::object* names = h.find("joint_names"); names && names->type == msgpack::type::ARRAY)
+    b.joints = names->via.array.size;
+  return b;
+}
+
+// A quantity that cannot be negative (energy, time, distance, speed, torque) must be a finite number >= 0.
+void check_non_negative(const io::Fields& f, const char* key, double v) {
+  if (!(v >= 0 && std::isfinite(v))) f.fail(key, "a finite number >= 0, got " + std::to_string(v));
+}
+
+void check_episode(const io::Fields& f, const Episode& e, const StreamBounds& b) {
+  // Level 1 is also the flat spawn and end strips', which every table has.
+  if (!b.levels.empty() && !b.levels.count(e.level) && e.level != 1)
+    f.fail("level", "a level of the stream's own table (" + std::to_string(*b.levels.begin()) + " to " +
+                        std::to_string(*b.levels.rbegin()) + "), got " + std::to_string(e.level));
+  check_non_negative(f, "duration", e.duration);
+  check_non_negative(f, "mean_speed", e.mean_speed);
+  check_non_negative(f, "max_speed", e.max_speed);
+  check_non_negative(f, "energy", e.energy);
+  check_non_negative(f, "mean_torque", e.mean_torque);
+  check_non_negative(f, "final_distance", e.final_distance);
+}
+
+void check_step(const io::Fields& f, const StreamBounds& b) {
+  const std::vector<double> tau = f.numbers("joint_torque");
+  if (tau.size() != b.joints)
+    f.fail("joint_torque", std::to_string(b.joints) + " numbers (one per joint of the header's joint_names), got " +
+                               std::to_string(tau.size()));
+  for (double t : tau)
+    if (!std::isfinite(t)) f.fail("joint_torque", "finite numbers");
+  check_non_negative(f, "t", f.number("t"));
+  check_non_negative(f, "power", f.number("power"));
+  if (f.has("energy")) check_non_negative(f, "energy", f.number("energy"));
 }
 
 std::string kind_of(const io::Fields& f) {
@@ -58,9 +107,11 @@ std::vector<Episode> read_episodes(const std::vector<std::string>& inputs, const
   for (size_t i = 0; i < inputs.size(); ++i) {
     io::Reader r(inputs[i], kRolloutFormat, 1);
     std::string label = label_for(r, labels, i, inputs[i]);
+    const StreamBounds bounds = bounds_of(r);
     while (const io::Fields* f = r.next())
       if (kind_of(*f) == "episode") {
         out.push_back(episode_from_record(*f, label));
+        check_episode(*f, out.back(), bounds);
         if (i < labels.size()) out.back().controller = label;  // an explicit label beats the record's controller
       }
   }
@@ -74,9 +125,11 @@ std::vector<Step> read_steps(const std::vector<std::string>& inputs, const std::
   for (size_t i = 0; i < inputs.size(); ++i) {
     io::Reader r(inputs[i], kRolloutFormat, 1);
     std::string label = label_for(r, labels, i, inputs[i]);
+    const StreamBounds bounds = bounds_of(r);
     long long want = episode;
     while (const io::Fields* f = r.next()) {
       if (kind_of(*f) != "step") continue;
+      check_step(*f, bounds);
       long long e = f->has("episode") ? f->integer("episode") : 0;
       if (want < 0) want = e;
       if (e == want) out.push_back(step_from_record(*f, label));
@@ -160,13 +213,21 @@ std::string report_curve(const ReportOptions& o) {
     std::string label = i < o.labels.size() ? o.labels[i]
                         : o.inputs[i] == "-" ? "stdin"
                                               : std::filesystem::path(o.inputs[i]).stem().string();
+    int64_t last_iteration = 0;
     while (const io::Fields* f = r.next()) {
       std::map<std::string, double> row;
-      row["iteration"] = static_cast<double>(f->integer("iteration"));
+      const msgpack::object& it = f->get("iteration");
+      if (it.type != msgpack::type::POSITIVE_INTEGER) f->fail("iteration", "a whole number of iterations >= 1");
+      const int64_t iteration = f->integer("iteration");
+      if (iteration <= last_iteration)
+        f->fail("iteration", "iterations that increase (after " + std::to_string(last_iteration) + "), got " +
+                                 std::to_string(iteration));
+      last_iteration = iteration;
+      row["iteration"] = static_cast<double>(iteration);
       for (const auto& name : o.fields) {
         const msgpack::object* v = f->find(name);
         if (!v) f->fail(name, "a number (a wheely.trainlog field; see docs/formats.md)");
-        if (!io::is_number(*v)) f->fail(name, "a number");
+        if (!io::is_number(*v) || !std::isfinite(io::as_number(*v))) f->fail(name, "a finite number");
         row[name] = io::as_number(*v);
       }
       rows.push_back(std::move(row));

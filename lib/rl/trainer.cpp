@@ -6,6 +6,8 @@
 #include <utility>
 
 #include "io/error.hpp"
+#include "io/limits.hpp"
+#include "io/stream.hpp"
 #include "task/settings.hpp"
 
 namespace wh::rl {
@@ -16,6 +18,31 @@ std::string describe(const nn::MlpSpec& s) {
   std::string out = std::to_string(s.inputs);
   for (int h : s.hidden) out += "-" + std::to_string(h);
   return out + "-" + std::to_string(s.outputs) + " " + nn::activation_name(s.activation);
+}
+
+// Checks that a checkpoint's settings map (sim or task) is the run's, naming the first setting that differs.
+void check_same_settings(const io::Fields& f, const char* key, const io::Map& run) {
+  const std::string bytes = run.bytes();
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  const msgpack::object& want = oh.get();
+  const msgpack::object& got = f.get(key);
+  if (got.type != msgpack::type::MAP) f.fail(key, "a map of settings");
+  for (uint32_t i = 0; i < want.via.map.size; ++i) {
+    const msgpack::object_kv& kv = want.via.map.ptr[i];
+    const std::string_view name(kv.key.via.str.ptr, kv.key.via.str.size);
+    const msgpack::object* have = nullptr;
+    for (uint32_t j = 0; j < got.via.map.size && !have; ++j) {
+      const msgpack::object& k = got.via.map.ptr[j].key;
+      if (k.type == msgpack::type::STR && std::string_view(k.via.str.ptr, k.via.str.size) == name)
+        have = &got.via.map.ptr[j].val;
+    }
+    if (have && *have == kv.val) continue;
+    std::string was = "absent", now;
+    if (have) io::to_json(*have, was = "");
+    io::to_json(kv.val, now);
+    f.fail(key, "this run's settings, but its " + std::string(name) + " is " + was + " and this run's " + now +
+                    " (resume with the settings the run was started with)");
+  }
 }
 
 double now() {
@@ -262,8 +289,43 @@ io::Map Trainer::checkpoint_map() const {
 }
 
 void Trainer::load_checkpoint(const io::Fields& f) {
-  iteration_ = static_cast<int>(f.integer("iteration"));
-  samples_ = f.integer("samples_total");
+  // Every field is checked against this run: a checkpoint of another robot, terrain or settings must not resume.
+  const int64_t iteration = f.integer("iteration");
+  if (iteration < 0 || iteration > io::kMaxIterations)
+    f.fail("iteration", "a count of iterations in [0, " + std::to_string(io::kMaxIterations) + "], got " +
+                            std::to_string(iteration));
+  const int64_t samples = f.integer("samples_total");
+  if (samples < 0) f.fail("samples_total", "a count of samples >= 0, got " + std::to_string(samples));
+  if (f.map("robot").string("urdf") != urdf_xml_)
+    f.fail("robot", "the robot of this run: the checkpoint was made with another URDF (robot '" +
+                        f.map("robot").string("name") + "'; resume with the --robot the run was started with)");
+  const io::Fields training = f.map("training");
+  std::vector<std::string> grids{training.string("terrain")};
+  if (const msgpack::object* list = training.find("terrains")) {
+    if (list->type != msgpack::type::ARRAY) training.fail("terrains", "a list of terrain kinds");
+    grids.clear();
+    for (uint32_t i = 0; i < list->via.array.size; ++i) {
+      const msgpack::object& o = list->via.array.ptr[i];
+      if (o.type != msgpack::type::STR) training.fail("terrains", "a list of terrain kinds");
+      grids.emplace_back(o.via.str.ptr, o.via.str.size);
+    }
+  }
+  if (grids != terrain_labels_) {
+    auto join = [](const std::vector<std::string>& v) {
+      std::string out;
+      for (const std::string& s : v) out += (out.empty() ? "" : ", ") + s;
+      return out;
+    };
+    f.fail("training", "the terrain grids of this run (" + join(terrain_labels_) + "), but it was made on the grids " +
+                           join(grids) + " (resume with the -t grids the run was started with)");
+  }
+  const msgpack::object& seed = training.get("seed");
+  if (seed.type != msgpack::type::POSITIVE_INTEGER || seed.via.u64 != opt_.seed)
+    f.fail("training", "this run's --seed " + std::to_string(opt_.seed) + ", but it was made with another seed");
+  check_same_settings(f, "sim", task::to_map(sim_cfg_));
+  check_same_settings(f, "task", task::to_map(task_cfg_));
+  iteration_ = static_cast<int>(iteration);
+  samples_ = samples;
   ActorCritic loaded = ActorCritic::from_fields(f.map("actor_critic"));
   ac_->copy_params_from(loaded);
   ppo_->load_state(f.map("ppo"));

@@ -6,15 +6,18 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <locale>
 #include <map>
 #include <mutex>
 #include <sstream>
 
 #include <Eigen/Eigenvalues>
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include "io/error.hpp"
+#include "io/limits.hpp"
 
 namespace wh::robot {
 
@@ -197,6 +200,63 @@ TriMesh read_stl(const std::string& path, const Vec3& scale) {
 
 namespace {
 
+// The numeric attributes of URDF elements and how many numbers each holds: urdfdom reports a bad one only as
+// "Error reading Attributes.", so they are checked first, with the line and element named.
+struct NumericAttribute {
+  const char* element;
+  const char* attribute;
+  int count;
+};
+constexpr NumericAttribute kNumericAttributes[] = {
+    {"mass", "value", 1},     {"inertia", "ixx", 1},    {"inertia", "ixy", 1},    {"inertia", "ixz", 1},
+    {"inertia", "iyy", 1},    {"inertia", "iyz", 1},    {"inertia", "izz", 1},    {"origin", "xyz", 3},
+    {"origin", "rpy", 3},     {"axis", "xyz", 3},       {"limit", "lower", 1},    {"limit", "upper", 1},
+    {"limit", "effort", 1},   {"limit", "velocity", 1}, {"dynamics", "damping", 1}, {"dynamics", "friction", 1},
+    {"box", "size", 3},       {"cylinder", "radius", 1}, {"cylinder", "length", 1}, {"capsule", "radius", 1},
+    {"capsule", "length", 1}, {"sphere", "radius", 1},  {"mesh", "scale", 3},
+};
+
+// Checks one attribute holds `count` finite numbers; throws naming the line, element and what was found.
+void check_numbers(const TiXmlElement& e, const NumericAttribute& a, const std::string& name) {
+  const char* text = e.Attribute(a.attribute);
+  if (!text) return;
+  std::istringstream in(text);
+  in.imbue(std::locale::classic());
+  std::string token;
+  int n = 0;
+  auto where = [&] {
+    return name + ": line " + std::to_string(e.Row()) + ": <" + a.element + " " + a.attribute + "=\"" + text + "\">: ";
+  };
+  while (in >> token) {
+    char* end = nullptr;
+    double v = std::strtod(token.c_str(), &end);
+    if (end == token.c_str() || *end) throw Error(where() + "'" + token + "' is not a number");
+    if (!std::isfinite(v)) throw Error(where() + "'" + token + "' is not a finite number");
+    ++n;
+  }
+  if (n != a.count)
+    throw Error(where() + "expected " + std::to_string(a.count) + (a.count == 1 ? " number" : " numbers") + ", got " +
+                std::to_string(n));
+}
+
+void check_elements(const TiXmlElement& e, const std::string& name) {
+  for (const NumericAttribute& a : kNumericAttributes)
+    if (e.ValueStr() == a.element) check_numbers(e, a, name);
+  for (const TiXmlElement* c = e.FirstChildElement(); c; c = c->NextSiblingElement()) check_elements(*c, name);
+}
+
+// Parses the XML first: a malformed document or a bad number is reported with its line, not urdfdom's words.
+void check_xml(const std::string& xml, const std::string& name) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error())
+    throw Error(name + ": line " + std::to_string(doc.ErrorRow()) + ", column " + std::to_string(doc.ErrorCol()) +
+                ": malformed XML (" + doc.ErrorDesc() + ")");
+  const TiXmlElement* root = doc.RootElement();
+  if (!root || root->ValueStr() != "robot") throw Error(name + ": expected a <robot> element at the top of the URDF");
+  check_elements(*root, name);
+}
+
 // Collects urdfdom's console messages so a parse failure becomes one line naming the problem.
 class CaptureHandler : public console_bridge::OutputHandler {
  public:
@@ -326,6 +386,7 @@ class Builder {
     rb.name = root->name;
     rb.is_world = root->name == "world";
     m.bodies.push_back(rb);
+    reached_by_.emplace(root->name, "");
     merge_link(0, *root, Transform::Identity());
     finish_bodies();
     return m;
@@ -462,6 +523,7 @@ class Builder {
     if (j.mimic) throw Error(where + ": <mimic> is not supported");
     urdf::LinkConstSharedPtr child = urdf_.getLink(j.child_link_name);
     if (!child) throw Error(where + ": child link '" + j.child_link_name + "' does not exist");
+    reach(j, *child);
     Transform origin = t_link * to_transform(j.parent_to_joint_origin_transform);
     if (j.type == urdf::Joint::FIXED) {
       if (m.bodies[parent_body].is_world)
@@ -519,6 +581,20 @@ class Builder {
     merge_link(out.child, *child, Transform::Identity());
   }
 
+  // Each link is reached once, from its one parent: a second parent or a cycle would recurse without end.
+  void reach(const urdf::Joint& j, const urdf::Link& child) {
+    auto [it, first] = reached_by_.emplace(child.name, j.name);
+    if (first) {
+      if (reached_by_.size() > io::kMaxUrdfLinks)
+        throw Error(name_ + ": more than " + std::to_string(io::kMaxUrdfLinks) + " links: not a robot this loader simulates");
+      return;
+    }
+    if (it->second.empty())
+      throw Error(where_joint(j.name) + ": its child is the root link '" + child.name + "': the joints form a cycle");
+    throw Error(where_link(child.name) + " has two parents (joints '" + it->second + "' and '" + j.name +
+                "'): a URDF is a tree, each link the child of one joint");
+  }
+
   // Combines each body's mass parts into one mass, centre and inertia, and checks the result.
   void finish_bodies() {
     Model& m = *model_;
@@ -555,6 +631,7 @@ class Builder {
   Model* model_ = nullptr;
   std::vector<std::vector<MassPart>> parts_;
   std::map<std::string, std::shared_ptr<TriMesh>> meshes_;
+  std::map<std::string, std::string> reached_by_;  // link -> the joint that reached it ("" for the root)
 };
 
 std::mutex g_urdf_mutex;  // console_bridge's handler is process-wide
@@ -562,6 +639,7 @@ std::mutex g_urdf_mutex;  // console_bridge's handler is process-wide
 }  // namespace
 
 Model parse_urdf(const std::string& xml, const std::string& base_dir, const std::string& name, const LoadOptions& options) {
+  check_xml(xml, name);
   std::vector<CapsuleSite> capsules;
   std::string text = rewrite_capsules(xml, capsules);
   urdf::ModelInterfaceSharedPtr urdf;

@@ -100,7 +100,9 @@ StepLabels labels_at(const Terrain& t, const State& s, int episode, int tile) {
 int run_sim(const SimOptions& o, const io::Map& args) {
   if (o.mode != "hold" && o.mode != "drive" && o.mode != "replay" && o.mode != "pipe")
     throw UsageError("--mode '" + o.mode + "': expected hold, drive, replay or pipe");
-  if (!std::isfinite(o.duration)) throw UsageError("--duration must be a number of seconds");
+  if (!(o.duration <= kMaxDuration)) throw UsageError("--duration must be a number of seconds, at most 86400 (a day)");
+  if (!(o.added_mass >= 0 && o.added_mass <= kMaxAddedMass))
+    throw UsageError("--added-mass must be in [0, 100] kg");
   if (o.mode == "replay" && o.actions.empty()) throw UsageError("--mode replay needs --actions FILE");
   if (o.mode != "replay" && !o.actions.empty()) throw UsageError("--actions is for --mode replay");
   if (!std::isfinite(o.wheel_speed)) throw UsageError("--wheel-speed must be a finite number of rad/s");

@@ -12,6 +12,11 @@
 
 namespace wh::sim {
 
+// The largest mass that may be added to the base (kg) and the longest simulation (s): bounds that keep ODE's
+// numbers finite and a run finite.
+inline constexpr double kMaxAddedMass = 100;
+inline constexpr double kMaxDuration = 86400;
+
 struct SimOptions {
   std::string robot;              // URDF file
   std::string terrain;            // wheely.terrain stream; empty: a flat plane at z = 0

@@ -1,5 +1,7 @@
 #include "task/settings.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -10,10 +12,18 @@ namespace wh::task {
 
 namespace {
 
-// One table per config type: name, help, and accessors, so flags, maps and parsing cannot drift apart.
+std::string range_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// One table per config type: name, physical range, help, and accessors, so flags, TOML keys, policy and checkpoint
+// files are all checked against the same range and cannot drift apart.
 template <typename C>
 struct Field {
   const char* name;
+  double lo, hi;  // the range every numeric value must lie in (flags and files alike)
   const char* help;
   std::function<double&(C&)> num;  // numeric fields
   std::function<bool&(C&)> flag;   // boolean fields
@@ -21,52 +31,56 @@ struct Field {
 };
 
 template <typename C>
-Field<C> num(const char* n, const char* h, std::function<double&(C&)> f) { return {n, h, f, nullptr, nullptr}; }
+Field<C> num(const char* n, double lo, double hi, const char* h, std::function<double&(C&)> f) {
+  return {n, lo, hi, h, f, nullptr, nullptr};
+}
 template <typename C>
-Field<C> flag(const char* n, const char* h, std::function<bool&(C&)> f) { return {n, h, nullptr, f, nullptr}; }
+Field<C> flag(const char* n, const char* h, std::function<bool&(C&)> f) { return {n, 0, 1, h, nullptr, f, nullptr}; }
 template <typename C>
-Field<C> integer(const char* n, const char* h, std::function<int&(C&)> f) { return {n, h, nullptr, nullptr, f}; }
+Field<C> integer(const char* n, double lo, double hi, const char* h, std::function<int&(C&)> f) {
+  return {n, lo, hi, h, nullptr, nullptr, f};
+}
 
 using S = sim::SimConfig;
 const std::vector<Field<S>>& sim_fields() {
   static const std::vector<Field<S>> f{
-      num<S>("dt", "Physics step, s", [](S& c) -> double& { return c.dt; }),
-      integer<S>("decimation", "Physics steps per control step", [](S& c) -> int& { return c.decimation; }),
-      num<S>("gravity", "Gravity, m/s^2", [](S& c) -> double& { return c.gravity; }),
-      integer<S>("quickstep-iterations", "QuickStep iterations", [](S& c) -> int& { return c.quickstep_iterations; }),
-      num<S>("quickstep-sor", "QuickStep over-relaxation", [](S& c) -> double& { return c.quickstep_sor; }),
-      num<S>("erp", "Joint error reduction", [](S& c) -> double& { return c.erp; }),
-      num<S>("cfm", "Joint constraint force mixing", [](S& c) -> double& { return c.cfm; }),
-      num<S>("friction", "Ground friction coefficient", [](S& c) -> double& { return c.friction; }),
-      num<S>("wheel-roll-friction", "Wheel friction along the rolling direction (x friction)",
+      num<S>("dt", 1e-05, 0.05, "Physics step, s", [](S& c) -> double& { return c.dt; }),
+      integer<S>("decimation", 1, 1000, "Physics steps per control step", [](S& c) -> int& { return c.decimation; }),
+      num<S>("gravity", 0, 100, "Gravity, m/s^2", [](S& c) -> double& { return c.gravity; }),
+      integer<S>("quickstep-iterations", 1, 10000, "QuickStep iterations", [](S& c) -> int& { return c.quickstep_iterations; }),
+      num<S>("quickstep-sor", 0.1, 1.9, "QuickStep over-relaxation", [](S& c) -> double& { return c.quickstep_sor; }),
+      num<S>("erp", 0, 1, "Joint error reduction", [](S& c) -> double& { return c.erp; }),
+      num<S>("cfm", 0, 1, "Joint constraint force mixing", [](S& c) -> double& { return c.cfm; }),
+      num<S>("friction", 0, 10, "Ground friction coefficient", [](S& c) -> double& { return c.friction; }),
+      num<S>("wheel-roll-friction", 0, 10, "Wheel friction along the rolling direction (x friction)",
              [](S& c) -> double& { return c.wheel_roll_friction; }),
-      num<S>("wheel-side-friction", "Wheel friction along the axle (x friction)",
+      num<S>("wheel-side-friction", 0, 10, "Wheel friction along the axle (x friction)",
              [](S& c) -> double& { return c.wheel_side_friction; }),
-      num<S>("contact-erp", "Contact error reduction", [](S& c) -> double& { return c.contact_erp; }),
-      num<S>("contact-cfm", "Contact constraint force mixing", [](S& c) -> double& { return c.contact_cfm; }),
-      num<S>("contact-layer", "Allowed penetration, m", [](S& c) -> double& { return c.contact_layer; }),
-      num<S>("contact-max-correcting-vel", "Penetration correction speed cap, m/s",
+      num<S>("contact-erp", 0, 1, "Contact error reduction", [](S& c) -> double& { return c.contact_erp; }),
+      num<S>("contact-cfm", 0, 1, "Contact constraint force mixing", [](S& c) -> double& { return c.contact_cfm; }),
+      num<S>("contact-layer", 0, 0.1, "Allowed penetration, m", [](S& c) -> double& { return c.contact_layer; }),
+      num<S>("contact-max-correcting-vel", 0.001, 100, "Penetration correction speed cap, m/s",
              [](S& c) -> double& { return c.contact_max_correcting_vel; }),
-      integer<S>("max-contacts-per-pair", "Contact points per geom pair", [](S& c) -> int& { return c.max_contacts_per_pair; }),
+      integer<S>("max-contacts-per-pair", 1, 8, "Contact points per geom pair", [](S& c) -> int& { return c.max_contacts_per_pair; }),
       flag<S>("self-collision", "Non-adjacent links collide with each other", [](S& c) -> bool& { return c.self_collision; }),
       flag<S>("wheel-face-contacts", "Wheels over a box's top face collide with its plane (exact there; else ODE's cylinder-box)",
               [](S& c) -> bool& { return c.wheel_face_contacts; }),
-      num<S>("held-read-tolerance", "A joint held at its velocity limit stays held while it reads this fraction under it",
+      num<S>("held-read-tolerance", 0, 0.05, "A joint held at its velocity limit stays held while it reads this fraction under it",
              [](S& c) -> double& { return c.held_read_tolerance; }),
       flag<S>("sparse-lcp", "Solve each step's LCP with our sparse driver (else libode's Dantzig driver)",
               [](S& c) -> bool& { return c.sparse_lcp; }),
-      num<S>("floor-depth", "Safety plane below the lowest ground, m", [](S& c) -> double& { return c.floor_depth; }),
-      num<S>("leg-kp", "Leg PD stiffness, N m/rad", [](S& c) -> double& { return c.leg_kp; }),
-      num<S>("leg-kd", "Leg PD damping, N m s/rad", [](S& c) -> double& { return c.leg_kd; }),
-      num<S>("leg-action-scale", "Leg action scale, rad per unit", [](S& c) -> double& { return c.leg_action_scale; }),
-      num<S>("wheel-kp", "Wheel velocity gain, N m s/rad", [](S& c) -> double& { return c.wheel_kp; }),
-      num<S>("wheel-kd", "Wheel velocity damping, N m s^2/rad", [](S& c) -> double& { return c.wheel_kd; }),
-      num<S>("wheel-action-scale", "Wheel action scale, rad/s per unit", [](S& c) -> double& { return c.wheel_action_scale; }),
-      num<S>("action-clip", "Clip on |action| before scaling", [](S& c) -> double& { return c.action_clip; }),
+      num<S>("floor-depth", -1000, 1000, "Safety plane below the lowest ground, m", [](S& c) -> double& { return c.floor_depth; }),
+      num<S>("leg-kp", 0, 1e4, "Leg PD stiffness, N m/rad", [](S& c) -> double& { return c.leg_kp; }),
+      num<S>("leg-kd", 0, 1000, "Leg PD damping, N m s/rad", [](S& c) -> double& { return c.leg_kd; }),
+      num<S>("leg-action-scale", 0, 10, "Leg action scale, rad per unit", [](S& c) -> double& { return c.leg_action_scale; }),
+      num<S>("wheel-kp", 0, 1e4, "Wheel velocity gain, N m s/rad", [](S& c) -> double& { return c.wheel_kp; }),
+      num<S>("wheel-kd", 0, 1000, "Wheel velocity damping, N m s^2/rad", [](S& c) -> double& { return c.wheel_kd; }),
+      num<S>("wheel-action-scale", 0, 1000, "Wheel action scale, rad/s per unit", [](S& c) -> double& { return c.wheel_action_scale; }),
+      num<S>("action-clip", 0.001, 1e6, "Clip on |action| before scaling", [](S& c) -> double& { return c.action_clip; }),
       flag<S>("urdf-damping", "Add the URDF joint damping", [](S& c) -> bool& { return c.urdf_damping; }),
-      num<S>("spawn-height", "Base above the spawn point, m", [](S& c) -> double& { return c.spawn_height; }),
-      num<S>("max-linear-speed", "Blow-up threshold, m/s", [](S& c) -> double& { return c.max_linear_speed; }),
-      num<S>("max-angular-speed", "Blow-up threshold, rad/s", [](S& c) -> double& { return c.max_angular_speed; }),
+      num<S>("spawn-height", 0, 10, "Base above the spawn point, m", [](S& c) -> double& { return c.spawn_height; }),
+      num<S>("max-linear-speed", 0.1, 1e4, "Blow-up threshold, m/s", [](S& c) -> double& { return c.max_linear_speed; }),
+      num<S>("max-angular-speed", 0.1, 1e5, "Blow-up threshold, rad/s", [](S& c) -> double& { return c.max_angular_speed; }),
   };
   return f;
 }
@@ -75,41 +89,41 @@ using T = TaskConfig;
 const std::vector<Field<T>>& task_fields() {
   static const std::vector<Field<T>> f = [] {
     std::vector<Field<T>> v{
-        num<T>("episode-length", "Episode length, s", [](T& c) -> double& { return c.episode_length_s; }),
-        num<T>("success-radius", "Success within this planar distance, m", [](T& c) -> double& { return c.success_radius; }),
-        num<T>("position-radius", "Position reward within this distance, m", [](T& c) -> double& { return c.position_radius; }),
-        num<T>("max-tilt", "Tilt that ends the episode as a fall, rad", [](T& c) -> double& { return c.max_tilt; }),
-        num<T>("fall-below", "Depth below the lowest ground that counts as falling off, m",
+        num<T>("episode-length", 0.02, 3600, "Episode length, s", [](T& c) -> double& { return c.episode_length_s; }),
+        num<T>("success-radius", 0.001, 100, "Success within this planar distance, m", [](T& c) -> double& { return c.success_radius; }),
+        num<T>("position-radius", 0.001, 100, "Position reward within this distance, m", [](T& c) -> double& { return c.position_radius; }),
+        num<T>("max-tilt", 0.01, 3.14159265358979, "Tilt that ends the episode as a fall, rad", [](T& c) -> double& { return c.max_tilt; }),
+        num<T>("fall-below", 0, 1000, "Depth below the lowest ground that counts as falling off, m",
                [](T& c) -> double& { return c.fall_below; }),
-        num<T>("obs-scale-ang-vel", "Observation scale", [](T& c) -> double& { return c.obs_scale_ang_vel; }),
-        num<T>("obs-scale-gravity", "Observation scale", [](T& c) -> double& { return c.obs_scale_gravity; }),
-        num<T>("obs-scale-dof-pos", "Observation scale", [](T& c) -> double& { return c.obs_scale_dof_pos; }),
-        num<T>("obs-scale-dof-vel", "Observation scale", [](T& c) -> double& { return c.obs_scale_dof_vel; }),
-        num<T>("obs-scale-heading", "Observation scale", [](T& c) -> double& { return c.obs_scale_heading; }),
-        num<T>("obs-clip", "Observation clip", [](T& c) -> double& { return c.obs_clip; }),
+        num<T>("obs-scale-ang-vel", 0, 1000, "Observation scale", [](T& c) -> double& { return c.obs_scale_ang_vel; }),
+        num<T>("obs-scale-gravity", 0, 1000, "Observation scale", [](T& c) -> double& { return c.obs_scale_gravity; }),
+        num<T>("obs-scale-dof-pos", 0, 1000, "Observation scale", [](T& c) -> double& { return c.obs_scale_dof_pos; }),
+        num<T>("obs-scale-dof-vel", 0, 1000, "Observation scale", [](T& c) -> double& { return c.obs_scale_dof_vel; }),
+        num<T>("obs-scale-heading", 0, 1000, "Observation scale", [](T& c) -> double& { return c.obs_scale_heading; }),
+        num<T>("obs-clip", 0.001, 1e6, "Observation clip", [](T& c) -> double& { return c.obs_clip; }),
         flag<T>("obs-noise", "Add uniform observation noise", [](T& c) -> bool& { return c.obs_noise; }),
-        num<T>("noise-level", "Noise multiplier", [](T& c) -> double& { return c.noise_level; }),
-        num<T>("noise-ang-vel", "Noise, rad/s", [](T& c) -> double& { return c.noise_ang_vel; }),
-        num<T>("noise-gravity", "Noise", [](T& c) -> double& { return c.noise_gravity; }),
-        num<T>("noise-dof-pos", "Noise, rad", [](T& c) -> double& { return c.noise_dof_pos; }),
-        num<T>("noise-dof-vel", "Noise, rad/s", [](T& c) -> double& { return c.noise_dof_vel; }),
-        num<T>("noise-heading", "Noise, rad", [](T& c) -> double& { return c.noise_heading; }),
-        num<T>("soft-dof-pos-limit", "Fraction of the joint range free of the limit penalty",
+        num<T>("noise-level", 0, 100, "Noise multiplier", [](T& c) -> double& { return c.noise_level; }),
+        num<T>("noise-ang-vel", 0, 100, "Noise, rad/s", [](T& c) -> double& { return c.noise_ang_vel; }),
+        num<T>("noise-gravity", 0, 100, "Noise", [](T& c) -> double& { return c.noise_gravity; }),
+        num<T>("noise-dof-pos", 0, 100, "Noise, rad", [](T& c) -> double& { return c.noise_dof_pos; }),
+        num<T>("noise-dof-vel", 0, 100, "Noise, rad/s", [](T& c) -> double& { return c.noise_dof_vel; }),
+        num<T>("noise-heading", 0, 100, "Noise, rad", [](T& c) -> double& { return c.noise_heading; }),
+        num<T>("soft-dof-pos-limit", 0.01, 1, "Fraction of the joint range free of the limit penalty",
                [](T& c) -> double& { return c.soft_dof_pos_limit; }),
-        integer<T>("initial-levels", "Robots start spread over levels 1..N", [](T& c) -> int& { return c.initial_levels; }),
+        integer<T>("initial-levels", 1, 10, "Robots start spread over levels 1..N", [](T& c) -> int& { return c.initial_levels; }),
         flag<T>("curriculum", "Promote and demote robots between levels", [](T& c) -> bool& { return c.curriculum; }),
-        num<T>("demote-fraction", "Demote below this fraction of the distance covered",
+        num<T>("demote-fraction", 0, 1, "Demote below this fraction of the distance covered",
                [](T& c) -> double& { return c.demote_fraction; }),
         flag<T>("randomize-friction", "Randomise ground friction per episode", [](T& c) -> bool& { return c.randomize_friction; }),
-        num<T>("friction-min", "Friction range", [](T& c) -> double& { return c.friction_min; }),
-        num<T>("friction-max", "Friction range", [](T& c) -> double& { return c.friction_max; }),
+        num<T>("friction-min", 0.01, 10, "Friction range", [](T& c) -> double& { return c.friction_min; }),
+        num<T>("friction-max", 0.01, 10, "Friction range", [](T& c) -> double& { return c.friction_max; }),
         flag<T>("randomize-base-mass", "Add a random mass to the base per episode",
                 [](T& c) -> bool& { return c.randomize_base_mass; }),
-        num<T>("added-mass-min", "Added base mass range, kg", [](T& c) -> double& { return c.added_mass_min; }),
-        num<T>("added-mass-max", "Added base mass range, kg", [](T& c) -> double& { return c.added_mass_max; }),
+        num<T>("added-mass-min", 0, 100, "Added base mass range, kg", [](T& c) -> double& { return c.added_mass_min; }),
+        num<T>("added-mass-max", 0, 100, "Added base mass range, kg", [](T& c) -> double& { return c.added_mass_max; }),
         flag<T>("push-robots", "Push the base at intervals", [](T& c) -> bool& { return c.push_robots; }),
-        num<T>("push-interval", "Seconds between pushes", [](T& c) -> double& { return c.push_interval_s; }),
-        num<T>("push-max-vel", "Push speed bound, m/s", [](T& c) -> double& { return c.push_max_vel; }),
+        num<T>("push-interval", 0.02, 3600, "Seconds between pushes", [](T& c) -> double& { return c.push_interval_s; }),
+        num<T>("push-max-vel", 0, 100, "Push speed bound, m/s", [](T& c) -> double& { return c.push_max_vel; }),
         flag<T>("random-start-time", "Stagger the first episodes", [](T& c) -> bool& { return c.random_start_time; }),
     };
     return v;
@@ -124,13 +138,16 @@ std::string reward_flag(int t) {
   return n;
 }
 
+// Reward scales: any sign, but a finite size the returns can still be added up in.
+constexpr double kRewardScaleMax = 1e4;
+
 template <typename C>
 void add_options(CLI::App& app, C& c, const std::vector<Field<C>>& fields, const char* group) {
   for (const auto& f : fields) {
     std::string flagname = std::string("--") + f.name;
     CLI::Option* o = nullptr;
-    if (f.num) o = app.add_option(flagname, f.num(c), f.help);
-    else if (f.integer) o = app.add_option(flagname, f.integer(c), f.help);
+    if (f.num) o = app.add_option(flagname, f.num(c), f.help)->check(CLI::Range(f.lo, f.hi));
+    else if (f.integer) o = app.add_option(flagname, f.integer(c), f.help)->check(CLI::Range(f.lo, f.hi));
     else o = app.add_option(flagname, f.flag(c), std::string(f.help) + " (true/false)");
     o->group(group)->capture_default_str();
   }
@@ -151,10 +168,23 @@ template <typename C>
 void fields_from(C& c, const io::Fields& in, const std::vector<Field<C>>& fields) {
   for (const auto& f : fields) {
     if (!in.has(f.name)) continue;
-    if (f.num) f.num(c) = in.number(f.name);
-    else if (f.integer) f.integer(c) = static_cast<int>(in.integer(f.name));
-    else f.flag(c) = in.boolean(f.name);
+    if (f.flag) {
+      f.flag(c) = in.boolean(f.name);
+      continue;
+    }
+    double v = f.num ? in.number(f.name) : static_cast<double>(in.integer(f.name));
+    if (!(v >= f.lo && v <= f.hi))
+      in.fail(f.name, (f.num ? "a number in [" : "an integer in [") + range_text(f.lo) + ", " + range_text(f.hi) +
+                          "], got " + range_text(v));
+    if (f.num) f.num(c) = v;
+    else f.integer(c) = static_cast<int>(v);
   }
+}
+
+const Field<S>* sim_field(const std::string& name) {
+  for (const auto& f : sim_fields())
+    if (name == f.name) return &f;
+  return nullptr;
 }
 
 }  // namespace
@@ -172,8 +202,15 @@ void add_task_options(CLI::App& app, TaskConfig& c) {
   add_options(app, c, task_fields(), "Task");
   for (int t = 0; t < kTermCount; ++t)
     app.add_option("--" + reward_flag(t), c.scale[t], std::string("Reward scale of the ") + term_name(t) + " term")
+        ->check(CLI::Range(-kRewardScaleMax, kRewardScaleMax))
         ->group("Rewards")
         ->capture_default_str();
+}
+
+CLI::Validator sim_range(const std::string& name) {
+  const Field<S>* f = sim_field(name);
+  if (!f || f->flag) throw std::logic_error("sim_range: no numeric simulation setting '" + name + "'");
+  return CLI::Range(f->lo, f->hi);
 }
 
 io::Map to_map(const sim::SimConfig& c) {
@@ -202,8 +239,13 @@ TaskConfig task_config_from_fields(const io::Fields& f) {
   fields_from(c, f, task_fields());
   if (f.has("reward_scales")) {
     io::Fields s = f.map("reward_scales");
-    for (int t = 0; t < kTermCount; ++t)
-      if (s.has(term_name(t))) c.scale[t] = s.number(term_name(t));
+    for (int t = 0; t < kTermCount; ++t) {
+      if (!s.has(term_name(t))) continue;
+      c.scale[t] = s.number(term_name(t));
+      if (!(std::abs(c.scale[t]) <= kRewardScaleMax))
+        s.fail(term_name(t), "a number in [" + range_text(-kRewardScaleMax) + ", " + range_text(kRewardScaleMax) +
+                                 "], got " + range_text(c.scale[t]));
+    }
   }
   return c;
 }

@@ -13,6 +13,9 @@ namespace wh::task {
 void add_sim_options(CLI::App& app, sim::SimConfig& c);
 void add_task_options(CLI::App& app, TaskConfig& c);
 
+// The range of the simulation setting named as its flag ("wheel-kp"), for programs that add such a flag themselves.
+CLI::Validator sim_range(const std::string& name);
+
 io::Map to_map(const sim::SimConfig& c);
 io::Map to_map(const TaskConfig& c);
 // Fields absent from the map keep their defaults (older files); present ones are type-checked.

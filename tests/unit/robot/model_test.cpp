@@ -365,3 +365,46 @@ TEST(RobotModel, MissingOrUnreadableFilesAreErrors) {
     EXPECT_NE(std::string(e.what()).find("meshes are not allowed here"), std::string::npos);
   }
 }
+
+TEST(RobotModel, LinkWithTwoParentsOrACycleIsAnErrorNotAStackOverflow) {
+  const std::string link = [] {
+    return std::string("<inertial><mass value='1'/><inertia ixx='0.01' ixy='0' ixz='0' iyy='0.01' iyz='0' izz='0.01'/>") +
+           "</inertial>";
+  }();
+  auto joint = [](const std::string& name, const std::string& parent, const std::string& child) {
+    return "<joint name='" + name + "' type='continuous'><parent link='" + parent + "'/><child link='" + child +
+           "'/></joint>";
+  };
+  // c hangs under both a and b.
+  std::string two_parents = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link +
+                            "</link><link name='c'>" + link + "</link>" + joint("ab", "a", "b") + joint("ac", "a", "c") +
+                            joint("bc", "b", "c") + "</robot>";
+  std::string e = error_of(two_parents);
+  EXPECT_NE(e.find("link 'c' has two parents (joints 'bc' and 'ac')"), std::string::npos) << e;
+  EXPECT_EQ(e.rfind("bad.urdf: ", 0), 0u) << e;
+  // b -> c -> d -> b under the root a.
+  std::string cycle = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link + "</link><link name='c'>" +
+                      link + "</link><link name='d'>" + link + "</link>" + joint("ab", "a", "b") + joint("bc", "b", "c") +
+                      joint("cd", "c", "d") + joint("db", "d", "b") + "</robot>";
+  e = error_of(cycle);
+  EXPECT_NE(e.find("has two parents"), std::string::npos) << e;
+  // A fixed joint closing the loop is merged, so it must be caught as well.
+  std::string fixed_cycle = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link + "</link>" +
+                            "<joint name='ab' type='fixed'><parent link='a'/><child link='b'/></joint>" +
+                            "<joint name='ba' type='fixed'><parent link='b'/><child link='a'/></joint></robot>";
+  e = error_of(fixed_cycle);
+  EXPECT_FALSE(e.empty());
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+}
+
+TEST(RobotModel, MalformedXmlAndBadNumbersNameTheLineAndElement) {
+  EXPECT_EQ(error_of("<robot name='t'>\n<link name='a'>\n<inertial></link>\n</robot>"),
+            "bad.urdf: line 3, column 11: malformed XML (Error reading end tag.)");
+  EXPECT_EQ(error_of("<robot name='t'>\n<link name='body'><inertial>\n<mass value='heavy'/></inertial></link></robot>"),
+            "bad.urdf: line 3: <mass value=\"heavy\">: 'heavy' is not a number");
+  EXPECT_EQ(error_of("<robot name='t'><link name='body'><inertial><mass value='nan'/></inertial></link></robot>"),
+            "bad.urdf: line 1: <mass value=\"nan\">: 'nan' is not a finite number");
+  EXPECT_EQ(error_of(one_link(kGoodInertial, "<collision><geometry><box size='1 1'/></geometry></collision>")),
+            "bad.urdf: line 1: <box size=\"1 1\">: expected 3 numbers, got 2");
+  EXPECT_EQ(error_of("<model/>"), "bad.urdf: expected a <robot> element at the top of the URDF");
+}
