@@ -47,16 +47,28 @@ demo: build
 install: build
 	DESTDIR="$(DESTDIR)" cmake --install $(BUILD) --prefix $(PREFIX)
 
-# libFuzzer on the stream reader: clang with ASan and UBSan; FUZZ_SECONDS of fuzzing (default 600).
+# libFuzzer on the three readers of outside input (streams, URDFs, action streams): clang with ASan and UBSan;
+# FUZZ_SECONDS of fuzzing each (default 600), FUZZ_TARGETS to pick some.
 FUZZ_SECONDS ?= 600
+FUZZ_TARGETS ?= stream_reader urdf_loader action_reader
+FUZZ_FLAGS = -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+  -DMSGPACK_DEFAULT_API_VERSION=3 -DMSGPACK_NO_BOOST -Ilib
+FUZZ_IO = lib/io/record.cpp lib/io/stream.cpp lib/io/output_file.cpp
+# The action reader lives beside the trajectory writer, which needs the simulator (not wheely-sim's runner).
+FUZZ_SIM = $(filter-out lib/sim/runner.cpp,$(wildcard lib/sim/*.cpp))
 fuzz:
 	@for p in $(FUZZ_PACKAGES); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || \
 	  { [ "$$(id -u)" = 0 ] && apt-get install -y -q $$p || { echo "fuzz: needs $$p"; exit 1; }; }; done
 	mkdir -p build-fuzz
-	clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-	  -DMSGPACK_DEFAULT_API_VERSION=3 -DMSGPACK_NO_BOOST -Ilib fuzz/stream_reader_fuzz.cpp lib/io/record.cpp lib/io/stream.cpp \
-	  -o build-fuzz/stream_reader_fuzz
-	./fuzz/run.sh build-fuzz/stream_reader_fuzz $(FUZZ_SECONDS)
+	clang++ $(FUZZ_FLAGS) fuzz/stream_reader_fuzz.cpp $(FUZZ_IO) -o build-fuzz/stream_reader_fuzz
+	clang++ $(FUZZ_FLAGS) $$(pkg-config --cflags urdfdom tinyxml eigen3) fuzz/urdf_loader_fuzz.cpp lib/robot/model.cpp \
+	  $$(pkg-config --libs urdfdom tinyxml) -o build-fuzz/urdf_loader_fuzz
+	clang++ $(FUZZ_FLAGS) $$(pkg-config --cflags ode eigen3 urdfdom tinyxml) -fopenmp fuzz/action_reader_fuzz.cpp \
+	  $(FUZZ_SIM) $(FUZZ_IO) lib/robot/model.cpp lib/robot/wheely.cpp $(wildcard lib/terrain/*.cpp) \
+	  $$(pkg-config --libs ode urdfdom tinyxml) -o build-fuzz/action_reader_fuzz
+	for t in $(FUZZ_TARGETS); do \
+	  case $$t in stream_reader) c=fuzz/corpus;; urdf_loader) c=fuzz/corpus/urdf;; action_reader) c=fuzz/corpus/actions;; esac; \
+	  ./fuzz/run.sh build-fuzz/$${t}_fuzz $(FUZZ_SECONDS) $$c || exit 1; done
 
 # Benchmarks (need libmujoco-dev, python3-torch and libopenblas0-pthread; never part of the tests).
 bench: build
