@@ -69,6 +69,19 @@ target_compile_definitions(wheely PUBLIC MSGPACK_NO_BOOST)
 # Only the file that finds share/ needs the checkout's path and the version: other objects do not change with them.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/io/cli.cpp PROPERTIES COMPILE_DEFINITIONS
   "WHEELY_VERSION=\"${PROJECT_VERSION}\";WHEELY_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";WHEELY_SHARE_RELATIVE=\"../${WHEELY_SHARE_INSTALL_DIR}\"")
+# --version names the commit and the build: a header regenerated at every build (git describe), rewritten only
+# when it changes, and included by cli.cpp alone.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" WHEELY_BUILD_TYPE_UPPER)
+set(WHEELY_BUILD_FLAGS "${CMAKE_BUILD_TYPE}, ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, \
+${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${WHEELY_BUILD_TYPE_UPPER}} -march=${WHEELY_MARCH}")
+string(REGEX REPLACE " +" " " WHEELY_BUILD_FLAGS "${WHEELY_BUILD_FLAGS}")
+add_custom_target(wheely_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${CMAKE_BINARY_DIR}/wheely_build_info.hpp
+          "-DBUILD_FLAGS=${WHEELY_BUILD_FLAGS}" -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/wheely_build_info.hpp
+  VERBATIM)
+add_dependencies(wheely wheely_build_info)
+target_include_directories(wheely PRIVATE ${CMAKE_BINARY_DIR})
 target_compile_options(wheely PRIVATE ${WHEELY_WARNINGS})
 if(WHEELY_MARCH)
   target_compile_options(wheely PUBLIC -march=${WHEELY_MARCH})
@@ -93,6 +106,9 @@ file(GLOB WHEELY_MAN_PAGES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/man/man1/*.1)
 install(FILES ${WHEELY_MAN_PAGES} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/share/ DESTINATION ${WHEELY_SHARE_INSTALL_DIR})
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/robots DESTINATION ${WHEELY_SHARE_INSTALL_DIR})
+# README, LICENSE and docs/ under share/doc/wheely, as a Debian package would put them.
+install(FILES ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 if(WHEELY_TESTS)
   enable_testing()

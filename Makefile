@@ -13,7 +13,7 @@ DEB_PACKAGES = g++ cmake make pkg-config libode-dev libeigen3-dev liburdfdom-dev
   groff-base man-db gnuplot-nox jq python3
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 
-.PHONY: all deps build test unit e2e demo install fuzz bench clean
+.PHONY: all deps build compile test unit e2e demo install uninstall fuzz bench clean
 
 all: build
 
@@ -30,7 +30,11 @@ deps:
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
 
-build: deps $(BUILD)/CMakeCache.txt
+build: deps
+	@$(MAKE) --no-print-directory compile
+
+# The build alone, without the package check: what install needs (it never runs apt-get).
+compile: $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j$(JOBS)
 
 unit: build
@@ -44,8 +48,19 @@ test: unit e2e
 demo: build
 	PATH="$(CURDIR)/$(BUILD)/bin:$$PATH" ./scripts/demo.sh
 
-install: build
+# Programs, man pages, share/wheely (terrains, configs, policies, robots) and share/doc/wheely (README, LICENSE,
+# docs). Builds if needed but installs no packages: a missing one stops CMake with its name.
+install: compile
 	DESTDIR="$(DESTDIR)" cmake --install $(BUILD) --prefix $(PREFIX)
+
+# Removes what the last install from $(BUILD) wrote (its install_manifest.txt lists the paths under PREFIX; give
+# the same DESTDIR), then the directories it made that are left empty.
+uninstall:
+	@test -f $(BUILD)/install_manifest.txt || { echo "uninstall: $(BUILD)/install_manifest.txt not found: nothing installed from $(BUILD)"; exit 1; }
+	@while IFS= read -r f || [ -n "$$f" ]; do rm -f "$(DESTDIR)$$f"; done < $(BUILD)/install_manifest.txt
+	@for d in "$(DESTDIR)$(PREFIX)/share/wheely" "$(DESTDIR)$(PREFIX)/share/doc/wheely"; do \
+	  [ -d "$$d" ] && find "$$d" -depth -type d -empty -delete; true; done
+	@echo "uninstall: removed the $$(grep -c "" $(BUILD)/install_manifest.txt) files $(BUILD)/install_manifest.txt lists"
 
 # libFuzzer on the three readers of outside input (streams, URDFs, action streams): clang with ASan and UBSan;
 # FUZZ_SECONDS of fuzzing each (default 600), FUZZ_TARGETS to pick some.

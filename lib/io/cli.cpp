@@ -8,14 +8,19 @@
 
 #include "io/error.hpp"
 #include "io/limits.hpp"
+#include "wheely_build_info.hpp"
 
 namespace wh::io {
 
 std::string producer(const std::string& program) { return program + " " + WHEELY_VERSION; }
 
+std::string version_text(const std::string& program) {
+  return producer(program) + "\ncommit " + WHEELY_COMMIT + "\nbuilt " + WHEELY_BUILD_FLAGS;
+}
+
 void setup_app(CLI::App& app, const std::string& program, bool with_config) {
   app.name(program);
-  app.set_version_flag("--version", producer(program));
+  app.set_version_flag("--version", version_text(program));
   if (with_config) app.set_config("--config", "", "Read settings from a TOML file (flags given on the command line win)");
   app.option_defaults()->always_capture_default();
 }
@@ -70,8 +75,8 @@ Map args_map(const CLI::App& app) {
     }
     if (opt->get_type_size() == 0) {
       m.put(name, true);
-    } else if (res.size() == 1 && opt->get_expected_max() <= 1) {
-      m.put(name, res[0]);
+    } else if (opt->get_expected_max() <= 1) {
+      m.put(name, res.back());  // a repeated single-value option took its last value
     } else {
       m.put(name, res);
     }
@@ -79,7 +84,18 @@ Map args_map(const CLI::App& app) {
   return m;
 }
 
+namespace {
+// A single-value option given twice takes its last value, as GNU tools do (CLI11 refuses it by default).
+void take_last_values(CLI::App& app) {
+  for (CLI::Option* opt : app.get_options())
+    if (opt->get_type_size() != 0 && opt->get_expected_max() <= 1)
+      opt->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) take_last_values(*sub);
+}
+}  // namespace
+
 int run_main(CLI::App& app, const std::string& program, int argc, char** argv, const std::function<int()>& body) {
+  take_last_values(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -25,8 +25,10 @@ void add_output_options(CLI::App& app, OutputOptions& out);
 // The arguments the program ran with, as a map for stream headers (option name -> value or list), less the
 // options that only name a destination (-o, --log, --checkpoint, --preview, --plot).
 Map args_map(const CLI::App& app);
-// "program 0.1.0"
+// "program 0.1.0": what stream headers record.
 std::string producer(const std::string& program);
+// What --version prints: the producer line, then the commit and the build type, compiler and flags.
+std::string version_text(const std::string& program);
 
 // Parse argv, run body, map exceptions to one-line errors and exit statuses. Returns the exit status.
 int run_main(CLI::App& app, const std::string& program, int argc, char** argv, const std::function<int()>& body);

@@ -24,11 +24,27 @@ setup() {
   done
 }
 
-@test "every program answers --version with its name and version" {
+@test "every program answers --version with its name and version, the commit and the build flags" {
   for p in "${PROGRAMS[@]}"; do
     run "$p" --version
     [ "$status" -eq 0 ] || fail "$p --version exited $status"
-    [[ "$output" =~ ^$p\ [0-9]+\.[0-9]+\.[0-9]+$ ]] || fail "$p --version printed '$output'"
+    [ "${#lines[@]}" -eq 3 ] || fail "$p --version printed '$output'"
+    [[ "${lines[0]}" =~ ^$p\ [0-9]+\.[0-9]+\.[0-9]+$ ]] || fail "$p --version printed '${lines[0]}'"
+    [[ "${lines[1]}" =~ ^commit\ ([0-9a-f]{12}(-dirty)?|unknown) ]] || fail "$p --version: no commit: '${lines[1]}'"
+    [[ "${lines[2]}" == "built "*"-march="* ]] || fail "$p --version: no build flags: '${lines[2]}'"
+  done
+}
+
+@test "a repeated option takes its last value, as GNU tools do" {
+  run --separate-stderr terrain-gen --type stairs --type flat --rows 1 --rows 2 --cols 1 --json
+  [ "$status" -eq 0 ] || fail "exit $status: $stderr"
+  [ "$(head -n 1 <<< "$output" | jq -r '.rows, .type, .args.rows' | tr '\n' ' ')" = "2 flat 2 " ] ||
+    fail "header: $(head -n 1 <<< "$output")"
+}
+
+@test "every man page documents WHEELY_SHARE" {
+  for p in "${PROGRAMS[@]}"; do
+    grep -q '^\.B WHEELY_SHARE' "$ROOT/man/man1/$p.1" || fail "$p.1 has no WHEELY_SHARE"
   done
 }
 

@@ -33,7 +33,7 @@ expect_error() {
   assert_output --partial "--history-every"
   run rollout --version
   assert_success
-  assert_output --regexp '^rollout [0-9]+\.[0-9]+\.[0-9]+$'
+  assert_line --index 0 --regexp '^rollout [0-9]+\.[0-9]+\.[0-9]+$'
 }
 
 @test "rollout: bad controllers, policies and selections exit 1 or 2 with one line" {

@@ -32,7 +32,7 @@ expect_usage_error() {
   assert_output --partial "--course"
   run terrain-gen --version
   assert_success
-  assert_output --regexp '^terrain-gen [0-9]+\.[0-9]+\.[0-9]+$'
+  assert_line --index 0 --regexp '^terrain-gen [0-9]+\.[0-9]+\.[0-9]+$'
 }
 
 @test "terrain-gen: the same seed gives identical bytes, another seed other bytes" {

@@ -31,7 +31,7 @@ expect_error() {
   assert_output --partial "--mode"
   run wheely-sim --version
   assert_success
-  assert_output --regexp '^wheely-sim [0-9]+\.[0-9]+\.[0-9]+$'
+  assert_line --index 0 --regexp '^wheely-sim [0-9]+\.[0-9]+\.[0-9]+$'
 }
 
 @test "hold: the trajectory stream has its header and one record per control step" {
