@@ -29,6 +29,8 @@ macro(wheely_require_pkg var module debpkg)
 endmacro()
 wheely_require_pkg(ODE ode libode-dev)
 wheely_require_pkg(URDFDOM urdfdom liburdfdom-dev)
+# The XML library urdfdom itself parses with (a dependency of liburdfdom-dev): we parse first, for line numbers.
+wheely_require_pkg(TINYXML tinyxml libtinyxml-dev)
 find_package(Eigen3 3.3 QUIET NO_MODULE)
 if(NOT TARGET Eigen3::Eigen)
   message(FATAL_ERROR "Eigen3 not found: install the Debian package 'libeigen3-dev' (or run 'make deps')")
@@ -63,11 +65,24 @@ file(GLOB WHEELY_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/*/*.cpp)
 list(FILTER WHEELY_LIB_SOURCES EXCLUDE REGEX "/lib/mpi/")
 add_library(wheely STATIC ${WHEELY_LIB_SOURCES})
 target_include_directories(wheely PUBLIC ${CMAKE_SOURCE_DIR}/lib ${CLI11_INCLUDE_DIR} ${BOOST_INCLUDE_DIR})
-target_link_libraries(wheely PUBLIC PkgConfig::ODE PkgConfig::URDFDOM Eigen3::Eigen msgpackc-cxx OpenMP::OpenMP_CXX)
+target_link_libraries(wheely PUBLIC PkgConfig::ODE PkgConfig::URDFDOM PkgConfig::TINYXML Eigen3::Eigen msgpackc-cxx OpenMP::OpenMP_CXX)
 target_compile_definitions(wheely PUBLIC MSGPACK_NO_BOOST)
 # Only the file that finds share/ needs the checkout's path and the version: other objects do not change with them.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/io/cli.cpp PROPERTIES COMPILE_DEFINITIONS
   "WHEELY_VERSION=\"${PROJECT_VERSION}\";WHEELY_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";WHEELY_SHARE_RELATIVE=\"../${WHEELY_SHARE_INSTALL_DIR}\"")
+# --version names the commit and the build: a header regenerated at every build (git describe), rewritten only
+# when it changes, and included by cli.cpp alone.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" WHEELY_BUILD_TYPE_UPPER)
+set(WHEELY_BUILD_FLAGS "${CMAKE_BUILD_TYPE}, ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, \
+${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${WHEELY_BUILD_TYPE_UPPER}} -march=${WHEELY_MARCH}")
+string(REGEX REPLACE " +" " " WHEELY_BUILD_FLAGS "${WHEELY_BUILD_FLAGS}")
+add_custom_target(wheely_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${CMAKE_BINARY_DIR}/wheely_build_info.hpp
+          "-DBUILD_FLAGS=${WHEELY_BUILD_FLAGS}" -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/wheely_build_info.hpp
+  VERBATIM)
+add_dependencies(wheely wheely_build_info)
+target_include_directories(wheely PRIVATE ${CMAKE_BINARY_DIR})
 target_compile_options(wheely PRIVATE ${WHEELY_WARNINGS})
 if(WHEELY_MARCH)
   target_compile_options(wheely PUBLIC -march=${WHEELY_MARCH})
@@ -109,6 +124,9 @@ file(GLOB WHEELY_MAN_PAGES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/man/man1/*.1)
 install(FILES ${WHEELY_MAN_PAGES} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/share/ DESTINATION ${WHEELY_SHARE_INSTALL_DIR})
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/robots DESTINATION ${WHEELY_SHARE_INSTALL_DIR})
+# README, LICENSE and docs/ under share/doc/wheely, as a Debian package would put them.
+install(FILES ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 if(WHEELY_TESTS)
   enable_testing()

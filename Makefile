@@ -8,12 +8,12 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?=
 
 # Debian packages the build and tests need (gnuplot-nox: plots; groff-base + man-db: man page lint).
-DEB_PACKAGES = g++ cmake make pkg-config libode-dev libeigen3-dev liburdfdom-dev liburdfdom-tools \
+DEB_PACKAGES = g++ cmake make pkg-config libode-dev libeigen3-dev liburdfdom-dev libtinyxml-dev liburdfdom-tools \
   libcli11-dev libmsgpack-cxx-dev libboost-dev libgtest-dev bats bats-assert bats-support \
   groff-base man-db gnuplot-nox jq python3 libopenmpi-dev openmpi-bin
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 
-.PHONY: all deps build test unit e2e demo install fuzz bench clean
+.PHONY: all deps build compile test unit e2e demo install uninstall fuzz bench clean
 
 all: build
 
@@ -30,7 +30,11 @@ deps:
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
 
-build: deps $(BUILD)/CMakeCache.txt
+build: deps
+	@$(MAKE) --no-print-directory compile
+
+# The build alone, without the package check: what install needs (it never runs apt-get).
+compile: $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j$(JOBS)
 
 unit: build
@@ -44,19 +48,42 @@ test: unit e2e
 demo: build
 	PATH="$(CURDIR)/$(BUILD)/bin:$$PATH" ./scripts/demo.sh
 
-install: build
+# Programs, man pages, share/wheely (terrains, configs, policies, robots) and share/doc/wheely (README, LICENSE,
+# docs). Builds if needed but installs no packages: a missing one stops CMake with its name.
+install: compile
 	DESTDIR="$(DESTDIR)" cmake --install $(BUILD) --prefix $(PREFIX)
 
-# libFuzzer on the stream reader: clang with ASan and UBSan; FUZZ_SECONDS of fuzzing (default 600).
+# Removes what the last install from $(BUILD) wrote (its install_manifest.txt lists the paths under PREFIX; give
+# the same DESTDIR), then the directories it made that are left empty.
+uninstall:
+	@test -f $(BUILD)/install_manifest.txt || { echo "uninstall: $(BUILD)/install_manifest.txt not found: nothing installed from $(BUILD)"; exit 1; }
+	@while IFS= read -r f || [ -n "$$f" ]; do rm -f "$(DESTDIR)$$f"; done < $(BUILD)/install_manifest.txt
+	@for d in "$(DESTDIR)$(PREFIX)/share/wheely" "$(DESTDIR)$(PREFIX)/share/doc/wheely"; do \
+	  [ -d "$$d" ] && find "$$d" -depth -type d -empty -delete; true; done
+	@echo "uninstall: removed the $$(grep -c "" $(BUILD)/install_manifest.txt) files $(BUILD)/install_manifest.txt lists"
+
+# libFuzzer on the three readers of outside input (streams, URDFs, action streams): clang with ASan and UBSan;
+# FUZZ_SECONDS of fuzzing each (default 600), FUZZ_TARGETS to pick some.
 FUZZ_SECONDS ?= 600
+FUZZ_TARGETS ?= stream_reader urdf_loader action_reader
+FUZZ_FLAGS = -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+  -DMSGPACK_DEFAULT_API_VERSION=3 -DMSGPACK_NO_BOOST -Ilib
+FUZZ_IO = lib/io/record.cpp lib/io/stream.cpp lib/io/output_file.cpp
+# The action reader lives beside the trajectory writer, which needs the simulator (not wheely-sim's runner).
+FUZZ_SIM = $(filter-out lib/sim/runner.cpp,$(wildcard lib/sim/*.cpp))
 fuzz:
 	@for p in $(FUZZ_PACKAGES); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || \
 	  { [ "$$(id -u)" = 0 ] && apt-get install -y -q $$p || { echo "fuzz: needs $$p"; exit 1; }; }; done
 	mkdir -p build-fuzz
-	clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-	  -DMSGPACK_DEFAULT_API_VERSION=3 -DMSGPACK_NO_BOOST -Ilib fuzz/stream_reader_fuzz.cpp lib/io/record.cpp lib/io/stream.cpp \
-	  -o build-fuzz/stream_reader_fuzz
-	./fuzz/run.sh build-fuzz/stream_reader_fuzz $(FUZZ_SECONDS)
+	clang++ $(FUZZ_FLAGS) fuzz/stream_reader_fuzz.cpp $(FUZZ_IO) -o build-fuzz/stream_reader_fuzz
+	clang++ $(FUZZ_FLAGS) $$(pkg-config --cflags urdfdom tinyxml eigen3) fuzz/urdf_loader_fuzz.cpp lib/robot/model.cpp \
+	  $$(pkg-config --libs urdfdom tinyxml) -o build-fuzz/urdf_loader_fuzz
+	clang++ $(FUZZ_FLAGS) $$(pkg-config --cflags ode eigen3 urdfdom tinyxml) -fopenmp fuzz/action_reader_fuzz.cpp \
+	  $(FUZZ_SIM) $(FUZZ_IO) lib/robot/model.cpp lib/robot/wheely.cpp $(wildcard lib/terrain/*.cpp) \
+	  $$(pkg-config --libs ode urdfdom tinyxml) -o build-fuzz/action_reader_fuzz
+	for t in $(FUZZ_TARGETS); do \
+	  case $$t in stream_reader) c=fuzz/corpus;; urdf_loader) c=fuzz/corpus/urdf;; action_reader) c=fuzz/corpus/actions;; esac; \
+	  ./fuzz/run.sh build-fuzz/$${t}_fuzz $(FUZZ_SECONDS) $$c || exit 1; done
 
 # Benchmarks (need libmujoco-dev, python3-torch and libopenblas0-pthread; never part of the tests).
 bench: build

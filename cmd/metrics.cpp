@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
     else if (path->parsed()) out = wh::metrics::report_path(o);
     else if (selection->parsed()) out = wh::metrics::report_selection(o);
     else out = wh::metrics::report_curve(o);
-    if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size()) throw wh::Error("<stdout>: write failed");
+    wh::io::write_file("-", out);
     return 0;
   });
 }

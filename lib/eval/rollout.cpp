@@ -13,12 +13,13 @@
 
 #include "control/history.hpp"
 #include "io/error.hpp"
-#include "task/observation.hpp"
+#include "io/limits.hpp"
 #include "robot/wheely.hpp"
 #include "sim/batch.hpp"
 #include "sim/ground.hpp"
 #include "sim/ode_runtime.hpp"
 #include "task/goal_env.hpp"
+#include "task/observation.hpp"
 #include "task/settings.hpp"
 
 namespace wh::eval {
@@ -293,7 +294,9 @@ class EpisodeRunner {
 
 long long run_rollout(const terrain::TerrainSet& set, const control::Controller& controller, const RolloutOptions& o,
                       io::Writer& out, const io::Map& args, const std::string& producer) {
-  if (o.threads < 0) throw UsageError("--threads must be >= 0 (0: every core)");
+  if (o.threads < 0 || o.threads > io::kMaxThreads)
+    throw UsageError("--threads " + std::to_string(o.threads) + ": expected 0 (every core) to " +
+                     std::to_string(io::kMaxThreads));
   if (o.history_every < 0 || !std::isfinite(o.history_every)) throw UsageError("--history-every must be >= 0");
   if (o.history_every > 0 && !(o.history > 0 && std::isfinite(o.history)))
     throw UsageError("--history must be a positive number of seconds");

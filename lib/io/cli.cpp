@@ -7,16 +7,41 @@
 #include <filesystem>
 
 #include "io/error.hpp"
+#include "io/limits.hpp"
+#include "wheely_build_info.hpp"
 
 namespace wh::io {
 
 std::string producer(const std::string& program) { return program + " " + WHEELY_VERSION; }
 
+std::string version_text(const std::string& program) {
+  return producer(program) + "\ncommit " + WHEELY_COMMIT + "\nbuilt " + WHEELY_BUILD_FLAGS;
+}
+
 void setup_app(CLI::App& app, const std::string& program, bool with_config) {
   app.name(program);
-  app.set_version_flag("--version", producer(program));
+  app.set_version_flag("--version", version_text(program));
   if (with_config) app.set_config("--config", "", "Read settings from a TOML file (flags given on the command line win)");
   app.option_defaults()->always_capture_default();
+}
+
+CLI::Validator thread_count() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        long long n = 0;
+        size_t used = 0;
+        try {
+          n = std::stoll(value, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != value.size()) return "expected a whole number of threads, got '" + value + "'";
+        if (n < 0 || n > kMaxThreads)
+          return value + " threads: expected 0 (every core) to " + std::to_string(kMaxThreads) +
+                 " (more threads than cores only wait)";
+        return "";
+      },
+      "0.." + std::to_string(kMaxThreads));
 }
 
 void add_output_options(CLI::App& app, OutputOptions& out) {
@@ -24,11 +49,20 @@ void add_output_options(CLI::App& app, OutputOptions& out) {
   app.add_flag("--json", out.json, "Write JSON Lines instead of msgpack");
 }
 
+namespace {
+// Options that only say where outputs go: the bytes written do not depend on them, so headers leave them out
+// (the same run written to two names gives the same bytes).
+bool names_a_destination(const std::string& name) {
+  return name == "output" || name == "log" || name == "checkpoint" || name == "preview" || name == "plot";
+}
+}  // namespace
+
 Map args_map(const CLI::App& app) {
   Map m;
   for (const CLI::Option* opt : app.get_options()) {
     std::string name = opt->get_single_name();
     if (name.empty() || name == "help" || name == "version" || name == "help-all") continue;
+    if (names_a_destination(name)) continue;
     std::vector<std::string> res = opt->results();
     if (res.empty()) {
       std::string def = opt->get_default_str();
@@ -41,8 +75,8 @@ Map args_map(const CLI::App& app) {
     }
     if (opt->get_type_size() == 0) {
       m.put(name, true);
-    } else if (res.size() == 1 && opt->get_expected_max() <= 1) {
-      m.put(name, res[0]);
+    } else if (opt->get_expected_max() <= 1) {
+      m.put(name, res.back());  // a repeated single-value option took its last value
     } else {
       m.put(name, res);
     }
@@ -50,7 +84,18 @@ Map args_map(const CLI::App& app) {
   return m;
 }
 
+namespace {
+// A single-value option given twice takes its last value, as GNU tools do (CLI11 refuses it by default).
+void take_last_values(CLI::App& app) {
+  for (CLI::Option* opt : app.get_options())
+    if (opt->get_type_size() != 0 && opt->get_expected_max() <= 1)
+      opt->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) take_last_values(*sub);
+}
+}  // namespace
+
 int run_main(CLI::App& app, const std::string& program, int argc, char** argv, const std::function<int()>& body) {
+  take_last_values(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
