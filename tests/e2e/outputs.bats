@@ -98,15 +98,15 @@ no_temporaries() {
 }
 
 @test "metrics: a failed write to stdout is an error" {
-  run --separate-stderr metrics curve "$ROOT/share/policies/slope-up-train.trainlog"
+  run --separate-stderr metrics curve "$ROOT/share/policies/slope-down-train.trainlog"
   assert_success
-  run --separate-stderr bash -c "metrics curve '$ROOT/share/policies/slope-up-train.trainlog' > /dev/full"
+  run --separate-stderr bash -c "metrics curve '$ROOT/share/policies/slope-down-train.trainlog' > /dev/full"
   [ "$status" -eq 1 ] || fail "exit $status writing to /dev/full"
   [[ "$stderr" == "metrics: <stdout>: write failed: No space left on device" ]] || fail "stderr: $stderr"
 }
 
 @test "metrics --plot on a full disk fails and keeps the old plot" {
-  log="$ROOT/share/policies/slope-up-train.trainlog"
+  log="$ROOT/share/policies/slope-down-train.trainlog"
   metrics curve "$log" --plot curve.png > /dev/null
   cp curve.png old.png
   # A file size limit, with SIGXFSZ ignored, fails writes as a full disk does.
