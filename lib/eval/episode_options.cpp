@@ -1,5 +1,7 @@
 #include "eval/episode_options.hpp"
 
+#include <cstdio>
+
 #include "io/cli.hpp"
 #include "io/error.hpp"
 
@@ -24,6 +26,9 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
   app.add_option("--episode-length", ro.episode_length, "Episode time limit, s (default: the controller's task setting, 60)");
   app.add_flag("--domain-randomization", ro.domain_randomization,
                "Keep the task's friction, mass, observation-noise and push randomisation (off: as built, clean sensors)");
+  app.add_option("--shard", f.shard,
+                 "Run only every N-th episode from the I-th (I/N, 0 <= I < N), for several processes or machines; "
+                 "metrics reads the N outputs as one");
   io::add_output_options(app, f.output);
 }
 
@@ -32,6 +37,14 @@ void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
   if (!f.tiles.empty() || app.count("--tiles")) f.options.tiles = parse_int_list(f.tiles, "--tiles");
   for (int l : f.options.levels)
     if (l < 1) throw UsageError("--levels: levels start at 1");
+  if (!f.shard.empty()) {
+    int i = -1, n = 0;
+    char tail = 0;
+    if (std::sscanf(f.shard.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || n > 1000000 || i < 0 || i >= n)
+      throw UsageError("--shard '" + f.shard + "': expected I/N with 0 <= I < N (e.g. 0/4)");
+    f.options.shard = i;
+    f.options.shards = n;
+  }
 }
 
 }  // namespace wh::eval

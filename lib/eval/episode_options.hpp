@@ -13,12 +13,13 @@ namespace wh::eval {
 struct EpisodeFlags {
   std::string terrain = "-";
   std::string levels, tiles;  // as given; parsed into options by finish_episode_options
+  std::string shard;          // "I/N", parsed by finish_episode_options
   RolloutOptions options;
   io::OutputOptions output;
 };
 
 // Adds --terrain, --episodes-per-tile, --levels, --tiles, --seed, --threads, --summary-only, --history,
-// --history-every, --episode-length, --domain-randomization, -o and --json.
+// --history-every, --episode-length, --domain-randomization, --shard, -o and --json.
 void add_episode_options(CLI::App& app, EpisodeFlags& f);
 // After parsing: the level and tile lists into options (UsageError on a bad list or a level below 1).
 void finish_episode_options(const CLI::App& app, EpisodeFlags& f);

@@ -136,6 +136,16 @@ std::vector<EpisodePlan> plan_episodes(const terrain::TerrainSet& set, const Rol
       e.seed = episode_seed(o.seed, e.episode);
       plans.push_back(e);
     }
+  if (o.shards < 1 || o.shard < 0 || o.shard >= o.shards)
+    throw UsageError("--shard: expected I/N with 0 <= I < N");
+  if (o.shards > 1) {
+    std::vector<EpisodePlan> mine;
+    for (const EpisodePlan& e : plans)
+      if (e.episode % o.shards == o.shard) mine.push_back(e);
+    if (mine.empty()) throw UsageError("--shard " + std::to_string(o.shard) + "/" + std::to_string(o.shards) +
+                                       ": this shard has no episode (" + std::to_string(plans.size()) + " in all)");
+    plans = std::move(mine);
+  }
   return plans;
 }
 
@@ -339,6 +349,7 @@ long long run_rollout(const terrain::TerrainSet& set, const control::Controller&
   h.extra.put("terrain", terrain::header_extra(set));
   h.extra.put("seed", o.seed);
   h.extra.put("episodes", static_cast<long long>(plans.size())).put("episodes_per_tile", o.episodes_per_tile);
+  if (o.shards > 1) h.extra.put("shard", o.shard).put("shards", o.shards);
   h.extra.put("control_dt", sim.control_dt()).put("episode_length", task.episode_length_s);
   h.extra.put("robot", setup.model->name);
   h.extra.put("sim", task::to_map(sim)).put("task", task::to_map(task));

@@ -29,6 +29,7 @@ struct RolloutOptions {
   double history_every = 0;  // s: a history window this often (0: none)
   double episode_length = 0; // s: overrides the controller's task setting when > 0
   bool domain_randomization = false;  // keep the task's friction, mass, noise and push randomisation
+  int shard = 0, shards = 1;  // run only the episodes e with e % shards == shard (their numbers and seeds kept)
 };
 
 // One planned episode: its number in the stream, the piece it runs on and the seed of its spawn (and
@@ -42,7 +43,7 @@ struct EpisodePlan {
 // A comma-separated list of integers and ranges ("6,8,10", "1-5,9") for flag `flag`; UsageError otherwise.
 std::vector<int> parse_int_list(const std::string& text, const std::string& flag);
 // The episodes in stream order: the selected tiles in index order, episodes_per_tile each (one course counts as
-// one tile). Throws UsageError when the selection is empty or names a tile or level the terrain lacks.
+// one tile); with shards > 1, only every shards-th of them from shard on, each keeping its number and seed. Throws UsageError when the selection is empty or names a tile or level the terrain lacks.
 std::vector<EpisodePlan> plan_episodes(const terrain::TerrainSet& set, const RolloutOptions& o);
 // The seed of episode e of a run seeded `seed` (independent of every other episode).
 uint64_t episode_seed(uint64_t seed, long long episode);

@@ -131,3 +131,22 @@ PY
   [ "$(wc -l < summary.jsonl)" -eq 6 ]
   cmp summary.jsonl full.jsonl
 }
+
+@test "rollout --shard I/N: the shards' records, sorted by episode, are one process's, and metrics reads them as one" {
+  policy="$BATS_TEST_DIRNAME/../../share/policies/flat.policy"
+  common=(--policy "$policy" --terrain ../flat.mp --episodes-per-tile 3 --episode-length 4 --seed 5 --threads 1)
+  rollout "${common[@]}" --json -o all.jsonl
+  rollout "${common[@]}" --shard 0/2 --json -o s0.jsonl
+  rollout "${common[@]}" --shard 1/2 --json -o s1.jsonl
+  [ "$(tail -n +2 s0.jsonl | jq -c 'select(.kind == "episode") | .episode' | paste -sd,)" = "0,2,4" ]
+  diff <(tail -n +2 all.jsonl | jq -sc 'sort_by(.episode)') <(tail -q -n +2 s0.jsonl s1.jsonl | jq -sc 'sort_by(.episode)')
+  [ "$(head -n 1 s1.jsonl | jq -c '[.shard, .shards, .episodes]')" = "[1,2,3]" ]
+  rollout "${common[@]}" -o all.mp
+  rollout "${common[@]}" --shard 0/2 -o s0.mp
+  rollout "${common[@]}" --shard 1/2 -o s1.mp
+  diff <(metrics success all.mp) <(metrics success s0.mp s1.mp)
+  diff <(metrics episodes all.mp) <(metrics episodes s0.mp s1.mp)
+  expect_error 2 "${common[@]}" --shard 2/2
+  expect_error 2 "${common[@]}" --shard 1/x
+  expect_error 2 "${common[@]}" --shard 7/9
+}
