@@ -27,6 +27,8 @@ done
 EPISODES="${EPISODES:-5}"; SEED="${SEED:-4242}"
 KINDS="${KINDS:-flat,stairs-up,stairs-down,slope-up,slope-down,rough-up,rough-down}"
 IFS=, read -r -a kinds <<< "$KINDS"
+# shellcheck source=../kind_flags.sh
+. "$ROOT/bench/kind_flags.sh"
 mkdir -p "$OUT"
 echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(nproc) cores" >&2
 levels=(); [ -n "${LEVELS:-}" ] && levels=(--levels "$LEVELS")
@@ -34,12 +36,9 @@ dr=(); [ "${DR:-0}" = 1 ] && dr=(--domain-randomization)
 
 k=0
 for kind in "${kinds[@]}"; do
-  case "$kind" in
-    flat) flags=(--type flat) ;;
-    *-up|*-down) flags=(--type "${kind%-*}" --direction "${kind##*-}") ;;
-    *) echo "matrix.sh: unknown kind '$kind'" >&2; exit 2 ;;
-  esac
-  "$BIN/terrain-gen" "${flags[@]}" "${levels[@]}" --rows 10 --cols 2 --seed $((SEED + k)) -o "$OUT/eval-$kind.mp"
+  flags=$(kind_flags "$kind") || exit 2
+  # shellcheck disable=SC2086
+  "$BIN/terrain-gen" $flags "${levels[@]}" --rows 10 --cols 2 --seed $((SEED + k)) -o "$OUT/eval-$kind.mp"
   k=$((k + 1))
 done
 

@@ -19,20 +19,15 @@ BIN="$BUILD/bin"
 mkdir -p "$OUT"
 echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(nproc) cores" >&2
 
-# kind -> terrain-gen flags
-kind_flags() {
-  case "$1" in
-    flat) echo "--type flat" ;;
-    *-up|*-down) echo "--type ${1%-*} --direction ${1##*-}" ;;
-    *) echo "kinds.sh: unknown kind '$1'" >&2; exit 2 ;;
-  esac
-}
+# shellcheck source=../kind_flags.sh
+. "$ROOT/bench/kind_flags.sh"
 
 IFS=, read -r -a kinds <<< "$KINDS"
 levels=(); [ -n "${LEVELS:-}" ] && levels=(--levels "$LEVELS")
 terrains=()
 k=0
 for kind in "${kinds[@]}"; do
+  kind_flags "$kind" > /dev/null  # an unknown kind ends the script here, before any training
   # Training grids: the ten levels, four tiles each, seed SEED + k; evaluation grids never share a seed with them.
   # shellcheck disable=SC2046
   "$BIN/terrain-gen" $(kind_flags "$kind") "${levels[@]}" --rows 10 --cols 4 --seed $((SEED + k)) -o "$OUT/train-$kind.mp"
