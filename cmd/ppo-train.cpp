@@ -109,6 +109,8 @@ int main(int argc, char** argv) {
   P("--learning-rate", ppo.learning_rate, "Initial learning rate");
   P("--desired-kl", ppo.desired_kl, "Target KL of the adaptive learning rate");
   P("--max-grad-norm", ppo.max_grad_norm, "Gradient norm clip");
+  P("--lr-min", ppo.lr_min, "Floor of the adaptive learning rate");
+  P("--lr-max", ppo.lr_max, "Ceiling of the adaptive learning rate (rsl_rl: 1e-2)");
   app.add_option("--clipped-value-loss", ppo.clipped_value_loss,
                  "Clip the value loss around the old values, as rsl_rl (true/false)")->capture_default_str()->group("PPO");
   app.add_option("--adaptive-lr", ppo.adaptive_lr, "Adapt the learning rate on the KL (true/false)")->capture_default_str()->group("PPO");

@@ -26,6 +26,10 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
   app.add_option("--episode-length", ro.episode_length, "Episode time limit, s (default: the controller's task setting, 60)");
   app.add_flag("--domain-randomization", ro.domain_randomization,
                "Keep the task's friction, mass, observation-noise and push randomisation (off: as built, clean sensors)");
+  app.add_option("--physics-dt", f.options.physics_dt,
+                 "Evaluate at this physics step, s, keeping the controller's control period (the decimation follows; "
+                 "0: the step it was trained at)")
+      ->capture_default_str();
   app.add_option("--shard", f.shard,
                  "Run only every N-th episode from the I-th (I/N, 0 <= I < N), for several processes or machines; "
                  "metrics reads the N outputs as one");

@@ -302,6 +302,23 @@ class EpisodeRunner {
 
 }  // namespace
 
+sim::SimConfig with_physics_dt(sim::SimConfig sim, double physics_dt) {
+  if (physics_dt == 0) return sim;
+  const double control_dt = sim.control_dt();
+  const long long decimation = std::isfinite(physics_dt) && physics_dt > 0 ? std::llround(control_dt / physics_dt) : 0;
+  // The control period must stay exactly what the policy was trained at: only whole divisions of it.
+  if (decimation < 1 || decimation > 1000 ||
+      std::abs(static_cast<double>(decimation) * physics_dt - control_dt) > 1e-9 * control_dt) {
+    std::ostringstream m;
+    m << "--physics-dt " << physics_dt << ": expected the control period " << control_dt
+      << " s divided by a whole number from 1 to 1000";
+    throw UsageError(m.str());
+  }
+  sim.dt = physics_dt;
+  sim.decimation = static_cast<int>(decimation);
+  return sim;
+}
+
 long long run_rollout(const terrain::TerrainSet& set, const control::Controller& controller, const RolloutOptions& o,
                       io::Writer& out, const io::Map& args, const std::string& producer) {
   if (o.threads < 0 || o.threads > io::kMaxThreads)
@@ -316,7 +333,7 @@ long long run_rollout(const terrain::TerrainSet& set, const control::Controller&
   const control::Setup& setup = controller.setup();
   if (threads > 1 && setup.model->has_meshes())
     throw UsageError(setup.model->path + ": mesh collision shapes cannot be simulated in several threads: use --threads 1");
-  sim::SimConfig sim = setup.sim;
+  sim::SimConfig sim = with_physics_dt(setup.sim, o.physics_dt);
   sim.validate();
   sim.solver = sim::resolve_solver(sim.solver, threads);
   const task::TaskConfig task = rollout_task_config(controller, o);

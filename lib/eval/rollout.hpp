@@ -30,6 +30,7 @@ struct RolloutOptions {
   double episode_length = 0; // s: overrides the controller's task setting when > 0
   bool domain_randomization = false;  // keep the task's friction, mass, noise and push randomisation
   int shard = 0, shards = 1;  // run only the episodes e with e % shards == shard (their numbers and seeds kept)
+  double physics_dt = 0;      // s: physics step to evaluate at, the control period kept (0: the controller's own)
 };
 
 // One planned episode: its number in the stream, the piece it runs on and the seed of its spawn (and
@@ -40,6 +41,9 @@ struct EpisodePlan {
   uint64_t seed = 0;
 };
 
+// `sim` stepped at physics_dt with the decimation that keeps its control period (unchanged for 0); UsageError
+// unless physics_dt divides the control period exactly.
+sim::SimConfig with_physics_dt(sim::SimConfig sim, double physics_dt);
 // A comma-separated list of integers and ranges ("6,8,10", "1-5,9") for flag `flag`; UsageError otherwise.
 std::vector<int> parse_int_list(const std::string& text, const std::string& flag);
 // The episodes in stream order: the selected tiles in index order, episodes_per_tile each (one course counts as

@@ -150,3 +150,21 @@ PY
   expect_error 2 "${common[@]}" --shard 1/x
   expect_error 2 "${common[@]}" --shard 7/9
 }
+
+@test "rollout --physics-dt: the header records the step and the decimation that keep the control period" {
+  policy="$BATS_TEST_DIRNAME/../../share/policies/flat.policy"
+  common=(--policy "$policy" --terrain ../flat.mp --episodes-per-tile 1 --episode-length 2 --seed 3 --threads 1 --json)
+  rollout "${common[@]}" -o own.jsonl
+  rollout "${common[@]}" --physics-dt 0.01 -o coarse.jsonl
+  [ "$(head -n 1 own.jsonl | jq -c '[.sim.dt, .sim.decimation, .control_dt]')" = "[0.005,4,0.02]" ]
+  [ "$(head -n 1 coarse.jsonl | jq -c '[.sim.dt, .sim.decimation, .control_dt]')" = "[0.01,2,0.02]" ]
+  # Control steps stay 0.02 s apart (an episode's steps times 0.02 is its duration); other physics: other episodes.
+  steps=$(jq -c 'select(.kind == "step")' coarse.jsonl | wc -l)
+  [ "$steps" -gt 0 ]
+  [ "$(jq -s '[.[] | select(.kind == "episode") | .duration] | add / 0.02 | round' coarse.jsonl)" -eq "$steps" ]
+  run cmp -s <(tail -n +2 own.jsonl) <(tail -n +2 coarse.jsonl)
+  assert_failure
+  expect_error 2 "${common[@]}" --physics-dt 0.003
+  expect_error 2 "${common[@]}" --physics-dt 0.05
+  expect_error 2 "${common[@]}" --physics-dt -1
+}
