@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The mixture against its oracle and against each single expert on three mixed courses (four kinds each).
 # Usage: bench/selector/courses.sh OUT_DIR SELECTOR KIND=POLICY...
+#   SINGLES="NAME=POLICY ...": more single policies to run alone on every course (e.g. generalist=...)
+#   EPISODES (default 40) for the mixture and the oracle, SINGLE_EPISODES (default 20) for each single policy
 # Kinds without an expert of their own must be given a stand-in (e.g. slope-down=flat.policy): the selector names
 # all seven kinds. The mixture's and the oracle's default expert (acting until the first 5 s window exists) is
 # stairs-up: the flat expert's 2.6 m/s carries it onto the first stairs before any window.
@@ -13,7 +15,10 @@ experts=()
 for spec in "$@"; do experts+=(--expert "$spec"); done
 courses=("flat@2,stairs-up:5,flat@2,slope-up:6@6,stairs-down:4"
          "flat@2,slope-up:4@5,stairs-down:5,flat@2,stairs-up:6"
-         "flat@2,rough-down:5@6,flat@2,stairs-up:4,stairs-down:4")
+         "flat@2,rough-down:5@6,flat@2,stairs-up:4,stairs-down:4"
+         # Six kinds each, near the top of Table II: where one policy for all should find it hardest.
+         "flat@2,stairs-up:9@5,slope-down:9@5,stairs-down:9@5,rough-up:9@5,slope-up:9@5,rough-down:9@5"
+         "flat@2,rough-down:10@5,stairs-up:10@5,slope-up:10@5,stairs-down:10@5,rough-up:10@5,slope-down:10@5")
 n=${EPISODES:-40}
 singles=${SINGLE_EPISODES:-20}
 run=(--threads 1 --seed 11)
@@ -24,7 +29,8 @@ for i in "${!courses[@]}"; do
     --episodes-per-tile "$n" "${run[@]}" -o "$out/$c-moe.mp"
   moe-run --oracle "${experts[@]}" --default-expert stairs-up --terrain "$out/$c.mp" \
     --episodes-per-tile "$n" "${run[@]}" -o "$out/$c-oracle.mp"
-  for spec in "$@"; do
+  # shellcheck disable=SC2086
+  for spec in "$@" ${SINGLES:-}; do
     kind=${spec%%=*}
     policy=${spec#*=}
     # One run per policy file (stand-ins are not run twice).
