@@ -1,9 +1,11 @@
-// metrics: success rates, torque, speed, energy, paths and learning curves from rollout, moe-run and ppo-train streams.
+// metrics: success rates, torque, speed, energy, paths, learning curves and 3-D replays from rollout, moe-run,
+// wheely-sim and ppo-train streams.
 #include <cstdio>
 
 #include "io/cli.hpp"
 #include "io/error.hpp"
 #include "metrics/report.hpp"
+#include "viz/replay.hpp"
 
 int main(int argc, char** argv) {
   const std::string name = "metrics";
@@ -43,7 +45,23 @@ int main(int argc, char** argv) {
   common(selection);
   selection->add_option("--bin", o.bin, "Accuracy over episode time in bins of this many seconds instead");
 
+  CLI::App* replay = app.add_subcommand("replay", "One episode as a self-contained 3-D HTML page (rollout, moe-run or "
+                                                  "wheely-sim step records)");
+  wh::viz::ReplayOptions ro;
+  ro.robot = wh::io::share_path("robots/wheely.urdf");
+  replay->add_option("input", ro.input, "A wheely.rollout or wheely.trajectory stream (or - for stdin)")->capture_default_str();
+  replay->add_option("-o,--output", ro.output, "The HTML page (- for stdout)")->capture_default_str();
+  replay->add_option("-e,--episode", ro.episode, "Episode number (default: the first in the stream)");
+  replay->add_option("--robot", ro.robot, "The robot's URDF (its name must be the stream's robot)")->capture_default_str();
+  replay->add_option("-t,--terrain", ro.terrain, "Terrain stream (default: the rollout header's description, or the "
+                                                 "file wheely-sim names)");
+  replay->add_option("--three-js", ro.three_js, "three.js to inline (Debian's libjs-three)")->capture_default_str();
+
   return wh::io::run_main(app, name, argc, argv, [&]() {
+    if (replay->parsed()) {
+      wh::viz::write_replay(ro);
+      return 0;
+    }
     std::string out;
     if (success->parsed()) out = wh::metrics::report_success(o);
     else if (episodes->parsed()) out = wh::metrics::report_episodes(o);
