@@ -7,25 +7,36 @@ BUILD ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?=
 
-# Debian packages the build and tests need (gnuplot-nox: plots; groff-base + man-db: man page lint).
+# Debian packages the build and tests need (gnuplot-nox: plots; groff-base + man-db: man page lint; libjs-three:
+# the three.js that metrics replay inlines into its pages).
 DEB_PACKAGES = g++ cmake make pkg-config libode-dev libeigen3-dev liburdfdom-dev libtinyxml-dev liburdfdom-tools \
   libcli11-dev libmsgpack-cxx-dev libboost-dev libgtest-dev bats bats-assert bats-support \
-  groff-base man-db gnuplot-nox jq python3 libopenmpi-dev openmpi-bin
+  groff-base man-db gnuplot-nox jq python3 libopenmpi-dev openmpi-bin libjs-three
+# Only the end-to-end tests need these (chromium: loads a replay page headless); make test installs them too.
+DEB_PACKAGES_TEST = chromium
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 
-.PHONY: all deps build compile test unit e2e demo install uninstall fuzz bench clean
+.PHONY: all deps test-deps build compile test unit e2e demo install uninstall fuzz bench clean
 
 all: build
 
-deps:
-	@missing=""; for p in $(DEB_PACKAGES); do \
+# $(call install_missing,TARGET,PACKAGES): installs the missing ones as root, else names them and fails.
+define install_missing
+	@missing=""; for p in $(2); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
-	if [ -z "$$missing" ]; then echo "deps: all Debian packages present"; \
+	if [ -z "$$missing" ]; then echo "$(1): all Debian packages present"; \
 	elif [ "$$(id -u)" = 0 ]; then \
-	  echo "deps: installing$$missing"; \
+	  echo "$(1): installing$$missing"; \
 	  apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $$missing; \
-	else echo "deps: missing packages; run: sudo apt-get install -y$$missing"; exit 1; fi
+	else echo "$(1): missing packages; run: sudo apt-get install -y$$missing"; exit 1; fi
+endef
+
+deps:
+	$(call install_missing,deps,$(DEB_PACKAGES))
+
+test-deps: deps
+	$(call install_missing,test-deps,$(DEB_PACKAGES_TEST))
 
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
@@ -40,7 +51,7 @@ compile: $(BUILD)/CMakeCache.txt
 unit: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
-e2e: build
+e2e: build test-deps
 	PATH="$(CURDIR)/$(BUILD)/bin:$$PATH" bats tests/e2e
 
 test: unit e2e
