@@ -263,22 +263,25 @@ const char* page_script() {
     document.documentElement.setAttribute('data-ready', '1');
   }
 
-  var playing = false, last = null, clockMs = 0;
+  var playing = false, timer = null, last = null, clockMs = 0;
   function setPlaying(on) {
     playing = on;
     playButton.textContent = on ? 'Pause' : 'Play';
+    clearTimeout(timer);
     last = null;
-    if (on) requestAnimationFrame(tick);
+    if (on) tick();
   }
-  function tick(now) {
-    if (!playing) return;
+  // Advances the clock by the time since the last tick times the speed. A timer, not animation frames: those
+  // never come where nothing is composited (headless checks under a virtual time budget).
+  function tick() {
+    var now = performance.now();
     if (last !== null) clockMs += (now - last) * Number(speed.value);
     last = now;
     var t0 = F.t_ms[0], f = frame;
     if (clockMs > F.t_ms[N - 1] - t0) { clockMs = 0; f = 0; }
     while (f + 1 < N && F.t_ms[f + 1] - t0 <= clockMs) f++;
     if (f !== frame) show(f);
-    requestAnimationFrame(tick);
+    timer = setTimeout(tick, 15);
   }
   playButton.addEventListener('click', function () { setPlaying(!playing); });
   slider.addEventListener('input', function () {

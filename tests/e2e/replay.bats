@@ -59,6 +59,19 @@ stream_base() {
     fail "drawn base ($px $py $pz) is not the stream's ($x $y $z)"
 }
 
+@test "without #frame the page plays: the shown time advances" {
+  command -v chromium > /dev/null || skip "chromium is not installed (make test installs it: DEB_PACKAGES_TEST)"
+  # 10 s of standing still: long enough that the clock cannot wrap to the start within the time budget.
+  wheely-sim --mode hold --duration 10 -o hold.mp
+  metrics replay hold.mp -o page.html
+  run timeout 180 chromium --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader \
+    --window-size=640,400 --virtual-time-budget=1000 --dump-dom "file://$PWD/page.html"
+  assert_success
+  [[ "$output" != *data-errors=* ]] || fail "script errors: $(grep -o 'data-errors="[^"]*"' <<< "$output")"
+  shown=$(grep -o '<span id="time">[0-9.]*' <<< "$output" | grep -o '[0-9.]*$')
+  awk -v t="$shown" 'BEGIN { exit !(t > 0.2) }' || fail "the time shown is $shown s: the page did not play"
+}
+
 @test "the page is one self-contained file: three.js inlined, every step a frame, nothing loaded from elsewhere" {
   metrics replay "$DATA/run.mp" -o page.html
   steps=$(jq -s '[.[] | select(.kind == "step" and .episode == 0)] | length' "$DATA/run.jsonl")
