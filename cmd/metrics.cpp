@@ -9,7 +9,7 @@
 
 int main(int argc, char** argv) {
   const std::string name = "metrics";
-  CLI::App app{"Report evaluation figures (the paper's Figs. 6-8) and learning curves from Wheely streams"};
+  CLI::App app{"Report evaluation figures (the paper's Figs. 6-8), learning curves and 3-D replays from Wheely streams"};
   wh::io::setup_app(app, name, false);
   app.require_subcommand(1);
   wh::metrics::ReportOptions o;

@@ -156,6 +156,71 @@ TEST(Replay, TerrainFromDescriptionIsTheGeneratedTerrain) {
   }
 }
 
+// From a rollout stream of several episodes: only the chosen episode's steps, its tile of the grid the header
+// describes, the goal of its summary record, and the mixture's labels per frame.
+TEST(Replay, RolloutEpisodeTileGoalAndMixtureLabels) {
+  const std::string dir = scratch("rollout");
+  terrain::GridSpec grid;
+  grid.type = terrain::Type::Stairs;
+  grid.direction = terrain::Direction::Up;
+  grid.rows = 1;
+  grid.cols = 3;
+  const terrain::TerrainSet set = terrain::generate_grid(grid, terrain::read_levels(kLevels));
+  {
+    io::Writer out(dir + "/moe.mp");
+    io::StreamHeader h;
+    h.format = "wheely.rollout";
+    h.version_minor = 2;
+    h.producer = "replay_test";
+    h.extra.put("controller", "moe").put("robot", "wheely");
+    std::vector<std::string> names;
+    for (const robot::Joint& j : wheely()->joints) names.push_back(j.name);
+    h.extra.put("joint_names", names).put("terrain", terrain::header_extra(set)).put("control_dt", 0.02);
+    out.write_header(h);
+    for (int e = 0; e < 3; ++e) {
+      for (int s = 1; s <= 4; ++s) {
+        io::Map r;
+        r.put("kind", "step").put("episode", e).put("t", 0.02 * s).put("step", s);
+        r.put("terrain", "stairs").put("terrain_kind", s < 3 ? "flat" : "stairs-up").put("level", 1).put("tile", 0);
+        r.put("base_pos", std::array<double, 3>{10.0 * e + 0.1 * s, 5, 0.15});
+        r.put("base_quat", std::array<double, 4>{1, 0, 0, 0});
+        r.put("joint_pos", std::vector<double>(16, 0.0));
+        r.put("expert", s < 4 ? "flat" : "stairs-up");
+        if (s > 1) r.put("selected", "stairs-up");
+        out.write(r);
+      }
+      io::Map ep;
+      ep.put("kind", "episode").put("episode", e).put("tile", e).put("goal", std::array<double, 3>{10.0 * e + 9.5, 5, 0.8});
+      out.write(ep);
+    }
+    out.commit();
+  }
+  viz::ReplayOptions o = options(dir + "/moe.mp");
+  o.episode = 1;
+  const viz::Replay r = viz::read_replay(o);
+  ASSERT_EQ(r.frames.size(), 4u);
+  EXPECT_EQ(r.episode, 1);
+  EXPECT_EQ(r.controller, "moe");
+  EXPECT_TRUE(r.mixture);
+  EXPECT_DOUBLE_EQ(r.frames[0].base_pos[0], 10.1);
+  EXPECT_DOUBLE_EQ(r.frames[0].bodies[0].translation().x(), 10.1);  // the root's frame is the base's
+  EXPECT_EQ(r.frames[0].terrain_kind, "flat");
+  EXPECT_EQ(r.frames[3].terrain_kind, "stairs-up");
+  EXPECT_EQ(r.frames[0].expert, "flat");
+  EXPECT_EQ(r.frames[0].selected, "");
+  EXPECT_EQ(r.frames[3].expert, "stairs-up");
+  EXPECT_EQ(r.frames[1].selected, "stairs-up");
+  // The episode's own tile (1, from its summary), not the steps' label, and the summary's goal.
+  ASSERT_EQ(r.ground.size(), 1u);
+  EXPECT_EQ(r.ground[0].index, 1);
+  EXPECT_EQ(terrain::to_record(r.ground[0]).bytes(), terrain::to_record(set.pieces[1]).bytes());
+  ASSERT_TRUE(r.goal.has_value());
+  EXPECT_DOUBLE_EQ((*r.goal)[0], 19.5);
+  // Without -e: the first episode.
+  EXPECT_EQ(viz::read_replay(options(dir + "/moe.mp")).frames[0].base_pos[0], 0.1);
+  std::filesystem::remove_all(dir);
+}
+
 // What the page cannot be made from is refused with one line naming the stream and what was expected.
 TEST(Replay, BadInputIsRefused) {
   const std::string dir = scratch("bad");
