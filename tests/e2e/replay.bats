@@ -76,7 +76,7 @@ stream_base() {
   metrics replay "$DATA/run.mp" -o page.html
   steps=$(jq -s '[.[] | select(.kind == "step" and .episode == 0)] | length' "$DATA/run.jsonl")
   grep -q "\"count\":$steps," page.html || fail "the page does not hold $steps frames"
-  grep -qF 'REVISION="111"' page.html || fail "Debian's three.js is not inlined"
+  grep -qF "$(head -c 300 /usr/share/javascript/three/three.min.js)" page.html || fail "Debian's three.js is not inlined"
   run grep -Eo '<(script|link|img|iframe|source)[^>]* (src|href)=' page.html
   assert_failure
   # The course's boxes and the goal are there.
