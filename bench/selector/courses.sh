@@ -3,9 +3,11 @@
 # Usage: bench/selector/courses.sh OUT_DIR SELECTOR KIND=POLICY...
 #   SINGLES="NAME=POLICY ...": more single policies to run alone on every course (e.g. generalist=...)
 #   EPISODES (default 40) for the mixture and the oracle, SINGLE_EPISODES (default 20) for each single policy
+#   DEFAULT_EXPERT (default rough-down): the kind whose expert acts until the first window; MOE_ARGS: more moe-run flags
 # Kinds without an expert of their own must be given a stand-in (e.g. slope-down=flat.policy): the selector names
 # all seven kinds. The mixture's and the oracle's default expert (acting until the first 5 s window exists) is
-# stairs-up: the flat expert's 2.6 m/s carries it onto the first stairs before any window.
+# rough-down's, the best single policy on these courses (docs/selector.md); stairs-up's fell at once onto the
+# descents of level 10.
 set -euo pipefail
 out=$1
 selector=$2
@@ -25,9 +27,11 @@ run=(--threads 1 --seed 11)
 for i in "${!courses[@]}"; do
   c=course$((i + 1))
   terrain-gen --course "${courses[$i]}" --seed $((20 + i)) -o "$out/$c.mp"
-  moe-run --selector "$selector" "${experts[@]}" --default-expert stairs-up --terrain "$out/$c.mp" \
-    --episodes-per-tile "$n" "${run[@]}" -o "$out/$c-moe.mp"
-  moe-run --oracle "${experts[@]}" --default-expert stairs-up --terrain "$out/$c.mp" \
+  # shellcheck disable=SC2086
+  moe-run --selector "$selector" "${experts[@]}" --default-expert "${DEFAULT_EXPERT:-rough-down}" ${MOE_ARGS:-} \
+    --terrain "$out/$c.mp" --episodes-per-tile "$n" "${run[@]}" -o "$out/$c-moe.mp"
+  # shellcheck disable=SC2086
+  moe-run --oracle "${experts[@]}" --default-expert "${DEFAULT_EXPERT:-rough-down}" ${MOE_ARGS:-} --terrain "$out/$c.mp" \
     --episodes-per-tile "$n" "${run[@]}" -o "$out/$c-oracle.mp"
   # shellcheck disable=SC2086
   for spec in "$@" ${SINGLES:-}; do
