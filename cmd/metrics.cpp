@@ -42,6 +42,10 @@ int main(int argc, char** argv) {
                                                         "terrain change (moe-run step records)");
   common(selection);
   selection->add_option("--bin", o.bin, "Accuracy over episode time in bins of this many seconds instead");
+  selection->add_option("-e,--episode", o.episode, "Episode whose expert and true kind --plot draws (default: the first)");
+  CLI::App* summary = app.add_subcommand("summary", "One row per controller: success with its 95 % interval, selection "
+                                                    "accuracy and delay (moe-run step records), speed, torque, energy");
+  common(summary);
 
   return wh::io::run_main(app, name, argc, argv, [&]() {
     std::string out;
@@ -50,6 +54,7 @@ int main(int argc, char** argv) {
     else if (series->parsed()) out = wh::metrics::report_series(o);
     else if (path->parsed()) out = wh::metrics::report_path(o);
     else if (selection->parsed()) out = wh::metrics::report_selection(o);
+    else if (summary->parsed()) out = wh::metrics::report_summary(o);
     else out = wh::metrics::report_curve(o);
     wh::io::write_file("-", out);
     return 0;

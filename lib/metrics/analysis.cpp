@@ -171,6 +171,45 @@ Table episode_table(const std::vector<Episode>& episodes, const GroupBy& by) {
   return t;
 }
 
+Table summary_table(const std::vector<Episode>& episodes, const Table& selection) {
+  const GroupBy by{true, false, false, false};
+  const Table success = success_table(episodes, by), means = episode_table(episodes, by);
+  // Each source table's row for a controller, by its first column (controller).
+  auto rows_by_controller = [](const Table& t) {
+    std::map<std::string, const std::vector<Cell>*> m;
+    for (const auto& row : t.rows) m[row[0].text(false)] = &row;
+    return m;
+  };
+  auto cell = [](const Table& t, const std::vector<Cell>* row, const std::string& column) -> Cell {
+    if (!row) return Cell(std::nan(""), 3);
+    for (size_t i = 0; i < t.columns.size(); ++i)
+      if (t.columns[i] == column) return (*row)[i];
+    throw Error("internal: no column '" + column + "'");
+  };
+  const auto s = rows_by_controller(success), m = rows_by_controller(means), sel = rows_by_controller(selection);
+  Table t;
+  t.columns = {"controller", "episodes", "successes", "success_rate", "ci95_low", "ci95_high", "falls",
+               "selection_accuracy", "mean_delay_s", "switches_per_episode", "mean_speed", "peak_speed", "mean_torque",
+               "energy", "energy_per_m"};
+  std::vector<std::string> order;
+  for (const Episode& e : episodes)
+    if (std::find(order.begin(), order.end(), e.controller) == order.end()) order.push_back(e.controller);
+  for (const auto& c : order) {
+    const auto* sr = s.at(c);
+    const auto* mr = m.at(c);
+    const auto* selr = sel.count(c) ? sel.at(c) : nullptr;
+    std::vector<Cell> row{Cell(c)};
+    for (const char* col : {"episodes", "successes", "success_rate", "ci95_low", "ci95_high", "falls"})
+      row.push_back(cell(success, sr, col));
+    for (const char* col : {"selection_accuracy", "mean_delay_s", "switches_per_episode"})
+      row.push_back(selr ? cell(selection, selr, col) : Cell(std::nan(""), 3));
+    for (const char* col : {"mean_speed", "peak_speed", "mean_torque", "energy", "energy_per_m"})
+      row.push_back(cell(means, mr, col));
+    t.add(std::move(row));
+  }
+  return t;
+}
+
 Table series_table(const std::vector<Step>& steps, const std::string& quantity) {
   double Step::*field = nullptr;
   if (quantity == "torque") field = &Step::torque_sum;

@@ -22,6 +22,7 @@ struct Episode {
   bool success = false, fell = false;
   double duration = 0, distance_covered = 0, final_distance = 0;
   double mean_speed = 0, max_speed = 0, energy = 0, mean_torque = 0;
+  double difficulty = 0;  // the level in its terrain's unit (step cm, slope degrees) from the stream's header; NaN: none
 };
 Episode episode_from_record(const io::Fields& f, const std::string& controller);
 
@@ -51,6 +52,10 @@ GroupBy parse_group_by(const std::string& spec);  // "controller,terrain,directi
 Table success_table(const std::vector<Episode>& episodes, const GroupBy& by);
 // Figs. 7 and 8 in summary: means per group of speed, peak speed, torque, energy, energy per metre, duration.
 Table episode_table(const std::vector<Episode>& episodes, const GroupBy& by);
+// The mixture's results table: one row per controller, in the order they first appear, with success (counts, rate,
+// 95 % interval, falls), selection from `selection` (selection_table's rows by controller; blank for a controller
+// without them), mean and peak speed, torque and energy.
+Table summary_table(const std::vector<Episode>& episodes, const Table& selection);
 // A per-step quantity over one episode: "torque", "speed", "power", "height".
 Table series_table(const std::vector<Step>& steps, const std::string& quantity);
 // Side view of the base path: t, x, base z (and ground z when a ground function was given).

@@ -1,5 +1,7 @@
 #include "metrics/report.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -31,6 +33,7 @@ void check_labels(const std::vector<std::string>& inputs, const std::vector<std:
 // and the number of joints.
 struct StreamBounds {
   std::set<int64_t> levels;
+  std::map<int64_t, std::array<double, 3>> physical;  // level -> step height (m), smooth and rough slope (degrees)
   size_t joints = 16;
 };
 
@@ -38,7 +41,12 @@ StreamBounds bounds_of(const io::Reader& r) {
   StreamBounds b;
   const io::Fields& h = r.header();
   if (h.has("terrain") && h.map("terrain").has("levels"))
-    for (const io::Fields& row : h.map("terrain").maps("levels")) b.levels.insert(row.integer("level"));
+    for (const io::Fields& row : h.map("terrain").maps("levels")) {
+      b.levels.insert(row.integer("level"));
+      if (row.has("stair_step_height_m") && row.has("smooth_slope_deg") && row.has("rough_slope_deg"))
+        b.physical[row.integer("level")] = {row.number("stair_step_height_m"), row.number("smooth_slope_deg"),
+                                            row.number("rough_slope_deg")};
+    }
   if (const msgpack::object* names = h.find("joint_names"); names && names->type == msgpack::type::ARRAY)
     b.joints = names->via.array.size;
   return b;
@@ -74,29 +82,92 @@ void check_step(const io::Fields& f, const StreamBounds& b) {
   if (f.has("energy")) check_non_negative(f, "energy", f.number("energy"));
 }
 
+// An episode's difficulty in its terrain's own unit, from the stream's levels table: step height in cm for stairs,
+// the slope in degrees for smooth and rough slopes; NaN for flat ground or a level the table lacks.
+double difficulty_of(const Episode& e, const StreamBounds& b) {
+  auto it = b.physical.find(e.level);
+  if (it == b.physical.end()) return std::nan("");
+  if (e.terrain == "stairs") return 100 * it->second[0];
+  if (e.terrain == "slope") return it->second[1];
+  if (e.terrain == "rough") return it->second[2];
+  return std::nan("");
+}
+
 std::string kind_of(const io::Fields& f) {
   const auto* k = f.find("kind");
   if (!k || k->type != msgpack::type::STR) f.fail("kind", "a string (episode, step or history)");
   return std::string(k->via.str.ptr, k->via.str.size);
 }
 
-// A plot against the difficulty level, one line per controller/terrain/direction present in the table.
-PlotSpec level_plot(const Table& t, const ReportOptions& o, const GroupBy& by, const std::string& y,
-                    const char* command) {
+double number_in(const Cell& c) {
+  if (const auto* d = std::get_if<double>(&c.value)) return *d;
+  if (const auto* i = std::get_if<long long>(&c.value)) return static_cast<double>(*i);
+  return std::nan("");
+}
+
+size_t column_of(const Table& t, const std::string& name) {
+  return static_cast<size_t>(std::find(t.columns.begin(), t.columns.end(), name) - t.columns.begin());
+}
+
+std::string episode_kind(const std::string& terrain, const std::string& direction) {
+  return direction.empty() || direction == "none" ? terrain : terrain + "-" + direction;
+}
+
+// A per-level table made plottable: one panel per terrain kind (in the seven kinds' order) when the table has the
+// terrain, x the level's physical difficulty (step height in cm, slope in degrees; the level itself on flat
+// ground), one line per controller; the y columns multiplied by `scale` (100: rates in %).
+Table level_view(const Table& t, const std::vector<Episode>& episodes, const std::vector<std::string>& ys, double scale) {
+  std::map<std::pair<std::string, int>, double> difficulty;  // (kind, level) -> physical value, first seen
+  for (const Episode& e : episodes) difficulty.emplace(std::make_pair(episode_kind(e.terrain, e.direction), e.level), e.difficulty);
+  const size_t ti = column_of(t, "terrain"), di = column_of(t, "direction"), ci = column_of(t, "controller"),
+               li = column_of(t, "level");
+  const bool has_terrain = ti < t.columns.size();
+  Table v;
+  v.columns = {"kind", "controller", "difficulty"};
+  for (const auto& y : ys) v.columns.push_back(y);
+  std::vector<std::pair<int, std::vector<Cell>>> rows;
+  for (const auto& row : t.rows) {
+    std::string kind = has_terrain ? episode_kind(row[ti].text(false), di < row.size() ? row[di].text(false) : "") : "";
+    const int level = static_cast<int>(number_in(row[li]));
+    auto d = difficulty.find({kind, level});
+    double x = d != difficulty.end() && std::isfinite(d->second) ? d->second : level;
+    std::vector<Cell> out{Cell(kind), Cell(ci < row.size() ? row[ci].text(false) : std::string("all")), Cell(x, 3)};
+    for (const auto& y : ys) out.emplace_back(scale * number_in(row[column_of(t, y)]), 3);
+    int order = kind.empty() ? 0 : 100;
+    try {
+      order = terrain::kind_index(terrain::parse_kind(kind));
+    } catch (const std::exception&) {
+    }
+    rows.emplace_back(order, std::move(out));
+  }
+  std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& r : rows) v.add(std::move(r.second));
+  return v;
+}
+
+// The plot of a level_view: a panel per kind, labelled with its physical unit.
+PlotSpec level_plot(const ReportOptions& o, const GroupBy& by, const std::string& y, const char* command) {
   if (!o.plot.empty() && !by.level) throw UsageError(std::string("--plot for ") + command + " needs 'level' in --by");
   PlotSpec p;
   p.output = o.plot;
   p.xlabel = "difficulty level";
-  p.x = "level";
+  p.x = "difficulty";
   p.y = y;
-  for (const char* c : {"controller", "terrain", "direction"})
-    for (const auto& col : t.columns)
-      if (col == c) p.series.push_back(c);
+  p.series = {"controller"};
+  if (by.terrain) {
+    p.panel = "kind";
+    for (const char* d : {"up", "down"}) {
+      p.panel_xlabel[std::string("stairs-") + d] = "step height (cm)";
+      p.panel_xlabel[std::string("slope-") + d] = "slope (degrees)";
+      p.panel_xlabel[std::string("rough-") + d] = "rough slope (degrees)";
+    }
+    p.panel_xlabel["flat"] = "difficulty level (flat ground)";
+  }
   return p;
 }
 
-std::string finish(const Table& t, const ReportOptions& o, const PlotSpec* spec) {
-  if (!o.plot.empty() && spec) plot(t, *spec);
+std::string finish(const Table& t, const ReportOptions& o, const Table* view, const PlotSpec* spec) {
+  if (!o.plot.empty() && spec) plot(view ? *view : t, *spec);
   return t.render(parse_format(o.format));
 }
 
@@ -113,6 +184,7 @@ std::vector<Episode> read_episodes(const std::vector<std::string>& inputs, const
       if (kind_of(*f) == "episode") {
         out.push_back(episode_from_record(*f, label));
         check_episode(*f, out.back(), bounds);
+        out.back().difficulty = difficulty_of(out.back(), bounds);
         if (i < labels.size()) out.back().controller = label;  // an explicit label beats the record's controller
       }
   }
@@ -143,23 +215,38 @@ std::vector<Step> read_steps(const std::vector<std::string>& inputs, const std::
 
 std::string report_success(const ReportOptions& o) {
   GroupBy by = parse_group_by(o.by);
-  Table t = success_table(read_episodes(o.inputs, o.labels), by);
-  PlotSpec p = level_plot(t, o, by, "success_rate", "success");
-  p.title = "Success rate by difficulty level (95 % Wilson intervals)";
-  p.ylabel = "success rate";
+  std::vector<Episode> episodes = read_episodes(o.inputs, o.labels);
+  Table t = success_table(episodes, by);
+  PlotSpec p = level_plot(o, by, "success_rate", "success");
+  if (o.plot.empty()) return finish(t, o, nullptr, nullptr);
+  Table view = level_view(t, episodes, {"success_rate", "ci95_low", "ci95_high"}, 100);
+  p.title = "Success by difficulty (%, 95 % Wilson intervals)";
+  p.ylabel = "success (%)";
   p.y_low = "ci95_low";
   p.y_high = "ci95_high";
-  p.y_unit_range = true;
-  return finish(t, o, &p);
+  p.y_range = true;
+  p.y_min = 0;
+  p.y_max = 105;
+  return finish(t, o, &view, &p);
 }
 
 std::string report_episodes(const ReportOptions& o) {
   GroupBy by = parse_group_by(o.by);
-  Table t = episode_table(read_episodes(o.inputs, o.labels), by);
-  PlotSpec p = level_plot(t, o, by, o.plot_y.empty() ? "mean_speed" : o.plot_y, "episodes");
-  p.title = p.y + " by difficulty level";
-  p.ylabel = p.y;
-  return finish(t, o, &p);
+  std::vector<Episode> episodes = read_episodes(o.inputs, o.labels);
+  Table t = episode_table(episodes, by);
+  const std::string y = o.plot_y.empty() ? "mean_speed" : o.plot_y;
+  PlotSpec p = level_plot(o, by, y, "episodes");
+  if (o.plot.empty()) return finish(t, o, nullptr, nullptr);
+  if (column_of(t, y) >= t.columns.size()) throw UsageError("--plot-y: no column '" + y + "' in the episodes table");
+  Table view = level_view(t, episodes, {y}, 1);
+  static const std::map<std::string, std::string> units{
+      {"mean_speed", "mean planar base speed (m/s)"}, {"peak_speed", "peak planar base speed (m/s)"},
+      {"mean_torque", "mean torque summed over joints (N m)"}, {"energy", "energy per episode (J)"},
+      {"energy_per_m", "energy per metre (J/m)"}, {"duration", "episode duration (s)"},
+      {"success_rate", "success rate"}, {"distance_covered", "distance covered (m)"}};
+  p.title = y + " by difficulty";
+  p.ylabel = units.count(y) ? units.at(y) : y;
+  return finish(t, o, &view, &p);
 }
 
 std::string report_series(const ReportOptions& o) {
@@ -175,7 +262,7 @@ std::string report_series(const ReportOptions& o) {
   p.x = "t";
   p.y = o.quantity;
   p.series = {"controller", "episode"};
-  return finish(t, o, &p);
+  return finish(t, o, nullptr, &p);
 }
 
 std::string report_path(const ReportOptions& o) {
@@ -205,19 +292,71 @@ std::string report_path(const ReportOptions& o) {
   return t.render(parse_format(o.format));
 }
 
-std::string report_selection(const ReportOptions& o) {
+namespace {
+
+// Every input's step records with moe-run's selection fields, labelled by controller. An input without step records
+// is an error when `required`, else skipped, as is one whose steps carry no acting expert (a single policy).
+std::vector<SelectionStep> read_selection_steps(const ReportOptions& o, bool required) {
   check_labels(o.inputs, o.labels);
   std::vector<SelectionStep> steps;
   for (size_t i = 0; i < o.inputs.size(); ++i) {
     io::Reader r(o.inputs[i], kRolloutFormat, 1);
     const std::string label = label_for(r, o.labels, i, o.inputs[i]);
     const size_t before = steps.size();
-    while (const io::Fields* f = r.next())
-      if (kind_of(*f) == "step") steps.push_back(selection_step_from_record(*f, label));
-    if (steps.size() == before) throw Error(r.name() + ": no step records (run moe-run without --summary-only)");
+    while (const io::Fields* f = r.next()) {
+      if (kind_of(*f) != "step") continue;
+      if (!required && !f->has("expert")) break;
+      steps.push_back(selection_step_from_record(*f, label));
+    }
+    if (required && steps.size() == before)
+      throw Error(r.name() + ": no step records (run moe-run without --summary-only)");
   }
+  return steps;
+}
+
+// One episode's acting expert and true kind over time, as two step lines against the seven kinds.
+void plot_selection(const std::vector<SelectionStep>& steps, const ReportOptions& o) {
+  const long long episode = o.episode >= 0 ? o.episode : steps.front().episode;
+  const std::string controller = steps.front().controller;
+  Table view;
+  view.columns = {"line", "t", "kind"};
+  std::vector<std::array<Cell, 2>> truth;
+  for (const SelectionStep& s : steps) {
+    if (s.episode != episode || s.controller != controller) continue;
+    const int e = terrain::kind_index(terrain::parse_kind(s.expert)), k = terrain::kind_index(terrain::parse_kind(s.truth));
+    view.add({Cell("acting expert"), Cell(s.t, 3), Cell(static_cast<long long>(e))});
+    truth.push_back({Cell(s.t, 3), Cell(static_cast<long long>(k))});
+  }
+  if (view.rows.empty())
+    throw Error(o.inputs.front() + ": no step records of episode " + std::to_string(episode) + " for " + controller);
+  for (auto& [t, k] : truth) view.add({Cell("true kind under the robot"), t, k});
+  PlotSpec p;
+  p.output = o.plot;
+  p.title = controller + ", episode " + std::to_string(episode) + ": the acting expert against the true terrain kind";
+  p.xlabel = "time (s)";
+  p.ylabel = "terrain kind";
+  p.x = "t";
+  p.y = "kind";
+  p.series = {"line"};
+  p.steps = true;
+  for (const auto& k : terrain::all_kinds()) p.y_tics.push_back(terrain::kind_name(k));
+  plot(view, p);
+}
+
+}  // namespace
+
+std::string report_selection(const ReportOptions& o) {
+  const std::vector<SelectionStep> steps = read_selection_steps(o, true);
   const Table t = o.bin > 0 ? selection_time_table(steps, o.bin) : selection_table(steps);
-  return finish(t, o, nullptr);
+  if (!o.plot.empty()) plot_selection(steps, o);
+  return t.render(parse_format(o.format));
+}
+
+std::string report_summary(const ReportOptions& o) {
+  if (!o.plot.empty()) throw UsageError("--plot: summary draws no figure (success, episodes, selection and path do)");
+  const std::vector<Episode> episodes = read_episodes(o.inputs, o.labels);
+  const std::vector<SelectionStep> steps = read_selection_steps(o, false);
+  return summary_table(episodes, selection_table(steps)).render(parse_format(o.format));
 }
 
 std::string report_curve(const ReportOptions& o) {
@@ -252,20 +391,22 @@ std::string report_curve(const ReportOptions& o) {
   }
   Table t = curve_table(rows, o.fields, labels);
   if (!o.plot.empty()) {
-    // One panel per field would need multiplot; one line per run and field keeps the driver simple.
+    // One panel per field, each on its own scale (a 0-1 success rate next to a reward of 20 would be a flat line),
+    // one line per run.
     Table view;
-    view.columns = {"line", "iteration", "value"};
-    for (size_t i = 0; i < rows.size(); ++i)
-      for (const auto& name : o.fields)
-        view.add({Cell(labels[i] + " " + name), Cell(static_cast<long long>(rows[i]["iteration"])), Cell(rows[i][name], 4)});
+    view.columns = {"field", "run", "iteration", "value"};
+    for (const auto& name : o.fields)
+      for (size_t i = 0; i < rows.size(); ++i)
+        view.add({Cell(name), Cell(labels[i]), Cell(static_cast<long long>(rows[i]["iteration"])), Cell(rows[i][name], 4)});
     PlotSpec p;
     p.output = o.plot;
     p.title = "Learning curves";
     p.xlabel = "iteration";
-    p.ylabel = "value";
+    p.ylabel = "";
     p.x = "iteration";
     p.y = "value";
-    p.series = {"line"};
+    p.series = {"run"};
+    p.panel = "field";
     plot(view, p);
   }
   return t.render(parse_format(o.format));

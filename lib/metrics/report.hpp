@@ -14,7 +14,7 @@ struct ReportOptions {
   std::string format = "table";
   std::string by = "controller,terrain,direction,level";
   std::string quantity = "torque";      // series
-  long long episode = -1;               // series/path: -1 = the first episode in each input
+  long long episode = -1;               // series/path/selection plot: -1 = the first episode in each input
   std::string terrain;                  // path: terrain stream for the ground profile
   std::vector<std::string> fields{"mean_reward", "success_rate", "mean_level"};  // curve
   std::string plot;                     // FILE.png or FILE.svg
@@ -28,7 +28,9 @@ std::string report_episodes(const ReportOptions& o);
 std::string report_series(const ReportOptions& o);
 std::string report_path(const ReportOptions& o);
 std::string report_curve(const ReportOptions& o);
-std::string report_selection(const ReportOptions& o);
+std::string report_selection(const ReportOptions& o);  // with --plot: one episode's expert against the true kind
+// One row per controller: success with its interval, selection (inputs with moe-run step records), speed, energy.
+std::string report_summary(const ReportOptions& o);
 
 // Episode and step records of every input (rollout or moe-run streams), labelled by controller.
 std::vector<Episode> read_episodes(const std::vector<std::string>& inputs, const std::vector<std::string>& labels);

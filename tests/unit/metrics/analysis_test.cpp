@@ -85,3 +85,30 @@ TEST(MetricsTable, RendersEveryFormat) {
   EXPECT_EQ(t.render(Format::Markdown), "| name | value |\n|------|------:|\n| a,b  |  0.50 |\n| c    | 12.25 |\n");
   EXPECT_THROW(parse_format("xml"), wh::UsageError);
 }
+
+TEST(MetricsSummary, OneRowPerControllerInFirstSeenOrderWithSelectionWhereGiven) {
+  std::vector<Episode> es{ep("stairs", 1, true, 1.0), ep("stairs", 2, false, 3.0), ep("stairs", 1, true, 2.0)};
+  es[0].controller = es[1].controller = "zeta";  // not alphabetical: the inputs' order is kept
+  es[2].controller = "alpha";
+  Table sel;
+  sel.columns = {"controller", "selection_accuracy", "mean_delay_s", "switches_per_episode"};
+  sel.add({Cell("zeta"), Cell(0.75, 4), Cell(1.5, 2), Cell(4.0, 2)});
+  Table t = summary_table(es, sel);
+  ASSERT_EQ(t.rows.size(), 2u);
+  auto col = [&](const std::string& c) {
+    for (size_t i = 0; i < t.columns.size(); ++i)
+      if (t.columns[i] == c) return i;
+    ADD_FAILURE() << "no column " << c;
+    return size_t{0};
+  };
+  EXPECT_EQ(t.rows[0][0].text(false), "zeta");
+  EXPECT_EQ(t.rows[0][col("episodes")].text(false), "2");
+  EXPECT_EQ(t.rows[0][col("successes")].text(false), "1");
+  EXPECT_EQ(t.rows[0][col("falls")].text(false), "1");
+  EXPECT_EQ(t.rows[0][col("selection_accuracy")].text(true), "0.75");
+  EXPECT_EQ(t.rows[0][col("mean_speed")].text(true), "2");
+  EXPECT_EQ(t.rows[0][col("peak_speed")].text(true), "6");
+  EXPECT_EQ(t.rows[1][0].text(false), "alpha");
+  EXPECT_EQ(t.rows[1][col("selection_accuracy")].text(true), "");  // no selection records: blank, not zero
+  EXPECT_EQ(t.rows[1][col("success_rate")].text(true), "1");
+}

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -115,4 +116,33 @@ TEST(MetricsRecords, TrainingLogIterationsMustBeWholeAndIncrease) {
   e = error_of(metrics::report_curve, trainlog("down.mp", {iteration(io::Map().put("iteration", 5)),
                                                            iteration(io::Map().put("iteration", 4))}));
   EXPECT_NE(e.find("field 'iteration': expected iterations that increase (after 5), got 4"), std::string::npos) << e;
+}
+
+TEST(MetricsRecords, EpisodesCarryTheirLevelsPhysicalDifficulty) {
+  io::StreamHeader h;
+  h.format = metrics::kRolloutFormat;
+  h.version_minor = 1;
+  h.producer = "report_test";
+  std::vector<io::Map> levels{
+      io::Map().put("level", 1).put("stair_step_height_m", 0.08).put("smooth_slope_deg", 11.5).put("rough_slope_deg", 12.0)};
+  h.extra.put("terrain", io::Map().put("levels", levels));
+  h.extra.put("joint_names", std::vector<std::string>(16, "j"));
+  const std::string path = temp_path("physical.mp");
+  io::Writer w(path);
+  w.write_header(h);
+  for (const char* terrain : {"stairs", "slope", "rough", "flat"}) {
+    io::Map e;  // episode(), on this terrain
+    e.put("kind", "episode").put("terrain", terrain).put("direction", "up").put("level", 1).put("success", true);
+    e.put("fell", false).put("duration", 3.0).put("distance_covered", 2.0).put("final_distance", 0.1);
+    e.put("mean_speed", 0.6).put("max_speed", 1.0).put("energy", 1.0).put("mean_torque", 0.3);
+    w.write(e);
+  }
+  w.commit();
+  const std::vector<metrics::Episode> es = metrics::read_episodes({path}, {});
+  std::filesystem::remove(path);
+  ASSERT_EQ(es.size(), 4u);
+  EXPECT_DOUBLE_EQ(es[0].difficulty, 8.0);   // step height in cm
+  EXPECT_DOUBLE_EQ(es[1].difficulty, 11.5);  // smooth slope, degrees
+  EXPECT_DOUBLE_EQ(es[2].difficulty, 12.0);  // rough slope, degrees
+  EXPECT_TRUE(std::isnan(es[3].difficulty)); // flat ground has no unit but its level
 }
