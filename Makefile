@@ -7,10 +7,11 @@ BUILD ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?=
 
-# Debian packages the build and tests need (gnuplot-nox: plots; groff-base + man-db: man page lint).
+# Debian packages the build and tests need (gnuplot-nox: plots; groff-base + man-db: man page lint; python3-msgpack:
+# tests/e2e/demo.bats reads the demo's streams without going through metrics).
 DEB_PACKAGES = g++ cmake make pkg-config libode-dev libeigen3-dev liburdfdom-dev libtinyxml-dev liburdfdom-tools \
   libcli11-dev libmsgpack-cxx-dev libboost-dev libgtest-dev bats bats-assert bats-support \
-  groff-base man-db gnuplot-nox jq python3 libopenmpi-dev openmpi-bin
+  groff-base man-db gnuplot-nox jq python3 python3-msgpack libopenmpi-dev openmpi-bin
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 
 .PHONY: all deps build compile test unit e2e demo install uninstall fuzz bench clean

@@ -1,46 +1,79 @@
 #!/usr/bin/env bash
-# The main job on shipped defaults: the whole pipeline that exists, end to end, into out/demo/ (about a minute).
+# The main job on shipped defaults: the mixture of experts (share/policies/: the seven kinds' experts and
+# terrain.selector) crossing a mixed course of all seven kinds, against its oracle, the best single policy and the
+# generalist; then the other stages briefly. Under two minutes on 2 cores after the build.
+# DEMO_OUT (default out/demo), DEMO_EPISODES (episodes on the course per controller, default 20),
+# DEMO_GRID_EPISODES (the mixture's episodes per tile on each kind's grid, 2 tiles a level; default 1, 0: none),
+# DEMO_OTHER=0 skips the other stages.
 set -euo pipefail
-cd "$(dirname "$0")/.."
-out=out/demo
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$ROOT"
+out=${DEMO_OUT:-out/demo}
+n=${DEMO_EPISODES:-20}
+grid_n=${DEMO_GRID_EPISODES:-1}
 mkdir -p "$out"
-have() { command -v "$1" >/dev/null 2>&1; }
 step() { printf '\n== %s\n' "$*" >&2; }
+# shellcheck source=../bench/kind_flags.sh
+. bench/kind_flags.sh
+# shellcheck source=mixture.sh
+. scripts/mixture.sh
 
-step "terrain-gen: the paper's grids (10 levels of Table II) and a mixed course, with previews"
-terrain-gen --type stairs --direction up --seed 1 -o "$out/stairs-up.mp" --preview "$out/stairs-up.png"
-terrain-gen --type rough --direction up --cols 2 --seed 1 -o "$out/rough-up.mp" --preview "$out/rough-up.png"
-terrain-gen --course "flat@3,stairs-up:6,slope-down:8,rough-up:3,flat@2" --seed 1 -o "$out/course.mp" --preview "$out/course.png"
+# The default course: docs/RESULTS.md's course 1 (same terrain seed and spawn seed), about 47 m.
+course=${DEMO_COURSE:-"flat@2,stairs-up:6@5,flat@2,slope-up:6@6,rough-up:5@6,flat@2,stairs-down:6@5,slope-down:6@6,rough-down:5@6,flat@2"}
+step "the mixture of experts on a mixed course of all seven kinds: $course"
+terrain-gen --course "$course" --seed 6201 -o "$out/course.mp" --preview "$out/course.png"
+rm -f "$out"/course-*.rollout  # a new run, not a resumed one: the table must come from this run's records
+course_runs "$out" course "$n" 61
+best=$(best_single "$out" course)
+files=("$out/course-moe.rollout" "$out/course-oracle.rollout" "$out/course-single-$best.rollout")
+labels=(-l mixture -l oracle -l "best single ($best)")
+if [ -f "$out/course-single-generalist.rollout" ]; then
+  files+=("$out/course-single-generalist.rollout"); labels+=(-l generalist)
+fi
+metrics summary "${files[@]}" "${labels[@]}" -f csv > "$out/results.csv"
+metrics summary "${files[@]}" "${labels[@]}" -f md > "$out/results.md"
+# Which records each row was computed from, for anyone (and tests/e2e/demo.bats) checking the table.
+for i in "${!files[@]}"; do echo "${labels[$((2 * i + 1))]},$(basename "${files[$i]}")"; done > "$out/results-records.csv"
+echo >&2
+echo "Mixture (shipped selector and experts), its oracle (the true kind's expert), the best single shipped policy on"
+echo "this course and the generalist: $n episodes each, terrain seed 6201, spawn seed 61."
+metrics summary "${files[@]}" "${labels[@]}"
+echo "success_rate with its 95 % interval (ci95_low-ci95_high); selection: steps on which the acting expert is the"
+echo "true kind's, mean delay from a change of terrain to the right expert (s), hand-overs per episode."
 
-step "wheely-sim: Wheely drives straight at 10 rad/s on a flat tile for 5 s"
-terrain-gen --type flat --rows 1 --cols 1 -o "$out/flat.mp"
-wheely-sim --terrain "$out/flat.mp" --mode drive --wheel-speed 10 --duration 5 -o "$out/drive.mp"
-wheely-sim --terrain "$out/flat.mp" --mode drive --wheel-speed 10 --duration 5 --json | tail -n 1 | cut -c1-300 >&2
+step "plots: $out/selection.png (the acting expert against the true kind), $out/crossing.png (side view)"
+metrics selection "$out/course-moe.rollout" -e 0 --plot "$out/selection.png" > /dev/null
+metrics path "$out/course-moe.rollout" -e 0 -t "$out/course.mp" --plot "$out/crossing.png" > /dev/null
 
-if have rollout && have metrics; then
-  step "rollout | metrics: the Bezier-gait baseline on stairs levels 1-6 (20 s episodes), success by level"
-  terrain-gen --type stairs --direction up --rows 6 --cols 2 -o "$out/stairs-6.mp"
-  rollout --controller bezier --terrain "$out/stairs-6.mp" --episode-length 20 --summary-only -o "$out/bezier.mp"
-  metrics success "$out/bezier.mp" --plot "$out/bezier-success.png" >&2
-  metrics episodes --by controller,terrain "$out/bezier.mp" >&2
+if [ "$grid_n" -gt 0 ]; then
+  step "the mixture on each kind's grid (Table II levels 1-10, 2 tiles a level): $out/success-by-level.png"
+  experts=()
+  mapfile -t experts < <(expert_flags)
+  grids=()
+  for i in "${!KINDS7[@]}"; do
+    kind=${KINDS7[$i]}
+    # shellcheck disable=SC2046
+    terrain-gen $(kind_flags "$kind") --rows 10 --cols 2 --seed $((6100 + i)) -o "$out/grid-$kind.mp"
+    moe-run --selector share/policies/terrain.selector "${experts[@]}" --default-expert stairs-up \
+      --terrain "$out/grid-$kind.mp" --episodes-per-tile "$grid_n" --seed 61 --summary-only -o "$out/grid-$kind-moe.rollout"
+    grids+=("$out/grid-$kind-moe.rollout")
+  done
+  metrics success "${grids[@]}" --by controller,terrain,direction,level --plot "$out/success-by-level.png" > /dev/null
+  metrics success "${grids[@]}" --by terrain,direction >&2
 fi
 
-if have rollout && have metrics && [ -f share/policies/flat.policy ]; then
-  step "rollout | metrics: the shipped flat-ground expert (share/policies/flat.md) from 40 random spawn points"
-  terrain-gen --type flat --rows 10 --cols 2 --seed 1001 -o "$out/flat-eval.mp"
-  rollout --policy share/policies/flat.policy --terrain "$out/flat-eval.mp" --episodes-per-tile 2 --seed 7 \
-    --summary-only -o "$out/flat-expert.mp"
-  metrics success --by controller,terrain "$out/flat-expert.mp" >&2
-  metrics episodes --by controller,terrain "$out/flat-expert.mp" >&2
-fi
-
-if have ppo-train; then
-  step "ppo-train: a short PPO run on a small flat grid (the shipped experts take longer: see docs/)"
+if [ "${DEMO_OTHER:-1}" = 1 ]; then
+  step "the other stages, briefly: terrain-gen grids with previews, wheely-sim, the Bezier baseline, ppo-train"
+  terrain-gen --type stairs --direction up --rows 10 --cols 2 --seed 1 -o "$out/stairs-up.mp" --preview "$out/stairs-up.png"
+  terrain-gen --type flat --rows 1 --cols 1 -o "$out/flat.mp"
+  wheely-sim --terrain "$out/flat.mp" --mode drive --wheel-speed 10 --duration 5 --json | tail -n 1 | cut -c1-200 >&2
+  rollout --controller bezier --terrain "$out/stairs-up.mp" --tiles 4,8 --episode-length 120 \
+    --summary-only -o "$out/bezier.rollout"
+  metrics success "$out/bezier.rollout" --by controller,level >&2
   terrain-gen --type flat --rows 1 --cols 4 --tile-size 4 -o "$out/flat-small.mp"
   ppo-train --config share/configs/expert.toml -t "$out/flat-small.mp" -o "$out/demo.policy" \
-    -l "$out/demo-train.mp" -n 5 --num-envs 32 --episode-length 20 --seed 1
-  metrics curve "$out/demo-train.mp" >&2
+    -l "$out/demo-train.trainlog" -n 3 --num-envs 32 --episode-length 20 --seed 1 2> /dev/null
+  metrics curve "$out/demo-train.trainlog" --plot "$out/demo-curve.png" >&2
 fi
 
-step "done: outputs in $out/"
-ls -l "$out" >&2
+step "done: the table in $out/results.md (the records it counts: $out/results-records.csv), plots $out/*.png"

@@ -1,0 +1,64 @@
+# Sourced by scripts/demo.sh and scripts/results.sh: the mixture of experts against single policies on a mixed
+# course, from whatever share/policies/ ships (the seven kinds' experts, the generalist, terrain.selector).
+# Needs ROOT (the source tree) and the programs on PATH.
+
+KINDS7=(flat stairs-up stairs-down slope-up slope-down rough-up rough-down)
+
+# The mixture's --expert flags: share/policies/KIND.policy for each of the seven kinds.
+expert_flags() {
+  local k
+  for k in "${KINDS7[@]}"; do printf -- '--expert\n%s\n' "$k=$ROOT/share/policies/$k.policy"; done
+}
+
+# The distinct single policies shipped, one per file (a link such as slope-up.policy -> stairs-up.policy counted
+# once, under the name of the file it links to), experts first, generalist last: "NAME PATH" per line.
+single_policies() {
+  local p seen=" "
+  for p in "$ROOT"/share/policies/*.policy; do
+    local real name
+    real=$(readlink -f "$p")
+    name=$(basename "$real" .policy)
+    [[ "$seen" == *" $real "* ]] && continue
+    seen="$seen$real "
+    [ "$name" = generalist ] && continue
+    echo "$name $real"
+  done
+  [ -f "$ROOT/share/policies/generalist.policy" ] && echo "generalist $ROOT/share/policies/generalist.policy"
+  return 0
+}
+
+# course_runs DIR NAME EPISODES SEED: on DIR/NAME.mp, the mixture (with step records, for selection), its oracle
+# and every single policy, EPISODES episodes each from spawn seed SEED, 120 s episodes (a course is 4-5 tiles
+# long). Writes DIR/NAME-moe.rollout, DIR/NAME-oracle.rollout, DIR/NAME-single-POLICY.rollout; a file that
+# exists is kept (rerun to resume).
+course_runs() {
+  local dir=$1 name=$2 n=$3 seed=$4
+  local run=(--terrain "$dir/$name.mp" --episodes-per-tile "$n" --seed "$seed" --episode-length 120)
+  local experts
+  mapfile -t experts < <(expert_flags)
+  [ -f "$dir/$name-moe.rollout" ] || moe-run --selector "$ROOT/share/policies/terrain.selector" "${experts[@]}" \
+    --default-expert stairs-up "${run[@]}" -o "$dir/$name-moe.rollout"
+  [ -f "$dir/$name-oracle.rollout" ] || moe-run --oracle "${experts[@]}" --default-expert stairs-up "${run[@]}" \
+    --summary-only -o "$dir/$name-oracle.rollout"
+  local policy file
+  while read -r policy file; do
+    [ -f "$dir/$name-single-$policy.rollout" ] || rollout --policy "$file" "${run[@]}" --summary-only \
+      -o "$dir/$name-single-$policy.rollout"
+  done < <(single_policies)
+}
+
+# best_single DIR NAME...: the shipped expert (not the generalist) with the most successes over the courses NAME...
+# (ties: the first in single_policies' order).
+best_single() {
+  local dir=$1; shift
+  local policy file best="" best_k=-1
+  while read -r policy file; do
+    [ "$policy" = generalist ] && continue
+    local files=() c
+    for c in "$@"; do files+=("$dir/$c-single-$policy.rollout"); done
+    local k
+    k=$(metrics success "${files[@]}" --by controller -f csv | awk -F, 'NR == 2 { print $3 }')
+    if [ "$k" -gt "$best_k" ]; then best=$policy; best_k=$k; fi
+  done < <(single_policies)
+  echo "$best"
+}
