@@ -1,0 +1,288 @@
+#!/usr/bin/python3
+"""Rebuilds docs/RESULTS.md's generated blocks and docs/figures/results-*.png from scripts/results.sh's records.
+
+Usage: scripts/results_docs.py ROOT OUT_DIR  (the programs on PATH; scripts/results.sh sets it).
+Every figure comes from `metrics` on the records in OUT_DIR; this script only lays the numbers out. A block sits
+between <!-- results:NAME --> and <!-- /results:NAME --> in docs/RESULTS.md; the prose around it is kept. A block
+whose records are missing says which part of scripts/results.sh makes them. No dates and no paths of this machine
+go into the blocks, so the same records give the same file."""
+import csv
+import io
+import os
+import re
+import subprocess
+import sys
+
+ROOT, OUT = sys.argv[1], sys.argv[2]
+KINDS = ["flat", "stairs-up", "stairs-down", "slope-up", "slope-down", "rough-up", "rough-down"]
+ASCENDING = ["stairs-up", "slope-up", "rough-up"]
+FIG = os.path.join(ROOT, "docs", "figures")
+
+
+def cpu():
+    """The CPU line every figure in docs names."""
+    model = next(l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name"))
+    return f"`{model}`, {os.cpu_count()} cores"
+
+
+def rec(name):
+    return os.path.join(OUT, name)
+
+
+def have(*names):
+    return all(os.path.exists(rec(n)) for n in names)
+
+
+def metrics(*args):
+    """metrics' CSV output as a list of rows (dicts)."""
+    out = subprocess.run(["metrics", *args, "-f", "csv"], check=True, capture_output=True, text=True).stdout
+    return list(csv.DictReader(io.StringIO(out)))
+
+
+def plot(*args):
+    """metrics with --plot, its table discarded."""
+    subprocess.run(["metrics", *args], check=True, stdout=subprocess.DEVNULL)
+
+
+def pct(row):
+    """Success as '98 (93-99)': %, 95 % Wilson interval."""
+    s, lo, hi = (100 * float(row[k]) for k in ("success_rate", "ci95_low", "ci95_high"))
+    return f"{s:.0f} ({lo:.0f}-{hi:.0f})"
+
+
+def levels(csv_path):
+    """A levels table (share/terrains/*.csv): level -> (step cm, smooth degrees, rough degrees)."""
+    rows = [l for l in open(csv_path) if l.strip() and not l.startswith("#")]
+    return {int(r["level"]): (100 * float(r["stair_step_height_m"]), float(r["smooth_slope_deg"]),
+                              float(r["rough_slope_deg"])) for r in csv.DictReader(rows)}
+
+
+def unit(kind, table, level):
+    step, smooth, rough = table[level]
+    if kind.startswith("stairs"):
+        return f"{step:g} cm"
+    if kind.startswith("slope"):
+        return f"{smooth:g} deg"
+    if kind.startswith("rough"):
+        return f"{rough:g} deg"
+    return f"level {level}"
+
+
+def missing(part):
+    return f"*Not measured yet: `PARTS={part} STAGE=eval scripts/results.sh` makes these records.*\n"
+
+
+def by_kind_level(files, labels):
+    """metrics success by controller, kind and level: {(controller, kind, level): row}."""
+    args = ["success", *files, *sum((["-l", l] for l in labels), []), "--by", "controller,terrain,direction,level"]
+    out = {}
+    for r in metrics(*args):
+        kind = r["terrain"] if r["direction"] in ("", "none") else f"{r['terrain']}-{r['direction']}"
+        out[(r["controller"], kind, int(r["level"]))] = r
+    return out
+
+
+def fig6():
+    table = levels(os.path.join(ROOT, "share", "terrains", "levels.csv"))
+    kinds = [k for k in KINDS if have(f"fig6-{k}-expert.rollout")]
+    if not kinds:
+        return missing("fig6")
+    files, labels = [], []
+    for k in kinds:
+        files.append(rec(f"fig6-{k}-expert.rollout")); labels.append("expert")
+    gen = [k for k in KINDS if have(f"fig6-{k}-generalist.rollout")]
+    for k in gen:
+        files.append(rec(f"fig6-{k}-generalist.rollout")); labels.append("generalist")
+    if have("fig6-stairs-up-bezier.rollout"):
+        files.append(rec("fig6-stairs-up-bezier.rollout")); labels.append("bezier")
+    cells = by_kind_level(files, labels)
+    plot("success", *files, *sum((["-l", l] for l in labels), []), "--by", "controller,terrain,direction,level",
+         "--plot", os.path.join(FIG, "results-fig6.png"))
+    out = ["| level | " + " | ".join(kinds) + " |", "|---|" + "---|" * len(kinds)]
+    for level in range(1, 11):
+        row = [str(level)]
+        for k in kinds:
+            r = cells.get(("expert", k, level))
+            text = f"{unit(k, table, level)}: **{pct(r)}**" if r else ""
+            g = cells.get(("generalist", k, level))
+            if g:
+                text += f"<br>generalist {pct(g)}"
+            row.append(text)
+        out.append("| " + " | ".join(row) + " |")
+    n = sorted({r["episodes"] for r in cells.values()})
+    allk = metrics("success", *[rec(f"fig6-{k}-expert.rollout") for k in kinds], "--by", "terrain,direction")
+    out.append("| all ten | " + " | ".join(f"**{pct(r)}**" for r in sorted(
+        allk, key=lambda r: KINDS.index(r["terrain"] if r["direction"] in ("", "none")
+                                        else f"{r['terrain']}-{r['direction']}"))) + " |")
+    return ("\n".join(out) + f"\n\nSuccess in % (95 % Wilson interval), {', '.join(n)} episodes a cell "
+            f"(2 tiles x 50 spawns a level); {cpu()}. Experts: share/policies/KIND.policy on its own kind"
+            + (f"; generalist: share/policies/generalist.policy on {len(gen)} of the seven kinds" if gen else
+               "; the generalist's grids are not measured yet (`PARTS=generalist`)") + ".\n\n"
+            "![Fig. 6: success by difficulty, one panel per kind](figures/results-fig6.png)\n")
+
+
+def level10(kinds, what):
+    """metrics episodes by kind and level, level 10 rows of the experts' runs: {kind: row}."""
+    files = [rec(f"fig6-{k}-expert.rollout") for k in kinds]
+    rows = metrics("episodes", *files, "--by", "terrain,direction,level")
+    out = {}
+    for r in rows:
+        kind = r["terrain"] if r["direction"] in ("", "none") else f"{r['terrain']}-{r['direction']}"
+        if int(r["level"]) == 10:
+            out[kind] = r
+    return out
+
+
+def fig7():
+    paper = {"stairs-up": "84.99", "slope-up": "89.37", "rough-up": "86.45"}
+    kinds = [k for k in ASCENDING if have(f"fig6-{k}-expert.rollout")]
+    lines = []
+    if kinds:
+        ten = level10(kinds, "mean_torque")
+        lines += ["| kind, level 10 | ours: mean torque summed over the 16 joints (N m) | paper (N m) |", "|---|---|---|"]
+        for k in kinds:
+            lines.append(f"| {k} ({unit(k, levels(os.path.join(ROOT, 'share/terrains/levels.csv')), 10)}) | "
+                         f"{float(ten[k]['mean_torque']):.1f} (mean of {ten[k]['episodes']} episodes) | {paper[k]} |")
+        lines.append("")
+    else:
+        lines.append(missing("fig6"))
+    traces = [k for k in ASCENDING if have(f"trace-{k}.rollout")]
+    if traces:
+        plot("series", "-q", "torque", rec("trace-stairs-up.rollout"), "-l", "stairs-up expert, 10 cm steps",
+             "--plot", os.path.join(FIG, "results-fig7-torque.png"))
+        lines += ["One crossing each (step records, `metrics series -q torque`; per joint from the same records):", "",
+                  "| crossing (level 10) | mean summed torque (N m) | legs (12 joints) | wheels (4) | "
+                  "joint-steps at the effort limit |", "|---|---|---|---|---|"]
+        for k in traces:
+            s = joint_torques(rec(f"trace-{k}.rollout"))
+            lines.append(f"| {k} | {s['sum']:.1f} | {s['legs']:.1f} | {s['wheels']:.1f} | {s['saturated']:.1f} % |")
+        lines += ["", "![Fig. 7: torque summed over joints, one crossing of 10 cm steps](figures/results-fig7-torque.png)"]
+    return "\n".join(lines) + "\n"
+
+
+def joint_torques(path):
+    """Mean |tau| per joint group over one run's step records, and the share of joint-steps at the effort limit."""
+    import msgpack  # Debian python3-msgpack
+    with open(path, "rb") as f:
+        u = msgpack.Unpacker(f, raw=False, strict_map_key=False)
+        header = next(u)
+        steps = [r["joint_torque"] for r in u if r["kind"] == "step"]
+    names = header["joint_names"]
+    limit = [3.43 if n.endswith("_W") else 6.86 for n in names]  # robots/wheely.urdf's efforts
+    n = len(steps)
+    per = [sum(abs(s[j]) for s in steps) / n for j in range(len(names))]
+    legs = sum(p for p, nm in zip(per, names) if not nm.endswith("_W"))
+    sat = sum(abs(s[j]) >= 0.99 * limit[j] for s in steps for j in range(len(names))) / (n * len(names))
+    return {"sum": sum(per), "legs": legs, "wheels": sum(per) - legs, "saturated": 100 * sat}
+
+
+def fig8():
+    kinds = [k for k in ASCENDING if have(f"fig6-{k}-expert.rollout")]
+    if not kinds:
+        return missing("fig6")
+    ten = level10(kinds, "mean_speed")
+    plot("episodes", *[rec(f"fig6-{k}-expert.rollout") for k in kinds], "--by", "terrain,direction,level",
+         "--plot-y", "mean_speed", "--plot", os.path.join(FIG, "results-fig8-speed.png"))
+    lines = ["| kind, level 10 | mean speed (m/s) | peak speed (m/s) | episode (s) | success | paper |", "|---|---|---|---|---|---|"]
+    for k in kinds:
+        r = ten[k]
+        p = "1.57 m/s mean, 3.37 peak, 34 s" if k == "stairs-up" else ""
+        lines.append(f"| {k} | {float(r['mean_speed']):.2f} | {float(r['peak_speed']):.2f} | "
+                     f"{float(r['duration']):.1f} | {100 * float(r['success_rate']):.0f} % | {p} |")
+    return ("\n".join(lines) + f"\n\nMeans over the level's {ten[kinds[0]]['episodes']} episodes (`metrics episodes "
+            "--by terrain,direction,level`), failures included; peak: the highest of any episode. " + cpu() + ".\n\n"
+            "![Fig. 8: mean speed by difficulty](figures/results-fig8-speed.png)\n")
+
+
+def bezier():
+    lines = []
+    table = levels(os.path.join(ROOT, "share/terrains/levels.csv"))
+    if have("fig6-stairs-up-bezier.rollout"):
+        rows = metrics("success", rec("fig6-stairs-up-bezier.rollout"), "--by", "level")
+        lines += ["| level | " + " | ".join(str(int(r["level"])) for r in rows) + " |", "|---|" + "---|" * len(rows),
+                  "| step | " + " | ".join(unit("stairs-up", table, int(r["level"])) for r in rows) + " |",
+                  "| Bezier gait, success | " + " | ".join(pct(r) for r in rows) + " |", ""]
+    else:
+        lines.append(missing("bezier"))
+    if have("bezier-flat.rollout"):
+        r = metrics("episodes", rec("bezier-flat.rollout"), "--by", "controller")[0]
+        progress = float(r["distance_covered"]) / float(r["duration"])
+        lines.append(f"Flat ground, {r['episodes']} episodes of 60 s: progress toward the goal "
+                     f"{progress:.3f} m/s (distance covered / duration; the paper's old controller: 0.093 m/s).")
+    else:
+        lines.append(missing("bezier"))
+    return "\n".join(lines) + "\n"
+
+
+def beyond():
+    kinds = [k for k in ASCENDING if have(f"beyond-{k}-expert.rollout")]
+    if not kinds:
+        return missing("beyond")
+    table = levels(os.path.join(ROOT, "share/terrains/beyond.csv"))
+    files = [rec(f"beyond-{k}-expert.rollout") for k in kinds]
+    cells = by_kind_level(files, ["expert"] * len(files))
+    plot("success", *files, *sum((["-l", "expert"] for _ in files), []),
+         "--by", "controller,terrain,direction,level", "--plot", os.path.join(FIG, "results-beyond.png"))
+    lines = ["| level | " + " | ".join(kinds) + " |", "|---|" + "---|" * len(kinds)]
+    for level in range(1, 11):
+        lines.append(f"| {level} | " + " | ".join(
+            f"{unit(k, table, level)}: {pct(cells[('expert', k, level)])}" if ("expert", k, level) in cells else ""
+            for k in kinds) + " |")
+    return ("\n".join(lines) + f"\n\n{sorted({r['episodes'] for r in cells.values()})[0]} episodes a cell; "
+            + cpu() + ".\n\n![Past the paper](figures/results-beyond.png)\n")
+
+
+def mixture():
+    courses = [c for c in ("course1", "course2", "course3") if have(f"{c}-moe.rollout", f"{c}-oracle.rollout")]
+    if not courses:
+        return missing("courses")
+    singles = sorted({m.group(1) for c in courses for f in os.listdir(OUT)
+                      if (m := re.fullmatch(rf"{c}-single-(.+)\.rollout", f))})
+    singles = [s for s in singles if all(have(f"{c}-single-{s}.rollout") for c in courses)]
+    controllers = [("mixture", "moe"), ("oracle", "oracle")] + [(s, f"single-{s}") for s in singles]
+    files, labels = [], []
+    for label, suffix in controllers:
+        for c in courses:
+            files.append(rec(f"{c}-{suffix}.rollout")); labels += ["-l", label]
+    rows = metrics("summary", *files, *labels)
+    lines = ["| controller | success (%) | episodes | falls | selection accuracy | mean delay (s) | switches / episode "
+             "| mean speed (m/s) | peak (m/s) | energy (J) | energy per m (J/m) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        sel = (f"{100 * float(r['selection_accuracy']):.1f} %", f"{float(r['mean_delay_s']):.2f}",
+               f"{float(r['switches_per_episode']):.1f}") if r["selection_accuracy"] else ("", "", "")
+        lines.append(f"| {r['controller']} | **{pct(r)}** | {r['episodes']} | {r['falls']} | {sel[0]} | {sel[1]} | "
+                     f"{sel[2]} | {float(r['mean_speed']):.2f} | {float(r['peak_speed']):.2f} | "
+                     f"{float(r['energy']):.0f} | {float(r['energy_per_m']):.1f} |")
+    per = ["", "Success per course (%, 95 % interval):", "",
+           "| controller | " + " | ".join(courses) + " |", "|---|" + "---|" * len(courses)]
+    for label, suffix in controllers:
+        per.append(f"| {label} | " + " | ".join(
+            pct(metrics("success", rec(f"{c}-{suffix}.rollout"), "--by", "controller")[0]) for c in courses) + " |")
+    plot("selection", rec("course1-moe.rollout"), "-l", "mixture", "-e", "0", "--plot",
+         os.path.join(FIG, "results-selection.png"))
+    plot("path", rec("course1-moe.rollout"), "-l", "mixture", "-e", "0", "-t", rec("course1.mp"), "--plot",
+         os.path.join(FIG, "results-crossing.png"))
+    return ("\n".join(lines + per) + f"\n\n{cpu()}. Single policies are the distinct shipped files (a link such as "
+            "slope-up.policy -> stairs-up.policy once, under its target's name).\n\n"
+            "![The acting expert against the true kind, course 1, episode 0](figures/results-selection.png)\n\n"
+            "![Side view of that crossing](figures/results-crossing.png)\n")
+
+
+def main():
+    path = os.path.join(ROOT, "docs", "RESULTS.md")
+    text = open(path).read()
+    for name, make in (("fig6", fig6), ("fig7", fig7), ("fig8", fig8), ("bezier", bezier), ("beyond", beyond),
+                       ("mixture", mixture)):
+        pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(<!-- /results:{name} -->)", re.S)
+        if not pattern.search(text):
+            sys.exit(f"{path}: no <!-- results:{name} --> ... <!-- /results:{name} --> block")
+        block = make()
+        text = pattern.sub(lambda m: m.group(1) + block + m.group(2), text)
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+if __name__ == "__main__":
+    main()
