@@ -1,13 +1,21 @@
 #!/usr/bin/env bash
-# Reproduces every shipped policy from scratch with the recipes in share/policies/*.md, in the order they depend
-# on each other: flat, stairs-up and slope-up from random networks; the descent experts fine-tuned from
-# stairs-up; the generalist fine-tuned from stairs-up on all seven kinds. Resumable: run it again after an
-# interruption and every stage continues from its checkpoint (finished stages are kept).
+# Reproduces every shipped policy and the terrain selector from scratch with the recipes in share/policies/*.md,
+# in the order they depend on each other: flat, stairs-up and slope-up from random networks; the descent experts
+# fine-tuned from stairs-up; the generalist fine-tuned from stairs-up on all seven kinds; the selector fitted on
+# histories of five of them (bench/selector/fit.sh, terrain-selector.md). slope-up is the earlier slope-up expert:
+# no longer shipped (slope-up.policy and rough-up.policy link to stairs-up.policy, which measures better there:
+# docs/experts.md), but the shipped selector's data were driven by it, so it is trained for the selector.
+# Resumable: run it again after an interruption and every training stage continues from its checkpoint
+# (finished stages are kept; an interrupted selector stage starts over).
 # Usage: scripts/train-all.sh BUILD_DIR OUT_DIR
+# Writes OUT_DIR/STAGE/ (each stage's run: command.txt, logs, evaluations) and OUT_DIR/policies/, laid out like
+# share/policies/ (the seven kinds' names, links included, generalist.policy, terrain.selector).
 # On 2 cores (AMD EPYC, 2026-12-16) at about 5,000-8,000 samples/s: flat 300 iterations about 10 min,
 # stairs-up 1,493 about 60 min, slope-up 500 about 20 min, the three descents 600 about 25 min, the generalist
-# 600 about 25 min; about 2.5 hours in all. The same commands on another machine or thread count train
-# equivalent policies, not the same bytes (ppo-train(1): same seed, settings and threads give the same bytes).
+# 600 about 25 min; the selector (1,400 episodes of 15 s for its data, then selector-fit) was not timed, about
+# 10-20 min from rollout's speed; about 2.5-3 hours in all. The same commands on another machine or thread count
+# train equivalent policies, not the same bytes (ppo-train(1): same seed, settings and threads give the same
+# bytes; the shipped stairs-up.policy was trained in three stretches across three builds, stairs-up.md).
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="$(cd "${1:?build dir}" && pwd)"; OUT="${2:?output dir}"
@@ -35,4 +43,18 @@ if stage generalist; then
   INIT_POLICY="$base" CRITIC_WARMUP=10 EVAL_EPISODES=5 "$ROOT/bench/train/kinds.sh" "$BUILD" all 600 "$OUT/generalist" 1
   finish generalist
 fi
-echo "train-all: every policy in $OUT/*/expert.policy"
+if stage selector; then
+  PATH="$BUILD/bin:$PATH" "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat/expert.policy" \
+    "$OUT/stairs-up/expert.policy" "$OUT/slope-up/expert.policy" "$OUT/stairs-down/expert.policy" \
+    "$OUT/rough-down/expert.policy"
+  finish selector
+fi
+# The shipped layout: each kind's expert under its name, the ascents' links, the generalist and the selector.
+mkdir -p "$OUT/policies"
+for k in flat stairs-up stairs-down slope-down rough-down generalist; do
+  cp "$OUT/$k/expert.policy" "$OUT/policies/$k.policy"
+done
+ln -sf stairs-up.policy "$OUT/policies/slope-up.policy"
+ln -sf stairs-up.policy "$OUT/policies/rough-up.policy"
+cp "$OUT/selector/terrain.selector" "$OUT/policies/terrain.selector"
+echo "train-all: every policy and the selector in $OUT/policies/"
