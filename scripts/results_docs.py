@@ -268,11 +268,47 @@ def mixture():
             "![Side view of that crossing](figures/results-crossing.png)\n")
 
 
+def trainlog(name):
+    """A shipped training log as a msgpack wheely.trainlog in OUT (the older ones are ppo-train's JSON Lines)."""
+    import json
+    import msgpack  # Debian python3-msgpack
+    shipped = os.path.join(ROOT, "share", "policies", name)
+    if not name.endswith(".jsonl"):
+        return shipped
+    out = rec(name.replace(".jsonl", ".trainlog"))
+    with open(shipped) as src, open(out + ".tmp", "wb") as dst:
+        for line in src:
+            dst.write(msgpack.packb(json.loads(line), use_bin_type=True))
+    os.replace(out + ".tmp", out)
+    return out
+
+
+def curves():
+    """The shipped policies' learning curves, one panel per quantity; the stale figures of docs/ redrawn."""
+    plot("curve", trainlog("flat-train.jsonl"), "-l", "flat.policy", "--plot", os.path.join(FIG, "flat-expert-curve.png"))
+    plot("curve", trainlog("stairs-up-train.jsonl"), "-l", "stairs-up.policy", "--plot",
+         os.path.join(FIG, "stairs-up-level-curve.png"))
+    logs = [("stairs-down", "stairs-down-train.trainlog"), ("slope-down", "slope-down-train.trainlog"),
+            ("rough-down", "rough-down-train.trainlog"), ("generalist", "generalist-train.trainlog")]
+    logs = [(n, f) for n, f in logs if os.path.exists(os.path.join(ROOT, "share", "policies", f))]
+    plot("curve", *[trainlog(f) for _, f in logs], *sum((["-l", f"{n}.policy"] for n, _ in logs), []), "--plot",
+         os.path.join(FIG, "results-curves-finetuned.png"))
+    if have("fig6-stairs-up-expert.rollout"):
+        plot("success", rec("fig6-stairs-up-expert.rollout"), "-l", "stairs-up.policy", "--by",
+             "controller,terrain,direction,level", "--plot", os.path.join(FIG, "stairs-up-expert-success.png"))
+    return ("Each a panel per quantity (`metrics curve LOG --plot`): flat.policy (share/policies/flat-train.jsonl) "
+            "and stairs-up.policy (stairs-up-train.jsonl), and the four fine-tuned from stairs-up.policy "
+            f"({', '.join(n for n, _ in logs)}). Success over the last 200 finished training episodes; level: the "
+            "curriculum's mean.\n\n![flat.policy](figures/flat-expert-curve.png)\n\n"
+            "![stairs-up.policy](figures/stairs-up-level-curve.png)\n\n"
+            "![fine-tuned from stairs-up.policy](figures/results-curves-finetuned.png)\n")
+
+
 def main():
     path = os.path.join(ROOT, "docs", "RESULTS.md")
     text = open(path).read()
     for name, make in (("fig6", fig6), ("fig7", fig7), ("fig8", fig8), ("bezier", bezier), ("beyond", beyond),
-                       ("mixture", mixture)):
+                       ("mixture", mixture), ("curves", curves)):
         pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(<!-- /results:{name} -->)", re.S)
         if not pattern.search(text):
             sys.exit(f"{path}: no <!-- results:{name} --> ... <!-- /results:{name} --> block")
