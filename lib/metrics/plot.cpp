@@ -68,9 +68,14 @@ void plot(const Table& table, const PlotSpec& spec) {
     if (name.empty()) name = spec.y;
     if (!blocks.count(panel)) panels.push_back(panel);
     if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+    // A missing number (NaN, which the table prints as nothing) must stay a column for gnuplot.
+    auto num = [](const Cell& c) {
+      std::string t = c.text(true);
+      return t.empty() ? std::string("NaN") : t;
+    };
     std::string& b = blocks[panel][name];
-    b += row[xi].text(true) + " " + row[yi].text(true);
-    if (bars) b += " " + row[lo].text(true) + " " + row[hi].text(true);
+    b += num(row[xi]) + " " + num(row[yi]);
+    if (bars) b += " " + num(row[lo]) + " " + num(row[hi]);
     b += "\n";
   }
   if (panels.empty()) panels.push_back("");
