@@ -6,6 +6,7 @@ Every figure comes from `metrics` on the records in OUT_DIR; this script only la
 between <!-- results:NAME --> and <!-- /results:NAME --> in docs/RESULTS.md; the prose around it is kept. A block
 whose records are missing says which part of scripts/results.sh makes them. No dates and no paths of this machine
 go into the blocks, so the same records give the same file."""
+import collections
 import csv
 import io
 import os
@@ -151,11 +152,12 @@ def fig7():
         plot("series", "-q", "torque", rec("trace-stairs-up.rollout"), "-l", "stairs-up expert, 10 cm steps",
              "--plot", os.path.join(FIG, "results-fig7-torque.png"))
         lines += ["One crossing each (step records, `metrics series -q torque`; per joint from the same records):", "",
-                  "| crossing (level 10) | mean summed torque (N m) | legs (12 joints) | wheels (4) | "
-                  "joint-steps at the effort limit |", "|---|---|---|---|---|"]
+                  "| crossing (level 10) | mean summed torque (N m) | highest (N m) | legs (12 joints) | wheels (4) | "
+                  "joint-steps at the effort limit |", "|---|---|---|---|---|---|"]
         for k in traces:
             s = joint_torques(rec(f"trace-{k}.rollout"))
-            lines.append(f"| {k} | {s['sum']:.1f} | {s['legs']:.1f} | {s['wheels']:.1f} | {s['saturated']:.1f} % |")
+            lines.append(f"| {k} | {s['sum']:.1f} | {s['peak']:.1f} | {s['legs']:.1f} | {s['wheels']:.1f} | "
+                         f"{s['saturated']:.1f} % |")
         lines += ["", "![Fig. 7: torque summed over joints, one crossing of 10 cm steps](figures/results-fig7-torque.png)"]
     return "\n".join(lines) + "\n"
 
@@ -173,7 +175,8 @@ def joint_torques(path):
     per = [sum(abs(s[j]) for s in steps) / n for j in range(len(names))]
     legs = sum(p for p, nm in zip(per, names) if not nm.endswith("_W"))
     sat = sum(abs(s[j]) >= 0.99 * limit[j] for s in steps for j in range(len(names))) / (n * len(names))
-    return {"sum": sum(per), "legs": legs, "wheels": sum(per) - legs, "saturated": 100 * sat}
+    peak = max(sum(abs(t) for t in s) for s in steps)
+    return {"sum": sum(per), "peak": peak, "legs": legs, "wheels": sum(per) - legs, "saturated": 100 * sat}
 
 
 def fig8():
@@ -232,6 +235,47 @@ def beyond():
             + cpu() + ".\n\n![Past the paper](figures/results-beyond.png)\n")
 
 
+COURSES = {}  # courseN -> its spec, read from scripts/results.sh
+
+
+def course_specs():
+    """The courses' specs, from scripts/results.sh's COURSES (one place for them)."""
+    text = open(os.path.join(ROOT, "scripts", "results.sh")).read()
+    body = re.search(r"COURSES=\((.*?)\)\n", text, re.S).group(1)
+    return {f"course{i + 1}": spec for i, spec in enumerate(re.findall(r'"([^"]+)"', body))}
+
+
+def segments(spec):
+    """A course's segments along x: (start, end, kind), after the 1 m spawn strip (terrain-gen(1) --course)."""
+    out, x = [], 1.0
+    for seg in spec.split(","):
+        m = re.fullmatch(r"([a-z]+(?:-(?:up|down))?)(?::(\d+))?(?:@([\d.]+))?", seg)
+        length = float(m.group(3) or 8)
+        out.append((x, x + length, m.group(1)))
+        x += length
+    return out
+
+
+def failures_where(course, path):
+    """Where the failed episodes of one run ended: 'A -> B' within 1 m after the junction from kind A into B, else
+    'on B' (episode records' final_pos)."""
+    import collections
+    import msgpack  # Debian python3-msgpack
+    segs = segments(COURSES[course])
+    counts = collections.Counter()
+    with open(path, "rb") as f:
+        u = msgpack.Unpacker(f, raw=False, strict_map_key=False)
+        next(u)
+        for r in u:
+            if r["kind"] != "episode" or r["success"]:
+                continue
+            x = r["final_pos"][0]
+            i = next((i for i, (a, b, _) in enumerate(segs) if a <= x < b), len(segs) - 1)
+            a, _, kind = segs[i]
+            counts[f"{segs[i - 1][2]} -> {kind}" if i > 0 and x - a < 1 else f"on {kind}"] += 1
+    return counts
+
+
 def mixture():
     courses = [c for c in ("course1", "course2", "course3") if have(f"{c}-moe.rollout", f"{c}-oracle.rollout")]
     if not courses:
@@ -258,6 +302,14 @@ def mixture():
     for label, suffix in controllers:
         per.append(f"| {label} | " + " | ".join(
             pct(metrics("success", rec(f"{c}-{suffix}.rollout"), "--by", "controller")[0]) for c in courses) + " |")
+    fails = {label: sum((failures_where(c, rec(f"{c}-{suffix}.rollout")) for c in courses), collections.Counter())
+             for label, suffix in controllers}
+    places = sorted({p for c in fails.values() for p in c}, key=lambda p: (-sum(c[p] for c in fails.values()), p))
+    per += ["", "Where the failed episodes ended (within 1 m after a junction from kind A into kind B, else on the kind; "
+            "the episode records' final position on the course):", "",
+            "| place | " + " | ".join(label for label, _ in controllers) + " |", "|---|" + "---|" * len(controllers)]
+    for p in places:
+        per.append(f"| {p} | " + " | ".join(str(fails[label][p] or "") for label, _ in controllers) + " |")
     plot("selection", rec("course1-moe.rollout"), "-l", "mixture", "-e", "0", "--plot",
          os.path.join(FIG, "results-selection.png"))
     plot("path", rec("course1-moe.rollout"), "-l", "mixture", "-e", "0", "-t", rec("course1.mp"), "--plot",
@@ -305,6 +357,7 @@ def curves():
 
 
 def main():
+    COURSES.update(course_specs())
     path = os.path.join(ROOT, "docs", "RESULTS.md")
     text = open(path).read()
     for name, make in (("fig6", fig6), ("fig7", fig7), ("fig8", fig8), ("bezier", bezier), ("beyond", beyond),
