@@ -12,8 +12,9 @@ CMAKE_FLAGS ?=
 DEB_PACKAGES = g++ cmake make pkg-config libode-dev libeigen3-dev liburdfdom-dev libtinyxml-dev liburdfdom-tools \
   libcli11-dev libmsgpack-cxx-dev libboost-dev libgtest-dev bats bats-assert bats-support \
   groff-base man-db gnuplot-nox jq python3 libopenmpi-dev openmpi-bin libjs-three
-# Only the end-to-end tests need these (chromium: loads a replay page headless); make test installs them too.
-DEB_PACKAGES_TEST = chromium
+# Only the end-to-end tests need these (chromium: loads a replay page headless; python3-msgpack:
+# tests/e2e/demo.bats reads the demo's streams without going through metrics); make test installs them too.
+DEB_PACKAGES_TEST = chromium python3-msgpack
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 
 .PHONY: all deps test-deps build compile test unit e2e demo install uninstall fuzz bench clean
