@@ -1,22 +1,24 @@
 #!/usr/bin/env bash
 # Reproduces every shipped policy and the terrain selector from scratch with the recipes in share/policies/*.md,
-# in the order they depend on each other: flat, stairs-up and slope-up from random networks; the descent experts
+# in the order they depend on each other: flat and stairs-up from random networks; the descent experts
 # fine-tuned from stairs-up; the generalist fine-tuned from stairs-up on all seven kinds; the selector fitted on
-# histories of five of them (bench/selector/fit.sh, terrain-selector.md). slope-up is the earlier slope-up expert:
-# no longer shipped (slope-up.policy and rough-up.policy link to stairs-up.policy, which measures better there:
-# docs/experts.md), but the shipped selector's data were driven by it, so it is trained for the selector.
+# histories of the six (bench/selector/fit.sh, terrain-selector.md). slope-up.policy and rough-up.policy link to
+# stairs-up.policy, which measures best there (docs/experts.md). Every policy shipped so far was trained with
+# rsl_rl's value clip and learning-rate ceiling (1e-2), which share/configs/expert.toml has dropped since
+# 2026-12-17 (docs/experts.md, "Seeds"): the stages pass them back.
 # Resumable: run it again after an interruption and every training stage continues from its checkpoint
 # (finished stages are kept; an interrupted selector stage starts over).
 # Usage: scripts/train-all.sh BUILD_DIR OUT_DIR
 # Writes OUT_DIR/STAGE/ (each stage's run: command.txt, logs, evaluations) and OUT_DIR/policies/, laid out like
 # share/policies/ (the seven kinds' names, links included, generalist.policy, terrain.selector).
-# On 2 cores (AMD EPYC, 2026-12-16) at about 5,000-8,000 samples/s: flat 300 iterations about 10 min,
-# stairs-up 1,493 about 60 min, slope-up 500 about 20 min, the three descents 600 about 25 min, the generalist
-# 600 about 25 min; the selector (1,400 episodes of 15 s for its data, then selector-fit) was not timed, about
-# 10-20 min from rollout's speed; about 2.5-3 hours in all. The same commands on another machine or thread count
+# On 2 cores (AMD EPYC, 2026-12-16/17) at about 5,000-8,000 samples/s: flat 300 iterations about 10 min,
+# stairs-up 1,493 about 60 min, the three descents 600 about 25 min, the generalist 600 about 25 min; the
+# selector (2,100 episodes of 15 s for its data, then selector-fit) 18 min on a shared machine; about 2.5 hours
+# in all. The same commands on another machine or thread count
 # train equivalent policies, not the same bytes (ppo-train(1): same seed, settings and threads give the same
 # bytes; the shipped stairs-up.policy was trained in three stretches across three builds, stairs-up.md).
 set -euo pipefail
+export EXTRA="--clipped-value-loss true --lr-max 1e-2"
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="$(cd "${1:?build dir}" && pwd)"; OUT="${2:?output dir}"
 mkdir -p "$OUT"
@@ -30,7 +32,6 @@ finish() { touch "$OUT/$1/done"; }
 
 if stage flat; then "$ROOT/bench/train/kinds.sh" "$BUILD" flat 300 "$OUT/flat" 1; finish flat; fi
 if stage stairs-up; then "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 1493 "$OUT/stairs-up" 1; finish stairs-up; fi
-if stage slope-up; then "$ROOT/bench/train/kinds.sh" "$BUILD" slope-up 500 "$OUT/slope-up" 1; finish slope-up; fi
 base="$OUT/stairs-up/expert.policy"
 for job in "stairs-down 200" "rough-down 250" "slope-down 150"; do
   set -- $job
@@ -44,9 +45,10 @@ if stage generalist; then
   finish generalist
 fi
 if stage selector; then
-  PATH="$BUILD/bin:$PATH" "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat/expert.policy" \
-    "$OUT/stairs-up/expert.policy" "$OUT/slope-up/expert.policy" "$OUT/stairs-down/expert.policy" \
-    "$OUT/rough-down/expert.policy"
+  PATH="$BUILD/bin:$PATH" EPISODES=4 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
+    "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat/expert.policy" "$OUT/stairs-up/expert.policy" \
+    "$OUT/stairs-down/expert.policy" "$OUT/slope-down/expert.policy" "$OUT/rough-down/expert.policy" \
+    "$OUT/generalist/expert.policy"
   finish selector
 fi
 # The shipped layout: each kind's expert under its name, the ascents' links, the generalist and the selector.
