@@ -8,7 +8,7 @@
 #include <string>
 
 #include "io/error.hpp"
-#include "sim/trajectory.hpp"
+#include "io/action_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // The reader takes a path, as the program does: the input goes through an in-memory file.
@@ -23,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     done += static_cast<size_t>(n);
   }
   try {
-    wh::sim::ActionInput in("/proc/self/fd/" + std::to_string(fd));
+    wh::io::ActionInput in("/proc/self/fd/" + std::to_string(fd));
     double action[16];
     while (const wh::io::Fields* r = in.next()) {
       try {

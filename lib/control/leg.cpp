@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "io/error.hpp"
@@ -10,7 +11,7 @@
 namespace wh::control {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 
 // The angle equal to a modulo 2 pi that lies within pi of `near`.
 double nearest_turn(double a, double near) {

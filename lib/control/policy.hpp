@@ -7,12 +7,13 @@
 #include <vector>
 
 #include "control/controller.hpp"
+#include "io/formats.hpp"
 #include "nn/mlp.hpp"
 #include "nn/normalizer.hpp"
 
 namespace wh::control {
 
-inline constexpr const char* kPolicyFormat = "wheely.policy";
+using io::kPolicyFormat;
 inline constexpr int kPolicyMajor = 1;
 
 // Everything a policy file holds that running it needs; read-only once loaded and shared by every thread.

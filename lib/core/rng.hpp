@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 
 namespace wh {
 
@@ -45,7 +46,7 @@ class Rng {
     double u1 = uniform();
     double u2 = uniform();
     if (u1 < 1e-300) u1 = 1e-300;
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2 * std::numbers::pi * u2);
   }
   // The full generator state, for checkpoints that must resume bit-exactly.
   std::array<uint64_t, 4> state() const { return {s_[0], s_[1], s_[2], s_[3]}; }

@@ -149,20 +149,6 @@ std::vector<EpisodePlan> plan_episodes(const terrain::TerrainSet& set, const Rol
   return plans;
 }
 
-const terrain::Piece& piece_under(const std::vector<const terrain::Piece*>& world, double x, double y) {
-  const terrain::Piece* best = world.front();
-  double best_gap = std::numeric_limits<double>::infinity();
-  for (const terrain::Piece* p : world) {
-    if (p->contains(x, y)) return *p;
-    const double gap = x < p->min[0] ? p->min[0] - x : x > p->max[0] ? x - p->max[0] : 0.0;
-    if (gap < best_gap) {
-      best_gap = gap;
-      best = p;
-    }
-  }
-  return *best;
-}
-
 io::Map header_args(const io::Map& args) {
   msgpack::sbuffer buf;
   args.pack_into(buf);

@@ -8,13 +8,14 @@
 #include <vector>
 
 #include "control/controller.hpp"
+#include "io/formats.hpp"
 #include "io/record.hpp"
 #include "io/stream.hpp"
 #include "terrain/terrain.hpp"
 
 namespace wh::eval {
 
-inline constexpr const char* kRolloutFormat = "wheely.rollout";
+using io::kRolloutFormat;
 inline constexpr int kRolloutMajor = 1;
 inline constexpr int kRolloutMinor = 2;
 
@@ -47,8 +48,8 @@ std::vector<int> parse_int_list(const std::string& text, const std::string& flag
 std::vector<EpisodePlan> plan_episodes(const terrain::TerrainSet& set, const RolloutOptions& o);
 // The seed of episode e of a run seeded `seed` (independent of every other episode).
 uint64_t episode_seed(uint64_t seed, long long episode);
-// The piece under planar point (x, y) among a world's pieces: the one containing it, else the nearest along x.
-const terrain::Piece& piece_under(const std::vector<const terrain::Piece*>& world, double x, double y);
+// The piece under a point: one rule for rollouts and trajectories, in lib/terrain.
+using terrain::piece_under;
 
 // The sim and task settings a rollout runs with: the controller's, with the episode length and randomisation
 // options applied.

@@ -18,33 +18,8 @@ namespace {
 
 constexpr size_t kFlushBytes = 1 << 20;
 constexpr size_t kReadChunk = 1 << 16;
-constexpr uint64_t kJsonExactMax = uint64_t{1} << 53;  // the largest integer every JSON reader keeps exactly
 
 std::string errno_text() { return std::strerror(errno); }
-
-std::string display_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }
-
-void json_string(std::string_view s, std::string& out) {
-  out.push_back('"');
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out.push_back(static_cast<char>(c));
-        }
-    }
-  }
-  out.push_back('"');
-}
 
 }  // namespace
 
@@ -64,71 +39,6 @@ Map header_map(const StreamHeader& h) {
     m.put(std::string_view(k.via.str.ptr, k.via.str.size), em.ptr[i].val);
   }
   return m;
-}
-
-void to_json(const msgpack::object& o, std::string& out) {
-  char buf[40];
-  switch (o.type) {
-    case msgpack::type::NIL: out += "null"; break;
-    case msgpack::type::BOOLEAN: out += o.via.boolean ? "true" : "false"; break;
-    case msgpack::type::POSITIVE_INTEGER:
-      // Beyond 2^53 a JSON number is rounded by jq and JavaScript: such integers (seeds) are written as strings.
-      std::snprintf(buf, sizeof buf, o.via.u64 > kJsonExactMax ? "\"%llu\"" : "%llu",
-                    static_cast<unsigned long long>(o.via.u64));
-      out += buf;
-      break;
-    case msgpack::type::NEGATIVE_INTEGER:
-      std::snprintf(buf, sizeof buf, o.via.i64 < -static_cast<int64_t>(kJsonExactMax) ? "\"%lld\"" : "%lld",
-                    static_cast<long long>(o.via.i64));
-      out += buf;
-      break;
-    case msgpack::type::FLOAT32:
-    case msgpack::type::FLOAT64:
-      if (!std::isfinite(o.via.f64)) {
-        out += "null";
-      } else {
-        std::snprintf(buf, sizeof buf, o.type == msgpack::type::FLOAT32 ? "%.9g" : "%.17g", o.via.f64);
-        out += buf;
-      }
-      break;
-    case msgpack::type::STR: json_string(std::string_view(o.via.str.ptr, o.via.str.size), out); break;
-    case msgpack::type::BIN: {
-      // Binary has no JSON form; hex keeps it lossless and readable.
-      out.push_back('"');
-      for (uint32_t i = 0; i < o.via.bin.size; ++i) {
-        std::snprintf(buf, sizeof buf, "%02x", static_cast<unsigned char>(o.via.bin.ptr[i]));
-        out += buf;
-      }
-      out.push_back('"');
-      break;
-    }
-    case msgpack::type::ARRAY:
-      out.push_back('[');
-      for (uint32_t i = 0; i < o.via.array.size; ++i) {
-        if (i) out.push_back(',');
-        to_json(o.via.array.ptr[i], out);
-      }
-      out.push_back(']');
-      break;
-    case msgpack::type::MAP:
-      out.push_back('{');
-      for (uint32_t i = 0; i < o.via.map.size; ++i) {
-        if (i) out.push_back(',');
-        const auto& k = o.via.map.ptr[i].key;
-        if (k.type == msgpack::type::STR) {
-          json_string(std::string_view(k.via.str.ptr, k.via.str.size), out);
-        } else {
-          std::string key;
-          to_json(k, key);
-          json_string(key, out);
-        }
-        out.push_back(':');
-        to_json(o.via.map.ptr[i].val, out);
-      }
-      out.push_back('}');
-      break;
-    case msgpack::type::EXT: out += "null"; break;
-  }
 }
 
 // ---------------------------------------------------------------- Writer
@@ -240,15 +150,7 @@ Reader::Reader(std::string name, ReaderLimits limits)
 
 Reader::Reader(const std::string& path, const std::string& expected_format, int supported_major, ReaderLimits limits)
     : Reader(display_name(path), limits) {
-  if (path == "-") {
-    fd_ = STDIN_FILENO;
-  } else {
-    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd_ < 0) throw Error(name_ + ": cannot open: " + errno_text());
-    owns_fd_ = true;
-    struct stat st;
-    if (::fstat(fd_, &st) == 0 && S_ISDIR(st.st_mode)) throw Error(name_ + ": is a directory, expected a stream file");
-  }
+  input_ = std::make_unique<InputFile>(path, "a stream file");
   open_header(expected_format, supported_major);
 }
 
@@ -262,9 +164,7 @@ std::unique_ptr<Reader> Reader::from_memory(const std::string& bytes, const std:
   return r;
 }
 
-Reader::~Reader() {
-  if (owns_fd_ && fd_ >= 0) ::close(fd_);
-}
+Reader::~Reader() = default;
 
 void Reader::fail(uint64_t offset, const std::string& what) const {
   throw Error(name_ + ": byte " + std::to_string(offset) + ": " + what);
@@ -279,13 +179,7 @@ size_t Reader::fill() {
     std::memcpy(unpacker_.buffer(), memory_->data() + memory_pos_, n);
     memory_pos_ += n;
   } else {
-    for (;;) {
-      ssize_t r = ::read(fd_, unpacker_.buffer(), kReadChunk);
-      if (r < 0 && errno == EINTR) continue;
-      if (r < 0) throw Error(name_ + ": read failed: " + errno_text());
-      n = static_cast<size_t>(r);
-      break;
-    }
+    n = input_->read(unpacker_.buffer(), kReadChunk);
   }
   if (n == 0) eof_ = true;
   unpacker_.buffer_consumed(n);

@@ -7,6 +7,8 @@
 
 #include <msgpack.hpp>
 
+#include "io/input_file.hpp"
+#include "io/json.hpp"
 #include "io/output_file.hpp"
 #include "io/record.hpp"
 
@@ -29,7 +31,8 @@ struct WriterOptions {
   bool json = false;            // JSON Lines instead of msgpack
   bool allow_terminal = false;  // tests only: permit binary to a terminal
   // Logs of long runs: write straight to the file, one whole record per write(2), so a killed run keeps every
-  // record it finished. resume_at >= 0 reopens an existing log cut back to that many bytes (a checkpoint's).
+  // record it finished; on stdout, every record goes out at once (lockstep pipes: the reader never waits).
+  // resume_at >= 0 reopens an existing log cut back to that many bytes (a checkpoint's).
   bool direct = false;
   long long resume_at = -1;
 };
@@ -64,10 +67,6 @@ class Writer {
   msgpack::sbuffer buffer_;
   std::string json_line_;
 };
-
-// Convert one msgpack object to a single line of JSON (no trailing newline). NaN and infinities become null;
-// integers beyond +-2^53 (seeds) become decimal strings, which jq and JavaScript keep exactly.
-void to_json(const msgpack::object& o, std::string& out);
 
 // Hard limits that keep a hostile or corrupt stream from costing unbounded memory.
 struct ReaderLimits {
@@ -114,8 +113,7 @@ class Reader {
 
   std::string name_;
   ReaderLimits limits_;
-  int fd_ = -1;
-  bool owns_fd_ = false;
+  std::unique_ptr<InputFile> input_;  // null when reading from memory
   const std::string* memory_ = nullptr;
   std::string memory_copy_;
   size_t memory_pos_ = 0;

@@ -5,13 +5,14 @@
 #include <string>
 #include <vector>
 
+#include "io/formats.hpp"
 #include "io/record.hpp"
 #include "metrics/table.hpp"
 
 namespace wh::metrics {
 
-inline constexpr const char* kRolloutFormat = "wheely.rollout";
-inline constexpr const char* kTrainLogFormat = "wheely.trainlog";
+using io::kRolloutFormat;
+using io::kTrainLogFormat;
 
 // One episode summary record (kind "episode") of a wheely.rollout stream.
 struct Episode {

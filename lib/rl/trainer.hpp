@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/comm.hpp"
+#include "io/formats.hpp"
 #include "nn/normalizer.hpp"
 #include "rl/actor_critic.hpp"
 #include "rl/ppo.hpp"
@@ -14,9 +15,9 @@
 
 namespace wh::rl {
 
-inline constexpr const char* kPolicyFormat = "wheely.policy";
-inline constexpr const char* kCheckpointFormat = "wheely.checkpoint";
-inline constexpr const char* kTrainLogFormat = "wheely.trainlog";
+using io::kCheckpointFormat;
+using io::kPolicyFormat;
+using io::kTrainLogFormat;
 
 struct TrainOptions {
   int num_envs = 2048;

@@ -6,6 +6,7 @@
 
 #include "core/rng.hpp"
 #include "io/error.hpp"
+#include "io/stream.hpp"
 #include "robot/model.hpp"
 #include "robot/wheely.hpp"
 #include "sim/trajectory.hpp"
@@ -87,11 +88,9 @@ StepLabels labels_at(const Terrain& t, const State& s, int episode, int tile) {
     l.level = 0;
     return l;
   }
-  const terrain::Piece* p = t.tile;
-  for (const terrain::Piece* q : t.pieces)
-    if (q->contains(s.base_pos[0], s.base_pos[1])) p = q;
-  l.terrain = terrain::type_name(p->type);
-  l.level = p->level;
+  const terrain::Piece& p = terrain::piece_under(t.pieces, s.base_pos[0], s.base_pos[1]);
+  l.terrain = terrain::type_name(p.type);
+  l.level = p.level;
   return l;
 }
 
@@ -165,8 +164,11 @@ int run_sim(const SimOptions& o, const io::Map& args) {
     h.extra.put("goal", goal);
   }
 
-  const bool lockstep = o.mode == "pipe";
-  RecordSink sink(o.out.output, o.out.json, lockstep);
+  // Pipe mode is lockstep: every record is written at once, so a driver reading our output never waits.
+  io::WriterOptions wo;
+  wo.json = o.out.json;
+  wo.direct = o.mode == "pipe";
+  io::Writer sink(o.out.output, wo);
   sink.write(io::header_map(h));
   int episode = 0;
   sink.write(state_record(w, labels_at(t, w.state(), episode, o.tile), nullptr));

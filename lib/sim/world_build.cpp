@@ -1,6 +1,7 @@
 // Building the robot in ODE: bodies, masses, collision shapes, joints with their stops, and one motor per joint.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <ode/ode.h>
 
@@ -127,8 +128,8 @@ void World::build_robot() {
       dJointSetHingeAnchor(mo.joint, anchor.x(), anchor.y(), anchor.z());
       dJointSetHingeAxis(mo.joint, axis.x(), axis.y(), axis.z());
       if (jt.limited) {
-        double lo = std::max(jt.lower - q_ref_[j], -M_PI + kStopMargin);
-        double hi = std::min(jt.upper - q_ref_[j], M_PI - kStopMargin);
+        double lo = std::max(jt.lower - q_ref_[j], -std::numbers::pi + kStopMargin);
+        double hi = std::min(jt.upper - q_ref_[j], std::numbers::pi - kStopMargin);
         if (lo > hi) lo = hi = 0.5 * (lo + hi);
         dJointSetHingeParam(mo.joint, dParamLoStop, lo);
         dJointSetHingeParam(mo.joint, dParamHiStop, hi);

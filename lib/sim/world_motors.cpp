@@ -1,6 +1,7 @@
 // The joints' motors: reading joint states from ODE, the implicit PD rows, and the effort and speed limits.
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <ode/ode.h>
 
@@ -17,7 +18,7 @@ using robot::Vec3;
 
 namespace {
 
-constexpr double kTwoPi = 6.283185307179586;
+constexpr double kTwoPi = 2 * std::numbers::pi;
 
 }  // namespace
 

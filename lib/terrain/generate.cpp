@@ -3,7 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <numbers>
 
+#include "core/text.hpp"
 #include "io/error.hpp"
 #include "terrain/terrain.hpp"
 
@@ -11,7 +13,6 @@ namespace wh::terrain {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kFloorDepth = 1.0;   // boxes reach this far below the lowest ground, so they are solid
 constexpr double kGoalRadius = 0.1;   // the paper's 0.2 m diameter goal circle
 constexpr double kSpawnMargin = 0.3;
@@ -59,7 +60,7 @@ Heightfield ramp(double x0, double y0, double cell, int nx, int ny, int i_lo, in
   hf.nx = nx;
   hf.ny = ny;
   hf.heights.resize(static_cast<size_t>(nx) * static_cast<size_t>(ny));
-  double rise = std::tan(slope_deg * kPi / 180.0) * cell;  // per sample
+  double rise = std::tan(slope_deg * std::numbers::pi / 180.0) * cell;  // per sample
   for (int i = 0; i < nx; ++i) {
     int k = std::clamp(i, i_lo, i_hi) - i_lo;  // samples along the ramp; kinks fall exactly on samples
     float z = static_cast<float>(z0 + sign * k * rise);
@@ -245,12 +246,8 @@ TerrainSet generate_grid(const GridSpec& s, const LevelTable& levels) {
 
 namespace {
 
-std::string trim(const std::string& s) {
-  size_t a = s.find_first_not_of(" \t");
-  if (a == std::string::npos) return "";
-  size_t b = s.find_last_not_of(" \t");
-  return s.substr(a, b - a + 1);
-}
+// Course specs trim blanks and tabs only: a carriage return in one is an error, not a separator.
+std::string trim_blanks(const std::string& s) { return trim(s, " \t"); }
 
 CourseSegment parse_segment(const std::string& text) {
   const std::string where = "course segment '" + text + "': ";
@@ -288,9 +285,8 @@ CourseSegment parse_segment(const std::string& text) {
     } else {
       if (have_length) throw UsageError(where + "expected one '@LENGTH_M', found two");
       have_length = true;
-      char* end = nullptr;
-      double len = value.empty() ? 0 : std::strtod(value.c_str(), &end);
-      if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(len) || !(len > 0) || len > 10000)
+      double len = 0;
+      if (!parse_finite(value, len) || !(len > 0) || len > 10000)
         throw UsageError(where + "expected a length in metres (0 < L <= 10000) after '@', found '" + value + "'");
       seg.length = len;
     }
@@ -304,13 +300,13 @@ CourseSegment parse_segment(const std::string& text) {
 CourseSpec parse_course(const std::string& text) {
   CourseSpec spec;
   spec.text = text;
-  if (trim(text).empty())
+  if (trim_blanks(text).empty())
     throw UsageError("empty course spec: expected comma-separated segments TYPE[-DIRECTION][:LEVEL][@LENGTH_M], e.g. 'flat@4,stairs-up:6'");
   size_t start = 0;
   int n = 0;
   for (;;) {
     size_t comma = text.find(',', start);
-    std::string part = trim(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    std::string part = trim_blanks(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
     ++n;
     if (part.empty())
       throw UsageError("course spec '" + text + "': segment " + std::to_string(n) + " is empty, expected TYPE[-DIRECTION][:LEVEL][@LENGTH_M]");
@@ -367,7 +363,7 @@ TerrainSet generate_course(const CourseSpec& s, const LevelTable& levels) {
         samples += (n + 1) * ny;
         double deg = seg.type == Type::Slope ? pl.level->smooth_slope_deg : pl.level->rough_slope_deg;
         // The same product the heightfield's last sample uses, so the next segment starts where this one ends.
-        z += sign * pl.cells * (std::tan(deg * kPi / 180.0) * s.resolution);
+        z += sign * pl.cells * (std::tan(deg * std::numbers::pi / 180.0) * s.resolution);
       }
     } catch (const UsageError& e) {
       throw UsageError(where + e.what());

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/text.hpp"
 #include "io/error.hpp"
 #include "terrain/terrain.hpp"
 
@@ -16,13 +17,6 @@ namespace {
 
 constexpr const char* kHeader = "level,stair_step_height_m,smooth_slope_deg,rough_slope_deg";
 
-std::string trim(const std::string& s) {
-  size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  size_t b = s.find_last_not_of(" \t\r");
-  return s.substr(a, b - a + 1);
-}
-
 std::vector<std::string> split_commas(const std::string& line) {
   std::vector<std::string> out;
   std::string cell;
@@ -30,15 +24,6 @@ std::vector<std::string> split_commas(const std::string& line) {
   while (std::getline(in, cell, ',')) out.push_back(trim(cell));
   if (!line.empty() && line.back() == ',') out.push_back("");
   return out;
-}
-
-// A whole cell as a finite number, or false.
-bool parse_number(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return errno == 0 && end == s.c_str() + s.size() && std::isfinite(out);
 }
 
 }  // namespace
@@ -73,7 +58,7 @@ LevelTable parse_levels(const std::string& text, const std::string& name) {
     if (cells.size() != 4) throw Error(where + "4 comma-separated values, found " + std::to_string(cells.size()));
     double v[4];
     for (int k = 0; k < 4; ++k)
-      if (!parse_number(cells[static_cast<size_t>(k)], v[k]))
+      if (!parse_finite(cells[static_cast<size_t>(k)], v[k]))
         throw Error(where + "a number in column " + std::to_string(k + 1) + ", found '" + cells[static_cast<size_t>(k)] + "'");
     int want = table.count() + 1;
     if (v[0] != want) throw Error(where + "level " + std::to_string(want) + " (levels count up from 1 without gaps)");

@@ -221,6 +221,20 @@ std::vector<const Piece*> TerrainSet::world(int index) const {
   return out;
 }
 
+const Piece& piece_under(const std::vector<const Piece*>& world, double x, double y) {
+  const Piece* best = world.front();
+  double best_gap = std::numeric_limits<double>::infinity();
+  for (const Piece* p : world) {
+    if (p->contains(x, y)) return *p;
+    const double gap = x < p->min[0] ? p->min[0] - x : x > p->max[0] ? x - p->max[0] : 0.0;
+    if (gap < best_gap) {
+      best_gap = gap;
+      best = p;
+    }
+  }
+  return *best;
+}
+
 double TerrainSet::height_at(double x, double y) const {
   double best = -std::numeric_limits<double>::infinity();
   for (const Piece& p : pieces) {

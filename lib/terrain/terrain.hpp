@@ -147,6 +147,10 @@ struct TerrainSet {
   std::vector<const Piece*> world(int index) const;
 };
 
+// The piece under planar point (x, y) among a world's pieces (the labels of rollouts and trajectories): the
+// first one containing it, else the nearest along x.
+const Piece& piece_under(const std::vector<const Piece*>& world, double x, double y);
+
 io::Map to_record(const Piece& p);
 Piece from_record(const io::Fields& f);  // throws Error naming the record and field on bad input
 TerrainSet read_terrain(const std::string& path);  // "-" for stdin

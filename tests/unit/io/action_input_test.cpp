@@ -9,7 +9,7 @@
 
 #include "io/error.hpp"
 #include "io/record.hpp"
-#include "sim/trajectory.hpp"
+#include "io/action_input.hpp"
 
 using namespace wh;
 
@@ -17,7 +17,7 @@ namespace {
 
 // Reads every record of the file; returns how many, or throws what the reader throws.
 size_t records_in(const std::string& path) {
-  sim::ActionInput in(path);
+  io::ActionInput in(path);
   size_t n = 0;
   while (const io::Fields* r = in.next()) {
     double a[2];

@@ -1,0 +1,27 @@
+// Small text helpers the readers of hand-written input share (levels tables, course specs, flag values).
+#pragma once
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+namespace wh {
+
+// s without the leading and trailing characters in `space`.
+inline std::string trim(const std::string& s, const char* space = " \t\r") {
+  const size_t a = s.find_first_not_of(space);
+  if (a == std::string::npos) return "";
+  const size_t b = s.find_last_not_of(space);
+  return s.substr(a, b - a + 1);
+}
+
+// The whole of s as a finite number (strtod's syntax, nothing after it, no overflow), or false.
+inline bool parse_finite(const std::string& s, double& out) {
+  if (s.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  out = std::strtod(s.c_str(), &end);
+  return errno == 0 && end == s.c_str() + s.size() && std::isfinite(out);
+}
+
+}  // namespace wh

@@ -1,0 +1,138 @@
+// The action stream reader: msgpack or JSON Lines told apart by the first byte, one record at a time.
+#include "io/action_input.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "io/error.hpp"
+#include "io/json.hpp"
+
+namespace wh::io {
+
+ActionInput::ActionInput(const std::string& path)
+    : name_(display_name(path)),
+      input_(path, "an action stream"),
+      unpacker_(nullptr, nullptr, 1 << 16, msgpack::unpack_limit(1 << 16, 1 << 12, 1 << 20, 1 << 20, 1 << 10, 16)) {
+  // Peek at the first meaningful byte to tell JSON Lines from msgpack.
+  while (buffer_.find_first_not_of(" \t\r\n") == std::string::npos && read_more()) {
+  }
+  const size_t first = buffer_.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos) throw Error(name_ + ": empty input: expected a wheely.actions stream header");
+  json_ = buffer_[first] == '{';
+  if (!json_) {
+    unpacker_.reserve_buffer(buffer_.size());
+    std::memcpy(unpacker_.buffer(), buffer_.data(), buffer_.size());
+    unpacker_.buffer_consumed(buffer_.size());
+    fed_ = buffer_.size();
+    buffer_.clear();
+  }
+  const io::Fields* h = next();
+  record_ = 0;
+  if (!h) throw Error(name_ + ": empty input: expected a wheely.actions stream header");
+  const msgpack::object* f = h->find("format");
+  if (!f || f->type != msgpack::type::STR)
+    throw Error(where() + ": header has no 'format' string: expected format 'wheely.actions'");
+  format_.assign(f->via.str.ptr, f->via.str.size);
+  if (format_ != kActionsFormat && format_ != kTrajectoryFormat)
+    throw Error(where() + ": format is '" + format_ + "', expected 'wheely.actions' or 'wheely.trajectory'");
+  const msgpack::object* v = h->find("version");
+  int major = 0, minor = 0;
+  if (!v || v->type != msgpack::type::STR ||
+      std::sscanf(std::string(v->via.str.ptr, v->via.str.size).c_str(), "%d.%d", &major, &minor) != 2)
+    throw Error(where() + ": header has no 'version' string \"MAJOR.MINOR\"");
+  if (major > kActionsMajor)
+    throw Error(where() + ": " + format_ + " version " + std::to_string(major) + "." + std::to_string(minor) +
+                " is newer than this program reads (major 1)");
+}
+
+// Appends what the input has now to the text buffer (format detection and JSON Lines).
+bool ActionInput::read_more() {
+  if (eof_) return false;
+  char buf[1 << 16];
+  const size_t r = input_.read(buf, sizeof buf);
+  if (r == 0) {
+    eof_ = true;
+    return false;
+  }
+  buffer_.append(buf, r);
+  if (json_ && buffer_.size() > (1u << 24)) throw Error(name_ + ": a line longer than 16 MiB");
+  return true;
+}
+
+bool ActionInput::next_object(msgpack::object_handle& out) {
+  if (json_) {
+    for (;;) {
+      size_t nl = buffer_.find('\n');
+      while (nl == std::string::npos && read_more()) nl = buffer_.find('\n');
+      std::string line;
+      if (nl == std::string::npos) {
+        if (buffer_.empty()) return false;
+        line.swap(buffer_);
+      } else {
+        line = buffer_.substr(0, nl);
+        buffer_.erase(0, nl + 1);
+      }
+      ++line_;
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;  // blank lines are allowed
+      const std::string bytes = json_to_msgpack(line, name_ + ": line " + std::to_string(line_));
+      out = msgpack::unpack(bytes.data(), bytes.size());
+      return true;
+    }
+  }
+  for (;;) {
+    try {
+      if (unpacker_.next(out)) {
+        record_offset_ = next_start_;
+        next_start_ = fed_ - unpacker_.nonparsed_size();
+        return true;
+      }
+    } catch (const std::exception& e) {
+      throw Error(name_ + ": byte " + std::to_string(next_start_) + ": record " + std::to_string(record_ + 1) +
+                  ": not msgpack data (" + e.what() + ")");
+    }
+    char buf[1 << 16];
+    const size_t r = eof_ ? 0 : input_.read(buf, sizeof buf);
+    if (r == 0) {
+      eof_ = true;
+      // The unpacker keeps a partial object in its own state, so the bytes fed decide, not nonparsed_size().
+      if (fed_ > next_start_)
+        throw Error(name_ + ": byte " + std::to_string(next_start_) + ": record " + std::to_string(record_ + 1) +
+                    ": truncated (" + std::to_string(fed_ - next_start_) + " bytes, then the stream ends)");
+      return false;
+    }
+    unpacker_.reserve_buffer(r);
+    std::memcpy(unpacker_.buffer(), buf, r);
+    unpacker_.buffer_consumed(r);
+    fed_ += r;
+  }
+}
+
+const io::Fields* ActionInput::next() {
+  if (!next_object(handle_)) {
+    current_.reset();
+    return nullptr;
+  }
+  ++record_;
+  const msgpack::object& o = handle_.get();
+  if (o.type != msgpack::type::MAP) throw Error(where() + ": expected a record (a map)");
+  for (uint32_t i = 0; i < o.via.map.size; ++i)
+    if (o.via.map.ptr[i].key.type != msgpack::type::STR) throw Error(where() + ": expected a record with string keys");
+  current_.emplace(o, where());
+  return &*current_;
+}
+
+std::string ActionInput::where() const {
+  if (json_) return name_ + ": line " + std::to_string(line_);
+  return name_ + ": byte " + std::to_string(record_offset_) + ": record " + std::to_string(record_);
+}
+
+void ActionInput::action(const io::Fields& record, size_t n, double* out) const {
+  std::vector<double> a = record.numbers("action", n);
+  for (size_t k = 0; k < n; ++k) {
+    if (!std::isfinite(a[k])) record.fail("action", "finite numbers");
+    out[k] = a[k];
+  }
+}
+
+}  // namespace wh::io

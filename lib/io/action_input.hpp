@@ -1,0 +1,54 @@
+// Action input for driving the simulator (wheely-sim replay and pipe): a wheely.actions or wheely.trajectory
+// stream, msgpack or JSON Lines, read one record at a time, so a driver can step it in lockstep through a pipe.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <msgpack.hpp>
+
+#include "io/formats.hpp"
+#include "io/input_file.hpp"
+#include "io/record.hpp"
+
+namespace wh::io {
+
+inline constexpr int kActionsMajor = 1;
+
+// Reads action records from a file or stdin ("-"). The format is detected from the first byte: '{' starts
+// JSON Lines, anything else msgpack. The first object must be a wheely.actions or wheely.trajectory header.
+class ActionInput {
+ public:
+  explicit ActionInput(const std::string& path);
+  ActionInput(const ActionInput&) = delete;
+  ActionInput& operator=(const ActionInput&) = delete;
+
+  const std::string& format() const { return format_; }
+  // The next record, or nullptr at the end of the input. Valid until the next call.
+  const io::Fields* next();
+  // Where the last record came from, for messages: "<stdin>: line 3" or "actions.mp: byte 118: record 2".
+  std::string where() const;
+  // The record's "action": exactly n finite numbers (throws Error naming the record otherwise).
+  void action(const io::Fields& record, size_t n, double* out) const;
+
+ private:
+  bool read_more();
+  bool next_object(msgpack::object_handle& out);
+
+  std::string name_;
+  InputFile input_;
+  bool json_ = false;
+  bool eof_ = false;
+  std::string buffer_;  // JSON: unread text
+  size_t line_ = 0;
+  uint64_t record_ = 0;
+  uint64_t fed_ = 0;            // msgpack: bytes handed to the unpacker so far
+  uint64_t next_start_ = 0;     // msgpack: offset where the next record begins
+  uint64_t record_offset_ = 0;  // msgpack: offset of the record last returned
+  msgpack::unpacker unpacker_;
+  msgpack::object_handle handle_;
+  std::optional<io::Fields> current_;
+  std::string format_;
+};
+
+}  // namespace wh::io

@@ -1,0 +1,44 @@
+#include "io/input_file.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "io/error.hpp"
+
+namespace wh::io {
+
+std::string display_name(const std::string& path) { return path == "-" ? "<stdin>" : path; }
+
+InputFile::InputFile(const std::string& path, const std::string& expected) : name_(display_name(path)) {
+  if (path == "-") {
+    fd_ = STDIN_FILENO;
+    return;
+  }
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw Error(name_ + ": cannot open: " + std::strerror(errno));
+  owns_fd_ = true;
+  struct stat st;
+  if (::fstat(fd_, &st) == 0 && S_ISDIR(st.st_mode)) {
+    ::close(fd_);
+    throw Error(name_ + ": is a directory, expected " + expected);
+  }
+}
+
+InputFile::~InputFile() {
+  if (owns_fd_ && fd_ >= 0) ::close(fd_);
+}
+
+size_t InputFile::read(char* data, size_t size) {
+  for (;;) {
+    const ssize_t r = ::read(fd_, data, size);
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) throw Error(name_ + ": read failed: " + std::strerror(errno));
+    return static_cast<size_t>(r);
+  }
+}
+
+}  // namespace wh::io
