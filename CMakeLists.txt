@@ -31,6 +31,8 @@ wheely_require_pkg(ODE ode libode-dev)
 wheely_require_pkg(URDFDOM urdfdom liburdfdom-dev)
 # The XML library urdfdom itself parses with (a dependency of liburdfdom-dev): we parse first, for line numbers.
 wheely_require_pkg(TINYXML tinyxml libtinyxml-dev)
+# Deflate for the terrain previews' PNGs.
+wheely_require_pkg(ZLIB zlib zlib1g-dev)
 find_package(Eigen3 3.3 QUIET NO_MODULE)
 if(NOT TARGET Eigen3::Eigen)
   message(FATAL_ERROR "Eigen3 not found: install the Debian package 'libeigen3-dev' (or run 'make deps')")
@@ -65,7 +67,7 @@ file(GLOB WHEELY_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/*/*.cpp)
 list(FILTER WHEELY_LIB_SOURCES EXCLUDE REGEX "/lib/mpi/")
 add_library(wheely STATIC ${WHEELY_LIB_SOURCES})
 target_include_directories(wheely PUBLIC ${CMAKE_SOURCE_DIR}/lib ${CLI11_INCLUDE_DIR} ${BOOST_INCLUDE_DIR})
-target_link_libraries(wheely PUBLIC PkgConfig::ODE PkgConfig::URDFDOM PkgConfig::TINYXML Eigen3::Eigen msgpackc-cxx OpenMP::OpenMP_CXX)
+target_link_libraries(wheely PUBLIC PkgConfig::ODE PkgConfig::URDFDOM PkgConfig::TINYXML PkgConfig::ZLIB Eigen3::Eigen msgpackc-cxx OpenMP::OpenMP_CXX)
 target_compile_definitions(wheely PUBLIC MSGPACK_NO_BOOST)
 # Only the file that finds share/ needs the checkout's path and the version: other objects do not change with them.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/io/cli.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -9,7 +9,7 @@ CMAKE_FLAGS ?=
 
 # Debian packages the build and tests need (gnuplot-nox: plots; groff-base + man-db: man page lint).
 DEB_PACKAGES = g++ cmake make pkg-config libode-dev libeigen3-dev liburdfdom-dev libtinyxml-dev liburdfdom-tools \
-  libcli11-dev libmsgpack-cxx-dev libboost-dev libgtest-dev bats bats-assert bats-support \
+  libcli11-dev libmsgpack-cxx-dev libboost-dev zlib1g-dev libgtest-dev bats bats-assert bats-support \
   groff-base man-db gnuplot-nox jq python3 libopenmpi-dev openmpi-bin
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 

@@ -1,9 +1,11 @@
-// Top-view PNG previews of ground height, with a self-contained PNG writer (no zlib: stored deflate blocks).
+// Top-view PNG previews of ground height: the pixels, and the PNG file around them (deflate by zlib).
 #include "terrain/preview.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include <zlib.h>
 
 #include "io/error.hpp"
 #include "io/output_file.hpp"
@@ -16,16 +18,6 @@ namespace wh::terrain {
 namespace png {
 
 namespace {
-
-std::array<uint32_t, 256> make_crc_table() {
-  std::array<uint32_t, 256> t{};
-  for (uint32_t n = 0; n < 256; ++n) {
-    uint32_t c = n;
-    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
-    t[n] = c;
-  }
-  return t;
-}
 
 void put_u32(std::string& out, uint32_t v) {
   out.push_back(static_cast<char>(v >> 24));
@@ -40,40 +32,15 @@ void put_chunk(std::string& out, const char* type, const std::string& data) {
   std::string body(type, 4);
   body += data;
   out += body;
-  put_u32(out, crc32(reinterpret_cast<const uint8_t*>(body.data()), body.size()));
+  put_u32(out, static_cast<uint32_t>(::crc32(0, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
 }
 
 }  // namespace
 
-uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc) {
-  static const std::array<uint32_t, 256> table = make_crc_table();
-  uint32_t c = crc ^ 0xffffffffu;
-  for (size_t i = 0; i < size; ++i) c = table[(c ^ data[i]) & 0xffu] ^ (c >> 8);
-  return c ^ 0xffffffffu;
-}
-
-uint32_t adler32(const uint8_t* data, size_t size, uint32_t adler) {
-  constexpr uint32_t kMod = 65521;
-  uint32_t a = adler & 0xffffu, b = adler >> 16;
-  while (size > 0) {
-    // 5552 bytes is the most that cannot overflow 32 bits before the modulo (zlib's NMAX).
-    size_t n = std::min<size_t>(size, 5552);
-    for (size_t i = 0; i < n; ++i) {
-      a += data[i];
-      b += a;
-    }
-    a %= kMod;
-    b %= kMod;
-    data += n;
-    size -= n;
-  }
-  return (b << 16) | a;
-}
-
 std::string encode_rgb(int width, int height, const std::vector<uint8_t>& rgb) {
   if (width < 1 || height < 1 || rgb.size() != static_cast<size_t>(width) * static_cast<size_t>(height) * 3)
     throw Error("png: expected " + std::to_string(width) + " x " + std::to_string(height) + " RGB pixels");
-  // Raw scanlines, each with filter byte 0 (none).
+  // Raw scanlines, each with filter byte 0 (none): the previews are areas of one colour, which deflate packs well.
   const size_t stride = static_cast<size_t>(width) * 3;
   std::string raw;
   raw.reserve((stride + 1) * static_cast<size_t>(height));
@@ -81,26 +48,13 @@ std::string encode_rgb(int width, int height, const std::vector<uint8_t>& rgb) {
     raw.push_back('\0');
     raw.append(reinterpret_cast<const char*>(rgb.data()) + static_cast<size_t>(y) * stride, stride);
   }
-  // zlib stream: header (deflate, 32 KiB window, no dictionary, check bits), stored blocks, Adler-32.
-  std::string z;
-  z.reserve(raw.size() + raw.size() / 65535 * 5 + 16);
-  z.push_back(static_cast<char>(0x78));
-  z.push_back(static_cast<char>(0x01));
-  size_t pos = 0;
-  do {
-    size_t n = std::min<size_t>(raw.size() - pos, 65535);
-    bool final_block = pos + n == raw.size();
-    z.push_back(static_cast<char>(final_block ? 1 : 0));  // BFINAL, BTYPE = 00 (stored)
-    uint16_t len = static_cast<uint16_t>(n), nlen = static_cast<uint16_t>(~len);
-    z.push_back(static_cast<char>(len & 0xff));
-    z.push_back(static_cast<char>(len >> 8));
-    z.push_back(static_cast<char>(nlen & 0xff));
-    z.push_back(static_cast<char>(nlen >> 8));
-    z.append(raw, pos, n);
-    pos += n;
-  } while (pos < raw.size());
-  put_u32(z, adler32(reinterpret_cast<const uint8_t*>(raw.data()), raw.size()));
-
+  // A zlib stream (deflate, Adler-32 trailer), as the PNG format specifies for IDAT.
+  uLongf size = ::compressBound(static_cast<uLong>(raw.size()));
+  std::string z(size, '\0');
+  if (::compress2(reinterpret_cast<Bytef*>(z.data()), &size, reinterpret_cast<const Bytef*>(raw.data()),
+                  static_cast<uLong>(raw.size()), Z_DEFAULT_COMPRESSION) != Z_OK)
+    throw Error("png: zlib could not compress the image");
+  z.resize(size);
   std::string out("\x89PNG\r\n\x1a\n", 8);
   std::string ihdr;
   put_u32(ihdr, static_cast<uint32_t>(width));

@@ -1,4 +1,4 @@
-// Top-view previews of terrain: a minimal PNG encoder (stored deflate blocks) and the preview's colours.
+// Top-view previews of terrain: a PNG encoder (8-bit RGB, zlib's deflate) and the preview's colours.
 #pragma once
 #include <array>
 #include <cstddef>
@@ -9,10 +9,6 @@
 namespace wh::terrain {
 
 namespace png {
-// CRC-32 (ISO 3309, as PNG chunks use); pass the previous value to continue a running checksum.
-uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc = 0);
-// Adler-32 (RFC 1950, the zlib stream trailer); pass the previous value to continue.
-uint32_t adler32(const uint8_t* data, size_t size, uint32_t adler = 1);
 // A complete PNG file: 8-bit RGB, rows top to bottom, rgb.size() == 3 * width * height.
 std::string encode_rgb(int width, int height, const std::vector<uint8_t>& rgb);
 }  // namespace png

@@ -1,6 +1,7 @@
-// The preview PNG: checksums against known values, and a decoder for our stored blocks reads back the pixels.
+// The preview PNG: a decoder (zlib for the deflate stream) checks every chunk and reads back the pixels.
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <filesystem>
 #include <fstream>
@@ -44,7 +45,7 @@ struct Image {
   }
 };
 
-// Decode a PNG made of stored deflate blocks, checking every structural rule and checksum on the way.
+// Decode a PNG, checking every structural rule and checksum on the way (zlib checks the stream's own).
 Image decode(const std::string& png) {
   Image img;
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
@@ -56,7 +57,7 @@ Image decode(const std::string& png) {
     std::string type = png.substr(pos + 4, 4);
     EXPECT_LE(pos + 12 + len, png.size());
     uint32_t crc = be32(png, pos + 8 + len);
-    EXPECT_EQ(crc, png::crc32(bytes(png, pos + 4), len + 4)) << "chunk " << type;
+    EXPECT_EQ(crc, ::crc32(0, bytes(png, pos + 4), len + 4)) << "chunk " << type;
     std::string data = png.substr(pos + 8, len);
     if (type == "IHDR") {
       EXPECT_EQ(len, 13u);
@@ -72,23 +73,13 @@ Image decode(const std::string& png) {
   }
   EXPECT_TRUE(seen_end);
   EXPECT_EQ(pos, png.size());
-  // zlib: CMF/FLG with a valid check, then stored blocks, then Adler-32 of the raw data.
+  // zlib: CMF/FLG naming deflate with a valid check; uncompress verifies the blocks and the Adler-32 trailer.
   EXPECT_EQ(uint8_t(idat[0]) & 0x0f, 8) << "deflate";
   EXPECT_EQ((uint8_t(idat[0]) * 256 + uint8_t(idat[1])) % 31, 0);
-  size_t z = 2;
-  std::string raw;
-  for (bool last = false; !last;) {
-    uint8_t hdr = uint8_t(idat[z]);
-    last = hdr & 1;
-    EXPECT_EQ((hdr >> 1) & 3, 0) << "stored block";
-    uint16_t n = uint16_t(uint8_t(idat[z + 1]) | (uint8_t(idat[z + 2]) << 8));
-    uint16_t nn = uint16_t(uint8_t(idat[z + 3]) | (uint8_t(idat[z + 4]) << 8));
-    EXPECT_EQ(uint16_t(~n), nn);
-    raw.append(idat, z + 5, n);
-    z += 5 + n;
-  }
-  EXPECT_EQ(be32(idat, z), png::adler32(bytes(raw), raw.size()));
-  EXPECT_EQ(z + 4, idat.size());
+  uLongf raw_size = static_cast<uLongf>(img.width * 3 + 1) * static_cast<uLongf>(img.height);
+  std::string raw(raw_size, '\0');
+  EXPECT_EQ(::uncompress(reinterpret_cast<Bytef*>(raw.data()), &raw_size, bytes(idat), static_cast<uLong>(idat.size())), Z_OK);
+  raw.resize(raw_size);
   const size_t stride = static_cast<size_t>(img.width) * 3;
   EXPECT_EQ(raw.size(), (stride + 1) * static_cast<size_t>(img.height));
   for (int r = 0; r < img.height; ++r) {
@@ -100,17 +91,6 @@ Image decode(const std::string& png) {
 }
 
 }  // namespace
-
-TEST(TerrainPreview, ChecksumsMatchKnownValues) {
-  const std::string check = "123456789";
-  EXPECT_EQ(png::crc32(bytes(check), check.size()), 0xCBF43926u);  // the CRC-32 check value
-  const std::string wiki = "Wikipedia";
-  EXPECT_EQ(png::adler32(bytes(wiki), wiki.size()), 0x11E60398u);
-  // Running checksums continue across pieces.
-  EXPECT_EQ(png::crc32(bytes(check, 4), 5, png::crc32(bytes(check), 4)), 0xCBF43926u);
-  std::string big(200000, '\xff');  // long enough to need the periodic modulo
-  EXPECT_EQ(png::adler32(bytes(big), big.size()), png::adler32(bytes(big, 100000), 100000, png::adler32(bytes(big), 100000)));
-}
 
 TEST(TerrainPreview, StairsTileDecodesToTheRightPixels) {
   std::string dir = temp_dir();
@@ -134,7 +114,10 @@ TEST(TerrainPreview, StairsTileDecodesToTheRightPixels) {
   for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
   EXPECT_EQ(files, 1);
 
-  // A multi-block image (more than 64 KiB of scanlines) at a coarser pixel size.
+  // Compressed: a stairs tile's 30 KB of pixels take a small fraction of that.
+  EXPECT_LT(std::filesystem::file_size(path), 3000u);
+
+  // A larger, noisier image at a coarser pixel size.
   TerrainSet grid = generate_grid(grid_of(Type::Rough, Direction::Up, 3, 4), shipped_levels());
   write_preview(grid, path, 0.2);
   Image big = decode(slurp(path));
