@@ -61,6 +61,6 @@ int main(int argc, char** argv) {
         throw wh::UsageError("--heading '" + heading + "': expected radians or strip");
     }
     o.sim.self_collision = !no_self_collision;
-    return wh::sim::run_sim(o, wh::io::args_map(app));
+    return wh::sim::run_sim(o, wh::io::producer(program), wh::io::args_map(app));
   });
 }

@@ -5,7 +5,7 @@
 
 #include "io/error.hpp"
 #include "robot/wheely.hpp"
-#include "task/goal_env.hpp"
+#include "task/observation.hpp"
 
 namespace wh::control {
 

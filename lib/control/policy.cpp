@@ -7,7 +7,7 @@
 #include "io/stream.hpp"
 #include "nn/serial.hpp"
 #include "robot/wheely.hpp"
-#include "task/goal_env.hpp"
+#include "task/observation.hpp"
 #include "task/settings.hpp"
 
 namespace wh::control {

@@ -5,22 +5,17 @@
 
 #include <CLI/CLI.hpp>
 
+#include "io/output_options.hpp"
 #include "io/record.hpp"
 #include "io/stream.hpp"
 
 namespace wh::io {
 
-// Output flags shared by every stream-writing program.
-struct OutputOptions {
-  std::string output = "-";
-  bool json = false;
-};
-
 // Create an App with the program's description, --version and a TOML --config (when with_config).
 void setup_app(CLI::App& app, const std::string& program, bool with_config);
 // --threads N: 0 (every core) to kMaxThreads; above it, refused with the cap and the reason.
 CLI::Validator thread_count();
-// Add -o/--output and --json.
+// Add -o/--output and --json (the output flags every stream-writing program shares).
 void add_output_options(CLI::App& app, OutputOptions& out);
 // The arguments the program ran with, as a map for stream headers (option name -> value or list), less the
 // options that only name a destination (-o, --log, --checkpoint, --preview, --plot).

@@ -96,7 +96,7 @@ StepLabels labels_at(const Terrain& t, const State& s, int episode, int tile) {
 
 }  // namespace
 
-int run_sim(const SimOptions& o, const io::Map& args) {
+int run_sim(const SimOptions& o, const std::string& producer, const io::Map& args) {
   if (o.mode != "hold" && o.mode != "drive" && o.mode != "replay" && o.mode != "pipe")
     throw UsageError("--mode '" + o.mode + "': expected hold, drive, replay or pipe");
   if (!(o.duration <= kMaxDuration)) throw UsageError("--duration must be a number of seconds, at most 86400 (a day)");
@@ -146,7 +146,7 @@ int run_sim(const SimOptions& o, const io::Map& args) {
   h.format = kTrajectoryFormat;
   h.version_major = kTrajectoryMajor;
   h.version_minor = kTrajectoryMinor;
-  h.producer = io::producer("wheely-sim");
+  h.producer = producer;
   h.args = args;
   h.extra = trajectory_header(w);
   h.extra.put("mode", o.mode);

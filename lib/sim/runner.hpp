@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "io/cli.hpp"
+#include "io/output_options.hpp"
 #include "io/record.hpp"
 #include "robot/model.hpp"
 #include "sim/config.hpp"
@@ -33,8 +33,9 @@ struct SimOptions {
   io::OutputOptions out;
 };
 
-// Run the simulation and write its stream; `args` goes into the header. Throws UsageError / Error.
-int run_sim(const SimOptions& options, const io::Map& args);
+// Run the simulation and write its stream; `producer` ("wheely-sim 0.1.0") and `args` go into the header.
+// Throws UsageError / Error.
+int run_sim(const SimOptions& options, const std::string& producer, const io::Map& args);
 
 // Per wheel (velocity-controlled joint, action order): +1 if a positive speed rolls the robot forward (+x of
 // the base), -1 if backward; 0 for position-controlled joints. Throws UsageError when a wheel's axis does not

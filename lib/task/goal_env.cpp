@@ -44,24 +44,6 @@ void TaskConfig::validate() const {
   need(soft_dof_pos_limit > 0 && soft_dof_pos_limit <= 1, "soft_dof_pos_limit must be in (0, 1]");
 }
 
-const std::array<const char*, kObsSize>& observation_names() {
-  static const std::array<const char*, kObsSize> names = [] {
-    static std::vector<std::string> store;
-    const auto& joints = robot::wheely_joint_names();
-    for (const char* a : {"x", "y", "z"}) store.push_back(std::string("ang_vel_") + a);
-    for (const char* a : {"x", "y", "z"}) store.push_back(std::string("gravity_") + a);
-    for (int k = 0; k < kLegJoints; ++k) store.push_back(std::string("dof_pos_") + joints[k]);
-    for (int k = 0; k < kActionSize; ++k) store.push_back(std::string("dof_vel_") + joints[k]);
-    for (int k = 0; k < kActionSize; ++k) store.push_back(std::string("last_action_") + joints[k]);
-    store.push_back("cmd_reached");
-    store.push_back("cmd_heading_error");
-    std::array<const char*, kObsSize> out{};
-    for (int i = 0; i < kObsSize; ++i) out[i] = store[i].c_str();
-    return out;
-  }();
-  return names;
-}
-
 double yaw_of(const std::array<double, 4>& q) {
   const double w = q[0], x = q[1], y = q[2], z = q[3];
   return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));

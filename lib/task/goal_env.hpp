@@ -8,17 +8,10 @@
 #include "core/rng.hpp"
 #include "sim/world.hpp"
 #include "task/config.hpp"
+#include "task/observation.hpp"
 #include "terrain/terrain.hpp"
 
 namespace wh::task {
-
-// 3 gyro + 3 gravity + 12 leg positions + 16 joint velocities + 16 last actions + reached + heading error.
-inline constexpr int kObsSize = 52;
-inline constexpr int kActionSize = 16;
-inline constexpr int kLegJoints = 12;
-
-// Names of the observation elements in order (for stream headers and docs).
-const std::array<const char*, kObsSize>& observation_names();
 
 // Planar yaw of a w-x-y-z quaternion (the heading of the base's +x axis).
 double yaw_of(const std::array<double, 4>& q);

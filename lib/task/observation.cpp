@@ -2,7 +2,7 @@
 
 #include <sstream>
 
-#include "task/goal_env.hpp"
+#include "robot/wheely.hpp"
 
 namespace wh::task {
 
@@ -16,6 +16,24 @@ std::vector<std::pair<const char*, double ObsLayout::*>> scale_fields() {
 }
 
 }  // namespace
+
+const std::array<const char*, kObsSize>& observation_names() {
+  static const std::array<const char*, kObsSize> names = [] {
+    static std::vector<std::string> store;
+    const auto& joints = robot::wheely_joint_names();
+    for (const char* a : {"x", "y", "z"}) store.push_back(std::string("ang_vel_") + a);
+    for (const char* a : {"x", "y", "z"}) store.push_back(std::string("gravity_") + a);
+    for (int k = 0; k < kLegJoints; ++k) store.push_back(std::string("dof_pos_") + joints[k]);
+    for (int k = 0; k < kActionSize; ++k) store.push_back(std::string("dof_vel_") + joints[k]);
+    for (int k = 0; k < kActionSize; ++k) store.push_back(std::string("last_action_") + joints[k]);
+    store.push_back("cmd_reached");
+    store.push_back("cmd_heading_error");
+    std::array<const char*, kObsSize> out{};
+    for (int i = 0; i < kObsSize; ++i) out[i] = store[i].c_str();
+    return out;
+  }();
+  return names;
+}
 
 ObsLayout observation_layout(const TaskConfig& c) {
   ObsLayout l;

@@ -1,7 +1,8 @@
-// The observation layout: which blind values a controller sees, in which order, scaled and clipped how. Policies
+// The observation: its size and element names, and the layout: which blind values a controller sees, in which order, scaled and clipped how. Policies
 // and selectors are only interchangeable when their layouts agree, so this is the one place that says what an
 // observation is (names from observation_names(), scales and clip from the task settings).
 #pragma once
+#include <array>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,14 @@
 #include "task/config.hpp"
 
 namespace wh::task {
+
+// 3 gyro + 3 gravity + 12 leg positions + 16 joint velocities + 16 last actions + reached + heading error.
+inline constexpr int kObsSize = 52;
+inline constexpr int kActionSize = 16;
+inline constexpr int kLegJoints = 12;
+
+// Names of the observation elements in order (for stream headers and docs).
+const std::array<const char*, kObsSize>& observation_names();
 
 struct ObsLayout {
   std::vector<std::string> names;  // the kObsSize element names, in order

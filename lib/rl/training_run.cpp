@@ -1,0 +1,162 @@
+// The training run: ppo-train's loop, signals and checkpoints, moved from its main.
+#include "rl/training_run.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "control/policy.hpp"
+#include "io/error.hpp"
+#include "io/stream.hpp"
+#include "robot/model.hpp"
+#include "task/settings.hpp"
+#include "terrain/terrain.hpp"
+
+namespace wh::rl {
+
+namespace {
+
+std::atomic<int> g_signal{0};
+extern "C" void on_signal(int sig) { g_signal.store(sig); }
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error(path + ": cannot read the robot description");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+int run_training(const TrainingRunOptions& o, const std::string& program, const std::string& producer,
+                 const io::Map& args, Comm& comm) {
+  const bool lead = comm.rank() == 0;  // writes the policy, the log and the checkpoints
+  std::string urdf = read_text(o.robot);
+  auto model = std::make_shared<const robot::Model>(
+      robot::load_urdf(o.robot, robot::LoadOptions{.allow_meshes = false}));
+  std::vector<std::shared_ptr<const terrain::TerrainSet>> terrains;
+  std::vector<std::string> labels;
+  int stdin_uses = 0;
+  for (const std::string& path : o.terrains) {
+    if (path == "-" && ++stdin_uses > 1) throw UsageError("--terrain: standard input (-) can be read only once");
+    auto set = std::make_shared<const terrain::TerrainSet>(terrain::read_terrain(path));
+    std::string label = "none";
+    if (!set->pieces.empty())
+      label = terrain::kind_name({set->pieces[0].type, set->pieces[0].direction});
+    for (const std::string& l : labels)
+      if (l == label) throw UsageError("--terrain " + path + ": a second grid of kind " + label + " (give one per kind)");
+    terrains.push_back(std::move(set));
+    labels.push_back(label);
+  }
+  const std::string label = labels.size() == 1 ? labels[0] : "mixed";
+  Trainer trainer(o.train, o.ppo, o.net, o.sim, o.task, model, urdf, terrains, labels, &comm);
+  if (!o.init_policy.empty() && o.resume.empty()) {
+    auto p = control::read_policy(o.init_policy);
+    if (p->setup.sim.wheel_action_scale != o.sim.wheel_action_scale || p->setup.sim.leg_action_scale != o.sim.leg_action_scale)
+      throw UsageError("--init-policy " + o.init_policy + ": trained with action scales leg " +
+                       std::to_string(p->setup.sim.leg_action_scale) + ", wheel " +
+                       std::to_string(p->setup.sim.wheel_action_scale) + "; give the same scales");
+    if (p->normalize_obs != o.train.normalize_obs)
+      throw UsageError("--init-policy " + o.init_policy + ": its observation normalisation differs from --normalize-obs");
+    nn::Mlp actor(p->actor_spec);
+    std::copy(p->actor_params.begin(), p->actor_params.end(), actor.params());
+    try {
+      trainer.warm_start(actor, p->action_std, p->normalizer);
+    } catch (const UsageError& e) {
+      throw UsageError("--init-policy " + o.init_policy + ": " + e.what());
+    }
+  }
+
+  long long log_offset = -1;
+  if (!o.resume.empty()) {
+    io::Reader r(o.resume, kCheckpointFormat, 1);
+    trainer.load_checkpoint(r.header());
+    if (r.header().has("log_bytes")) log_offset = r.header().integer("log_bytes");
+    if (lead) std::fprintf(stderr, "%s: resumed %s at iteration %d\n", program.c_str(), o.resume.c_str(), trainer.iteration());
+  }
+  io::StreamHeader header;
+  header.format = kTrainLogFormat;
+  header.producer = producer;
+  header.args = args;
+  header.extra.put("terrain", label);
+  if (labels.size() > 1) header.extra.put("terrains", labels);
+  std::vector<std::string> terms;
+  for (int k = 0; k < task::kTermCount; ++k) terms.push_back(task::term_name(k));
+  header.extra.put("reward_terms", terms);
+  std::unique_ptr<io::Writer> log;
+  if (!o.log.empty() && lead) {
+    io::WriterOptions lo;
+    lo.json = o.json;
+    lo.direct = o.log != "-";
+    lo.resume_at = log_offset;
+    log = std::make_unique<io::Writer>(o.log, lo);
+    if (log_offset < 0) log->write_header(header);
+  }
+
+  auto policy_header = [&](const char* format) {
+    io::StreamHeader h;
+    h.format = format;
+    h.producer = producer;
+    h.args = args;
+    return h;
+  };
+  auto save_checkpoint = [&]() {
+    if (o.checkpoint.empty()) return;
+    io::Map state = trainer.checkpoint_map();  // every rank takes part
+    if (!lead) return;
+    state.put("log_bytes", log ? log->bytes_written() : 0LL);
+    io::write_object_file(o.checkpoint, policy_header(kCheckpointFormat), state);
+  };
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  bool tty = ::isatty(STDERR_FILENO);
+  int threads_used = omp_get_max_threads();
+  if (lead && comm.size() > 1)
+    std::fprintf(stderr, "%s: %d processes, %d robots each\n", program.c_str(), comm.size(), o.train.num_envs / comm.size());
+  if (lead)
+    std::fprintf(stderr, "%s: %d robots on %s, %d threads, %d samples per iteration\n", program.c_str(), o.train.num_envs,
+                 label.c_str(), threads_used, o.train.num_envs * o.ppo.steps_per_env);
+  double elapsed = 0;
+  int start_iteration = trainer.iteration();
+  // Every rank stops at the same iteration: a signal to any of them stops all.
+  bool stop = false;
+  while (trainer.iteration() < o.iterations && !(stop = comm.any(g_signal.load() != 0))) {
+    io::Map rec = trainer.run_iteration();
+    if (log) log->write(rec);
+    const auto& t = trainer.last_times();
+    elapsed += t.total;
+    int done = trainer.iteration() - start_iteration;
+    double left = elapsed / done * (o.iterations - trainer.iteration());
+    const double level = trainer.mean_level();
+    if (lead)
+      std::fprintf(stderr, "%sit %5d/%d  reward %8.3f  success %5.1f%%  level %5.2f  %7.0f samples/s  %5.0fs left%s",
+                 tty ? "\r" : "", trainer.iteration(), o.iterations, trainer.window_mean_reward(), 100.0 * trainer.window_success_rate(),
+                 level, static_cast<double>(o.train.num_envs * o.ppo.steps_per_env) / t.total, left,
+                 tty ? "" : "\n");
+    if (trainer.iteration() % o.checkpoint_every == 0) save_checkpoint();
+  }
+  if (tty && lead) std::fprintf(stderr, "\n");
+  const int sig = stop ? (g_signal.load() != 0 ? g_signal.load() : SIGTERM) : 0;
+  if (stop) {
+    save_checkpoint();
+    if (lead)
+      std::fprintf(stderr, "%s: stopped by signal %d at iteration %d%s\n", program.c_str(), sig, trainer.iteration(),
+                   o.checkpoint.empty() ? "" : ", checkpoint written");
+  } else if (trainer.iteration() % o.checkpoint_every != 0) {
+    save_checkpoint();
+  }
+  io::Map policy = trainer.policy_map();  // every rank takes part
+  if (lead) io::write_object_file(o.output, policy_header(kPolicyFormat), policy);
+  if (log) log->commit();
+  return stop ? 128 + sig : 0;
+}
+
+}  // namespace wh::rl
