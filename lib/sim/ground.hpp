@@ -11,7 +11,10 @@ struct dxHeightfieldData;
 
 namespace wh::sim {
 
-// Immutable once built, so one Ground is shared by every world (and thread) simulating the same terrain.
+// Immutable once built. A Ground of boxes or a plane may be shared by every world simulating the same terrain, in
+// any thread. A Ground with heightfields must not be shared across threads: worlds built and stepped in several
+// threads at once on one heightfield ground did not reproduce their episodes (docs/BENCHMARKS.md), so each
+// thread builds its own copy (as eval/rollout.cpp does); within one thread it may be shared.
 class Ground {
  public:
   // An infinite plane at height z.

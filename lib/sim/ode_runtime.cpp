@@ -15,7 +15,6 @@ namespace {
 thread_local uint64_t* t_reorder_seed = nullptr;
 std::atomic<uint64_t> g_interposed_calls{0};
 std::atomic<uint64_t> g_fallback_seed{0};
-std::atomic<uint64_t> g_messages{0};
 
 uint32_t lcg_next(uint64_t& s) {
   s = s * 6364136223846793005ull + 1442695040888963407ull;
@@ -46,7 +45,8 @@ namespace wh::sim::ode {
 
 namespace {
 
-void on_message(int, const char*, va_list) { g_messages.fetch_add(1, std::memory_order_relaxed); }
+// Non-fatal ODE messages (e.g. "LCP internal error") are part of normal solving here: dropped, not printed.
+void on_message(int, const char*, va_list) {}
 
 // ODE errors and internal assertions abort the process; say so on one line first.
 void on_fatal(int num, const char* msg, va_list ap) {
@@ -150,7 +150,5 @@ bool reorder_is_per_world() {
   ensure_initialized();
   return g_per_world;
 }
-
-uint64_t message_count() { return g_messages.load(std::memory_order_relaxed); }
 
 }  // namespace wh::sim::ode

@@ -49,7 +49,4 @@ bool reorder_is_per_world();
 // Steps a throwaway two-body hinge world once, with QuickStep or dWorldStep: probes which functions libode calls.
 void step_hinge_pair(bool quickstep);
 
-// Number of non-fatal ODE messages (e.g. "LCP internal error") since start; they are counted, not printed.
-uint64_t message_count();
-
 }  // namespace wh::sim::ode

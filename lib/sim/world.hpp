@@ -121,9 +121,8 @@ class World {
   // Joint position and velocity as ODE reports them now (action order).
   double joint_position(size_t k) const { return q_[k]; }
   double joint_velocity(size_t k) const;
-  // Centre-of-mass position and velocity of the whole robot, world.
+  // Centre-of-mass position of the whole robot, world.
   std::array<double, 3> com_position() const;
-  std::array<double, 3> com_velocity() const;
   // Kinetic and potential energy of the robot (world frame, potential from z = 0).
   double mechanical_energy() const;
   // The complete dynamic state (bodies, joint unwrapping, controller memory, sensing, episode clock), so that a

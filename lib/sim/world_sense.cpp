@@ -68,19 +68,6 @@ std::array<double, 3> World::com_position() const {
   return {c.x(), c.y(), c.z()};
 }
 
-std::array<double, 3> World::com_velocity() const {
-  Vec3 c = Vec3::Zero();
-  double m = 0;
-  for (size_t i = 0; i < bodies_.size(); ++i) {
-    if (!bodies_[i]) continue;
-    const dReal* v = dBodyGetLinearVel(bodies_[i]);
-    c += body_mass(i) * Vec3(v[0], v[1], v[2]);
-    m += body_mass(i);
-  }
-  c /= m;
-  return {c.x(), c.y(), c.z()};
-}
-
 double World::mechanical_energy() const {
   double e = 0;
   for (size_t i = 0; i < bodies_.size(); ++i) {

@@ -24,7 +24,6 @@ enum Term {
   kTermCount
 };
 const char* term_name(int term);
-inline constexpr int kTermCountInt = kTermCount;
 
 struct TaskConfig {
   // Episode

@@ -1,6 +1,6 @@
-// The observation: its size and element names, and the layout: which blind values a controller sees, in which order, scaled and clipped how. Policies
-// and selectors are only interchangeable when their layouts agree, so this is the one place that says what an
-// observation is (names from observation_names(), scales and clip from the task settings).
+// The observation: its size and element names, and its layout (which blind values a controller sees, in which
+// order, scaled and clipped how). Policies and selectors are only interchangeable when their layouts agree, so
+// this is the one place that says what an observation is (scales and clip from the task settings).
 #pragma once
 #include <array>
 #include <string>

@@ -1,12 +1,9 @@
 #!/usr/bin/env bats
 # Conventions every program follows: --help, --version, one-line usage errors, a lint-clean man page.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup() {
-  ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
   PROGRAMS=()
   for src in "$ROOT"/cmd/*.cpp; do PROGRAMS+=("$(basename "$src" .cpp)"); done
 }

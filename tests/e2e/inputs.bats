@@ -2,14 +2,10 @@
 # Hostile inputs end in one line and exit 1, never a crash or a shorter run: cut action streams, URDFs with a
 # link cycle or bad XML, checkpoints of another run.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup() {
-  mkdir -p "$BATS_TEST_TMPDIR/run"
-  cd "$BATS_TEST_TMPDIR/run"
-  ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
+  enter_run_dir
 }
 
 # Exit 1 with exactly one line on stderr, starting with "$1: " and containing $2.

@@ -2,12 +2,9 @@
 # make install and make uninstall, as a Debian or GNU package does them: programs, man pages, data, README,
 # LICENSE and docs under share/doc; no package manager run; uninstall removes every file it installed.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup() {
-  ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
   BIN_DIR="$(dirname "$(command -v terrain-gen)")"
   BUILD="$(dirname "$BIN_DIR")"
   [ -f "$BUILD/CMakeCache.txt" ] || skip "no configured build directory beside the programs under test"

@@ -2,9 +2,7 @@
 # rollout --history-every | selector-fit | moe-run | metrics on a small course with the shipped flat and stairs-up
 # experts: metrics' selection figures are the step records counted; the oracle; one-line errors for bad inputs.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup_file() {
   export P="$BATS_TEST_DIRNAME/../../share/policies"

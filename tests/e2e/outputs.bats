@@ -3,14 +3,10 @@
 # process substitutions straight through, symbolic links followed, read-only files refused; nothing else
 # damaged and no temporary file left behind, even after a signal or a full disk.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup() {
-  mkdir -p "$BATS_TEST_TMPDIR/run"
-  cd "$BATS_TEST_TMPDIR/run"
-  ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
+  enter_run_dir
   TERRAIN=(terrain-gen --type flat --rows 1 --cols 1)
 }
 

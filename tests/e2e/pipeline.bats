@@ -2,13 +2,10 @@
 # terrain-gen | rollout | metrics on a small stairs grid: the success table must match the episode records,
 # with the counts, rates and 95 % Wilson intervals recomputed here from the records themselves.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup() {
-  mkdir -p "$BATS_TEST_TMPDIR/run"
-  cd "$BATS_TEST_TMPDIR/run"
+  enter_run_dir
 }
 
 @test "terrain-gen | rollout | metrics: the success table is the episode records counted" {

@@ -2,9 +2,7 @@
 # Data-parallel ppo-train over MPI: every process holds the same parameters after every update, a run resumes
 # exactly with the same process count and refuses another.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup() {
   command -v mpirun > /dev/null || skip "Open MPI is not installed (make deps installs it)"

@@ -1,9 +1,7 @@
 #!/usr/bin/env bats
 # ppo-train end to end: outputs, determinism, exact resume after an interruption, errors, and a short run that learns.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup() {
   T="$BATS_TEST_TMPDIR"

@@ -2,13 +2,10 @@
 # Every numeric setting has a physical range: outside it, flags and TOML keys exit 2 with one line naming the
 # option (no crash inside ODE, no run that never ends), and thread counts are capped.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup() {
-  mkdir -p "$BATS_TEST_TMPDIR/run"
-  cd "$BATS_TEST_TMPDIR/run"
+  enter_run_dir
   [ -f ../flat.mp ] || terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o ../flat.mp
 }
 

@@ -1,13 +1,10 @@
 #!/usr/bin/env bats
 # rollout end to end: conventions, one-line errors for bad inputs, the stream's records, determinism over threads.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup() {
-  mkdir -p "$BATS_TEST_TMPDIR/run"
-  cd "$BATS_TEST_TMPDIR/run"
+  enter_run_dir
   # Two 3 m flat tiles: a 1 m spawn strip, 1 m of ground, a 1 m end strip.
   [ -f ../flat.mp ] || terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o ../flat.mp
 }

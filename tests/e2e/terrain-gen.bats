@@ -1,14 +1,11 @@
 #!/usr/bin/env bats
 # terrain-gen end to end: conventions (help, version, exit codes, atomic output, pipes) and stream content.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup() {
   # Each test runs in an empty directory of its own; inputs it makes live one level up.
-  mkdir -p "$BATS_TEST_TMPDIR/run"
-  cd "$BATS_TEST_TMPDIR/run"
+  enter_run_dir
 }
 
 # Run terrain-gen with the given arguments twice (to a file and to stdout): each must exit 2 with exactly one

@@ -1,13 +1,10 @@
 #!/usr/bin/env bats
 # wheely-sim end to end: conventions, the four modes, lockstep through a pipe, determinism, bad input.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup() {
-  mkdir -p "$BATS_TEST_TMPDIR/run"
-  cd "$BATS_TEST_TMPDIR/run"
+  enter_run_dir
 }
 
 # Field of the last JSON line of a file, by a Python expression on record r.

@@ -10,21 +10,17 @@
 #include "sim/ground.hpp"
 #include "sim/ode_runtime.hpp"
 #include "task/goal_env.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::control;
 
 namespace {
 
-std::shared_ptr<const robot::Model> wheely() {
-  static auto m = std::make_shared<const robot::Model>(robot::load_urdf(io::share_path("robots/wheely.urdf")));
-  return m;
-}
-
 Setup bezier_setup() {
   Setup s;
   s.name = "bezier";
-  s.model = wheely();
+  s.model = wh::test::wheely();
   return s;
 }
 
@@ -159,7 +155,7 @@ TEST(BezierGait, ActionsReproduceTheTargetsThroughTheTaskScaling) {
   const double t = 2.2;
   g.act(obs.data(), t, a.data());
   g.targets(t, 0.0, q.data());
-  const auto& q0 = robot::joint_map(*wheely()).default_pos;
+  const auto& q0 = robot::joint_map(*wh::test::wheely()).default_pos;
   const sim::SimConfig& s = g.setup().sim;
   for (int k = 0; k < 12; ++k) EXPECT_NEAR(q0[k] + s.leg_action_scale * a[k], q[k], 1e-6);
   for (int k = 12; k < 16; ++k) EXPECT_EQ(a[k], 0.0f);
@@ -180,7 +176,7 @@ TEST(BezierGait, WalksForwardOnFlatGroundInSimulation) {
   tc.randomize_friction = false;
   tc.randomize_base_mass = false;
   BezierGait g(bezier_setup());
-  task::GoalEnv env(wheely(), g.setup().sim, tc, 7);
+  task::GoalEnv env(wh::test::wheely(), g.setup().sim, tc, 7);
   const terrain::Piece tile = flat_tile();
   env.reset(tile, sim::Ground::from_piece(tile, 2.0), 1);
   const double x0 = env.world().state().base_pos[0];
@@ -214,7 +210,7 @@ TEST(BezierGait, SteersTowardAGoalOffToTheSide) {
   tc.randomize_friction = false;
   tc.randomize_base_mass = false;
   BezierGait g(bezier_setup());
-  task::GoalEnv env(wheely(), g.setup().sim, tc, 3);
+  task::GoalEnv env(wh::test::wheely(), g.setup().sim, tc, 3);
   terrain::Piece tile = flat_tile();
   tile.goal.center = {4.0, 7.5, 0};  // 3.5 m ahead, 2.5 m to the left: 35 degrees off the spawn heading
   env.reset(tile, sim::Ground::from_piece(tile, 2.0), 1);

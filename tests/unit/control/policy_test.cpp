@@ -14,17 +14,12 @@
 #include "robot/wheely.hpp"
 #include "task/goal_env.hpp"
 #include "task/settings.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::control;
 
 namespace {
-
-std::string temp_dir() {
-  auto d = std::filesystem::temp_directory_path() / ("wheely_policy_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
-}
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -66,7 +61,7 @@ std::string write_policy(const std::string& name, nn::Mlp& actor, nn::RunningNor
   io::Map training;
   training.put("terrain", "stairs-up").put("iterations", 3).put("samples", 100).put("seed", 1);
   body.put("training", training);
-  const std::string path = temp_dir() + "/" + name + ".policy";
+  const std::string path = wh::test::temp_dir("policy_test") + "/" + name + ".policy";
   io::write_object_file(path, h, body);
   return path;
 }
@@ -187,15 +182,15 @@ TEST(Policy, RefusesCorruptFiles) {
   expect_error(write_policy("act", actor, norm, short_actions), "actor");
   const std::string good = write_policy("good", actor, norm);
   const std::string bytes = read_text(good);
-  const std::string cut = temp_dir() + "/cut.policy";
+  const std::string cut = wh::test::temp_dir("policy_test") + "/cut.policy";
   std::ofstream(cut) << bytes.substr(0, bytes.size() / 2);
   expect_error(cut, "cut.policy");
-  expect_error(temp_dir() + "/missing.policy", "cannot open");
+  expect_error(wh::test::temp_dir("policy_test") + "/missing.policy", "cannot open");
   // Another format entirely.
   io::StreamHeader h;
   h.format = "wheely.terrain";
   h.producer = "policy_test";
-  const std::string other = temp_dir() + "/terrain.policy";
+  const std::string other = wh::test::temp_dir("policy_test") + "/terrain.policy";
   io::write_object_file(other, h, io::Map{});
   expect_error(other, "wheely.policy");
 }

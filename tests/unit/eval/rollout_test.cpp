@@ -15,17 +15,12 @@
 #include "io/cli.hpp"
 #include "io/error.hpp"
 #include "task/goal_env.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::eval;
 
 namespace {
-
-std::string temp_dir() {
-  auto d = std::filesystem::temp_directory_path() / ("wheely_rollout_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
-}
 
 std::string read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -55,7 +50,7 @@ std::unique_ptr<control::Controller> bezier() {
 }
 
 std::string run_to_file(const terrain::TerrainSet& set, const RolloutOptions& o, const std::string& name) {
-  const std::string path = temp_dir() + "/" + name;
+  const std::string path = wh::test::temp_dir("rollout_test") + "/" + name;
   io::Writer w(path);
   run_rollout(set, *bezier(), o, w, io::Map{}, "rollout_test");
   w.commit();

@@ -12,6 +12,7 @@
 #include "io/error.hpp"
 #include "io/output_file.hpp"
 #include "io/stream.hpp"
+#include "../test_support.hpp"
 
 using namespace wh::io;
 namespace fs = std::filesystem;
@@ -24,11 +25,6 @@ std::string fresh_dir(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), {});
 }
 
 void spit(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
@@ -51,7 +47,7 @@ TEST(OutputFile, NewFileAppearsOnlyOnCommit) {
     EXPECT_FALSE(fs::exists(d + "/out.bin"));
     f.commit();
   }
-  EXPECT_EQ(slurp(d + "/out.bin"), "abc");
+  EXPECT_EQ(wh::test::read_file(d + "/out.bin"), "abc");
   EXPECT_EQ(entries(d), 1u);
 }
 
@@ -62,7 +58,7 @@ TEST(OutputFile, UncommittedLeavesTheOldFileAndNoTemporary) {
     OutputFile f(d + "/out.bin");
     f.write("new bytes");
   }
-  EXPECT_EQ(slurp(d + "/out.bin"), "old");
+  EXPECT_EQ(wh::test::read_file(d + "/out.bin"), "old");
   EXPECT_EQ(entries(d), 1u);
 }
 
@@ -71,7 +67,7 @@ TEST(OutputFile, ReplacingKeepsTheFilesMode) {
   spit(d + "/out.bin", "old");
   ::chmod((d + "/out.bin").c_str(), 0640);
   write_file(d + "/out.bin", "new");
-  EXPECT_EQ(slurp(d + "/out.bin"), "new");
+  EXPECT_EQ(wh::test::read_file(d + "/out.bin"), "new");
   EXPECT_EQ(mode_of(d + "/out.bin") & 07777, 0640u);
 }
 
@@ -81,12 +77,12 @@ TEST(OutputFile, SymlinkIsFollowedToItsTarget) {
   fs::create_symlink("target.bin", d + "/link.bin");
   write_file(d + "/link.bin", "new");
   EXPECT_TRUE(S_ISLNK(mode_of(d + "/link.bin")));
-  EXPECT_EQ(slurp(d + "/target.bin"), "new");
+  EXPECT_EQ(wh::test::read_file(d + "/target.bin"), "new");
   // A link to a file not there yet creates the file it names.
   fs::create_symlink(d + "/later.bin", d + "/dangling.bin");
   write_file(d + "/dangling.bin", "made");
   EXPECT_TRUE(S_ISLNK(mode_of(d + "/dangling.bin")));
-  EXPECT_EQ(slurp(d + "/later.bin"), "made");
+  EXPECT_EQ(wh::test::read_file(d + "/later.bin"), "made");
   EXPECT_EQ(entries(d), 4u);
 }
 
@@ -100,7 +96,7 @@ TEST(OutputFile, ReadOnlyFileIsRefusedAndKept) {
   } catch (const wh::Error& e) {
     EXPECT_NE(std::string(e.what()).find("read-only"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(slurp(d + "/out.bin"), "old");
+  EXPECT_EQ(wh::test::read_file(d + "/out.bin"), "old");
   EXPECT_EQ(mode_of(d + "/out.bin") & 07777, 0444u);
   EXPECT_EQ(entries(d), 1u);
 }
@@ -110,7 +106,7 @@ TEST(OutputFile, FifoIsWrittenThroughNotReplaced) {
   std::string fifo = d + "/pipe";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   std::string got;
-  std::thread reader([&] { got = slurp(fifo); });
+  std::thread reader([&] { got = wh::test::read_file(fifo); });
   {
     Writer w(fifo);
     Map m;
@@ -160,7 +156,7 @@ TEST(OutputFile, FatalSignalRemovesTheTemporaryFile) {
   int status = 0;
   ASSERT_EQ(::waitpid(child, &status, 0), child);
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM);
-  EXPECT_EQ(slurp(d + "/out.bin"), "old");
+  EXPECT_EQ(wh::test::read_file(d + "/out.bin"), "old");
   EXPECT_EQ(entries(d), 1u);
 }
 

@@ -1,13 +1,17 @@
 // Stream library: round trips, and every kind of bad input stops with a one-line error naming the byte offset.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
 #include "io/error.hpp"
 #include "io/stream.hpp"
+#include "../test_support.hpp"
 
 using namespace wh::io;
 
@@ -20,17 +24,6 @@ StreamHeader test_header(const std::string& format = "wheely.test", int major = 
   h.producer = "stream_test 0";
   h.args.put("seed", 7);
   return h;
-}
-
-std::string temp_dir() {
-  auto d = std::filesystem::temp_directory_path() / ("wheely_io_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), {});
 }
 
 std::string stream_bytes(int records) {
@@ -57,7 +50,7 @@ std::string error_of(const std::string& bytes, const std::string& format = "whee
 }  // namespace
 
 TEST(Stream, FileRoundTripPreservesValuesAndOrder) {
-  std::string path = temp_dir() + "/rt.mp";
+  std::string path = wh::test::temp_dir("io_test") + "/rt.mp";
   {
     Writer w(path);
     w.write_header(test_header());
@@ -90,7 +83,7 @@ TEST(Stream, FileRoundTripPreservesValuesAndOrder) {
 }
 
 TEST(Stream, SameRecordsGiveIdenticalBytes) {
-  std::string d = temp_dir();
+  std::string d = wh::test::temp_dir("io_test");
   for (const char* name : {"/a.mp", "/b.mp"}) {
     Writer w(d + name);
     w.write_header(test_header());
@@ -99,11 +92,11 @@ TEST(Stream, SameRecordsGiveIdenticalBytes) {
     w.write(r);
     w.commit();
   }
-  EXPECT_EQ(slurp(d + "/a.mp"), slurp(d + "/b.mp"));
+  EXPECT_EQ(wh::test::read_file(d + "/a.mp"), wh::test::read_file(d + "/b.mp"));
 }
 
 TEST(Stream, UncommittedFileLeavesNothingUnderFinalName) {
-  std::string d = temp_dir() + "/uncommitted";
+  std::string d = wh::test::temp_dir("io_test") + "/uncommitted";
   std::filesystem::create_directories(d);
   {
     Writer w(d + "/out.mp");
@@ -115,13 +108,13 @@ TEST(Stream, UncommittedFileLeavesNothingUnderFinalName) {
 }
 
 TEST(Stream, CommitReplacesExistingFileAtomically) {
-  std::string path = temp_dir() + "/replace.mp";
+  std::string path = wh::test::temp_dir("io_test") + "/replace.mp";
   std::ofstream(path) << "old";
   Writer w(path);
   w.write_header(test_header());
-  EXPECT_EQ(slurp(path), "old");  // still the old file until commit
+  EXPECT_EQ(wh::test::read_file(path), "old");  // still the old file until commit
   w.commit();
-  EXPECT_NE(slurp(path), "old");
+  EXPECT_NE(wh::test::read_file(path), "old");
 }
 
 TEST(Stream, TruncatedRecordNamesOffset) {
@@ -219,17 +212,25 @@ TEST(Stream, JsonLinesAreValidAndNanBecomesNull) {
 }
 
 TEST(Stream, RefusesBinaryToTerminal) {
-  // Only meaningful when stdout is a terminal; otherwise check the JSON path is accepted.
-  if (::isatty(STDOUT_FILENO)) {
-    EXPECT_THROW(Writer("-"), wh::UsageError);
-  }
+  // A pseudo-terminal stands in for stdout, so the refusal is checked under ctest too (where stdout is a pipe).
+  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+  if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0) GTEST_SKIP() << "no pseudo-terminal here";
+  const int terminal = ::open(::ptsname(master), O_RDWR | O_NOCTTY);
+  ASSERT_GE(terminal, 0);
+  std::fflush(stdout);
+  const int saved = ::dup(STDOUT_FILENO);
+  ASSERT_GE(::dup2(terminal, STDOUT_FILENO), 0);
+  ASSERT_TRUE(::isatty(STDOUT_FILENO));
+  EXPECT_THROW(Writer("-"), wh::UsageError);
   WriterOptions o;
   o.json = true;
   EXPECT_NO_THROW(Writer("-", o));
+  ::dup2(saved, STDOUT_FILENO);
+  for (int fd : {saved, terminal, master}) ::close(fd);
 }
 
 TEST(Stream, DirectLogKeepsFinishedRecordsAndResumesAtACheckpoint) {
-  std::string path = temp_dir() + "/log.mp";
+  std::string path = wh::test::temp_dir("io_test") + "/log.mp";
   long long after_two = 0;
   {
     WriterOptions o;

@@ -14,16 +14,12 @@
 #include "sim/batch.hpp"
 #include "sim/ode_runtime.hpp"
 #include "terrain/terrain.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::sim;
 
 namespace {
-
-std::shared_ptr<const robot::Model> wheely() {
-  static auto m = std::make_shared<const robot::Model>(robot::load_urdf(std::string(WHEELY_SOURCE_DIR) + "/robots/wheely.urdf"));
-  return m;
-}
 
 // One tile of the hardest level of a terrain type, from the terrain generator.
 terrain::TerrainSet tile(terrain::Type type, terrain::Direction dir, int level) {
@@ -100,7 +96,7 @@ TEST(SimBatch, ThousandRandomActionSequencesOnEveryTerrainTypeStayFinite) {
     terrain::TerrainSet set = tile(c.type, c.dir, c.level);
     const terrain::Piece& piece = set.pieces.at(0);
     auto ground = Ground::from_pieces(set.world(0), SimConfig{}.floor_depth);
-    Batch batch(wheely(), SimConfig{}, {ground}, kEnvs, 2, 5);
+    Batch batch(wh::test::wheely(), SimConfig{}, {ground}, kEnvs, 2, 5);
     Rng rng(17);
     std::vector<double> a(kEnvs * batch.action_size());
     int blown = 0;
@@ -138,12 +134,12 @@ TEST(SimBatch, ThousandRandomActionSequencesOnEveryTerrainTypeStayFinite) {
 TEST(SimBatch, ThreadCountAndBatchSizeDoNotChangeResults) {
   auto ground = Ground::plane(0);
   SimConfig cfg;
-  Batch one(wheely(), cfg, {ground}, 3, 1, 42);
-  Batch two(wheely(), cfg, {ground}, 3, 2, 42);
+  Batch one(wh::test::wheely(), cfg, {ground}, 3, 1, 42);
+  Batch two(wh::test::wheely(), cfg, {ground}, 3, 2, 42);
   EXPECT_EQ(run(one, 9, 60), run(two, 9, 60));
   // Environment 0 of a batch of 1 is environment 0 of a batch of 3: worlds share nothing.
-  Batch single(wheely(), cfg, {ground}, 1, 1, 42);
-  Batch three(wheely(), cfg, {ground}, 3, 2, 42);
+  Batch single(wh::test::wheely(), cfg, {ground}, 1, 1, 42);
+  Batch three(wh::test::wheely(), cfg, {ground}, 3, 2, 42);
   auto alone = run(single, 10, 30), all = run(three, 10, 30);
   for (int i = 0; i < 30; ++i) EXPECT_EQ(alone[i], all[3 * i]) << i;
 }
@@ -153,15 +149,15 @@ TEST(SimBatch, QuickStepIsReproducibleAcrossThreadsToo) {
   auto ground = Ground::plane(0);
   SimConfig cfg;
   cfg.solver = Solver::QuickStep;
-  Batch one(wheely(), cfg, {ground}, 4, 1, 3);
-  Batch two(wheely(), cfg, {ground}, 4, 2, 3);
+  Batch one(wh::test::wheely(), cfg, {ground}, 4, 1, 3);
+  Batch two(wh::test::wheely(), cfg, {ground}, 4, 2, 3);
   EXPECT_EQ(one.solver(), Solver::QuickStep);
   EXPECT_EQ(run(one, 5, 40), run(two, 5, 40));
 }
 
 TEST(SimBatch, BlownUpEnvironmentsAreResetToTheirSpawn) {
   auto ground = Ground::plane(0);
-  Batch b(wheely(), SimConfig{}, {ground}, 2, 2, 1);
+  Batch b(wh::test::wheely(), SimConfig{}, {ground}, 2, 2, 1);
   Spawn s;
   s.ground = {1, 2, 0};
   b.reset(1, s);
@@ -182,15 +178,17 @@ TEST(SimBatch, BlownUpEnvironmentsAreResetToTheirSpawn) {
 
 TEST(SimBatch, BadSettingsAreUsageErrors) {
   auto ground = Ground::plane(0);
-  EXPECT_THROW(Batch(wheely(), SimConfig{}, {ground}, 0, 1, 1), UsageError);
-  EXPECT_THROW(Batch(wheely(), SimConfig{}, {ground}, 2, 0, 1), UsageError);
-  EXPECT_THROW(Batch(wheely(), SimConfig{}, {ground, ground, ground}, 2, 1, 1), UsageError);
+  EXPECT_THROW(Batch(wh::test::wheely(), SimConfig{}, {ground}, 0, 1, 1), UsageError);
+  EXPECT_THROW(Batch(wh::test::wheely(), SimConfig{}, {ground}, 2, 0, 1), UsageError);
+  EXPECT_THROW(Batch(wh::test::wheely(), SimConfig{}, {ground, ground, ground}, 2, 1, 1), UsageError);
   SimConfig bad;
   bad.dt = -1;
-  EXPECT_THROW(Batch(wheely(), bad, {ground}, 1, 1, 1), UsageError);
+  EXPECT_THROW(Batch(wh::test::wheely(), bad, {ground}, 1, 1, 1), UsageError);
+}
+
+TEST(SimBatch, MeshRobotsAreRefusedInSeveralThreads) {
   auto authors = std::string(WHEELY_SOURCE_DIR) + "/../shared/reference/wheely-authors/URDFs/V2-9.urdf";
-  if (std::filesystem::exists(authors)) {
-    auto m = std::make_shared<const robot::Model>(robot::load_urdf(authors));
-    EXPECT_THROW(Batch(m, SimConfig{}, {ground}, 2, 2, 1), UsageError) << "trimesh in threads";
-  }
+  if (!std::filesystem::exists(authors)) GTEST_SKIP() << "the authors' URDF (with meshes) is not at " << authors;
+  auto m = std::make_shared<const robot::Model>(robot::load_urdf(authors));
+  EXPECT_THROW(Batch(m, SimConfig{}, {Ground::plane(0)}, 2, 2, 1), UsageError) << "trimesh in threads";
 }

@@ -14,16 +14,12 @@
 #include "sim/ode_runtime.hpp"
 #include "sim/wheel_contact.hpp"
 #include "sim/world.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::sim;
 
 namespace {
-
-std::shared_ptr<const robot::Model> wheely() {
-  static auto m = std::make_shared<const robot::Model>(robot::load_urdf(std::string(WHEELY_SOURCE_DIR) + "/robots/wheely.urdf"));
-  return m;
-}
 
 msgpack::object_handle unpack(const io::Map& m) {
   const std::string bytes = m.bytes();
@@ -79,7 +75,7 @@ TEST(OdeLcp, StepsLikeLibodesDantzigDriver) {
     SimConfig ours_cfg, theirs_cfg;
     theirs_cfg.sparse_lcp = false;
     auto ground = boxes(stairs);
-    World ours(wheely(), ours_cfg, ground, 3), theirs(wheely(), theirs_cfg, ground, 3);
+    World ours(wh::test::wheely(), ours_cfg, ground, 3), theirs(wh::test::wheely(), theirs_cfg, ground, 3);
     Spawn spawn;
     spawn.ground = {stairs ? -0.6 : 0.0, 0, 0};
     ours.reset(spawn);
@@ -124,7 +120,7 @@ TEST(OdeLcp, RestoredWorldStepsBitForBit) {
   ode::ensure_initialized();
   SimConfig cfg;
   auto ground = boxes(false);
-  World a(wheely(), cfg, ground, 5), b(wheely(), cfg, ground, 5);
+  World a(wh::test::wheely(), cfg, ground, 5), b(wh::test::wheely(), cfg, ground, 5);
   a.reset(Spawn{});
   Rng rng(21);
   std::vector<double> act(a.action_size());
@@ -157,7 +153,7 @@ TEST(OdeRuntime, WorldsSharingTheThreadsMemoryStepAsInTheirOwn) {
     ode::set_shared_memory(shared);
     std::vector<std::unique_ptr<World>> worlds;
     for (int i = 0; i < 3; ++i) {
-      worlds.push_back(std::make_unique<World>(wheely(), cfg, boxes(i == 1), 11 + i));
+      worlds.push_back(std::make_unique<World>(wh::test::wheely(), cfg, boxes(i == 1), 11 + i));
       worlds.back()->reset(Spawn{});
     }
     Rng rng(8);

@@ -8,7 +8,6 @@
 
 #include "core/rng.hpp"
 #include "robot/model.hpp"
-#include "sim/batch.hpp"
 #include "sim/ode_pose.hpp"
 #include "sim/world.hpp"
 

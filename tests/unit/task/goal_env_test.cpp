@@ -7,16 +7,12 @@
 #include "robot/model.hpp"
 #include "task/goal_env.hpp"
 #include "task/vec_env.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::task;
 
 namespace {
-
-std::shared_ptr<const robot::Model> wheely() {
-  static auto m = std::make_shared<const robot::Model>(robot::load_urdf(io::share_path("robots/wheely.urdf")));
-  return m;
-}
 
 // A flat 10 m tile at (x0, 0) whose goal sits `goal_dx` ahead of the spawn strip's centre line.
 terrain::Piece flat_tile(double x0, double goal_dx, int level = 1) {
@@ -79,7 +75,7 @@ TEST(TaskMath, YawAndWrap) {
 TEST(TaskObservation, BlindLayoutAtSpawn) {
   EXPECT_EQ(std::string(observation_names()[50]), "cmd_reached");
   EXPECT_EQ(std::string(observation_names()[51]), "cmd_heading_error");
-  GoalEnv env(wheely(), sim::SimConfig{}, quiet_task(), 3);
+  GoalEnv env(wh::test::wheely(), sim::SimConfig{}, quiet_task(), 3);
   terrain::Piece tile = flat_tile(0, 9.0);
   env.reset(tile, sim::Ground::from_piece(tile, 2.0), 1);
   float zero[kActionSize] = {};
@@ -94,7 +90,7 @@ TEST(TaskObservation, BlindLayoutAtSpawn) {
 
 TEST(TaskTermination, SuccessPaysBonusWithoutPenalty) {
   TaskConfig c = quiet_task();
-  GoalEnv env(wheely(), sim::SimConfig{}, c, 1);
+  GoalEnv env(wh::test::wheely(), sim::SimConfig{}, c, 1);
   const terrain::Piece tile = tile_under_goal();
   env.reset(tile, sim::Ground::from_piece(tile, 2.0), 1);
   float zero[kActionSize] = {};
@@ -113,7 +109,7 @@ TEST(TaskTermination, SuccessPaysBonusWithoutPenalty) {
 TEST(TaskTermination, SuccessInTheStepOfAFallIsNotAFall) {
   TaskConfig c = quiet_task();
   c.fall_below = -5.0;  // a base less than 5 m above the lowest ground has "fallen off": every step is a fall
-  GoalEnv env(wheely(), sim::SimConfig{}, c, 1);
+  GoalEnv env(wh::test::wheely(), sim::SimConfig{}, c, 1);
   const terrain::Piece tile = tile_under_goal();
   env.reset(tile, sim::Ground::from_piece(tile, 2.0), 1);
   float zero[kActionSize] = {};
@@ -135,7 +131,7 @@ TEST(TaskTermination, SuccessInTheStepOfAFallIsNotAFall) {
 TEST(TaskTermination, TimeoutIsNotAFall) {
   TaskConfig c = quiet_task();
   c.episode_length_s = 0.2;  // 10 control steps
-  GoalEnv env(wheely(), sim::SimConfig{}, c, 1);
+  GoalEnv env(wh::test::wheely(), sim::SimConfig{}, c, 1);
   terrain::Piece tile = flat_tile(0, 9.0);
   env.reset(tile, sim::Ground::from_piece(tile, 2.0), 1);
   float zero[kActionSize] = {};
@@ -160,7 +156,7 @@ TEST(TaskCurriculum, PromotesOnSuccessAndWrapsBelowTheTop) {
     p.spawn.min[1] = p.spawn.max[1] = 5;
     p.spawn.margin = 0;
   }
-  VecEnv venv(wheely(), sim::SimConfig{}, c, ts, 2, 7);
+  VecEnv venv(wh::test::wheely(), sim::SimConfig{}, c, ts, 2, 7);
   venv.reset_all();
   EXPECT_EQ(venv.level_of(0), 1);
   float zero[2 * kActionSize] = {};
@@ -178,7 +174,7 @@ TEST(TaskCurriculum, DemotesWhenLessThanHalfTheWayCovered) {
   TaskConfig c = quiet_task();
   c.initial_levels = 3;
   c.episode_length_s = 0.1;  // time-out long before covering half of 9 m
-  VecEnv venv(wheely(), sim::SimConfig{}, c, grid_of(3, 9.0), 3, 7);
+  VecEnv venv(wh::test::wheely(), sim::SimConfig{}, c, grid_of(3, 9.0), 3, 7);
   venv.reset_all();
   EXPECT_EQ(venv.level_of(2), 3);
   float zero[3 * kActionSize] = {};
@@ -200,7 +196,7 @@ TEST(TaskCurriculum, SeveralGridsKeepOneCurriculumEach) {
     p.spawn.margin = 0;
   }
   auto b = grid_of(2, 9.0);
-  VecEnv venv(wheely(), sim::SimConfig{}, c, std::vector<std::shared_ptr<const terrain::TerrainSet>>{a, b}, 4, 7);
+  VecEnv venv(wh::test::wheely(), sim::SimConfig{}, c, std::vector<std::shared_ptr<const terrain::TerrainSet>>{a, b}, 4, 7);
   ASSERT_EQ(venv.grid_count(), 2);
   EXPECT_EQ(venv.grid_of(0), 0);
   EXPECT_EQ(venv.grid_of(3), 1);

@@ -10,23 +10,13 @@
 #include "terrain/preview.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"
+#include "../test_support.hpp"
 
 using namespace wh::terrain;
 using terrain_test::grid_of;
 using terrain_test::shipped_levels;
 
 namespace {
-
-std::string temp_dir() {
-  auto d = std::filesystem::temp_directory_path() / ("wheely_preview_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), {});
-}
 
 uint32_t be32(const std::string& s, size_t at) {
   return (uint32_t(uint8_t(s[at])) << 24) | (uint32_t(uint8_t(s[at + 1])) << 16) | (uint32_t(uint8_t(s[at + 2])) << 8) |
@@ -93,11 +83,11 @@ Image decode(const std::string& png) {
 }  // namespace
 
 TEST(TerrainPreview, StairsTileDecodesToTheRightPixels) {
-  std::string dir = temp_dir();
+  std::string dir = wh::test::temp_dir("preview_test");
   std::string path = dir + "/p.png";
   TerrainSet set = generate_grid(grid_of(Type::Stairs, Direction::Up, 1, 1), shipped_levels());
   write_preview(set, path);
-  Image img = decode(slurp(path));
+  Image img = decode(wh::test::read_file(path));
   ASSERT_EQ(img.width, 100);  // 10 m at 0.1 m per pixel
   ASSERT_EQ(img.height, 100);
   auto pixel = [&](double x, double y) { return img.at(static_cast<int>(x / 0.1), static_cast<int>((10.0 - y) / 0.1)); };
@@ -120,7 +110,7 @@ TEST(TerrainPreview, StairsTileDecodesToTheRightPixels) {
   // A larger, noisier image at a coarser pixel size.
   TerrainSet grid = generate_grid(grid_of(Type::Rough, Direction::Up, 3, 4), shipped_levels());
   write_preview(grid, path, 0.2);
-  Image big = decode(slurp(path));
+  Image big = decode(wh::test::read_file(path));
   EXPECT_EQ(big.width, 200);
   EXPECT_EQ(big.height, 150);
   EXPECT_THROW(write_preview(grid, dir + "/missing/p.png"), wh::Error);

@@ -9,18 +9,13 @@
 #include "io/stream.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"
+#include "../test_support.hpp"
 
 using namespace wh::terrain;
 using terrain_test::grid_of;
 using terrain_test::shipped_levels;
 
 namespace {
-
-std::string temp_dir() {
-  auto d = std::filesystem::temp_directory_path() / ("wheely_terrain_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d.string();
-}
 
 Piece round_trip(const Piece& p) {
   std::string bytes = to_record(p).bytes();
@@ -186,7 +181,7 @@ TEST(TerrainRecord, BadRecordsNameTheRecordAndField) {
 }
 
 TEST(TerrainRecord, StreamRoundTripThroughAFile) {
-  std::string path = temp_dir() + "/grid.mp";
+  std::string path = wh::test::temp_dir("terrain_test") + "/grid.mp";
   GridSpec spec = grid_of(Type::Rough, Direction::Down, 3, 4);
   spec.first_level = 2;
   spec.seed = 99;
@@ -230,7 +225,7 @@ TEST(TerrainRecord, StreamRoundTripThroughAFile) {
   } catch (const wh::Error& e) {
     EXPECT_NE(std::string(e.what()).find("11 tiles, expected rows * cols = 12"), std::string::npos) << e.what();
   }
-  std::filesystem::remove_all(temp_dir());
+  std::filesystem::remove_all(wh::test::temp_dir("terrain_test"));
 }
 
 TEST(TerrainLevels, MalformedTablesNameTheLine) {
