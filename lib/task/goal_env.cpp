@@ -2,13 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "io/error.hpp"
 
 namespace wh::task {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 
 double planar_distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1]);
@@ -41,24 +42,6 @@ void TaskConfig::validate() const {
   need(added_mass_min >= 0 && added_mass_max >= added_mass_min, "need 0 <= added_mass_min <= added_mass_max");
   need(push_interval_s > 0 && push_max_vel >= 0, "push_interval_s must be > 0 and push_max_vel >= 0");
   need(soft_dof_pos_limit > 0 && soft_dof_pos_limit <= 1, "soft_dof_pos_limit must be in (0, 1]");
-}
-
-const std::array<const char*, kObsSize>& observation_names() {
-  static const std::array<const char*, kObsSize> names = [] {
-    static std::vector<std::string> store;
-    const auto& joints = robot::wheely_joint_names();
-    for (const char* a : {"x", "y", "z"}) store.push_back(std::string("ang_vel_") + a);
-    for (const char* a : {"x", "y", "z"}) store.push_back(std::string("gravity_") + a);
-    for (int k = 0; k < kLegJoints; ++k) store.push_back(std::string("dof_pos_") + joints[k]);
-    for (int k = 0; k < kActionSize; ++k) store.push_back(std::string("dof_vel_") + joints[k]);
-    for (int k = 0; k < kActionSize; ++k) store.push_back(std::string("last_action_") + joints[k]);
-    store.push_back("cmd_reached");
-    store.push_back("cmd_heading_error");
-    std::array<const char*, kObsSize> out{};
-    for (int i = 0; i < kObsSize; ++i) out[i] = store[i].c_str();
-    return out;
-  }();
-  return names;
 }
 
 double yaw_of(const std::array<double, 4>& q) {
