@@ -3,9 +3,7 @@
 # prints is the one it writes, and every figure in it is the records it names counted (check_demo_table.py reads
 # the msgpack streams itself, not through metrics).
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup_file() {
   export D="$BATS_FILE_TMPDIR/demo"

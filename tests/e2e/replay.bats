@@ -3,12 +3,10 @@
 # rollout and reads back what it drew; the other tests check the page's contents, its repeatability and the
 # refusals of input it cannot show.
 
-bats_require_minimum_version 1.5.0
-load '/usr/lib/bats/bats-support/load'
-load '/usr/lib/bats/bats-assert/load'
+load test_helper
 
 setup_file() {
-  export ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
+  export ROOT
   export DATA="$BATS_FILE_TMPDIR"
   cd "$DATA"
   # A short course (flat, then stairs up) and a 2 s episode of the shipped generalist on it, twice: msgpack for
