@@ -69,6 +69,8 @@ FUZZ_TARGETS ?= stream_reader urdf_loader action_reader
 FUZZ_FLAGS = -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
   -DMSGPACK_DEFAULT_API_VERSION=3 -DMSGPACK_NO_BOOST -Ilib
 FUZZ_IO = lib/io/record.cpp lib/io/stream.cpp lib/io/output_file.cpp
+# The URDF loader and what it builds: the model, its STL meshes.
+FUZZ_ROBOT = lib/robot/model.cpp lib/robot/stl.cpp lib/robot/urdf.cpp
 # The action reader lives beside the trajectory writer, which needs the simulator (not wheely-sim's runner).
 FUZZ_SIM = $(filter-out lib/sim/runner.cpp,$(wildcard lib/sim/*.cpp))
 fuzz:
@@ -76,10 +78,10 @@ fuzz:
 	  { [ "$$(id -u)" = 0 ] && apt-get install -y -q $$p || { echo "fuzz: needs $$p"; exit 1; }; }; done
 	mkdir -p build-fuzz
 	clang++ $(FUZZ_FLAGS) fuzz/stream_reader_fuzz.cpp $(FUZZ_IO) -o build-fuzz/stream_reader_fuzz
-	clang++ $(FUZZ_FLAGS) $$(pkg-config --cflags urdfdom tinyxml eigen3) fuzz/urdf_loader_fuzz.cpp lib/robot/model.cpp \
+	clang++ $(FUZZ_FLAGS) $$(pkg-config --cflags urdfdom tinyxml eigen3) fuzz/urdf_loader_fuzz.cpp $(FUZZ_ROBOT) \
 	  $$(pkg-config --libs urdfdom tinyxml) -o build-fuzz/urdf_loader_fuzz
 	clang++ $(FUZZ_FLAGS) $$(pkg-config --cflags ode eigen3 urdfdom tinyxml) -fopenmp fuzz/action_reader_fuzz.cpp \
-	  $(FUZZ_SIM) $(FUZZ_IO) lib/robot/model.cpp lib/robot/wheely.cpp $(wildcard lib/terrain/*.cpp) \
+	  $(FUZZ_SIM) $(FUZZ_IO) $(FUZZ_ROBOT) lib/robot/wheely.cpp $(wildcard lib/terrain/*.cpp) \
 	  $$(pkg-config --libs ode urdfdom tinyxml) -o build-fuzz/action_reader_fuzz
 	for t in $(FUZZ_TARGETS); do \
 	  case $$t in stream_reader) c=fuzz/corpus;; urdf_loader) c=fuzz/corpus/urdf;; action_reader) c=fuzz/corpus/actions;; esac; \

@@ -1,4 +1,4 @@
-// A robot as rigid bodies and joints, loaded from URDF (urdfdom): what the simulator builds in ODE.
+// A robot as rigid bodies and joints (loaded from URDF by robot/urdf.hpp): what the simulator builds in ODE.
 // Fixed joints are merged into their parent, so every Body here is one rigid body and every Joint moves.
 #pragma once
 #include <array>
@@ -8,22 +8,15 @@
 
 #include <Eigen/Geometry>
 
+#include "robot/stl.hpp"
+
 namespace wh::robot {
 
-using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using Transform = Eigen::Isometry3d;
 
 enum class GeomType { Box, Cylinder, Sphere, Capsule, Mesh };
 const char* geom_type_name(GeomType t);
-
-// A triangle mesh (from STL), vertices in metres in the mesh's own frame, scale applied.
-struct TriMesh {
-  std::string path;
-  std::vector<double> vertices;  // x y z per vertex
-  std::vector<int> indices;      // three per triangle
-  size_t triangle_count() const { return indices.size() / 3; }
-};
 
 // One collision shape. Cylinders and capsules run along their local z axis (as in URDF).
 struct Collision {
@@ -81,22 +74,12 @@ struct Model {
   void forward_kinematics(const double* q, Transform* out) const;
 };
 
-struct LoadOptions {
-  bool allow_meshes = true;  // false: a mesh collision is an error (thread-parallel simulation)
-};
-
-// Parse a URDF file; mesh paths resolve relative to the file. Throws wh::Error naming the file and element.
-Model load_urdf(const std::string& path, const LoadOptions& options = {});
-// Parse URDF text; base_dir resolves mesh paths, name is used in messages.
-Model parse_urdf(const std::string& xml, const std::string& base_dir, const std::string& name,
-                 const LoadOptions& options = {});
-
-// Binary or ASCII STL, scaled per axis. Throws wh::Error naming the file.
-TriMesh read_stl(const std::string& path, const Vec3& scale = Vec3::Ones());
-
 // Inertia of uniform solids about their centre (cylinder and capsule along z).
 Mat3 box_inertia(double mass, const Vec3& size);
 Mat3 cylinder_inertia(double mass, double radius, double length);
 Mat3 sphere_inertia(double mass, double radius);
 
 }  // namespace wh::robot
+
+// The URDF loader, so that code including this header keeps seeing load_urdf and parse_urdf.
+#include "robot/urdf.hpp"

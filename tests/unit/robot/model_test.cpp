@@ -1,410 +1,90 @@
-// URDF loader: our Wheely and the authors' load with the real robot's figures; bad files stop with one clear line.
+// The robot model without a file: inertia of solids, lookups by name and forward kinematics of a built tree.
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <string>
+#include <vector>
 
 #include "io/error.hpp"
 #include "robot/model.hpp"
-#include "robot/wheely.hpp"
 
 using namespace wh::robot;
 
 namespace {
 
-const std::string kData = WHEELY_TEST_DATA;
-const std::string kOurs = std::string(WHEELY_SOURCE_DIR) + "/robots/wheely.urdf";
-const std::string kAuthors = std::string(WHEELY_SOURCE_DIR) + "/../shared/reference/wheely-authors/URDFs/V2-9.urdf";
-
-// Total masses from ../shared/reference/wheely-robot.md.
-constexpr double kBaseMass = 1.052, kHipMass = 0.009, kUpperMass = 0.376, kLowerMass = 0.058, kWheelMass = 0.037;
-constexpr double kTotalMass = kBaseMass + 4 * (kHipMass + kUpperMass + kLowerMass + kWheelMass);
-
-std::string error_of(const std::string& xml, const std::string& base_dir = kData) {
-  try {
-    parse_urdf(xml, base_dir, "bad.urdf");
-  } catch (const wh::Error& e) {
-    return e.what();
+// Three bodies: a root, a hinge about z 1 m up, and a slider along the hinge body's x, 1 m out.
+Model hinge_and_slider() {
+  Model m;
+  m.name = "t";
+  for (const char* n : {"a", "b", "c"}) {
+    Body b;
+    b.name = n;
+    b.links = {n};
+    b.mass = 1;
+    m.bodies.push_back(b);
   }
-  return "";
-}
-
-// A one-link robot with the given inertial and collision blocks.
-std::string one_link(const std::string& inertial, const std::string& collision = "") {
-  return "<robot name='t'><link name='body'>" + inertial + collision + "</link></robot>";
-}
-
-const std::string kGoodInertial =
-    "<inertial><mass value='1'/><inertia ixx='0.01' ixy='0' ixz='0' iyy='0.01' iyz='0' izz='0.01'/></inertial>";
-
-// Two links joined by a joint of the given type and extra elements.
-std::string two_links(const std::string& type, const std::string& extra) {
-  return "<robot name='t'><link name='a'>" + kGoodInertial + "</link><link name='b'>" + kGoodInertial +
-         "</link><joint name='j' type='" + type + "'><parent link='a'/><child link='b'/>" + extra +
-         "</joint></robot>";
-}
-
-const Body& body_named(const Model& m, const std::string& name) {
-  int i = m.body_index(name);
-  EXPECT_GE(i, 0) << name;
-  return m.bodies.at(i);
+  m.bodies[1].links.push_back("b_sensor");
+  Joint h;
+  h.name = "Hinge_One";
+  h.parent = 0;
+  h.child = 1;
+  h.origin.translation() = Vec3(0, 0, 1);
+  h.axis = Vec3::UnitZ();
+  Joint s = h;
+  s.name = "slide";
+  s.type = JointType::Prismatic;
+  s.parent = 1;
+  s.child = 2;
+  s.origin = Transform::Identity();
+  s.origin.translation() = Vec3(1, 0, 0);
+  s.axis = Vec3::UnitX();
+  m.joints = {h, s};
+  m.bodies[1].parent_joint = 0;
+  m.bodies[2].parent_joint = 1;
+  return m;
 }
 
 }  // namespace
 
-TEST(RobotModel, OursHasTheRealRobotsMassesAndShapes) {
-  Model m = load_urdf(kOurs);
-  EXPECT_EQ(m.bodies.size(), 17u);
-  EXPECT_EQ(m.joints.size(), 16u);
-  EXPECT_NEAR(m.total_mass(), kTotalMass, 1e-9);
-  EXPECT_NEAR(m.total_mass(), 2.97, 0.005);
+TEST(RobotModel, SolidInertiasAreTheTextbookOnes) {
+  const Mat3 box = box_inertia(12, Vec3(1, 2, 3));
+  EXPECT_DOUBLE_EQ(box(0, 0), 4 + 9);
+  EXPECT_DOUBLE_EQ(box(1, 1), 1 + 9);
+  EXPECT_DOUBLE_EQ(box(2, 2), 1 + 4);
+  EXPECT_EQ(box(0, 1), 0);
+  const Mat3 cyl = cylinder_inertia(12, 1, 2);  // m (3 r^2 + l^2) / 12 across, m r^2 / 2 along z
+  EXPECT_DOUBLE_EQ(cyl(0, 0), 3 + 4);
+  EXPECT_DOUBLE_EQ(cyl(1, 1), 3 + 4);
+  EXPECT_DOUBLE_EQ(cyl(2, 2), 6);
+  EXPECT_DOUBLE_EQ(sphere_inertia(5, 2)(1, 1), 0.4 * 5 * 4);
+}
+
+TEST(RobotModel, LookupsByNameFindJointsLooselyAndMergedLinksOnTheirBody) {
+  Model m = hinge_and_slider();
+  EXPECT_DOUBLE_EQ(m.total_mass(), 3);
+  EXPECT_FALSE(m.fixed_base());
   EXPECT_FALSE(m.has_meshes());
-  const Body& base = body_named(m, "base");
-  EXPECT_DOUBLE_EQ(base.mass, kBaseMass);
-  ASSERT_EQ(base.collisions.size(), 1u);
-  EXPECT_EQ(base.collisions[0].type, GeomType::Box);
-  // The 0.24 m side is the long, forward (x) axis.
-  EXPECT_DOUBLE_EQ(base.collisions[0].size.x(), 0.24);
-  EXPECT_DOUBLE_EQ(base.collisions[0].size.y(), 0.15);
-  EXPECT_DOUBLE_EQ(base.collisions[0].size.z(), 0.10);
-  for (const char* leg : {"FL", "FR", "BL", "BR"}) {
-    std::string l = leg;
-    EXPECT_DOUBLE_EQ(body_named(m, l + "_hip").mass, kHipMass);
-    EXPECT_DOUBLE_EQ(body_named(m, l + "_upper_leg").mass, kUpperMass);
-    EXPECT_DOUBLE_EQ(body_named(m, l + "_lower_leg").mass, kLowerMass);
-    const Body& w = body_named(m, l + "_wheel");
-    EXPECT_DOUBLE_EQ(w.mass, kWheelMass);
-    ASSERT_EQ(w.collisions.size(), 1u);
-    EXPECT_EQ(w.collisions[0].type, GeomType::Cylinder);
-    EXPECT_DOUBLE_EQ(w.collisions[0].radius, 0.05);
-    EXPECT_DOUBLE_EQ(w.collisions[0].length, 0.015);
-    const Body& ul = body_named(m, l + "_upper_leg");
-    ASSERT_EQ(ul.collisions.size(), 1u);
-    EXPECT_NEAR(ul.collisions[0].size.maxCoeff(), 0.13, 1e-12);
-    const Body& ll = body_named(m, l + "_lower_leg");
-    ASSERT_EQ(ll.collisions.size(), 1u);
-    EXPECT_NEAR(ll.collisions[0].size.maxCoeff(), 0.14, 1e-12);
-  }
-}
-
-TEST(RobotModel, OurInertiasAreThoseOfTheShapes) {
-  Model m = load_urdf(kOurs);
-  for (const Body& b : m.bodies) {
-    Mat3 expected;
-    if (b.name.find("hip") != std::string::npos) {
-      expected = box_inertia(b.mass, Vec3(0.03, 0.0555, 0.03));  // the bracket, which has no collision shape
-    } else {
-      ASSERT_EQ(b.collisions.size(), 1u) << b.name;
-      const Collision& c = b.collisions[0];
-      Mat3 local = c.type == GeomType::Box ? box_inertia(b.mass, c.size) : cylinder_inertia(b.mass, c.radius, c.length);
-      expected = c.origin.linear() * local * c.origin.linear().transpose();
-      EXPECT_LT((b.com - c.origin.translation()).norm(), 1e-12) << b.name << ": centre of mass at the shape's centre";
-    }
-    EXPECT_LT((b.inertia - expected).norm(), 1e-9 * expected.norm()) << b.name;
-  }
-}
-
-TEST(RobotModel, OurJointsFollowTheFiguresAndTheOrder) {
-  Model m = load_urdf(kOurs);
-  JointMap map = joint_map(m);
-  ASSERT_TRUE(map.wheely);
-  ASSERT_EQ(map.size(), 16u);
-  for (size_t k = 0; k < 16; ++k) {
-    EXPECT_EQ(map.names[k], wheely_joint_names()[k]);
-    const Joint& j = m.joints[map.model_joint[k]];
-    if (k < 12) {
-      EXPECT_EQ(j.type, JointType::Revolute) << j.name;
-      EXPECT_DOUBLE_EQ(j.effort, 6.86) << j.name;
-      EXPECT_DOUBLE_EQ(j.velocity, 8.06) << j.name;
-      EXPECT_FALSE(map.velocity_control[k]);
-      EXPECT_GE(map.default_pos[k], j.lower);
-      EXPECT_LE(map.default_pos[k], j.upper);
-    } else {
-      EXPECT_EQ(j.type, JointType::Continuous) << j.name;
-      EXPECT_DOUBLE_EQ(j.effort, 3.43) << j.name;
-      EXPECT_TRUE(map.velocity_control[k]);
-    }
-    if (k < 12 && k % 3 == 0) {
-      EXPECT_DOUBLE_EQ(j.lower, -0.5);
-      EXPECT_DOUBLE_EQ(j.upper, 0.5);
-    }
-    EXPECT_NEAR(map.default_pos[k], wheely_default_pose()[k], 1e-15);
-  }
-}
-
-TEST(RobotModel, DefaultPoseStandsLevelOnFourWheels) {
-  Model m = load_urdf(kOurs);
-  JointMap map = joint_map(m);
-  std::vector<double> q(m.joints.size(), 0.0);
-  for (size_t k = 0; k < map.size(); ++k) q[map.model_joint[k]] = map.default_pos[k];
-  std::vector<Transform> fk = m.forward_kinematics(q);
-  double z0 = 0;
-  for (const char* leg : {"FL", "FR", "BL", "BR"}) {
-    const int w = m.body_index(std::string(leg) + "_wheel");
-    const int hl = m.body_index(std::string(leg) + "_upper_leg");
-    Vec3 wc = fk[w] * body_named(m, std::string(leg) + "_wheel").com;
-    if (z0 == 0) z0 = wc.z();
-    EXPECT_NEAR(wc.z(), z0, 1e-12) << leg << ": all wheel centres at one height";
-    // Upper leg 30 deg down and back, lower leg 60 deg further: in the leg's plane the wheel axle sits 0.10 m
-    // straight below the hip pitch axis and 0.071 m outboard of it, whatever the 5 deg abduction.
-    Vec3 d = fk[w].translation() - fk[hl].translation();
-    EXPECT_NEAR(d.norm(), std::hypot(0.1, 0.0455 + 0.0255), 1e-12) << leg;
-    EXPECT_NEAR(d.x(), 0.0, 1e-12) << leg << ": the wheel is straight below the hip pitch axis";
-    EXPECT_GT(std::abs(wc.y()), 0.2) << leg << ": legs splay outward";
-  }
-  EXPECT_NEAR(z0, -0.0886, 1e-3);
-}
-
-TEST(RobotModel, AuthorsUrdfLoadsUnchangedWithItsMeshes) {
-  if (!std::filesystem::exists(kAuthors)) GTEST_SKIP() << "authors' URDF not found at " << kAuthors;
-  Model m = load_urdf(kAuthors);
-  EXPECT_EQ(m.bodies.size(), 17u);
-  EXPECT_EQ(m.joints.size(), 16u);
-  EXPECT_NEAR(m.total_mass(), kTotalMass, 1e-9);
+  EXPECT_EQ(m.joint_index("slide"), 1);
+  EXPECT_EQ(m.joint_index("hingeone"), 0) << "'_' and case ignored";
+  EXPECT_EQ(m.joint_index("HINGE-ONE"), 0);
+  EXPECT_EQ(m.joint_index("hinge"), -1);
+  EXPECT_EQ(m.body_index("c"), 2);
+  EXPECT_EQ(m.body_index("b_sensor"), 1) << "a merged link names its body";
+  EXPECT_EQ(m.body_index("nothing"), -1);
+  Collision mesh;
+  mesh.type = GeomType::Mesh;
+  m.bodies[2].collisions.push_back(mesh);
   EXPECT_TRUE(m.has_meshes());
-  const Body& base = body_named(m, "base");
-  ASSERT_EQ(base.collisions.size(), 1u);
-  ASSERT_EQ(base.collisions[0].type, GeomType::Mesh);
-  EXPECT_EQ(base.collisions[0].mesh->triangle_count(), 12u);
-  EXPECT_EQ(base.collisions[0].mesh->vertices.size(), 8u * 3u);  // shared corners of the box
-  EXPECT_EQ(body_named(m, "FRW").collisions.at(0).mesh->triangle_count(), 136u);
-  // Off-centre centre of mass and a full (non-diagonal) inertia tensor are kept.
-  EXPECT_GT(base.com.norm(), 0.3);
-  EXPECT_NE(base.inertia(1, 2), 0.0);
-  JointMap map = joint_map(m);
-  EXPECT_TRUE(map.wheely);
-  EXPECT_EQ(map.names[0], "FLHU");
-  EXPECT_EQ(map.names[15], "BRW");
-  EXPECT_EQ(m.joint_index("fr_hl"), m.joint_index("FRHL"));
-}
-
-TEST(RobotModel, FixedJointsMergeMassCentreAndInertia) {
-  const std::string xml =
-      "<robot name='t'><link name='a'><inertial><mass value='2'/>"
-      "<inertia ixx='0.1' ixy='0' ixz='0' iyy='0.2' iyz='0' izz='0.3'/></inertial>"
-      "<collision><geometry><sphere radius='0.1'/></geometry></collision></link>"
-      "<link name='b'><inertial><origin xyz='0 0 0.1'/><mass value='1'/>"
-      "<inertia ixx='0.01' ixy='0' ixz='0' iyy='0.01' iyz='0' izz='0.01'/></inertial>"
-      "<collision><origin xyz='0 0 0.1'/><geometry><box size='0.1 0.1 0.1'/></geometry></collision></link>"
-      "<joint name='f' type='fixed'><parent link='a'/><child link='b'/><origin xyz='1 0 0' rpy='0 0 1.5707963267948966'/></joint>"
-      "</robot>";
-  Model m = parse_urdf(xml, kData, "merge.urdf");
-  ASSERT_EQ(m.bodies.size(), 1u);
-  EXPECT_TRUE(m.joints.empty());
-  const Body& b = m.bodies[0];
-  EXPECT_EQ(b.links, (std::vector<std::string>{"a", "b"}));
-  EXPECT_DOUBLE_EQ(b.mass, 3.0);
-  // Centre: (2 * (0,0,0) + 1 * (1,0,0.1)) / 3.
-  EXPECT_NEAR((b.com - Vec3(1.0 / 3, 0, 0.1 / 3)).norm(), 0, 1e-12);
-  // Parallel axis about the common centre: each part's own inertia plus m (|d|^2 E - d d^T).
-  Mat3 expected = Mat3::Zero();
-  expected.diagonal() << 0.1, 0.2, 0.3;
-  expected += Mat3::Identity() * 0.01;  // b's isotropic inertia, unchanged by the rotation
-  for (auto [mass, c] : {std::pair{2.0, Vec3(0, 0, 0)}, std::pair{1.0, Vec3(1, 0, 0.1)}}) {
-    Vec3 d = c - b.com;
-    expected += mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
-  }
-  EXPECT_LT((b.inertia - expected).norm(), 1e-12);
-  ASSERT_EQ(b.collisions.size(), 2u);
-  EXPECT_EQ(b.collisions[1].link, "b");
-  // b's box sits at (1, 0, 0.1) in a's frame, turned 90 deg about z.
-  EXPECT_LT((b.collisions[1].origin.translation() - Vec3(1, 0, 0.1)).norm(), 1e-12);
-  EXPECT_NEAR(b.collisions[1].origin.linear()(1, 0), 1.0, 1e-12);
-}
-
-TEST(RobotModel, RotatedInertialFrameIsExpressedInTheLinkFrame) {
-  const std::string xml = one_link(
-      "<inertial><origin xyz='0.1 0.2 0.3' rpy='0 0 1.5707963267948966'/><mass value='1'/>"
-      "<inertia ixx='0.01' ixy='0' ixz='0' iyy='0.02' iyz='0' izz='0.025'/></inertial>");
-  Model m = parse_urdf(xml, kData, "rot.urdf");
-  const Body& b = m.bodies[0];
-  EXPECT_LT((b.com - Vec3(0.1, 0.2, 0.3)).norm(), 1e-12);
-  // Turned 90 deg about z, the x and y principal moments swap.
-  EXPECT_NEAR(b.inertia(0, 0), 0.02, 1e-12);
-  EXPECT_NEAR(b.inertia(1, 1), 0.01, 1e-12);
-  EXPECT_NEAR(b.inertia(2, 2), 0.025, 1e-12);
-}
-
-TEST(RobotModel, MeshesLoadRelativeToTheFileInBothStlFlavours) {
-  Model m = load_urdf(kData + "/mesh_box.urdf");
-  const Body& b = m.bodies[0];
-  ASSERT_EQ(b.collisions.size(), 2u);
-  for (const Collision& c : b.collisions) {
-    ASSERT_EQ(c.type, GeomType::Mesh);
-    EXPECT_EQ(c.mesh->triangle_count(), 4u);
-    EXPECT_EQ(c.mesh->vertices.size(), 4u * 3u) << "duplicate corners are shared";
-    double maxc = 0;
-    for (double v : c.mesh->vertices) maxc = std::max(maxc, v);
-    EXPECT_DOUBLE_EQ(maxc, 0.1 * static_cast<double>(1.0f)) << "scale applied";
-  }
-}
-
-TEST(RobotModel, StlReaderRejectsBadFiles) {
-  const std::string dir = std::filesystem::temp_directory_path() / ("wheely_stl_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  auto write = [&](const std::string& name, const std::string& bytes) {
-    std::string p = dir + "/" + name;
-    FILE* f = std::fopen(p.c_str(), "wb");
-    std::fwrite(bytes.data(), 1, bytes.size(), f);
-    std::fclose(f);
-    return p;
-  };
-  auto err = [](const std::string& p) {
-    try {
-      read_stl(p);
-    } catch (const wh::Error& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
-  EXPECT_NE(err(write("junk.stl", std::string(100, 'x'))).find("not an STL file"), std::string::npos);
-  EXPECT_NE(err(write("empty.stl", "solid x\nendsolid x\n")).find("no triangles"), std::string::npos);
-  EXPECT_NE(err(write("short.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\n"))
-                .find("a facet with 2 vertices"),
-            std::string::npos);
-  EXPECT_NE(err(dir + "/missing.stl").find("cannot open mesh file"), std::string::npos);
-  std::filesystem::remove_all(dir);
-}
-
-TEST(RobotModel, CapsulesAreSupported) {
-  Model m = parse_urdf(one_link(kGoodInertial,
-                                "<collision><geometry><capsule radius='0.02' length='0.1'/></geometry></collision>"
-                                "<collision><geometry><cylinder radius='0.03' length='0.2'/></geometry></collision>"),
-                       kData, "caps.urdf");
-  ASSERT_EQ(m.bodies[0].collisions.size(), 2u);
-  EXPECT_EQ(m.bodies[0].collisions[0].type, GeomType::Capsule);
-  EXPECT_DOUBLE_EQ(m.bodies[0].collisions[0].radius, 0.02);
-  EXPECT_DOUBLE_EQ(m.bodies[0].collisions[0].length, 0.1);
-  EXPECT_EQ(m.bodies[0].collisions[1].type, GeomType::Cylinder);
+  EXPECT_STREQ(geom_type_name(GeomType::Capsule), "capsule");
+  EXPECT_STREQ(joint_type_name(JointType::Prismatic), "prismatic");
 }
 
 TEST(RobotModel, ForwardKinematicsOfAHingeAndASlider) {
-  const std::string xml =
-      "<robot name='t'><link name='a'>" + kGoodInertial + "</link><link name='b'>" + kGoodInertial +
-      "</link><link name='c'>" + kGoodInertial +
-      "</link><joint name='h' type='revolute'><parent link='a'/><child link='b'/><origin xyz='0 0 1'/>"
-      "<axis xyz='0 0 2'/><limit lower='-3' upper='3' effort='1' velocity='1'/></joint>"
-      "<joint name='s' type='prismatic'><parent link='b'/><child link='c'/><origin xyz='1 0 0'/>"
-      "<axis xyz='1 0 0'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>";
-  Model m = parse_urdf(xml, kData, "fk.urdf");
-  ASSERT_EQ(m.joints.size(), 2u);
-  EXPECT_EQ(m.joints[0].axis, Vec3(0, 0, 1)) << "axis normalised";
+  Model m = hinge_and_slider();
   std::vector<Transform> fk = m.forward_kinematics({M_PI / 2, 0.5});
+  ASSERT_EQ(fk.size(), 3u);
+  EXPECT_LT((fk[1].translation() - Vec3(0, 0, 1)).norm(), 1e-15);
   // Turning the hinge 90 deg about z swings c's slider (1 + 0.5 along b's x) onto the y axis.
   EXPECT_LT((fk[2].translation() - Vec3(0, 1.5, 1)).norm(), 1e-12);
-}
-
-TEST(RobotModel, BadUrdfsStopWithOneLineNamingTheElement) {
-  struct Case {
-    std::string xml, expect;
-  };
-  const std::vector<Case> cases = {
-      {"<robot name='t'><link name='x'>", "bad.urdf: "},
-      {one_link("<inertial><mass value='0'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>"),
-       "link 'body': mass must be positive, got 0"},
-      {one_link("<inertial><mass value='-1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>"),
-       "link 'body': mass must be positive, got -1"},
-      {one_link("<inertial><mass value='1'/><inertia ixx='1' ixy='0' ixz='0' iyy='-1' iyz='0' izz='1'/></inertial>"),
-       "link 'body': inertia is not positive definite"},
-      {one_link("<inertial><mass value='1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='3'/></inertial>"),
-       "link 'body': inertia is physically impossible"},
-      {one_link("<inertial><mass value='1'/><inertia ixx='1' ixy='2' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>"),
-       "not positive definite"},
-      {one_link(""), "link 'body': no mass"},
-      {one_link(kGoodInertial, "<collision><geometry><mesh filename='nowhere.stl'/></geometry></collision>"),
-       "link 'body': collision mesh 'nowhere.stl': file not found"},
-      {one_link(kGoodInertial, "<collision><geometry><mesh filename='package://wheely/m.stl'/></geometry></collision>"),
-       "package:// paths are not supported"},
-      {one_link(kGoodInertial, "<collision><geometry><mesh filename='pendulum.urdf'/></geometry></collision>"),
-       "only STL meshes are supported"},
-      {one_link(kGoodInertial, "<collision><geometry><box size='0 1 1'/></geometry></collision>"),
-       "box size x must be a positive number, got 0"},
-      {one_link(kGoodInertial, "<collision><geometry><sphere radius='-1'/></geometry></collision>"),
-       "sphere radius must be a positive number"},
-      {two_links("floating", ""), "joint 'j': type 'floating' is not supported"},
-      {two_links("planar", "<limit lower='0' upper='1' effort='1' velocity='1'/>"), "joint 'j': type 'planar' is not supported"},
-      {two_links("revolute", ""), "limits"},
-      {two_links("revolute", "<limit lower='1' upper='-1' effort='1' velocity='1'/>"), "joint 'j': limit lower 1 is above upper -1"},
-      {two_links("revolute", "<axis xyz='0 0 0'/><limit lower='-1' upper='1' effort='1' velocity='1'/>"),
-       "joint 'j': axis must be a non-zero finite vector"},
-      {two_links("revolute", "<limit lower='-1' upper='1' effort='-1' velocity='1'/>"), "limit effort must be zero or positive"},
-      {two_links("continuous", "<dynamics damping='0.1' friction='0.2'/>"), "joint 'j': dynamics friction 0.2 is not supported"},
-      {two_links("continuous", "<mimic joint='j'/>"), "joint 'j': <mimic> is not supported"},
-      {"<robot name='t'><link name='world'/><link name='b'>" + kGoodInertial +
-           "</link><joint name='j' type='fixed'><parent link='world'/><child link='b'/></joint></robot>",
-       "joint 'j': a fixed joint to 'world' is not supported"},
-  };
-  for (const Case& c : cases) {
-    std::string e = error_of(c.xml);
-    EXPECT_NE(e.find(c.expect), std::string::npos) << "got: " << e << "\nexpected: " << c.expect << "\nfor: " << c.xml;
-    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
-    EXPECT_EQ(e.rfind("bad.urdf: ", 0), 0u) << e;
-  }
-}
-
-TEST(RobotModel, MissingOrUnreadableFilesAreErrors) {
-  try {
-    load_urdf(kData + "/no_such.urdf");
-    FAIL();
-  } catch (const wh::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("no_such.urdf: cannot open URDF"), std::string::npos);
-  }
-  try {
-    load_urdf(kData);
-    FAIL();
-  } catch (const wh::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos);
-  }
-  LoadOptions no_meshes;
-  no_meshes.allow_meshes = false;
-  try {
-    load_urdf(kData + "/mesh_box.urdf", no_meshes);
-    FAIL();
-  } catch (const wh::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("meshes are not allowed here"), std::string::npos);
-  }
-}
-
-TEST(RobotModel, LinkWithTwoParentsOrACycleIsAnErrorNotAStackOverflow) {
-  const std::string link = [] {
-    return std::string("<inertial><mass value='1'/><inertia ixx='0.01' ixy='0' ixz='0' iyy='0.01' iyz='0' izz='0.01'/>") +
-           "</inertial>";
-  }();
-  auto joint = [](const std::string& name, const std::string& parent, const std::string& child) {
-    return "<joint name='" + name + "' type='continuous'><parent link='" + parent + "'/><child link='" + child +
-           "'/></joint>";
-  };
-  // c hangs under both a and b.
-  std::string two_parents = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link +
-                            "</link><link name='c'>" + link + "</link>" + joint("ab", "a", "b") + joint("ac", "a", "c") +
-                            joint("bc", "b", "c") + "</robot>";
-  std::string e = error_of(two_parents);
-  EXPECT_NE(e.find("link 'c' has two parents (joints 'bc' and 'ac')"), std::string::npos) << e;
-  EXPECT_EQ(e.rfind("bad.urdf: ", 0), 0u) << e;
-  // b -> c -> d -> b under the root a.
-  std::string cycle = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link + "</link><link name='c'>" +
-                      link + "</link><link name='d'>" + link + "</link>" + joint("ab", "a", "b") + joint("bc", "b", "c") +
-                      joint("cd", "c", "d") + joint("db", "d", "b") + "</robot>";
-  e = error_of(cycle);
-  EXPECT_NE(e.find("has two parents"), std::string::npos) << e;
-  // A fixed joint closing the loop is merged, so it must be caught as well.
-  std::string fixed_cycle = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link + "</link>" +
-                            "<joint name='ab' type='fixed'><parent link='a'/><child link='b'/></joint>" +
-                            "<joint name='ba' type='fixed'><parent link='b'/><child link='a'/></joint></robot>";
-  e = error_of(fixed_cycle);
-  EXPECT_FALSE(e.empty());
-  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
-}
-
-TEST(RobotModel, MalformedXmlAndBadNumbersNameTheLineAndElement) {
-  EXPECT_EQ(error_of("<robot name='t'>\n<link name='a'>\n<inertial></link>\n</robot>"),
-            "bad.urdf: line 3, column 11: malformed XML (Error reading end tag.)");
-  EXPECT_EQ(error_of("<robot name='t'>\n<link name='body'><inertial>\n<mass value='heavy'/></inertial></link></robot>"),
-            "bad.urdf: line 3: <mass value=\"heavy\">: 'heavy' is not a number");
-  EXPECT_EQ(error_of("<robot name='t'><link name='body'><inertial><mass value='nan'/></inertial></link></robot>"),
-            "bad.urdf: line 1: <mass value=\"nan\">: 'nan' is not a finite number");
-  EXPECT_EQ(error_of(one_link(kGoodInertial, "<collision><geometry><box size='1 1'/></geometry></collision>")),
-            "bad.urdf: line 1: <box size=\"1 1\">: expected 3 numbers, got 2");
-  EXPECT_EQ(error_of("<model/>"), "bad.urdf: expected a <robot> element at the top of the URDF");
+  EXPECT_LT((fk[2].linear() * Vec3::UnitX() - Vec3::UnitY()).norm(), 1e-12) << "c turned with b";
+  EXPECT_THROW(m.forward_kinematics({0.0}), wh::Error) << "one position per joint";
 }

@@ -1,0 +1,322 @@
+// URDF loader: our Wheely and the authors' load with the real robot's figures; bad files stop with one clear line.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "io/error.hpp"
+#include "robot/urdf.hpp"
+#include "robot/wheely.hpp"
+#include "robot_test_util.hpp"
+
+using namespace wh::robot;
+using namespace robot_test;
+
+namespace {
+
+const std::string kAuthors = std::string(WHEELY_SOURCE_DIR) + "/../shared/reference/wheely-authors/URDFs/V2-9.urdf";
+
+std::string error_of(const std::string& xml, const std::string& base_dir = kData) {
+  try {
+    parse_urdf(xml, base_dir, "bad.urdf");
+  } catch (const wh::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A one-link robot with the given inertial and collision blocks.
+std::string one_link(const std::string& inertial, const std::string& collision = "") {
+  return "<robot name='t'><link name='body'>" + inertial + collision + "</link></robot>";
+}
+
+const std::string kGoodInertial =
+    "<inertial><mass value='1'/><inertia ixx='0.01' ixy='0' ixz='0' iyy='0.01' iyz='0' izz='0.01'/></inertial>";
+
+// Two links joined by a joint of the given type and extra elements.
+std::string two_links(const std::string& type, const std::string& extra) {
+  return "<robot name='t'><link name='a'>" + kGoodInertial + "</link><link name='b'>" + kGoodInertial +
+         "</link><joint name='j' type='" + type + "'><parent link='a'/><child link='b'/>" + extra +
+         "</joint></robot>";
+}
+
+}  // namespace
+
+TEST(RobotUrdf, OursHasTheRealRobotsMassesAndShapes) {
+  Model m = load_urdf(kOurs);
+  EXPECT_EQ(m.bodies.size(), 17u);
+  EXPECT_EQ(m.joints.size(), 16u);
+  EXPECT_NEAR(m.total_mass(), kTotalMass, 1e-9);
+  EXPECT_NEAR(m.total_mass(), 2.97, 0.005);
+  EXPECT_FALSE(m.has_meshes());
+  const Body& base = body_named(m, "base");
+  EXPECT_DOUBLE_EQ(base.mass, kBaseMass);
+  ASSERT_EQ(base.collisions.size(), 1u);
+  EXPECT_EQ(base.collisions[0].type, GeomType::Box);
+  // The 0.24 m side is the long, forward (x) axis.
+  EXPECT_DOUBLE_EQ(base.collisions[0].size.x(), 0.24);
+  EXPECT_DOUBLE_EQ(base.collisions[0].size.y(), 0.15);
+  EXPECT_DOUBLE_EQ(base.collisions[0].size.z(), 0.10);
+  for (const char* leg : {"FL", "FR", "BL", "BR"}) {
+    std::string l = leg;
+    EXPECT_DOUBLE_EQ(body_named(m, l + "_hip").mass, kHipMass);
+    EXPECT_DOUBLE_EQ(body_named(m, l + "_upper_leg").mass, kUpperMass);
+    EXPECT_DOUBLE_EQ(body_named(m, l + "_lower_leg").mass, kLowerMass);
+    const Body& w = body_named(m, l + "_wheel");
+    EXPECT_DOUBLE_EQ(w.mass, kWheelMass);
+    ASSERT_EQ(w.collisions.size(), 1u);
+    EXPECT_EQ(w.collisions[0].type, GeomType::Cylinder);
+    EXPECT_DOUBLE_EQ(w.collisions[0].radius, 0.05);
+    EXPECT_DOUBLE_EQ(w.collisions[0].length, 0.015);
+    const Body& ul = body_named(m, l + "_upper_leg");
+    ASSERT_EQ(ul.collisions.size(), 1u);
+    EXPECT_NEAR(ul.collisions[0].size.maxCoeff(), 0.13, 1e-12);
+    const Body& ll = body_named(m, l + "_lower_leg");
+    ASSERT_EQ(ll.collisions.size(), 1u);
+    EXPECT_NEAR(ll.collisions[0].size.maxCoeff(), 0.14, 1e-12);
+  }
+}
+
+TEST(RobotUrdf, OurInertiasAreThoseOfTheShapes) {
+  Model m = load_urdf(kOurs);
+  for (const Body& b : m.bodies) {
+    Mat3 expected;
+    if (b.name.find("hip") != std::string::npos) {
+      expected = box_inertia(b.mass, Vec3(0.03, 0.0555, 0.03));  // the bracket, which has no collision shape
+    } else {
+      ASSERT_EQ(b.collisions.size(), 1u) << b.name;
+      const Collision& c = b.collisions[0];
+      Mat3 local = c.type == GeomType::Box ? box_inertia(b.mass, c.size) : cylinder_inertia(b.mass, c.radius, c.length);
+      expected = c.origin.linear() * local * c.origin.linear().transpose();
+      EXPECT_LT((b.com - c.origin.translation()).norm(), 1e-12) << b.name << ": centre of mass at the shape's centre";
+    }
+    EXPECT_LT((b.inertia - expected).norm(), 1e-9 * expected.norm()) << b.name;
+  }
+}
+
+TEST(RobotUrdf, AuthorsUrdfLoadsUnchangedWithItsMeshes) {
+  if (!std::filesystem::exists(kAuthors)) GTEST_SKIP() << "authors' URDF not found at " << kAuthors;
+  Model m = load_urdf(kAuthors);
+  EXPECT_EQ(m.bodies.size(), 17u);
+  EXPECT_EQ(m.joints.size(), 16u);
+  EXPECT_NEAR(m.total_mass(), kTotalMass, 1e-9);
+  EXPECT_TRUE(m.has_meshes());
+  const Body& base = body_named(m, "base");
+  ASSERT_EQ(base.collisions.size(), 1u);
+  ASSERT_EQ(base.collisions[0].type, GeomType::Mesh);
+  EXPECT_EQ(base.collisions[0].mesh->triangle_count(), 12u);
+  EXPECT_EQ(base.collisions[0].mesh->vertices.size(), 8u * 3u);  // shared corners of the box
+  EXPECT_EQ(body_named(m, "FRW").collisions.at(0).mesh->triangle_count(), 136u);
+  // Off-centre centre of mass and a full (non-diagonal) inertia tensor are kept.
+  EXPECT_GT(base.com.norm(), 0.3);
+  EXPECT_NE(base.inertia(1, 2), 0.0);
+  JointMap map = joint_map(m);
+  EXPECT_TRUE(map.wheely);
+  EXPECT_EQ(map.names[0], "FLHU");
+  EXPECT_EQ(map.names[15], "BRW");
+  EXPECT_EQ(m.joint_index("fr_hl"), m.joint_index("FRHL"));
+}
+
+TEST(RobotUrdf, FixedJointsMergeMassCentreAndInertia) {
+  const std::string xml =
+      "<robot name='t'><link name='a'><inertial><mass value='2'/>"
+      "<inertia ixx='0.1' ixy='0' ixz='0' iyy='0.2' iyz='0' izz='0.3'/></inertial>"
+      "<collision><geometry><sphere radius='0.1'/></geometry></collision></link>"
+      "<link name='b'><inertial><origin xyz='0 0 0.1'/><mass value='1'/>"
+      "<inertia ixx='0.01' ixy='0' ixz='0' iyy='0.01' iyz='0' izz='0.01'/></inertial>"
+      "<collision><origin xyz='0 0 0.1'/><geometry><box size='0.1 0.1 0.1'/></geometry></collision></link>"
+      "<joint name='f' type='fixed'><parent link='a'/><child link='b'/><origin xyz='1 0 0' rpy='0 0 1.5707963267948966'/></joint>"
+      "</robot>";
+  Model m = parse_urdf(xml, kData, "merge.urdf");
+  ASSERT_EQ(m.bodies.size(), 1u);
+  EXPECT_TRUE(m.joints.empty());
+  const Body& b = m.bodies[0];
+  EXPECT_EQ(b.links, (std::vector<std::string>{"a", "b"}));
+  EXPECT_DOUBLE_EQ(b.mass, 3.0);
+  // Centre: (2 * (0,0,0) + 1 * (1,0,0.1)) / 3.
+  EXPECT_NEAR((b.com - Vec3(1.0 / 3, 0, 0.1 / 3)).norm(), 0, 1e-12);
+  // Parallel axis about the common centre: each part's own inertia plus m (|d|^2 E - d d^T).
+  Mat3 expected = Mat3::Zero();
+  expected.diagonal() << 0.1, 0.2, 0.3;
+  expected += Mat3::Identity() * 0.01;  // b's isotropic inertia, unchanged by the rotation
+  for (auto [mass, c] : {std::pair{2.0, Vec3(0, 0, 0)}, std::pair{1.0, Vec3(1, 0, 0.1)}}) {
+    Vec3 d = c - b.com;
+    expected += mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
+  }
+  EXPECT_LT((b.inertia - expected).norm(), 1e-12);
+  ASSERT_EQ(b.collisions.size(), 2u);
+  EXPECT_EQ(b.collisions[1].link, "b");
+  // b's box sits at (1, 0, 0.1) in a's frame, turned 90 deg about z.
+  EXPECT_LT((b.collisions[1].origin.translation() - Vec3(1, 0, 0.1)).norm(), 1e-12);
+  EXPECT_NEAR(b.collisions[1].origin.linear()(1, 0), 1.0, 1e-12);
+}
+
+TEST(RobotUrdf, RotatedInertialFrameIsExpressedInTheLinkFrame) {
+  const std::string xml = one_link(
+      "<inertial><origin xyz='0.1 0.2 0.3' rpy='0 0 1.5707963267948966'/><mass value='1'/>"
+      "<inertia ixx='0.01' ixy='0' ixz='0' iyy='0.02' iyz='0' izz='0.025'/></inertial>");
+  Model m = parse_urdf(xml, kData, "rot.urdf");
+  const Body& b = m.bodies[0];
+  EXPECT_LT((b.com - Vec3(0.1, 0.2, 0.3)).norm(), 1e-12);
+  // Turned 90 deg about z, the x and y principal moments swap.
+  EXPECT_NEAR(b.inertia(0, 0), 0.02, 1e-12);
+  EXPECT_NEAR(b.inertia(1, 1), 0.01, 1e-12);
+  EXPECT_NEAR(b.inertia(2, 2), 0.025, 1e-12);
+}
+
+TEST(RobotUrdf, MeshesLoadRelativeToTheFileInBothStlFlavours) {
+  Model m = load_urdf(kData + "/mesh_box.urdf");
+  const Body& b = m.bodies[0];
+  ASSERT_EQ(b.collisions.size(), 2u);
+  for (const Collision& c : b.collisions) {
+    ASSERT_EQ(c.type, GeomType::Mesh);
+    EXPECT_EQ(c.mesh->triangle_count(), 4u);
+    EXPECT_EQ(c.mesh->vertices.size(), 4u * 3u) << "duplicate corners are shared";
+    double maxc = 0;
+    for (double v : c.mesh->vertices) maxc = std::max(maxc, v);
+    EXPECT_DOUBLE_EQ(maxc, 0.1 * static_cast<double>(1.0f)) << "scale applied";
+  }
+}
+
+TEST(RobotUrdf, CapsulesAreSupported) {
+  Model m = parse_urdf(one_link(kGoodInertial,
+                                "<collision><geometry><capsule radius='0.02' length='0.1'/></geometry></collision>"
+                                "<collision><geometry><cylinder radius='0.03' length='0.2'/></geometry></collision>"),
+                       kData, "caps.urdf");
+  ASSERT_EQ(m.bodies[0].collisions.size(), 2u);
+  EXPECT_EQ(m.bodies[0].collisions[0].type, GeomType::Capsule);
+  EXPECT_DOUBLE_EQ(m.bodies[0].collisions[0].radius, 0.02);
+  EXPECT_DOUBLE_EQ(m.bodies[0].collisions[0].length, 0.1);
+  EXPECT_EQ(m.bodies[0].collisions[1].type, GeomType::Cylinder);
+}
+
+TEST(RobotUrdf, ForwardKinematicsOfAHingeAndASlider) {
+  const std::string xml =
+      "<robot name='t'><link name='a'>" + kGoodInertial + "</link><link name='b'>" + kGoodInertial +
+      "</link><link name='c'>" + kGoodInertial +
+      "</link><joint name='h' type='revolute'><parent link='a'/><child link='b'/><origin xyz='0 0 1'/>"
+      "<axis xyz='0 0 2'/><limit lower='-3' upper='3' effort='1' velocity='1'/></joint>"
+      "<joint name='s' type='prismatic'><parent link='b'/><child link='c'/><origin xyz='1 0 0'/>"
+      "<axis xyz='1 0 0'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>";
+  Model m = parse_urdf(xml, kData, "fk.urdf");
+  ASSERT_EQ(m.joints.size(), 2u);
+  EXPECT_EQ(m.joints[0].axis, Vec3(0, 0, 1)) << "axis normalised";
+  std::vector<Transform> fk = m.forward_kinematics({M_PI / 2, 0.5});
+  // Turning the hinge 90 deg about z swings c's slider (1 + 0.5 along b's x) onto the y axis.
+  EXPECT_LT((fk[2].translation() - Vec3(0, 1.5, 1)).norm(), 1e-12);
+}
+
+TEST(RobotUrdf, BadUrdfsStopWithOneLineNamingTheElement) {
+  struct Case {
+    std::string xml, expect;
+  };
+  const std::vector<Case> cases = {
+      {"<robot name='t'><link name='x'>", "bad.urdf: "},
+      {one_link("<inertial><mass value='0'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>"),
+       "link 'body': mass must be positive, got 0"},
+      {one_link("<inertial><mass value='-1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>"),
+       "link 'body': mass must be positive, got -1"},
+      {one_link("<inertial><mass value='1'/><inertia ixx='1' ixy='0' ixz='0' iyy='-1' iyz='0' izz='1'/></inertial>"),
+       "link 'body': inertia is not positive definite"},
+      {one_link("<inertial><mass value='1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='3'/></inertial>"),
+       "link 'body': inertia is physically impossible"},
+      {one_link("<inertial><mass value='1'/><inertia ixx='1' ixy='2' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>"),
+       "not positive definite"},
+      {one_link(""), "link 'body': no mass"},
+      {one_link(kGoodInertial, "<collision><geometry><mesh filename='nowhere.stl'/></geometry></collision>"),
+       "link 'body': collision mesh 'nowhere.stl': file not found"},
+      {one_link(kGoodInertial, "<collision><geometry><mesh filename='package://wheely/m.stl'/></geometry></collision>"),
+       "package:// paths are not supported"},
+      {one_link(kGoodInertial, "<collision><geometry><mesh filename='pendulum.urdf'/></geometry></collision>"),
+       "only STL meshes are supported"},
+      {one_link(kGoodInertial, "<collision><geometry><box size='0 1 1'/></geometry></collision>"),
+       "box size x must be a positive number, got 0"},
+      {one_link(kGoodInertial, "<collision><geometry><sphere radius='-1'/></geometry></collision>"),
+       "sphere radius must be a positive number"},
+      {two_links("floating", ""), "joint 'j': type 'floating' is not supported"},
+      {two_links("planar", "<limit lower='0' upper='1' effort='1' velocity='1'/>"), "joint 'j': type 'planar' is not supported"},
+      {two_links("revolute", ""), "limits"},
+      {two_links("revolute", "<limit lower='1' upper='-1' effort='1' velocity='1'/>"), "joint 'j': limit lower 1 is above upper -1"},
+      {two_links("revolute", "<axis xyz='0 0 0'/><limit lower='-1' upper='1' effort='1' velocity='1'/>"),
+       "joint 'j': axis must be a non-zero finite vector"},
+      {two_links("revolute", "<limit lower='-1' upper='1' effort='-1' velocity='1'/>"), "limit effort must be zero or positive"},
+      {two_links("continuous", "<dynamics damping='0.1' friction='0.2'/>"), "joint 'j': dynamics friction 0.2 is not supported"},
+      {two_links("continuous", "<mimic joint='j'/>"), "joint 'j': <mimic> is not supported"},
+      {"<robot name='t'><link name='world'/><link name='b'>" + kGoodInertial +
+           "</link><joint name='j' type='fixed'><parent link='world'/><child link='b'/></joint></robot>",
+       "joint 'j': a fixed joint to 'world' is not supported"},
+  };
+  for (const Case& c : cases) {
+    std::string e = error_of(c.xml);
+    EXPECT_NE(e.find(c.expect), std::string::npos) << "got: " << e << "\nexpected: " << c.expect << "\nfor: " << c.xml;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+    EXPECT_EQ(e.rfind("bad.urdf: ", 0), 0u) << e;
+  }
+}
+
+TEST(RobotUrdf, MissingOrUnreadableFilesAreErrors) {
+  try {
+    load_urdf(kData + "/no_such.urdf");
+    FAIL();
+  } catch (const wh::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such.urdf: cannot open URDF"), std::string::npos);
+  }
+  try {
+    load_urdf(kData);
+    FAIL();
+  } catch (const wh::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos);
+  }
+  LoadOptions no_meshes;
+  no_meshes.allow_meshes = false;
+  try {
+    load_urdf(kData + "/mesh_box.urdf", no_meshes);
+    FAIL();
+  } catch (const wh::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("meshes are not allowed here"), std::string::npos);
+  }
+}
+
+TEST(RobotUrdf, LinkWithTwoParentsOrACycleIsAnErrorNotAStackOverflow) {
+  const std::string link = [] {
+    return std::string("<inertial><mass value='1'/><inertia ixx='0.01' ixy='0' ixz='0' iyy='0.01' iyz='0' izz='0.01'/>") +
+           "</inertial>";
+  }();
+  auto joint = [](const std::string& name, const std::string& parent, const std::string& child) {
+    return "<joint name='" + name + "' type='continuous'><parent link='" + parent + "'/><child link='" + child +
+           "'/></joint>";
+  };
+  // c hangs under both a and b.
+  std::string two_parents = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link +
+                            "</link><link name='c'>" + link + "</link>" + joint("ab", "a", "b") + joint("ac", "a", "c") +
+                            joint("bc", "b", "c") + "</robot>";
+  std::string e = error_of(two_parents);
+  EXPECT_NE(e.find("link 'c' has two parents (joints 'bc' and 'ac')"), std::string::npos) << e;
+  EXPECT_EQ(e.rfind("bad.urdf: ", 0), 0u) << e;
+  // b -> c -> d -> b under the root a.
+  std::string cycle = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link + "</link><link name='c'>" +
+                      link + "</link><link name='d'>" + link + "</link>" + joint("ab", "a", "b") + joint("bc", "b", "c") +
+                      joint("cd", "c", "d") + joint("db", "d", "b") + "</robot>";
+  e = error_of(cycle);
+  EXPECT_NE(e.find("has two parents"), std::string::npos) << e;
+  // A fixed joint closing the loop is merged, so it must be caught as well.
+  std::string fixed_cycle = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link + "</link>" +
+                            "<joint name='ab' type='fixed'><parent link='a'/><child link='b'/></joint>" +
+                            "<joint name='ba' type='fixed'><parent link='b'/><child link='a'/></joint></robot>";
+  e = error_of(fixed_cycle);
+  EXPECT_FALSE(e.empty());
+  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+}
+
+TEST(RobotUrdf, MalformedXmlAndBadNumbersNameTheLineAndElement) {
+  EXPECT_EQ(error_of("<robot name='t'>\n<link name='a'>\n<inertial></link>\n</robot>"),
+            "bad.urdf: line 3, column 11: malformed XML (Error reading end tag.)");
+  EXPECT_EQ(error_of("<robot name='t'>\n<link name='body'><inertial>\n<mass value='heavy'/></inertial></link></robot>"),
+            "bad.urdf: line 3: <mass value=\"heavy\">: 'heavy' is not a number");
+  EXPECT_EQ(error_of("<robot name='t'><link name='body'><inertial><mass value='nan'/></inertial></link></robot>"),
+            "bad.urdf: line 1: <mass value=\"nan\">: 'nan' is not a finite number");
+  EXPECT_EQ(error_of(one_link(kGoodInertial, "<collision><geometry><box size='1 1'/></geometry></collision>")),
+            "bad.urdf: line 1: <box size=\"1 1\">: expected 3 numbers, got 2");
+  EXPECT_EQ(error_of("<model/>"), "bad.urdf: expected a <robot> element at the top of the URDF");
+}
