@@ -126,8 +126,9 @@ int main(int argc, char** argv) {
     net.critic_hidden = critic_hidden.empty() ? net.actor_hidden : parse_sizes(critic_hidden, "--critic-hidden");
 
     std::string urdf = read_text(robot_path);
-    auto model = std::make_shared<const wh::robot::Model>(
-        wh::robot::load_urdf(robot_path, wh::robot::LoadOptions{.allow_meshes = false}));
+    wh::robot::LoadOptions no_meshes;  // thread-parallel simulation
+    no_meshes.allow_meshes = false;
+    auto model = std::make_shared<const wh::robot::Model>(wh::robot::load_urdf(robot_path, no_meshes));
     std::vector<std::shared_ptr<const wh::terrain::TerrainSet>> terrains;
     std::vector<std::string> labels;
     int stdin_uses = 0;

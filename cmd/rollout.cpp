@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
 
   std::string policy_path, controller_name;
   std::string robot_path = wh::io::share_path("robots/wheely.urdf");
+  std::vector<std::string> package_paths;
   wh::eval::EpisodeFlags ep;
   wh::control::GaitConfig gait;
 
@@ -26,6 +27,9 @@ int main(int argc, char** argv) {
   o_policy->excludes(o_ctrl);
   wh::eval::add_episode_options(app, ep);
   app.add_option("--robot", robot_path, "Robot URDF for a built-in controller")->capture_default_str();
+  app.add_option("--package-path", package_paths,
+                 "Where the --robot URDF's package://NAME/ meshes are: DIR/NAME, DIR/share/NAME or DIR itself named "
+                 "NAME; repeat for several, searched before ROS_PACKAGE_PATH");
   const std::string g = "Bezier gait";
   app.add_option("--step-length", gait.step_length, "Wheel travel per stance, m")->group(g)->capture_default_str();
   app.add_option("--step-height", gait.step_height, "Swing apex above the stance line, m")->group(g)->capture_default_str();
@@ -45,13 +49,15 @@ int main(int argc, char** argv) {
     std::unique_ptr<wh::control::Controller> controller;
     if (!policy_path.empty()) {
       for (const char* gait_flag : {"--step-length", "--step-height", "--gait-period", "--overshoot", "--duty", "--stance-height",
-                                    "--steer-gain", "--robot"})
+                                    "--steer-gain", "--robot", "--package-path"})
         if (app.count(gait_flag)) throw wh::UsageError(std::string(gait_flag) + " applies to --controller bezier, not --policy");
       controller = std::make_unique<wh::control::PolicyController>(wh::control::read_policy(policy_path));
     } else {
       if (controller_name != "bezier")  // before loading the robot, so a typo is a usage error
         throw wh::UsageError("--controller: unknown controller '" + controller_name + "': expected bezier");
-      auto model = std::make_shared<const wh::robot::Model>(wh::robot::load_urdf(robot_path));
+      wh::robot::LoadOptions load;
+      load.package_paths = package_paths;
+      auto model = std::make_shared<const wh::robot::Model>(wh::robot::load_urdf(robot_path, load));
       controller = wh::control::make_builtin(controller_name, model, gait);
     }
     wh::terrain::TerrainSet set = wh::terrain::read_terrain(ep.terrain);

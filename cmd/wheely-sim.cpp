@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
 
   app.add_option("--mode", o.mode, "hold, drive, replay or pipe")->capture_default_str();
   app.add_option("--robot", o.robot, "Robot URDF")->capture_default_str();
+  app.add_option("--package-path", o.package_paths,
+                 "Where the URDF's package://NAME/ meshes are: DIR/NAME, DIR/share/NAME or DIR itself named NAME; "
+                 "repeat for several, searched before ROS_PACKAGE_PATH");
   app.add_option("--terrain", o.terrain, "wheely.terrain stream from terrain-gen (default: a flat plane)");
   app.add_option("--tile", o.tile, "Tile index in the terrain (grid: row-major)")->capture_default_str();
   app.add_option("--spawn", o.spawn, "centre, random (seeded) or X,Y on the tile")->capture_default_str();

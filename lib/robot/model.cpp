@@ -87,6 +87,12 @@ int Model::body_index(const std::string& wanted) const {
   return -1;
 }
 
+int Model::frame_index(const std::string& link) const {
+  for (size_t i = 0; i < frames.size(); ++i)
+    if (frames[i].link == link) return static_cast<int>(i);
+  return -1;
+}
+
 void Model::forward_kinematics(const double* q, Transform* out) const {
   out[0] = Transform::Identity();
   for (size_t j = 0; j < joints.size(); ++j) {

@@ -57,11 +57,20 @@ struct Joint {
   double damping = 0;                         // URDF <dynamics damping>
 };
 
+// Where a URDF link sits: every link, moving or merged into its parent as a frame (an IMU, a camera, a
+// base_footprint), is one of these, so sensors and viewers can find it on its body.
+struct Frame {
+  std::string link;
+  int body = 0;                               // index into Model::bodies
+  Transform origin = Transform::Identity();   // the link frame in the body's link frame
+};
+
 struct Model {
   std::string name;
   std::string path;  // the URDF file
   std::vector<Body> bodies;    // bodies[0] is the root; parents come before children
   std::vector<Joint> joints;   // moving joints, in the bodies' (depth-first, by name) order
+  std::vector<Frame> frames;   // one per URDF link, in the order the links were reached
 
   double total_mass() const;
   bool fixed_base() const { return !bodies.empty() && bodies[0].is_world; }
@@ -69,6 +78,8 @@ struct Model {
   // Index of a joint or body by name, -1 if absent. Joint lookup ignores '_' and case ("FL_HU" matches "FLHU").
   int joint_index(const std::string& name) const;
   int body_index(const std::string& name) const;
+  // Index into frames of a URDF link by its exact name, -1 if absent.
+  int frame_index(const std::string& link) const;
   // Link frames of every body in the root's frame for joint positions q (one per joint).
   std::vector<Transform> forward_kinematics(const std::vector<double>& q) const;
   void forward_kinematics(const double* q, Transform* out) const;

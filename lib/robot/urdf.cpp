@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -66,6 +67,9 @@ void check_numbers(const TiXmlElement& e, const NumericAttribute& a, const std::
 }
 
 void check_elements(const TiXmlElement& e, const std::string& name) {
+  if (e.ValueStr().rfind("xacro:", 0) == 0)
+    throw Error(name + ": line " + std::to_string(e.Row()) + ": <" + e.ValueStr() +
+                ">: a xacro file, not a URDF: expand it first (xacro FILE.urdf.xacro > FILE.urdf)");
   for (const NumericAttribute& a : kNumericAttributes)
     if (e.ValueStr() == a.element) check_numbers(e, a, name);
   for (const TiXmlElement* c = e.FirstChildElement(); c; c = c->NextSiblingElement()) check_elements(*c, name);
@@ -181,14 +185,16 @@ std::string num(double v) {
   return buf;
 }
 
-// Checks that an inertia tensor is symmetric positive definite and obeys the triangle inequality.
-void check_inertia(const Mat3& I, const std::string& where) {
+// Checks that an inertia tensor obeys the triangle inequality and is positive definite, or, for one part of a
+// body (a link fixed to others), positive semidefinite: a point mass or a thin rod is a sound part.
+void check_inertia(const Mat3& I, const std::string& where, bool part = false) {
   if (!I.allFinite()) throw Error(where + ": inertia has a value that is not a finite number");
   Eigen::SelfAdjointEigenSolver<Mat3> es(I);
   Vec3 e = es.eigenvalues();
-  if (e.minCoeff() <= 0)
-    throw Error(where + ": inertia is not positive definite (principal moments " + num(e[0]) + ", " + num(e[1]) + ", " +
-                num(e[2]) + ")");
+  auto moments = [&] { return " (principal moments " + num(e[0]) + ", " + num(e[1]) + ", " + num(e[2]) + ")"; };
+  if (part && e.minCoeff() < -1e-12 * std::max(1.0, e.cwiseAbs().maxCoeff()))
+    throw Error(where + ": inertia has a negative principal moment" + moments());
+  if (!part && e.minCoeff() <= 0) throw Error(where + ": inertia is not positive definite" + moments());
   const double tol = 1e-6 * e.maxCoeff();
   if (e[0] + e[1] < e[2] - tol)
     throw Error(where + ": inertia is physically impossible (principal moments " + num(e[0]) + " + " + num(e[1]) +
@@ -199,7 +205,8 @@ class Builder {
  public:
   Builder(const urdf::ModelInterface& urdf, std::string base_dir, std::string name, const LoadOptions& opt,
           const std::vector<CapsuleSite>& capsules)
-      : urdf_(urdf), base_dir_(std::move(base_dir)), name_(std::move(name)), opt_(opt), capsules_(capsules) {}
+      : urdf_(urdf), base_dir_(std::move(base_dir)), name_(std::move(name)), opt_(opt), capsules_(capsules),
+        package_dirs_(package_search_path(opt)) {}
 
   Model build() {
     Model m;
@@ -234,16 +241,14 @@ class Builder {
     if (static_cast<int>(parts_.size()) <= b) parts_.resize(b + 1);
     m.bodies[b].links.push_back(link.name);
     const bool world = m.bodies[b].is_world;
-    if (link.inertial) {
+    m.frames.push_back({link.name, b, t});
+    if (link.inertial && !massless_frame(*link.inertial, link.name)) {
       const urdf::Inertial& in = *link.inertial;
       if (world) throw Error(where_link(link.name) + ": the fixed 'world' link cannot have an <inertial>");
-      if (!std::isfinite(in.mass)) throw Error(where_link(link.name) + ": mass is not a finite number");
-      if (in.mass <= 0)
-        throw Error(where_link(link.name) + ": mass must be positive, got " + num(in.mass));
       if (!finite_pose(in.origin)) throw Error(where_link(link.name) + ": inertial origin is not finite");
       Mat3 I;
       I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-      check_inertia(I, where_link(link.name));
+      check_inertia(I, where_link(link.name), true);
       Transform ti = t * to_transform(in.origin);
       Mat3 R = ti.linear();
       parts_[b].push_back({in.mass, ti.translation(), R * I * R.transpose()});
@@ -264,6 +269,19 @@ class Builder {
     std::sort(children.begin(), children.end(),
               [](const urdf::JointSharedPtr& a, const urdf::JointSharedPtr& c) { return a->name < c->name; });
     for (const urdf::JointSharedPtr& jp : children) add_joint(b, *jp, t);
+  }
+
+  // True for an <inertial> of mass 0 and inertia 0 (an IMU or sensor frame, as many ROS files write it): the
+  // link is only a frame. Any other mass must be positive.
+  bool massless_frame(const urdf::Inertial& in, const std::string& link) const {
+    if (!std::isfinite(in.mass)) throw Error(where_link(link) + ": mass is not a finite number");
+    if (in.mass > 0) return false;
+    if (in.mass < 0) throw Error(where_link(link) + ": mass must be positive, got " + num(in.mass));
+    for (double v : {in.ixx, in.ixy, in.ixz, in.iyy, in.iyz, in.izz})
+      if (v != 0)
+        throw Error(where_link(link) + ": mass 0 with a non-zero inertia (a massless frame has all six inertia "
+                    "values 0; otherwise the mass must be positive)");
+    return true;
   }
 
   bool is_capsule(const std::string& link, int index) const {
@@ -316,11 +334,18 @@ class Builder {
         positive(s.scale.y, "mesh scale y");
         positive(s.scale.z, "mesh scale z");
         std::string file = s.filename;
-        if (file.rfind("package://", 0) == 0)
-          throw Error(where + " mesh '" + file + "': package:// paths are not supported, use a path relative to the URDF");
-        if (file.rfind("file://", 0) == 0) file = file.substr(7);
-        std::filesystem::path p(file);
-        if (p.is_relative()) p = std::filesystem::path(base_dir_) / p;
+        std::filesystem::path p;
+        if (file.rfind("package://", 0) == 0) {
+          try {
+            p = resolve_package_uri(file, package_dirs_);
+          } catch (const Error& e) {
+            throw Error(where + " mesh " + e.what());
+          }
+        } else {
+          if (file.rfind("file://", 0) == 0) file = file.substr(7);
+          p = file;
+          if (p.is_relative()) p = std::filesystem::path(base_dir_) / p;
+        }
         std::string ext = p.extension().string();
         std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return std::tolower(ch); });
         if (ext != ".stl")
@@ -435,7 +460,9 @@ class Builder {
         c += p.m * p.c;
       }
       if (mass <= 0)
-        throw Error(where_link(body.name) + ": no mass (no <inertial>, and nothing with mass is fixed to it)");
+        throw Error(where_link(body.name) + ": no mass (no <inertial>, and nothing with mass is fixed to it): " +
+                    (body.parent_joint < 0 ? std::string("the root") : "moved by joint '" + m.joints[body.parent_joint].name + "', it") +
+                    " is a rigid body and needs mass (a massless link can only be fixed to one with mass)");
       c /= mass;
       Mat3 I = Mat3::Zero();
       for (const MassPart& p : parts_[b]) {
@@ -454,6 +481,7 @@ class Builder {
   std::string base_dir_, name_;
   LoadOptions opt_;
   const std::vector<CapsuleSite>& capsules_;
+  std::vector<std::string> package_dirs_;
   Model* model_ = nullptr;
   std::vector<std::vector<MassPart>> parts_;
   std::map<std::string, std::shared_ptr<TriMesh>> meshes_;
@@ -463,6 +491,40 @@ class Builder {
 std::mutex g_urdf_mutex;  // console_bridge's handler is process-wide
 
 }  // namespace
+
+std::vector<std::string> package_search_path(const LoadOptions& options) {
+  std::vector<std::string> dirs = options.package_paths;
+  const char* env = options.ros_package_path ? std::getenv("ROS_PACKAGE_PATH") : nullptr;
+  if (env) {
+    std::stringstream in(env);
+    for (std::string dir; std::getline(in, dir, ':');)
+      if (!dir.empty()) dirs.push_back(dir);
+  }
+  return dirs;
+}
+
+std::string resolve_package_uri(const std::string& uri, const std::vector<std::string>& dirs) {
+  const std::string scheme = "package://";
+  const size_t slash = uri.find('/', scheme.size());
+  if (uri.rfind(scheme, 0) != 0 || slash == std::string::npos || slash == scheme.size() || slash + 1 == uri.size())
+    throw Error("'" + uri + "': expected package://PACKAGE/PATH");
+  const std::string package = uri.substr(scheme.size(), slash - scheme.size());
+  const std::string rest = uri.substr(slash + 1);
+  std::error_code ec;
+  for (const std::string& dir : dirs) {
+    const std::filesystem::path d = std::filesystem::path(dir).lexically_normal();
+    std::vector<std::filesystem::path> roots = {d / package, d / "share" / package};
+    if (d.filename() == package || (d.filename().empty() && d.parent_path().filename() == package)) roots.push_back(d);
+    for (const std::filesystem::path& root : roots)
+      if (std::filesystem::is_directory(root, ec)) return (root / rest).lexically_normal().string();
+  }
+  std::string searched;
+  for (const std::string& dir : dirs) searched += (searched.empty() ? "" : ":") + dir;
+  throw Error("'" + uri + "': package '" + package + "' not found " +
+              (dirs.empty() ? std::string("(no package directories: give --package-path DIR or set ROS_PACKAGE_PATH)")
+                            : "in " + searched + " (looked for DIR/" + package + ", DIR/share/" + package +
+                                  " and a DIR named " + package + ")"));
+}
 
 Model parse_urdf(const std::string& xml, const std::string& base_dir, const std::string& name, const LoadOptions& options) {
   check_xml(xml, name);

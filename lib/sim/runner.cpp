@@ -111,7 +111,9 @@ int run_sim(const SimOptions& o, const io::Map& args) {
     throw UsageError("--mode pipe writes its states to stdout, in lockstep: drop -o (use tee to keep a copy)");
   o.sim.validate();
 
-  auto model = std::make_shared<const robot::Model>(robot::load_urdf(o.robot));
+  robot::LoadOptions load;
+  load.package_paths = o.package_paths;
+  auto model = std::make_shared<const robot::Model>(robot::load_urdf(o.robot, load));
   std::vector<double> drive(robot::joint_map(*model).size(), 0.0);
   if (o.mode == "drive") {
     std::vector<double> signs = forward_wheel_signs(*model);

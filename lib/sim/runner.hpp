@@ -19,6 +19,7 @@ inline constexpr double kMaxDuration = 86400;
 
 struct SimOptions {
   std::string robot;              // URDF file
+  std::vector<std::string> package_paths;  // where its package:// meshes are looked for (then ROS_PACKAGE_PATH)
   std::string terrain;            // wheely.terrain stream; empty: a flat plane at z = 0
   int tile = 0;                   // tile index (grid) or course index
   std::string spawn = "centre";   // "centre", "random" (seeded), or "X,Y"

@@ -189,3 +189,22 @@ for i in range(150):
   assert_success
   assert_output ""
 }
+
+@test "a ROS robot description: package:// meshes through --package-path or ROS_PACKAGE_PATH, stands on its wheels" {
+  ros="$BATS_TEST_DIRNAME/../data/ros"
+  urdf="$ros/quadwheel_description/urdf/quadwheel.urdf"
+  expect_error 1 env -u ROS_PACKAGE_PATH wheely-sim --robot "$urdf" --duration 0.1 -o t.mp
+  [[ "$stderr" == *"quadwheel.urdf: link 'base_link': collision mesh 'package://quadwheel_description/meshes/collision/base_collision.stl': package 'quadwheel_description' not found"* ]] ||
+    fail "$stderr"
+  wheely-sim --robot "$urdf" --package-path "$ros" --spawn-height 0.02 --duration 2 --json -o a.json
+  ROS_PACKAGE_PATH="/nonexistent:$ros" wheely-sim --robot "$urdf" --spawn-height 0.02 --duration 2 --json -o b.json
+  cmp <(tail -n +2 a.json) <(tail -n +2 b.json)
+  # 13.3 kg in 17 bodies (the base with its sensors merged), 16 moving joints in the file's order.
+  [ "$(head -n 1 a.json | jq '.robot_mass * 1000 | round')" -eq 13300 ]
+  [ "$(head -n 1 a.json | jq '.body_names | length')" -eq 17 ]
+  [ "$(head -n 1 a.json | jq -c '.joint_names[0:4]')" = '["FL_hip_joint","FL_thigh_joint","FL_calf_joint","FL_wheel_joint"]' ]
+  # Dropped 2 cm, it stands on its four wheels (bodies 4, 8, 12, 16) with the footprint at the ground.
+  [ "$(tail -n 1 a.json | jq -c '[.body_contact | to_entries[] | select(.value) | .key]')" = "[4,8,12,16]" ]
+  [ "$(tail -n 1 a.json | jq '.base_pos[2] | fabs < 0.005')" = true ]
+  [ "$(tail -n 1 a.json | jq .blown_up)" = false ]
+}

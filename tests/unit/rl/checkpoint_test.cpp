@@ -38,7 +38,9 @@ std::unique_ptr<rl::Trainer> trainer_for(const RunSettings& run) {
   net.actor_hidden = net.critic_hidden = {8};
   std::ifstream f(kRobot);
   std::string urdf((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  auto model = std::make_shared<const robot::Model>(robot::load_urdf(kRobot, {.allow_meshes = false}));
+  robot::LoadOptions no_meshes;
+  no_meshes.allow_meshes = false;
+  auto model = std::make_shared<const robot::Model>(robot::load_urdf(kRobot, no_meshes));
   terrain::GridSpec g = terrain_test::grid_of(run.type, run.type == terrain::Type::Flat ? terrain::Direction::None
                                                                                        : terrain::Direction::Up,
                                               1, 1);

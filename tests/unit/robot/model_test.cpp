@@ -40,6 +40,8 @@ Model hinge_and_slider() {
   m.joints = {h, s};
   m.bodies[1].parent_joint = 0;
   m.bodies[2].parent_joint = 1;
+  m.frames = {{"a", 0, Transform::Identity()}, {"b", 1, Transform::Identity()}, {"b_sensor", 1, Transform::Identity()},
+              {"c", 2, Transform::Identity()}};
   return m;
 }
 
@@ -70,6 +72,8 @@ TEST(RobotModel, LookupsByNameFindJointsLooselyAndMergedLinksOnTheirBody) {
   EXPECT_EQ(m.body_index("c"), 2);
   EXPECT_EQ(m.body_index("b_sensor"), 1) << "a merged link names its body";
   EXPECT_EQ(m.body_index("nothing"), -1);
+  EXPECT_EQ(m.frame_index("b_sensor"), 2);
+  EXPECT_EQ(m.frame_index("B_SENSOR"), -1) << "frames are exact names";
   Collision mesh;
   mesh.type = GeomType::Mesh;
   m.bodies[2].collisions.push_back(mesh);

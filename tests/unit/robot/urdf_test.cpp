@@ -1,9 +1,14 @@
-// URDF loader: our Wheely and the authors' load with the real robot's figures; bad files stop with one clear line.
+// URDF loader: our Wheely, the authors' and a ROS-style robot load with their real figures; bad files stop with
+// one clear line.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "io/error.hpp"
 #include "robot/urdf.hpp"
@@ -214,20 +219,29 @@ TEST(RobotUrdf, BadUrdfsStopWithOneLineNamingTheElement) {
   const std::vector<Case> cases = {
       {"<robot name='t'><link name='x'>", "bad.urdf: "},
       {one_link("<inertial><mass value='0'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>"),
-       "link 'body': mass must be positive, got 0"},
+       "link 'body': mass 0 with a non-zero inertia"},
+      {one_link("<inertial><mass value='0'/><inertia ixx='0' ixy='0' ixz='0' iyy='0' iyz='0' izz='0'/></inertial>"),
+       "link 'body': no mass (no <inertial>, and nothing with mass is fixed to it): the root is a rigid body and needs mass"},
+      {one_link("<inertial><mass value='1'/><inertia ixx='0' ixy='0' ixz='0' iyy='0' iyz='0' izz='0'/></inertial>"),
+       "link 'body': inertia is not positive definite (principal moments 0, 0, 0)"},
       {one_link("<inertial><mass value='-1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>"),
        "link 'body': mass must be positive, got -1"},
       {one_link("<inertial><mass value='1'/><inertia ixx='1' ixy='0' ixz='0' iyy='-1' iyz='0' izz='1'/></inertial>"),
-       "link 'body': inertia is not positive definite"},
+       "link 'body': inertia has a negative principal moment (principal moments -1, 1, 1)"},
       {one_link("<inertial><mass value='1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='3'/></inertial>"),
        "link 'body': inertia is physically impossible"},
       {one_link("<inertial><mass value='1'/><inertia ixx='1' ixy='2' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>"),
-       "not positive definite"},
+       "negative principal moment"},
       {one_link(""), "link 'body': no mass"},
       {one_link(kGoodInertial, "<collision><geometry><mesh filename='nowhere.stl'/></geometry></collision>"),
        "link 'body': collision mesh 'nowhere.stl': file not found"},
-      {one_link(kGoodInertial, "<collision><geometry><mesh filename='package://wheely/m.stl'/></geometry></collision>"),
-       "package:// paths are not supported"},
+      {one_link(kGoodInertial, "<collision><geometry><mesh filename='package:///m.stl'/></geometry></collision>"),
+       "link 'body': collision mesh 'package:///m.stl': expected package://PACKAGE/PATH"},
+      {"<robot name='t' xmlns:xacro='http://www.ros.org/wiki/xacro'>\n<xacro:property name='m' value='1'/></robot>",
+       "bad.urdf: line 2: <xacro:property>: a xacro file, not a URDF: expand it first"},
+      {"<robot name='t'><link name='a'>" + kGoodInertial + "</link><link name='b'/><joint name='j' type='continuous'>"
+       "<parent link='a'/><child link='b'/></joint></robot>",
+       "link 'b': no mass (no <inertial>, and nothing with mass is fixed to it): moved by joint 'j', it is a rigid body"},
       {one_link(kGoodInertial, "<collision><geometry><mesh filename='pendulum.urdf'/></geometry></collision>"),
        "only STL meshes are supported"},
       {one_link(kGoodInertial, "<collision><geometry><box size='0 1 1'/></geometry></collision>"),
@@ -319,4 +333,188 @@ TEST(RobotUrdf, MalformedXmlAndBadNumbersNameTheLineAndElement) {
   EXPECT_EQ(error_of(one_link(kGoodInertial, "<collision><geometry><box size='1 1'/></geometry></collision>")),
             "bad.urdf: line 1: <box size=\"1 1\">: expected 3 numbers, got 2");
   EXPECT_EQ(error_of("<model/>"), "bad.urdf: expected a <robot> element at the top of the URDF");
+}
+
+namespace {
+
+const std::string kRos = kData + "/ros";
+const std::string kQuadwheel = kRos + "/quadwheel_description/urdf/quadwheel.urdf";
+
+// The ROS-style test robot, its package found through the given directories only.
+Model load_quadwheel(const std::vector<std::string>& package_paths = {kRos}) {
+  LoadOptions o;
+  o.package_paths = package_paths;
+  o.ros_package_path = false;
+  return load_urdf(kQuadwheel, o);
+}
+
+Mat3 diag(double x, double y, double z) { return Vec3(x, y, z).asDiagonal(); }
+
+// A point mass m at c, as an inertia about the point o: m (|d|^2 E - d d^T).
+Mat3 shifted(double m, const Vec3& c, const Vec3& o) {
+  Vec3 d = c - o;
+  return m * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
+}
+
+}  // namespace
+
+TEST(RobotUrdf, RosStyleRobotLoadsWithFixedLinksMergedAndMasslessFramesKept) {
+  Model m = load_quadwheel();
+  EXPECT_EQ(m.name, "quadwheel");
+  // 26 links: the base with 5 links fixed to it (footprint, IMU, lidar, camera and its optical frame) is one body,
+  // each leg's hip, thigh, calf (with its foot frame) and wheel are 4 more: 17 bodies, 16 moving joints.
+  EXPECT_EQ(m.frames.size(), 26u);
+  ASSERT_EQ(m.bodies.size(), 17u);
+  EXPECT_EQ(m.joints.size(), 16u);
+  EXPECT_DOUBLE_EQ(m.total_mass(), 6.0 + 0.3 + 4 * (0.5 + 0.8 + 0.15 + 0.3));
+  EXPECT_NEAR(m.total_mass(), 13.3, 1e-12);
+  EXPECT_TRUE(m.has_meshes());
+
+  // The root is the massless base_footprint; base_link (0.48 m up) and the lidar bring the mass.
+  const Body& base = m.bodies[0];
+  EXPECT_EQ(base.name, "base_footprint");
+  EXPECT_EQ(base.links, (std::vector<std::string>{"base_footprint", "base_link", "camera_link", "camera_optical_frame",
+                                                  "imu_link", "lidar_link"}));
+  EXPECT_DOUBLE_EQ(base.mass, 6.3);
+  const Vec3 base_c(0.01, 0, 0.48 + 0.005), lidar_c(0.15, 0, 0.48 + 0.08 + 0.02);
+  const Vec3 c = (6.0 * base_c + 0.3 * lidar_c) / 6.3;
+  EXPECT_LT((base.com - c).norm(), 1e-15);
+  EXPECT_NEAR(base.com.x(), 0.105 / 6.3, 1e-15);
+  EXPECT_NEAR(base.com.z(), 3.084 / 6.3, 1e-15);
+  // base_link's own tensor (with its ixz), the lidar's turned 90 deg about z (x and y moments swap), each moved to
+  // the common centre of mass.
+  Mat3 base_I = diag(0.025, 0.085, 0.095);
+  base_I(0, 2) = base_I(2, 0) = 0.001;
+  const Mat3 expected = base_I + shifted(6.0, base_c, c) + diag(0.0002, 0.0001, 0.00015) + shifted(0.3, lidar_c, c);
+  EXPECT_LT((base.inertia - expected).norm(), 1e-15);
+  EXPECT_NEAR(base.inertia(0, 2), 0.001 - 6.0 * (0.01 - c.x()) * (base_c.z() - c.z()) - 0.3 * (0.15 - c.x()) * (lidar_c.z() - c.z()),
+              1e-15);
+
+  // Collision shapes keep their places: the base mesh (a 0.4 x 0.2 x 0.1 box, 12 triangles on 8 corners) at
+  // base_link, the lidar's cylinder 2 cm above the lidar, the camera's box pitched down 0.5 rad.
+  ASSERT_EQ(base.collisions.size(), 3u);
+  const Collision& mesh = base.collisions[0];
+  EXPECT_EQ(mesh.link, "base_link");
+  ASSERT_EQ(mesh.type, GeomType::Mesh);
+  EXPECT_EQ(mesh.mesh->triangle_count(), 12u);
+  EXPECT_EQ(mesh.mesh->vertices.size(), 8u * 3u);
+  EXPECT_EQ(mesh.mesh->path, kRos + "/quadwheel_description/meshes/collision/base_collision.stl");
+  EXPECT_LT((mesh.origin.translation() - Vec3(0, 0, 0.48)).norm(), 1e-15);
+  const Collision& camera = base.collisions[1];
+  EXPECT_EQ(camera.link, "camera_link");
+  EXPECT_EQ(camera.type, GeomType::Box);
+  EXPECT_LT((camera.origin.translation() - Vec3(0.215, 0, 0.5)).norm(), 1e-15);
+  EXPECT_LT((camera.origin.linear() - Eigen::AngleAxisd(0.5, Vec3::UnitY()).toRotationMatrix()).norm(), 1e-15);
+  const Collision& lidar = base.collisions[2];
+  EXPECT_EQ(lidar.link, "lidar_link");
+  EXPECT_EQ(lidar.type, GeomType::Cylinder);
+  EXPECT_DOUBLE_EQ(lidar.radius, 0.04);
+  EXPECT_LT((lidar.origin.translation() - lidar_c).norm(), 1e-15);
+  EXPECT_LT((lidar.origin.linear() * Vec3::UnitZ() - Vec3::UnitZ()).norm(), 1e-15) << "still upright";
+
+  // Massless links stay as frames: the IMU where its joint puts it, the camera's optical frame looking forward and
+  // 0.5 rad down (its z axis), each foot at the end of its calf.
+  const Frame& imu = m.frames.at(m.frame_index("imu_link"));
+  EXPECT_EQ(imu.body, 0);
+  EXPECT_LT((imu.origin.translation() - Vec3(-0.02, 0, 0.51)).norm(), 1e-15);
+  const Frame& optical = m.frames.at(m.frame_index("camera_optical_frame"));
+  EXPECT_LT((optical.origin.linear() * Vec3::UnitZ() - Vec3(std::cos(0.5), 0, -std::sin(0.5))).norm(), 1e-15);
+  const Frame& foot = m.frames.at(m.frame_index("FL_foot"));
+  EXPECT_EQ(foot.body, m.body_index("FL_calf"));
+  EXPECT_LT((foot.origin.translation() - Vec3(0, 0, -0.2)).norm(), 1e-15);
+  EXPECT_EQ(body_named(m, "FL_calf").links, (std::vector<std::string>{"FL_calf", "FL_foot"}));
+  EXPECT_DOUBLE_EQ(body_named(m, "FL_calf").mass, 0.15) << "the foot frame adds nothing";
+
+  // Standing straight (every joint 0), each wheel (r 0.08, axle along y) touches the ground under the footprint.
+  std::vector<Transform> fk = m.forward_kinematics(std::vector<double>(16, 0.0));
+  for (const char* leg : {"FL", "FR", "RL", "RR"}) {
+    const int w = m.body_index(std::string(leg) + "_wheel");
+    const Body& wheel = m.bodies[w];
+    EXPECT_DOUBLE_EQ(wheel.mass, 0.3);
+    ASSERT_EQ(wheel.collisions.size(), 1u);
+    EXPECT_DOUBLE_EQ(wheel.collisions[0].radius, 0.08);
+    EXPECT_LT(((fk[w] * wheel.collisions[0].origin).linear() * Vec3::UnitZ()).cross(Vec3::UnitY()).norm(), 1e-15);
+    EXPECT_NEAR((fk[w] * wheel.collisions[0].origin).translation().z() - 0.08, 0, 1e-15) << leg;
+    EXPECT_NEAR(std::abs(fk[w].translation().y()), 0.1 + 0.08 + 0.03, 1e-15) << leg;
+  }
+  const int hip = m.joint_index("FL_hip_joint");
+  ASSERT_GE(hip, 0);
+  EXPECT_DOUBLE_EQ(m.joints[hip].damping, 0.01);
+  EXPECT_DOUBLE_EQ(m.joints[hip].effort, 23.7);
+  EXPECT_EQ(m.joints[m.joint_index("RR_wheel_joint")].type, JointType::Continuous);
+}
+
+TEST(RobotUrdf, PackageUrisResolveThroughThePackagePathThenRosPackagePath) {
+  const std::string want = kRos + "/quadwheel_description/meshes/x.stl";
+  EXPECT_EQ(resolve_package_uri("package://quadwheel_description/meshes/x.stl", {kData, kRos}), want)
+      << "the first directory holding the package";
+  EXPECT_EQ(resolve_package_uri("package://quadwheel_description/meshes/x.stl", {kRos + "/quadwheel_description/"}), want)
+      << "a directory that is the package";
+  const std::string e = [&] {
+    try {
+      resolve_package_uri("package://nowhere_description/m.stl", {kData, kRos});
+    } catch (const wh::Error& err) {
+      return std::string(err.what());
+    }
+    return std::string();
+  }();
+  EXPECT_EQ(e, "'package://nowhere_description/m.stl': package 'nowhere_description' not found in " + kData + ":" + kRos +
+                   " (looked for DIR/nowhere_description, DIR/share/nowhere_description and a DIR named nowhere_description)");
+  EXPECT_THROW(resolve_package_uri("package://quadwheel_description", {kRos}), wh::Error) << "no path in the package";
+
+  // $ROS_PACKAGE_PATH comes after the options' directories, empty entries skipped; it can be switched off.
+  ::setenv("ROS_PACKAGE_PATH", ("/nonexistent::" + kRos).c_str(), 1);
+  LoadOptions o;
+  o.package_paths = {"/first"};
+  EXPECT_EQ(package_search_path(o), (std::vector<std::string>{"/first", "/nonexistent", kRos}));
+  EXPECT_EQ(load_urdf(kQuadwheel).total_mass(), load_quadwheel().total_mass()) << "found through the environment";
+  o.ros_package_path = false;
+  EXPECT_EQ(package_search_path(o), (std::vector<std::string>{"/first"}));
+  ::unsetenv("ROS_PACKAGE_PATH");
+}
+
+TEST(RobotUrdf, UnresolvedOrMissingMeshesNameTheLinkAndTheFile) {
+  auto error = [](const std::vector<std::string>& dirs, const std::string& urdf = kQuadwheel) {
+    try {
+      LoadOptions o;
+      o.package_paths = dirs;
+      o.ros_package_path = false;
+      load_urdf(urdf, o);
+    } catch (const wh::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error({}), kQuadwheel + ": link 'base_link': collision mesh 'package://quadwheel_description/meshes/collision/"
+                                    "base_collision.stl': package 'quadwheel_description' not found (no package "
+                                    "directories: give --package-path DIR or set ROS_PACKAGE_PATH)");
+  // The package is there but not the file: the message names both.
+  const std::string dir = std::filesystem::temp_directory_path() / ("wheely_pkg_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir + "/quadwheel_description/urdf");
+  std::filesystem::copy_file(kQuadwheel, dir + "/quadwheel_description/urdf/quadwheel.urdf");
+  EXPECT_EQ(error({dir}, dir + "/quadwheel_description/urdf/quadwheel.urdf"),
+            dir + "/quadwheel_description/urdf/quadwheel.urdf: link 'base_link': collision mesh 'package://"
+                  "quadwheel_description/meshes/collision/base_collision.stl': file not found (" + dir +
+                  "/quadwheel_description/meshes/collision/base_collision.stl)");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RobotUrdf, MasslessAndPointMassLinksMergeIntoTheirBody) {
+  // A zero-mass, zero-inertia sensor and a point-mass battery (no rotational inertia of its own) fixed to a box.
+  const std::string xml =
+      "<robot name='t'><link name='a'>" + kGoodInertial + "</link>"
+      "<link name='imu'><inertial><mass value='0'/><inertia ixx='0' ixy='0' ixz='0' iyy='0' iyz='0' izz='0'/>"
+      "</inertial></link><link name='battery'><inertial><mass value='1'/>"
+      "<inertia ixx='0' ixy='0' ixz='0' iyy='0' iyz='0' izz='0'/></inertial></link>"
+      "<joint name='imu_joint' type='fixed'><parent link='a'/><child link='imu'/><origin xyz='5 5 5'/></joint>"
+      "<joint name='battery_joint' type='fixed'><parent link='a'/><child link='battery'/><origin xyz='0 0 -0.2'/></joint>"
+      "</robot>";
+  Model m = parse_urdf(xml, kData, "t.urdf");
+  ASSERT_EQ(m.bodies.size(), 1u);
+  const Body& b = m.bodies[0];
+  EXPECT_DOUBLE_EQ(b.mass, 2);
+  EXPECT_LT((b.com - Vec3(0, 0, -0.1)).norm(), 1e-15) << "the IMU's place does not move the centre";
+  // 0.01 each way, plus 1 kg at 0.1 m from the centre for each of the two parts, about x and y.
+  EXPECT_LT((b.inertia - diag(0.01 + 0.02, 0.01 + 0.02, 0.01)).norm(), 1e-15);
+  EXPECT_LT((m.frames.at(m.frame_index("imu")).origin.translation() - Vec3(5, 5, 5)).norm(), 1e-15);
 }
