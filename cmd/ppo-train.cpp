@@ -196,10 +196,12 @@ int main(int argc, char** argv) {
       h.args = wh::io::args_map(app);
       return h;
     };
+    // The log goes in place (replacing an old one) at each checkpoint, before the checkpoint that records its length.
     auto save_checkpoint = [&]() {
-      if (checkpoint.empty()) return;
-      wh::io::Map state = trainer.checkpoint_map();  // every rank takes part
+      wh::io::Map state = checkpoint.empty() ? wh::io::Map() : trainer.checkpoint_map();  // every rank takes part
       if (!lead) return;
+      if (log) log->publish();
+      if (checkpoint.empty()) return;
       state.put("log_bytes", log ? log->bytes_written() : 0LL);
       wh::io::write_object_file(checkpoint, policy_header(wh::rl::kCheckpointFormat), state);
     };
@@ -234,17 +236,14 @@ int main(int argc, char** argv) {
     }
     if (tty && lead) std::fprintf(stderr, "\n");
     const int sig = stop ? (g_signal.load() != 0 ? g_signal.load() : SIGTERM) : 0;
-    if (stop) {
-      save_checkpoint();
-      if (lead)
-        std::fprintf(stderr, "%s: stopped by signal %d at iteration %d%s\n", name.c_str(), sig, trainer.iteration(),
-                     checkpoint.empty() ? "" : ", checkpoint written");
-    } else if (trainer.iteration() % checkpoint_every != 0) {
-      save_checkpoint();
-    }
+    // The policy first: a run that cannot write it has not succeeded, and leaves an old log as it was.
     wh::io::Map policy = trainer.policy_map();  // every rank takes part
     if (lead) wh::io::write_object_file(output, policy_header(wh::rl::kPolicyFormat), policy);
+    if (stop || trainer.iteration() % checkpoint_every != 0) save_checkpoint();
     if (log) log->commit();
+    if (stop && lead)
+      std::fprintf(stderr, "%s: stopped by signal %d at iteration %d%s\n", name.c_str(), sig, trainer.iteration(),
+                   checkpoint.empty() ? "" : ", checkpoint written");
     return stop ? 128 + sig : 0;
   };
 

@@ -188,8 +188,19 @@ void OutputFile::write(const char* data, size_t size) {
   write_all(fd_, data, size, name_);
 }
 
+void OutputFile::publish() {
+  if (committed_ || temp_path_.empty()) return;
+  if (::fsync(fd_) != 0) throw Error(name_ + ": fsync failed: " + errno_text());
+  if (::rename(temp_path_.c_str(), target_.c_str()) != 0)
+    throw Error(name_ + ": cannot rename into place: " + errno_text());
+  forget_temp(temp_path_);
+  temp_path_.clear();
+  published_ = true;
+}
+
 void OutputFile::commit() {
   if (committed_) return;
+  if (published_ && ::fsync(fd_) != 0) throw Error(name_ + ": fsync failed: " + errno_text());
   if (!temp_path_.empty()) {
     if (::fsync(fd_) != 0) throw Error(name_ + ": fsync failed: " + errno_text());
     int rc = ::close(fd_);

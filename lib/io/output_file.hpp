@@ -23,6 +23,9 @@ class OutputFile {
   void write(std::string_view bytes) { write(bytes.data(), bytes.size()); }
   // Finish: a temporary file is synced, closed and renamed into place; without commit it is removed.
   void commit();
+  // Put a temporary file in place now (synced, renamed) and go on writing to it there, for logs that replace
+  // the old one only once the run has come far enough; commit then only syncs and closes.
+  void publish();
   // The path as given, or "<stdout>": the name messages use.
   const std::string& name() const { return name_; }
   // Whether the output goes through a temporary file (false: straight through, e.g. a pipe).
@@ -35,6 +38,7 @@ class OutputFile {
   int fd_ = -1;
   bool owns_fd_ = false;
   bool committed_ = false;
+  bool published_ = false;  // the temporary file was renamed into place and is written there
 };
 
 // write(2) until every byte is out, retrying on EINTR; a closed pipe throws BrokenPipe, other errors Error naming name.

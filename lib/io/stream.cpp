@@ -4,10 +4,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 
 #include "io/error.hpp"
 #include "io/output_file.hpp"
@@ -139,35 +141,33 @@ Writer::Writer(const std::string& path, WriterOptions options) : path_(path), op
     if (!options_.json && !options_.allow_terminal && ::isatty(STDOUT_FILENO))
       throw UsageError("refusing to write a binary msgpack stream to a terminal: use -o FILE, a pipe, or --json");
   }
-  if (!options_.direct || path_ == "-") {
+  if (!options_.direct || path_ == "-" || options_.resume_at < 0) {
     out_ = std::make_unique<OutputFile>(path_);
     return;
   }
-  // A resumed log must already be there: creating it would leave an empty log behind a failed resume.
-  const bool resuming = options_.resume_at >= 0;
-  fd_ = ::open(path_.c_str(), O_WRONLY | O_CLOEXEC | (resuming ? 0 : O_CREAT | O_TRUNC), 0644);
-  if (fd_ < 0 && resuming && errno == ENOENT)
-    throw Error(path_ + ": not found: expected the log of the run being resumed");
-  if (fd_ < 0) throw Error(path_ + ": cannot open for writing: " + errno_text());
-  if (options_.resume_at >= 0) {
-    struct stat st;
-    if (::fstat(fd_, &st) != 0 || st.st_size < options_.resume_at)
+  // A resumed log must already be there: it is copied up to the checkpoint into the new log's temporary file, so
+  // the old one stays whole until the resumed run first publishes.
+  std::ifstream old(path_, std::ios::binary);
+  if (!old && errno == ENOENT) throw Error(path_ + ": not found: expected the log of the run being resumed");
+  if (!old) throw Error(path_ + ": cannot read the log being resumed: " + errno_text());
+  out_ = std::make_unique<OutputFile>(path_);
+  std::string chunk(size_t{1} << 20, '\0');
+  while (written_ < options_.resume_at) {
+    const long long want = std::min<long long>(static_cast<long long>(chunk.size()), options_.resume_at - written_);
+    old.read(chunk.data(), want);
+    if (old.gcount() != want)
       throw Error(path_ + ": shorter than the " + std::to_string(options_.resume_at) +
                   " bytes the checkpoint recorded: expected the log of the run being resumed");
-    if (::ftruncate(fd_, options_.resume_at) != 0 || ::lseek(fd_, 0, SEEK_END) < 0)
-      throw Error(path_ + ": cannot cut back to the checkpoint: " + errno_text());
-    written_ = options_.resume_at;
+    out_->write(chunk.data(), static_cast<size_t>(want));
+    written_ += want;
   }
 }
 
-Writer::~Writer() {
-  if (fd_ >= 0) ::close(fd_);
-}
+Writer::~Writer() = default;
 
 void Writer::flush_buffer() {
   if (buffer_.size() == 0) return;
-  if (out_) out_->write(buffer_.data(), buffer_.size());
-  else write_all(fd_, buffer_.data(), buffer_.size(), path_);
+  out_->write(buffer_.data(), buffer_.size());
   written_ += static_cast<long long>(buffer_.size());
   buffer_.clear();
 }
@@ -201,15 +201,14 @@ void Writer::write(const Map& record) {
 void Writer::commit() {
   if (committed_) return;
   flush_buffer();
-  if (out_) {
-    out_->commit();
-  } else {
-    if (::fsync(fd_) != 0) throw Error(path_ + ": fsync failed: " + errno_text());
-    int rc = ::close(fd_);
-    fd_ = -1;
-    if (rc != 0) throw Error(path_ + ": close failed: " + errno_text());
-  }
+  out_->commit();
   committed_ = true;
+}
+
+void Writer::publish() {
+  if (committed_) return;
+  flush_buffer();
+  out_->publish();
 }
 
 void write_object_file(const std::string& path, const StreamHeader& h, const Map& body, WriterOptions options) {

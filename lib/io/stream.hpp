@@ -28,8 +28,10 @@ Map header_map(const StreamHeader& h);
 struct WriterOptions {
   bool json = false;            // JSON Lines instead of msgpack
   bool allow_terminal = false;  // tests only: permit binary to a terminal
-  // Logs of long runs: write straight to the file, one whole record per write(2), so a killed run keeps every
-  // record it finished. resume_at >= 0 reopens an existing log cut back to that many bytes (a checkpoint's).
+  // Logs of long runs: one whole record per write(2), into a temporary file beside the log until publish() puts
+  // it in place (the old log is kept until then), then straight into the log, so a killed run keeps every record
+  // it finished. resume_at >= 0 continues an existing log from that many bytes (a checkpoint's): they are copied
+  // into the temporary file, and the old log is left whole until publish().
   bool direct = false;
   long long resume_at = -1;
 };
@@ -47,8 +49,10 @@ class Writer {
   void write(const Map& record);
   // Flush everything; for files, fsync and rename into place. Without commit a file output is discarded.
   void commit();
+  // Flush and put the file in place now, then go on writing it there (direct logs at a checkpoint).
+  void publish();
   const std::string& path() const { return path_; }
-  // Bytes of the stream written so far (direct logs: the file's length).
+  // Bytes of the stream written so far (resumed direct logs: counting the part copied from the old log).
   long long bytes_written() const { return written_; }
 
  private:
@@ -58,7 +62,6 @@ class Writer {
   std::string path_;
   WriterOptions options_;
   std::unique_ptr<OutputFile> out_;
-  int fd_ = -1;  // direct logs only
   bool committed_ = false;
   long long written_ = 0;
   msgpack::sbuffer buffer_;

@@ -131,3 +131,53 @@ no_temporaries() {
   cmp a.ck b.ck
   diff <(metrics curve -f csv -l run a.log) <(metrics curve -f csv -l run b.log)
 }
+
+@test "ppo-train -l: a run or a resume that fails leaves the old log as it was" {
+  terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o flat.mp
+  small=(-t flat.mp --num-envs 4 --steps-per-env 4 --hidden 8 --threads 1 --seed 5)
+  ppo-train "${small[@]}" -n 2 -o a.policy -l run.log --checkpoint a.ck --checkpoint-every 1 2> /dev/null
+  cp run.log old.log
+  # Each run trains its iterations, then cannot write its policy: not a success, so the log is not replaced.
+  run --separate-stderr ppo-train "${small[@]}" -n 3 -o no/such/dir/p.policy -l run.log
+  [ "$status" -eq 1 ] || fail "exit $status: $stderr"
+  cmp old.log run.log
+  run --separate-stderr ppo-train "${small[@]}" -n 3 -o no/such/dir/p.policy -l run.log --resume a.ck
+  [ "$status" -eq 1 ] || fail "exit $status: $stderr"
+  cmp old.log run.log
+  # A resume refused before it trains (another seed) keeps it too.
+  run --separate-stderr ppo-train "${small[@]}" --seed 6 -n 3 -o p.policy -l run.log --resume a.ck
+  [ "$status" -eq 1 ] || fail "exit $status: $stderr"
+  cmp old.log run.log
+  no_temporaries
+  # One that succeeds continues it: the old log's bytes, then the third iteration.
+  ppo-train "${small[@]}" -n 3 -o p.policy -l run.log --resume a.ck 2> /dev/null
+  cmp -n "$(stat -c %s old.log)" old.log run.log
+  [ "$(metrics curve -f csv run.log | tail -n +2 | wc -l)" -eq 3 ] || metrics curve -f csv run.log
+  no_temporaries
+}
+
+@test "ppo-train -l: the log goes in place at the first checkpoint or the end, not before" {
+  terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o flat.mp
+  small=(-t flat.mp --num-envs 4 --steps-per-env 4 --hidden 8 --threads 1 --seed 5 -n 1000000 -o p.policy -l run.log)
+  echo old > run.log
+  ppo-train "${small[@]}" --checkpoint-every 1000000 2> err &
+  pid=$!
+  for _ in $(seq 300); do [ "$(grep -c '^it ' err)" -ge 2 ] && break; sleep 0.1; done
+  [ "$(cat run.log)" = old ] || fail "the old log was replaced before the first checkpoint"
+  [ -n "$(find . -name 'run.log.tmp.*')" ] || fail "no temporary log while training"
+  kill -TERM "$pid"
+  code=0
+  wait "$pid" || code=$?
+  [ "$code" -eq 143 ] || fail "exit $code, expected 143"
+  # Stopped by a signal, the run ends as a success does: the policy, then the log in place, every iteration.
+  [ "$(metrics curve -f csv run.log | tail -n +2 | wc -l)" -eq "$(grep -c '^it ' err)" ]
+  no_temporaries
+  # Killed outright after its first checkpoint (iteration 2), the log is in place with what was done.
+  ppo-train "${small[@]}" --checkpoint-every 2 2> err &
+  pid=$!
+  for _ in $(seq 300); do [ "$(grep -c '^it ' err)" -ge 4 ] && break; sleep 0.1; done
+  kill -KILL "$pid"
+  wait "$pid" || true
+  [ "$(metrics curve -f csv run.log | tail -n +2 | wc -l)" -ge 2 ]
+  no_temporaries
+}

@@ -51,7 +51,8 @@ log_values() {
 @test "SIGINT writes a checkpoint and the policy, exits 130, and the run resumes" {
   ppo-train -t "$T/flat.mp" -o "$T/s.policy" -l "$T/s.jsonl" --json -n 1000 --checkpoint "$T/s.ck" "${SMALL[@]}" 2>"$T/err" &
   pid=$!
-  for _ in $(seq 300); do [ -f "$T/s.jsonl" ] && [ "$(wc -l < "$T/s.jsonl")" -ge 2 ] && break; sleep 0.2; done
+  # Until its first checkpoint the log is a temporary file: wait for the progress lines instead.
+  for _ in $(seq 300); do [ "$(grep -c '^it ' "$T/err")" -ge 2 ] && break; sleep 0.2; done
   kill -INT "$pid"
   code=0
   wait "$pid" || code=$?

@@ -178,3 +178,46 @@ TEST(OutputFile, ExitWithoutUnwindingRemovesTheTemporaryFile) {
   EXPECT_TRUE(WIFEXITED(status));
   EXPECT_EQ(entries(d), 0u);
 }
+
+TEST(OutputFile, PublishPutsTheFileInPlaceAndWritesGoOnThere) {
+  const std::string d = fresh_dir("publish");
+  spit(d + "/log", "old");
+  {
+    OutputFile f(d + "/log");
+    f.write("head ");
+    EXPECT_EQ(slurp(d + "/log"), "old") << "the old file stays until publish";
+    f.publish();
+    EXPECT_EQ(slurp(d + "/log"), "head ");
+    EXPECT_EQ(entries(d), 1u) << "no temporary file once published";
+    f.write("tail");
+    EXPECT_EQ(slurp(d + "/log"), "head tail") << "later writes land in the published file";
+    // Destroyed without commit (a run that fails later): what was published stays.
+  }
+  EXPECT_EQ(slurp(d + "/log"), "head tail");
+  EXPECT_EQ(entries(d), 1u);
+  fs::remove_all(d);
+}
+
+TEST(OutputFile, ResumedDirectLogKeepsTheOldOneWholeUntilPublished) {
+  const std::string d = fresh_dir("resume");
+  spit(d + "/log", "0123456789");
+  WriterOptions o;
+  o.direct = true;
+  o.resume_at = 4;
+  {
+    Writer w(d + "/log", o);
+    EXPECT_EQ(w.bytes_written(), 4);
+    EXPECT_EQ(slurp(d + "/log"), "0123456789") << "not cut back before the resumed run publishes";
+  }
+  EXPECT_EQ(slurp(d + "/log"), "0123456789") << "a resume that fails leaves the old log whole";
+  EXPECT_EQ(entries(d), 1u);
+  {
+    Writer w(d + "/log", o);
+    w.publish();
+    EXPECT_EQ(slurp(d + "/log"), "0123") << "published: the old log up to the checkpoint";
+  }
+  o.resume_at = 5;
+  EXPECT_THROW(Writer(d + "/log", o), wh::Error) << "shorter than the checkpoint says";
+  EXPECT_EQ(slurp(d + "/log"), "0123");
+  fs::remove_all(d);
+}

@@ -236,6 +236,7 @@ TEST(Stream, DirectLogKeepsFinishedRecordsAndResumesAtACheckpoint) {
     o.direct = true;
     Writer w(path, o);
     w.write_header(test_header());
+    w.publish();  // in place, as at the first checkpoint: from here on every record reaches the log as written
     for (int i = 0; i < 5; ++i) {
       Map r;
       r.put("i", i);
