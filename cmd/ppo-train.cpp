@@ -46,6 +46,7 @@ std::vector<int> parse_sizes(const std::string& s, const char* flag) {
     out.push_back(static_cast<int>(v));
   }
   if (out.empty()) throw wh::UsageError(std::string(flag) + ": expected at least one hidden layer size");
+  if (out.size() > 16) throw wh::UsageError(std::string(flag) + ": '" + s + "': expected at most 16 hidden layers");
   return out;
 }
 
@@ -79,36 +80,44 @@ int main(int argc, char** argv) {
   app.add_option("-n,--iterations", iterations, "Iterations to run (in total, counting a resumed run's)")
       ->check(CLI::Range(1LL, wh::io::kMaxIterations))
       ->capture_default_str();
-  app.add_option("--num-envs", topt.num_envs, "Parallel robots")->capture_default_str();
+  app.add_option("--num-envs", topt.num_envs, "Parallel robots")->check(CLI::Range(1, 65536))->capture_default_str();
   app.add_option("--seed", topt.seed, "Random seed")->capture_default_str();
   app.add_option("--threads", threads, "Threads (0: all cores)")->check(wh::io::thread_count())->capture_default_str();
   app.add_option("--checkpoint", checkpoint, "Checkpoint file, written every --checkpoint-every iterations and on SIGINT/SIGTERM");
-  app.add_option("--checkpoint-every", checkpoint_every, "Iterations between checkpoints")->capture_default_str();
+  app.add_option("--checkpoint-every", checkpoint_every, "Iterations between checkpoints")
+      ->check(CLI::Range(1LL, wh::io::kMaxIterations))
+      ->capture_default_str();
   app.add_option("--resume", resume, "Continue from this checkpoint (same seed and threads reproduce the run exactly)");
   app.add_option("--init-policy", init_policy,
                  "Start the actor, its action std and the normaliser from this policy file (fine-tuning); the critic "
                  "starts fresh")->group("Network");
   app.add_option("--critic-warmup", topt.critic_warmup,
-                 "Iterations at the start in which only the critic learns (with --init-policy)")->capture_default_str()->group("Network");
+                 "Iterations at the start in which only the critic learns (with --init-policy)")
+      ->check(CLI::Range(0LL, wh::io::kMaxIterations))->capture_default_str()->group("Network");
   app.add_option("--hidden", hidden, "Actor hidden layer sizes")->capture_default_str()->group("Network");
   app.add_option("--critic-hidden", critic_hidden, "Critic hidden layer sizes (default: as the actor)")->group("Network");
-  app.add_option("--init-std", net.init_std, "Initial action standard deviation")->capture_default_str()->group("Network");
+  app.add_option("--init-std", net.init_std, "Initial action standard deviation")
+      ->check(CLI::Range(0.001, 10.0))->capture_default_str()->group("Network");
   app.add_option("--normalize-obs", topt.normalize_obs, "Running observation normalisation (true/false)")->capture_default_str()->group("Network");
-  app.add_option("--log-window", topt.log_window, "Episodes averaged for success and reward")->capture_default_str();
-  auto P = [&](const char* flag, double& v, const char* help) {
-    app.add_option(flag, v, help)->capture_default_str()->group("PPO");
+  app.add_option("--log-window", topt.log_window, "Episodes averaged for success and reward")
+      ->check(CLI::Range(1, 1000000))->capture_default_str();
+  // Every PPO number with the range in which training means something (ends of clip and lambda as PpoConfig).
+  auto P = [&](const char* flag, double& v, double lo, double hi, const char* help) {
+    app.add_option(flag, v, help)->check(CLI::Range(lo, hi))->capture_default_str()->group("PPO");
   };
-  app.add_option("--steps-per-env", ppo.steps_per_env, "Steps per robot per iteration")->capture_default_str()->group("PPO");
-  app.add_option("--epochs", ppo.epochs, "Epochs per update")->capture_default_str()->group("PPO");
-  app.add_option("--minibatches", ppo.minibatches, "Minibatches per epoch")->capture_default_str()->group("PPO");
-  P("--gamma", ppo.gamma, "Discount");
-  P("--lambda", ppo.lambda, "GAE lambda");
-  P("--clip", ppo.clip, "Ratio and value clip");
-  P("--value-coef", ppo.value_coef, "Value loss coefficient");
-  P("--entropy-coef", ppo.entropy_coef, "Entropy bonus coefficient");
-  P("--learning-rate", ppo.learning_rate, "Initial learning rate");
-  P("--desired-kl", ppo.desired_kl, "Target KL of the adaptive learning rate");
-  P("--max-grad-norm", ppo.max_grad_norm, "Gradient norm clip");
+  app.add_option("--steps-per-env", ppo.steps_per_env, "Steps per robot per iteration")
+      ->check(CLI::Range(1, 10000))->capture_default_str()->group("PPO");
+  app.add_option("--epochs", ppo.epochs, "Epochs per update")->check(CLI::Range(1, 1000))->capture_default_str()->group("PPO");
+  app.add_option("--minibatches", ppo.minibatches, "Minibatches per epoch")
+      ->check(CLI::Range(1, 65536))->capture_default_str()->group("PPO");
+  P("--gamma", ppo.gamma, 0, 1, "Discount");
+  P("--lambda", ppo.lambda, 0, 1, "GAE lambda");
+  P("--clip", ppo.clip, 0, 1, "Ratio and value clip (0 and 1 excluded)");
+  P("--value-coef", ppo.value_coef, 0, 100, "Value loss coefficient");
+  P("--entropy-coef", ppo.entropy_coef, -1, 1, "Entropy bonus coefficient");
+  P("--learning-rate", ppo.learning_rate, 1e-9, 1, "Initial learning rate");
+  P("--desired-kl", ppo.desired_kl, 1e-6, 1, "Target KL of the adaptive learning rate");
+  P("--max-grad-norm", ppo.max_grad_norm, 1e-6, 1e6, "Gradient norm clip");
   app.add_option("--clipped-value-loss", ppo.clipped_value_loss,
                  "Clip the value loss around the old values, as rsl_rl (true/false)")->capture_default_str()->group("PPO");
   app.add_option("--adaptive-lr", ppo.adaptive_lr, "Adapt the learning rate on the KL (true/false)")->capture_default_str()->group("PPO");
@@ -122,6 +131,10 @@ int main(int argc, char** argv) {
     if (checkpoint_every < 1) throw wh::UsageError("--checkpoint-every must be >= 1");
     if (threads < 0) throw wh::UsageError("--threads must be >= 0");
     if (threads > 0) omp_set_num_threads(threads);
+    // The rollout storage holds every sample of an iteration, hundreds of bytes each: 2^22 of them is gigabytes.
+    if (static_cast<long long>(topt.num_envs) * ppo.steps_per_env > (1LL << 22))
+      throw wh::UsageError("--num-envs " + std::to_string(topt.num_envs) + " x --steps-per-env " +
+                           std::to_string(ppo.steps_per_env) + " samples per iteration: expected at most 4194304");
     net.actor_hidden = parse_sizes(hidden, "--hidden");
     net.critic_hidden = critic_hidden.empty() ? net.actor_hidden : parse_sizes(critic_hidden, "--critic-hidden");
 

@@ -31,16 +31,17 @@ int main(int argc, char** argv) {
                  "Where the --robot URDF's package://NAME/ meshes are: DIR/NAME, DIR/share/NAME or DIR itself named "
                  "NAME; repeat for several, searched before ROS_PACKAGE_PATH");
   const std::string g = "Bezier gait";
-  app.add_option("--step-length", gait.step_length, "Wheel travel per stance, m")->group(g)->capture_default_str();
-  app.add_option("--step-height", gait.step_height, "Swing apex above the stance line, m")->group(g)->capture_default_str();
-  app.add_option("--overshoot", gait.overshoot, "Swing draws back, and reaches past, by this much, m")
-      ->group(g)->capture_default_str();
-  app.add_option("--gait-period", gait.period, "One gait cycle, s")->group(g)->capture_default_str();
-  app.add_option("--duty", gait.duty, "Stance fraction of the cycle")->group(g)->capture_default_str();
-  app.add_option("--stance-height", gait.stance_height, "Wheel centre below the hip joint, m (< 0: the default pose's)")
-      ->group(g)->capture_default_str();
-  app.add_option("--steer-gain", gait.steer_gain, "Step-length difference per rad of heading error")
-      ->group(g)->capture_default_str();
+  // The ranges GaitConfig::validate enforces, stated in --help and checked as the flags are read.
+  auto G = [&](const char* flag, double& v, double lo, double hi, const char* help) {
+    app.add_option(flag, v, help)->check(CLI::Range(lo, hi))->group(g)->capture_default_str();
+  };
+  G("--step-length", gait.step_length, -0.2, 0.2, "Wheel travel per stance, m");
+  G("--step-height", gait.step_height, 0, 0.15, "Swing apex above the stance line, m");
+  G("--overshoot", gait.overshoot, 0, 0.1, "Swing draws back, and reaches past, by this much, m");
+  G("--gait-period", gait.period, 0.1, 20, "One gait cycle, s");
+  G("--duty", gait.duty, 0, 1, "Stance fraction of the cycle (0 and 1 excluded)");
+  G("--stance-height", gait.stance_height, -1, 0.3, "Wheel centre below the hip joint, m (< 0: the default pose's)");
+  G("--steer-gain", gait.steer_gain, 0, 100, "Step-length difference per rad of heading error");
 
   return wh::io::run_main(app, program, argc, argv, [&] {
     if (policy_path.empty() && controller_name.empty())

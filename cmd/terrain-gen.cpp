@@ -22,20 +22,20 @@ int main(int argc, char** argv) {
 
   CLI::Option* o_type = app.add_option("--type", type, "Terrain type of every tile: flat, stairs, slope or rough");
   CLI::Option* o_dir = app.add_option("--direction", direction, "up or down (stairs, slope and rough; not flat)");
-  CLI::Option* o_rows = app.add_option("--rows", grid.rows, "Grid rows; row r has level first-level + r");
-  CLI::Option* o_cols = app.add_option("--cols", grid.cols, "Grid columns (tiles per level)");
-  CLI::Option* o_first = app.add_option("--first-level", grid.first_level, "Difficulty level of row 0");
-  CLI::Option* o_tile = app.add_option("--tile-size", grid.tile_size, "Tile edge, m");
-  app.add_option("--resolution", grid.resolution, "Heightfield cell, m (must divide the tile size)");
-  app.add_option("--rough-amplitude", grid.rough_amplitude, "Rough noise: uniform in [-a, +a], m");
-  app.add_option("--rough-cell", grid.rough_cell, "Rough noise lattice, m (a multiple of the resolution)");
+  CLI::Option* o_rows = app.add_option("--rows", grid.rows, "Grid rows; row r has level first-level + r")->check(CLI::Range(1, 1000));
+  CLI::Option* o_cols = app.add_option("--cols", grid.cols, "Grid columns (tiles per level)")->check(CLI::Range(1, 1000));
+  CLI::Option* o_first = app.add_option("--first-level", grid.first_level, "Difficulty level of row 0")->check(CLI::Range(1, 1000));
+  CLI::Option* o_tile = app.add_option("--tile-size", grid.tile_size, "Tile edge, m")->check(CLI::Range(0.001, 1000.0));
+  app.add_option("--resolution", grid.resolution, "Heightfield cell, m (must divide the tile size)")->check(CLI::Range(0.001, 10.0));
+  app.add_option("--rough-amplitude", grid.rough_amplitude, "Rough noise: uniform in [-a, +a], m")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--rough-cell", grid.rough_cell, "Rough noise lattice, m (a multiple of the resolution)")->check(CLI::Range(0.001, 100.0));
   app.add_option("--levels", levels_path, "Difficulty table (CSV: level,stair_step_height_m,smooth_slope_deg,rough_slope_deg)");
   CLI::Option* o_course = app.add_option("--course", course, "A course instead of a grid: e.g. flat@4,stairs-up:6,slope-down:8");
-  CLI::Option* o_width = app.add_option("--course-width", sizes.width, "Course width, m");
+  CLI::Option* o_width = app.add_option("--course-width", sizes.width, "Course width, m")->check(CLI::Range(0.001, 1000.0));
   app.add_option("--seed", grid.seed, "Seed for the rough terrain's noise");
   wh::io::add_output_options(app, out);
   app.add_option("--preview", preview, "Also write a top-view PNG of ground height to this file");
-  app.add_option("--preview-pixel", preview_pixel, "Preview pixel size, m");
+  app.add_option("--preview-pixel", preview_pixel, "Preview pixel size, m")->check(CLI::Range(0.001, 100.0));
   for (CLI::Option* grid_only : {o_type, o_dir, o_rows, o_cols, o_first, o_tile}) o_course->excludes(grid_only);
   o_width->needs(o_course);
 

@@ -26,7 +26,7 @@ void GaitConfig::validate() const {
   need(std::isfinite(stance_height) && stance_height <= 0.3, "stance height must be at most 0.3 m (< 0: default pose)");
   need(std::isfinite(settle_time) && settle_time >= 0, "settle time must be >= 0");
   need(std::isfinite(ramp_time) && ramp_time >= 0, "ramp time must be >= 0");
-  need(std::isfinite(steer_gain) && steer_gain >= 0, "steer gain must be >= 0");
+  need(std::isfinite(steer_gain) && steer_gain >= 0 && steer_gain <= 100, "steer gain must be in [0, 100]");
 }
 
 std::array<double, 2> bezier(const SwingCurve& control, double s) {

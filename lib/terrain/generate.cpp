@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "io/error.hpp"
+#include "io/limits.hpp"
 #include "terrain/terrain.hpp"
 
 namespace wh::terrain {
@@ -168,6 +169,10 @@ TerrainSet generate_grid(const GridSpec& s, const LevelTable& levels) {
     if (n < 1 || n > kMaxSteps) throw UsageError("the stair run " + num(middle) + " m gives " + std::to_string(n) + " steps, expected 1.." + std::to_string(kMaxSteps));
     steps = static_cast<int>(n);
   }
+  const int64_t boxes = int64_t{s.rows} * s.cols * (s.type == Type::Stairs ? steps + 2 : s.type == Type::Flat ? 1 : 0);
+  if (boxes > static_cast<int64_t>(io::kMaxTerrainBoxes))
+    throw UsageError("the grid needs " + std::to_string(boxes) + " boxes, more than " +
+                     std::to_string(io::kMaxTerrainBoxes) + ": use fewer or larger tiles, or longer steps");
   int n_side = static_cast<int>(tile_cells) + 1;
   if (s.type == Type::Slope || s.type == Type::Rough) {
     int64_t total = int64_t{n_side} * n_side * s.rows * s.cols;
@@ -453,6 +458,11 @@ TerrainSet generate_course(const CourseSpec& s, const LevelTable& levels) {
   Piece last = start_piece(static_cast<int>(s.segments.size()) + 1, "end", x_end, x_end + L, z_end);
   last.boxes.push_back(make_box(x_end, x_end + L, 0.0, W, floor, z_end));
   set.pieces.push_back(std::move(last));
+  size_t boxes = 0;
+  for (const Piece& p : set.pieces) boxes += p.boxes.size();
+  if (boxes > io::kMaxTerrainBoxes)
+    throw UsageError("the course needs " + std::to_string(boxes) + " boxes, more than " +
+                     std::to_string(io::kMaxTerrainBoxes) + ": use fewer or shorter stair segments");
   return set;
 }
 

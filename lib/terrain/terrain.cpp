@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "io/error.hpp"
+#include "io/limits.hpp"
 
 namespace wh::terrain {
 
@@ -406,12 +407,16 @@ TerrainSet read_terrain(const std::string& path) {
       set.levels.push_back(row);
     }
   }
+  size_t boxes = 0;
   while (const io::Fields* f = in.next()) {
     Piece p = from_record(*f);
     int want = static_cast<int>(set.pieces.size());
     if (p.index != want) f->fail("index", std::to_string(want) + " (records come in index order)");
     if (set.mode == "grid" && p.kind != "tile") f->fail("kind", "'tile' in a grid stream");
     if (set.mode == "course" && p.kind != "segment") f->fail("kind", "'segment' in a course stream");
+    boxes += p.boxes.size();
+    if (boxes > io::kMaxTerrainBoxes)
+      f->fail("geometry", "at most " + std::to_string(io::kMaxTerrainBoxes) + " boxes in the whole stream");
     set.pieces.push_back(std::move(p));
   }
   if (set.mode == "grid" && static_cast<int64_t>(set.pieces.size()) != int64_t{set.rows} * set.cols)

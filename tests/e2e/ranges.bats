@@ -51,3 +51,36 @@ expect_range_error() {
   expect_range_error ppo-train "expected 0 (every core) to 256" -t ../flat.mp -o p.policy --threads 20000
   expect_range_error rollout "--threads" --controller bezier --terrain ../flat.mp --threads -1 -o out.mp
 }
+
+@test "ppo-train: every PPO and network number outside its range is a usage error" {
+  common=(-t ../flat.mp -o p.policy -n 1 --num-envs 2 --steps-per-env 2 --hidden 8)
+  for bad in "--gamma 1.5" "--lambda -1" "--clip 2" "--value-coef 1e308" "--entropy-coef 1e308" "--learning-rate 1e308" \
+    "--desired-kl 0" "--max-grad-norm 1e308" "--epochs 1000000000" "--minibatches 0" "--init-std 1e308" \
+    "--log-window 0" "--checkpoint-every 0" "--critic-warmup -1" "--steps-per-env 1000000000" "--num-envs 100000000"; do
+    # shellcheck disable=SC2086
+    expect_range_error ppo-train "${bad%% *}" "${common[@]}" $bad
+  done
+  # Each number in range, together too large to hold in memory: refused before anything is allocated.
+  expect_range_error ppo-train "samples per iteration" -t ../flat.mp -o p.policy --num-envs 65536 --steps-per-env 10000
+  expect_range_error ppo-train "at most 16 hidden layers" "${common[@]}" --hidden 8,8,8,8,8,8,8,8,8,8,8,8,8,8,8,8,8
+}
+
+@test "rollout: Bezier gait settings outside their ranges are usage errors" {
+  for bad in "--step-length 1" "--step-height 1e308" "--overshoot -1" "--gait-period 1e308" "--duty 2" \
+    "--stance-height 5" "--steer-gain 1e308"; do
+    # shellcheck disable=SC2086
+    expect_range_error rollout "${bad%% *}" --controller bezier --terrain ../flat.mp -o out.mp $bad
+  done
+}
+
+@test "terrain-gen: sizes outside their ranges, and grids too large to hold, are usage errors" {
+  for bad in "--rows 0" "--cols 100000" "--first-level 0" "--tile-size 1e308" "--resolution 0" \
+    "--rough-amplitude 1e308" "--rough-cell 1e308" "--preview-pixel 0"; do
+    # shellcheck disable=SC2086
+    expect_range_error terrain-gen "${bad%% *}" --type flat -o out.mp $bad
+  done
+  expect_range_error terrain-gen "--course-width" --course flat@4 --course-width 1e308 -o out.mp
+  # 10 x 1000 stair tiles of 20 m (18 steps and 2 strips each): every number in range, 200,000 boxes in all.
+  expect_range_error terrain-gen "more than 100000" --type stairs --direction up --rows 10 --cols 1000 --tile-size 20 -o out.mp
+  expect_range_error terrain-gen "more than 100000" --type flat --rows 1000 --cols 1000 -o out.mp
+}
