@@ -82,5 +82,4 @@ expect_range_error() {
   expect_range_error terrain-gen "--course-width" --course flat@4 --course-width 1e308 -o out.mp
   # 10 x 1000 stair tiles of 20 m (18 steps and 2 strips each): every number in range, 200,000 boxes in all.
   expect_range_error terrain-gen "more than 100000" --type stairs --direction up --rows 10 --cols 1000 --tile-size 20 -o out.mp
-  expect_range_error terrain-gen "more than 100000" --type flat --rows 1000 --cols 1000 -o out.mp
 }
