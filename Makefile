@@ -82,12 +82,14 @@ FUZZ_FLAGS = -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize
   -DMSGPACK_DEFAULT_API_VERSION=3 -DMSGPACK_NO_BOOST -Ilib
 # The stream and action readers need lib/io alone (its command-line layer aside).
 FUZZ_IO = $(filter-out lib/io/cli.cpp,$(wildcard lib/io/*.cpp))
+# The URDF loader and what it builds: the model, its STL meshes.
+FUZZ_ROBOT = lib/robot/model.cpp lib/robot/stl.cpp lib/robot/urdf.cpp
 fuzz:
 	@for p in $(FUZZ_PACKAGES); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || \
 	  { [ "$$(id -u)" = 0 ] && apt-get install -y -q $$p || { echo "fuzz: needs $$p"; exit 1; }; }; done
 	mkdir -p build-fuzz
 	clang++ $(FUZZ_FLAGS) fuzz/stream_reader_fuzz.cpp $(FUZZ_IO) -o build-fuzz/stream_reader_fuzz
-	clang++ $(FUZZ_FLAGS) $$(pkg-config --cflags urdfdom tinyxml eigen3) fuzz/urdf_loader_fuzz.cpp lib/robot/model.cpp \
+	clang++ $(FUZZ_FLAGS) $$(pkg-config --cflags urdfdom tinyxml eigen3) fuzz/urdf_loader_fuzz.cpp $(FUZZ_ROBOT) \
 	  $$(pkg-config --libs urdfdom tinyxml) -o build-fuzz/urdf_loader_fuzz
 	clang++ $(FUZZ_FLAGS) fuzz/action_reader_fuzz.cpp $(FUZZ_IO) -o build-fuzz/action_reader_fuzz
 	for t in $(FUZZ_TARGETS); do \

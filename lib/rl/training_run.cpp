@@ -39,8 +39,9 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
                  const io::Map& args, Comm& comm) {
   const bool lead = comm.rank() == 0;  // writes the policy, the log and the checkpoints
   std::string urdf = read_text(o.robot);
-  auto model = std::make_shared<const robot::Model>(
-      robot::load_urdf(o.robot, robot::LoadOptions{.allow_meshes = false}));
+  robot::LoadOptions no_meshes;  // thread-parallel simulation
+  no_meshes.allow_meshes = false;
+  auto model = std::make_shared<const robot::Model>(robot::load_urdf(o.robot, no_meshes));
   std::vector<std::shared_ptr<const terrain::TerrainSet>> terrains;
   std::vector<std::string> labels;
   int stdin_uses = 0;
@@ -107,10 +108,12 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     h.args = args;
     return h;
   };
+  // The log goes in place (replacing an old one) at each checkpoint, before the checkpoint that records its length.
   auto save_checkpoint = [&]() {
-    if (o.checkpoint.empty()) return;
-    io::Map state = trainer.checkpoint_map();  // every rank takes part
+    io::Map state = o.checkpoint.empty() ? io::Map() : trainer.checkpoint_map();  // every rank takes part
     if (!lead) return;
+    if (log) log->publish();
+    if (o.checkpoint.empty()) return;
     state.put("log_bytes", log ? log->bytes_written() : 0LL);
     io::write_object_file(o.checkpoint, policy_header(kCheckpointFormat), state);
   };
@@ -145,17 +148,14 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   }
   if (tty && lead) std::fprintf(stderr, "\n");
   const int sig = stop ? (g_signal.load() != 0 ? g_signal.load() : SIGTERM) : 0;
-  if (stop) {
-    save_checkpoint();
-    if (lead)
-      std::fprintf(stderr, "%s: stopped by signal %d at iteration %d%s\n", program.c_str(), sig, trainer.iteration(),
-                   o.checkpoint.empty() ? "" : ", checkpoint written");
-  } else if (trainer.iteration() % o.checkpoint_every != 0) {
-    save_checkpoint();
-  }
+  // The policy first: a run that cannot write it has not succeeded, and leaves an old log as it was.
   io::Map policy = trainer.policy_map();  // every rank takes part
   if (lead) io::write_object_file(o.output, policy_header(kPolicyFormat), policy);
+  if (stop || trainer.iteration() % o.checkpoint_every != 0) save_checkpoint();
   if (log) log->commit();
+  if (stop && lead)
+    std::fprintf(stderr, "%s: stopped by signal %d at iteration %d%s\n", program.c_str(), sig, trainer.iteration(),
+                 o.checkpoint.empty() ? "" : ", checkpoint written");
   return stop ? 128 + sig : 0;
 }
 

@@ -6,6 +6,7 @@
 
 #include "core/text.hpp"
 #include "io/error.hpp"
+#include "io/limits.hpp"
 #include "terrain/generate.hpp"
 #include "terrain/terrain.hpp"
 
@@ -218,6 +219,11 @@ TerrainSet generate_course(const CourseSpec& s, const LevelTable& levels) {
   Piece last = start_piece(static_cast<int>(s.segments.size()) + 1, "end", x_end, x_end + L, z_end);
   last.boxes.push_back(make_box(x_end, x_end + L, 0.0, W, floor, z_end));
   set.pieces.push_back(std::move(last));
+  size_t boxes = 0;
+  for (const Piece& p : set.pieces) boxes += p.boxes.size();
+  if (boxes > io::kMaxTerrainBoxes)
+    throw UsageError("the course needs " + std::to_string(boxes) + " boxes, more than " +
+                     std::to_string(io::kMaxTerrainBoxes) + ": use fewer or shorter stair segments");
   return set;
 }
 
