@@ -41,9 +41,11 @@ metrics summary "${files[@]}" "${labels[@]}"
 echo "success_rate with its 95 % interval (ci95_low-ci95_high); selection: steps on which the acting expert is the"
 echo "true kind's, mean delay from a change of terrain to the right expert (s), hand-overs per episode."
 
-step "plots: $out/selection.png (the acting expert against the true kind), $out/crossing.png (side view)"
+step "plots: $out/selection.png (the acting expert against the true kind), $out/crossing.png (side view),"
+echo "and $out/replay.html: that crossing in 3-D, in any web browser, offline (metrics replay)"
 metrics selection "$out/course-moe.rollout" -e 0 --plot "$out/selection.png" > /dev/null
 metrics path "$out/course-moe.rollout" -e 0 -t "$out/course.mp" --plot "$out/crossing.png" > /dev/null
+metrics replay "$out/course-moe.rollout" -e 0 -t "$out/course.mp" -o "$out/replay.html"
 
 if [ "$grid_n" -gt 0 ]; then
   step "the mixture on each kind's grid (Table II levels 1-10, 2 tiles a level): $out/success-by-level.png"

@@ -47,6 +47,15 @@ setup_file() {
   done
 }
 
+@test "the demo writes that crossing as a self-contained 3-D page with the mixture's labels" {
+  [ -s "$D/replay.html" ]
+  # three.js inlined, nothing fetched at view time, and the acting experts among the page's data.
+  grep -q 'REVISION' "$D/replay.html"
+  run grep -E '<script[^>]+src=|https?://[^"]*\.js' "$D/replay.html"
+  assert_failure
+  grep -q 'stairs-up' "$D/replay.html"
+}
+
 @test "metrics summary draws no figure: --plot is a usage error" {
   cd "$BATS_TEST_TMPDIR"
   run --separate-stderr metrics summary "$D/course-moe.rollout" --plot x.png

@@ -181,15 +181,15 @@ TEST(OutputFile, PublishPutsTheFileInPlaceAndWritesGoOnThere) {
   {
     OutputFile f(d + "/log");
     f.write("head ");
-    EXPECT_EQ(slurp(d + "/log"), "old") << "the old file stays until publish";
+    EXPECT_EQ(wh::test::read_file(d + "/log"), "old") << "the old file stays until publish";
     f.publish();
-    EXPECT_EQ(slurp(d + "/log"), "head ");
+    EXPECT_EQ(wh::test::read_file(d + "/log"), "head ");
     EXPECT_EQ(entries(d), 1u) << "no temporary file once published";
     f.write("tail");
-    EXPECT_EQ(slurp(d + "/log"), "head tail") << "later writes land in the published file";
+    EXPECT_EQ(wh::test::read_file(d + "/log"), "head tail") << "later writes land in the published file";
     // Destroyed without commit (a run that fails later): what was published stays.
   }
-  EXPECT_EQ(slurp(d + "/log"), "head tail");
+  EXPECT_EQ(wh::test::read_file(d + "/log"), "head tail");
   EXPECT_EQ(entries(d), 1u);
   fs::remove_all(d);
 }
@@ -203,17 +203,17 @@ TEST(OutputFile, ResumedDirectLogKeepsTheOldOneWholeUntilPublished) {
   {
     Writer w(d + "/log", o);
     EXPECT_EQ(w.bytes_written(), 4);
-    EXPECT_EQ(slurp(d + "/log"), "0123456789") << "not cut back before the resumed run publishes";
+    EXPECT_EQ(wh::test::read_file(d + "/log"), "0123456789") << "not cut back before the resumed run publishes";
   }
-  EXPECT_EQ(slurp(d + "/log"), "0123456789") << "a resume that fails leaves the old log whole";
+  EXPECT_EQ(wh::test::read_file(d + "/log"), "0123456789") << "a resume that fails leaves the old log whole";
   EXPECT_EQ(entries(d), 1u);
   {
     Writer w(d + "/log", o);
     w.publish();
-    EXPECT_EQ(slurp(d + "/log"), "0123") << "published: the old log up to the checkpoint";
+    EXPECT_EQ(wh::test::read_file(d + "/log"), "0123") << "published: the old log up to the checkpoint";
   }
   o.resume_at = 5;
   EXPECT_THROW(Writer(d + "/log", o), wh::Error) << "shorter than the checkpoint says";
-  EXPECT_EQ(slurp(d + "/log"), "0123");
+  EXPECT_EQ(wh::test::read_file(d + "/log"), "0123");
   fs::remove_all(d);
 }
