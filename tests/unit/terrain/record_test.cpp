@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "io/error.hpp"
+#include "io/limits.hpp"
 #include "io/stream.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"
@@ -226,6 +227,35 @@ TEST(TerrainRecord, StreamRoundTripThroughAFile) {
     EXPECT_NE(std::string(e.what()).find("11 tiles, expected rows * cols = 12"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(wh::test::temp_dir("terrain_test"));
+}
+
+// A stream may hold at most io::kMaxTerrainBoxes boxes: more would make every physics step crawl (the reader
+// refuses what terrain-gen would never write, e.g. a hand-made or corrupted stream).
+TEST(TerrainRecord, StreamWithTooManyBoxesIsRefused) {
+  std::string path = wh::test::temp_dir("terrain_boxes") + "/grid.mp";
+  TerrainSet set = generate_grid(grid_of(Type::Stairs, Direction::Up, 1, 2), shipped_levels());
+  Piece& p = set.pieces[1];
+  const Box b = p.boxes.back();
+  p.boxes.resize(wh::io::kMaxTerrainBoxes - set.pieces[0].boxes.size() + 1, b);  // one over, in the last tile
+  {
+    wh::io::Writer w(path);
+    write_terrain(w, set, "terrain_test 0", wh::io::Map());
+    w.commit();
+  }
+  try {
+    read_terrain(path);
+    ADD_FAILURE() << "a stream of more than kMaxTerrainBoxes boxes was accepted";
+  } catch (const wh::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 100000 boxes"), std::string::npos) << e.what();
+  }
+  p.boxes.pop_back();  // exactly the limit: accepted
+  {
+    wh::io::Writer w(path);
+    write_terrain(w, set, "terrain_test 0", wh::io::Map());
+    w.commit();
+  }
+  EXPECT_EQ(read_terrain(path).pieces[1].boxes.size(), p.boxes.size());
+  std::filesystem::remove_all(wh::test::temp_dir("terrain_boxes"));
 }
 
 TEST(TerrainLevels, MalformedTablesNameTheLine) {
