@@ -104,8 +104,6 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<wh::Comm> comm;
   auto body = [&]() -> int {
-    if (o.iterations < 1) throw wh::UsageError("--iterations must be >= 1");
-    if (o.checkpoint_every < 1) throw wh::UsageError("--checkpoint-every must be >= 1");
     if (threads < 0) throw wh::UsageError("--threads must be >= 0");
     if (threads > 0) omp_set_num_threads(threads);
     // The rollout storage holds every sample of an iteration, hundreds of bytes each: 2^22 of them is gigabytes.

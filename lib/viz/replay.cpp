@@ -94,17 +94,21 @@ terrain::TerrainSet terrain_from_description(const io::Fields& d) {
     l.rough_slope_deg = row.number("rough_slope_deg");
     levels.levels.push_back(l);
   }
+  // The settings grids and courses share, under the same names in the description and in both specs.
+  auto read_shared = [&](auto& spec) {
+    spec.strip_length = d.number("strip_length");
+    spec.step_length = d.number("step_length");
+    spec.resolution = d.number("resolution");
+    spec.rough_amplitude = d.number("rough_amplitude");
+    spec.rough_cell = d.number("rough_cell");
+    spec.seed = static_cast<uint64_t>(d.integer("seed"));
+  };
   const std::string mode = d.string("mode");
   if (mode == "course") {
     return regenerate(d, [&] {
       terrain::CourseSpec spec = terrain::parse_course(d.string("course"));
       spec.width = d.number("course_width");
-      spec.strip_length = d.number("strip_length");
-      spec.step_length = d.number("step_length");
-      spec.resolution = d.number("resolution");
-      spec.rough_amplitude = d.number("rough_amplitude");
-      spec.rough_cell = d.number("rough_cell");
-      spec.seed = static_cast<uint64_t>(d.integer("seed"));
+      read_shared(spec);
       return terrain::generate_course(spec, levels);
     });
   }
@@ -117,12 +121,7 @@ terrain::TerrainSet terrain_from_description(const io::Fields& d) {
     spec.cols = static_cast<int>(d.integer("cols"));
     spec.first_level = static_cast<int>(d.integer("first_level"));
     spec.tile_size = d.number("tile_size");
-    spec.strip_length = d.number("strip_length");
-    spec.step_length = d.number("step_length");
-    spec.resolution = d.number("resolution");
-    spec.rough_amplitude = d.number("rough_amplitude");
-    spec.rough_cell = d.number("rough_cell");
-    spec.seed = static_cast<uint64_t>(d.integer("seed"));
+    read_shared(spec);
     return terrain::generate_grid(spec, levels);
   });
 }

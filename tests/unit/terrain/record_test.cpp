@@ -237,11 +237,12 @@ TEST(TerrainRecord, StreamWithTooManyBoxesIsRefused) {
   Piece& p = set.pieces[1];
   const Box b = p.boxes.back();
   p.boxes.resize(wh::io::kMaxTerrainBoxes - set.pieces[0].boxes.size() + 1, b);  // one over, in the last tile
-  {
+  auto write = [&] {
     wh::io::Writer w(path);
     write_terrain(w, set, "terrain_test 0", wh::io::Map());
     w.commit();
-  }
+  };
+  write();
   try {
     read_terrain(path);
     ADD_FAILURE() << "a stream of more than kMaxTerrainBoxes boxes was accepted";
@@ -249,11 +250,7 @@ TEST(TerrainRecord, StreamWithTooManyBoxesIsRefused) {
     EXPECT_NE(std::string(e.what()).find("at most 100000 boxes"), std::string::npos) << e.what();
   }
   p.boxes.pop_back();  // exactly the limit: accepted
-  {
-    wh::io::Writer w(path);
-    write_terrain(w, set, "terrain_test 0", wh::io::Map());
-    w.commit();
-  }
+  write();
   EXPECT_EQ(read_terrain(path).pieces[1].boxes.size(), p.boxes.size());
   std::filesystem::remove_all(wh::test::temp_dir("terrain_boxes"));
 }
