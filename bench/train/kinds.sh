@@ -7,6 +7,7 @@
 #   INIT_POLICY=FILE  fine-tune from this policy (ppo-train --init-policy); CRITIC_WARMUP=N (default 10 with it)
 #   EXTRA="..."       more ppo-train flags;  EVAL_EPISODES=N per tile (default 10: 200 episodes a kind)
 #   LEVELS=FILE       another difficulty table for every grid (terrain-gen --levels), e.g. share/terrains/beyond.csv
+#   ROWS=N            levels in every grid (default 10; share/terrains/extended.csv has 20)
 # Run it again with the same arguments to resume from OUT_DIR/train.ckpt (a larger ITERATIONS continues).
 # Writes OUT_DIR/{train-KIND.mp,eval-KIND.mp,expert.policy,train.trainlog,train.log,command.txt,eval-KIND.rollout,
 # success.md,success_by_level.md}.
@@ -28,11 +29,11 @@ terrains=()
 k=0
 for kind in "${kinds[@]}"; do
   kind_flags "$kind" > /dev/null  # an unknown kind ends the script here, before any training
-  # Training grids: the ten levels, four tiles each, seed SEED + k; evaluation grids never share a seed with them.
+  # Training grids: the ten (ROWS) levels, four tiles each, seed SEED + k; evaluation grids never share a seed with them.
   # shellcheck disable=SC2046
-  "$BIN/terrain-gen" $(kind_flags "$kind") "${levels[@]}" --rows 10 --cols 4 --seed $((SEED + k)) -o "$OUT/train-$kind.mp"
+  "$BIN/terrain-gen" $(kind_flags "$kind") "${levels[@]}" --rows "${ROWS:-10}" --cols 4 --seed $((SEED + k)) -o "$OUT/train-$kind.mp"
   # shellcheck disable=SC2046
-  "$BIN/terrain-gen" $(kind_flags "$kind") "${levels[@]}" --rows 10 --cols 2 --seed $((SEED + 1000 + k)) -o "$OUT/eval-$kind.mp"
+  "$BIN/terrain-gen" $(kind_flags "$kind") "${levels[@]}" --rows "${ROWS:-10}" --cols 2 --seed $((SEED + 1000 + k)) -o "$OUT/eval-$kind.mp"
   terrains+=(-t "$OUT/train-$kind.mp")
   k=$((k + 1))
 done
