@@ -2,16 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <vector>
 
+#include "core/math.hpp"
 #include "io/error.hpp"
 #include "robot/wheely.hpp"
 
 namespace wh::control {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 
 // The angle equal to a modulo 2 pi that lies within pi of `near`.
 double nearest_turn(double a, double near) {

@@ -2,14 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
-
+#include "core/math.hpp"
 #include "io/error.hpp"
 
 namespace wh::task {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 
 double planar_distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
   return std::hypot(a[0] - b[0], a[1] - b[1]);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/math.hpp"
 #include "io/error.hpp"
 
 namespace wh::task {
@@ -92,7 +93,7 @@ const std::vector<Field<T>>& task_fields() {
         num<T>("episode-length", 0.02, 3600, "Episode length, s", [](T& c) -> double& { return c.episode_length_s; }),
         num<T>("success-radius", 0.001, 100, "Success within this planar distance, m", [](T& c) -> double& { return c.success_radius; }),
         num<T>("position-radius", 0.001, 100, "Position reward within this distance, m", [](T& c) -> double& { return c.position_radius; }),
-        num<T>("max-tilt", 0.01, 3.14159265358979, "Tilt that ends the episode as a fall, rad", [](T& c) -> double& { return c.max_tilt; }),
+        num<T>("max-tilt", 0.01, kPi, "Tilt that ends the episode as a fall, rad", [](T& c) -> double& { return c.max_tilt; }),
         num<T>("fall-below", 0, 1000, "Depth below the lowest ground that counts as falling off, m",
                [](T& c) -> double& { return c.fall_below; }),
         num<T>("obs-scale-ang-vel", 0, 1000, "Observation scale", [](T& c) -> double& { return c.obs_scale_ang_vel; }),
