@@ -1,6 +1,7 @@
 #include "control/controller.hpp"
 
 #include "control/bezier_gait.hpp"
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 
 namespace wh::control {
@@ -13,7 +14,7 @@ std::unique_ptr<Controller> make_builtin(const std::string& name, std::shared_pt
     s.model = std::move(model);
     return std::make_unique<BezierGait>(std::move(s), gait);
   }
-  throw UsageError("--controller: unknown controller '" + name + "': expected bezier");
+  throw BadValue("controller", name, "expected bezier");
 }
 
 }  // namespace wh::control

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "io/cli.hpp"
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 
 namespace wh::eval {
@@ -37,15 +38,15 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
 }
 
 void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
-  if (!f.levels.empty() || app.count("--levels")) f.options.levels = parse_int_list(f.levels, "--levels");
-  if (!f.tiles.empty() || app.count("--tiles")) f.options.tiles = parse_int_list(f.tiles, "--tiles");
+  if (!f.levels.empty() || app.count("--levels")) f.options.levels = parse_int_list(f.levels, "levels");
+  if (!f.tiles.empty() || app.count("--tiles")) f.options.tiles = parse_int_list(f.tiles, "tiles");
   for (int l : f.options.levels)
-    if (l < 1) throw UsageError("--levels: levels start at 1");
+    if (l < 1) throw BadValue("levels", "levels start at 1");
   if (!f.shard.empty()) {
     int i = -1, n = 0;
     char tail = 0;
     if (std::sscanf(f.shard.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || n > 1000000 || i < 0 || i >= n)
-      throw UsageError("--shard '" + f.shard + "': expected I/N with 0 <= I < N (e.g. 0/4)");
+      throw BadValue("shard", f.shard, "expected I/N with 0 <= I < N (e.g. 0/4)");
     f.options.shard = i;
     f.options.shards = n;
   }

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "control/history.hpp"
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/limits.hpp"
 #include "robot/wheely.hpp"
@@ -52,7 +53,7 @@ void put_label(io::Map& r, const Label& l) {
 }
 
 
-int parse_int(const std::string& item, const std::string& flag, const std::string& text) {
+int parse_int(const std::string& item, const std::string& key, const std::string& text) {
   size_t used = 0;
   long long v = 0;
   try {
@@ -61,8 +62,8 @@ int parse_int(const std::string& item, const std::string& flag, const std::strin
     used = 0;
   }
   if (item.empty() || used != item.size() || v < 0 || v > std::numeric_limits<int>::max())
-    throw UsageError(flag + ": '" + text + "': expected a comma-separated list of non-negative integers or ranges "
-                     "such as 6,8,10 or 1-5");
+    throw BadValue(key, text,
+                   "expected a comma-separated list of non-negative integers or ranges such as 6,8,10 or 1-5");
   return static_cast<int>(v);
 }
 
@@ -76,23 +77,23 @@ int course_level(const terrain::TerrainSet& set) {
 
 }  // namespace
 
-std::vector<int> parse_int_list(const std::string& text, const std::string& flag) {
+std::vector<int> parse_int_list(const std::string& text, const std::string& key) {
   std::vector<int> out;
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
     const size_t dash = item.find('-', 1);
     if (dash == std::string::npos) {
-      out.push_back(parse_int(item, flag, text));
+      out.push_back(parse_int(item, key, text));
     } else {
-      const int lo = parse_int(item.substr(0, dash), flag, text), hi = parse_int(item.substr(dash + 1), flag, text);
-      if (hi < lo) throw UsageError(flag + ": '" + item + "': a range must run from low to high");
-      if (hi - lo > 1000000) throw UsageError(flag + ": '" + item + "': range too long");
+      const int lo = parse_int(item.substr(0, dash), key, text), hi = parse_int(item.substr(dash + 1), key, text);
+      if (hi < lo) throw BadValue(key, item, "a range must run from low to high");
+      if (hi - lo > 1000000) throw BadValue(key, item, "range too long");
       for (int v = lo; v <= hi; ++v) out.push_back(v);
     }
   }
   if (out.empty() || (!text.empty() && text.back() == ','))
-    throw UsageError(flag + ": '" + text + "': expected a comma-separated list of integers such as 6,8,10");
+    throw BadValue(key, text, "expected a comma-separated list of integers such as 6,8,10");
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
@@ -103,29 +104,31 @@ uint64_t episode_seed(uint64_t seed, long long episode) {
 }
 
 std::vector<EpisodePlan> plan_episodes(const terrain::TerrainSet& set, const RolloutOptions& o) {
-  if (o.episodes_per_tile < 1) throw UsageError("--episodes-per-tile must be at least 1");
+  if (o.episodes_per_tile < 1) throw BadValue("episodes-per-tile", "expected at least 1");
   if (set.pieces.empty()) throw Error("terrain: the stream has no tiles or segments");
   std::vector<int> selected;
   if (set.mode == "course") {
     if (!o.levels.empty() || !o.tiles.empty())
-      throw UsageError("--levels and --tiles select tiles of a grid; this terrain is a course (one world)");
+      throw BadValue(o.levels.empty() ? "tiles" : "levels",
+                     "selects tiles of a grid; this terrain is a course (one world)");
     selected.push_back(0);
   } else {
     const int n = static_cast<int>(set.pieces.size());
     for (int t : o.tiles)
       if (t >= n)
-        throw UsageError("--tiles: tile " + std::to_string(t) + " is not in the terrain (tiles 0.." +
-                         std::to_string(n - 1) + ")");
+        throw BadValue("tiles", "tile " + std::to_string(t) + " is not in the terrain (tiles 0.." +
+                                    std::to_string(n - 1) + ")");
     for (int l : o.levels)
       if (std::none_of(set.pieces.begin(), set.pieces.end(), [&](const terrain::Piece& p) { return p.level == l; }))
-        throw UsageError("--levels: level " + std::to_string(l) + " is not in the terrain");
+        throw BadValue("levels", "level " + std::to_string(l) + " is not in the terrain");
     for (int i = 0; i < n; ++i) {
       const terrain::Piece& p = set.pieces[i];
       if (!o.tiles.empty() && !std::binary_search(o.tiles.begin(), o.tiles.end(), i)) continue;
       if (!o.levels.empty() && !std::binary_search(o.levels.begin(), o.levels.end(), p.level)) continue;
       selected.push_back(i);
     }
-    if (selected.empty()) throw UsageError("--levels and --tiles together select no tile of the terrain");
+    if (selected.empty())
+      throw BadValue("levels", "with " + BadValue::ref("tiles") + ", selects no tile of the terrain");
   }
   std::vector<EpisodePlan> plans;
   for (int tile : selected)
@@ -137,13 +140,14 @@ std::vector<EpisodePlan> plan_episodes(const terrain::TerrainSet& set, const Rol
       plans.push_back(e);
     }
   if (o.shards < 1 || o.shard < 0 || o.shard >= o.shards)
-    throw UsageError("--shard: expected I/N with 0 <= I < N");
+    throw BadValue("shard", "expected I/N with 0 <= I < N");
   if (o.shards > 1) {
     std::vector<EpisodePlan> mine;
     for (const EpisodePlan& e : plans)
       if (e.episode % o.shards == o.shard) mine.push_back(e);
-    if (mine.empty()) throw UsageError("--shard " + std::to_string(o.shard) + "/" + std::to_string(o.shards) +
-                                       ": this shard has no episode (" + std::to_string(plans.size()) + " in all)");
+    if (mine.empty())
+      throw BadValue("shard", std::to_string(o.shard) + "/" + std::to_string(o.shards),
+                     "this shard has no episode (" + std::to_string(plans.size()) + " in all)");
     plans = std::move(mine);
   }
   return plans;
@@ -296,9 +300,10 @@ sim::SimConfig with_physics_dt(sim::SimConfig sim, double physics_dt) {
   if (decimation < 1 || decimation > 1000 ||
       std::abs(static_cast<double>(decimation) * physics_dt - control_dt) > 1e-9 * control_dt) {
     std::ostringstream m;
-    m << "--physics-dt " << physics_dt << ": expected the control period " << control_dt
-      << " s divided by a whole number from 1 to 1000";
-    throw UsageError(m.str());
+    std::ostringstream v;
+    v << physics_dt;
+    m << "expected the control period " << control_dt << " s divided by a whole number from 1 to 1000";
+    throw BadValue("physics-dt", v.str(), m.str());
   }
   sim.dt = physics_dt;
   sim.decimation = static_cast<int>(decimation);
@@ -308,17 +313,20 @@ sim::SimConfig with_physics_dt(sim::SimConfig sim, double physics_dt) {
 long long run_rollout(const terrain::TerrainSet& set, const control::Controller& controller, const RolloutOptions& o,
                       io::Writer& out, const io::Map& args, const std::string& producer) {
   if (o.threads < 0 || o.threads > io::kMaxThreads)
-    throw UsageError("--threads " + std::to_string(o.threads) + ": expected 0 (every core) to " +
-                     std::to_string(io::kMaxThreads));
-  if (o.history_every < 0 || !std::isfinite(o.history_every)) throw UsageError("--history-every must be >= 0");
+    throw BadValue("threads", std::to_string(o.threads),
+                   "expected 0 (every core) to " + std::to_string(io::kMaxThreads));
+  if (o.history_every < 0 || !std::isfinite(o.history_every))
+    throw BadValue("history-every", "expected 0 or more seconds");
   if (o.history_every > 0 && !(o.history > 0 && std::isfinite(o.history)))
-    throw UsageError("--history must be a positive number of seconds");
-  if (o.episode_length < 0 || !std::isfinite(o.episode_length)) throw UsageError("--episode-length must be > 0");
+    throw BadValue("history", "expected a positive number of seconds");
+  if (o.episode_length < 0 || !std::isfinite(o.episode_length))
+    throw BadValue("episode-length", "expected a number of seconds (0: the controller's own)");
   const std::vector<EpisodePlan> plans = plan_episodes(set, o);
   const int threads = o.threads > 0 ? o.threads : std::max(1, omp_get_max_threads());
   const control::Setup& setup = controller.setup();
   if (threads > 1 && setup.model->has_meshes())
-    throw UsageError(setup.model->path + ": mesh collision shapes cannot be simulated in several threads: use --threads 1");
+    throw BadValue("threads", std::to_string(threads),
+                   setup.model->path + " has mesh collision shapes, which cannot be simulated in several threads: use 1");
   sim::SimConfig sim = with_physics_dt(setup.sim, o.physics_dt);
   sim.validate();
   sim.solver = sim::resolve_solver(sim.solver, threads);

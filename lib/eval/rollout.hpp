@@ -45,8 +45,8 @@ struct EpisodePlan {
 // `sim` stepped at physics_dt with the decimation that keeps its control period (unchanged for 0); UsageError
 // unless physics_dt divides the control period exactly.
 sim::SimConfig with_physics_dt(sim::SimConfig sim, double physics_dt);
-// A comma-separated list of integers and ranges ("6,8,10", "1-5,9") for flag `flag`; UsageError otherwise.
-std::vector<int> parse_int_list(const std::string& text, const std::string& flag);
+// A comma-separated list of integers and ranges ("6,8,10", "1-5,9") for setting `key`; BadValue otherwise.
+std::vector<int> parse_int_list(const std::string& text, const std::string& key);
 // The episodes in stream order: the selected tiles in index order, episodes_per_tile each (one course counts as
 // one tile); with shards > 1, only every shards-th of them from shard on, each keeping its number and seed. Throws UsageError when the selection is empty or names a tile or level the terrain lacks.
 std::vector<EpisodePlan> plan_episodes(const terrain::TerrainSet& set, const RolloutOptions& o);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/limits.hpp"
 #include "wheely_build_info.hpp"
@@ -94,6 +95,18 @@ void take_last_values(CLI::App& app) {
 }
 }  // namespace
 
+namespace {
+// Whether this command line (or one of its subcommands) has the option --name.
+bool has_flag(const CLI::App& app, const std::string& name) {
+  if (app.get_option_no_throw("--" + name)) return true;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    if (has_flag(*sub, name)) return true;
+  return false;
+}
+}  // namespace
+
+std::string flag_for(const CLI::App& app, const std::string& key) { return has_flag(app, key) ? "--" + key : key; }
+
 int run_main(CLI::App& app, const std::string& program, int argc, char** argv, const std::function<int()>& body) {
   take_last_values(app);
   try {
@@ -116,6 +129,11 @@ int run_main(CLI::App& app, const std::string& program, int argc, char** argv, c
     std::signal(SIGPIPE, SIG_DFL);
     std::raise(SIGPIPE);
     return 141;
+  } catch (const BadValue& e) {
+    // The library names settings by key; on this command line they are flags.
+    const std::string m = e.render([&app](const std::string& key) { return flag_for(app, key); });
+    std::fprintf(stderr, "%s: %s\n", program.c_str(), m.c_str());
+    return 2;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "%s: %s\n", program.c_str(), e.what());
     return 2;

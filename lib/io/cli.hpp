@@ -25,7 +25,10 @@ std::string producer(const std::string& program);
 // What --version prints: the producer line, then the commit and the build type, compiler and flags.
 std::string version_text(const std::string& program);
 
-// Parse argv, run body, map exceptions to one-line errors and exit statuses. Returns the exit status.
+// The flag that gives setting `key` on app's command line ("--spawn"), or the bare key where app has none.
+std::string flag_for(const CLI::App& app, const std::string& key);
+// Parse argv, run body, map exceptions to one-line errors and exit statuses
+// (a wh::BadValue names its settings as this program's flags). Returns the exit status.
 int run_main(CLI::App& app, const std::string& program, int argc, char** argv, const std::function<int()>& body);
 
 // Where share/ data lives: $WHEELY_SHARE, then next to the installed binary, then the source tree.

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/output_file.hpp"
 
@@ -49,7 +50,8 @@ Writer::Writer(const std::string& path, WriterOptions options) : path_(path), op
   if (path_ == "-" || path_.empty()) {
     path_ = "-";
     if (!options_.json && !options_.allow_terminal && ::isatty(STDOUT_FILENO))
-      throw UsageError("refusing to write a binary msgpack stream to a terminal: use -o FILE, a pipe, or --json");
+      throw BadValue("output", "-", "refusing to write a binary msgpack stream to a terminal: name a FILE, use a pipe, "
+                                    "or " + BadValue::ref("json"));
   }
   if (!options_.direct || path_ == "-" || options_.resume_at < 0) {
     out_ = std::make_unique<OutputFile>(path_);

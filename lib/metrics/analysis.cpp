@@ -5,6 +5,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 
 namespace wh::metrics {
@@ -68,7 +69,7 @@ GroupBy parse_group_by(const std::string& spec) {
     else if (item == "direction") g.direction = true;
     else if (item == "level") g.level = true;
     else if (!item.empty())
-      throw UsageError("--by: unknown key '" + item + "': expected a list of controller, terrain, direction, level");
+      throw BadValue("by", "unknown key '" + item + "': expected a list of controller, terrain, direction, level");
   }
   return g;
 }
@@ -216,7 +217,7 @@ Table series_table(const std::vector<Step>& steps, const std::string& quantity) 
   else if (quantity == "speed") field = &Step::speed;
   else if (quantity == "power") field = &Step::power;
   else if (quantity == "height") field = &Step::z;
-  else throw UsageError("--quantity: unknown '" + quantity + "': expected torque, speed, power or height");
+  else throw BadValue("quantity", quantity, "expected torque, speed, power or height");
   Table t;
   t.columns = {"controller", "episode", "t", quantity};
   for (const Step& s : steps) t.add({Cell(s.controller), Cell(s.episode), Cell(s.t, 2), Cell(s.*field, 3)});

@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/stream.hpp"
 #include "metrics/selection.hpp"
@@ -25,7 +26,7 @@ std::string label_for(const io::Reader& r, const std::vector<std::string>& label
 
 void check_labels(const std::vector<std::string>& inputs, const std::vector<std::string>& labels) {
   if (!labels.empty() && labels.size() != inputs.size())
-    throw UsageError("--label given " + std::to_string(labels.size()) + " times for " + std::to_string(inputs.size()) +
+    throw BadValue("label", "given " + std::to_string(labels.size()) + " times for " + std::to_string(inputs.size()) +
                      " inputs: expected one label per input");
 }
 
@@ -147,7 +148,8 @@ Table level_view(const Table& t, const std::vector<Episode>& episodes, const std
 
 // The plot of a level_view: a panel per kind, labelled with its physical unit.
 PlotSpec level_plot(const ReportOptions& o, const GroupBy& by, const std::string& y, const char* command) {
-  if (!o.plot.empty() && !by.level) throw UsageError(std::string("--plot for ") + command + " needs 'level' in --by");
+  if (!o.plot.empty() && !by.level)
+    throw BadValue("plot", std::string("for ") + command + " needs 'level' in " + BadValue::ref("by"));
   PlotSpec p;
   p.output = o.plot;
   p.xlabel = "difficulty level";
@@ -237,7 +239,7 @@ std::string report_episodes(const ReportOptions& o) {
   const std::string y = o.plot_y.empty() ? "mean_speed" : o.plot_y;
   PlotSpec p = level_plot(o, by, y, "episodes");
   if (o.plot.empty()) return finish(t, o, nullptr, nullptr);
-  if (column_of(t, y) >= t.columns.size()) throw UsageError("--plot-y: no column '" + y + "' in the episodes table");
+  if (column_of(t, y) >= t.columns.size()) throw BadValue("plot-y", y, "no such column in the episodes table");
   Table view = level_view(t, episodes, {y}, 1);
   static const std::map<std::string, std::string> units{
       {"mean_speed", "mean planar base speed (m/s)"}, {"peak_speed", "peak planar base speed (m/s)"},
@@ -353,7 +355,7 @@ std::string report_selection(const ReportOptions& o) {
 }
 
 std::string report_summary(const ReportOptions& o) {
-  if (!o.plot.empty()) throw UsageError("--plot: summary draws no figure (success, episodes, selection and path do)");
+  if (!o.plot.empty()) throw BadValue("plot", "summary draws no figure (success, episodes, selection and path do)");
   const std::vector<Episode> episodes = read_episodes(o.inputs, o.labels);
   const std::vector<SelectionStep> steps = read_selection_steps(o, false);
   return summary_table(episodes, selection_table(steps)).render(parse_format(o.format));

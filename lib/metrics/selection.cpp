@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 
 namespace wh::metrics {
@@ -74,7 +75,7 @@ Table selection_table(const std::vector<SelectionStep>& steps) {
 }
 
 Table selection_time_table(const std::vector<SelectionStep>& steps, double bin) {
-  if (!(bin > 0) || !std::isfinite(bin)) throw UsageError("--bin must be a positive number of seconds");
+  if (!(bin > 0) || !std::isfinite(bin)) throw BadValue("bin", "expected a positive number of seconds");
   std::map<std::pair<std::string, long long>, std::pair<long long, long long>> cells;  // (controller, bin) -> right, n
   std::vector<std::string> order;
   for (const SelectionStep& s : steps) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 
 namespace wh::metrics {
@@ -12,7 +13,7 @@ Format parse_format(const std::string& s) {
   if (s == "csv") return Format::Csv;
   if (s == "md" || s == "markdown") return Format::Markdown;
   if (s == "json") return Format::Json;
-  throw UsageError("unknown format '" + s + "': expected table, csv, md or json");
+  throw BadValue("format", s, "expected table, csv, md or json");
 }
 
 std::string Cell::text(bool full_precision) const {

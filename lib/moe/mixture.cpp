@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "task/goal_env.hpp"
 #include "task/settings.hpp"
@@ -12,7 +13,7 @@ namespace wh::moe {
 std::pair<terrain::Kind, std::string> parse_expert_spec(const std::string& spec) {
   const size_t eq = spec.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
-    throw UsageError("--expert: '" + spec + "': expected KIND=POLICY, e.g. stairs-up=stairs-up.policy");
+    throw BadValue("expert", spec, "expected KIND=POLICY, e.g. stairs-up=stairs-up.policy");
   return {terrain::parse_kind(spec.substr(0, eq)), spec.substr(eq + 1)};
 }
 
@@ -28,14 +29,14 @@ int find_default(const std::vector<Expert>& experts, const std::string& name) {
   const terrain::Kind k = terrain::parse_kind(name);
   for (size_t i = 0; i < experts.size(); ++i)
     if (experts[i].kind == k) return static_cast<int>(i);
-  throw UsageError("--default-expert " + name + ": no --expert " + name + "=POLICY was given");
+  throw BadValue("default-expert", name, "no " + BadValue::ref("expert") + " " + name + "=POLICY was given");
 }
 
 }  // namespace
 
 MixtureController::MixtureController(std::shared_ptr<const selector::Selector> sel, std::vector<Expert> experts,
                                      MixtureOptions o)
-    : Controller(mixture_setup(experts.empty() ? throw UsageError("expected at least one --expert KIND=POLICY")
+    : Controller(mixture_setup(experts.empty() ? throw BadValue("expert", "expected at least one KIND=POLICY")
                                                : experts,
                                find_default(experts, o.default_expert), o.oracle)),
       selector_(std::move(sel)), experts_(std::move(experts)), o_(std::move(o)) {
@@ -43,7 +44,7 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
   for (size_t i = 0; i < experts_.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (experts_[i].kind == experts_[j].kind)
-        throw UsageError("--expert " + terrain::kind_name(experts_[i].kind) + " given twice");
+        throw BadValue("expert", terrain::kind_name(experts_[i].kind), "given twice");
   const control::Policy& base = *experts_[static_cast<size_t>(default_)].policy;
   const std::string base_sim = task::to_map(base.setup.sim).bytes();
   const task::ObsLayout base_layout = task::observation_layout(base.setup.task);
@@ -58,13 +59,14 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
       throw Error(p.path + ": the expert was trained with other simulator settings than the default expert " + base.path);
   }
   const double dt = base.setup.sim.control_dt();
-  if (!(o_.select_every > 0) || !std::isfinite(o_.select_every)) throw UsageError("--select-every must be > 0");
-  if (!(o_.min_dwell >= 0) || !std::isfinite(o_.min_dwell)) throw UsageError("--min-dwell must be >= 0");
-  if (!(o_.margin >= 0 && o_.margin < 1)) throw UsageError("--margin must be in [0, 1)");
+  if (!(o_.select_every > 0) || !std::isfinite(o_.select_every))
+    throw BadValue("select-every", "expected a positive number of seconds");
+  if (!(o_.min_dwell >= 0) || !std::isfinite(o_.min_dwell)) throw BadValue("min-dwell", "expected 0 or more seconds");
+  if (!(o_.margin >= 0 && o_.margin < 1)) throw BadValue("margin", "expected a fraction in [0, 1)");
   select_steps_ = std::max<long long>(1, std::llround(o_.select_every / dt));
   dwell_steps_ = std::llround(o_.min_dwell / dt);
   if (!o_.oracle) {
-    if (!selector_) throw UsageError("expected --selector FILE (or --oracle)");
+    if (!selector_) throw BadValue("selector", "expected FILE (or " + BadValue::ref("oracle") + ")");
     const selector::Selector& s = *selector_;
     if (std::abs(s.control_dt - dt) > 1e-12)
       throw Error(s.path + ": the selector was fitted on histories at " + std::to_string(s.control_dt) +

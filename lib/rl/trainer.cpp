@@ -6,6 +6,7 @@
 #include <cstring>
 #include <utility>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/limits.hpp"
 #include "io/stream.hpp"
@@ -63,17 +64,19 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
   }
   comm_ = comm;
   if (opt_.num_envs % comm_->size() != 0)
-    throw UsageError("num-envs (" + std::to_string(opt_.num_envs) + ") must divide evenly over the " +
-                     std::to_string(comm_->size()) + " processes");
+    throw BadValue("num-envs", std::to_string(opt_.num_envs),
+                   "must divide evenly over the " + std::to_string(comm_->size()) + " processes");
   local_envs_ = opt_.num_envs / comm_->size();
   if (terrain_labels_.size() != terrains.size()) throw Error("trainer: one label per terrain grid expected");
   terrain_label_ = terrain_labels_.size() == 1 ? terrain_labels_[0] : "mixed";
-  if (opt_.critic_warmup < 0) throw UsageError("critic-warmup must be >= 0");
+  if (opt_.critic_warmup < 0) throw BadValue("critic-warmup", "expected 0 or more iterations");
   ppo_cfg_.validate("ppo");
   sim_cfg_.validate();
   task_cfg_.validate();
   if (local_envs_ < ppo_cfg_.minibatches)
-    throw UsageError("num-envs (" + std::to_string(local_envs_) + " a process) must be at least the number of minibatches");
+    throw BadValue("num-envs", std::to_string(opt_.num_envs),
+                   "leaves " + std::to_string(local_envs_) + " environments a process, fewer than " +
+                       BadValue::ref("minibatches") + " " + std::to_string(ppo_cfg_.minibatches));
   // Rank 0 draws exactly what one process would; other ranks simulate and sample from streams of their own. The
   // networks start from the same draw on every rank.
   Rng env_seed = rng_.split(1);
@@ -169,8 +172,8 @@ void Trainer::warm_start(const nn::Mlp& actor, const std::vector<float>& action_
   const nn::MlpSpec& a = actor.spec();
   const nn::MlpSpec& b = mine.spec();
   if (a.inputs != b.inputs || a.outputs != b.outputs || a.hidden != b.hidden || a.activation != b.activation)
-    throw UsageError("the initial policy's actor (" + describe(a) + ") differs from this run's (" + describe(b) +
-                     "): give the same --hidden");
+    throw BadValue("hidden", "the initial policy's actor (" + describe(a) + ") differs from this run's (" + describe(b) +
+                                 "): give the same " + BadValue::ref("hidden"));
   if (action_std.size() != static_cast<size_t>(task::kActionSize))
     throw UsageError("the initial policy has " + std::to_string(action_std.size()) + " action stds, expected " +
                      std::to_string(task::kActionSize));

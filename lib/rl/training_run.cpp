@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "control/policy.hpp"
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/stream.hpp"
 #include "robot/model.hpp"
@@ -46,13 +47,13 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   std::vector<std::string> labels;
   int stdin_uses = 0;
   for (const std::string& path : o.terrains) {
-    if (path == "-" && ++stdin_uses > 1) throw UsageError("--terrain: standard input (-) can be read only once");
+    if (path == "-" && ++stdin_uses > 1) throw BadValue("terrain", "-", "standard input can be read only once");
     auto set = std::make_shared<const terrain::TerrainSet>(terrain::read_terrain(path));
     std::string label = "none";
     if (!set->pieces.empty())
       label = terrain::kind_name({set->pieces[0].type, set->pieces[0].direction});
     for (const std::string& l : labels)
-      if (l == label) throw UsageError("--terrain " + path + ": a second grid of kind " + label + " (give one per kind)");
+      if (l == label) throw BadValue("terrain", path, "a second grid of kind " + label + " (give one per kind)");
     terrains.push_back(std::move(set));
     labels.push_back(label);
   }
@@ -61,17 +62,20 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   if (!o.init_policy.empty() && o.resume.empty()) {
     auto p = control::read_policy(o.init_policy);
     if (p->setup.sim.wheel_action_scale != o.sim.wheel_action_scale || p->setup.sim.leg_action_scale != o.sim.leg_action_scale)
-      throw UsageError("--init-policy " + o.init_policy + ": trained with action scales leg " +
-                       std::to_string(p->setup.sim.leg_action_scale) + ", wheel " +
-                       std::to_string(p->setup.sim.wheel_action_scale) + "; give the same scales");
+      throw BadValue("init-policy", o.init_policy,
+                     "trained with action scales leg " + std::to_string(p->setup.sim.leg_action_scale) + ", wheel " +
+                         std::to_string(p->setup.sim.wheel_action_scale) + "; give the same scales");
     if (p->normalize_obs != o.train.normalize_obs)
-      throw UsageError("--init-policy " + o.init_policy + ": its observation normalisation differs from --normalize-obs");
+      throw BadValue("init-policy", o.init_policy,
+                     "its observation normalisation differs from " + BadValue::ref("normalize-obs"));
     nn::Mlp actor(p->actor_spec);
     std::copy(p->actor_params.begin(), p->actor_params.end(), actor.params());
     try {
       trainer.warm_start(actor, p->action_std, p->normalizer);
+    } catch (const BadValue& e) {
+      throw BadValue("init-policy", o.init_policy, e.problem);  // its problem names its settings
     } catch (const UsageError& e) {
-      throw UsageError("--init-policy " + o.init_policy + ": " + e.what());
+      throw BadValue("init-policy", o.init_policy, e.what());
     }
   }
 

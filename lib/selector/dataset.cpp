@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/stream.hpp"
 #include "task/goal_env.hpp"
@@ -34,7 +35,7 @@ int kind_index(const io::Fields& r) {
 }  // namespace
 
 WindowSet read_histories(const std::vector<std::string>& inputs, double rate_s) {
-  if (!(rate_s > 0) || !std::isfinite(rate_s)) throw UsageError("--rate must be a positive number of seconds");
+  if (!(rate_s > 0) || !std::isfinite(rate_s)) throw BadValue("rate", "expected a positive number of seconds");
   WindowSet set;
   const task::ObsLayout ours = task::observation_layout(task::TaskConfig{});
   int next_episode = 0;

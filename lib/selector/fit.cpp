@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/rng.hpp"
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/stream.hpp"
 #include "nn/adam.hpp"
@@ -207,9 +208,11 @@ Evaluation evaluate(SelectorNet& net, const Selector& sel, const WindowSet& set,
 
 FitResult fit_selector(const WindowSet& data, const WindowSet* test, const FitOptions& o) {
   if (data.size() == 0) throw Error("selector-fit: the inputs hold no history windows (rollout --history-every)");
-  if (o.models.empty()) throw UsageError("--model: expected at least one of mlp, conv");
-  if (!(o.validation > 0 && o.validation < 1)) throw UsageError("--validation must be a fraction in (0, 1)");
-  if (o.epochs < 1 || o.patience < 1 || o.batch < 1) throw UsageError("--epochs, --patience and --batch must be >= 1");
+  if (o.models.empty()) throw BadValue("model", "expected at least one of mlp, conv");
+  if (!(o.validation > 0 && o.validation < 1)) throw BadValue("validation", "expected a fraction in (0, 1)");
+  if (o.epochs < 1) throw BadValue("epochs", "expected at least 1");
+  if (o.patience < 1) throw BadValue("patience", "expected at least 1");
+  if (o.batch < 1) throw BadValue("batch", "expected at least 1");
   if (test && (test->shape.steps != data.shape.steps || test->shape.every != data.shape.every ||
                test->control_dt != data.control_dt || !task::layout_difference(test->layout, data.layout).empty()))
     throw Error("selector-fit: --test windows differ from the training windows in length, rate or observations");

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include "core/rng.hpp"
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "sim/ode_runtime.hpp"
 
@@ -11,15 +12,15 @@ namespace wh::sim {
 Solver resolve_solver(Solver requested, int threads) {
   if (requested == Solver::Auto || requested == Solver::WorldStep) return Solver::WorldStep;
   if (threads > 1 && !ode::reorder_is_per_world())
-    throw UsageError("quickstep in several threads is not reproducible with this ODE build (its row reordering "
-                     "could not be made per-world): use --solver worldstep or one thread");
+    throw BadValue("solver", "quickstep", "not reproducible in several threads with this ODE build (its row "
+                                          "reordering could not be made per-world): use worldstep or one thread");
   return Solver::QuickStep;
 }
 
 Batch::Batch(std::shared_ptr<const robot::Model> model, const SimConfig& config,
              const std::vector<std::shared_ptr<const Ground>>& grounds, size_t count, int threads, uint64_t seed) {
   if (count == 0) throw UsageError("a batch needs at least one environment");
-  if (threads < 1) throw UsageError("threads must be at least 1");
+  if (threads < 1) throw BadValue("threads", "expected at least 1");
   if (grounds.size() != 1 && grounds.size() != count)
     throw UsageError("a batch needs one ground, or one per environment (" + std::to_string(count) + ")");
   if (threads > 1 && model->has_meshes())

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "core/rng.hpp"
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/stream.hpp"
 #include "robot/model.hpp"
@@ -48,7 +49,7 @@ std::array<double, 2> parse_xy(const std::string& s) {
   double x, y;
   char extra;
   if (std::sscanf(s.c_str(), "%lf,%lf%c", &x, &y, &extra) != 2 || !std::isfinite(x) || !std::isfinite(y))
-    throw UsageError("--spawn '" + s + "': expected centre, random, or X,Y in metres");
+    throw BadValue("spawn", s, "expected centre, random, or X,Y in metres");
   return {x, y};
 }
 
@@ -69,9 +70,9 @@ Spawn choose_spawn(const SimOptions& o, const Terrain& t, Rng& rng) {
     if (t.tile) {
       z = t.set.height_at(xy[0], xy[1]);
       if (!std::isfinite(z))
-        throw UsageError("--spawn " + o.spawn + ": outside the terrain (tile " + std::to_string(o.tile) + " spans x " +
-                         std::to_string(t.tile->min[0]) + ".." + std::to_string(t.tile->max[0]) + ", y " +
-                         std::to_string(t.tile->min[1]) + ".." + std::to_string(t.tile->max[1]) + ")");
+        throw BadValue("spawn", o.spawn, "outside the terrain (tile " + std::to_string(o.tile) + " spans x " +
+                     std::to_string(t.tile->min[0]) + ".." + std::to_string(t.tile->max[0]) + ", y " +
+                     std::to_string(t.tile->min[1]) + ".." + std::to_string(t.tile->max[1]) + ")");
     }
     s.ground = {xy[0], xy[1], z};
   }
@@ -98,16 +99,18 @@ StepLabels labels_at(const Terrain& t, const State& s, int episode, int tile) {
 
 int run_sim(const SimOptions& o, const std::string& producer, const io::Map& args) {
   if (o.mode != "hold" && o.mode != "drive" && o.mode != "replay" && o.mode != "pipe")
-    throw UsageError("--mode '" + o.mode + "': expected hold, drive, replay or pipe");
-  if (!(o.duration <= kMaxDuration)) throw UsageError("--duration must be a number of seconds, at most 86400 (a day)");
-  if (!(o.added_mass >= 0 && o.added_mass <= kMaxAddedMass))
-    throw UsageError("--added-mass must be in [0, 100] kg");
-  if (o.mode == "replay" && o.actions.empty()) throw UsageError("--mode replay needs --actions FILE");
-  if (o.mode != "replay" && !o.actions.empty()) throw UsageError("--actions is for --mode replay");
-  if (!std::isfinite(o.wheel_speed)) throw UsageError("--wheel-speed must be a finite number of rad/s");
-  if (o.tile < 0) throw UsageError("--tile must be 0 or more");
+    throw BadValue("mode", o.mode, "expected hold, drive, replay or pipe");
+  if (!(o.duration <= kMaxDuration)) throw BadValue("duration", "expected a number of seconds, at most 86400 (a day)");
+  if (!(o.added_mass >= 0 && o.added_mass <= kMaxAddedMass)) throw BadValue("added-mass", "expected [0, 100] kg");
+  if (o.mode == "replay" && o.actions.empty())
+    throw BadValue("mode", "replay", "needs " + BadValue::ref("actions") + " FILE");
+  if (o.mode != "replay" && !o.actions.empty())
+    throw BadValue("actions", "only " + BadValue::ref("mode") + " replay reads actions");
+  if (!std::isfinite(o.wheel_speed)) throw BadValue("wheel-speed", "expected a finite number of rad/s");
+  if (o.tile < 0) throw BadValue("tile", "expected 0 or more");
   if (o.mode == "pipe" && o.out.output != "-")
-    throw UsageError("--mode pipe writes its states to stdout, in lockstep: drop -o (use tee to keep a copy)");
+    throw BadValue("mode", "pipe", "writes its states to stdout, in lockstep: drop " + BadValue::ref("output") +
+                                       " (use tee to keep a copy)");
   o.sim.validate();
 
   robot::LoadOptions load;
@@ -127,7 +130,7 @@ int run_sim(const SimOptions& o, const std::string& producer, const io::Map& arg
     if (t.set.pieces.empty()) throw Error(o.terrain + ": the terrain stream has no pieces");
     const int count = t.set.mode == "course" ? 1 : static_cast<int>(t.set.pieces.size());
     if (o.tile >= count)
-      throw UsageError("--tile " + std::to_string(o.tile) + ": " + o.terrain + " has " + std::to_string(count) +
+      throw BadValue("tile", std::to_string(o.tile), o.terrain + " has " + std::to_string(count) +
                        (count == 1 ? " tile (0)" : " tiles (0.." + std::to_string(count - 1) + ")"));
     t.pieces = t.set.world(o.tile);
     t.tile = t.set.mode == "course" ? t.pieces.front() : &t.set.tile(o.tile);

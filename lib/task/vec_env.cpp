@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "sim/ode_runtime.hpp"
 
@@ -19,14 +20,14 @@ VecEnv::VecEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& 
                const TaskConfig& task_config, std::vector<std::shared_ptr<const terrain::TerrainSet>> grids,
                int num_envs, uint64_t seed)
     : cfg_(task_config) {
-  if (num_envs < 1) throw UsageError("number of environments must be >= 1");
-  if (grids.empty()) throw UsageError("training needs at least one terrain grid");
+  if (num_envs < 1) throw BadValue("num-envs", "expected at least 1");
+  if (grids.empty()) throw BadValue("terrain", "training needs at least one terrain grid");
   if (static_cast<int>(grids.size()) > num_envs)
-    throw UsageError(std::to_string(grids.size()) + " terrain grids need at least as many environments (got " +
-                     std::to_string(num_envs) + ")");
+    throw BadValue("num-envs", std::to_string(num_envs),
+                   std::to_string(grids.size()) + " terrain grids need at least as many environments");
   for (auto& set : grids) {
     if (set->pieces.empty()) throw Error("terrain stream has no tiles");
-    if (set->mode != "grid") throw UsageError("training needs a terrain grid (terrain-gen --type), not a course");
+    if (set->mode != "grid") throw BadValue("terrain", "training needs a terrain grid, not a course");
     Grid g;
     g.rows = std::max(1, set->rows);
     g.cols = std::max(1, set->cols);

@@ -143,6 +143,15 @@ sys.stdout.buffer.write(out)" > actions.mp
   [ ! -e out.mp ]
 }
 
+@test "a value the library refuses is named by this program's flag" {
+  expect_error 2 wheely-sim --spawn x
+  [ "$stderr" = "wheely-sim: --spawn 'x': expected centre, random, or X,Y in metres" ]
+  expect_error 2 wheely-sim --mode replay
+  [ "$stderr" = "wheely-sim: --mode 'replay': needs --actions FILE" ]
+  expect_error 2 wheely-sim --duration 1 --mode pipe -o out.mp
+  [[ "$stderr" == *"drop --output"* ]]
+}
+
 @test "runtime errors: exit 1, one line, no partial output" {
   expect_error 1 wheely-sim --robot nowhere.urdf -o out.mp
   expect_error 1 wheely-sim --terrain nowhere.mp -o out.mp
