@@ -17,7 +17,6 @@ int main(int argc, char** argv) {
   wh::io::setup_app(app, program, true);
   wh::sim::SimOptions o;
   o.robot = wh::io::share_path("robots/wheely.urdf");
-  std::string solver = "auto";
   bool no_self_collision = false;
 
   app.add_option("--mode", o.mode, "hold, drive, replay or pipe")->capture_default_str();
@@ -37,18 +36,11 @@ int main(int argc, char** argv) {
   app.add_option("--wheel-speed", o.wheel_speed, "drive: wheel speed target, rad/s (positive: forward)")
       ->capture_default_str();
   app.add_option("--actions", o.actions, "replay: wheely.actions or wheely.trajectory stream (- for stdin)");
-  app.add_option("--dt", o.sim.dt, "Physics step, s")->check(wh::task::sim_range("dt"))->capture_default_str();
-  app.add_option("--decimation", o.sim.decimation, "Physics steps per control step")->check(wh::task::sim_range("decimation"))->capture_default_str();
-  app.add_option("--friction", o.sim.friction, "Ground friction coefficient")->check(wh::task::sim_range("friction"))->capture_default_str();
-  app.add_option("--solver", solver, "auto, worldstep or quickstep")->capture_default_str();
-  app.add_option("--iterations", o.sim.quickstep_iterations, "quickstep: iterations")->check(wh::task::sim_range("quickstep-iterations"))->capture_default_str();
-  app.add_option("--leg-kp", o.sim.leg_kp, "Leg PD stiffness, N m/rad")->check(wh::task::sim_range("leg-kp"))->capture_default_str();
-  app.add_option("--leg-kd", o.sim.leg_kd, "Leg PD damping, N m s/rad")->check(wh::task::sim_range("leg-kd"))->capture_default_str();
-  app.add_option("--leg-action-scale", o.sim.leg_action_scale, "Leg action scale, rad")->check(wh::task::sim_range("leg-action-scale"))->capture_default_str();
-  app.add_option("--wheel-kp", o.sim.wheel_kp, "Wheel velocity gain, N m s/rad")->check(wh::task::sim_range("wheel-kp"))->capture_default_str();
-  app.add_option("--wheel-kd", o.sim.wheel_kd, "Wheel damping gain, N m s^2/rad")->check(wh::task::sim_range("wheel-kd"))->capture_default_str();
-  app.add_option("--wheel-action-scale", o.sim.wheel_action_scale, "Wheel action scale, rad/s")->check(wh::task::sim_range("wheel-action-scale"))->capture_default_str();
-  app.add_option("--spawn-height", o.sim.spawn_height, "Base height above the ground at spawn, m")->check(wh::task::sim_range("spawn-height"))->capture_default_str();
+  // The simulation settings a single run is tuned by, from the table ppo-train and policy files use (the order
+  // is the one stream headers record the arguments in).
+  wh::task::add_sim_options(app, o.sim,
+                            {"dt", "decimation", "friction", "solver", "quickstep-iterations", "leg-kp", "leg-kd",
+                             "leg-action-scale", "wheel-kp", "wheel-kd", "wheel-action-scale", "spawn-height"});
   app.add_option("--added-mass", o.added_mass, "Mass added to the base, kg")
       ->check(CLI::Range(0.0, wh::sim::kMaxAddedMass))
       ->capture_default_str();
@@ -56,7 +48,6 @@ int main(int argc, char** argv) {
   wh::io::add_output_options(app, o.out);
 
   return wh::io::run_main(app, program, argc, argv, [&]() {
-    o.sim.solver = wh::sim::parse_solver(solver);
     if (heading != "strip") {
       char* end = nullptr;
       o.heading = std::strtod(heading.c_str(), &end);

@@ -142,16 +142,20 @@ std::string reward_flag(int t) {
 // Reward scales: any sign, but a finite size the returns can still be added up in.
 constexpr double kRewardScaleMax = 1e4;
 
+// One field as the flag --NAME: its range checked as it is read, its help and default shown in --help.
+template <typename C>
+void add_option(CLI::App& app, C& c, const Field<C>& f, const char* group) {
+  std::string flagname = std::string("--") + f.name;
+  CLI::Option* o = nullptr;
+  if (f.num) o = app.add_option(flagname, f.num(c), f.help)->check(CLI::Range(f.lo, f.hi));
+  else if (f.integer) o = app.add_option(flagname, f.integer(c), f.help)->check(CLI::Range(f.lo, f.hi));
+  else o = app.add_option(flagname, f.flag(c), std::string(f.help) + " (true/false)");
+  o->group(group)->capture_default_str();
+}
+
 template <typename C>
 void add_options(CLI::App& app, C& c, const std::vector<Field<C>>& fields, const char* group) {
-  for (const auto& f : fields) {
-    std::string flagname = std::string("--") + f.name;
-    CLI::Option* o = nullptr;
-    if (f.num) o = app.add_option(flagname, f.num(c), f.help)->check(CLI::Range(f.lo, f.hi));
-    else if (f.integer) o = app.add_option(flagname, f.integer(c), f.help)->check(CLI::Range(f.lo, f.hi));
-    else o = app.add_option(flagname, f.flag(c), std::string(f.help) + " (true/false)");
-    o->group(group)->capture_default_str();
-  }
+  for (const auto& f : fields) add_option(app, c, f, group);
 }
 
 template <typename C>
@@ -190,13 +194,39 @@ const Field<S>* sim_field(const std::string& name) {
 
 }  // namespace
 
-void add_sim_options(CLI::App& app, sim::SimConfig& c) {
-  add_options(app, c, sim_fields(), "Simulation");
+namespace {
+// --solver: a name refused as it is read (a usage error naming the flag), so the callback cannot throw.
+void add_solver_option(CLI::App& app, sim::SimConfig& c) {
+  const CLI::Validator known(
+      [](std::string& s) -> std::string {
+        if (s == "auto" || s == "quickstep" || s == "worldstep") return "";
+        return "expected auto, quickstep or worldstep, got '" + s + "'";
+      },
+      "auto|quickstep|worldstep");
   app.add_option_function<std::string>(
          "--solver", [&c](const std::string& s) { c.solver = sim::parse_solver(s); },
          "ODE solver: auto, quickstep or worldstep")
+      ->check(known)
       ->group("Simulation")
       ->default_str(sim::solver_name(c.solver));
+}
+}  // namespace
+
+void add_sim_options(CLI::App& app, sim::SimConfig& c) {
+  add_options(app, c, sim_fields(), "Simulation");
+  add_solver_option(app, c);
+}
+
+void add_sim_options(CLI::App& app, sim::SimConfig& c, const std::vector<std::string>& names) {
+  for (const std::string& name : names) {
+    if (name == "solver") {
+      add_solver_option(app, c);
+      continue;
+    }
+    const Field<S>* f = sim_field(name);
+    if (!f) throw std::logic_error("add_sim_options: no simulation setting '" + name + "'");
+    add_option(app, c, *f, "Simulation");
+  }
 }
 
 void add_task_options(CLI::App& app, TaskConfig& c) {
@@ -206,12 +236,6 @@ void add_task_options(CLI::App& app, TaskConfig& c) {
         ->check(CLI::Range(-kRewardScaleMax, kRewardScaleMax))
         ->group("Rewards")
         ->capture_default_str();
-}
-
-CLI::Validator sim_range(const std::string& name) {
-  const Field<S>* f = sim_field(name);
-  if (!f || f->flag) throw std::logic_error("sim_range: no numeric simulation setting '" + name + "'");
-  return CLI::Range(f->lo, f->hi);
 }
 
 io::Map to_map(const sim::SimConfig& c) {

@@ -1,6 +1,9 @@
 // Every simulator and task setting as a command-line flag (and so a TOML key), and as a map inside policy and
 // checkpoint files, so a policy carries the exact settings it was trained with.
 #pragma once
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 #include "io/record.hpp"
@@ -12,9 +15,9 @@ namespace wh::task {
 // Flags named after the fields (--dt, --leg-kp, --reward-proximity, ...), grouped in --help.
 void add_sim_options(CLI::App& app, sim::SimConfig& c);
 void add_task_options(CLI::App& app, TaskConfig& c);
-
-// The range of the simulation setting named as its flag ("wheel-kp"), for programs that add such a flag themselves.
-CLI::Validator sim_range(const std::string& name);
+// Only the named simulation settings ("dt", "solver", ...), in that order: for a program that takes a few of them,
+// still with the table's names, ranges, help and defaults. An unknown name is a programming error (logic_error).
+void add_sim_options(CLI::App& app, sim::SimConfig& c, const std::vector<std::string>& names);
 
 io::Map to_map(const sim::SimConfig& c);
 io::Map to_map(const TaskConfig& c);

@@ -37,6 +37,7 @@ expect_range_error() {
   expect_range_error ppo-train "--added-mass-max" "${common[@]}" --added-mass-max 1e308
   expect_range_error ppo-train "--episode-length" "${common[@]}" --episode-length 1e308
   expect_range_error ppo-train "--reward-position" "${common[@]}" --reward-position 1e308
+  expect_range_error ppo-train "--solver" "${common[@]}" --solver magic
   mkdir ../cfg && printf 'wheel-kp = 1e308\n' > ../cfg/bad.toml
   expect_range_error ppo-train "--wheel-kp" "${common[@]}" --config ../cfg/bad.toml
 }

@@ -152,6 +152,14 @@ sys.stdout.buffer.write(out)" > actions.mp
   [[ "$stderr" == *"drop --output"* ]]
 }
 
+@test "--quickstep-iterations: the simulation table's name, as in ppo-train (--iterations is gone)" {
+  run wheely-sim --solver quickstep --quickstep-iterations 30 --duration 0.1 --json -o q.json
+  assert_success
+  [ "$(head -1 q.json | jq -r '.args["quickstep-iterations"]')" = "30" ]
+  expect_error 2 wheely-sim --quickstep-iterations 0
+  expect_error 2 wheely-sim --iterations 30
+}
+
 @test "runtime errors: exit 1, one line, no partial output" {
   expect_error 1 wheely-sim --robot nowhere.urdf -o out.mp
   expect_error 1 wheely-sim --terrain nowhere.mp -o out.mp
