@@ -1,4 +1,4 @@
-// PPO's pieces on fixed numbers (Gaussian formulas, KL, surrogate and value terms, the adaptive rule), the whole
+// PPO's pieces on fixed numbers (surrogate and value terms, the adaptive rule), the whole
 // minibatch gradient against finite differences of an independent double-precision loss, determinism and resume.
 #include <gtest/gtest.h>
 
@@ -114,22 +114,6 @@ void fill_storage(RolloutStorage& st, ActorCritic& ac, Rng& rng) {
 }
 
 }  // namespace
-
-TEST(RlGaussian, LogProbEntropyAndKlOnFixedNumbers) {
-  const float a[3] = {0.5f, -1.0f, 2.0f}, mu[3] = {0.0f, 0.5f, 1.0f}, sd[3] = {1.0f, 0.5f, 2.0f};
-  // -0.125 - 4.5 - 0.125 - log(1 * 0.5 * 2) - 3 log sqrt(2 pi)
-  EXPECT_NEAR(gaussian_log_prob(a, mu, sd, 3), -7.506815600, 1e-5);
-  // 3 (0.5 + log sqrt(2 pi)) + log(1) + log(0.5) + log(2)
-  EXPECT_NEAR(gaussian_entropy(sd, 3), 4.256815600, 1e-5);
-  // dim 1: log(1 + 1e-5) + (1 + 0.25) / 2 - 0.5; dim 2: log(0.5 + 1e-5) + 4 / 2 - 0.5.
-  const float mo[2] = {0, 1}, so[2] = {1, 2}, mn[2] = {0.5f, 1}, sn[2] = {1, 1};
-  EXPECT_NEAR(gaussian_kl(mo, so, mn, sn, 2), 0.931882819, 1e-6);
-  const float mo3[3] = {0.3f, -0.2f, 1.0f}, so3[3] = {0.5f, 1.5f, 2.0f}, mn3[3] = {0.1f, 0.0f, 1.5f},
-              sn3[3] = {0.6f, 1.2f, 2.5f};
-  EXPECT_NEAR(gaussian_kl(mo3, so3, mn3, sn3, 3), 0.220267057, 1e-6);
-  // Identical distributions: only the 1e-5 inside the log remains.
-  EXPECT_NEAR(gaussian_kl(mo3, so3, mo3, so3, 3), 3e-5, 1e-7);
-}
 
 TEST(RlPpoLoss, SurrogateClippingActiveAndInactive) {
   // Inside the clip range both branches agree: loss -A r, gradient -A.
@@ -291,49 +275,6 @@ TEST(RlPpo, ResumeFromSavedStateMatchesAnUninterruptedRun) {
   iteration(b, pb, st, 1);
   EXPECT_EQ(pb.learning_rate(), pa.learning_rate());
   EXPECT_EQ(0, std::memcmp(a.params(), b.params(), a.param_count() * sizeof(float)));
-}
-
-TEST(RlActorCritic, SamplesFollowTheGaussianAndRoundTrip) {
-  Rng rng(12);
-  ActorCritic ac(small_spec(), rng);
-  ac.std() << 0.5f, 2.0f;
-  const int n = 20000;
-  nn::Matrix obs = nn::Matrix::Zero(3, n);
-  nn::Matrix actions(2, n), means(2, n);
-  nn::RowVector logp(n), values(n);
-  ac.act(obs, obs, rng, actions, means, logp, values);
-  const nn::Matrix noise = actions - means;
-  for (int i = 0; i < 2; ++i) {
-    const double mean = noise.row(i).cast<double>().mean();
-    const double sd = std::sqrt(noise.row(i).cast<double>().array().square().mean());
-    EXPECT_NEAR(mean, 0.0, 0.05);
-    EXPECT_NEAR(sd, ac.std()[i], 0.03 * ac.std()[i]);
-  }
-  EXPECT_FLOAT_EQ(logp[7], gaussian_log_prob(&actions(0, 7), &means(0, 7), std::as_const(ac).std().data(), 2));
-  EXPECT_EQ(values[0], values[n - 1]);  // same observation, same value
-
-  auto oh = unpack(ac.to_map());
-  ActorCritic back = ActorCritic::from_fields(io::Fields(oh.get(), "policy.mp: policy"));
-  ASSERT_EQ(back.param_count(), ac.param_count());
-  EXPECT_EQ(0, std::memcmp(ac.params(), back.params(), ac.param_count() * sizeof(float)));
-  EXPECT_EQ(back.spec().actor_hidden, ac.spec().actor_hidden);
-  EXPECT_EQ(back.spec().critic_hidden, ac.spec().critic_hidden);
-}
-
-TEST(RlActorCritic, SeparateCriticObservations) {
-  Rng rng(1);
-  ActorCriticSpec s = small_spec();
-  s.critic_obs_dim = 5;
-  ActorCritic ac(s, rng);
-  EXPECT_EQ(ac.critic().inputs(), 5);
-  RolloutStorage st(2, 3, 3, 5, 2);
-  nn::MatrixMap o = st.obs(0);
-  nn::MatrixMap co = st.critic_obs(0);
-  o.setOnes();
-  co.setConstant(0.5f);
-  ac.act(o, co, rng, st.actions(0), st.means(0), st.log_probs(0), st.values(0));
-  EXPECT_FLOAT_EQ(st.values(0)[2], ac.evaluate(co)(0, 2));
-  EXPECT_THROW(ac.act(o, o, rng, st.actions(0), st.means(0), st.log_probs(0), st.values(0)), Error);
 }
 
 TEST(RlPpo, BadConfigurationIsAUsageError) {

@@ -1,4 +1,4 @@
-// Grid geometry against Table II: stair risers, slope angles, rough noise bounds, goal and spawn placement.
+// Grids of tiles (lib/terrain/grid) against Table II: stair risers, slope angles, rough noise bounds, goal and spawn placement.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -19,20 +19,6 @@ constexpr double kPi = 3.14159265358979323846;
 double sign_of(Direction d) { return d == Direction::Down ? -1.0 : 1.0; }
 
 }  // namespace
-
-TEST(TerrainLevels, ShippedTableIsTableII) {
-  const LevelTable& t = shipped_levels();
-  ASSERT_EQ(t.count(), 10);
-  for (const auto& row : kTableII) {
-    const Level& l = t.at(row.level);
-    EXPECT_EQ(l.level, row.level);
-    EXPECT_DOUBLE_EQ(l.step_height, row.step);
-    EXPECT_DOUBLE_EQ(l.smooth_slope_deg, row.smooth_deg);
-    EXPECT_DOUBLE_EQ(l.rough_slope_deg, row.rough_deg);
-  }
-  EXPECT_THROW(t.at(0), wh::UsageError);
-  EXPECT_THROW(t.at(11), wh::UsageError);
-}
 
 TEST(TerrainStairs, StepHeightsMatchTableIIAtEveryLevel) {
   for (Direction dir : {Direction::Up, Direction::Down}) {

@@ -1,13 +1,15 @@
-// The classifier's layers: softmax cross-entropy's value and gradient, and the 1-D convolution's forward against
-// a direct sum and its gradients (parameters and input) against central finite differences.
+// The 1-D convolution (lib/nn/conv1d): its forward against a direct sum and its gradients (parameters and input)
+// against central finite differences; its size checks and its spec record.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
+#include <msgpack.hpp>
+
 #include "core/rng.hpp"
+#include "io/error.hpp"
 #include "nn/conv1d.hpp"
-#include "nn/softmax.hpp"
 
 using namespace wh;
 using namespace wh::nn;
@@ -39,47 +41,6 @@ double conv_loss(const Conv1dSpec& s, const std::vector<float>& params, const Ma
 }
 
 }  // namespace
-
-TEST(NnSoftmax, CrossEntropyMatchesItsDefinitionAndFiniteDifferences) {
-  Rng rng(3);
-  Matrix logits = random_matrix(4, 5, rng) * 3.f;
-  const std::vector<int> labels{0, 3, 1, 1, 2};
-  const std::vector<float> weight{1.f, 2.f, 0.5f, 1.f};
-  Matrix grad(4, 5);
-  const double loss = softmax_cross_entropy(logits, labels.data(), weight.data(), grad);
-  auto reference = [&](const Matrix& z) {
-    double sum = 0, total = 0;
-    for (int j = 0; j < z.cols(); ++j) {
-      double norm = 0;
-      for (int i = 0; i < z.rows(); ++i) norm += std::exp(static_cast<double>(z(i, j)));
-      const double w = weight[static_cast<size_t>(labels[j])];
-      sum += -w * std::log(std::exp(static_cast<double>(z(labels[j], j))) / norm);
-      total += w;
-    }
-    return sum / total;
-  };
-  EXPECT_NEAR(loss, reference(logits), 1e-5);
-  for (int j = 0; j < 5; ++j)
-    for (int i = 0; i < 4; ++i) {
-      Matrix up = logits, down = logits;
-      up(i, j) += 1e-2f;
-      down(i, j) -= 1e-2f;
-      EXPECT_NEAR(grad(i, j), (reference(up) - reference(down)) / 2e-2, 2e-4) << i << "," << j;
-    }
-  Matrix probs(4, 5);
-  softmax(logits, probs);
-  for (int j = 0; j < 5; ++j) EXPECT_NEAR(probs.col(j).sum(), 1.0, 1e-6);
-}
-
-TEST(NnSoftmax, HugeLogitsStayFinite) {
-  Matrix logits(2, 1);
-  logits << 1000.f, -1000.f;
-  const int label = 1;
-  Matrix grad(2, 1);
-  const double loss = softmax_cross_entropy(logits, &label, nullptr, grad);
-  EXPECT_NEAR(loss, 2000.0, 1e-3);
-  EXPECT_TRUE(grad.allFinite());
-}
 
 TEST(NnConv1d, ForwardAndGradientsAgreeWithTheDefinition) {
   const Conv1dSpec spec{3, 9, 4, 3, 2};  // 3 channels over 9 steps, 4 filters of 3 steps, stride 2: 4 outputs
@@ -113,4 +74,28 @@ TEST(NnConv1d, ForwardAndGradientsAgreeWithTheDefinition) {
       EXPECT_NEAR(dx(i, j), (conv_loss(spec, params, up, r) - conv_loss(spec, params, down, r)) / (2 * h), 1e-3)
           << "input " << i << "," << j;
     }
+}
+
+TEST(NnConv1d, SizesAreCheckedAndTheSpecRoundTrips) {
+  const Conv1dSpec spec{3, 9, 4, 3, 2};
+  EXPECT_EQ(spec.out_steps(), 4);
+  EXPECT_EQ(spec.param_count(), 4u * 3u * 3u + 4u);
+  EXPECT_NO_THROW(spec.validate("sel"));
+  try {
+    Conv1dSpec{3, 2, 4, 3, 1}.validate("sel");
+    ADD_FAILURE() << "a kernel longer than the steps was accepted";
+  } catch (const UsageError& e) {
+    EXPECT_STREQ(e.what(), "sel: a kernel of 3 steps does not fit 2 input steps");
+  }
+  try {
+    Conv1dSpec{0, 9, 4, 3, 1}.validate("sel");
+    ADD_FAILURE() << "zero channels were accepted";
+  } catch (const UsageError& e) {
+    EXPECT_STREQ(e.what(), "sel: convolution sizes must be in [1, 65536]");
+  }
+  std::vector<float> params(spec.param_count()), grads(spec.param_count());
+  const Conv1d conv(spec, params.data(), grads.data());
+  const std::string bytes = conv.spec_map().bytes();
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  EXPECT_EQ(Conv1d::spec_from_fields(io::Fields(oh.get(), "conv")), spec);
 }

@@ -1,4 +1,5 @@
-// Records and streams: round trips keep every field, and bad records or level tables fail with one-line errors.
+// Terrain records and streams (lib/terrain/terrain): round trips keep every field, bad records fail with one-line
+// errors, and the seven kinds' names.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -253,41 +254,6 @@ TEST(TerrainRecord, StreamWithTooManyBoxesIsRefused) {
   write();
   EXPECT_EQ(read_terrain(path).pieces[1].boxes.size(), p.boxes.size());
   std::filesystem::remove_all(wh::test::temp_dir("terrain_boxes"));
-}
-
-TEST(TerrainLevels, MalformedTablesNameTheLine) {
-  const std::string header = "level,stair_step_height_m,smooth_slope_deg,rough_slope_deg\n";
-  auto err = [](const std::string& text) -> std::string {
-    try {
-      parse_levels(text, "lv.csv");
-    } catch (const wh::Error& e) {
-      return e.what();
-    }
-    return "";
-  };
-  LevelTable ok = parse_levels("# comment\n\n" + header + "1,0.01,0,0\n2,0.02,2.87,3.0\n", "lv.csv");
-  ASSERT_EQ(ok.count(), 2);
-  EXPECT_DOUBLE_EQ(ok.at(2).rough_slope_deg, 3.0);
-  EXPECT_EQ(err("level,step\n1,0.01\n"), "lv.csv: line 1: expected the header '" + header.substr(0, header.size() - 1) + "'");
-  EXPECT_EQ(err(header + "1,0.01,x,0\n"), "lv.csv: line 2: expected a number in column 3, found 'x'");
-  EXPECT_EQ(err(header + "1,0.01,0\n"), "lv.csv: line 2: expected 4 comma-separated values, found 3");
-  EXPECT_EQ(err(header + "1,0.01,0,0\n3,0.03,1,1\n"), "lv.csv: line 3: expected level 2 (levels count up from 1 without gaps)");
-  EXPECT_EQ(err(header + "1,-0.01,0,0\n"), "lv.csv: line 2: expected a step height in [0, 10] m");
-  EXPECT_EQ(err(header), "lv.csv: expected at least one level after the header");
-  EXPECT_EQ(err("# only a comment\n"), "lv.csv: expected the header '" + header.substr(0, header.size() - 1) + "', found no data");
-  try {
-    read_levels("/nonexistent/levels.csv");
-    ADD_FAILURE();
-  } catch (const wh::Error& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("/nonexistent/levels.csv: cannot open", 0), 0u);
-  }
-  // A table with fewer levels than the grid needs is a usage error that names the table.
-  try {
-    generate_grid(grid_of(Type::Flat, Direction::None, 3, 1), ok);
-    ADD_FAILURE();
-  } catch (const wh::UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("lv.csv has levels 1..2"), std::string::npos) << e.what();
-  }
 }
 
 TEST(TerrainKind, SevenNamesParseBackToTheirKinds) {

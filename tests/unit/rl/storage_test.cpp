@@ -1,4 +1,5 @@
-// GAE against a hand computation with a termination and a bootstrapped time-out; normalisation; gathering.
+// Rollout storage (lib/rl/storage): GAE against a hand computation with a termination and a bootstrapped
+// time-out; normalisation; the t * N + n column layout; gathering.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -101,4 +102,49 @@ TEST(RlStorage, GatherCopiesTheIndexedSamples) {
   Minibatch wrong;
   wrong.resize(3, 2, 0, 1);
   EXPECT_THROW(s.gather(idx, 3, wrong), Error);
+}
+
+TEST(RlStorage, StepTColumnNIsSampleTTimesNPlusN) {
+  RolloutStorage s(3, 4, 2, 3, 1);
+  EXPECT_EQ(s.size(), 12);
+  EXPECT_EQ(s.obs_dim(), 2);
+  EXPECT_EQ(s.critic_obs_dim(), 3);
+  EXPECT_EQ(s.action_dim(), 1);
+  for (int t = 0; t < 3; ++t) {
+    EXPECT_EQ(s.obs(t).cols(), 4);
+    for (int n = 0; n < 4; ++n) {
+      s.obs(t)(1, n) = static_cast<float>(100 * t + n);
+      s.critic_obs(t)(2, n) = static_cast<float>(-100 * t - n);
+      s.rewards(t)[n] = static_cast<float>(t - n);
+      s.values(t)[n] = 0.5f * static_cast<float>(n);
+    }
+  }
+  for (int t = 0; t < 3; ++t)
+    for (int n = 0; n < 4; ++n) {
+      EXPECT_EQ(s.all_obs()(1, t * 4 + n), static_cast<float>(100 * t + n));
+      EXPECT_EQ(s.all_rewards()[t * 4 + n], static_cast<float>(t - n));
+      EXPECT_EQ(s.all_values()[t * 4 + n], 0.5f * static_cast<float>(n));
+    }
+  // The std is state-independent: set_stds copies the policy's into each of step t's columns.
+  const std::vector<float> sd{0.7f};
+  s.set_stds(1, nn::ConstVectorMap(sd.data(), 1));
+  for (int n = 0; n < 4; ++n) EXPECT_EQ(s.stds(1)(0, n), 0.7f);
+  // Gathering with separate critic observations copies them too.
+  Minibatch mb;
+  mb.resize(2, 2, 3, 1);
+  const int32_t idx[2] = {11, 4};  // (t=2, n=3), (t=1, n=0)
+  s.gather(idx, 2, mb);
+  EXPECT_EQ(mb.obs(1, 0), 203.f);
+  EXPECT_EQ(mb.critic_obs(2, 0), -203.f);
+  EXPECT_EQ(mb.critic_obs(2, 1), -100.f);
+  EXPECT_EQ(mb.old_stds(0, 1), 0.7f);
+  EXPECT_EQ(&mb.critic_input(), &mb.critic_obs);
+}
+
+TEST(RlStorage, BadSizesAreUsageErrors) {
+  EXPECT_THROW(RolloutStorage(0, 4, 2, 0, 1), UsageError);
+  EXPECT_THROW(RolloutStorage(3, 0, 2, 0, 1), UsageError);
+  EXPECT_THROW(RolloutStorage(3, 4, 0, 0, 1), UsageError);
+  EXPECT_THROW(RolloutStorage(3, 4, 2, -1, 1), UsageError);
+  EXPECT_THROW(RolloutStorage(3, 4, 2, 0, 0), UsageError);
 }

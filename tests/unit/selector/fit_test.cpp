@@ -1,0 +1,113 @@
+// Fitting the selector (lib/selector/fit): both candidate networks learn a separable toy problem past a threshold
+// on held-out episodes, the fit is the same for the same seed, and a fitted selector survives its file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/rng.hpp"
+#include "io/error.hpp"
+#include "selector/fit.hpp"
+#include "nn/softmax.hpp"
+#include "selector/network.hpp"
+#include "selector/selector.hpp"
+
+using namespace wh;
+using namespace wh::selector;
+
+namespace {
+
+// Windows of 3 observations over 12 steps in three classes (flat, stairs-up, slope-up): class 1 has a step in
+// channel 0 half-way through, class 2 a ramp in channel 1; everything under noise of the signals' size.
+WindowSet toy_windows(int episodes, int per_episode, uint64_t seed) {
+  WindowSet w;
+  w.shape = {12, 1};
+  w.obs_size = 3;
+  w.control_dt = 0.02;
+  w.layout.names = {"a", "b", "c"};
+  Rng rng(seed);
+  for (int e = 0; e < episodes; ++e) {
+    const int cls = e % 3;
+    for (int k = 0; k < per_episode; ++k) {
+      for (int t = 0; t < 12; ++t)
+        for (int c = 0; c < 3; ++c) {
+          double v = rng.uniform(-1, 1);
+          if (cls == 1 && c == 0 && t >= 6) v += 1.5;
+          if (cls == 2 && c == 1) v += 0.25 * (t - 5.5);
+          w.rows.push_back(static_cast<float>(v));
+        }
+      w.kind.push_back(cls == 0 ? 0 : cls == 1 ? 1 : 3);  // indices in terrain::all_kinds()
+      w.level.push_back(1 + e % 10);
+      w.episode.push_back(e);
+      w.uniform.push_back(1);
+    }
+  }
+  return w;
+}
+
+FitOptions toy_options(Arch arch) {
+  FitOptions o;
+  o.models = {arch};
+  o.mlp_hidden = {16};
+  o.conv_channels = 8;
+  o.conv_kernel = 3;
+  o.conv_stride = 1;
+  o.conv_hidden = {8};
+  o.epochs = 40;
+  o.patience = 40;
+  o.batch = 32;
+  o.learning_rate = 3e-3;
+  o.quiet = true;
+  return o;
+}
+
+}  // namespace
+
+TEST(SelectorFit, BothNetworksLearnASeparableProblemOnHeldOutEpisodes) {
+  const WindowSet train = toy_windows(60, 10, 1);
+  const WindowSet test = toy_windows(30, 10, 2);
+  for (Arch arch : {Arch::mlp, Arch::conv}) {
+    const FitResult r = fit_selector(train, &test, toy_options(arch));
+    ASSERT_EQ(r.selector.classes, (std::vector<std::string>{"flat", "stairs-up", "slope-up"}));
+    EXPECT_EQ(r.held_out, "test");
+    EXPECT_GT(r.candidates[0].held_out.balanced, 0.9) << arch_name(arch);
+    EXPECT_EQ(r.candidates[0].held_out.windows, 300);
+    // Never windows of one episode on both sides of the split.
+    EXPECT_EQ(r.train_episodes + r.validation_episodes, 60);
+    EXPECT_EQ(r.train_windows + r.validation_windows, 600);
+  }
+}
+
+TEST(SelectorFit, SameSeedSameSelectorAndTheFileRoundTrips) {
+  const WindowSet train = toy_windows(30, 6, 3);
+  FitOptions o = toy_options(Arch::conv);
+  o.models = {Arch::mlp, Arch::conv};
+  o.epochs = 5;
+  const FitResult a = fit_selector(train, nullptr, o), b = fit_selector(train, nullptr, o);
+  EXPECT_EQ(selector_map(a.selector).bytes(), selector_map(b.selector).bytes());
+  EXPECT_EQ(a.held_out, "validation");
+
+  const std::string path = (std::filesystem::temp_directory_path() / "wheely-selector-test.selector").string();
+  write_selector(path, a.selector, "test", io::Map());
+  const auto back = read_selector(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(back->classes, a.selector.classes);
+  EXPECT_EQ(back->shape.steps, 12);
+  // The same probabilities from the file's network as from the fitted one.
+  Classifier from_file(back);
+  Classifier fitted(std::make_shared<Selector>(a.selector));
+  const float* p = from_file.classify(train.window(0));
+  std::vector<float> first(p, p + 3);
+  const float* q = fitted.classify(train.window(0));
+  for (int k = 0; k < 3; ++k) EXPECT_FLOAT_EQ(first[static_cast<size_t>(k)], q[k]);
+  EXPECT_NEAR(first[0] + first[1] + first[2], 1.0, 1e-5);
+}
+
+TEST(SelectorFit, OneKindOrOneEpisodeIsAnError) {
+  WindowSet one = toy_windows(3, 4, 5);
+  for (int& k : one.kind) k = 0;
+  EXPECT_THROW(fit_selector(one, nullptr, toy_options(Arch::mlp)), Error);
+  WindowSet single = toy_windows(3, 4, 5);
+  for (int& e : single.episode) e = 0;
+  EXPECT_THROW(fit_selector(single, nullptr, toy_options(Arch::mlp)), Error);
+}
