@@ -1,0 +1,174 @@
+// The programs' shared conventions (lib/io/cli): exit statuses for usage and runtime errors, --threads' range,
+// the argument map stream headers record, the producer line and where share/ data is found.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <msgpack.hpp>
+
+#include "io/cli.hpp"
+#include "io/error.hpp"
+#include "io/limits.hpp"
+#include "io/output_options.hpp"
+#include "io/record.hpp"
+
+using namespace wh;
+using namespace wh::io;
+
+namespace {
+
+// run_main over these arguments (argv[0] is the program); the exit status and what went to stderr.
+struct Outcome {
+  int status;
+  std::string err;
+};
+Outcome run(CLI::App& app, std::vector<std::string> args, const std::function<int()>& body) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  testing::internal::CaptureStderr();
+  const int status = run_main(app, "prog", static_cast<int>(argv.size()), argv.data(), body);
+  return {status, testing::internal::GetCapturedStderr()};
+}
+
+// A flag's entry in an args map: a boolean, or its text ("true" set; "" or "false" unset).
+bool flag_value(const msgpack::object& o) {
+  if (o.type == msgpack::type::BOOLEAN) return o.via.boolean;
+  EXPECT_EQ(o.type, msgpack::type::STR);
+  const std::string s = o.as<std::string>();
+  EXPECT_TRUE(s == "true" || s == "false" || s.empty()) << s;
+  return s == "true";
+}
+
+}  // namespace
+
+TEST(IoCli, ExitStatusesAndOneLineErrors) {
+  {
+    CLI::App app;
+    setup_app(app, "prog", false);
+    const Outcome r = run(app, {"prog"}, [] { return 0; });
+    EXPECT_EQ(r.status, 0);
+    EXPECT_EQ(r.err, "");
+  }
+  {
+    CLI::App app;
+    setup_app(app, "prog", false);
+    const Outcome r = run(app, {"prog"}, []() -> int { throw UsageError("--levels: bad list"); });
+    EXPECT_EQ(r.status, 2);
+    EXPECT_EQ(r.err, "prog: --levels: bad list\n");
+  }
+  {
+    CLI::App app;
+    setup_app(app, "prog", false);
+    const Outcome r = run(app, {"prog"}, []() -> int { throw Error("in.mp: cannot open: No such file or directory"); });
+    EXPECT_EQ(r.status, 1);
+    EXPECT_EQ(r.err, "prog: in.mp: cannot open: No such file or directory\n");
+  }
+  {
+    CLI::App app;
+    setup_app(app, "prog", false);
+    bool ran = false;
+    const Outcome r = run(app, {"prog", "--no-such-flag"}, [&] {
+      ran = true;
+      return 0;
+    });
+    EXPECT_EQ(r.status, 2);
+    EXPECT_FALSE(ran);
+    EXPECT_EQ(r.err.rfind("prog: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find("(see prog --help)\n"), std::string::npos) << r.err;
+  }
+  {
+    CLI::App app;
+    setup_app(app, "prog", false);
+    const Outcome r = run(app, {"prog"}, [] { return 7; });
+    EXPECT_EQ(r.status, 7);
+  }
+}
+
+TEST(IoCli, ThreadCountIsZeroToTheCap) {
+  CLI::App app;
+  setup_app(app, "prog", false);
+  int threads = -1;
+  app.add_option("--threads", threads)->check(thread_count());
+  EXPECT_EQ(run(app, {"prog", "--threads", "0"}, [] { return 0; }).status, 0);
+  EXPECT_EQ(threads, 0);
+  EXPECT_EQ(run(app, {"prog", "--threads", std::to_string(kMaxThreads)}, [] { return 0; }).status, 0);
+  EXPECT_EQ(threads, kMaxThreads);
+  const Outcome over = run(app, {"prog", "--threads", std::to_string(kMaxThreads + 1)}, [] { return 0; });
+  EXPECT_EQ(over.status, 2);
+  EXPECT_NE(over.err.find(std::to_string(kMaxThreads + 1) + " threads: expected 0 (every core) to " +
+                          std::to_string(kMaxThreads) + " (more threads than cores only wait)"),
+            std::string::npos)
+      << over.err;
+  const Outcome word = run(app, {"prog", "--threads", "4x"}, [] { return 0; });
+  EXPECT_EQ(word.status, 2);
+  EXPECT_NE(word.err.find("expected a whole number of threads, got '4x'"), std::string::npos) << word.err;
+  EXPECT_EQ(run(app, {"prog", "--threads", "-1"}, [] { return 0; }).status, 2);
+}
+
+TEST(IoCli, ArgsMapRecordsValuesDefaultsAndFlagsButNoDestinations) {
+  CLI::App app;
+  setup_app(app, "prog", false);
+  OutputOptions out;
+  add_output_options(app, out);
+  int seed = 1;
+  double dt = 0.005;
+  bool fast = false;
+  std::vector<std::string> inputs;
+  std::string log;
+  app.add_option("--seed", seed);
+  app.add_option("--dt", dt);
+  app.add_flag("--fast", fast);
+  app.add_option("-t,--terrain", inputs);
+  app.add_option("--log", log);
+  Map m;
+  const Outcome r = run(app, {"prog", "--seed", "3", "--seed", "5", "-t", "a.mp", "-t", "b.mp", "-o", "x.mp", "--json",
+                          "--log", "l.mp"},
+                    [&] {
+                      m = args_map(app);
+                      return 0;
+                    });
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(seed, 5);  // a repeated single-value option takes its last value
+  EXPECT_EQ(out.output, "x.mp");
+  EXPECT_TRUE(out.json);
+  const std::string bytes = m.bytes();
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  Fields f(oh.get(), "args");
+  EXPECT_EQ(f.string("seed"), "5");
+  EXPECT_EQ(f.string("dt"), "0.005");  // not given: its default
+  // A flag given reads as set, one not given as unset (with the installed CLI11 the map holds the flag's text:
+  // args_map's boolean branch, for options of type size 0, does not fire).
+  EXPECT_TRUE(flag_value(f.get("json")));
+  EXPECT_FALSE(flag_value(f.get("fast")));
+  const msgpack::object& t = f.get("terrain");
+  ASSERT_EQ(t.type, msgpack::type::ARRAY);
+  ASSERT_EQ(t.via.array.size, 2u);
+  EXPECT_EQ(t.via.array.ptr[1].as<std::string>(), "b.mp");
+  EXPECT_FALSE(f.has("output"));  // destinations do not change the bytes written
+  EXPECT_FALSE(f.has("log"));
+  EXPECT_FALSE(f.has("help"));
+  EXPECT_FALSE(f.has("version"));
+}
+
+TEST(IoCli, ProducerAndVersionText) {
+  const std::string p = producer("rollout");
+  EXPECT_EQ(p.rfind("rollout ", 0), 0u);
+  EXPECT_GT(p.size(), std::string("rollout ").size());
+  const std::string v = version_text("rollout");
+  EXPECT_EQ(v.rfind(p + "\ncommit ", 0), 0u) << v;
+  EXPECT_NE(v.find("\nbuilt "), std::string::npos) << v;
+}
+
+TEST(IoCli, SharePathFindsTerrainsUnderShareAndRobotsAtTheTop) {
+  const char* was = std::getenv("WHEELY_SHARE");
+  const std::string saved = was ? was : "";
+  ::setenv("WHEELY_SHARE", WHEELY_SOURCE_DIR, 1);
+  EXPECT_EQ(share_dir(), WHEELY_SOURCE_DIR);
+  EXPECT_EQ(share_path("terrains/levels.csv"), std::string(WHEELY_SOURCE_DIR) + "/share/terrains/levels.csv");
+  EXPECT_EQ(share_path("robots/wheely.urdf"), std::string(WHEELY_SOURCE_DIR) + "/robots/wheely.urdf");
+  EXPECT_EQ(share_path("no/such/file"), std::string(WHEELY_SOURCE_DIR) + "/no/such/file");
+  if (was) ::setenv("WHEELY_SHARE", saved.c_str(), 1);
+  else ::unsetenv("WHEELY_SHARE");
+}
