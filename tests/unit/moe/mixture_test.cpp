@@ -1,0 +1,126 @@
+// The mixture of experts (lib/moe/mixture): expert specs, the oracle switching to the true kind's expert at once
+// (and acting exactly as that expert), the records it annotates, and the checks on its experts and options.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <string>
+
+#include <msgpack.hpp>
+
+#include "control/policy.hpp"
+#include "io/cli.hpp"
+#include "io/error.hpp"
+#include "io/record.hpp"
+#include "moe/mixture.hpp"
+#include "selector/selector.hpp"
+#include "task/observation.hpp"
+
+using namespace wh;
+using namespace wh::moe;
+
+namespace {
+
+std::shared_ptr<const control::Policy> shipped(const std::string& kind) {
+  return control::read_policy(io::share_path("policies/" + kind + ".policy"));
+}
+
+Expert expert(const std::string& kind) { return {terrain::parse_kind(kind), shipped(kind)}; }
+
+MixtureOptions oracle() {
+  MixtureOptions o;
+  o.oracle = true;
+  return o;
+}
+
+// What the mixture wrote into a step record.
+std::string acting_expert(const MixtureController& m) {
+  io::Map r;
+  m.annotate_step(r);
+  const std::string bytes = r.bytes();
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  return io::Fields(oh.get(), "step").string("expert");
+}
+
+template <typename Fn>
+std::string message_of(Fn fn) {
+  try {
+    fn();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(MoeMixture, ExpertSpecsAreKindEqualsFile) {
+  const auto [kind, file] = parse_expert_spec("stairs-up=a/b=c.policy");
+  EXPECT_EQ(kind, terrain::parse_kind("stairs-up"));
+  EXPECT_EQ(file, "a/b=c.policy");
+  for (const char* bad : {"stairs-up", "=x.policy", "flat="})
+    EXPECT_EQ(message_of([&] { parse_expert_spec(bad); }),
+              std::string("--expert: '") + bad + "': expected KIND=POLICY, e.g. stairs-up=stairs-up.policy");
+  EXPECT_THROW(parse_expert_spec("stairs=x.policy"), UsageError);
+}
+
+TEST(MoeMixture, OracleSwitchesToTheTrueKindsExpertAndActsAsIt) {
+  MixtureController m(nullptr, {expert("flat"), expert("stairs-up")}, oracle());
+  EXPECT_EQ(m.name(), "oracle");
+  control::PolicyController flat(shipped("flat")), stairs(shipped("stairs-up"));
+  std::array<float, task::kObsSize> obs{};
+  for (int i = 0; i < task::kObsSize; ++i) obs[static_cast<size_t>(i)] = 0.01f * static_cast<float>(i % 7);
+  std::array<float, task::kActionSize> got{}, want{};
+  m.see_ground(terrain::parse_kind("flat"));
+  m.act(obs.data(), 0.0, got.data());
+  flat.act(obs.data(), 0.0, want.data());
+  EXPECT_EQ(acting_expert(m), "flat");
+  EXPECT_EQ(got, want);
+  m.see_ground(terrain::parse_kind("stairs-up"));
+  m.act(obs.data(), 0.02, got.data());
+  stairs.act(obs.data(), 0.02, want.data());
+  EXPECT_EQ(acting_expert(m), "stairs-up");  // at once: the oracle knows
+  EXPECT_EQ(got, want);
+  // A kind without an expert leaves the acting one on.
+  m.see_ground(terrain::parse_kind("slope-up"));
+  m.act(obs.data(), 0.04, got.data());
+  EXPECT_EQ(acting_expert(m), "stairs-up");
+  io::Map ep;
+  m.annotate_episode(ep);
+  const std::string bytes = ep.bytes();
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  const io::Fields f(oh.get(), "episode");
+  EXPECT_EQ(f.integer("switches"), 1);
+  EXPECT_EQ(f.integer("selections"), 0);
+  EXPECT_EQ(f.map("expert_steps").integer("flat"), 1);
+  EXPECT_EQ(f.map("expert_steps").integer("stairs-up"), 2);
+  // reset starts the next episode on the default expert.
+  m.reset();
+  EXPECT_EQ(acting_expert(m), "flat");
+}
+
+TEST(MoeMixture, ExpertsAndOptionsAreChecked) {
+  // No experts at all is a usage error (which of its two messages comes first depends on the order the compiler
+  // evaluates the base initialiser's arguments in: GCC names the missing default expert).
+  EXPECT_THROW(MixtureController(nullptr, {}, oracle()), UsageError);
+  EXPECT_EQ(message_of([] { MixtureController(nullptr, {expert("stairs-up")}, oracle()); }),
+            "--default-expert flat: no --expert flat=POLICY was given");
+  EXPECT_EQ(message_of([] { MixtureController(nullptr, {expert("flat"), expert("flat")}, oracle()); }),
+            "--expert flat given twice");
+  EXPECT_EQ(message_of([] { MixtureController(nullptr, {expert("flat")}, MixtureOptions{}); }),
+            "expected --selector FILE (or --oracle)");
+  MixtureOptions o = oracle();
+  o.margin = 1;
+  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }), "--margin must be in [0, 1)");
+  o = oracle();
+  o.select_every = 0;
+  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }), "--select-every must be > 0");
+  o = oracle();
+  o.min_dwell = -1;
+  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }), "--min-dwell must be >= 0");
+  // The shipped selector names kinds with no expert here: the error names the selector and the missing flag.
+  const auto sel = selector::read_selector(io::share_path("policies/terrain.selector"));
+  ASSERT_GT(sel->classes.size(), 1u);
+  const std::string e = message_of([&] { MixtureController(sel, {expert("flat")}, MixtureOptions{}); });
+  EXPECT_EQ(e.rfind(sel->path + ": selector class '", 0), 0u) << e;
+  EXPECT_NE(e.find("has no expert: give --expert "), std::string::npos) << e;
+}
