@@ -1,0 +1,38 @@
+// Stepping (lib/sim/world_step): blow-ups are flagged, never leak non-finite values, and stop the world until reset.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include <ode/ode.h>
+
+#include "core/rng.hpp"
+#include "robot/model.hpp"
+#include "sim/ode_pose.hpp"
+#include "sim/world.hpp"
+#include "world_test_util.hpp"
+
+using namespace wh;
+using namespace wh::sim;
+using namespace world_test;
+
+TEST(SimWheely, BlowUpsAreFlaggedAndNeverLeakNonFiniteValues) {
+  SimConfig cfg;
+  auto w = landed(cfg, 0.2);
+  const State before = w->state();
+  dBodySetLinearVel(w->body(0), 1e6, 0, 0);  // an absurd velocity, as a diverging solver would produce
+  w->step();
+  ASSERT_TRUE(w->blown_up());
+  const State& s = w->state();
+  EXPECT_EQ(s.step, before.step) << "the state is the last good one";
+  for (double v : s.base_pos) EXPECT_TRUE(std::isfinite(v));
+  for (double v : s.joint_vel) EXPECT_TRUE(std::isfinite(v));
+  w->step();
+  EXPECT_EQ(w->state().step, before.step) << "a blown-up world does not step until reset";
+  w->reset(Spawn{});
+  EXPECT_FALSE(w->blown_up());
+  w->step();
+  EXPECT_EQ(w->state().step, 1);
+}
