@@ -1,4 +1,4 @@
-// The goal-reaching task: heading maths, observations, terminations, rewards and the curriculum.
+// The goal-reaching task (lib/task/goal_env): heading maths, observations, terminations and rewards.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,61 +7,16 @@
 #include "robot/model.hpp"
 #include "task/goal_env.hpp"
 #include "task/vec_env.hpp"
+#include "task_test_util.hpp"
 #include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::task;
 
-namespace {
-
-// A flat 10 m tile at (x0, 0) whose goal sits `goal_dx` ahead of the spawn strip's centre line.
-terrain::Piece flat_tile(double x0, double goal_dx, int level = 1) {
-  terrain::Piece p;
-  p.index = 0;
-  p.origin = {x0, 0, 0};
-  p.min = {x0, 0};
-  p.max = {x0 + 10, 10};
-  p.level = level;
-  p.boxes.push_back({{x0 + 5, 5, -0.5}, {10, 10, 1}});
-  p.spawn.min = {x0, 0};
-  p.spawn.max = {x0 + 1, 10};
-  p.spawn.z = 0;
-  p.goal.center = {x0 + 0.5 + goal_dx, 5, 0};
-  return p;
-}
-
-// A flat tile whose spawn strip is a single point, under the goal: the first step reaches it.
-terrain::Piece tile_under_goal() {
-  terrain::Piece p = flat_tile(0, 0.0);
-  p.spawn.min = {0, 5};
-  p.spawn.max = {1, 5};
-  p.spawn.margin = 0;
-  return p;
-}
-
-std::shared_ptr<terrain::TerrainSet> grid_of(int rows, double goal_dx) {
-  auto ts = std::make_shared<terrain::TerrainSet>();
-  ts->mode = "grid";
-  ts->rows = rows;
-  ts->cols = 1;
-  for (int r = 0; r < rows; ++r) {
-    terrain::Piece p = flat_tile(20.0 * r, goal_dx, r + 1);
-    p.index = r;
-    p.row = r;
-    ts->pieces.push_back(p);
-  }
-  return ts;
-}
-
-TaskConfig quiet_task() {
-  TaskConfig c;
-  c.randomize_friction = false;
-  c.randomize_base_mass = false;
-  c.random_start_time = false;
-  return c;
-}
-
-}  // namespace
+using task_test::flat_tile;
+using task_test::grid_of;
+using task_test::quiet_task;
+using task_test::tile_under_goal;
 
 TEST(TaskMath, YawAndWrap) {
   double a = 0.7;
@@ -146,72 +101,4 @@ TEST(TaskTermination, TimeoutIsNotAFall) {
   EXPECT_EQ(r.reason, EndReason::Timeout);
   EXPECT_EQ(r.terms[kTermination], 0.0);
   EXPECT_LT(r.terms[kProximity], 0.0);  // ~9 m away
-}
-
-TEST(TaskCurriculum, PromotesOnSuccessAndWrapsBelowTheTop) {
-  TaskConfig c = quiet_task();
-  c.initial_levels = 1;
-  auto ts = grid_of(3, 0.0);  // goal under the spawn line (y = 5 only): every episode succeeds at once
-  for (auto& p : ts->pieces) {
-    p.spawn.min[1] = p.spawn.max[1] = 5;
-    p.spawn.margin = 0;
-  }
-  VecEnv venv(wh::test::wheely(), sim::SimConfig{}, c, ts, 2, 7);
-  venv.reset_all();
-  EXPECT_EQ(venv.level_of(0), 1);
-  float zero[2 * kActionSize] = {};
-  venv.step(zero);
-  ASSERT_EQ(venv.finished().size(), 2u);
-  EXPECT_EQ(venv.level_of(0), 2);
-  venv.step(zero);
-  EXPECT_EQ(venv.level_of(0), 3);
-  venv.step(zero);  // success on the top level: back to a random lower level
-  EXPECT_LT(venv.level_of(0), 3);
-  EXPECT_GE(venv.level_of(0), 1);
-}
-
-TEST(TaskCurriculum, DemotesWhenLessThanHalfTheWayCovered) {
-  TaskConfig c = quiet_task();
-  c.initial_levels = 3;
-  c.episode_length_s = 0.1;  // time-out long before covering half of 9 m
-  VecEnv venv(wh::test::wheely(), sim::SimConfig{}, c, grid_of(3, 9.0), 3, 7);
-  venv.reset_all();
-  EXPECT_EQ(venv.level_of(2), 3);
-  float zero[3 * kActionSize] = {};
-  for (int i = 0; i < 5; ++i) venv.step(zero);
-  EXPECT_EQ(venv.finished().size(), 3u);
-  EXPECT_EQ(venv.level_of(2), 2);
-  EXPECT_EQ(venv.level_of(0), 1);  // already at the bottom: stays
-}
-
-TEST(TaskCurriculum, SeveralGridsKeepOneCurriculumEach) {
-  // Grid A: every episode succeeds at once (promotion); grid B: every episode times out far from the goal
-  // (demotion). Robot i trains on grid i % 2, and each moves over its own grid's rows only.
-  TaskConfig c = quiet_task();
-  c.initial_levels = 2;
-  c.episode_length_s = 0.1;
-  auto a = grid_of(4, 0.0);
-  for (auto& p : a->pieces) {
-    p.spawn.min[1] = p.spawn.max[1] = 5;
-    p.spawn.margin = 0;
-  }
-  auto b = grid_of(2, 9.0);
-  VecEnv venv(wh::test::wheely(), sim::SimConfig{}, c, std::vector<std::shared_ptr<const terrain::TerrainSet>>{a, b}, 4, 7);
-  ASSERT_EQ(venv.grid_count(), 2);
-  EXPECT_EQ(venv.grid_of(0), 0);
-  EXPECT_EQ(venv.grid_of(3), 1);
-  venv.reset_all();
-  // Robots 0, 2 on grid A start on levels 1, 2; robots 1, 3 on grid B on levels 1, 2.
-  EXPECT_EQ(venv.level_of(0), 1);
-  EXPECT_EQ(venv.level_of(2), 2);
-  EXPECT_EQ(venv.level_of(3), 2);
-  float zero[4 * kActionSize] = {};
-  venv.step(zero);  // A succeeds at once
-  EXPECT_EQ(venv.level_of(0), 2);
-  EXPECT_EQ(venv.level_of(2), 3);
-  EXPECT_DOUBLE_EQ(venv.mean_level_of_grid(0), 2.5);
-  for (int i = 0; i < 5; ++i) venv.step(zero);  // B times out: demoted to its first row and kept there
-  EXPECT_EQ(venv.level_of(1), 1);
-  EXPECT_EQ(venv.level_of(3), 1);
-  EXPECT_LE(venv.level_of(0), 4);  // A's robots stay inside A's four rows
 }

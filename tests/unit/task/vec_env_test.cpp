@@ -1,0 +1,112 @@
+// Environments stepped together (lib/task/vec_env): the curriculum promotes, demotes and wraps, one per grid, and
+// a saved state continues exactly.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <msgpack.hpp>
+
+#include "io/record.hpp"
+#include "task/vec_env.hpp"
+#include "task_test_util.hpp"
+#include "../test_support.hpp"
+
+using namespace wh;
+using namespace wh::task;
+using task_test::grid_of;
+using task_test::quiet_task;
+
+TEST(TaskCurriculum, PromotesOnSuccessAndWrapsBelowTheTop) {
+  TaskConfig c = quiet_task();
+  c.initial_levels = 1;
+  auto ts = grid_of(3, 0.0);  // goal under the spawn line (y = 5 only): every episode succeeds at once
+  for (auto& p : ts->pieces) {
+    p.spawn.min[1] = p.spawn.max[1] = 5;
+    p.spawn.margin = 0;
+  }
+  VecEnv venv(wh::test::wheely(), sim::SimConfig{}, c, ts, 2, 7);
+  venv.reset_all();
+  EXPECT_EQ(venv.level_of(0), 1);
+  float zero[2 * kActionSize] = {};
+  venv.step(zero);
+  ASSERT_EQ(venv.finished().size(), 2u);
+  EXPECT_EQ(venv.level_of(0), 2);
+  venv.step(zero);
+  EXPECT_EQ(venv.level_of(0), 3);
+  venv.step(zero);  // success on the top level: back to a random lower level
+  EXPECT_LT(venv.level_of(0), 3);
+  EXPECT_GE(venv.level_of(0), 1);
+}
+
+TEST(TaskCurriculum, DemotesWhenLessThanHalfTheWayCovered) {
+  TaskConfig c = quiet_task();
+  c.initial_levels = 3;
+  c.episode_length_s = 0.1;  // time-out long before covering half of 9 m
+  VecEnv venv(wh::test::wheely(), sim::SimConfig{}, c, grid_of(3, 9.0), 3, 7);
+  venv.reset_all();
+  EXPECT_EQ(venv.level_of(2), 3);
+  float zero[3 * kActionSize] = {};
+  for (int i = 0; i < 5; ++i) venv.step(zero);
+  EXPECT_EQ(venv.finished().size(), 3u);
+  EXPECT_EQ(venv.level_of(2), 2);
+  EXPECT_EQ(venv.level_of(0), 1);  // already at the bottom: stays
+}
+
+TEST(TaskCurriculum, SeveralGridsKeepOneCurriculumEach) {
+  // Grid A: every episode succeeds at once (promotion); grid B: every episode times out far from the goal
+  // (demotion). Robot i trains on grid i % 2, and each moves over its own grid's rows only.
+  TaskConfig c = quiet_task();
+  c.initial_levels = 2;
+  c.episode_length_s = 0.1;
+  auto a = grid_of(4, 0.0);
+  for (auto& p : a->pieces) {
+    p.spawn.min[1] = p.spawn.max[1] = 5;
+    p.spawn.margin = 0;
+  }
+  auto b = grid_of(2, 9.0);
+  VecEnv venv(wh::test::wheely(), sim::SimConfig{}, c, std::vector<std::shared_ptr<const terrain::TerrainSet>>{a, b}, 4, 7);
+  ASSERT_EQ(venv.grid_count(), 2);
+  EXPECT_EQ(venv.grid_of(0), 0);
+  EXPECT_EQ(venv.grid_of(3), 1);
+  venv.reset_all();
+  // Robots 0, 2 on grid A start on levels 1, 2; robots 1, 3 on grid B on levels 1, 2.
+  EXPECT_EQ(venv.level_of(0), 1);
+  EXPECT_EQ(venv.level_of(2), 2);
+  EXPECT_EQ(venv.level_of(3), 2);
+  float zero[4 * kActionSize] = {};
+  venv.step(zero);  // A succeeds at once
+  EXPECT_EQ(venv.level_of(0), 2);
+  EXPECT_EQ(venv.level_of(2), 3);
+  EXPECT_DOUBLE_EQ(venv.mean_level_of_grid(0), 2.5);
+  for (int i = 0; i < 5; ++i) venv.step(zero);  // B times out: demoted to its first row and kept there
+  EXPECT_EQ(venv.level_of(1), 1);
+  EXPECT_EQ(venv.level_of(3), 1);
+  EXPECT_LE(venv.level_of(0), 4);  // A's robots stay inside A's four rows
+}
+
+TEST(TaskVecEnv, ASavedStateContinuesExactly) {
+  TaskConfig c = quiet_task();
+  c.initial_levels = 2;
+  auto ts = grid_of(2, 3.0);
+  VecEnv a(wh::test::wheely(), sim::SimConfig{}, c, ts, 2, 11);
+  a.reset_all();
+  std::vector<float> act(2 * kActionSize, 0.f);
+  for (int k = 0; k < kActionSize; ++k) act[static_cast<size_t>(k)] = 0.3f;  // env 0 bends, env 1 holds
+  for (int i = 0; i < 3; ++i) a.step(act.data());
+  const std::string bytes = a.save_state().bytes();
+  VecEnv b(wh::test::wheely(), sim::SimConfig{}, c, ts, 2, 99);
+  b.reset_all();
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  b.load_state(io::Fields(oh.get(), "ckpt: envs"));
+  EXPECT_EQ(b.level_of(0), a.level_of(0));
+  EXPECT_EQ(b.level_of(1), a.level_of(1));
+  for (int i = 0; i < 3; ++i) {
+    a.step(act.data());
+    b.step(act.data());
+  }
+  EXPECT_EQ(0, std::memcmp(a.observations(), b.observations(), 2 * kObsSize * sizeof(float)));
+  EXPECT_EQ(a.rewards()[0], b.rewards()[0]);
+  EXPECT_EQ(a.rewards()[1], b.rewards()[1]);
+}
