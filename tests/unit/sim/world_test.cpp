@@ -1,8 +1,10 @@
 // The World (lib/sim/world): physical facts of the whole simulation (free fall, a passive pendulum's energy,
-// Wheely standing, driving at wheel speed times radius, landing on a stair edge, the authors' URDF standing).
+// Wheely standing, driving at wheel speed times radius, landing on a stair edge, the authors' URDF standing),
+// and what world.cpp itself does: reset to a spawn, pushes, and the settings changed between steps.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <vector>
@@ -10,6 +12,7 @@
 #include <ode/ode.h>
 
 #include "core/rng.hpp"
+#include "io/error.hpp"
 #include "robot/model.hpp"
 #include "sim/ode_pose.hpp"
 #include "sim/world.hpp"
@@ -165,7 +168,7 @@ TEST(SimWheely, DroppedOntoAStairEdgeDoesNotExplode) {
 }
 
 TEST(SimWheely, AuthorsUrdfStands) {
-  if (!std::filesystem::exists(kAuthors)) GTEST_SKIP() << "authors' URDF not found";
+  if (!std::filesystem::exists(kAuthors)) GTEST_SKIP() << "authors' URDF not found at " << kAuthors;
   SimConfig cfg;
   World w(load(kAuthors), cfg, Ground::plane(0), 3);
   ASSERT_TRUE(w.joint_map().wheely);
@@ -187,4 +190,77 @@ TEST(SimWheely, AuthorsUrdfStands) {
   EXPECT_NEAR(w.state().ground_force[2], weight, 0.02 * weight);
   for (size_t b = 0; b < w.model().bodies.size(); ++b)
     EXPECT_EQ(w.state().body_contact[b] != 0, w.model().bodies[b].name.back() == 'W') << w.model().bodies[b].name;
+}
+
+TEST(SimWorld, ResetPlacesTheBaseOverTheSpawnPointAndRefusesNonFiniteSpawns) {
+  SimConfig cfg;
+  World w(wheely(), cfg, Ground::plane(0.5), 1);
+  Spawn s;
+  s.ground = {1.0, -2.0, 0.5};
+  w.reset(s);
+  EXPECT_NEAR(w.state().base_pos[0], 1.0, 1e-12);
+  EXPECT_NEAR(w.state().base_pos[1], -2.0, 1e-12);
+  EXPECT_NEAR(w.state().base_pos[2], 0.5 + cfg.spawn_height, 1e-12);
+  EXPECT_EQ(w.state().step, 0);
+  EXPECT_EQ(w.state().t, 0.0);
+  s.heading = 0.3;  // yaw about z: the base quaternion (cos 0.15, 0, 0, sin 0.15)
+  w.reset(s);
+  EXPECT_NEAR(w.state().base_quat[0], std::cos(0.15), 1e-9);
+  EXPECT_NEAR(w.state().base_quat[1], 0.0, 1e-9);
+  EXPECT_NEAR(w.state().base_quat[2], 0.0, 1e-9);
+  EXPECT_NEAR(w.state().base_quat[3], std::sin(0.15), 1e-9);
+  s.height = 0.6;
+  w.reset(s);
+  EXPECT_NEAR(w.state().base_pos[2], 1.1, 1e-12);
+  Spawn bad = s;
+  bad.ground[0] = NAN;
+  EXPECT_THROW(w.reset(bad), UsageError);
+  bad = s;
+  bad.heading = INFINITY;
+  EXPECT_THROW(w.reset(bad), UsageError);
+}
+
+TEST(SimWorld, APushSetsTheBasesHorizontalVelocityAndCarriesEveryLink) {
+  SimConfig cfg;
+  auto w = landed(cfg, 0.3);
+  std::vector<std::array<double, 3>> before;
+  for (size_t i = 0; i < w->model().bodies.size(); ++i) {
+    if (!w->body(i)) {
+      before.push_back({0, 0, 0});
+      continue;
+    }
+    const dReal* v = dBodyGetLinearVel(w->body(i));
+    before.push_back({v[0], v[1], v[2]});
+  }
+  const auto base = w->state().base_lin_vel;
+  w->push_base(0.5, -0.2);
+  for (size_t i = 0; i < before.size(); ++i) {
+    if (!w->body(i)) continue;
+    const dReal* v = dBodyGetLinearVel(w->body(i));
+    EXPECT_NEAR(v[0] - before[i][0], 0.5 - base[0], 1e-12) << i;
+    EXPECT_NEAR(v[1] - before[i][1], -0.2 - base[1], 1e-12) << i;
+    EXPECT_EQ(v[2], before[i][2]) << i;
+  }
+  EXPECT_THROW(w->push_base(NAN, 0), UsageError);
+}
+
+TEST(SimWorld, SettingsBetweenStepsAreChecked) {
+  World w(wheely(), SimConfig{}, Ground::plane(0), 1);
+  w.set_friction(0.4);
+  EXPECT_EQ(w.friction(), 0.4);
+  try {
+    w.set_friction(-1);
+    ADD_FAILURE();
+  } catch (const UsageError& e) {
+    EXPECT_STREQ(e.what(), "friction must be a finite number >= 0");
+  }
+  EXPECT_EQ(w.friction(), 0.4);
+  try {
+    w.set_ground(nullptr);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "simulator: no ground");
+  }
+  w.set_ground(Ground::plane(0.2));
+  EXPECT_EQ(w.ground().plane_z(), 0.2);
 }
