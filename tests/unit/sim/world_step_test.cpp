@@ -1,4 +1,5 @@
-// Stepping (lib/sim/world_step): blow-ups are flagged, never leak non-finite values, and stop the world until reset.
+// Stepping (lib/sim/world_step): a control step is `decimation` physics steps; blow-ups are flagged, never leak
+// non-finite values, and stop the world until reset.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -35,4 +36,26 @@ TEST(SimWheely, BlowUpsAreFlaggedAndNeverLeakNonFiniteValues) {
   EXPECT_FALSE(w->blown_up());
   w->step();
   EXPECT_EQ(w->state().step, 1);
+}
+
+TEST(SimWorldStep, AControlStepIsDecimationPhysicsSteps) {
+  SimConfig cfg;
+  cfg.decimation = 3;
+  cfg.profile = true;
+  World w(load(kData + "/box.urdf"), cfg, Ground::plane(0), 1);
+  Spawn s;
+  s.height = 3.0;
+  w.reset(s);
+  w.clear_timing();
+  w.step();
+  EXPECT_EQ(w.timing().steps, 3u);
+  EXPECT_EQ(w.timing().resteps, 0u);
+  EXPECT_EQ(w.state().step, 1);
+  EXPECT_DOUBLE_EQ(w.state().t, 3 * cfg.dt);
+  // Free fall over those three physics steps: v = -g 3 dt exactly (semi-implicit Euler).
+  EXPECT_NEAR(w.state().base_lin_vel[2], -cfg.gravity * 3 * cfg.dt, 1e-12);
+  w.step();
+  EXPECT_EQ(w.timing().steps, 6u);
+  EXPECT_EQ(w.state().step, 2);
+  EXPECT_DOUBLE_EQ(w.state().t, 6 * cfg.dt);
 }
