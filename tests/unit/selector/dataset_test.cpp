@@ -46,7 +46,7 @@ void write_stream(const std::string& path, const std::vector<Window>& windows, d
   for (const Window& win : windows) {
     std::vector<float> obs(static_cast<size_t>(kSteps) * obs_size);
     for (int t = 0; t < kSteps; ++t)
-      for (int i = 0; i < obs_size; ++i) obs[static_cast<size_t>(t * obs_size + i)] = win.base + 100.f * t + i;
+      for (int i = 0; i < obs_size; ++i) obs[static_cast<size_t>(t * obs_size + i)] = win.base + static_cast<float>(100 * t + i);
     io::Map r;
     r.put("kind", "history").put("obs_size", obs_size).put("steps", kSteps).put("obs", obs);
     r.put("terrain", win.terrain).put("direction", win.direction).put("level", win.level);

@@ -82,7 +82,9 @@ TEST(SelectorNetwork, BothArchitecturesRoundTripThroughTheirRecord) {
     EXPECT_EQ(b.channels, 2);
     EXPECT_EQ(b.classes, 4);
     EXPECT_EQ(b.hidden, spec.hidden);
-    if (arch == Arch::conv) EXPECT_EQ(b, spec);  // an MLP's record has no convolution sizes
+    if (arch == Arch::conv) {
+      EXPECT_EQ(b, spec);  // an MLP's record has no convolution sizes
+    }
     ASSERT_EQ(back->param_count(), net.param_count());
     const nn::Matrix again = back->forward(x);
     EXPECT_EQ(again, logits) << arch_name(arch);
