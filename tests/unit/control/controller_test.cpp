@@ -7,6 +7,7 @@
 
 #include "control/bezier_gait.hpp"
 #include "control/controller.hpp"
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "task/observation.hpp"
 #include "../test_support.hpp"
@@ -39,7 +40,8 @@ TEST(ControlController, UnknownNameIsAUsageError) {
   try {
     make_builtin("trot", test::wheely(), GaitConfig{});
     ADD_FAILURE() << "an unknown controller was made";
-  } catch (const UsageError& e) {
-    EXPECT_STREQ(e.what(), "--controller: unknown controller 'trot': expected bezier");
+  } catch (const BadValue& e) {
+    EXPECT_EQ(e.key, "controller");
+    EXPECT_STREQ(e.what(), "controller 'trot': expected bezier");
   }
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "eval/episode_options.hpp"
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 
 using namespace wh;
@@ -34,6 +35,17 @@ std::string usage_error(std::vector<std::string> args) {
     return e.what();
   } catch (const CLI::ParseError& e) {
     return std::string("parse: ") + e.what();
+  }
+  return "";
+}
+
+// The key of the setting the library refused (a wh::BadValue), or "" when parsing throws no BadValue.
+std::string bad_value_key(std::vector<std::string> args) {
+  try {
+    parse(std::move(args));
+  } catch (const BadValue& e) {
+    return e.key;
+  } catch (const std::exception&) {
   }
   return "";
 }
@@ -67,11 +79,15 @@ TEST(EvalEpisodeOptions, ListsShardsAndValuesArrive) {
 }
 
 TEST(EvalEpisodeOptions, BadValuesAreUsageErrors) {
-  EXPECT_EQ(usage_error({"--levels", "0,1"}), "--levels: levels start at 1");
-  for (const char* shard : {"4/4", "1", "-1/2", "1/0", "1/2x", "a/b"})
+  EXPECT_EQ(usage_error({"--levels", "0,1"}), "levels: levels start at 1");
+  EXPECT_EQ(bad_value_key({"--levels", "0,1"}), "levels");
+  for (const char* shard : {"4/4", "1", "-1/2", "1/0", "1/2x", "a/b"}) {
     EXPECT_EQ(usage_error({"--shard", shard}),
-              std::string("--shard '") + shard + "': expected I/N with 0 <= I < N (e.g. 0/4)");
+              std::string("shard '") + shard + "': expected I/N with 0 <= I < N (e.g. 0/4)");
+    EXPECT_EQ(bad_value_key({"--shard", shard}), "shard") << shard;
+  }
   EXPECT_NE(usage_error({"--levels", "x"}), "");
-  EXPECT_EQ(usage_error({"--tiles", ""}), "--tiles: '': expected a comma-separated list of integers such as 6,8,10");
+  EXPECT_EQ(usage_error({"--tiles", ""}), "tiles '': expected a comma-separated list of integers such as 6,8,10");
+  EXPECT_EQ(bad_value_key({"--tiles", ""}), "tiles");
   EXPECT_EQ(usage_error({"--threads", "100000"}).rfind("parse: ", 0), 0u);
 }

@@ -60,11 +60,11 @@ std::string run_to_file(const terrain::TerrainSet& set, const RolloutOptions& o,
 }  // namespace
 
 TEST(RolloutLists, ParsesIntegersAndRanges) {
-  EXPECT_EQ(parse_int_list("6,8,10", "--levels"), (std::vector<int>{6, 8, 10}));
-  EXPECT_EQ(parse_int_list("1-3,9", "--levels"), (std::vector<int>{1, 2, 3, 9}));
-  EXPECT_EQ(parse_int_list("3,1,3", "--levels"), (std::vector<int>{1, 3}));
+  EXPECT_EQ(parse_int_list("6,8,10", "levels"), (std::vector<int>{6, 8, 10}));
+  EXPECT_EQ(parse_int_list("1-3,9", "levels"), (std::vector<int>{1, 2, 3, 9}));
+  EXPECT_EQ(parse_int_list("3,1,3", "levels"), (std::vector<int>{1, 3}));
   for (const char* bad : {"", "x", "1,,2", "5-2", "-1", "1,", "2.5", "1-x"})
-    EXPECT_THROW(parse_int_list(bad, "--levels"), UsageError) << bad;
+    EXPECT_THROW(parse_int_list(bad, "levels"), UsageError) << bad;
 }
 
 TEST(RolloutPlan, SelectsTilesByLevelAndIndexInStreamOrder) {

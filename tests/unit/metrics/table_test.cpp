@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "metrics/table.hpp"
 
@@ -61,8 +62,9 @@ TEST(MetricsTable, FormatsByNameAndRowsOfTheWrongWidth) {
   try {
     parse_format("xml");
     ADD_FAILURE();
-  } catch (const UsageError& e) {
-    EXPECT_STREQ(e.what(), "unknown format 'xml': expected table, csv, md or json");
+  } catch (const BadValue& e) {
+    EXPECT_EQ(e.key, "format");
+    EXPECT_STREQ(e.what(), "format 'xml': expected table, csv, md or json");
   }
   Table t = sample();
   EXPECT_THROW(t.add({"only one"}), Error);

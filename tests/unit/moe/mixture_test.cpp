@@ -8,6 +8,7 @@
 #include <msgpack.hpp>
 
 #include "control/policy.hpp"
+#include "io/bad_value.hpp"
 #include "io/cli.hpp"
 #include "io/error.hpp"
 #include "io/record.hpp"
@@ -51,15 +52,29 @@ std::string message_of(Fn fn) {
   return "";
 }
 
+// The key of the setting fn refuses (a wh::BadValue), or "" when it throws no BadValue.
+template <typename Fn>
+std::string bad_value_key(Fn fn) {
+  try {
+    fn();
+  } catch (const BadValue& e) {
+    return e.key;
+  } catch (const std::exception&) {
+  }
+  return "";
+}
+
 }  // namespace
 
 TEST(MoeMixture, ExpertSpecsAreKindEqualsFile) {
   const auto [kind, file] = parse_expert_spec("stairs-up=a/b=c.policy");
   EXPECT_EQ(kind, terrain::parse_kind("stairs-up"));
   EXPECT_EQ(file, "a/b=c.policy");
-  for (const char* bad : {"stairs-up", "=x.policy", "flat="})
+  for (const char* bad : {"stairs-up", "=x.policy", "flat="}) {
     EXPECT_EQ(message_of([&] { parse_expert_spec(bad); }),
-              std::string("--expert: '") + bad + "': expected KIND=POLICY, e.g. stairs-up=stairs-up.policy");
+              std::string("expert '") + bad + "': expected KIND=POLICY, e.g. stairs-up=stairs-up.policy");
+    EXPECT_EQ(bad_value_key([&] { parse_expert_spec(bad); }), "expert") << bad;
+  }
   EXPECT_THROW(parse_expert_spec("stairs=x.policy"), UsageError);
 }
 
@@ -103,20 +118,29 @@ TEST(MoeMixture, ExpertsAndOptionsAreChecked) {
   // evaluates the base initialiser's arguments in: GCC names the missing default expert).
   EXPECT_THROW(MixtureController(nullptr, {}, oracle()), UsageError);
   EXPECT_EQ(message_of([] { MixtureController(nullptr, {expert("stairs-up")}, oracle()); }),
-            "--default-expert flat: no --expert flat=POLICY was given");
+            "default-expert 'flat': no expert flat=POLICY was given");
+  EXPECT_EQ(bad_value_key([] { MixtureController(nullptr, {expert("stairs-up")}, oracle()); }), "default-expert");
   EXPECT_EQ(message_of([] { MixtureController(nullptr, {expert("flat"), expert("flat")}, oracle()); }),
-            "--expert flat given twice");
+            "expert 'flat': given twice");
+  EXPECT_EQ(bad_value_key([] { MixtureController(nullptr, {expert("flat"), expert("flat")}, oracle()); }), "expert");
   EXPECT_EQ(message_of([] { MixtureController(nullptr, {expert("flat")}, MixtureOptions{}); }),
-            "expected --selector FILE (or --oracle)");
+            "selector: expected FILE (or oracle)");
+  EXPECT_EQ(bad_value_key([] { MixtureController(nullptr, {expert("flat")}, MixtureOptions{}); }), "selector");
   MixtureOptions o = oracle();
   o.margin = 1;
-  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }), "--margin must be in [0, 1)");
+  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }),
+            "margin: expected a fraction in [0, 1)");
+  EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "margin");
   o = oracle();
   o.select_every = 0;
-  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }), "--select-every must be > 0");
+  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }),
+            "select-every: expected a positive number of seconds");
+  EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "select-every");
   o = oracle();
   o.min_dwell = -1;
-  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }), "--min-dwell must be >= 0");
+  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }),
+            "min-dwell: expected 0 or more seconds");
+  EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "min-dwell");
   // The shipped selector names kinds with no expert here: the error names the selector and the missing flag.
   const auto sel = selector::read_selector(io::share_path("policies/terrain.selector"));
   ASSERT_GT(sel->classes.size(), 1u);

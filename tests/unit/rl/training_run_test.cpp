@@ -9,6 +9,7 @@
 
 #include "control/policy.hpp"
 #include "core/comm.hpp"
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/formats.hpp"
 #include "io/stream.hpp"
@@ -104,8 +105,9 @@ TEST(RlTrainingRun, BadRunsAreRefusedBeforeTraining) {
   try {
     run(o);
     ADD_FAILURE() << "two grids of one kind were accepted";
-  } catch (const UsageError& e) {
-    EXPECT_EQ(std::string(e.what()), "--terrain " + o.terrains[1] + ": a second grid of kind flat (give one per kind)");
+  } catch (const BadValue& e) {
+    EXPECT_EQ(e.key, "terrain");
+    EXPECT_EQ(std::string(e.what()), "terrain '" + o.terrains[1] + "': a second grid of kind flat (give one per kind)");
   }
   o = tiny(dir);
   o.robot = dir + "/missing.urdf";

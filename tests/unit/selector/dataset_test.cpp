@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/stream.hpp"
 #include "selector/dataset.hpp"
@@ -118,8 +119,9 @@ TEST(SelectorDataset, InputsThatDisagreeOrAreNotThisVersionsAreRefused) {
   try {
     read_histories({dir + "/a.mp"}, 0);
     ADD_FAILURE() << "a zero rate was accepted";
-  } catch (const UsageError& e) {
-    EXPECT_STREQ(e.what(), "--rate must be a positive number of seconds");
+  } catch (const BadValue& e) {
+    EXPECT_EQ(e.key, "rate");
+    EXPECT_STREQ(e.what(), "rate: expected a positive number of seconds");
   }
   std::filesystem::remove_all(dir);
 }

@@ -120,7 +120,9 @@ TEST(SimWheely, HeldJointsStayHeldWithoutSecondSteps) {
       for (size_t k = 0; k < 12; ++k)
         if (w.state().joint_torque[k] * w.state().joint_vel[k] > 0) worst = std::max(worst, std::abs(w.state().joint_vel[k]));
     }
-    if (variant == 1) EXPECT_LT(worst, 8.06 * (1 + 1e-3)) << "a motor drove its joint past its rated speed";
+    if (variant == 1) {
+      EXPECT_LT(worst, 8.06 * (1 + 1e-3)) << "a motor drove its joint past its rated speed";
+    }
     resteps[variant] = w.timing().resteps;
   }
   EXPECT_GT(resteps[0], 0u);
