@@ -14,9 +14,11 @@
 # On 2 cores (AMD EPYC, 2026-12-16/17) at about 5,000-8,000 samples/s: flat 300 iterations about 10 min,
 # stairs-up 1,493 about 60 min, the three descents 600 about 25 min, the generalist 600 about 25 min; the
 # selector (2,100 episodes of 15 s for its data, then selector-fit) 18 min on a shared machine; about 2.5 hours
-# in all. The same commands on another machine or thread count
-# train equivalent policies, not the same bytes (ppo-train(1): same seed, settings and threads give the same
-# bytes; the shipped stairs-up.policy was trained in three stretches across three builds, stairs-up.md).
+# in all. Not yet run end to end in one go: each stage's recipe was run on its own (share/policies/*.md), and
+# a start on 2026-12-17 was stopped in its first stage to leave the cores to other runs. The same commands on
+# another machine or thread count train equivalent policies, not the same bytes (ppo-train(1): same seed,
+# settings and threads give the same bytes; the shipped stairs-up.policy was trained in three stretches across
+# three builds, stairs-up.md).
 set -euo pipefail
 export EXTRA="--clipped-value-loss true --lr-max 1e-2"
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
