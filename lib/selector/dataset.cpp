@@ -7,7 +7,7 @@
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/stream.hpp"
-#include "task/goal_env.hpp"
+#include "task/observation.hpp"
 #include "task/settings.hpp"
 
 namespace wh::selector {
