@@ -1,4 +1,5 @@
-// What many unit tests need: a scratch directory, a file's bytes, and the shipped robot (loaded once).
+// What many unit tests need: a scratch directory, a file's bytes, the shipped robot (loaded once), the message an
+// error gives and a record's bytes unpacked.
 #pragma once
 #include <unistd.h>
 
@@ -8,6 +9,10 @@
 #include <memory>
 #include <string>
 
+#include <msgpack.hpp>
+
+#include "io/error.hpp"
+#include "io/record.hpp"
 #include "robot/model.hpp"
 
 namespace wh::test {
@@ -29,6 +34,23 @@ inline std::string read_file(const std::string& path) {
 inline std::shared_ptr<const robot::Model> wheely() {
   static auto m = std::make_shared<const robot::Model>(robot::load_urdf(std::string(WHEELY_SOURCE_DIR) + "/robots/wheely.urdf"));
   return m;
+}
+
+// The message of the E (wh::Error unless named) that fn throws, or "" when it throws none.
+template <typename E = Error, typename Fn>
+std::string error_of(Fn fn) {
+  try {
+    fn();
+  } catch (const E& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A record's packed bytes read back as a msgpack object (the handle keeps it alive).
+inline msgpack::object_handle unpack(const io::Map& m) {
+  const std::string bytes = m.bytes();
+  return msgpack::unpack(bytes.data(), bytes.size());
 }
 
 }  // namespace wh::test

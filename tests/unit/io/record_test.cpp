@@ -11,24 +11,10 @@
 
 #include "io/error.hpp"
 #include "io/record.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::io;
-
-namespace {
-
-// The message of the Error fn throws, or "" when it throws none.
-template <typename Fn>
-std::string error_of(Fn fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
 
 TEST(IoRecord, MapPacksKeysInInsertionOrderWithExactBytes) {
   Map m;
@@ -92,20 +78,20 @@ TEST(IoRecord, BadFieldsNameTheRecordTheFieldAndWhatWasExpected) {
   const std::string bytes = m.bytes();
   msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
   Fields f(oh.get(), "f.mp: byte 9");
-  EXPECT_EQ(error_of([&] { f.get("absent"); }), "f.mp: byte 9: field 'absent': expected to be present");
-  EXPECT_EQ(error_of([&] { f.number("s"); }), "f.mp: byte 9: field 's': expected a number");
-  EXPECT_EQ(error_of([&] { f.number("nan"); }), "f.mp: byte 9: field 'nan': expected a finite number");
-  EXPECT_EQ(error_of([&] { f.integer("x"); }), "f.mp: byte 9: field 'x': expected an integer");
-  EXPECT_EQ(error_of([&] { f.integer("huge"); }), "f.mp: byte 9: field 'huge': expected an integer below 2^63");
-  EXPECT_EQ(error_of([&] { f.boolean("n"); }), "f.mp: byte 9: field 'n': expected a boolean");
-  EXPECT_EQ(error_of([&] { f.string("n"); }), "f.mp: byte 9: field 'n': expected a string");
-  EXPECT_EQ(error_of([&] { f.numbers("n"); }), "f.mp: byte 9: field 'n': expected an array of numbers");
-  EXPECT_EQ(error_of([&] { f.vec3("arr"); }), "f.mp: byte 9: field 'arr': expected an array of 3 numbers");
-  EXPECT_EQ(error_of([&] { f.map("n"); }), "f.mp: byte 9: field 'n': expected a map");
-  EXPECT_EQ(error_of([&] { f.maps("n"); }), "f.mp: byte 9: field 'n': expected an array of maps");
-  EXPECT_EQ(error_of([&] { f.maps("notmaps"); }),
+  EXPECT_EQ(test::error_of([&] { f.get("absent"); }), "f.mp: byte 9: field 'absent': expected to be present");
+  EXPECT_EQ(test::error_of([&] { f.number("s"); }), "f.mp: byte 9: field 's': expected a number");
+  EXPECT_EQ(test::error_of([&] { f.number("nan"); }), "f.mp: byte 9: field 'nan': expected a finite number");
+  EXPECT_EQ(test::error_of([&] { f.integer("x"); }), "f.mp: byte 9: field 'x': expected an integer");
+  EXPECT_EQ(test::error_of([&] { f.integer("huge"); }), "f.mp: byte 9: field 'huge': expected an integer below 2^63");
+  EXPECT_EQ(test::error_of([&] { f.boolean("n"); }), "f.mp: byte 9: field 'n': expected a boolean");
+  EXPECT_EQ(test::error_of([&] { f.string("n"); }), "f.mp: byte 9: field 'n': expected a string");
+  EXPECT_EQ(test::error_of([&] { f.numbers("n"); }), "f.mp: byte 9: field 'n': expected an array of numbers");
+  EXPECT_EQ(test::error_of([&] { f.vec3("arr"); }), "f.mp: byte 9: field 'arr': expected an array of 3 numbers");
+  EXPECT_EQ(test::error_of([&] { f.map("n"); }), "f.mp: byte 9: field 'n': expected a map");
+  EXPECT_EQ(test::error_of([&] { f.maps("n"); }), "f.mp: byte 9: field 'n': expected an array of maps");
+  EXPECT_EQ(test::error_of([&] { f.maps("notmaps"); }),
             "f.mp: byte 9: field 'notmaps': expected an array of maps (element 0 is not)");
-  EXPECT_EQ(error_of([&] { f.fail("n", "something else"); }), "f.mp: byte 9: field 'n': expected something else");
+  EXPECT_EQ(test::error_of([&] { f.fail("n", "something else"); }), "f.mp: byte 9: field 'n': expected something else");
 }
 
 TEST(IoRecord, ArraysWithABadElementNameTheElement) {
@@ -123,13 +109,13 @@ TEST(IoRecord, ArraysWithABadElementNameTheElement) {
   pk.pack(std::numeric_limits<double>::infinity());
   msgpack::object_handle oh = msgpack::unpack(buf.data(), buf.size());
   Fields f(oh.get(), "rec");
-  EXPECT_EQ(error_of([&] { f.numbers("a"); }), "rec: field 'a': expected an array of numbers (element 2 is not)");
-  EXPECT_EQ(error_of([&] { f.floats("b"); }), "rec: field 'b': expected finite numbers (element 1 is not)");
+  EXPECT_EQ(test::error_of([&] { f.numbers("a"); }), "rec: field 'a': expected an array of numbers (element 2 is not)");
+  EXPECT_EQ(test::error_of([&] { f.floats("b"); }), "rec: field 'b': expected finite numbers (element 1 is not)");
 }
 
 TEST(IoRecord, ARecordThatIsNoMapIsRefused) {
   msgpack::object_handle oh = msgpack::unpack("\x05", 1);
-  EXPECT_EQ(error_of([&] { Fields f(oh.get(), "in.mp: record 2"); }), "in.mp: record 2: expected a map");
+  EXPECT_EQ(test::error_of([&] { Fields f(oh.get(), "in.mp: record 2"); }), "in.mp: record 2: expected a map");
 }
 
 TEST(IoRecord, NumbersAreIntegersAndFloatsOnly) {

@@ -37,14 +37,11 @@ std::string stream_bytes(int records) {
 }
 
 std::string error_of(const std::string& bytes, const std::string& format = "wheely.test", int major = 1) {
-  try {
+  return wh::test::error_of([&] {
     auto r = Reader::from_memory(bytes, "in.mp", format, major);
     while (r->next()) {
     }
-  } catch (const wh::Error& e) {
-    return e.what();
-  }
-  return "";
+  });
 }
 
 }  // namespace

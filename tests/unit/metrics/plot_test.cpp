@@ -38,28 +38,18 @@ PlotSpec spec_to(const std::string& output) {
   return s;
 }
 
-template <typename Fn>
-std::string message_of(Fn fn) {
-  try {
-    fn();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
-
 bool have_gnuplot() { return std::system("gnuplot --version >/dev/null 2>&1") == 0; }
 
 }  // namespace
 
 TEST(MetricsPlot, ExtensionsAndColumnsAreCheckedFirst) {
   const std::string dir = test::temp_dir("plot_checks");
-  EXPECT_EQ(message_of([&] { plot(levels(), spec_to(dir + "/fig.pdf")); }),
+  EXPECT_EQ(test::error_of<std::exception>([&] { plot(levels(), spec_to(dir + "/fig.pdf")); }),
             dir + "/fig.pdf: plot file must end in .png or .svg");
   EXPECT_THROW(plot(levels(), spec_to(dir + "/fig.pdf")), UsageError);
   PlotSpec s = spec_to(dir + "/fig.svg");
   s.series = {"terrain"};
-  EXPECT_EQ(message_of([&] { plot(levels(), s); }), "plot: no column 'terrain' in the table");
+  EXPECT_EQ(test::error_of<std::exception>([&] { plot(levels(), s); }), "plot: no column 'terrain' in the table");
   EXPECT_FALSE(std::filesystem::exists(dir + "/fig.svg"));
   std::filesystem::remove_all(dir);
 }
@@ -84,7 +74,7 @@ TEST(MetricsPlot, AMissingGnuplotIsNamedWithItsPackage) {
   const std::string saved = path ? path : "";
   const std::string dir = test::temp_dir("plot_nognuplot");
   ::setenv("PATH", dir.c_str(), 1);  // an empty directory: no gnuplot on the path
-  const std::string e = message_of([&] { plot(levels(), spec_to(dir + "/fig.png")); });
+  const std::string e = test::error_of<std::exception>([&] { plot(levels(), spec_to(dir + "/fig.png")); });
   ::setenv("PATH", saved.c_str(), 1);
   EXPECT_EQ(e, "plot: gnuplot not found: install the Debian package 'gnuplot-nox'");
   EXPECT_FALSE(std::filesystem::exists(dir + "/fig.png"));

@@ -13,6 +13,7 @@
 #include "io/stream.hpp"
 #include "metrics/analysis.hpp"
 #include "metrics/report.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 
@@ -77,12 +78,7 @@ io::Map iteration(const io::Map& it) {
 std::string error_of(const std::function<std::string(const metrics::ReportOptions&)>& report, const std::string& path) {
   metrics::ReportOptions o;
   o.inputs = {path};
-  try {
-    report(o);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { report(o); });
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "moe/mixture.hpp"
 #include "selector/selector.hpp"
 #include "task/observation.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::moe;
@@ -42,16 +43,6 @@ std::string acting_expert(const MixtureController& m) {
   return io::Fields(oh.get(), "step").string("expert");
 }
 
-template <typename Fn>
-std::string message_of(Fn fn) {
-  try {
-    fn();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
-
 // The key of the setting fn refuses (a wh::BadValue), or "" when it throws no BadValue.
 template <typename Fn>
 std::string bad_value_key(Fn fn) {
@@ -71,7 +62,7 @@ TEST(MoeMixture, ExpertSpecsAreKindEqualsFile) {
   EXPECT_EQ(kind, terrain::parse_kind("stairs-up"));
   EXPECT_EQ(file, "a/b=c.policy");
   for (const char* bad : {"stairs-up", "=x.policy", "flat="}) {
-    EXPECT_EQ(message_of([&] { parse_expert_spec(bad); }),
+    EXPECT_EQ(test::error_of<std::exception>([&] { parse_expert_spec(bad); }),
               std::string("expert '") + bad + "': expected KIND=POLICY, e.g. stairs-up=stairs-up.policy");
     EXPECT_EQ(bad_value_key([&] { parse_expert_spec(bad); }), "expert") << bad;
   }
@@ -117,34 +108,36 @@ TEST(MoeMixture, ExpertsAndOptionsAreChecked) {
   // No experts at all is a usage error (which of its two messages comes first depends on the order the compiler
   // evaluates the base initialiser's arguments in: GCC names the missing default expert).
   EXPECT_THROW(MixtureController(nullptr, {}, oracle()), UsageError);
-  EXPECT_EQ(message_of([] { MixtureController(nullptr, {expert("stairs-up")}, oracle()); }),
+  EXPECT_EQ(test::error_of<std::exception>([] { MixtureController(nullptr, {expert("stairs-up")}, oracle()); }),
             "default-expert 'flat': no expert flat=POLICY was given");
   EXPECT_EQ(bad_value_key([] { MixtureController(nullptr, {expert("stairs-up")}, oracle()); }), "default-expert");
-  EXPECT_EQ(message_of([] { MixtureController(nullptr, {expert("flat"), expert("flat")}, oracle()); }),
-            "expert 'flat': given twice");
+  EXPECT_EQ(
+      test::error_of<std::exception>([] { MixtureController(nullptr, {expert("flat"), expert("flat")}, oracle()); }),
+      "expert 'flat': given twice");
   EXPECT_EQ(bad_value_key([] { MixtureController(nullptr, {expert("flat"), expert("flat")}, oracle()); }), "expert");
-  EXPECT_EQ(message_of([] { MixtureController(nullptr, {expert("flat")}, MixtureOptions{}); }),
+  EXPECT_EQ(test::error_of<std::exception>([] { MixtureController(nullptr, {expert("flat")}, MixtureOptions{}); }),
             "selector: expected FILE (or oracle)");
   EXPECT_EQ(bad_value_key([] { MixtureController(nullptr, {expert("flat")}, MixtureOptions{}); }), "selector");
   MixtureOptions o = oracle();
   o.margin = 1;
-  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }),
+  EXPECT_EQ(test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); }),
             "margin: expected a fraction in [0, 1)");
   EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "margin");
   o = oracle();
   o.select_every = 0;
-  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }),
+  EXPECT_EQ(test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); }),
             "select-every: expected a positive number of seconds");
   EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "select-every");
   o = oracle();
   o.min_dwell = -1;
-  EXPECT_EQ(message_of([&] { MixtureController(nullptr, {expert("flat")}, o); }),
+  EXPECT_EQ(test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); }),
             "min-dwell: expected 0 or more seconds");
   EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "min-dwell");
   // The shipped selector names kinds with no expert here: the error names the selector and the missing flag.
   const auto sel = selector::read_selector(io::share_path("policies/terrain.selector"));
   ASSERT_GT(sel->classes.size(), 1u);
-  const std::string e = message_of([&] { MixtureController(sel, {expert("flat")}, MixtureOptions{}); });
+  const std::string e =
+      test::error_of<std::exception>([&] { MixtureController(sel, {expert("flat")}, MixtureOptions{}); });
   EXPECT_EQ(e.rfind(sel->path + ": selector class '", 0), 0u) << e;
   EXPECT_NE(e.find("has no expert: give --expert "), std::string::npos) << e;
 }

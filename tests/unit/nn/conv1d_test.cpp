@@ -10,18 +10,12 @@
 #include "core/rng.hpp"
 #include "io/error.hpp"
 #include "nn/conv1d.hpp"
+#include "nn_test_util.hpp"
 
 using namespace wh;
 using namespace wh::nn;
 
 namespace {
-
-Matrix random_matrix(int rows, int cols, Rng& rng) {
-  Matrix m(rows, cols);
-  for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) m(i, j) = static_cast<float>(rng.uniform(-1, 1));
-  return m;
-}
 
 // sum(y .* r) of the convolution of x, in double, straight from the definition.
 double conv_loss(const Conv1dSpec& s, const std::vector<float>& params, const Matrix& x, const Matrix& r) {
@@ -48,8 +42,8 @@ TEST(NnConv1d, ForwardAndGradientsAgreeWithTheDefinition) {
   Conv1d conv(spec, params.data(), grads.data());
   Rng rng(11);
   conv.init(rng);
-  const Matrix x = random_matrix(conv.inputs(), 2, rng);
-  const Matrix r = random_matrix(conv.outputs(), 2, rng);
+  const Matrix x = nn_test::random_matrix(conv.inputs(), 2, rng);
+  const Matrix r = nn_test::random_matrix(conv.outputs(), 2, rng);
   Matrix y(conv.outputs(), 2);
   conv.forward(x, y);
   EXPECT_NEAR((y.cast<double>().array() * r.cast<double>().array()).sum(), conv_loss(spec, params, x, r), 1e-4);

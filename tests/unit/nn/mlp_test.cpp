@@ -14,19 +14,16 @@
 #include "io/error.hpp"
 #include "nn/mlp.hpp"
 #include "reference_mlp.hpp"
+#include "nn_test_util.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::nn;
 
 namespace {
 
-// Random inputs in [-2, 2], enough to put ELU pre-activations on both sides of zero.
-Matrix random_batch(int rows, int cols, Rng& rng) {
-  Matrix m(rows, cols);
-  for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) m(i, j) = static_cast<float>(rng.uniform(-2, 2));
-  return m;
-}
+// Random inputs in [-kSpread, kSpread], enough to put ELU pre-activations on both sides of zero.
+constexpr double kSpread = 2;
 
 // L = sum_ij c_ij y_ij over a batch, in double through the reference forward.
 double reference_loss(const MlpSpec& spec, const std::vector<double>& p, const Matrix& x, const Matrix& c) {
@@ -40,19 +37,14 @@ double reference_loss(const MlpSpec& spec, const std::vector<double>& p, const M
   return loss;
 }
 
-msgpack::object_handle unpack(const io::Map& m) {
-  const std::string bytes = m.bytes();
-  return msgpack::unpack(bytes.data(), bytes.size());
-}
-
 void check_gradients(Activation act) {
   Rng rng(11);
   const MlpSpec spec{3, {5, 4}, 2, act};
   Mlp net(spec);
   net.init(rng);
   const int batch = 6;
-  const Matrix x = random_batch(3, batch, rng);
-  const Matrix c = random_batch(2, batch, rng);
+  const Matrix x = nn_test::random_matrix(3, batch, rng, -kSpread, kSpread);
+  const Matrix c = nn_test::random_matrix(2, batch, rng, -kSpread, kSpread);
   std::vector<double> p(net.params(), net.params() + net.param_count());
 
   const ConstMatrixMap y = net.forward(x);
@@ -131,7 +123,7 @@ TEST(NnMlp, BatchColumnsAreIndependent) {
   Rng rng(5);
   Mlp net(MlpSpec{6, {32, 16}, 3, Activation::elu});
   net.init(rng);
-  const Matrix x = random_batch(6, 37, rng);
+  const Matrix x = nn_test::random_matrix(6, 37, rng, -kSpread, kSpread);
   const Matrix all = net.forward(x);
   for (int j = 0; j < 37; ++j) {
     const Matrix one = net.forward(x.col(j));
@@ -144,7 +136,7 @@ TEST(NnMlp, BackwardWritesRatherThanAccumulates) {
   Rng rng(8);
   Mlp net(MlpSpec{2, {3}, 1, Activation::elu});
   net.init(rng);
-  const Matrix x = random_batch(2, 4, rng);
+  const Matrix x = nn_test::random_matrix(2, 4, rng, -kSpread, kSpread);
   const Matrix g = Matrix::Ones(1, 4);
   net.forward(x);
   net.backward(g);
@@ -167,12 +159,12 @@ TEST(NnMlp, SerialisationRoundTripIsExact) {
   Rng rng(21);
   Mlp net(MlpSpec{5, {7, 6}, 3, Activation::tanh});
   net.init(rng);
-  auto oh = unpack(net.to_map());
+  auto oh = test::unpack(net.to_map());
   io::Fields f(oh.get(), "policy.mp: actor");
   Mlp back = Mlp::from_fields(f);
   EXPECT_TRUE(back.spec() == net.spec());
   EXPECT_EQ(0, std::memcmp(net.params(), back.params(), net.param_count() * sizeof(float)));
-  const Matrix x = random_batch(5, 4, rng);
+  const Matrix x = nn_test::random_matrix(5, 4, rng, -kSpread, kSpread);
   const Matrix y1 = net.forward(x);
   const Matrix y2 = back.forward(x);
   EXPECT_EQ(y1, y2);
@@ -184,7 +176,7 @@ TEST(NnMlp, SerialisationRoundTripIsExact) {
 
 TEST(NnMlp, SerialisationRejectsBadRecords) {
   auto message = [](const io::Map& m) -> std::string {
-    auto oh = unpack(m);
+    auto oh = test::unpack(m);
     try {
       Mlp::from_fields(io::Fields(oh.get(), "net.mp"));
     } catch (const Error& e) {
@@ -210,6 +202,6 @@ TEST(NnMlp, SerialisationRejectsBadRecords) {
   EXPECT_EQ(message(missing), "net.mp: field 'outputs': expected to be present");
   // A record of another shape cannot be loaded into this network.
   Mlp net(MlpSpec{2, {3}, 1, Activation::elu});
-  auto oh = unpack(base({2}, "elu", std::vector<float>(9, 0.f)));
+  auto oh = test::unpack(base({2}, "elu", std::vector<float>(9, 0.f)));
   EXPECT_THROW(net.load(io::Fields(oh.get(), "net.mp")), Error);
 }

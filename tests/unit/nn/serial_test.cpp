@@ -11,22 +11,9 @@
 #include "io/error.hpp"
 #include "io/record.hpp"
 #include "nn/serial.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
-
-namespace {
-
-template <typename Fn>
-std::string error_of(Fn fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
 
 TEST(NnSerial, SizesInRangeAndErrorsNamingTheField) {
   io::Map m;
@@ -38,14 +25,14 @@ TEST(NnSerial, SizesInRangeAndErrorsNamingTheField) {
   EXPECT_EQ(nn::read_size(f, "one", 64), 1);
   EXPECT_EQ(nn::read_size(f, "max", 64), 64);
   for (const char* key : {"zero", "over", "neg", "half"})
-    EXPECT_EQ(error_of([&] { nn::read_size(f, key, 64); }),
+    EXPECT_EQ(test::error_of([&] { nn::read_size(f, key, 64); }),
               std::string("net: field '") + key + "': expected an integer from 1 to 64");
   EXPECT_EQ(nn::read_sizes(f, "sizes", 64, 2), (std::vector<int>{3, 64}));
-  EXPECT_EQ(error_of([&] { nn::read_sizes(f, "bad_sizes", 64, 2); }),
+  EXPECT_EQ(test::error_of([&] { nn::read_sizes(f, "bad_sizes", 64, 2); }),
             "net: field 'bad_sizes': expected an array of at most 2 integers from 1 to 64");
-  EXPECT_EQ(error_of([&] { nn::read_sizes(f, "long", 64, 2); }),
+  EXPECT_EQ(test::error_of([&] { nn::read_sizes(f, "long", 64, 2); }),
             "net: field 'long': expected an array of at most 2 integers from 1 to 64");
-  EXPECT_EQ(error_of([&] { nn::read_sizes(f, "one", 64, 2); }),
+  EXPECT_EQ(test::error_of([&] { nn::read_sizes(f, "one", 64, 2); }),
             "net: field 'one': expected an array of at most 2 integers from 1 to 64");
 }
 
@@ -61,11 +48,12 @@ TEST(NnSerial, FloatsExactlyNFiniteFloat32) {
   EXPECT_EQ(out[0], 0.5f);
   EXPECT_EQ(out[1], -2.f);
   EXPECT_EQ(out[2], 3.f);
-  EXPECT_EQ(error_of([&] { nn::read_floats_into(f, "w", out, 2); }), "net: field 'w': expected an array of 2 numbers");
-  EXPECT_EQ(error_of([&] { nn::read_floats_into(f, "inf", out, 2); }),
+  EXPECT_EQ(test::error_of([&] { nn::read_floats_into(f, "w", out, 2); }),
+            "net: field 'w': expected an array of 2 numbers");
+  EXPECT_EQ(test::error_of([&] { nn::read_floats_into(f, "inf", out, 2); }),
             "net: field 'inf': expected finite float32 numbers (element 1 is not)");
-  EXPECT_EQ(error_of([&] { nn::read_floats_into(f, "wide", out, 2); }),
+  EXPECT_EQ(test::error_of([&] { nn::read_floats_into(f, "wide", out, 2); }),
             "net: field 'wide': expected finite float32 numbers (element 1 is not)");
-  EXPECT_EQ(error_of([&] { nn::read_floats_into(f, "text", out, 1); }),
+  EXPECT_EQ(test::error_of([&] { nn::read_floats_into(f, "text", out, 1); }),
             "net: field 'text': expected an array of numbers (element 0 is not)");
 }

@@ -7,24 +7,14 @@
 
 #include "core/rng.hpp"
 #include "nn/softmax.hpp"
+#include "nn_test_util.hpp"
 
 using namespace wh;
 using namespace wh::nn;
 
-namespace {
-
-Matrix random_matrix(int rows, int cols, Rng& rng) {
-  Matrix m(rows, cols);
-  for (int j = 0; j < cols; ++j)
-    for (int i = 0; i < rows; ++i) m(i, j) = static_cast<float>(rng.uniform(-1, 1));
-  return m;
-}
-
-}  // namespace
-
 TEST(NnSoftmax, CrossEntropyMatchesItsDefinitionAndFiniteDifferences) {
   Rng rng(3);
-  Matrix logits = random_matrix(4, 5, rng) * 3.f;
+  Matrix logits = nn_test::random_matrix(4, 5, rng) * 3.f;
   const std::vector<int> labels{0, 3, 1, 1, 2};
   const std::vector<float> weight{1.f, 2.f, 0.5f, 1.f};
   Matrix grad(4, 5);

@@ -14,31 +14,15 @@
 #include "rl/actor_critic.hpp"
 #include "rl/gaussian.hpp"
 #include "rl/storage.hpp"
+#include "rl_test_util.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::rl;
 
-namespace {
-
-msgpack::object_handle unpack(const io::Map& m) {
-  const std::string bytes = m.bytes();
-  return msgpack::unpack(bytes.data(), bytes.size());
-}
-
-ActorCriticSpec small_spec() {
-  ActorCriticSpec s;
-  s.obs_dim = 3;
-  s.action_dim = 2;
-  s.actor_hidden = {5, 4};
-  s.critic_hidden = {6};
-  return s;
-}
-
-}  // namespace
-
 TEST(RlActorCritic, SamplesFollowTheGaussianAndRoundTrip) {
   Rng rng(12);
-  ActorCritic ac(small_spec(), rng);
+  ActorCritic ac(rl_test::small_spec(), rng);
   ac.std() << 0.5f, 2.0f;
   const int n = 20000;
   nn::Matrix obs = nn::Matrix::Zero(3, n);
@@ -55,7 +39,7 @@ TEST(RlActorCritic, SamplesFollowTheGaussianAndRoundTrip) {
   EXPECT_FLOAT_EQ(logp[7], gaussian_log_prob(&actions(0, 7), &means(0, 7), std::as_const(ac).std().data(), 2));
   EXPECT_EQ(values[0], values[n - 1]);  // same observation, same value
 
-  auto oh = unpack(ac.to_map());
+  auto oh = test::unpack(ac.to_map());
   ActorCritic back = ActorCritic::from_fields(io::Fields(oh.get(), "policy.mp: policy"));
   ASSERT_EQ(back.param_count(), ac.param_count());
   EXPECT_EQ(0, std::memcmp(ac.params(), back.params(), ac.param_count() * sizeof(float)));
@@ -65,7 +49,7 @@ TEST(RlActorCritic, SamplesFollowTheGaussianAndRoundTrip) {
 
 TEST(RlActorCritic, SeparateCriticObservations) {
   Rng rng(1);
-  ActorCriticSpec s = small_spec();
+  ActorCriticSpec s = rl_test::small_spec();
   s.critic_obs_dim = 5;
   ActorCritic ac(s, rng);
   EXPECT_EQ(ac.critic().inputs(), 5);

@@ -16,25 +16,13 @@
 #include "rl/gaussian.hpp"
 #include "rl/ppo.hpp"
 #include "rl/storage.hpp"
+#include "rl_test_util.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::rl;
 
 namespace {
-
-msgpack::object_handle unpack(const io::Map& m) {
-  const std::string bytes = m.bytes();
-  return msgpack::unpack(bytes.data(), bytes.size());
-}
-
-ActorCriticSpec small_spec() {
-  ActorCriticSpec s;
-  s.obs_dim = 3;
-  s.action_dim = 2;
-  s.actor_hidden = {5, 4};
-  s.critic_hidden = {6};
-  return s;
-}
 
 // The PPO loss in double from parameters laid out as ActorCritic lays them.
 struct ReferenceLoss {
@@ -172,7 +160,7 @@ TEST(RlPpoLoss, AdaptiveLearningRateRule) {
 
 TEST(RlPpo, MinibatchGradientMatchesFiniteDifferences) {
   Rng rng(17);
-  const ActorCriticSpec spec = small_spec();
+  const ActorCriticSpec spec = rl_test::small_spec();
   ActorCritic ac(spec, rng);
   ac.std() << 0.7f, 1.3f;
   PpoConfig c;
@@ -203,7 +191,7 @@ TEST(RlPpo, MinibatchGradientMatchesFiniteDifferences) {
 
 TEST(RlPpo, KlOfTheCollectingPolicyIsNearZeroAndRaisesTheLearningRate) {
   Rng rng(5);
-  ActorCritic ac(small_spec(), rng);
+  ActorCritic ac(rl_test::small_spec(), rng);
   RolloutStorage st(4, 8, 3, 0, 2);
   fill_storage(st, ac, rng);
   PpoConfig c;
@@ -219,7 +207,7 @@ TEST(RlPpo, KlOfTheCollectingPolicyIsNearZeroAndRaisesTheLearningRate) {
 
 TEST(RlPpo, LargeKlLowersTheLearningRate) {
   Rng rng(6);
-  ActorCritic ac(small_spec(), rng);
+  ActorCritic ac(rl_test::small_spec(), rng);
   RolloutStorage st(4, 8, 3, 0, 2);
   fill_storage(st, ac, rng);
   // Pretend the data came from a policy whose means were 1 std away: KL = 2 x 0.5 = 1 >> 0.02.
@@ -238,7 +226,7 @@ TEST(RlPpo, UpdateIsDeterministicAndChangesEveryPart) {
   std::vector<float> initial;
   for (int run = 0; run < 2; ++run) {
     Rng rng(99);
-    ActorCritic ac(small_spec(), rng);
+    ActorCritic ac(rl_test::small_spec(), rng);
     initial.assign(ac.params(), ac.params() + ac.param_count());
     RolloutStorage st(6, 10, 3, 0, 2);
     fill_storage(st, ac, rng);
@@ -261,12 +249,12 @@ TEST(RlPpo, ResumeFromSavedStateMatchesAnUninterruptedRun) {
     ppo.update(st, rng);
   };
   Rng init(3);
-  ActorCritic a(small_spec(), init);
+  ActorCritic a(rl_test::small_spec(), init);
   RolloutStorage st(5, 6, 3, 0, 2);
   Ppo pa(PpoConfig{}, a, st.size());
   iteration(a, pa, st, 0);
-  auto net = unpack(a.to_map());
-  auto state = unpack(pa.state_to_map());
+  auto net = test::unpack(a.to_map());
+  auto state = test::unpack(pa.state_to_map());
   iteration(a, pa, st, 1);
 
   ActorCritic b = ActorCritic::from_fields(io::Fields(net.get(), "ckpt.mp: policy"));
@@ -279,7 +267,7 @@ TEST(RlPpo, ResumeFromSavedStateMatchesAnUninterruptedRun) {
 
 TEST(RlPpo, BadConfigurationIsAUsageError) {
   Rng rng(1);
-  ActorCritic ac(small_spec(), rng);
+  ActorCritic ac(rl_test::small_spec(), rng);
   PpoConfig c;
   c.minibatches = 0;
   EXPECT_THROW(Ppo(c, ac, 10), UsageError);
@@ -296,7 +284,7 @@ TEST(RlPpo, UpdateIsDeterministicWithEigenThreads) {
   std::vector<float> result[2];
   for (int run = 0; run < 2; ++run) {
     Rng rng(41);
-    ActorCriticSpec spec = small_spec();
+    ActorCriticSpec spec = rl_test::small_spec();
     spec.actor_hidden = {64, 64};
     spec.critic_hidden = {64, 64};
     ActorCritic ac(spec, rng);

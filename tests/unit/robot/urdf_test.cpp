@@ -14,6 +14,7 @@
 #include "robot/urdf.hpp"
 #include "robot/wheely.hpp"
 #include "robot_test_util.hpp"
+#include "../test_support.hpp"
 
 using namespace wh::robot;
 using namespace robot_test;
@@ -23,12 +24,7 @@ namespace {
 const std::string kAuthors = std::string(WHEELY_SOURCE_DIR) + "/../shared/reference/wheely-authors/URDFs/V2-9.urdf";
 
 std::string error_of(const std::string& xml, const std::string& base_dir = kData) {
-  try {
-    parse_urdf(xml, base_dir, "bad.urdf");
-  } catch (const wh::Error& e) {
-    return e.what();
-  }
-  return "";
+  return wh::test::error_of([&] { parse_urdf(xml, base_dir, "bad.urdf"); });
 }
 
 // A one-link robot with the given inertial and collision blocks.

@@ -58,12 +58,7 @@ void write_stream(const std::string& path, const std::vector<Window>& windows, d
 }
 
 std::string error_of(const std::vector<std::string>& inputs, double rate = 0.08) {
-  try {
-    read_histories(inputs, rate);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { read_histories(inputs, rate); });
 }
 
 }  // namespace

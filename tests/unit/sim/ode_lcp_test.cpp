@@ -21,11 +21,6 @@ using namespace wh::sim;
 
 namespace {
 
-msgpack::object_handle unpack(const io::Map& m) {
-  const std::string bytes = m.bytes();
-  return msgpack::unpack(bytes.data(), bytes.size());
-}
-
 // Every body's position and velocity after the last step, flattened.
 std::vector<double> bodies(const World& w) {
   std::vector<double> v;
@@ -85,7 +80,7 @@ TEST(OdeLcp, StepsLikeLibodesDantzigDriver) {
     double worst_pos = 0, worst_vel = 0, worst_tau = 0, max_tau = 0;
     for (int step = 0; step < 150; ++step) {
       for (size_t k = 0; k < a.size(); ++k) a[k] = (k >= 12 ? 8.0 : 2.0) * (rng.uniform() - 0.5) + (k >= 12 ? 4.0 : 0.0);
-      auto state = unpack(ours.save_state());
+      auto state = test::unpack(ours.save_state());
       theirs.load_state(io::Fields(state.get(), "state"));
       ours.set_action(a.data());
       theirs.set_action(a.data());
@@ -132,7 +127,7 @@ TEST(OdeLcp, RestoredWorldStepsBitForBit) {
     a.set_action(act.data());
     a.step();
   }
-  auto state = unpack(a.save_state());
+  auto state = test::unpack(a.save_state());
   b.load_state(io::Fields(state.get(), "state"));
   for (int i = 0; i < 60; ++i) {
     random_action();

@@ -12,18 +12,9 @@
 
 using namespace wh;
 
-namespace {
-
-msgpack::object_handle unpack(const io::Map& m) {
-  const std::string bytes = m.bytes();
-  return msgpack::unpack(bytes.data(), bytes.size());
-}
-
-}  // namespace
-
 TEST(SimTrajectory, HeaderNamesTheRobotJointsAndSettings) {
   sim::World w(test::wheely(), sim::SimConfig{}, sim::Ground::plane(0), 1);
-  auto oh = unpack(sim::trajectory_header(w));
+  auto oh = test::unpack(sim::trajectory_header(w));
   io::Fields h(oh.get(), "header");
   EXPECT_EQ(h.string("robot_name"), test::wheely()->name);
   EXPECT_NEAR(h.number("robot_mass"), test::wheely()->total_mass(), 1e-12);
@@ -43,7 +34,7 @@ TEST(SimTrajectory, StepRecordsCarryTheStateLabelsAndAppliedAction) {
   labels.terrain = "stairs";
   labels.level = 7;
   labels.tile = 3;
-  auto first = unpack(sim::state_record(w, labels, nullptr));
+  auto first = test::unpack(sim::state_record(w, labels, nullptr));
   io::Fields r0(first.get(), "first");
   EXPECT_FALSE(r0.has("action")) << "the first state follows no action";
   EXPECT_EQ(r0.integer("episode"), 2);
@@ -57,7 +48,7 @@ TEST(SimTrajectory, StepRecordsCarryTheStateLabelsAndAppliedAction) {
   std::vector<double> action(w.action_size(), 0.5);
   w.set_action(action.data());
   w.step();
-  auto next = unpack(sim::state_record(w, labels, action.data()));
+  auto next = test::unpack(sim::state_record(w, labels, action.data()));
   io::Fields r1(next.get(), "next");
   EXPECT_EQ(r1.numbers("action", w.action_size()), action);
   EXPECT_EQ(r1.integer("step"), 1);

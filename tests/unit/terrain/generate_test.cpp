@@ -9,24 +9,11 @@
 #include "io/error.hpp"
 #include "terrain/generate.hpp"
 #include "terrain/terrain.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::terrain;
 using namespace wh::terrain::detail;
-
-namespace {
-
-template <typename Fn>
-std::string usage_error_of(Fn fn) {
-  try {
-    fn();
-  } catch (const UsageError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
 
 TEST(TerrainGenerate, MakeBoxSpansItsCorners) {
   const Box b = make_box(1, 3, -2, 2, -1, 0.25);
@@ -84,22 +71,22 @@ TEST(TerrainGenerate, NoiseIsBoundedAndZeroOnTheStrips) {
 TEST(TerrainGenerate, SizesAreWholeCellsOrUsageErrorsSayingWhy) {
   EXPECT_EQ(whole_multiple(1.0, 0.1, "the strip length", "the resolution"), 10);
   EXPECT_EQ(whole_multiple(0.3, 0.1, "x", "y"), 3);  // 0.3 / 0.1 is 2.9999999999999996
-  EXPECT_EQ(usage_error_of([] { whole_multiple(0.25, 0.1, "the strip length", "the resolution"); }),
+  EXPECT_EQ(test::error_of<UsageError>([] { whole_multiple(0.25, 0.1, "the strip length", "the resolution"); }),
             "the strip length 0.25 m is not a whole multiple of the resolution 0.1 m");
-  EXPECT_EQ(usage_error_of([] { whole_multiple(1e12, 1e-3, "the length", "the resolution"); }),
+  EXPECT_EQ(test::error_of<UsageError>([] { whole_multiple(1e12, 1e-3, "the length", "the resolution"); }),
             "the length 1e+12 is too large for the resolution 0.001");
-  EXPECT_EQ(usage_error_of([] { require_positive(0, "the resolution"); }),
+  EXPECT_EQ(test::error_of<UsageError>([] { require_positive(0, "the resolution"); }),
             "the resolution must be a positive number, got 0");
-  EXPECT_EQ(usage_error_of([] { require_positive(std::nan(""), "the step length"); }),
+  EXPECT_EQ(test::error_of<UsageError>([] { require_positive(std::nan(""), "the step length"); }),
             "the step length must be a positive number, got nan");
   const Cells c = check_common(0.1, 1.0, 1.0, 0.05, 0.2);
   EXPECT_EQ(c.strip, 10);
   EXPECT_EQ(c.noise, 2);
-  EXPECT_EQ(usage_error_of([] { check_common(0.1, 1.0, 1.0, -0.01, 0.2); }),
+  EXPECT_EQ(test::error_of<UsageError>([] { check_common(0.1, 1.0, 1.0, -0.01, 0.2); }),
             "the rough amplitude must be a number >= 0, got -0.01");
-  EXPECT_EQ(usage_error_of([] { check_common(0.1, 1.0, 1.0, 0.05, 0.25); }),
+  EXPECT_EQ(test::error_of<UsageError>([] { check_common(0.1, 1.0, 1.0, 0.05, 0.25); }),
             "the rough cell 0.25 m is not a whole multiple of the resolution 0.1 m");
-  EXPECT_EQ(usage_error_of([] { check_common(0.1, 1.0, 1.0, 0.05, 0.04); }),
+  EXPECT_EQ(test::error_of<UsageError>([] { check_common(0.1, 1.0, 1.0, 0.05, 0.04); }),
             "the rough cell 0.04 m is not a whole multiple of the resolution 0.1 m");
   EXPECT_EQ(num(0.1), "0.1");
 }
