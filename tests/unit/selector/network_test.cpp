@@ -13,6 +13,8 @@
 #include "nn/softmax.hpp"
 #include "selector/network.hpp"
 
+#include "../nn/nn_test_util.hpp"
+
 using namespace wh;
 using namespace wh::selector;
 
@@ -29,9 +31,7 @@ TEST(SelectorNetwork, ConvGradientsAgreeWithFiniteDifferences) {
   SelectorNet net(spec);
   Rng rng(7);
   net.init(rng);
-  nn::Matrix x(net.inputs(), 4);
-  for (int j = 0; j < x.cols(); ++j)
-    for (int i = 0; i < x.rows(); ++i) x(i, j) = static_cast<float>(rng.uniform(-2, 2));
+  nn::Matrix x = nn_test::random_matrix(net.inputs(), 4, rng, -2, 2);
   const std::vector<int> labels{0, 2, 1, 2};
   nn::Matrix grad(3, 4);
   auto loss = [&] { return nn::softmax_cross_entropy(net.forward(x), labels.data(), nullptr, grad); };
@@ -67,9 +67,7 @@ TEST(SelectorNetwork, BothArchitecturesRoundTripThroughTheirRecord) {
     SelectorNet net(spec);
     Rng rng(3);
     net.init(rng);
-    nn::Matrix x(net.inputs(), 3);
-    for (int j = 0; j < x.cols(); ++j)
-      for (int i = 0; i < x.rows(); ++i) x(i, j) = static_cast<float>(rng.uniform(-1, 1));
+    const nn::Matrix x = nn_test::random_matrix(net.inputs(), 3, rng);
     const nn::Matrix logits = net.forward(x);
     EXPECT_EQ(logits.rows(), 4);
     EXPECT_EQ(logits.cols(), 3);
