@@ -1,6 +1,7 @@
 // terrain-gen: write a wheely.terrain stream, the paper's grid of tiles (one type) or a course of segments.
 #include <CLI/CLI.hpp>
 
+#include "io/bad_value.hpp"
 #include "io/cli.hpp"
 #include "io/error.hpp"
 #include "terrain/terrain.hpp"
@@ -32,11 +33,17 @@ int main(int argc, char** argv) {
   app.add_option("--levels", levels_path, "Difficulty table (CSV: level,stair_step_height_m,smooth_slope_deg,rough_slope_deg)");
   CLI::Option* o_course = app.add_option("--course", course, "A course instead of a grid: e.g. flat@4,stairs-up:6,slope-down:8");
   CLI::Option* o_width = app.add_option("--course-width", sizes.width, "Course width, m")->check(CLI::Range(0.001, 1000.0));
+  std::string approaches;
+  CLI::Option* o_approach = app.add_option("--approach", approaches,
+      "Junction tiles: column c begins with an approach of the c-th kind of this comma list (cycled), e.g. flat,slope-down");
+  CLI::Option* o_approach_len = app.add_option("--approach-length", grid.approach_length, "Approach length, m")
+                                    ->check(CLI::Range(0.001, 1000.0));
+  o_approach_len->needs(o_approach);
   app.add_option("--seed", grid.seed, "Seed for the rough terrain's noise");
   wh::io::add_output_options(app, out);
   app.add_option("--preview", preview, "Also write a top-view PNG of ground height to this file");
   app.add_option("--preview-pixel", preview_pixel, "Preview pixel size, m")->check(CLI::Range(0.001, 100.0));
-  for (CLI::Option* grid_only : {o_type, o_dir, o_rows, o_cols, o_first, o_tile}) o_course->excludes(grid_only);
+  for (CLI::Option* grid_only : {o_type, o_dir, o_rows, o_cols, o_first, o_tile, o_approach}) o_course->excludes(grid_only);
   o_width->needs(o_course);
 
   return wh::io::run_main(app, program, argc, argv, [&] {
@@ -58,6 +65,13 @@ int main(int argc, char** argv) {
         throw wh::UsageError("--direction does not apply to --type flat");
       if (grid.type != tr::Type::Flat && grid.direction == tr::Direction::None)
         throw wh::UsageError("--type " + type + " needs --direction up or down");
+      if (o_approach->count() > 0) {
+        try {
+          grid.approaches = tr::parse_kinds(approaches);
+        } catch (const wh::UsageError& e) {
+          throw wh::BadValue("approach", e.what());
+        }
+      }
       set = tr::generate_grid(grid, levels);
     }
     wh::io::Writer writer(out.output, {out.json});

@@ -8,6 +8,8 @@
 #   EXTRA="..."       more ppo-train flags;  EVAL_EPISODES=N per tile (default 10: 200 episodes a kind)
 #   LEVELS=FILE       another difficulty table for every grid (terrain-gen --levels), e.g. share/terrains/beyond.csv
 #   ROWS=N            levels in every grid (default 10; share/terrains/extended.csv has 20)
+#   JUNCTIONS=1       each kind also trains on a grid of junction tiles (terrain-gen --approach): 6 columns, each
+#                     tile's first 3 m another kind, the six other kinds in turn; evaluation stays on plain grids
 # Run it again with the same arguments to resume from OUT_DIR/train.ckpt (a larger ITERATIONS continues).
 # Writes OUT_DIR/{train-KIND.mp,eval-KIND.mp,expert.policy,train.trainlog,train.log,command.txt,eval-KIND.rollout,
 # success.md,success_by_level.md}.
@@ -35,6 +37,13 @@ for kind in "${kinds[@]}"; do
   # shellcheck disable=SC2046
   "$BIN/terrain-gen" $(kind_flags "$kind") "${levels[@]}" --rows "${ROWS:-10}" --cols 2 --seed $((SEED + 1000 + k)) -o "$OUT/eval-$kind.mp"
   terrains+=(-t "$OUT/train-$kind.mp")
+  if [ -n "${JUNCTIONS:-}" ]; then
+    others=$(printf '%s\n' flat stairs-up stairs-down slope-up slope-down rough-up rough-down | grep -vx "$kind" | paste -sd,)
+    # shellcheck disable=SC2046
+    "$BIN/terrain-gen" $(kind_flags "$kind") "${levels[@]}" --rows "${ROWS:-10}" --cols 6 --approach "$others" \
+      --seed $((SEED + 100 + k)) -o "$OUT/train-$kind-junctions.mp"
+    terrains+=(-t "$OUT/train-$kind-junctions.mp")
+  fi
   k=$((k + 1))
 done
 

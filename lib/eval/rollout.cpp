@@ -42,8 +42,9 @@ struct Label {
   int tile = 0;
 };
 
-Label label_of(const terrain::Piece& p) {
-  return {terrain::type_name(p.type), terrain::direction_name(p.direction), {p.type, p.direction}, p.level, p.index};
+Label label_of(const terrain::Piece& p, double x) {
+  const terrain::Kind k = terrain::kind_at(p, x);
+  return {terrain::type_name(k.type), terrain::direction_name(k.direction), k, terrain::level_at(p, x), p.index};
 }
 
 // Writes a label's fields into a step or history record.
@@ -214,7 +215,7 @@ class EpisodeRunner {
       const float* obs = env.observation();
       const terrain::Piece& under = piece_under(world_, s.base_pos[0], s.base_pos[1]);
       if (every_ > 0) push_history(plan, env, obs, under, out);
-      controller.see_ground({under.type, under.direction});
+      controller.see_ground(terrain::kind_at(under, s.base_pos[0]));
       controller.act(obs, s.t, action.data());
       const task::StepResult r = env.step(action.data());
       if (!o_.summary_only) {
@@ -255,7 +256,7 @@ class EpisodeRunner {
   io::Map& write_step(const EpisodePlan& plan, const task::GoalEnv& env, const std::vector<double>& action,
                       EpisodeOutput& out) const {
     const sim::State& s = env.world().state();
-    const Label l = label_of(piece_under(world_, s.base_pos[0], s.base_pos[1]));
+    const Label l = label_of(piece_under(world_, s.base_pos[0], s.base_pos[1]), s.base_pos[0]);
     io::Map& r = out.records.emplace_back();
     r.put("kind", "step").put("episode", plan.episode).put("t", s.t).put("step", s.step);
     put_label(r, l);
@@ -269,13 +270,14 @@ class EpisodeRunner {
   // Adds the observation the controller is about to act on; writes a window when one is due.
   void push_history(const EpisodePlan& plan, const task::GoalEnv& env, const float* obs, const terrain::Piece& under,
                     EpisodeOutput& out) {
-    history_.push(obs, terrain::kind_index({under.type, under.direction}));
+    const double x = env.world().state().base_pos[0];
+    history_.push(obs, terrain::kind_index(terrain::kind_at(under, x)));
     if (!history_.full() || history_.count() % every_ != 0) return;
     const float* window = history_.window();
     const size_t size = static_cast<size_t>(history_.steps()) * static_cast<size_t>(history_.obs_size());
     io::Map& r = out.records.emplace_back();
     r.put("kind", "history").put("episode", plan.episode).put("t", env.world().state().t);
-    put_label(r, label_of(under));
+    put_label(r, label_of(under, x));
     r.put("uniform", history_.uniform()).put("steps", history_.steps()).put("obs_size", history_.obs_size());
     r.put("obs", std::vector<float>(window, window + size));
   }

@@ -90,8 +90,8 @@ StepLabels labels_at(const Terrain& t, const State& s, int episode, int tile) {
     return l;
   }
   const terrain::Piece& p = terrain::piece_under(t.pieces, s.base_pos[0], s.base_pos[1]);
-  l.terrain = terrain::type_name(p.type);
-  l.level = p.level;
+  l.terrain = terrain::type_name(terrain::kind_at(p, s.base_pos[0]).type);
+  l.level = terrain::level_at(p, s.base_pos[0]);
   return l;
 }
 

@@ -45,4 +45,11 @@ void fill_settings(TerrainSet& set, double strip, double step, double res, doubl
 // Terrain-specific per-piece parameters from the level table.
 void set_level_params(Piece& p, const Level& l, double rough_amplitude);
 
+// Checks a grid's approaches (kinds, lengths) before any tile is made; throws UsageError.
+void check_approaches(const GridSpec& s);
+// Fills a tile's geometry and approach when its column has one: spawn strip, approach, own terrain, end strip
+// along +x. The tile's place, kind, level and spawn are already set.
+void build_approach_tile(Piece& p, const GridSpec& s, const Level& lv, Kind approach, const Cells& cells,
+                         const Rng& base);
+
 }  // namespace wh::terrain::detail

@@ -31,14 +31,18 @@ TerrainSet generate_grid(const GridSpec& s, const LevelTable& levels) {
   if (last_level > levels.count())
     throw UsageError("grid row " + std::to_string(s.rows - 1) + " needs level " + std::to_string(last_level) +
                      ", but the levels table " + levels.source + " has levels 1.." + std::to_string(levels.count()));
+  check_approaches(s);
   int steps = 0;
   double middle = s.tile_size - 2 * s.strip_length;
-  if (s.type == Type::Stairs) {
+  if (s.type == Type::Stairs && s.approaches.empty()) {
     int64_t n = whole_multiple(middle, s.step_length, "the stair run (tile size minus the strips)", "the step length");
     if (n < 1 || n > kMaxSteps) throw UsageError("the stair run " + num(middle) + " m gives " + std::to_string(n) + " steps, expected 1.." + std::to_string(kMaxSteps));
     steps = static_cast<int>(n);
   }
-  const int64_t boxes = int64_t{s.rows} * s.cols * (s.type == Type::Stairs ? steps + 2 : s.type == Type::Flat ? 1 : 0);
+  // A junction tile has at most a box a step length between its strips, and one for each strip.
+  const int64_t per_tile = !s.approaches.empty() ? std::llround(middle / s.step_length) + 2
+                           : s.type == Type::Stairs ? steps + 2 : s.type == Type::Flat ? 1 : 0;
+  const int64_t boxes = int64_t{s.rows} * s.cols * per_tile;
   if (boxes > static_cast<int64_t>(io::kMaxTerrainBoxes))
     throw UsageError("the grid needs " + std::to_string(boxes) + " boxes, more than " +
                      std::to_string(io::kMaxTerrainBoxes) + ": use fewer or larger tiles, or longer steps");
@@ -59,6 +63,8 @@ TerrainSet generate_grid(const GridSpec& s, const LevelTable& levels) {
   set.first_level = s.first_level;
   set.tile_size = s.tile_size;
   fill_settings(set, s.strip_length, s.step_length, s.resolution, s.rough_amplitude, s.rough_cell, s.seed, levels);
+  set.approaches = s.approaches;
+  set.approach_length = s.approaches.empty() ? 0 : s.approach_length;
   set.pieces.reserve(static_cast<size_t>(s.rows) * s.cols);
 
   const double T = s.tile_size, L = s.strip_length, sign = sign_of(s.direction);
@@ -85,25 +91,29 @@ TerrainSet generate_grid(const GridSpec& s, const LevelTable& levels) {
       p.spawn.heading = 0;
       p.spawn.margin = kSpawnMargin;
 
-      switch (s.type) {
-        case Type::Flat: p.boxes.push_back(make_box(x0, x0 + T, y0, y0 + T, -kFloorDepth, 0.0)); break;
-        case Type::Stairs: {
-          const double h = lv.step_height;
-          const double floor = std::min(0.0, sign * steps * h) - kFloorDepth;
-          p.boxes.push_back(make_box(x0, x0 + L, y0, y0 + T, floor, 0.0));
-          for (int k = 1; k <= steps; ++k)
-            p.boxes.push_back(make_box(x0 + L + (k - 1) * s.step_length, x0 + L + k * s.step_length, y0, y0 + T, floor, sign * k * h));
-          p.boxes.push_back(make_box(x0 + T - L, x0 + T, y0, y0 + T, floor, sign * steps * h));
-          break;
-        }
-        case Type::Slope:
-        case Type::Rough: {
-          const int i_hi = static_cast<int>(tile_cells) - cells.strip;
-          p.heightfield = ramp(x0, y0, s.resolution, n_side, n_side, cells.strip, i_hi, 0.0, sign, p.slope_deg);
-          // Each tile's noise has its own stream, so a tile does not depend on which tiles were made before it.
-          if (s.type == Type::Rough)
-            add_noise(*p.heightfield, cells.noise, s.rough_amplitude, cells.strip, i_hi, sign, Rng(base).split(static_cast<uint64_t>(p.index)));
-          break;
+      if (!s.approaches.empty()) {
+        build_approach_tile(p, s, lv, s.approaches[static_cast<size_t>(c) % s.approaches.size()], cells, base);
+      } else {
+        switch (s.type) {
+          case Type::Flat: p.boxes.push_back(make_box(x0, x0 + T, y0, y0 + T, -kFloorDepth, 0.0)); break;
+          case Type::Stairs: {
+            const double h = lv.step_height;
+            const double floor = std::min(0.0, sign * steps * h) - kFloorDepth;
+            p.boxes.push_back(make_box(x0, x0 + L, y0, y0 + T, floor, 0.0));
+            for (int k = 1; k <= steps; ++k)
+              p.boxes.push_back(make_box(x0 + L + (k - 1) * s.step_length, x0 + L + k * s.step_length, y0, y0 + T, floor, sign * k * h));
+            p.boxes.push_back(make_box(x0 + T - L, x0 + T, y0, y0 + T, floor, sign * steps * h));
+            break;
+          }
+          case Type::Slope:
+          case Type::Rough: {
+            const int i_hi = static_cast<int>(tile_cells) - cells.strip;
+            p.heightfield = ramp(x0, y0, s.resolution, n_side, n_side, cells.strip, i_hi, 0.0, sign, p.slope_deg);
+            // Each tile's noise has its own stream, so a tile does not depend on which tiles were made before it.
+            if (s.type == Type::Rough)
+              add_noise(*p.heightfield, cells.noise, s.rough_amplitude, cells.strip, i_hi, sign, Rng(base).split(static_cast<uint64_t>(p.index)));
+            break;
+          }
         }
       }
       const double gx = x0 + T - 0.5 * L, gy = y0 + 0.5 * T;

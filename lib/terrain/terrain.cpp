@@ -158,6 +158,23 @@ Kind parse_kind(const std::string& s) {
   throw UsageError("unknown terrain kind '" + s + "': expected one of " + names);
 }
 
+std::vector<Kind> parse_kinds(const std::string& list) {
+  std::vector<Kind> out;
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = list.find(',', start);
+    out.push_back(parse_kind(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
+    if (comma == std::string::npos) return out;
+    start = comma + 1;
+  }
+}
+
+std::string kinds_text(const std::vector<Kind>& kinds) {
+  std::string out;
+  for (const Kind& k : kinds) out += (out.empty() ? "" : ",") + kind_name(k);
+  return out;
+}
+
 // ---------------------------------------------------------------- geometry queries
 
 double Heightfield::height_at(double x, double y) const {
@@ -203,6 +220,16 @@ double Piece::height_at(double x, double y) const {
       best = std::max(best, hf.height_at(x, y));
   }
   return std::isfinite(best) ? best : kNaN;
+}
+
+Kind kind_at(const Piece& p, double x) {
+  if (p.approach && x >= p.approach->x0 && x < p.approach->x1) return {p.approach->type, p.approach->direction};
+  return {p.type, p.direction};
+}
+
+int level_at(const Piece& p, double x) {
+  if (p.approach && x >= p.approach->x0 && x < p.approach->x1) return p.approach->level;
+  return p.level;
 }
 
 const Piece& TerrainSet::tile(int index) const {
@@ -257,6 +284,16 @@ io::Map to_record(const Piece& p) {
   if (p.type == Type::Stairs) m.put("step_height", p.step_height);
   if (p.type == Type::Slope || p.type == Type::Rough) m.put("slope_deg", p.slope_deg);
   if (p.type == Type::Rough) m.put("rough_amplitude", p.rough_amplitude);
+  if (p.approach) {
+    const Approach& a = *p.approach;
+    io::Map am;
+    am.put("type", type_name(a.type)).put("direction", direction_name(a.direction)).put("level", a.level);
+    am.put("x0", a.x0).put("x1", a.x1);
+    if (a.type == Type::Stairs) am.put("step_height", a.step_height);
+    if (a.type == Type::Slope || a.type == Type::Rough) am.put("slope_deg", a.slope_deg);
+    if (a.type == Type::Rough) am.put("rough_amplitude", a.rough_amplitude);
+    m.put("approach", am);
+  }
 
   io::Map goal;
   goal.put("center", p.goal.center).put("radius", p.goal.radius);
@@ -317,6 +354,29 @@ Piece from_record(const io::Fields& f) {
     if (!(p.slope_deg >= 0 && p.slope_deg < 90)) f.fail("slope_deg", "an angle in [0, 90) degrees");
   }
   if (p.type == Type::Rough) p.rough_amplitude = non_negative(f, "rough_amplitude");
+  if (f.has("approach")) {
+    io::Fields af = f.map("approach");
+    Approach a;
+    const std::string kind = af.string("type") + (af.string("direction") == "none" ? "" : "-" + af.string("direction"));
+    try {
+      const Kind k = parse_kind(kind);
+      a.type = k.type;
+      a.direction = k.direction;
+    } catch (const UsageError&) {
+      af.fail("type", "a terrain kind's type and direction (got '" + kind + "')");
+    }
+    a.level = int_in(af, "level", 1, 1000);
+    a.x0 = af.number("x0");
+    a.x1 = af.number("x1");
+    if (!(a.x0 >= p.min[0] && a.x1 > a.x0 && a.x1 <= p.max[0])) af.fail("x1", "an approach inside the tile, x0 < x1");
+    if (a.type == Type::Stairs) a.step_height = non_negative(af, "step_height");
+    if (a.type == Type::Slope || a.type == Type::Rough) {
+      a.slope_deg = af.number("slope_deg");
+      if (!(a.slope_deg >= 0 && a.slope_deg < 90)) af.fail("slope_deg", "an angle in [0, 90) degrees");
+    }
+    if (a.type == Type::Rough) a.rough_amplitude = non_negative(af, "rough_amplitude");
+    p.approach = a;
+  }
 
   io::Fields goal = f.map("goal");
   p.goal.center = goal.vec3("center");
@@ -347,6 +407,8 @@ io::Map header_extra(const TerrainSet& set) {
   if (set.mode == "grid") {
     m.put("type", type_name(set.type)).put("direction", direction_name(set.direction));
     m.put("first_level", set.first_level).put("tile_size", set.tile_size);
+    if (!set.approaches.empty())
+      m.put("approaches", kinds_text(set.approaches)).put("approach_length", set.approach_length);
   } else {
     m.put("course", set.course).put("course_width", set.course_width);
   }
@@ -368,7 +430,7 @@ void write_terrain(io::Writer& out, const TerrainSet& set, const std::string& pr
   io::StreamHeader h;
   h.format = kFormat;
   h.version_major = kFormatMajor;
-  h.version_minor = kFormatMinor;
+  h.version_minor = set.approaches.empty() ? kFormatMinor : kFormatMinorApproach;
   h.producer = producer;
   h.args = args;
   h.extra = header_extra(set);
@@ -403,6 +465,15 @@ TerrainSet read_terrain(const std::string& path) {
   }
   if (h.has("first_level")) set.first_level = int_in(h, "first_level", 1, 1000);
   if (h.has("tile_size")) set.tile_size = positive(h, "tile_size");
+  if (h.has("approaches")) {
+    const std::string list = h.string("approaches");
+    try {
+      set.approaches = parse_kinds(list);
+    } catch (const UsageError&) {
+      h.fail("approaches", "a comma list of terrain kinds such as 'flat,stairs-up' (got '" + list + "')");
+    }
+    set.approach_length = positive(h, "approach_length");
+  }
   if (h.has("course")) set.course = h.string("course");
   if (h.has("course_width")) set.course_width = positive(h, "course_width");
   if (h.has("strip_length")) set.strip_length = positive(h, "strip_length");

@@ -16,6 +16,7 @@ namespace wh::terrain {
 inline constexpr const char* kFormat = "wheely.terrain";
 inline constexpr int kFormatMajor = 1;
 inline constexpr int kFormatMinor = 0;
+inline constexpr int kFormatMinorApproach = 1;  // a stream whose tiles have approaches (Piece::approach)
 
 enum class Type { Flat, Stairs, Slope, Rough };
 enum class Direction { None, Up, Down };
@@ -40,6 +41,9 @@ std::string kind_name(Kind k);
 int kind_index(Kind k);
 // Parses a kind's name; throws UsageError listing the seven names.
 Kind parse_kind(const std::string& s);
+// A comma list of kinds' names ("flat,stairs-up"), and back.
+std::vector<Kind> parse_kinds(const std::string& list);
+std::string kinds_text(const std::vector<Kind>& kinds);
 
 // An axis-aligned solid box (stair treads, flat strips). Its top face is walkable ground.
 struct Box {
@@ -77,6 +81,18 @@ struct Goal {
   double radius = 0.1;  // 0.2 m diameter circle
 };
 
+// A grid tile's approach: a stretch of another kind between the spawn strip and the tile's own terrain, so that
+// a policy meets its kind already moving off another one (training for the junctions of courses).
+struct Approach {
+  Type type = Type::Flat;
+  Direction direction = Direction::None;
+  int level = 1;
+  double x0 = 0, x1 = 0;       // where it begins and ends along x, m
+  double step_height = 0;      // stairs: riser height, m
+  double slope_deg = 0;        // slope, rough: incline, degrees
+  double rough_amplitude = 0;  // rough: noise in [-a, +a], m
+};
+
 // One tile of the grid, or one segment of a course; carries its own geometry.
 struct Piece {
   std::string kind = "tile";  // "tile" or "segment"
@@ -100,7 +116,12 @@ struct Piece {
   double step_height = 0;      // stairs: riser height, m
   double slope_deg = 0;        // slope, rough: incline of the ramp, degrees
   double rough_amplitude = 0;  // rough: noise in [-a, +a], m
+  std::optional<Approach> approach;  // grid tiles made with approaches only
 };
+
+// The kind and level of the ground at x on a piece: its approach's inside the approach, else the piece's own.
+Kind kind_at(const Piece& p, double x);
+int level_at(const Piece& p, double x);
 
 // One row of the difficulty table (Table II of the paper).
 struct Level {
@@ -143,6 +164,8 @@ struct TerrainSet {
   std::string course;       // course mode: the spec string
   double course_width = 0;  // course mode
   std::vector<Level> levels;
+  std::vector<Kind> approaches;  // grid mode: the approach kinds the columns cycle through; empty for none
+  double approach_length = 0;    // grid mode, with approaches
   // Every piece one simulation world needs: the tile itself (grid) or all segments (course).
   std::vector<const Piece*> world(int index) const;
 };
@@ -173,6 +196,10 @@ struct GridSpec {
   double rough_amplitude = 0.05;
   double rough_cell = 0.2;     // noise lattice, m; a multiple of resolution
   uint64_t seed = 1;
+  // Junction tiles: column c begins, after its spawn strip, with approach_length m of approaches[c % n] at the
+  // row's level, and the tile's own terrain fills the rest. Empty: the paper's tiles.
+  std::vector<Kind> approaches;
+  double approach_length = 3;  // m
 };
 // Throws UsageError for a bad spec or a level beyond the table.
 TerrainSet generate_grid(const GridSpec& spec, const LevelTable& levels);

@@ -90,6 +90,11 @@ EOF
   expect_usage_error --course ''
   expect_usage_error --course 'flat,,flat'
   expect_usage_error --course flat --type flat
+  expect_usage_error --type stairs --direction up --approach stairs-up
+  expect_usage_error --type stairs --direction up --approach slope-sideways
+  expect_usage_error --type slope --direction up --approach flat --approach-length 9
+  expect_usage_error --type slope --direction up --approach stairs-down --approach-length 2.5
+  expect_usage_error --course flat --approach stairs-up
   expect_usage_error --rows abc
   expect_usage_error --no-such-flag
   expect_usage_error
@@ -150,6 +155,26 @@ for r in recs:
 assert abs(x - 30) < 1e-9
 assert abs(recs[0]["goal"]["center"][0] - 29.5) < 1e-9 and recs[0]["goal"]["center"][1] == 2
 assert recs[3]["geometry"]["heightfield"]["nx"] == 81 and recs[3]["geometry"]["heightfield"]["ny"] == 41
+print("ok")
+EOF
+  assert_success
+  assert_output "ok"
+}
+
+@test "terrain-gen --approach: junction tiles, each column's approach in its record" {
+  terrain-gen --type stairs --direction down --rows 10 --cols 3 --approach slope-down,flat --json > j.jsonl
+  run python3 - j.jsonl <<'EOF'
+import json, math, sys
+lines = [json.loads(l) for l in open(sys.argv[1])]
+h, recs = lines[0], lines[1:]
+assert h["version"] == "1.1" and h["approaches"] == "slope-down,flat" and h["approach_length"] == 3, h
+assert [r["approach"]["type"] + "-" + r["approach"]["direction"] for r in recs[:3]] == ["slope-down", "flat-none", "slope-down"]
+r = recs[27]  # level 10, column 0: 3 m down at 14.5 degrees, then five 10 cm steps down
+a = r["approach"]
+assert a["level"] == 10 and abs(a["x0"] - 1) < 1e-9 and abs(a["x1"] - 4) < 1e-9 and a["slope_deg"] == 14.5, a
+foot = -3 * math.tan(math.radians(14.5))
+assert abs(r["goal"]["center"][2] - (foot - 0.5)) < 1e-5, r["goal"]
+assert len(r["geometry"]["boxes"]) == 6 and r["geometry"]["heightfield"]["nx"] == 41
 print("ok")
 EOF
   assert_success
