@@ -42,8 +42,8 @@ done
 cp "$SRC/share/policies/terrain.selector" "$SRC/share/policies/generalist.policy" "$tree/"
 
 mkdir -p "$OUT/own"
-own=()
-for kind in "${kinds[@]}"; do own+=("$tree/$kind.policy"); done
+# The seven names, so that stairs-up's junction expert is also measured on the slopes and rough slopes up it serves.
+own=("$tree"/{flat,stairs-up,stairs-down,slope-up,slope-down,rough-up,rough-down}.policy)
 [ -f "$OUT/own/matrix.md" ] || OWN=1 "$SRC/bench/experts/matrix.sh" "$BUILD" "$OUT/own" "${own[@]}" > /dev/null
 
 export PATH="$BUILD/bin:$PATH"
