@@ -50,10 +50,12 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     if (path == "-" && ++stdin_uses > 1) throw BadValue("terrain", "-", "standard input can be read only once");
     auto set = std::make_shared<const terrain::TerrainSet>(terrain::read_terrain(path));
     std::string label = "none";
+    // A grid of junction tiles is its kind's second grid, logged apart ("stairs-up/junctions").
     if (!set->pieces.empty())
-      label = terrain::kind_name({set->pieces[0].type, set->pieces[0].direction});
+      label = terrain::kind_name({set->pieces[0].type, set->pieces[0].direction}) +
+              (set->approaches.empty() ? "" : "/junctions");
     for (const std::string& l : labels)
-      if (l == label) throw BadValue("terrain", path, "a second grid of kind " + label + " (give one per kind)");
+      if (l == label) throw BadValue("terrain", path, "a second grid of kind " + label + " (give one per kind, and one of its junction tiles)");
     terrains.push_back(std::move(set));
     labels.push_back(label);
   }

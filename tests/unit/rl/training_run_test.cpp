@@ -98,6 +98,24 @@ TEST(RlTrainingRun, ATinyRunWritesItsFilesAndResumesWhereItStopped) {
   std::filesystem::remove_all(dir);
 }
 
+// A kind's plain grid and its grid of junction tiles train together; the log names them apart.
+TEST(RlTrainingRun, AKindsJunctionGridIsItsSecondGrid) {
+  const std::string dir = test::temp_dir("training_run_junctions");
+  TrainingRunOptions o = tiny(dir);
+  terrain::GridSpec g = terrain_test::grid_of(terrain::Type::Flat, terrain::Direction::None, 1, 1);
+  g.approaches = {{terrain::Type::Slope, terrain::Direction::Up}};
+  {
+    io::Writer w(dir + "/junctions.mp");
+    terrain::write_terrain(w, terrain::generate_grid(g, terrain_test::shipped_levels()), "test", io::Map());
+    w.commit();
+  }
+  o.terrains.push_back(dir + "/junctions.mp");
+  ASSERT_EQ(run(o), 0);
+  std::string log = test::read_file(o.log);
+  EXPECT_NE(log.find("flat/junctions"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(RlTrainingRun, BadRunsAreRefusedBeforeTraining) {
   const std::string dir = test::temp_dir("training_run_bad");
   TrainingRunOptions o = tiny(dir);
@@ -107,7 +125,8 @@ TEST(RlTrainingRun, BadRunsAreRefusedBeforeTraining) {
     ADD_FAILURE() << "two grids of one kind were accepted";
   } catch (const BadValue& e) {
     EXPECT_EQ(e.key, "terrain");
-    EXPECT_EQ(std::string(e.what()), "terrain '" + o.terrains[1] + "': a second grid of kind flat (give one per kind)");
+    EXPECT_EQ(std::string(e.what()), "terrain '" + o.terrains[1] +
+                                         "': a second grid of kind flat (give one per kind, and one of its junction tiles)");
   }
   o = tiny(dir);
   o.robot = dir + "/missing.urdf";
