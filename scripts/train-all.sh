@@ -11,14 +11,14 @@
 # Usage: scripts/train-all.sh BUILD_DIR OUT_DIR
 # Writes OUT_DIR/STAGE/ (each stage's run: command.txt, logs, evaluations) and OUT_DIR/policies/, laid out like
 # share/policies/ (the seven kinds' names, links included, generalist.policy, terrain.selector).
-# On 2 cores (AMD EPYC, 2026-12-16/17) at about 5,000-8,000 samples/s: flat 300 iterations about 10 min,
-# stairs-up 1,493 about 60 min, the three descents 600 about 25 min, the generalist 600 about 25 min; the
-# selector (2,100 episodes of 15 s for its data, then selector-fit) 18 min on a shared machine; about 2.5 hours
-# in all. Not yet run end to end in one go: each stage's recipe was run on its own (share/policies/*.md), and
-# a start on 2026-12-17 was stopped in its first stage to leave the cores to other runs. The same commands on
-# another machine or thread count train equivalent policies, not the same bytes (ppo-train(1): same seed,
-# settings and threads give the same bytes; the shipped stairs-up.policy was trained in three stretches across
-# three builds, stairs-up.md).
+# Wall time, run end to end in one go on 2 cores (`AMD EPYC`, 2026-12-17, the build of 74b0041, 36.8 M samples):
+# 4,967 s (83 min): flat 402 s, stairs-up 2,504 s, stairs-down 302 s, rough-down 347 s, slope-down 200 s, the
+# generalist 853 s, the selector 418 s (each stage's command.txt; evaluations between the stages make up the rest),
+# with one build sharing the cores for about 15 minutes of the stairs-up stage. What it made, against the shipped
+# files: docs/experts.md, "Reproducing every shipped policy". The same commands on another machine or thread count
+# train equivalent policies, not the same bytes (ppo-train(1): same seed, settings and threads give the same
+# bytes; the shipped stairs-up.policy was trained in three stretches across three builds, stairs-up.md), and the
+# stairs-up stage varies with the seed most (docs/experts.md).
 set -euo pipefail
 export EXTRA="--clipped-value-loss true --lr-max 1e-2"
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
