@@ -5,6 +5,10 @@
 # Histories: 5 s windows every 0.5 s on 20 m tiles (the flat expert crosses a 10 m tile in about 4 s, shorter
 # than a window), levels 1-10 of all seven kinds; training on terrain seed 1 and spawn seed 1, the report on
 # terrain seed 2 and spawn seed 2 (windows training never saw).
+# JUNCTIONS=1: training also reads windows from grids of junction tiles (terrain-gen --approach: 20 m tiles whose
+# first 8 m are one of the six other kinds, one episode of 20 s a tile), labelled, like every window, by the kind
+# under the robot at its newest step: the windows that straddle a change of kind, which single-kind tiles never
+# give and courses are full of. The report stays on the plain seed-2 grids.
 set -euo pipefail
 out=$1
 shift
@@ -22,6 +26,16 @@ for kind in "${kinds[@]}"; do
     terrain-gen "${args[@]}" -o "$out/terrain-$kind-$seed.mp"
   done
 done
+if [ -n "${JUNCTIONS:-}" ]; then
+  for kind in "${kinds[@]}"; do
+    type=${kind%-*}
+    direction=${kind#*-}
+    others=$(printf '%s\n' "${kinds[@]}" | grep -vx "$kind" | paste -sd,)
+    args=(--type "$type" --rows 10 --cols 6 --tile-size 20 --approach "$others" --approach-length 8 --seed 3)
+    [ "$kind" != flat ] && args+=(--direction "$direction")
+    terrain-gen "${args[@]}" -o "$out/terrain-$kind-junctions.mp"
+  done
+fi
 for policy in "$@"; do
   name=$(basename "$policy" .policy)
   [ "$name" = expert ] && name=$(basename "$(dirname "$policy")")
@@ -33,6 +47,11 @@ for policy in "$@"; do
         --episode-length "$length" --history 5 --history-every 0.5 --summary-only --threads 1 \
         -o "$out/history-$seed-$name-on-$kind.mp"
     done
+    if [ -n "${JUNCTIONS:-}" ]; then
+      rollout --policy "$policy" --terrain "$out/terrain-$kind-junctions.mp" --episodes-per-tile 1 --seed 3 \
+        --episode-length 20 --history 5 --history-every 0.5 --summary-only --threads 2 \
+        -o "$out/history-1-$name-on-$kind-junctions.mp"
+    fi
   done
 done
 selector-fit "$out"/history-1-*.mp --test "$out"/history-2-*.mp --seed 1 --threads 1 -o "$out/terrain.selector" \
