@@ -8,3 +8,8 @@ kind_flags() {
     *) echo "$(basename "$0"): unknown kind '$1'" >&2; exit 2 ;;
   esac
 }
+
+# other_kinds KIND prints the six other kinds as a comma list, for terrain-gen --approach.
+other_kinds() {
+  printf '%s\n' flat stairs-up stairs-down slope-up slope-down rough-up rough-down | grep -vx "$1" | paste -sd,
+}

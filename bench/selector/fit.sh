@@ -10,6 +10,8 @@
 # under the robot at its newest step: the windows that straddle a change of kind, which single-kind tiles never
 # give and courses are full of. The report stays on the plain seed-2 grids.
 set -euo pipefail
+# shellcheck source=../kind_flags.sh
+. "$(dirname "$0")/../kind_flags.sh"
 out=$1
 shift
 mkdir -p "$out"
@@ -30,8 +32,7 @@ if [ -n "${JUNCTIONS:-}" ]; then
   for kind in "${kinds[@]}"; do
     type=${kind%-*}
     direction=${kind#*-}
-    others=$(printf '%s\n' "${kinds[@]}" | grep -vx "$kind" | paste -sd,)
-    args=(--type "$type" --rows 10 --cols 6 --tile-size 20 --approach "$others" --approach-length 8 --seed 3)
+    args=(--type "$type" --rows 10 --cols 6 --tile-size 20 --approach "$(other_kinds "$kind")" --approach-length 8 --seed 3)
     [ "$kind" != flat ] && args+=(--direction "$direction")
     terrain-gen "${args[@]}" -o "$out/terrain-$kind-junctions.mp"
   done

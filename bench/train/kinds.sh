@@ -38,9 +38,8 @@ for kind in "${kinds[@]}"; do
   "$BIN/terrain-gen" $(kind_flags "$kind") "${levels[@]}" --rows "${ROWS:-10}" --cols 2 --seed $((SEED + 1000 + k)) -o "$OUT/eval-$kind.mp"
   terrains+=(-t "$OUT/train-$kind.mp")
   if [ -n "${JUNCTIONS:-}" ]; then
-    others=$(printf '%s\n' flat stairs-up stairs-down slope-up slope-down rough-up rough-down | grep -vx "$kind" | paste -sd,)
     # shellcheck disable=SC2046
-    "$BIN/terrain-gen" $(kind_flags "$kind") "${levels[@]}" --rows "${ROWS:-10}" --cols 6 --approach "$others" \
+    "$BIN/terrain-gen" $(kind_flags "$kind") "${levels[@]}" --rows "${ROWS:-10}" --cols 6 --approach "$(other_kinds "$kind")" \
       --seed $((SEED + 100 + k)) -o "$OUT/train-$kind-junctions.mp"
     terrains+=(-t "$OUT/train-$kind-junctions.mp")
   fi

@@ -24,10 +24,6 @@ struct Section {
   bool in_field = false;   // built in the heightfield (slopes, rough, and flats joined to them), else boxes
 };
 
-bool field_type(Type t) { return t == Type::Slope || t == Type::Rough; }
-
-double slope_of(Type t, const Level& lv) { return t == Type::Slope ? lv.smooth_slope_deg : lv.rough_slope_deg; }
-
 }  // namespace
 
 void check_approaches(const GridSpec& s) {
@@ -70,14 +66,15 @@ void build_approach_tile(Piece& p, const GridSpec& s, const Level& lv, Kind appr
       c.step_height = lv.step_height;
       c.steps = (c.c1 - c.c0) / step_cells;
       z += sign * c.steps * c.step_height;
-    } else if (field_type(c.type)) {
-      c.rise = std::tan(slope_of(c.type, lv) * std::numbers::pi / 180.0) * res;  // as ramp() computes it
+    } else if (is_ramp(c.type)) {
+      c.rise = std::tan(ramp_deg(c.type, lv) * std::numbers::pi / 180.0) * res;  // as ramp() computes it
       z += sign * (c.c1 - c.c0) * c.rise;
     }
     c.z1 = z;
-    c.in_field = field_type(c.type);
+    c.in_field = is_ramp(c.type);
   }
-  // Flats next to the heightfield are made in it, so one heightfield spans the slopes and their flat ends.
+  // Flats next to the heightfield are made in it, so one heightfield spans the slopes and their flat ends (three
+  // passes reach along any chain of the four sections).
   for (int pass = 0; pass < 3; ++pass)
     for (int k = 0; k < 4; ++k)
       if (sec[k].type == Type::Flat && ((k > 0 && sec[k - 1].in_field) || (k < 3 && sec[k + 1].in_field)))
@@ -139,7 +136,7 @@ void build_approach_tile(Piece& p, const GridSpec& s, const Level& lv, Kind appr
   a.x0 = x0 + sec[1].c0 * res;
   a.x1 = x0 + sec[1].c1 * res;
   if (a.type == Type::Stairs) a.step_height = lv.step_height;
-  if (field_type(a.type)) a.slope_deg = slope_of(a.type, lv);
+  if (is_ramp(a.type)) a.slope_deg = ramp_deg(a.type, lv);
   if (a.type == Type::Rough) a.rough_amplitude = s.rough_amplitude;
   p.approach = a;
 }

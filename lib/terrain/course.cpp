@@ -127,11 +127,11 @@ TerrainSet generate_course(const CourseSpec& s, const LevelTable& levels) {
         if (n < 1 || n > kMaxSteps) throw UsageError("the stairs length " + num(seg.length) + " m gives " + std::to_string(n) + " steps");
         pl.steps = static_cast<int>(n);
         z += sign * pl.steps * pl.level->step_height;
-      } else if (seg.type == Type::Slope || seg.type == Type::Rough) {
+      } else if (is_ramp(seg.type)) {
         int64_t n = whole_multiple(seg.length, s.resolution, "the length", "the resolution");
         pl.cells = static_cast<int>(n);
         samples += (n + 1) * ny;
-        double deg = seg.type == Type::Slope ? pl.level->smooth_slope_deg : pl.level->rough_slope_deg;
+        double deg = ramp_deg(seg.type, *pl.level);
         // The same product the heightfield's last sample uses, so the next segment starts where this one ends.
         z += sign * pl.cells * (std::tan(deg * std::numbers::pi / 180.0) * s.resolution);
       }

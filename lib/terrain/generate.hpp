@@ -42,6 +42,9 @@ Cells check_common(double resolution, double strip_length, double step_length, d
 // The set's generation settings, as its header records them.
 void fill_settings(TerrainSet& set, double strip, double step, double res, double amp, double cell, uint64_t seed,
                    const LevelTable& levels);
+// Slopes and rough slopes: the types built as heightfield ramps, and their incline at a level, degrees.
+inline bool is_ramp(Type t) { return t == Type::Slope || t == Type::Rough; }
+inline double ramp_deg(Type t, const Level& l) { return t == Type::Slope ? l.smooth_slope_deg : l.rough_slope_deg; }
 // Terrain-specific per-piece parameters from the level table.
 void set_level_params(Piece& p, const Level& l, double rough_amplitude);
 

@@ -47,8 +47,7 @@ TerrainSet generate_grid(const GridSpec& s, const LevelTable& levels) {
     throw UsageError("the grid needs " + std::to_string(boxes) + " boxes, more than " +
                      std::to_string(io::kMaxTerrainBoxes) + ": use fewer or larger tiles, or longer steps");
   int n_side = static_cast<int>(tile_cells) + 1;
-  const auto field_kind = [](Kind k) { return k.type == Type::Slope || k.type == Type::Rough; };
-  if (field_kind({s.type, s.direction}) || std::any_of(s.approaches.begin(), s.approaches.end(), field_kind)) {
+  if (is_ramp(s.type) || std::any_of(s.approaches.begin(), s.approaches.end(), [](Kind k) { return is_ramp(k.type); })) {
     int64_t total = int64_t{n_side} * n_side * s.rows * s.cols;
     if (tile_cells > (1 << 20) || total > kMaxSamples)
       throw UsageError("the grid needs " + std::to_string(int64_t{n_side} * n_side) + " heightfield samples per tile, " +
