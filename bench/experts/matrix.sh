@@ -7,8 +7,10 @@
 #   default policies: share/policies/*.policy (a policy linked under several names counted once)
 #   EPISODES=N per tile (default 5: 10 levels x 2 tiles x 5 = 100 a cell); SEED (default 4242: grids seed
 #   SEED + k, spawns seed SEED); KINDS (default the seven); LEVELS (terrain-gen --levels table); DR=1 adds
-#   --domain-randomization; OWN=1 runs each policy only on the kind it is named after (all kinds for a policy
-#   named after none, e.g. generalist).
+#   --domain-randomization with one stated randomisation for every policy, whatever it trained with: friction
+#   DR_FRICTION (default 0.25,1.25) and added base mass DR_MASS kg (default 0,1.5), the shipped experts';
+#   OWN=1 runs each policy only on the kind it is named after (all kinds for a policy named after none, e.g.
+#   generalist).
 # Writes OUT_DIR/POLICY.KIND.rollout, OUT_DIR/success.csv (one row per policy and kind) and OUT_DIR/matrix.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -32,7 +34,8 @@ IFS=, read -r -a kinds <<< "$KINDS"
 mkdir -p "$OUT"
 echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(nproc) cores" >&2
 levels=(); [ -n "${LEVELS:-}" ] && levels=(--levels "$LEVELS")
-dr=(); [ "${DR:-0}" = 1 ] && dr=(--domain-randomization)
+dr=(); [ "${DR:-0}" = 1 ] && dr=(--domain-randomization --friction-range "${DR_FRICTION:-0.25,1.25}"
+                                 --added-mass-range "${DR_MASS:-0,1.5}")
 
 k=0
 for kind in "${kinds[@]}"; do

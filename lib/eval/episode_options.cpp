@@ -1,5 +1,6 @@
 #include "eval/episode_options.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 #include "io/cli.hpp"
@@ -27,6 +28,12 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
   app.add_option("--episode-length", ro.episode_length, "Episode time limit, s (default: the controller's task setting, 60)");
   app.add_flag("--domain-randomization", ro.domain_randomization,
                "Keep the task's friction, mass, observation-noise and push randomisation (off: as built, clean sensors)");
+  app.add_option("--friction-range", f.friction_range,
+                 "Randomise the ground friction per episode over LO,HI instead of the task's range (this randomisation "
+                 "on even without --domain-randomization)");
+  app.add_option("--added-mass-range", f.added_mass_range,
+                 "Add a mass drawn from LO,HI kg to the base per episode instead of the task's range (this "
+                 "randomisation on even without --domain-randomization)");
   app.add_option("--physics-dt", f.options.physics_dt,
                  "Evaluate at this physics step, s, keeping the controller's control period (the decimation follows; "
                  "0: the step it was trained at)")
@@ -36,6 +43,24 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
                  "metrics reads the N outputs as one");
   io::add_output_options(app, f.output);
 }
+
+namespace {
+
+// "LO,HI" with min <= LO <= HI <= max, for setting `key`; BadValue otherwise.
+std::array<double, 2> parse_range(const std::string& text, const std::string& key, double min, double max) {
+  double lo = 0, hi = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf%c", &lo, &hi, &tail) != 2 || !std::isfinite(lo) || !std::isfinite(hi))
+    throw BadValue(key, text, "expected LO,HI (e.g. 0.25,1.25)");
+  if (lo < min || hi > max || lo > hi) {
+    char want[96];
+    std::snprintf(want, sizeof want, "expected %g <= LO <= HI <= %g", min, max);
+    throw BadValue(key, text, want);
+  }
+  return {lo, hi};
+}
+
+}  // namespace
 
 void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
   if (!f.levels.empty() || app.count("--levels")) f.options.levels = parse_int_list(f.levels, "levels");
@@ -50,6 +75,11 @@ void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
     f.options.shard = i;
     f.options.shards = n;
   }
+  // The bounds of the task's own keys (friction-min/max, added-mass-min/max in lib/task/settings.cpp).
+  if (!f.friction_range.empty() || app.count("--friction-range"))
+    f.options.friction_range = parse_range(f.friction_range, "friction-range", 0.01, 10);
+  if (!f.added_mass_range.empty() || app.count("--added-mass-range"))
+    f.options.added_mass_range = parse_range(f.added_mass_range, "added-mass-range", 0, 100);
 }
 
 }  // namespace wh::eval

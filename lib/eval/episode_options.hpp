@@ -14,14 +14,17 @@ struct EpisodeFlags {
   std::string terrain = "-";
   std::string levels, tiles;  // as given; parsed into options by finish_episode_options
   std::string shard;          // "I/N", parsed by finish_episode_options
+  std::string friction_range, added_mass_range;  // "LO,HI", parsed by finish_episode_options
   RolloutOptions options;
   io::OutputOptions output;
 };
 
 // Adds --terrain, --episodes-per-tile, --levels, --tiles, --seed, --threads, --summary-only, --history,
-// --history-every, --episode-length, --domain-randomization, --shard, -o and --json.
+// --history-every, --episode-length, --domain-randomization, --friction-range, --added-mass-range, --shard, -o
+// and --json.
 void add_episode_options(CLI::App& app, EpisodeFlags& f);
-// After parsing: the level and tile lists into options (UsageError on a bad list or a level below 1).
+// After parsing: the level and tile lists, the shard and the randomisation ranges into options (UsageError on a
+// bad list, a level below 1, a bad shard or a range that is not LO,HI with LO <= HI in the flag's bounds).
 void finish_episode_options(const CLI::App& app, EpisodeFlags& f);
 
 }  // namespace wh::eval

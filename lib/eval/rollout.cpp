@@ -177,6 +177,16 @@ task::TaskConfig rollout_task_config(const control::Controller& c, const Rollout
     t.obs_noise = false;
     t.push_robots = false;
   }
+  if (o.friction_range) {
+    t.randomize_friction = true;
+    t.friction_min = (*o.friction_range)[0];
+    t.friction_max = (*o.friction_range)[1];
+  }
+  if (o.added_mass_range) {
+    t.randomize_base_mass = true;
+    t.added_mass_min = (*o.added_mass_range)[0];
+    t.added_mass_max = (*o.added_mass_range)[1];
+  }
   t.random_start_time = false;
   t.validate();
   return t;

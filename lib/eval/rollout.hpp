@@ -3,7 +3,9 @@
 // bytes depend on the seed and settings only, never on the thread count. An episode is the task's own episode
 // (task::GoalEnv), so the controller sees exactly the observations a policy was trained on.
 #pragma once
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +32,10 @@ struct RolloutOptions {
   double history_every = 0;  // s: a history window this often (0: none)
   double episode_length = 0; // s: overrides the controller's task setting when > 0
   bool domain_randomization = false;  // keep the task's friction, mass, noise and push randomisation
+  // Ranges that replace the task's and switch that randomisation on (empty: the task's, if kept): every policy
+  // evaluated under one stated randomisation, whatever it was trained with.
+  std::optional<std::array<double, 2>> friction_range;    // ground friction, [lo, hi]
+  std::optional<std::array<double, 2>> added_mass_range;  // kg added to the base, [lo, hi]
   int shard = 0, shards = 1;  // run only the episodes e with e % shards == shard (their numbers and seeds kept)
   double physics_dt = 0;      // s: physics step to evaluate at, the control period kept (0: the controller's own)
 };

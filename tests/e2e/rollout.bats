@@ -165,3 +165,22 @@ PY
   expect_error 2 "${common[@]}" --physics-dt 0.05
   expect_error 2 "${common[@]}" --physics-dt -1
 }
+
+@test "rollout --friction-range, --added-mass-range: the task's own ranges give its bytes; others, their draws" {
+  # flat.policy trained with friction U[0.25, 1.25] and 0-1.5 kg added: stating those ranges changes nothing but
+  # the header's arguments; narrower ones put every episode's draw inside them and change the episodes.
+  policy="$BATS_TEST_DIRNAME/../../share/policies/flat.policy"
+  common=(--policy "$policy" --terrain ../flat.mp --episodes-per-tile 3 --episode-length 2 --seed 4 --threads 1 --json)
+  rollout "${common[@]}" --domain-randomization -o own.jsonl
+  rollout "${common[@]}" --domain-randomization --friction-range 0.25,1.25 --added-mass-range 0,1.5 -o stated.jsonl
+  [ "$(head -n 1 own.jsonl | jq -c '.task | [."friction-min", ."friction-max", ."added-mass-max"]')" = "[0.25,1.25,1.5]" ]
+  cmp <(tail -n +2 own.jsonl) <(tail -n +2 stated.jsonl)
+  rollout "${common[@]}" --friction-range 0.3,0.4 --added-mass-range 1,1 -o narrow.jsonl
+  [ "$(head -n 1 narrow.jsonl | jq -c '.task | [."randomize-friction", ."friction-min", ."friction-max", ."added-mass-min", ."obs-noise"]')" = "[true,0.3,0.4,1,false]" ]
+  [ "$(jq -c 'select(.kind == "episode") | (.friction >= 0.3 and .friction <= 0.4 and .added_mass == 1)' narrow.jsonl | sort -u)" = "true" ]
+  run cmp -s <(tail -n +2 own.jsonl) <(tail -n +2 narrow.jsonl)
+  assert_failure
+  expect_error 2 "${common[@]}" --friction-range 0.5
+  expect_error 2 "${common[@]}" --friction-range 1,0.5
+  expect_error 2 "${common[@]}" --added-mass-range -1,2
+}

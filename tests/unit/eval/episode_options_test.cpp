@@ -2,6 +2,7 @@
 // and the usage errors for bad values.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -90,4 +91,20 @@ TEST(EvalEpisodeOptions, BadValuesAreUsageErrors) {
   EXPECT_EQ(usage_error({"--tiles", ""}), "tiles '': expected a comma-separated list of integers such as 6,8,10");
   EXPECT_EQ(bad_value_key({"--tiles", ""}), "tiles");
   EXPECT_EQ(usage_error({"--threads", "100000"}).rfind("parse: ", 0), 0u);
+}
+
+TEST(EvalEpisodeOptions, RandomisationRangesArriveOrAreRefused) {
+  EXPECT_FALSE(parse({}).options.friction_range.has_value());
+  EXPECT_FALSE(parse({}).options.added_mass_range.has_value());
+  const EpisodeFlags f = parse({"--friction-range", "0.25,0.5", "--added-mass-range", "1,1.5"});
+  EXPECT_EQ(*f.options.friction_range, (std::array<double, 2>{0.25, 0.5}));
+  EXPECT_EQ(*f.options.added_mass_range, (std::array<double, 2>{1.0, 1.5}));
+  EXPECT_EQ(*parse({"--added-mass-range", "0,0"}).options.added_mass_range, (std::array<double, 2>{0.0, 0.0}));
+  for (const char* bad : {"", "0.5", "0.5,", "a,b", "0.5,1x", "0.5 1", "nan,1"})
+    EXPECT_EQ(usage_error({"--friction-range", bad}),
+              std::string("friction-range '") + bad + "': expected LO,HI (e.g. 0.25,1.25)") << bad;
+  EXPECT_EQ(usage_error({"--friction-range", "1,0.5"}), "friction-range '1,0.5': expected 0.01 <= LO <= HI <= 10");
+  EXPECT_EQ(usage_error({"--friction-range", "0,0.5"}), "friction-range '0,0.5': expected 0.01 <= LO <= HI <= 10");
+  EXPECT_EQ(usage_error({"--added-mass-range", "-1,1"}), "added-mass-range '-1,1': expected 0 <= LO <= HI <= 100");
+  EXPECT_EQ(bad_value_key({"--added-mass-range", "2,1"}), "added-mass-range");
 }

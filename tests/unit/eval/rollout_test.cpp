@@ -241,3 +241,41 @@ TEST(Rollout, SummaryOnlyKeepsTheSameEpisodeRecords) {
   EXPECT_EQ(summary.second, 0);
   EXPECT_EQ(full.first, summary.first);
 }
+
+TEST(Rollout, RandomisationRangesReplaceTheTasksAndSwitchOnlyTheirOwnOn) {
+  const auto c = bezier();
+  RolloutOptions o;
+  const task::TaskConfig clean = rollout_task_config(*c, o);
+  EXPECT_FALSE(clean.randomize_friction || clean.randomize_base_mass || clean.obs_noise || clean.push_robots);
+  o.friction_range = std::array<double, 2>{0.3, 0.4};
+  const task::TaskConfig slippery = rollout_task_config(*c, o);
+  EXPECT_TRUE(slippery.randomize_friction);
+  EXPECT_EQ(slippery.friction_min, 0.3);
+  EXPECT_EQ(slippery.friction_max, 0.4);
+  EXPECT_FALSE(slippery.randomize_base_mass || slippery.obs_noise || slippery.push_robots);
+  o.added_mass_range = std::array<double, 2>{1.0, 1.0};
+  o.domain_randomization = true;
+  const task::TaskConfig kept = rollout_task_config(*c, o);
+  EXPECT_EQ(kept.obs_noise, c->setup().task.obs_noise);
+  EXPECT_TRUE(kept.randomize_base_mass);
+  EXPECT_EQ(kept.added_mass_min, 1.0);
+  EXPECT_EQ(kept.added_mass_max, 1.0);
+
+  // Each episode's record holds what it drew: friction inside the range, the base's added mass exact.
+  const terrain::TerrainSet set = small_grid(terrain::Type::Flat, terrain::Direction::None, 1, 1);
+  o.domain_randomization = false;
+  o.episodes_per_tile = 4;
+  o.episode_length = 0.2;
+  o.threads = 1;
+  o.summary_only = true;
+  io::Reader r(run_to_file(set, o, "ranges.mp"), kRolloutFormat, kRolloutMajor);
+  std::vector<double> frictions;
+  while (const io::Fields* f = r.next()) {
+    frictions.push_back(f->number("friction"));
+    EXPECT_GE(frictions.back(), 0.3);
+    EXPECT_LE(frictions.back(), 0.4);
+    EXPECT_DOUBLE_EQ(f->number("added_mass"), 1.0);
+  }
+  ASSERT_EQ(frictions.size(), 4u);
+  EXPECT_NE(frictions[0], frictions[1]);
+}
