@@ -167,14 +167,17 @@ PY
 }
 
 @test "rollout --friction-range, --added-mass-range: the task's own ranges give its bytes; others, their draws" {
-  # flat.policy trained with friction U[0.25, 1.25] and 0-1.5 kg added: stating those ranges changes nothing but
-  # the header's arguments; narrower ones put every episode's draw inside them and change the episodes.
+  # Stating the policy's own ranges (its header's task) changes nothing but the header's arguments; narrower
+  # ones put every episode's draw inside them and change the episodes.
   policy="$BATS_TEST_DIRNAME/../../share/policies/flat.policy"
   common=(--policy "$policy" --terrain ../flat.mp --episodes-per-tile 3 --episode-length 2 --seed 4 --threads 1 --json)
   rollout "${common[@]}" --domain-randomization -o own.jsonl
-  rollout "${common[@]}" --domain-randomization --friction-range 0.25,1.25 --added-mass-range 0,1.5 -o stated.jsonl
-  [ "$(head -n 1 own.jsonl | jq -c '.task | [."friction-min", ."friction-max", ."added-mass-max"]')" = "[0.25,1.25,1.5]" ]
+  friction=$(head -n 1 own.jsonl | jq -r '.task | "\(."friction-min"),\(."friction-max")"')
+  mass=$(head -n 1 own.jsonl | jq -r '.task | "\(."added-mass-min"),\(."added-mass-max")"')
+  [ "$(head -n 1 own.jsonl | jq -c '.task | [."randomize-friction", ."randomize-base-mass"]')" = "[true,true]" ]
+  rollout "${common[@]}" --domain-randomization --friction-range "$friction" --added-mass-range "$mass" -o stated.jsonl
   cmp <(tail -n +2 own.jsonl) <(tail -n +2 stated.jsonl)
+  [ "$(jq -c 'select(.kind == "episode") | .friction' own.jsonl | sort -u | wc -l)" -eq 6 ]
   rollout "${common[@]}" --friction-range 0.3,0.4 --added-mass-range 1,1 -o narrow.jsonl
   [ "$(head -n 1 narrow.jsonl | jq -c '.task | [."randomize-friction", ."friction-min", ."friction-max", ."added-mass-min", ."obs-noise"]')" = "[true,0.3,0.4,1,false]" ]
   [ "$(jq -c 'select(.kind == "episode") | (.friction >= 0.3 and .friction <= 0.4 and .added_mass == 1)' narrow.jsonl | sort -u)" = "true" ]
