@@ -19,7 +19,7 @@ step() { printf '\n== %s\n' "$*" >&2; }
 . scripts/mixture.sh
 
 # The default course: docs/RESULTS.md's course 1 (same terrain seed and spawn seed), about 47 m.
-course=${DEMO_COURSE:-"flat@2,stairs-up:6@5,flat@2,slope-up:6@6,rough-up:5@6,flat@2,stairs-down:6@5,slope-down:6@6,rough-down:5@6,flat@2"}
+course=${DEMO_COURSE:-${COURSES[0]}}
 step "the mixture of experts on a mixed course of all seven kinds: $course"
 terrain-gen --course "$course" --seed 6201 -o "$out/course.mp" --preview "$out/course.png"
 rm -f "$out"/course-*.rollout  # a new run, not a resumed one: the table must come from this run's records

@@ -4,6 +4,12 @@
 
 KINDS7=(flat stairs-up stairs-down slope-up slope-down rough-up rough-down)
 
+# The three mixed courses of all seven kinds that docs/RESULTS.md reports (terrain seeds 6201-6203), that make demo
+# runs the first of, and that bench/selector/pick.sh validates selector fits on (seeds 7201-7203).
+COURSES=("flat@2,stairs-up:6@5,flat@2,slope-up:6@6,rough-up:5@6,flat@2,stairs-down:6@5,slope-down:6@6,rough-down:5@6,flat@2"
+         "flat@2,slope-down:8@6,stairs-up:8@5,flat@2,rough-down:7@6,slope-up:8@6,stairs-down:8@5,flat@2,rough-up:7@6,flat@2"
+         "flat@2,rough-up:9@6,stairs-down:4@5,flat@2,slope-up:10@6,slope-down:10@6,stairs-up:4@5,flat@2,rough-down:9@6,flat@2")
+
 # The mixture's --expert flags: share/policies/KIND.policy for each of the seven kinds.
 expert_flags() {
   local k

@@ -27,9 +27,6 @@ STAGE="${STAGE:-all}"
 GRID_SEED=6100; BEYOND_SEED=6120; SPAWN=61
 PER_TILE=50           # 10 levels x 2 tiles x 50 = 100 episodes a level
 COURSE_EPISODES=40    # 3 courses x 40 = 120 episodes a controller
-COURSES=("flat@2,stairs-up:6@5,flat@2,slope-up:6@6,rough-up:5@6,flat@2,stairs-down:6@5,slope-down:6@6,rough-down:5@6,flat@2"
-         "flat@2,slope-down:8@6,stairs-up:8@5,flat@2,rough-down:7@6,slope-up:8@6,stairs-down:8@5,flat@2,rough-up:7@6,flat@2"
-         "flat@2,rough-up:9@6,stairs-down:4@5,flat@2,slope-up:10@6,slope-down:10@6,stairs-up:4@5,flat@2,rough-down:9@6,flat@2")
 ASCENDING=(stairs-up slope-up rough-up)
 
 # run_once FILE CMD...: runs CMD (which writes FILE atomically) unless FILE exists.

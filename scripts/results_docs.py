@@ -235,12 +235,12 @@ def beyond():
             + cpu() + ".\n\n![Past the paper](figures/results-beyond.png)\n")
 
 
-COURSES = {}  # courseN -> its spec, read from scripts/results.sh
+COURSES = {}  # courseN -> its spec, read from scripts/mixture.sh
 
 
 def course_specs():
-    """The courses' specs, from scripts/results.sh's COURSES (one place for them)."""
-    text = open(os.path.join(ROOT, "scripts", "results.sh")).read()
+    """The courses' specs, from scripts/mixture.sh's COURSES (one place for them)."""
+    text = open(os.path.join(ROOT, "scripts", "mixture.sh")).read()
     body = re.search(r"COURSES=\((.*?)\)\n", text, re.S).group(1)
     return {f"course{i + 1}": spec for i, spec in enumerate(re.findall(r'"([^"]+)"', body))}
 
@@ -337,7 +337,8 @@ def trainlog(name):
 
 def curves():
     """The shipped policies' learning curves, one panel per quantity; the stale figures of docs/ redrawn."""
-    plot("curve", trainlog("flat-train.jsonl"), "-l", "flat.policy", "--plot", os.path.join(FIG, "flat-expert-curve.png"))
+    plot("curve", trainlog("flat-train.jsonl"), "-l", "flat.policy, base run", "--plot",
+         os.path.join(FIG, "flat-expert-curve.png"))
     plot("curve", trainlog("stairs-up-train.jsonl"), "-l", "stairs-up.policy", "--plot",
          os.path.join(FIG, "stairs-up-level-curve.png"))
     logs = [("stairs-down", "stairs-down-train.trainlog"), ("slope-down", "slope-down-train.trainlog"),
@@ -345,15 +346,28 @@ def curves():
     logs = [(n, f) for n, f in logs if os.path.exists(os.path.join(ROOT, "share", "policies", f))]
     plot("curve", *[trainlog(f) for _, f in logs], *sum((["-l", f"{n}.policy"] for n, _ in logs), []), "--plot",
          os.path.join(FIG, "results-curves-finetuned.png"))
+    # The last stage of flat.policy and slope-down.policy: 200 iterations under harder randomisation.
+    dr_logs = [("flat", "flat-dr-train.trainlog"), ("slope-down", "slope-down-dr-train.trainlog")]
+    dr_logs = [(n, f) for n, f in dr_logs if os.path.exists(os.path.join(ROOT, "share", "policies", f))]
+    if dr_logs:
+        plot("curve", *[trainlog(f) for _, f in dr_logs], *sum((["-l", f"{n}.policy"] for n, _ in dr_logs), []),
+             "--plot", os.path.join(FIG, "results-curves-randomisation.png"))
     if have("fig6-stairs-up-expert.rollout"):
         plot("success", rec("fig6-stairs-up-expert.rollout"), "-l", "stairs-up.policy", "--by",
              "controller,terrain,direction,level", "--plot", os.path.join(FIG, "stairs-up-expert-success.png"))
-    return ("Each a panel per quantity (`metrics curve LOG --plot`): flat.policy (share/policies/flat-train.jsonl) "
-            "and stairs-up.policy (stairs-up-train.jsonl), and the four fine-tuned from stairs-up.policy "
-            f"({', '.join(n for n, _ in logs)}). Success over the last 200 finished training episodes; level: the "
-            "curriculum's mean.\n\n![flat.policy](figures/flat-expert-curve.png)\n\n"
-            "![stairs-up.policy](figures/stairs-up-level-curve.png)\n\n"
-            "![fine-tuned from stairs-up.policy](figures/results-curves-finetuned.png)\n")
+    text = ("Each a panel per quantity (`metrics curve LOG --plot`): flat.policy's base run "
+            "(share/policies/flat-train.jsonl) and stairs-up.policy (stairs-up-train.jsonl), the four fine-tuned "
+            f"from stairs-up.policy ({', '.join(n for n, _ in logs)}; slope-down's first stage)")
+    if dr_logs:
+        text += (f", and the last stage of {' and '.join(n + '.policy' for n, _ in dr_logs)}: 200 iterations under "
+                 "harder randomisation (" + ", ".join(f for _, f in dr_logs) + ")")
+    text += (". Success over the last 200 finished training episodes; level: the curriculum's mean.\n\n"
+             "![flat.policy, base run](figures/flat-expert-curve.png)\n\n"
+             "![stairs-up.policy](figures/stairs-up-level-curve.png)\n\n"
+             "![fine-tuned from stairs-up.policy](figures/results-curves-finetuned.png)\n")
+    if dr_logs:
+        text += "\n![under harder randomisation](figures/results-curves-randomisation.png)\n"
+    return text
 
 
 def main():

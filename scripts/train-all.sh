@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Reproduces every shipped policy and the terrain selector from scratch with the recipes in share/policies/*.md,
 # in the order they depend on each other: flat and stairs-up from random networks; the descent experts
-# fine-tuned from stairs-up; the generalist fine-tuned from stairs-up on all seven kinds; the selector fitted on
-# histories of the six (bench/selector/fit.sh, terrain-selector.md). slope-up.policy and rough-up.policy link to
-# stairs-up.policy, which measures best there (docs/experts.md). Every policy shipped so far was trained with
-# rsl_rl's value clip and learning-rate ceiling (1e-2), which share/configs/expert.toml has dropped since
-# 2026-12-17 (docs/experts.md, "Seeds"): the stages pass them back.
+# fine-tuned from stairs-up; flat and slope-down fine-tuned again under harder randomisation (flat-dr,
+# slope-down-dr: flat.md, slope-down.md); the generalist fine-tuned from stairs-up on all seven kinds; the
+# selector fitted on histories of the six shipped (bench/selector/fit.sh, terrain-selector.md). slope-up.policy
+# and rough-up.policy link to stairs-up.policy, which measures best there (docs/experts.md). The stages before
+# 2026-12-17 were trained with rsl_rl's value clip and learning-rate ceiling (1e-2), which
+# share/configs/expert.toml has dropped since (docs/experts.md, "Seeds"): those stages pass them back; the two
+# randomisation stages use today's file.
 # Resumable: run it again after an interruption and every training stage continues from its checkpoint
 # (finished stages are kept; an interrupted selector stage starts over).
 # Usage: scripts/train-all.sh BUILD_DIR OUT_DIR
@@ -14,7 +16,8 @@
 # Wall time, run end to end in one go on 2 cores (`AMD EPYC`, 2026-12-17, the build of 74b0041, 36.8 M samples):
 # 4,967 s (83 min): flat 402 s, stairs-up 2,504 s, stairs-down 302 s, rough-down 347 s, slope-down 200 s, the
 # generalist 853 s, the selector 418 s (each stage's command.txt; evaluations between the stages make up the rest),
-# with one build sharing the cores for about 15 minutes of the stairs-up stage. What it made, against the shipped
+# with one build sharing the cores for about 15 minutes of the stairs-up stage; that run predates the two
+# randomisation stages, which took 258 s and 252 s when run by hand (flat.md, slope-down.md). What it made, against the shipped
 # files: docs/experts.md, "Reproducing every shipped policy". The same commands on another machine or thread count
 # train equivalent policies, not the same bytes (ppo-train(1): same seed, settings and threads give the same
 # bytes; the shipped stairs-up.policy was trained in three stretches across three builds, stairs-up.md), and the
@@ -33,6 +36,13 @@ stage() {  # stage NAME: skipped when OUT/NAME/done exists
 finish() { touch "$OUT/$1/done"; }
 
 if stage flat; then "$ROOT/bench/train/kinds.sh" "$BUILD" flat 300 "$OUT/flat" 1; finish flat; fi
+# The randomisation fine-tunes (today's settings, so no EXTRA of rsl_rl's): wider friction and heavier loads than
+# the evaluation's, for flat ground; slippery ground alone, for slopes down (flat.md, slope-down.md).
+if stage flat-dr; then
+  INIT_POLICY="$OUT/flat/expert.policy" CRITIC_WARMUP=10 EXTRA="--friction-min 0.15 --friction-max 1.25 --added-mass-max 2.0" \
+    "$ROOT/bench/train/kinds.sh" "$BUILD" flat 200 "$OUT/flat-dr" 1
+  finish flat-dr
+fi
 if stage stairs-up; then "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 1493 "$OUT/stairs-up" 1; finish stairs-up; fi
 base="$OUT/stairs-up/expert.policy"
 for job in "stairs-down 200" "rough-down 250" "slope-down 150"; do
@@ -42,22 +52,29 @@ for job in "stairs-down 200" "rough-down 250" "slope-down 150"; do
     finish "$1"
   fi
 done
+if stage slope-down-dr; then
+  INIT_POLICY="$OUT/slope-down/expert.policy" CRITIC_WARMUP=10 EXTRA="--friction-min 0.2 --friction-max 0.7 --added-mass-max 2.0" \
+    "$ROOT/bench/train/kinds.sh" "$BUILD" slope-down 200 "$OUT/slope-down-dr" 1
+  finish slope-down-dr
+fi
 if stage generalist; then
   INIT_POLICY="$base" CRITIC_WARMUP=10 EVAL_EPISODES=5 "$ROOT/bench/train/kinds.sh" "$BUILD" all 600 "$OUT/generalist" 1
   finish generalist
 fi
 if stage selector; then
-  PATH="$BUILD/bin:$PATH" EPISODES=4 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
-    "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat/expert.policy" "$OUT/stairs-up/expert.policy" \
-    "$OUT/stairs-down/expert.policy" "$OUT/slope-down/expert.policy" "$OUT/rough-down/expert.policy" \
+  PATH="$BUILD/bin:$PATH" EPISODES=4 FIT_SEED=5 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
+    "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat-dr/expert.policy" "$OUT/stairs-up/expert.policy" \
+    "$OUT/stairs-down/expert.policy" "$OUT/slope-down-dr/expert.policy" "$OUT/rough-down/expert.policy" \
     "$OUT/generalist/expert.policy"
   finish selector
 fi
 # The shipped layout: each kind's expert under its name, the ascents' links, the generalist and the selector.
 mkdir -p "$OUT/policies"
-for k in flat stairs-up stairs-down slope-down rough-down generalist; do
+for k in stairs-up stairs-down rough-down generalist; do
   cp "$OUT/$k/expert.policy" "$OUT/policies/$k.policy"
 done
+cp "$OUT/flat-dr/expert.policy" "$OUT/policies/flat.policy"
+cp "$OUT/slope-down-dr/expert.policy" "$OUT/policies/slope-down.policy"
 ln -sf stairs-up.policy "$OUT/policies/slope-up.policy"
 ln -sf stairs-up.policy "$OUT/policies/rough-up.policy"
 cp "$OUT/selector/terrain.selector" "$OUT/policies/terrain.selector"
