@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--margin", mo.margin, "A new kind must lead the acting one's probability by this much")
       ->capture_default_str();
+  app.add_option("--confidence", mo.confidence,
+                 "Below this top probability the default expert acts instead of the most probable kind's (0: never)")
+      ->capture_default_str();
   app.add_flag("--oracle", mo.oracle, "Switch on the true kind under the robot instead of the selector (no --selector)");
   wh::eval::add_episode_options(app, ep);
 

@@ -5,7 +5,8 @@
 # the same data from other seeds score alike on held-out windows and 10 points apart on courses
 # (docs/selector.md, "Picking a fit").
 # Usage: bench/selector/pick.sh OUT_DIR SELECTOR...   (the programs on PATH; the experts: share/policies/KIND.policy)
-#   EPISODES per course (default 20)
+#   EPISODES per course (default 20); DEFAULT_EXPERT (default stairs-up, as docs/RESULTS.md); MOE_ARGS: more
+#   moe-run flags (e.g. "--min-dwell 2 --margin 0.3"), to pick those settings the same way
 # Prints one row per selector: successes of the 3 x EPISODES episodes, with the 95 % interval; OUT_DIR/picked
 # names the best (the first of equals).
 set -euo pipefail
@@ -27,8 +28,10 @@ for selector in "$@"; do
   files=()
   for i in "${!courses[@]}"; do
     r="$out/course$((i + 1))-$name.rollout"
-    moe-run --selector "$selector" "${experts[@]}" --default-expert stairs-up --terrain "$out/course$((i + 1)).mp" \
-      --episodes-per-tile "${EPISODES:-20}" --seed 71 --episode-length 120 --summary-only -o "$r"
+    # shellcheck disable=SC2086
+    moe-run --selector "$selector" "${experts[@]}" --default-expert "${DEFAULT_EXPERT:-stairs-up}" ${MOE_ARGS:-} \
+      --terrain "$out/course$((i + 1)).mp" --episodes-per-tile "${EPISODES:-20}" --seed 71 --episode-length 120 \
+      --summary-only -o "$r"
     files+=("$r")
   done
   row=$(metrics success "${files[@]}" --by controller -f csv | tail -n 1 | cut -d, -f2-)

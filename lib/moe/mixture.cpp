@@ -63,6 +63,7 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
     throw BadValue("select-every", "expected a positive number of seconds");
   if (!(o_.min_dwell >= 0) || !std::isfinite(o_.min_dwell)) throw BadValue("min-dwell", "expected 0 or more seconds");
   if (!(o_.margin >= 0 && o_.margin < 1)) throw BadValue("margin", "expected a fraction in [0, 1)");
+  if (!(o_.confidence >= 0 && o_.confidence <= 1)) throw BadValue("confidence", "expected a probability in [0, 1]");
   select_steps_ = std::max<long long>(1, std::llround(o_.select_every / dt));
   dwell_steps_ = std::llround(o_.min_dwell / dt);
   if (!o_.oracle) {
@@ -126,7 +127,7 @@ io::Map MixtureController::describe() const {
     m.put("window_s", selector_->window_s()).put("rate_s", selector_->rate_s());
   }
   m.put("select_every", o_.select_every).put("select_steps", select_steps_);
-  m.put("min_dwell", o_.min_dwell).put("margin", o_.margin);
+  m.put("min_dwell", o_.min_dwell).put("margin", o_.margin).put("confidence", o_.confidence);
   return m;
 }
 
@@ -153,12 +154,17 @@ void MixtureController::act(const float* obs, double t, float* action) {
       std::copy(p, p + probs_.size(), probs_.begin());
       best_class_ = static_cast<int>(std::max_element(probs_.begin(), probs_.end()) - probs_.begin());
       if (selections_++ == 0) first_selection_t_ = t;
-      const int candidate = class_expert_[static_cast<size_t>(best_class_)];
-      const int acting_class = selector_->class_of(experts_[static_cast<size_t>(acting_)].kind);
-      const float acting_p = acting_class >= 0 ? probs_[static_cast<size_t>(acting_class)] : 0.f;
-      if (candidate != acting_ && held_ >= dwell_steps_ &&
-          probs_[static_cast<size_t>(best_class_)] - acting_p >= static_cast<float>(o_.margin))
-        want = candidate;
+      const float best_p = probs_[static_cast<size_t>(best_class_)];
+      if (best_p < static_cast<float>(o_.confidence)) {
+        // Unsure: the default expert (a robust all-rounder, when so chosen) rather than a guess's specialist.
+        if (acting_ != default_ && held_ >= dwell_steps_) want = default_;
+      } else {
+        const int candidate = class_expert_[static_cast<size_t>(best_class_)];
+        const int acting_class = selector_->class_of(experts_[static_cast<size_t>(acting_)].kind);
+        const float acting_p = acting_class >= 0 ? probs_[static_cast<size_t>(acting_class)] : 0.f;
+        if (candidate != acting_ && held_ >= dwell_steps_ && best_p - acting_p >= static_cast<float>(o_.margin))
+          want = candidate;
+      }
     }
   }
   if (want != acting_) {

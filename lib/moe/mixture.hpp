@@ -2,7 +2,7 @@
 // the kind from the last window of blind observations. A controller like any other on rollout's runner: each
 // selection step it asks the selector, and switches to the named kind's expert when that kind leads the acting
 // one's by the probability margin and the acting expert has held for the minimum dwell time; until a whole
-// window exists the default expert acts. The oracle mode switches on the true kind under the robot instead
+// window exists, and whenever the selector's top probability is under the confidence, the default expert acts. The oracle mode switches on the true kind under the robot instead
 // (what a perfect selector would do).
 #pragma once
 #include <memory>
@@ -19,6 +19,7 @@ struct MixtureOptions {
   double select_every = 0.1;  // s between selections (rounded to control steps)
   double min_dwell = 0.5;     // s an expert acts at least before another may take over
   double margin = 0.0;        // the new kind's probability must exceed the acting one's by this much
+  double confidence = 0.0;    // below this top probability the default expert acts (0: never)
   std::string default_expert = "flat";
   bool oracle = false;
 };

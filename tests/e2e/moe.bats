@@ -124,6 +124,7 @@ expect_error() {
   expect_error 2 moe-run --selector terrain.selector --expert flat --terrain course.mp
   expect_error 2 moe-run --selector terrain.selector --expert stairs-sideways="$P/flat.policy" --terrain course.mp
   expect_error 2 moe-run --selector terrain.selector --expert stairs-up="$P/stairs-up.policy" --terrain course.mp
+  expect_error 2 moe-run --oracle --expert flat="$P/flat.policy" --confidence 1.5 --terrain course.mp
   expect_error 1 moe-run --selector missing.selector --expert flat="$P/flat.policy" --terrain course.mp
   expect_error 1 moe-run --selector h-flat-flat.mp --expert flat="$P/flat.policy" --terrain course.mp
   # Histories of another observation size: a hand-made stream whose windows hold 40 values a row.

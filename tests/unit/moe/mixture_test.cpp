@@ -2,7 +2,10 @@
 // (and acting exactly as that expert), the records it annotates, and the checks on its experts and options.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <tuple>
 #include <string>
 
 #include <msgpack.hpp>
@@ -133,6 +136,11 @@ TEST(MoeMixture, ExpertsAndOptionsAreChecked) {
   EXPECT_EQ(test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); }),
             "min-dwell: expected 0 or more seconds");
   EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "min-dwell");
+  o = oracle();
+  o.confidence = 1.5;
+  EXPECT_EQ(test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); }),
+            "confidence: expected a probability in [0, 1]");
+  EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "confidence");
   // The shipped selector names kinds with no expert here: the error names the selector and the missing flag.
   const auto sel = selector::read_selector(io::share_path("policies/terrain.selector"));
   ASSERT_GT(sel->classes.size(), 1u);
@@ -140,4 +148,41 @@ TEST(MoeMixture, ExpertsAndOptionsAreChecked) {
       test::error_of<std::exception>([&] { MixtureController(sel, {expert("flat")}, MixtureOptions{}); });
   EXPECT_EQ(e.rfind(sel->path + ": selector class '", 0), 0u) << e;
   EXPECT_NE(e.find("has no expert: give --expert "), std::string::npos) << e;
+}
+
+TEST(MoeMixture, UnderTheConfidenceTheDefaultExpertActs) {
+  // The shipped selector and the seven experts, one constant observation: every selection gives the same answer,
+  // so the confidence just above its top probability keeps the default expert on, and at it the selector's
+  // kind takes over.
+  const auto sel = selector::read_selector(io::share_path("policies/terrain.selector"));
+  std::vector<Expert> experts;
+  for (const char* k : {"flat", "stairs-up", "stairs-down", "slope-up", "slope-down", "rough-up", "rough-down"})
+    experts.push_back(expert(k));
+  std::array<float, task::kObsSize> obs{};
+  for (int i = 0; i < task::kObsSize; ++i) obs[static_cast<size_t>(i)] = 0.02f * static_cast<float>(i % 5);
+  obs[5] = -1.f;  // gravity straight down
+  std::array<float, task::kActionSize> action{};
+  // Runs the window and one selection more; returns the acting expert and the selector's top (kind, probability).
+  auto run = [&](const std::string& default_kind, double confidence) {
+    MixtureOptions o;
+    o.default_expert = default_kind;
+    o.min_dwell = 0;
+    o.confidence = confidence;
+    MixtureController m(sel, experts, o);
+    for (int t = 0; t < 300; ++t) m.act(obs.data(), 0.02 * t, action.data());
+    io::Map r;
+    m.annotate_step(r);
+    const std::string bytes = r.bytes();
+    msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+    const io::Fields f(oh.get(), "step");
+    const std::vector<float> p = f.floats("probs");
+    return std::make_tuple(f.string("expert"), f.string("selected"), *std::max_element(p.begin(), p.end()));
+  };
+  auto [acting, selected, top] = run("rough-down", 0);
+  const std::string fallback = selected == "rough-down" ? "flat" : "rough-down";
+  std::tie(acting, selected, top) = run(fallback, 0);
+  EXPECT_EQ(acting, selected);  // no confidence asked: the selector's kind
+  ASSERT_LT(top, 1.f);
+  EXPECT_EQ(std::get<0>(run(fallback, std::nextafter(top, 2.f))), fallback);
+  EXPECT_EQ(std::get<0>(run(fallback, top)), selected);
 }
