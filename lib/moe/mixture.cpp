@@ -154,17 +154,15 @@ void MixtureController::act(const float* obs, double t, float* action) {
       std::copy(p, p + probs_.size(), probs_.begin());
       best_class_ = static_cast<int>(std::max_element(probs_.begin(), probs_.end()) - probs_.begin());
       if (selections_++ == 0) first_selection_t_ = t;
+      // Unsure: the default expert (a robust all-rounder, when so chosen) rather than a guess's specialist, with no
+      // margin to pass; sure: the most probable kind's, when it leads the acting kind by the margin.
       const float best_p = probs_[static_cast<size_t>(best_class_)];
-      if (best_p < static_cast<float>(o_.confidence)) {
-        // Unsure: the default expert (a robust all-rounder, when so chosen) rather than a guess's specialist.
-        if (acting_ != default_ && held_ >= dwell_steps_) want = default_;
-      } else {
-        const int candidate = class_expert_[static_cast<size_t>(best_class_)];
-        const int acting_class = selector_->class_of(experts_[static_cast<size_t>(acting_)].kind);
-        const float acting_p = acting_class >= 0 ? probs_[static_cast<size_t>(acting_class)] : 0.f;
-        if (candidate != acting_ && held_ >= dwell_steps_ && best_p - acting_p >= static_cast<float>(o_.margin))
-          want = candidate;
-      }
+      const bool unsure = best_p < static_cast<float>(o_.confidence);
+      const int candidate = unsure ? default_ : class_expert_[static_cast<size_t>(best_class_)];
+      const int acting_class = selector_->class_of(experts_[static_cast<size_t>(acting_)].kind);
+      const float acting_p = acting_class >= 0 ? probs_[static_cast<size_t>(acting_class)] : 0.f;
+      const bool leads = unsure || best_p - acting_p >= static_cast<float>(o_.margin);
+      if (candidate != acting_ && held_ >= dwell_steps_ && leads) want = candidate;
     }
   }
   if (want != acting_) {
