@@ -10,6 +10,9 @@
 #   ROWS=N            levels in every grid (default 10; share/terrains/extended.csv has 20)
 #   JUNCTIONS=1       each kind also trains on a grid of junction tiles (terrain-gen --approach): 6 columns, each
 #                     tile's first 3 m another kind, the six other kinds in turn; evaluation stays on plain grids
+#   PAST=1            each kind also trains on a grid of the ten levels past Table II (share/terrains/extended.csv's
+#                     levels 11-20, 4 columns), so some of its robots climb past the table while the rest stay on it;
+#                     evaluation stays on plain grids
 # Run it again with the same arguments to resume from OUT_DIR/train.ckpt (a larger ITERATIONS continues).
 # Writes OUT_DIR/{train-KIND.mp,eval-KIND.mp,expert.policy,train.trainlog,train.log,command.txt,eval-KIND.rollout,
 # success.md,success_by_level.md}.
@@ -42,6 +45,12 @@ for kind in "${kinds[@]}"; do
     "$BIN/terrain-gen" $(kind_flags "$kind") "${levels[@]}" --rows "${ROWS:-10}" --cols 6 --approach "$(other_kinds "$kind")" \
       --seed $((SEED + 100 + k)) -o "$OUT/train-$kind-junctions.mp"
     terrains+=(-t "$OUT/train-$kind-junctions.mp")
+  fi
+  if [ -n "${PAST:-}" ]; then
+    # shellcheck disable=SC2046
+    "$BIN/terrain-gen" $(kind_flags "$kind") --levels "$ROOT/share/terrains/extended.csv" --first-level 11 --rows 10 \
+      --cols 4 --seed $((SEED + 200 + k)) -o "$OUT/train-$kind-past.mp"
+    terrains+=(-t "$OUT/train-$kind-past.mp")
   fi
   k=$((k + 1))
 done

@@ -4,6 +4,7 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -34,6 +35,21 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
+// A grid's name in the log: its kind, and what tells a kind's other grids apart: junction tiles
+// ("stairs-up/junctions") and levels that do not start at the table's first ("stairs-up/11-20", past Table II).
+std::string grid_label(const terrain::TerrainSet& set) {
+  if (set.pieces.empty()) return "none";
+  std::string label = terrain::kind_name({set.pieces[0].type, set.pieces[0].direction});
+  if (!set.approaches.empty()) label += "/junctions";
+  int lowest = set.pieces[0].level, highest = lowest;
+  for (const terrain::Piece& p : set.pieces) {
+    lowest = std::min(lowest, p.level);
+    highest = std::max(highest, p.level);
+  }
+  if (lowest != 1) label += "/" + std::to_string(lowest) + "-" + std::to_string(highest);
+  return label;
+}
+
 }  // namespace
 
 int run_training(const TrainingRunOptions& o, const std::string& program, const std::string& producer,
@@ -49,13 +65,11 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   for (const std::string& path : o.terrains) {
     if (path == "-" && ++stdin_uses > 1) throw BadValue("terrain", "-", "standard input can be read only once");
     auto set = std::make_shared<const terrain::TerrainSet>(terrain::read_terrain(path));
-    std::string label = "none";
-    // A grid of junction tiles is its kind's second grid, logged apart ("stairs-up/junctions").
-    if (!set->pieces.empty())
-      label = terrain::kind_name({set->pieces[0].type, set->pieces[0].direction}) +
-              (set->approaches.empty() ? "" : "/junctions");
+    const std::string label = grid_label(*set);
     for (const std::string& l : labels)
-      if (l == label) throw BadValue("terrain", path, "a second grid of kind " + label + " (give one per kind, and one of its junction tiles)");
+      if (l == label)
+        throw BadValue("terrain", path,
+                       "a second grid of kind " + label + " (give one per kind, one of its junction tiles, one of other levels)");
     terrains.push_back(std::move(set));
     labels.push_back(label);
   }

@@ -116,6 +116,24 @@ TEST(RlTrainingRun, AKindsJunctionGridIsItsSecondGrid) {
   std::filesystem::remove_all(dir);
 }
 
+// A kind's grid of levels past the table trains beside its plain grid, logged by its levels.
+TEST(RlTrainingRun, AKindsGridOfOtherLevelsIsLoggedByItsLevels) {
+  const std::string dir = test::temp_dir("training_run_levels");
+  TrainingRunOptions o = tiny(dir);
+  terrain::GridSpec g = terrain_test::grid_of(terrain::Type::Flat, terrain::Direction::None, 2, 1);
+  g.first_level = 4;
+  {
+    io::Writer w(dir + "/later.mp");
+    terrain::write_terrain(w, terrain::generate_grid(g, terrain_test::shipped_levels()), "test", io::Map());
+    w.commit();
+  }
+  o.terrains.push_back(dir + "/later.mp");
+  ASSERT_EQ(run(o), 0);
+  std::string log = test::read_file(o.log);
+  EXPECT_NE(log.find("flat/4-5"), std::string::npos) << log;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(RlTrainingRun, BadRunsAreRefusedBeforeTraining) {
   const std::string dir = test::temp_dir("training_run_bad");
   TrainingRunOptions o = tiny(dir);
@@ -126,7 +144,7 @@ TEST(RlTrainingRun, BadRunsAreRefusedBeforeTraining) {
   } catch (const BadValue& e) {
     EXPECT_EQ(e.key, "terrain");
     EXPECT_EQ(std::string(e.what()), "terrain '" + o.terrains[1] +
-                                         "': a second grid of kind flat (give one per kind, and one of its junction tiles)");
+                                         "': a second grid of kind flat (give one per kind, one of its junction tiles, one of other levels)");
   }
   o = tiny(dir);
   o.robot = dir + "/missing.urdf";
