@@ -10,6 +10,14 @@ COURSES=("flat@2,stairs-up:6@5,flat@2,slope-up:6@6,rough-up:5@6,flat@2,stairs-do
          "flat@2,slope-down:8@6,stairs-up:8@5,flat@2,rough-down:7@6,slope-up:8@6,stairs-down:8@5,flat@2,rough-up:7@6,flat@2"
          "flat@2,rough-up:9@6,stairs-down:4@5,flat@2,slope-up:10@6,slope-down:10@6,stairs-up:4@5,flat@2,rough-down:9@6,flat@2")
 
+# Three courses of the same shapes past the paper (share/terrains/extended.csv, terrain seeds 6211-6213 in
+# docs/RESULTS.md): every climb past Table II (level 14: 12 cm steps; level 16: smooth and rough slopes of 26
+# degrees) and every descent at its top (level 10), where a climbing specialist and the all-rounders part.
+PAST_COURSE_LEVELS=share/terrains/extended.csv
+PAST_COURSES=("flat@2,stairs-up:14@5,flat@2,slope-up:16@6,rough-up:16@6,flat@2,stairs-down:10@5,slope-down:10@6,rough-down:10@6,flat@2"
+              "flat@2,slope-down:10@6,stairs-up:14@5,flat@2,rough-down:10@6,slope-up:16@6,stairs-down:10@5,flat@2,rough-up:16@6,flat@2"
+              "flat@2,rough-up:16@6,stairs-down:10@5,flat@2,slope-up:16@6,slope-down:10@6,stairs-up:14@5,flat@2,rough-down:10@6,flat@2")
+
 # The mixture's --expert flags: share/policies/KIND.policy for each of the seven kinds.
 expert_flags() {
   local k

@@ -5,8 +5,8 @@
 # shipped files give the same bytes. Resumable: the evaluations' records in OUT_DIR are kept and reused.
 # Usage: scripts/results.sh [BUILD_DIR [OUT_DIR]]   (defaults build, out/results)
 #   STAGE=eval  only run the evaluations;  STAGE=docs  only rebuild the tables and figures from OUT_DIR
-#   PARTS=list  the evaluations to run, in this order (default all): courses, fig6, traces, beyond, bezier,
-#               generalist; several processes given different parts share the work
+#   PARTS=list  the evaluations to run, in this order (default all): courses, pastcourses, fig6, traces, beyond,
+#               bezier, generalist; several processes given different parts share the work
 # On 2 cores (AMD EPYC) the evaluations take about an hour of CPU time; the tables and figures a minute.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
@@ -24,7 +24,7 @@ STAGE="${STAGE:-all}"
 # Seeds no training run, selector fit or earlier evaluation used (training grids 1-7, their evaluation grids
 # 1001-1007, the selector 1-2, docs/experts.md 4242-4248 and 5001, docs/selector.md's courses 20-22 and 40-45,
 # bench/selector/pick.sh's validation courses 7201-7203):
-# grids 6100 + k, past-the-paper grids 6120 + k, courses 6201-6203, spawn points 61.
+# grids 6100 + k, past-the-paper grids 6120 + k, courses 6201-6203, past-the-paper courses 6211-6213, spawn points 61.
 GRID_SEED=6100; BEYOND_SEED=6120; SPAWN=61
 PER_TILE=50           # 10 levels x 2 tiles x 50 = 100 episodes a level
 COURSE_EPISODES=40    # 3 courses x 40 = 120 episodes a controller
@@ -39,7 +39,7 @@ run_once() {
 }
 
 # part NAME: whether PARTS asks for this part of the evaluations.
-part() { [[ ",${PARTS:-courses,fig6,traces,beyond,bezier,generalist}," == *",$1,"* ]]; }
+part() { [[ ",${PARTS:-courses,pastcourses,fig6,traces,beyond,bezier,generalist}," == *",$1,"* ]]; }
 
 evaluate() {
   echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(nproc) cores" >&2
@@ -55,6 +55,12 @@ evaluate() {
     run_once "$OUT/course$((i + 1)).mp" terrain-gen --course "${COURSES[$i]}" --seed $((6201 + i)) \
       -o "$OUT/course$((i + 1)).mp"
     course_runs "$OUT" "course$((i + 1))" "$COURSE_EPISODES" "$SPAWN"
+  done
+  # The same against each other on three courses past the paper (scripts/mixture.sh's PAST_COURSES).
+  part pastcourses && for i in "${!PAST_COURSES[@]}"; do
+    run_once "$OUT/pastcourse$((i + 1)).mp" terrain-gen --course "${PAST_COURSES[$i]}" --levels "$ROOT/$PAST_COURSE_LEVELS" \
+      --seed $((6211 + i)) -o "$OUT/pastcourse$((i + 1)).mp"
+    course_runs "$OUT" "pastcourse$((i + 1))" "$COURSE_EPISODES" "$SPAWN"
   done
   # Fig. 6-8: each kind's expert on its kind.
   part fig6 && for kind in "${KINDS7[@]}"; do

@@ -235,14 +235,17 @@ def beyond():
             + cpu() + ".\n\n![Past the paper](figures/results-beyond.png)\n")
 
 
-COURSES = {}  # courseN -> its spec, read from scripts/mixture.sh
+COURSES = {}  # courseN and pastcourseN -> its spec, read from scripts/mixture.sh
 
 
 def course_specs():
-    """The courses' specs, from scripts/mixture.sh's COURSES (one place for them)."""
+    """The courses' specs, from scripts/mixture.sh's COURSES and PAST_COURSES (one place for them)."""
     text = open(os.path.join(ROOT, "scripts", "mixture.sh")).read()
-    body = re.search(r"COURSES=\((.*?)\)\n", text, re.S).group(1)
-    return {f"course{i + 1}": spec for i, spec in enumerate(re.findall(r'"([^"]+)"', body))}
+    specs = {}
+    for var, prefix in (("COURSES", "course"), ("PAST_COURSES", "pastcourse")):
+        body = re.search(rf"^{var}=\((.*?)\)\n", text, re.S | re.M).group(1)
+        specs.update({f"{prefix}{i + 1}": spec for i, spec in enumerate(re.findall(r'"([^"]+)"', body))})
+    return specs
 
 
 def segments(spec):
@@ -276,10 +279,11 @@ def failures_where(course, path):
     return counts
 
 
-def mixture():
-    courses = [c for c in ("course1", "course2", "course3") if have(f"{c}-moe.rollout", f"{c}-oracle.rollout")]
+def mixture(prefix="course"):
+    """The mixture, its oracle and the single policies on one set of three courses (course1-3 or pastcourse1-3)."""
+    courses = [c for c in (f"{prefix}{i}" for i in (1, 2, 3)) if have(f"{c}-moe.rollout", f"{c}-oracle.rollout")]
     if not courses:
-        return missing("courses")
+        return missing(f"{prefix}s")
     singles = sorted({m.group(1) for c in courses for f in os.listdir(OUT)
                       if (m := re.fullmatch(rf"{c}-single-(.+)\.rollout", f))})
     singles = [s for s in singles if all(have(f"{c}-single-{s}.rollout") for c in courses)]
@@ -310,13 +314,15 @@ def mixture():
             "| place | " + " | ".join(label for label, _ in controllers) + " |", "|---|" + "---|" * len(controllers)]
     for p in places:
         per.append(f"| {p} | " + " | ".join(str(fails[label][p] or "") for label, _ in controllers) + " |")
+    text = ("\n".join(lines + per) + f"\n\n{cpu()}. Single policies are the distinct shipped files (a link such as "
+            "slope-up.policy -> stairs-up.policy once, under its target's name).\n")
+    if prefix != "course":
+        return text
     plot("selection", rec("course1-moe.rollout"), "-l", "mixture", "-e", "0", "--plot",
          os.path.join(FIG, "results-selection.png"))
     plot("path", rec("course1-moe.rollout"), "-l", "mixture", "-e", "0", "-t", rec("course1.mp"), "--plot",
          os.path.join(FIG, "results-crossing.png"))
-    return ("\n".join(lines + per) + f"\n\n{cpu()}. Single policies are the distinct shipped files (a link such as "
-            "slope-up.policy -> stairs-up.policy once, under its target's name).\n\n"
-            "![The acting expert against the true kind, course 1, episode 0](figures/results-selection.png)\n\n"
+    return (text + "\n![The acting expert against the true kind, course 1, episode 0](figures/results-selection.png)\n\n"
             "![Side view of that crossing](figures/results-crossing.png)\n")
 
 
@@ -375,7 +381,7 @@ def main():
     path = os.path.join(ROOT, "docs", "RESULTS.md")
     text = open(path).read()
     for name, make in (("fig6", fig6), ("fig7", fig7), ("fig8", fig8), ("bezier", bezier), ("beyond", beyond),
-                       ("mixture", mixture), ("curves", curves)):
+                       ("mixture", mixture), ("mixture-past", lambda: mixture("pastcourse")), ("curves", curves)):
         pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(<!-- /results:{name} -->)", re.S)
         if not pattern.search(text):
             sys.exit(f"{path}: no <!-- results:{name} --> ... <!-- /results:{name} --> block")
