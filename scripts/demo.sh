@@ -56,7 +56,7 @@ if [ "$grid_n" -gt 0 ]; then
     kind=${KINDS7[$i]}
     # shellcheck disable=SC2046
     terrain-gen $(kind_flags "$kind") --rows 10 --cols 2 --seed $((6100 + i)) -o "$out/grid-$kind.mp"
-    moe-run --selector share/policies/terrain.selector "${experts[@]}" --default-expert stairs-up \
+    moe-run --selector share/policies/terrain.selector "${experts[@]}" --default-expert "$MIXTURE_DEFAULT" \
       --terrain "$out/grid-$kind.mp" --episodes-per-tile "$grid_n" --seed 61 --summary-only -o "$out/grid-$kind-moe.rollout"
     grids+=("$out/grid-$kind-moe.rollout")
   done

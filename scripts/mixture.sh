@@ -18,6 +18,10 @@ PAST_COURSES=("flat@2,stairs-up:14@5,flat@2,slope-up:16@6,rough-up:16@6,flat@2,s
               "flat@2,slope-down:10@6,stairs-up:14@5,flat@2,rough-down:10@6,slope-up:16@6,stairs-down:10@5,flat@2,rough-up:16@6,flat@2"
               "flat@2,rough-up:16@6,stairs-down:10@5,flat@2,slope-up:16@6,slope-down:10@6,stairs-up:14@5,flat@2,rough-down:10@6,flat@2")
 
+# The expert that acts until the selector has a whole window (moe-run --default-expert): the climber, the
+# shipped all-rounder of the ascents (docs/selector.md, "Specialists past Table II").
+MIXTURE_DEFAULT=rough-up
+
 # The mixture's --expert flags: share/policies/KIND.policy for each of the seven kinds.
 expert_flags() {
   local k
@@ -51,8 +55,8 @@ course_runs() {
   local experts
   mapfile -t experts < <(expert_flags)
   [ -f "$dir/$name-moe.rollout" ] || moe-run --selector "$ROOT/share/policies/terrain.selector" "${experts[@]}" \
-    --default-expert stairs-up "${run[@]}" -o "$dir/$name-moe.rollout"
-  [ -f "$dir/$name-oracle.rollout" ] || moe-run --oracle "${experts[@]}" --default-expert stairs-up "${run[@]}" \
+    --default-expert "$MIXTURE_DEFAULT" "${run[@]}" -o "$dir/$name-moe.rollout"
+  [ -f "$dir/$name-oracle.rollout" ] || moe-run --oracle "${experts[@]}" --default-expert "$MIXTURE_DEFAULT" "${run[@]}" \
     --summary-only -o "$dir/$name-oracle.rollout"
   local policy file
   while read -r policy file; do

@@ -345,7 +345,7 @@ def curves():
     """The shipped policies' learning curves, one panel per quantity; the stale figures of docs/ redrawn."""
     plot("curve", trainlog("flat-train.jsonl"), "-l", "flat.policy, base run", "--plot",
          os.path.join(FIG, "flat-expert-curve.png"))
-    plot("curve", trainlog("stairs-up-train.jsonl"), "-l", "stairs-up.policy", "--plot",
+    plot("curve", trainlog("rough-up-train.jsonl"), "-l", "rough-up.policy (the climber)", "--plot",
          os.path.join(FIG, "stairs-up-level-curve.png"))
     logs = [("stairs-down", "stairs-down-train.trainlog"), ("slope-down", "slope-down-train.trainlog"),
             ("rough-down", "rough-down-train.trainlog"), ("generalist", "generalist-train.trainlog")]
@@ -358,21 +358,33 @@ def curves():
     if dr_logs:
         plot("curve", *[trainlog(f) for _, f in dr_logs], *sum((["-l", f"{n}.policy"] for n, _ in dr_logs), []),
              "--plot", os.path.join(FIG, "results-curves-randomisation.png"))
+    # The climbing specialists past Table II, fine-tuned from the climber (stairs-up.md, slope-up.md).
+    past_logs = [("stairs-up", "stairs-up-train.trainlog"), ("slope-up", "slope-up-train.trainlog")]
+    past_logs = [(n, f) for n, f in past_logs if os.path.exists(os.path.join(ROOT, "share", "policies", f))]
+    if past_logs:
+        plot("curve", *[trainlog(f) for _, f in past_logs], *sum((["-l", f"{n}.policy"] for n, _ in past_logs), []),
+             "--plot", os.path.join(FIG, "results-curves-past.png"))
     if have("fig6-stairs-up-expert.rollout"):
         plot("success", rec("fig6-stairs-up-expert.rollout"), "-l", "stairs-up.policy", "--by",
              "controller,terrain,direction,level", "--plot", os.path.join(FIG, "stairs-up-expert-success.png"))
     text = ("Each a panel per quantity (`metrics curve LOG --plot`): flat.policy's base run "
-            "(share/policies/flat-train.jsonl) and stairs-up.policy (stairs-up-train.jsonl), the four fine-tuned "
-            f"from stairs-up.policy ({', '.join(n for n, _ in logs)}; slope-down's first stage)")
+            "(share/policies/flat-train.jsonl) and the climber, rough-up.policy (rough-up-train.jsonl; "
+            "stairs-up.policy until 2026-12-17), the four fine-tuned from it "
+            f"({', '.join(n for n, _ in logs)}; slope-down's first stage)")
     if dr_logs:
         text += (f", and the last stage of {' and '.join(n + '.policy' for n, _ in dr_logs)}: 200 iterations under "
                  "harder randomisation (" + ", ".join(f for _, f in dr_logs) + ")")
+    if past_logs:
+        text += (f", and the climbing specialists past Table II ({' and '.join(n + '.policy' for n, _ in past_logs)}; "
+                 "one curriculum a grid, the levels past the table numbered 11-20)")
     text += (". Success over the last 200 finished training episodes; level: the curriculum's mean.\n\n"
              "![flat.policy, base run](figures/flat-expert-curve.png)\n\n"
-             "![stairs-up.policy](figures/stairs-up-level-curve.png)\n\n"
-             "![fine-tuned from stairs-up.policy](figures/results-curves-finetuned.png)\n")
+             "![the climber, rough-up.policy](figures/stairs-up-level-curve.png)\n\n"
+             "![fine-tuned from the climber](figures/results-curves-finetuned.png)\n")
     if dr_logs:
         text += "\n![under harder randomisation](figures/results-curves-randomisation.png)\n"
+    if past_logs:
+        text += "\n![past Table II](figures/results-curves-past.png)\n"
     return text
 
 

@@ -1,26 +1,27 @@
 #!/usr/bin/env bash
 # Reproduces every shipped policy and the terrain selector from scratch with the recipes in share/policies/*.md,
-# in the order they depend on each other: flat and stairs-up from random networks; the descent experts
-# fine-tuned from stairs-up; flat and slope-down fine-tuned again under harder randomisation (flat-dr,
-# slope-down-dr: flat.md, slope-down.md); the generalist fine-tuned from stairs-up on all seven kinds; the
-# selector fitted on histories of the six shipped (bench/selector/fit.sh, terrain-selector.md). slope-up.policy
-# and rough-up.policy link to stairs-up.policy, which measures best there (docs/experts.md). The stages before
-# 2026-12-17 were trained with rsl_rl's value clip and learning-rate ceiling (1e-2), which
-# share/configs/expert.toml has dropped since (docs/experts.md, "Seeds"): those stages pass them back; the two
-# randomisation stages use today's file.
+# in the order they depend on each other: flat and the climber (stage stairs-up, shipped as rough-up.policy) from
+# random networks; the descent experts fine-tuned from the climber; flat and slope-down fine-tuned again under
+# harder randomisation (flat-dr, slope-down-dr: flat.md, slope-down.md); the climbing specialists fine-tuned from
+# the climber past Table II (stairs-past, slope-past: stairs-up.md, slope-up.md); the generalist fine-tuned from
+# the climber on all seven kinds; the selector fitted on histories of the shipped (bench/selector/fit.sh,
+# terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value clip and learning-rate
+# ceiling (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md, "Seeds"): those stages pass
+# them back; the randomisation and past-the-table stages use today's file.
 # Resumable: run it again after an interruption and every training stage continues from its checkpoint
 # (finished stages are kept; an interrupted selector stage starts over).
 # Usage: scripts/train-all.sh BUILD_DIR OUT_DIR
 # Writes OUT_DIR/STAGE/ (each stage's run: command.txt, logs, evaluations) and OUT_DIR/policies/, laid out like
-# share/policies/ (the seven kinds' names, links included, generalist.policy, terrain.selector).
+# share/policies/ (the seven kinds' names, generalist.policy, terrain.selector).
 # Wall time, run end to end in one go on 2 cores (`AMD EPYC`, 2026-12-17, the build of 74b0041, 36.8 M samples):
 # 4,967 s (83 min): flat 402 s, stairs-up 2,504 s, stairs-down 302 s, rough-down 347 s, slope-down 200 s, the
 # generalist 853 s, the selector 418 s (each stage's command.txt; evaluations between the stages make up the rest),
 # with one build sharing the cores for about 15 minutes of the stairs-up stage; that run predates the two
-# randomisation stages, which took 258 s and 252 s when run by hand (flat.md, slope-down.md). What it made, against the shipped
+# randomisation stages, which took 258 s and 252 s when run by hand (flat.md, slope-down.md), and the two past-the-table
+# stages (2026-12-17: 521 s and 239 s of loop time, stairs-up.md, slope-up.md). What it made, against the shipped
 # files: docs/experts.md, "Reproducing every shipped policy". The same commands on another machine or thread count
 # train equivalent policies, not the same bytes (ppo-train(1): same seed, settings and threads give the same
-# bytes; the shipped stairs-up.policy was trained in three stretches across three builds, stairs-up.md), and the
+# bytes; the shipped climber, rough-up.policy, was trained in three stretches across three builds, rough-up.md), and the
 # stairs-up stage varies with the seed most (docs/experts.md).
 set -euo pipefail
 export EXTRA="--clipped-value-loss true --lr-max 1e-2"
@@ -57,25 +58,38 @@ if stage slope-down-dr; then
     "$ROOT/bench/train/kinds.sh" "$BUILD" slope-down 200 "$OUT/slope-down-dr" 1
   finish slope-down-dr
 fi
+# The climbing specialists past Table II (today's settings): stairs up on the twenty levels of extended.csv, and
+# smooth slopes up on Table II, its junction tiles and the ten levels past it (stairs-up.md, slope-up.md).
+if stage stairs-past; then
+  INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 LEVELS="$ROOT/share/terrains/extended.csv" ROWS=20 \
+    "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 400 "$OUT/stairs-past" 1
+  finish stairs-past
+fi
+if stage slope-past; then
+  INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 PAST=1 JUNCTIONS=1 \
+    "$ROOT/bench/train/kinds.sh" "$BUILD" slope-up 100 "$OUT/slope-past" 1
+  finish slope-past
+fi
 if stage generalist; then
   INIT_POLICY="$base" CRITIC_WARMUP=10 EVAL_EPISODES=5 "$ROOT/bench/train/kinds.sh" "$BUILD" all 600 "$OUT/generalist" 1
   finish generalist
 fi
 if stage selector; then
-  PATH="$BUILD/bin:$PATH" EPISODES=4 FIT_SEED=5 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
-    "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat-dr/expert.policy" "$OUT/stairs-up/expert.policy" \
-    "$OUT/stairs-down/expert.policy" "$OUT/slope-down-dr/expert.policy" "$OUT/rough-down/expert.policy" \
-    "$OUT/generalist/expert.policy"
+  PATH="$BUILD/bin:$PATH" EPISODES=4 FIT_SEED=2 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
+    "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat-dr/expert.policy" "$OUT/stairs-past/expert.policy" \
+    "$OUT/stairs-down/expert.policy" "$OUT/slope-past/expert.policy" "$OUT/slope-down-dr/expert.policy" \
+    "$OUT/stairs-up/expert.policy" "$OUT/rough-down/expert.policy" "$OUT/generalist/expert.policy"
   finish selector
 fi
-# The shipped layout: each kind's expert under its name, the ascents' links, the generalist and the selector.
+# The shipped layout: each kind's expert under its name, the generalist and the selector.
 mkdir -p "$OUT/policies"
-for k in stairs-up stairs-down rough-down generalist; do
+for k in stairs-down rough-down generalist; do
   cp "$OUT/$k/expert.policy" "$OUT/policies/$k.policy"
 done
+cp "$OUT/stairs-up/expert.policy" "$OUT/policies/rough-up.policy"
+cp "$OUT/stairs-past/expert.policy" "$OUT/policies/stairs-up.policy"
+cp "$OUT/slope-past/expert.policy" "$OUT/policies/slope-up.policy"
 cp "$OUT/flat-dr/expert.policy" "$OUT/policies/flat.policy"
 cp "$OUT/slope-down-dr/expert.policy" "$OUT/policies/slope-down.policy"
-ln -sf stairs-up.policy "$OUT/policies/slope-up.policy"
-ln -sf stairs-up.policy "$OUT/policies/rough-up.policy"
 cp "$OUT/selector/terrain.selector" "$OUT/policies/terrain.selector"
 echo "train-all: every policy and the selector in $OUT/policies/"

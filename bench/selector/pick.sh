@@ -5,7 +5,8 @@
 # the same data from other seeds score alike on held-out windows and 10 points apart on courses
 # (docs/selector.md, "Picking a fit").
 # Usage: bench/selector/pick.sh OUT_DIR SELECTOR...   (the programs on PATH; the experts: share/policies/KIND.policy)
-#   EPISODES per course (default 20); DEFAULT_EXPERT (default stairs-up, as docs/RESULTS.md); MOE_ARGS: more
+#   EPISODES per course (default 20); DEFAULT_EXPERT (default scripts/mixture.sh's MIXTURE_DEFAULT, as
+#   docs/RESULTS.md); MOE_ARGS: more
 #   moe-run flags (e.g. "--min-dwell 2 --margin 0.3"), to pick those settings the same way
 # Prints one row per selector: successes of the 3 x EPISODES episodes, with the 95 % interval; OUT_DIR/picked
 # names the best (the first of equals).
@@ -29,7 +30,7 @@ for selector in "$@"; do
   for i in "${!courses[@]}"; do
     r="$out/course$((i + 1))-$name.rollout"
     # shellcheck disable=SC2086
-    moe-run --selector "$selector" "${experts[@]}" --default-expert "${DEFAULT_EXPERT:-stairs-up}" ${MOE_ARGS:-} \
+    moe-run --selector "$selector" "${experts[@]}" --default-expert "${DEFAULT_EXPERT:-$MIXTURE_DEFAULT}" ${MOE_ARGS:-} \
       --terrain "$out/course$((i + 1)).mp" --episodes-per-tile "${EPISODES:-20}" --seed 71 --episode-length 120 \
       --summary-only -o "$r"
     files+=("$r")
