@@ -3,8 +3,8 @@
 # in the order they depend on each other: flat and the climber (stage stairs-up, shipped as rough-up.policy) from
 # random networks; the descent experts fine-tuned from the climber; flat and slope-down fine-tuned again under
 # harder randomisation (flat-dr, slope-down-dr: flat.md, slope-down.md); the climbing specialists fine-tuned from
-# the climber past Table II (stairs-past, slope-past: stairs-up.md, slope-up.md); the generalist fine-tuned from
-# the climber on all seven kinds; the selector fitted on histories of the shipped (bench/selector/fit.sh,
+# the climber past Table II (stairs-past and stairs-home, slope-past: stairs-up.md, slope-up.md); the generalist
+# fine-tuned from the climber on all seven kinds; the selector fitted on histories of the shipped (bench/selector/fit.sh,
 # terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value clip and learning-rate
 # ceiling (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md, "Seeds"): those stages pass
 # them back; the randomisation and past-the-table stages use today's file.
@@ -18,7 +18,7 @@
 # generalist 853 s, the selector 418 s (each stage's command.txt; evaluations between the stages make up the rest),
 # with one build sharing the cores for about 15 minutes of the stairs-up stage; that run predates the two
 # randomisation stages, which took 258 s and 252 s when run by hand (flat.md, slope-down.md), and the two past-the-table
-# stages (2026-12-17: 521 s and 239 s of loop time, stairs-up.md, slope-up.md). What it made, against the shipped
+# stages (2026-12-17: 1,328 s, 112 s and 239 s of loop time, stairs-up.md, slope-up.md). What it made, against the shipped
 # files: docs/experts.md, "Reproducing every shipped policy". The same commands on another machine or thread count
 # train equivalent policies, not the same bytes (ppo-train(1): same seed, settings and threads give the same
 # bytes; the shipped climber, rough-up.policy, was trained in three stretches across three builds, rough-up.md), and the
@@ -62,8 +62,13 @@ fi
 # smooth slopes up on Table II, its junction tiles and the ten levels past it (stairs-up.md, slope-up.md).
 if stage stairs-past; then
   INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 LEVELS="$ROOT/share/terrains/extended.csv" ROWS=20 \
-    "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 400 "$OUT/stairs-past" 1
+    "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 1000 "$OUT/stairs-past" 1
   finish stairs-past
+fi
+if stage stairs-home; then  # back on Table II's steps, which the thousand iterations past it partly forgot
+  INIT_POLICY="$OUT/stairs-past/expert.policy" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 \
+    "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 100 "$OUT/stairs-home" 1
+  finish stairs-home
 fi
 if stage slope-past; then
   INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 PAST=1 JUNCTIONS=1 \
@@ -76,7 +81,7 @@ if stage generalist; then
 fi
 if stage selector; then
   PATH="$BUILD/bin:$PATH" EPISODES=4 FIT_SEED=2 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
-    "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat-dr/expert.policy" "$OUT/stairs-past/expert.policy" \
+    "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat-dr/expert.policy" "$OUT/stairs-home/expert.policy" \
     "$OUT/stairs-down/expert.policy" "$OUT/slope-past/expert.policy" "$OUT/slope-down-dr/expert.policy" \
     "$OUT/stairs-up/expert.policy" "$OUT/rough-down/expert.policy" "$OUT/generalist/expert.policy"
   finish selector
@@ -87,7 +92,7 @@ for k in stairs-down rough-down generalist; do
   cp "$OUT/$k/expert.policy" "$OUT/policies/$k.policy"
 done
 cp "$OUT/stairs-up/expert.policy" "$OUT/policies/rough-up.policy"
-cp "$OUT/stairs-past/expert.policy" "$OUT/policies/stairs-up.policy"
+cp "$OUT/stairs-home/expert.policy" "$OUT/policies/stairs-up.policy"
 cp "$OUT/slope-past/expert.policy" "$OUT/policies/slope-up.policy"
 cp "$OUT/flat-dr/expert.policy" "$OUT/policies/flat.policy"
 cp "$OUT/slope-down-dr/expert.policy" "$OUT/policies/slope-down.policy"
