@@ -341,29 +341,30 @@ def trainlog(name):
     return out
 
 
+def shipped_curves(logs, figure):
+    """The (name, log) pairs of share/policies/ that exist, drawn as one figure of curves labelled NAME.policy."""
+    logs = [(n, f) for n, f in logs if os.path.exists(os.path.join(ROOT, "share", "policies", f))]
+    if logs:
+        plot("curve", *[trainlog(f) for _, f in logs], *sum((["-l", f"{n}.policy"] for n, _ in logs), []), "--plot",
+             os.path.join(FIG, figure))
+    return logs
+
+
 def curves():
     """The shipped policies' learning curves, one panel per quantity; the stale figures of docs/ redrawn."""
     plot("curve", trainlog("flat-train.jsonl"), "-l", "flat.policy, base run", "--plot",
          os.path.join(FIG, "flat-expert-curve.png"))
     plot("curve", trainlog("rough-up-train.jsonl"), "-l", "rough-up.policy (the climber)", "--plot",
          os.path.join(FIG, "stairs-up-level-curve.png"))
-    logs = [("stairs-down", "stairs-down-train.trainlog"), ("slope-down", "slope-down-train.trainlog"),
-            ("rough-down", "rough-down-train.trainlog"), ("generalist", "generalist-train.trainlog")]
-    logs = [(n, f) for n, f in logs if os.path.exists(os.path.join(ROOT, "share", "policies", f))]
-    plot("curve", *[trainlog(f) for _, f in logs], *sum((["-l", f"{n}.policy"] for n, _ in logs), []), "--plot",
-         os.path.join(FIG, "results-curves-finetuned.png"))
+    logs = shipped_curves([("stairs-down", "stairs-down-train.trainlog"), ("slope-down", "slope-down-train.trainlog"),
+                           ("rough-down", "rough-down-train.trainlog"), ("generalist", "generalist-train.trainlog")],
+                          "results-curves-finetuned.png")
     # The last stage of flat.policy and slope-down.policy: 200 iterations under harder randomisation.
-    dr_logs = [("flat", "flat-dr-train.trainlog"), ("slope-down", "slope-down-dr-train.trainlog")]
-    dr_logs = [(n, f) for n, f in dr_logs if os.path.exists(os.path.join(ROOT, "share", "policies", f))]
-    if dr_logs:
-        plot("curve", *[trainlog(f) for _, f in dr_logs], *sum((["-l", f"{n}.policy"] for n, _ in dr_logs), []),
-             "--plot", os.path.join(FIG, "results-curves-randomisation.png"))
+    dr_logs = shipped_curves([("flat", "flat-dr-train.trainlog"), ("slope-down", "slope-down-dr-train.trainlog")],
+                             "results-curves-randomisation.png")
     # The climbing specialists past Table II, fine-tuned from the climber (stairs-up.md, slope-up.md).
-    past_logs = [("stairs-up", "stairs-up-train.trainlog"), ("slope-up", "slope-up-train.trainlog")]
-    past_logs = [(n, f) for n, f in past_logs if os.path.exists(os.path.join(ROOT, "share", "policies", f))]
-    if past_logs:
-        plot("curve", *[trainlog(f) for _, f in past_logs], *sum((["-l", f"{n}.policy"] for n, _ in past_logs), []),
-             "--plot", os.path.join(FIG, "results-curves-past.png"))
+    past_logs = shipped_curves([("stairs-up", "stairs-up-train.trainlog"), ("slope-up", "slope-up-train.trainlog")],
+                               "results-curves-past.png")
     if have("fig6-stairs-up-expert.rollout"):
         plot("success", rec("fig6-stairs-up-expert.rollout"), "-l", "stairs-up.policy", "--by",
              "controller,terrain,direction,level", "--plot", os.path.join(FIG, "stairs-up-expert-success.png"))

@@ -6,8 +6,8 @@
 # (docs/selector.md, "Picking a fit").
 # Usage: bench/selector/pick.sh OUT_DIR SELECTOR...   (the programs on PATH; the experts: share/policies/KIND.policy)
 #   EPISODES per course (default 20); DEFAULT_EXPERT (default scripts/mixture.sh's MIXTURE_DEFAULT, as
-#   docs/RESULTS.md); MOE_ARGS: more
-#   moe-run flags (e.g. "--min-dwell 2 --margin 0.3"), to pick those settings the same way
+#   docs/RESULTS.md); MOE_ARGS: more moe-run flags (e.g. "--min-dwell 2 --margin 0.3"), to pick those settings
+#   the same way
 # Prints one row per selector: successes of the 3 x EPISODES episodes, with the 95 % interval; OUT_DIR/picked
 # names the best (the first of equals).
 set -euo pipefail

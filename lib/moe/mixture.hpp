@@ -2,8 +2,8 @@
 // the kind from the last window of blind observations. A controller like any other on rollout's runner: each
 // selection step it asks the selector, and switches to the named kind's expert when that kind leads the acting
 // one's by the probability margin and the acting expert has held for the minimum dwell time; until a whole
-// window exists, and whenever the selector's top probability is under the confidence, the default expert acts. The oracle mode switches on the true kind under the robot instead
-// (what a perfect selector would do).
+// window exists, and whenever the selector's top probability is under the confidence, the default expert acts.
+// The oracle mode switches on the true kind under the robot instead (what a perfect selector would do).
 #pragma once
 #include <memory>
 #include <string>

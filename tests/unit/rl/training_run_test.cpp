@@ -23,16 +23,19 @@ using namespace wh::rl;
 
 namespace {
 
+// Writes the grid of spec g to path (a terrain stream) and returns the path.
+std::string write_grid(const std::string& path, const terrain::GridSpec& g) {
+  io::Writer w(path);
+  terrain::write_terrain(w, terrain::generate_grid(g, terrain_test::shipped_levels()), "test", io::Map());
+  w.commit();
+  return path;
+}
+
 // A 3 m flat grid of one tile, written to dir/flat.mp.
 std::string flat_grid(const std::string& dir) {
   terrain::GridSpec g = terrain_test::grid_of(terrain::Type::Flat, terrain::Direction::None, 1, 1);
   g.tile_size = 3;
-  const terrain::TerrainSet set = terrain::generate_grid(g, terrain_test::shipped_levels());
-  const std::string path = dir + "/flat.mp";
-  io::Writer w(path);
-  terrain::write_terrain(w, set, "test", io::Map());
-  w.commit();
-  return path;
+  return write_grid(dir + "/flat.mp", g);
 }
 
 TrainingRunOptions tiny(const std::string& dir) {
@@ -104,12 +107,7 @@ TEST(RlTrainingRun, AKindsJunctionGridIsItsSecondGrid) {
   TrainingRunOptions o = tiny(dir);
   terrain::GridSpec g = terrain_test::grid_of(terrain::Type::Flat, terrain::Direction::None, 1, 1);
   g.approaches = {{terrain::Type::Slope, terrain::Direction::Up}};
-  {
-    io::Writer w(dir + "/junctions.mp");
-    terrain::write_terrain(w, terrain::generate_grid(g, terrain_test::shipped_levels()), "test", io::Map());
-    w.commit();
-  }
-  o.terrains.push_back(dir + "/junctions.mp");
+  o.terrains.push_back(write_grid(dir + "/junctions.mp", g));
   ASSERT_EQ(run(o), 0);
   std::string log = test::read_file(o.log);
   EXPECT_NE(log.find("flat/junctions"), std::string::npos);
@@ -122,12 +120,7 @@ TEST(RlTrainingRun, AKindsGridOfOtherLevelsIsLoggedByItsLevels) {
   TrainingRunOptions o = tiny(dir);
   terrain::GridSpec g = terrain_test::grid_of(terrain::Type::Flat, terrain::Direction::None, 2, 1);
   g.first_level = 4;
-  {
-    io::Writer w(dir + "/later.mp");
-    terrain::write_terrain(w, terrain::generate_grid(g, terrain_test::shipped_levels()), "test", io::Map());
-    w.commit();
-  }
-  o.terrains.push_back(dir + "/later.mp");
+  o.terrains.push_back(write_grid(dir + "/later.mp", g));
   ASSERT_EQ(run(o), 0);
   std::string log = test::read_file(o.log);
   EXPECT_NE(log.find("flat/4-5"), std::string::npos) << log;
