@@ -80,7 +80,7 @@ if stage generalist; then
   finish generalist
 fi
 if stage selector; then
-  PATH="$BUILD/bin:$PATH" EPISODES=4 FIT_SEED=2 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
+  PATH="$BUILD/bin:$PATH" JUNCTIONS=1 EPISODES=4 FIT_SEED=3 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
     "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat-dr/expert.policy" "$OUT/stairs-home/expert.policy" \
     "$OUT/stairs-down/expert.policy" "$OUT/slope-past/expert.policy" "$OUT/slope-down-dr/expert.policy" \
     "$OUT/stairs-up/expert.policy" "$OUT/rough-down/expert.policy" "$OUT/generalist/expert.policy"
