@@ -354,7 +354,7 @@ def curves():
     """The shipped policies' learning curves, one panel per quantity; the stale figures of docs/ redrawn."""
     plot("curve", trainlog("flat-train.jsonl"), "-l", "flat.policy, base run", "--plot",
          os.path.join(FIG, "flat-expert-curve.png"))
-    plot("curve", trainlog("rough-up-train.jsonl"), "-l", "rough-up.policy (the climber)", "--plot",
+    plot("curve", trainlog("climber-train.jsonl"), "-l", "climber.policy", "--plot",
          os.path.join(FIG, "stairs-up-level-curve.png"))
     logs = shipped_curves([("stairs-down", "stairs-down-train.trainlog"), ("slope-down", "slope-down-train.trainlog"),
                            ("rough-down", "rough-down-train.trainlog"), ("generalist", "generalist-train.trainlog")],
@@ -362,25 +362,26 @@ def curves():
     # The last stage of flat.policy and slope-down.policy: 200 iterations under harder randomisation.
     dr_logs = shipped_curves([("flat", "flat-dr-train.trainlog"), ("slope-down", "slope-down-dr-train.trainlog")],
                              "results-curves-randomisation.png")
-    # The climbing specialists past Table II, fine-tuned from the climber (stairs-up.md, slope-up.md).
-    past_logs = shipped_curves([("stairs-up", "stairs-up-train.trainlog"), ("slope-up", "slope-up-train.trainlog")],
-                               "results-curves-past.png")
+    # The climbing specialists past Table II, fine-tuned from the climber (stairs-up.md, slope-up.md, rough-up.md).
+    past_logs = shipped_curves([("stairs-up", "stairs-up-train.trainlog"), ("slope-up", "slope-up-train.trainlog"),
+                                ("rough-up", "rough-up-train.trainlog")], "results-curves-past.png")
     if have("fig6-stairs-up-expert.rollout"):
         plot("success", rec("fig6-stairs-up-expert.rollout"), "-l", "stairs-up.policy", "--by",
              "controller,terrain,direction,level", "--plot", os.path.join(FIG, "stairs-up-expert-success.png"))
     text = ("Each a panel per quantity (`metrics curve LOG --plot`): flat.policy's base run "
-            "(share/policies/flat-train.jsonl) and the climber, rough-up.policy (rough-up-train.jsonl; "
-            "stairs-up.policy until 2026-12-17), the four fine-tuned from it "
+            "(share/policies/flat-train.jsonl) and the climber, climber.policy (climber-train.jsonl; "
+            "stairs-up.policy until 2026-12-17, rough-up.policy until 2026-12-18), the four fine-tuned from it "
             f"({', '.join(n for n, _ in logs)}; slope-down's first stage)")
     if dr_logs:
         text += (f", and the last stage of {' and '.join(n + '.policy' for n, _ in dr_logs)}: 200 iterations under "
                  "harder randomisation (" + ", ".join(f for _, f in dr_logs) + ")")
     if past_logs:
-        text += (f", and the climbing specialists past Table II ({' and '.join(n + '.policy' for n, _ in past_logs)}; "
+        names = [n + ".policy" for n, _ in past_logs]
+        text += (f", and the climbing specialists past Table II ({', '.join(names[:-1]) + ' and ' if names[1:] else ''}{names[-1]}; "
                  "one curriculum a grid, the levels past the table numbered 11-20)")
     text += (". Success over the last 200 finished training episodes; level: the curriculum's mean.\n\n"
              "![flat.policy, base run](figures/flat-expert-curve.png)\n\n"
-             "![the climber, rough-up.policy](figures/stairs-up-level-curve.png)\n\n"
+             "![the climber, climber.policy](figures/stairs-up-level-curve.png)\n\n"
              "![fine-tuned from the climber](figures/results-curves-finetuned.png)\n")
     if dr_logs:
         text += "\n![under harder randomisation](figures/results-curves-randomisation.png)\n"

@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
-# Reproduces every shipped policy and the terrain selector from scratch with the recipes in share/policies/*.md,
-# in the order they depend on each other: flat and the climber (stage stairs-up, shipped as rough-up.policy) from
-# random networks; the descent experts fine-tuned from the climber; flat and slope-down fine-tuned again under
-# harder randomisation (flat-dr, slope-down-dr: flat.md, slope-down.md); the climbing specialists fine-tuned from
-# the climber past Table II (stairs-past and stairs-home, slope-past: stairs-up.md, slope-up.md); the generalist
-# fine-tuned from the climber on all seven kinds; the selector fitted on histories of the eight products, on
-# single-kind and junction tiles (bench/selector/fit.sh, terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value clip and learning-rate
-# ceiling (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md, "Seeds"): those stages pass
-# them back; the randomisation and past-the-table stages use today's file.
+# Reproduces every shipped policy and the terrain selector from scratch with the recipes in share/policies/*.md, in
+# the order they depend on each other: flat and the climber (stage stairs-up, shipped as climber.policy) from random
+# networks; the descent experts fine-tuned from the climber; flat and slope-down fine-tuned again under harder
+# randomisation (flat-dr, slope-down-dr: flat.md, slope-down.md); the climbing specialists fine-tuned from the
+# climber past Table II (stairs-past and stairs-home, slope-past, rough-past: stairs-up.md, slope-up.md,
+# rough-up.md); the generalist fine-tuned from the climber on all seven kinds; the selector fitted on histories of eight
+# products (all but rough-past, shipped after the selector's fit), on single-kind and junction tiles
+# (bench/selector/fit.sh, terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value clip
+# and learning-rate ceiling (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md, "Seeds"):
+# those stages pass them back; the randomisation and past-the-table stages use today's file.
 # Resumable: run it again after an interruption and every training stage continues from its checkpoint
 # (finished stages are kept; an interrupted selector stage starts over).
 # Usage: scripts/train-all.sh BUILD_DIR OUT_DIR
 # Writes OUT_DIR/STAGE/ (each stage's run: command.txt, logs, evaluations) and OUT_DIR/policies/, laid out like
-# share/policies/ (the seven kinds' names, generalist.policy, terrain.selector).
+# share/policies/ (the seven kinds' names, climber.policy, generalist.policy, terrain.selector).
 # Wall time, run end to end in one go on 2 cores (`AMD EPYC`, 2026-12-17, the build of 74b0041, 36.8 M samples):
 # 4,967 s (83 min): flat 402 s, stairs-up 2,504 s, stairs-down 302 s, rough-down 347 s, slope-down 200 s, the
 # generalist 853 s, the selector 418 s (each stage's command.txt; evaluations between the stages make up the rest),
@@ -21,7 +22,7 @@
 # stages (2026-12-17: 1,328 s, 112 s and 239 s of loop time, stairs-up.md, slope-up.md). What it made, against the shipped
 # files: docs/experts.md, "Reproducing every shipped policy". The same commands on another machine or thread count
 # train equivalent policies, not the same bytes (ppo-train(1): same seed, settings and threads give the same
-# bytes; the shipped climber, rough-up.policy, was trained in three stretches across three builds, rough-up.md), and the
+# bytes; the shipped climber, climber.policy, was trained in three stretches across three builds, climber.md), and the
 # stairs-up stage varies with the seed most (docs/experts.md).
 set -euo pipefail
 export EXTRA="--clipped-value-loss true --lr-max 1e-2"
@@ -75,6 +76,11 @@ if stage slope-past; then
     "$ROOT/bench/train/kinds.sh" "$BUILD" slope-up 100 "$OUT/slope-past" 1
   finish slope-past
 fi
+if stage rough-past; then  # the same recipe on rough slopes up (rough-up.md)
+  INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 PAST=1 JUNCTIONS=1 \
+    "$ROOT/bench/train/kinds.sh" "$BUILD" rough-up 100 "$OUT/rough-past" 1
+  finish rough-past
+fi
 if stage generalist; then
   INIT_POLICY="$base" CRITIC_WARMUP=10 EVAL_EPISODES=5 "$ROOT/bench/train/kinds.sh" "$BUILD" all 600 "$OUT/generalist" 1
   finish generalist
@@ -91,7 +97,8 @@ mkdir -p "$OUT/policies"
 for k in stairs-down rough-down generalist; do
   cp "$OUT/$k/expert.policy" "$OUT/policies/$k.policy"
 done
-cp "$OUT/stairs-up/expert.policy" "$OUT/policies/rough-up.policy"
+cp "$OUT/stairs-up/expert.policy" "$OUT/policies/climber.policy"
+cp "$OUT/rough-past/expert.policy" "$OUT/policies/rough-up.policy"
 cp "$OUT/stairs-home/expert.policy" "$OUT/policies/stairs-up.policy"
 cp "$OUT/slope-past/expert.policy" "$OUT/policies/slope-up.policy"
 cp "$OUT/flat-dr/expert.policy" "$OUT/policies/flat.policy"
