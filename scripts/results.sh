@@ -22,8 +22,8 @@ STAGE="${STAGE:-all}"
 . "$ROOT/scripts/mixture.sh"
 
 # Seeds no training run, selector fit or earlier evaluation used (training grids 1-7, their evaluation grids
-# 1001-1007, the selector 1-2, docs/experts.md 4242-4248 and 5001, docs/selector.md's courses 20-22 and 40-45,
-# bench/selector/pick.sh's validation courses 7201-7203):
+# 1001-1007, the selector 1-4, docs/experts.md 4242-4248 and 5001, docs/selector.md's courses 20-22 and 40-45,
+# bench/selector/pick.sh's validation courses 7201-7203 and 7211-7213):
 # grids 6100 + k, past-the-paper grids 6120 + k, courses 6201-6203, past-the-paper courses 6211-6213, spawn points 61.
 GRID_SEED=6100; BEYOND_SEED=6120; SPAWN=61
 PER_TILE=50           # 10 levels x 2 tiles x 50 = 100 episodes a level

@@ -4,13 +4,13 @@
 # networks; the descent experts fine-tuned from the climber; flat and slope-down fine-tuned again under harder
 # randomisation (flat-dr, slope-down-dr: flat.md, slope-down.md); the climbing specialists fine-tuned from the
 # climber past Table II (stairs-past and stairs-home, slope-past, rough-past: stairs-up.md, slope-up.md,
-# rough-up.md); the generalist fine-tuned from the climber on all seven kinds; the selector fitted on histories of eight
-# products (all but rough-past, shipped after the selector's fit), on single-kind and junction tiles
-# (bench/selector/fit.sh, terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value clip
-# and learning-rate ceiling (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md, "Seeds"):
-# those stages pass them back; the randomisation and past-the-table stages use today's file.
+# rough-up.md); the generalist fine-tuned from the climber on all seven kinds; the selector fitted on histories of
+# the nine products, on single-kind tiles, junction tiles and the ascents past Table II (bench/selector/fit.sh,
+# terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value clip and learning-rate ceiling
+# (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md, "Seeds"): those stages pass them back;
+# the randomisation and past-the-table stages use today's file.
 # Resumable: run it again after an interruption and every training stage continues from its checkpoint
-# (finished stages are kept; an interrupted selector stage starts over).
+# (finished stages are kept; an interrupted selector stage keeps the histories it has and fits again).
 # Usage: scripts/train-all.sh BUILD_DIR OUT_DIR
 # Writes OUT_DIR/STAGE/ (each stage's run: command.txt, logs, evaluations) and OUT_DIR/policies/, laid out like
 # share/policies/ (the seven kinds' names, climber.policy, generalist.policy, terrain.selector).
@@ -86,10 +86,11 @@ if stage generalist; then
   finish generalist
 fi
 if stage selector; then
-  PATH="$BUILD/bin:$PATH" JUNCTIONS=1 EPISODES=4 FIT_SEED=3 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
+  PATH="$BUILD/bin:$PATH" JUNCTIONS=1 PAST=1 EPISODES=4 FIT_SEED=3 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
     "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat-dr/expert.policy" "$OUT/stairs-home/expert.policy" \
     "$OUT/stairs-down/expert.policy" "$OUT/slope-past/expert.policy" "$OUT/slope-down-dr/expert.policy" \
-    "$OUT/stairs-up/expert.policy" "$OUT/rough-down/expert.policy" "$OUT/generalist/expert.policy"
+    "$OUT/stairs-up/expert.policy" "$OUT/rough-past/expert.policy" "$OUT/rough-down/expert.policy" \
+    "$OUT/generalist/expert.policy"
   finish selector
 fi
 # The shipped layout: each kind's expert under its name, the generalist and the selector.

@@ -5,12 +5,15 @@
 # Histories: 5 s windows every 0.5 s on 20 m tiles (the flat expert crosses a 10 m tile in about 4 s, shorter
 # than a window), levels 1-10 of all seven kinds; training on terrain seed 1 and spawn seed 1, the report on
 # terrain seed 2 and spawn seed 2 (windows training never saw).
-# FIT_SEED: selector-fit's --seed (default 1; the shipped file is seed 5's, picked by bench/selector/pick.sh);
+# FIT_SEED: selector-fit's --seed (default 1; the shipped file is seed 3's, picked by bench/selector/pick.sh);
 # FIT_ARGS: more selector-fit flags.
 # JUNCTIONS=1: training also reads windows from grids of junction tiles (terrain-gen --approach: 20 m tiles whose
 # first 8 m are one of the six other kinds, one episode of 20 s a tile), labelled, like every window, by the kind
 # under the robot at its newest step: the windows that straddle a change of kind, which single-kind tiles never
 # give and courses are full of. The report stays on the plain seed-2 grids.
+# PAST=1: training also reads windows from the ascending kinds' levels past Table II (share/terrains/extended.csv's
+# levels 11-20, terrain seed 4, one episode of 20 s a tile), which docs/RESULTS.md's courses past the paper climb.
+# Resumable: a history file that exists is kept (delete OUT_DIR to start over); the fit always runs.
 set -euo pipefail
 # shellcheck source=../kind_flags.sh
 . "$(dirname "$0")/../kind_flags.sh"
@@ -39,6 +42,19 @@ if [ -n "${JUNCTIONS:-}" ]; then
     terrain-gen "${args[@]}" -o "$out/terrain-$kind-junctions.mp"
   done
 fi
+ascending=(stairs-up slope-up rough-up)
+if [ -n "${PAST:-}" ]; then
+  root="$(cd "$(dirname "$0")/../.." && pwd)"
+  for kind in "${ascending[@]}"; do
+    terrain-gen --type "${kind%-*}" --direction up --levels "$root/share/terrains/extended.csv" --first-level 11 \
+      --rows 10 --cols 2 --tile-size 20 --seed 4 -o "$out/terrain-$kind-past.mp"
+  done
+fi
+# history_once FILE ROLLOUT-ARGS...: rollout's history records into FILE, unless FILE exists.
+history_once() {
+  local file=$1; shift
+  [ -f "$file" ] || rollout "$@" --history 5 --history-every 0.5 --summary-only -o "$file"
+}
 for policy in "$@"; do
   name=$(basename "$policy" .policy)
   [ "$name" = expert ] && name=$(basename "$(dirname "$policy")")
@@ -46,14 +62,16 @@ for policy in "$@"; do
     for seed in 1 2; do
       n=$episodes
       [ "$seed" = 2 ] && n=1
-      rollout --policy "$policy" --terrain "$out/terrain-$kind-$seed.mp" --episodes-per-tile "$n" --seed "$seed" \
-        --episode-length "$length" --history 5 --history-every 0.5 --summary-only --threads 1 \
-        -o "$out/history-$seed-$name-on-$kind.mp"
+      history_once "$out/history-$seed-$name-on-$kind.mp" --policy "$policy" --terrain "$out/terrain-$kind-$seed.mp" \
+        --episodes-per-tile "$n" --seed "$seed" --episode-length "$length" --threads 1
     done
     if [ -n "${JUNCTIONS:-}" ]; then
-      rollout --policy "$policy" --terrain "$out/terrain-$kind-junctions.mp" --episodes-per-tile 1 --seed 3 \
-        --episode-length 20 --history 5 --history-every 0.5 --summary-only --threads 2 \
-        -o "$out/history-1-$name-on-$kind-junctions.mp"
+      history_once "$out/history-1-$name-on-$kind-junctions.mp" --policy "$policy" --terrain "$out/terrain-$kind-junctions.mp" \
+        --episodes-per-tile 1 --seed 3 --episode-length 20 --threads 2
+    fi
+    if [ -n "${PAST:-}" ] && [[ " ${ascending[*]} " == *" $kind "* ]]; then
+      history_once "$out/history-1-$name-on-$kind-past.mp" --policy "$policy" --terrain "$out/terrain-$kind-past.mp" \
+        --episodes-per-tile 1 --seed 4 --episode-length 20 --threads 2
     fi
   done
 done

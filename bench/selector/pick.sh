@@ -7,7 +7,8 @@
 # Usage: bench/selector/pick.sh OUT_DIR SELECTOR...   (the programs on PATH; the experts: share/policies/KIND.policy)
 #   EPISODES per course (default 20); DEFAULT_EXPERT (default scripts/mixture.sh's MIXTURE_DEFAULT, as
 #   docs/RESULTS.md); MOE_ARGS: more moe-run flags (e.g. "--min-dwell 2 --margin 0.3"), to pick those settings
-#   the same way
+#   the same way; PAST=1: courses shaped like docs/RESULTS.md's past the paper (scripts/mixture.sh's PAST_COURSES)
+#   on terrain seeds 7211-7213 instead
 # Prints one row per selector: successes of the 3 x EPISODES episodes, with the 95 % interval; OUT_DIR/picked
 # names the best (the first of equals).
 set -euo pipefail
@@ -18,9 +19,11 @@ mkdir -p "$out"
 # shellcheck source=../../scripts/mixture.sh
 . "$ROOT/scripts/mixture.sh"
 courses=("${COURSES[@]}")  # scripts/mixture.sh
+levels=() first_seed=7201
+if [ -n "${PAST:-}" ]; then courses=("${PAST_COURSES[@]}"); levels=(--levels "$ROOT/$PAST_COURSE_LEVELS"); first_seed=7211; fi
 mapfile -t experts < <(expert_flags)
 for i in "${!courses[@]}"; do
-  terrain-gen --course "${courses[$i]}" --seed $((7201 + i)) -o "$out/course$((i + 1)).mp"
+  terrain-gen --course "${courses[$i]}" "${levels[@]}" --seed $((first_seed + i)) -o "$out/course$((i + 1)).mp"
 done
 best="" best_k=-1
 echo "selector,episodes,successes,success_rate,ci95_low,ci95_high"
