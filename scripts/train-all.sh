@@ -3,12 +3,12 @@
 # the order they depend on each other: flat and the climber (stage stairs-up, shipped as climber.policy) from random
 # networks; the descent experts fine-tuned from the climber; flat and slope-down fine-tuned again under harder
 # randomisation (flat-dr, slope-down-dr: flat.md, slope-down.md); the climbing specialists fine-tuned from the
-# climber past Table II (stairs-past and stairs-home, slope-past, rough-past: stairs-up.md, slope-up.md,
-# rough-up.md); the generalist fine-tuned from the climber on all seven kinds; the selector fitted on histories of
-# the nine products, on single-kind tiles, junction tiles and the ascents past Table II (bench/selector/fit.sh,
-# terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value clip and learning-rate ceiling
-# (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md, "Seeds"): those stages pass them back;
-# the randomisation and past-the-table stages use today's file.
+# climber past Table II (stairs-past and stairs-home, slope-past: stairs-up.md, slope-up.md), and from slope-past
+# the rough-slope one (rough-past: rough-up.md); the generalist fine-tuned from the climber on all seven kinds; the
+# selector fitted on histories of the nine products, on single-kind tiles, junction tiles and the ascents past Table
+# II (bench/selector/fit.sh, terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value
+# clip and learning-rate ceiling (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md,
+# "Seeds"): those stages pass them back; the randomisation and past-the-table stages use today's file.
 # Resumable: run it again after an interruption and every training stage continues from its checkpoint
 # (finished stages are kept; an interrupted selector stage keeps the histories it has and fits again).
 # Usage: scripts/train-all.sh BUILD_DIR OUT_DIR
@@ -76,9 +76,9 @@ if stage slope-past; then
     "$ROOT/bench/train/kinds.sh" "$BUILD" slope-up 100 "$OUT/slope-past" 1
   finish slope-past
 fi
-if stage rough-past; then  # the same recipe on rough slopes up (rough-up.md)
-  INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 PAST=1 JUNCTIONS=1 \
-    "$ROOT/bench/train/kinds.sh" "$BUILD" rough-up 100 "$OUT/rough-past" 1
+if stage rough-past; then  # the same recipe on rough slopes up, from the smooth-slope specialist, seed 2 (rough-up.md)
+  INIT_POLICY="$OUT/slope-past/expert.policy" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 PAST=1 JUNCTIONS=1 \
+    "$ROOT/bench/train/kinds.sh" "$BUILD" rough-up 50 "$OUT/rough-past" 2
   finish rough-past
 fi
 if stage generalist; then
