@@ -362,7 +362,7 @@ def curves():
     # The last stage of flat.policy and slope-down.policy: 200 iterations under harder randomisation.
     dr_logs = shipped_curves([("flat", "flat-dr-train.trainlog"), ("slope-down", "slope-down-dr-train.trainlog")],
                              "results-curves-randomisation.png")
-    # The climbing specialists past Table II, fine-tuned from the climber (stairs-up.md, slope-up.md, rough-up.md).
+    # The climbing specialists past Table II: from the climber (stairs-up.md, slope-up.md), from slope-up (rough-up.md).
     past_logs = shipped_curves([("stairs-up", "stairs-up-train.trainlog"), ("slope-up", "slope-up-train.trainlog"),
                                 ("rough-up", "rough-up-train.trainlog")], "results-curves-past.png")
     if have("fig6-stairs-up-expert.rollout"):
@@ -377,7 +377,8 @@ def curves():
                  "harder randomisation (" + ", ".join(f for _, f in dr_logs) + ")")
     if past_logs:
         names = [n + ".policy" for n, _ in past_logs]
-        text += (f", and the climbing specialists past Table II ({', '.join(names[:-1]) + ' and ' if names[1:] else ''}{names[-1]}; "
+        listed = " and ".join([", ".join(names[:-1]), names[-1]] if len(names) > 1 else names)
+        text += (f", and the climbing specialists past Table II ({listed}; "
                  "one curriculum a grid, the levels past the table numbered 11-20)")
     text += (". Success over the last 200 finished training episodes; level: the curriculum's mean.\n\n"
              "![flat.policy, base run](figures/flat-expert-curve.png)\n\n"

@@ -5,7 +5,7 @@
 # Histories: 5 s windows every 0.5 s on 20 m tiles (the flat expert crosses a 10 m tile in about 4 s, shorter
 # than a window), levels 1-10 of all seven kinds; training on terrain seed 1 and spawn seed 1, the report on
 # terrain seed 2 and spawn seed 2 (windows training never saw).
-# FIT_SEED: selector-fit's --seed (default 1; the shipped file is seed 3's, picked by bench/selector/pick.sh);
+# FIT_SEED: selector-fit's --seed (default 1; the shipped file is seed 1's, picked by bench/selector/pick.sh);
 # FIT_ARGS: more selector-fit flags.
 # JUNCTIONS=1: training also reads windows from grids of junction tiles (terrain-gen --approach: 20 m tiles whose
 # first 8 m are one of the six other kinds, one episode of 20 s a tile), labelled, like every window, by the kind
