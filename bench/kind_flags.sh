@@ -9,6 +9,9 @@ kind_flags() {
   esac
 }
 
+# The ascending kinds, the ones with levels past Table II (share/terrains/beyond.csv, extended.csv's 11-20).
+ASCENDING=(stairs-up slope-up rough-up)
+
 # other_kinds KIND prints the six other kinds as a comma list, for terrain-gen --approach.
 other_kinds() {
   printf '%s\n' flat stairs-up stairs-down slope-up slope-down rough-up rough-down | grep -vx "$1" | paste -sd,

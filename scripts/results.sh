@@ -28,7 +28,6 @@ STAGE="${STAGE:-all}"
 GRID_SEED=6100; BEYOND_SEED=6120; SPAWN=61
 PER_TILE=50           # 10 levels x 2 tiles x 50 = 100 episodes a level
 COURSE_EPISODES=40    # 3 courses x 40 = 120 episodes a controller
-ASCENDING=(stairs-up slope-up rough-up)
 
 # run_once FILE CMD...: runs CMD (which writes FILE atomically) unless FILE exists.
 run_once() {

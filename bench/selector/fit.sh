@@ -42,11 +42,11 @@ if [ -n "${JUNCTIONS:-}" ]; then
     terrain-gen "${args[@]}" -o "$out/terrain-$kind-junctions.mp"
   done
 fi
-ascending=(stairs-up slope-up rough-up)
 if [ -n "${PAST:-}" ]; then
   root="$(cd "$(dirname "$0")/../.." && pwd)"
-  for kind in "${ascending[@]}"; do
-    terrain-gen --type "${kind%-*}" --direction up --levels "$root/share/terrains/extended.csv" --first-level 11 \
+  for kind in "${ASCENDING[@]}"; do  # bench/kind_flags.sh
+    # shellcheck disable=SC2046
+    terrain-gen $(kind_flags "$kind") --levels "$root/share/terrains/extended.csv" --first-level 11 \
       --rows 10 --cols 2 --tile-size 20 --seed 4 -o "$out/terrain-$kind-past.mp"
   done
 fi
@@ -69,7 +69,7 @@ for policy in "$@"; do
       history_once "$out/history-1-$name-on-$kind-junctions.mp" --policy "$policy" --terrain "$out/terrain-$kind-junctions.mp" \
         --episodes-per-tile 1 --seed 3 --episode-length 20 --threads 2
     fi
-    if [ -n "${PAST:-}" ] && [[ " ${ascending[*]} " == *" $kind "* ]]; then
+    if [ -n "${PAST:-}" ] && [[ " ${ASCENDING[*]} " == *" $kind "* ]]; then
       history_once "$out/history-1-$name-on-$kind-past.mp" --policy "$policy" --terrain "$out/terrain-$kind-past.mp" \
         --episodes-per-tile 1 --seed 4 --episode-length 20 --threads 2
     fi
