@@ -32,6 +32,9 @@ int main(int argc, char** argv) {
   app.add_option("--confidence", mo.confidence,
                  "Below this top probability the default expert acts instead of the most probable kind's (0: never)")
       ->capture_default_str();
+  app.add_option("--blend", mo.blend,
+                 "Seconds over which a switch hands the action linearly from the old expert to the new (0: at once)")
+      ->capture_default_str();
   app.add_flag("--oracle", mo.oracle, "Switch on the true kind under the robot instead of the selector (no --selector)");
   wh::eval::add_episode_options(app, ep);
 

@@ -64,8 +64,10 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
   if (!(o_.min_dwell >= 0) || !std::isfinite(o_.min_dwell)) throw BadValue("min-dwell", "expected 0 or more seconds");
   if (!(o_.margin >= 0 && o_.margin < 1)) throw BadValue("margin", "expected a fraction in [0, 1)");
   if (!(o_.confidence >= 0 && o_.confidence <= 1)) throw BadValue("confidence", "expected a probability in [0, 1]");
+  if (!(o_.blend >= 0) || !std::isfinite(o_.blend)) throw BadValue("blend", "expected 0 or more seconds");
   select_steps_ = std::max<long long>(1, std::llround(o_.select_every / dt));
   dwell_steps_ = std::llround(o_.min_dwell / dt);
+  blend_steps_ = std::llround(o_.blend / dt);
   if (!o_.oracle) {
     if (!selector_) throw BadValue("selector", "expected FILE (or " + BadValue::ref("oracle") + ")");
     const selector::Selector& s = *selector_;
@@ -90,13 +92,14 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
     probs_.assign(selector_->classes.size(), 0.f);
   }
   expert_steps_.assign(experts_.size(), 0);
+  old_action_.assign(task::kActionSize, 0.f);
   reset();
 }
 
 MixtureController::MixtureController(const MixtureController& other)
     : Controller(other), selector_(other.selector_), experts_(other.experts_), o_(other.o_), default_(other.default_),
       class_expert_(other.class_expert_), select_steps_(other.select_steps_), dwell_steps_(other.dwell_steps_),
-      history_(other.history_), probs_(other.probs_), expert_steps_(other.expert_steps_) {
+      blend_steps_(other.blend_steps_), history_(other.history_), probs_(other.probs_), old_action_(other.old_action_), expert_steps_(other.expert_steps_) {
   for (const Expert& e : experts_) policies_.push_back(std::make_unique<control::PolicyController>(e.policy));
   if (other.classifier_) classifier_ = std::make_unique<selector::Classifier>(selector_);
   reset();
@@ -128,6 +131,7 @@ io::Map MixtureController::describe() const {
   }
   m.put("select_every", o_.select_every).put("select_steps", select_steps_);
   m.put("min_dwell", o_.min_dwell).put("margin", o_.margin).put("confidence", o_.confidence);
+  m.put("blend", o_.blend).put("blend_steps", blend_steps_);
   return m;
 }
 
@@ -138,6 +142,8 @@ void MixtureController::reset() {
   std::fill(expert_steps_.begin(), expert_steps_.end(), 0);
   acting_ = default_;
   best_class_ = -1;
+  blend_from_ = -1;
+  blend_weight_ = 1.f;
   steps_ = held_ = switches_ = selections_ = 0;
   first_selection_t_ = -1;
 }
@@ -166,11 +172,23 @@ void MixtureController::act(const float* obs, double t, float* action) {
     }
   }
   if (want != acting_) {
+    // A switch during a blend blends from the expert that was acting, not from the mix.
+    blend_from_ = blend_steps_ > 0 ? acting_ : -1;
     acting_ = want;
     held_ = 0;
     ++switches_;
   }
   policies_[static_cast<size_t>(acting_)]->act(obs, t, action);
+  blend_weight_ = 1.f;
+  if (blend_from_ >= 0 && held_ < blend_steps_) {
+    // The new expert's share rises by 1 / (blend steps + 1) a step: 1 / (n + 1) at the switch, whole n steps on.
+    blend_weight_ = static_cast<float>(held_ + 1) / static_cast<float>(blend_steps_ + 1);
+    policies_[static_cast<size_t>(blend_from_)]->act(obs, t, old_action_.data());
+    for (int k = 0; k < task::kActionSize; ++k)
+      action[k] = blend_weight_ * action[k] + (1.f - blend_weight_) * old_action_[static_cast<size_t>(k)];
+  } else {
+    blend_from_ = -1;
+  }
   ++held_;
   ++steps_;
   ++expert_steps_[static_cast<size_t>(acting_)];
@@ -182,6 +200,8 @@ void MixtureController::annotate_step(io::Map& r) const {
     r.put("selected", selector_->classes[static_cast<size_t>(best_class_)]);
     r.put("probs", probs_);
   }
+  if (blend_from_ >= 0)
+    r.put("blend_from", terrain::kind_name(experts_[static_cast<size_t>(blend_from_)].kind)).put("blend_weight", blend_weight_);
 }
 
 void MixtureController::annotate_episode(io::Map& r) const {

@@ -3,7 +3,8 @@
 // selection step it asks the selector, and switches to the named kind's expert when that kind leads the acting
 // one's by the probability margin and the acting expert has held for the minimum dwell time; until a whole
 // window exists, and whenever the selector's top probability is under the confidence, the default expert acts.
-// The oracle mode switches on the true kind under the robot instead (what a perfect selector would do).
+// The oracle mode switches on the true kind under the robot instead (what a perfect selector would do). A switch
+// can hand over gradually: over the blend time the action moves linearly from the old expert's to the new one's.
 #pragma once
 #include <memory>
 #include <string>
@@ -20,6 +21,7 @@ struct MixtureOptions {
   double min_dwell = 0.5;     // s an expert acts at least before another may take over
   double margin = 0.0;        // the new kind's probability must exceed the acting one's by this much
   double confidence = 0.0;    // below this top probability the default expert acts (0: never)
+  double blend = 0.0;         // s over which a switch hands the action from the old expert to the new (0: at once)
   std::string default_expert = "flat";
   bool oracle = false;
 };
@@ -46,7 +48,8 @@ class MixtureController : public control::Controller {
   void act(const float* obs, double t, float* action) override;
   void see_ground(terrain::Kind k) override { ground_ = k; }
   // expert (the acting expert's kind), probs (the selector's last answer, one per class; absent before the
-  // first), selected (the selector's most probable class).
+  // first), selected (the selector's most probable class); while a switch blends, blend_from (the old expert's
+  // kind) and blend_weight (the new expert's share of this step's action).
   void annotate_step(io::Map& r) const override;
   // switches, selections, the first selection's time, steps per expert.
   void annotate_episode(io::Map& r) const override;
@@ -60,15 +63,17 @@ class MixtureController : public control::Controller {
   MixtureOptions o_;
   int default_ = 0;
   std::vector<int> class_expert_;  // per selector class: its expert
-  long long select_steps_ = 1, dwell_steps_ = 0;
+  long long select_steps_ = 1, dwell_steps_ = 0, blend_steps_ = 0;
   // Per episode.
   std::vector<std::unique_ptr<control::PolicyController>> policies_;
   std::unique_ptr<selector::Classifier> classifier_;
   control::ObsHistory history_;
   std::vector<float> probs_;
+  std::vector<float> old_action_;  // the old expert's action while a switch blends
   std::vector<long long> expert_steps_;
   terrain::Kind ground_;
-  int acting_ = 0, best_class_ = -1;
+  int acting_ = 0, best_class_ = -1, blend_from_ = -1;
+  float blend_weight_ = 1.f;
   long long steps_ = 0, held_ = 0, switches_ = 0, selections_ = 0;
   double first_selection_t_ = -1;
 };

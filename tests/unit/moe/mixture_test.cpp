@@ -107,6 +107,52 @@ TEST(MoeMixture, OracleSwitchesToTheTrueKindsExpertAndActsAsIt) {
   EXPECT_EQ(acting_expert(m), "flat");
 }
 
+TEST(MoeMixture, ABlendHandsTheActionOverLinearly) {
+  // Two control steps of blend: at the switch the new expert gives a third of the action, then two thirds, then all.
+  MixtureOptions o = oracle();
+  o.blend = 0.04;
+  MixtureController m(nullptr, {expert("flat"), expert("stairs-up")}, o);
+  control::PolicyController flat(shipped("flat")), stairs(shipped("stairs-up"));
+  ASSERT_NEAR(flat.policy().setup.sim.control_dt(), 0.02, 1e-12);
+  std::array<float, task::kObsSize> obs{};
+  for (int i = 0; i < task::kObsSize; ++i) obs[static_cast<size_t>(i)] = 0.01f * static_cast<float>(i % 7);
+  std::array<float, task::kActionSize> got{}, a_flat{}, a_stairs{};
+  flat.act(obs.data(), 0.0, a_flat.data());
+  stairs.act(obs.data(), 0.0, a_stairs.data());
+  auto step_fields = [&] {
+    io::Map r;
+    m.annotate_step(r);
+    return r.bytes();
+  };
+  m.see_ground(terrain::parse_kind("flat"));
+  m.act(obs.data(), 0.0, got.data());
+  EXPECT_EQ(got, a_flat);
+  EXPECT_EQ(step_fields().find("blend_from"), std::string::npos);
+  m.see_ground(terrain::parse_kind("stairs-up"));
+  for (int i = 1; i <= 3; ++i) {
+    m.act(obs.data(), 0.02 * i, got.data());
+    const float w = std::min(1.f, static_cast<float>(i) / 3.f);
+    for (int k = 0; k < task::kActionSize; ++k)
+      EXPECT_NEAR(got[static_cast<size_t>(k)], w * a_stairs[static_cast<size_t>(k)] + (1 - w) * a_flat[static_cast<size_t>(k)],
+                  1e-6f) << "step " << i << " action " << k;
+    const std::string bytes = step_fields();
+    msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+    const io::Fields f(oh.get(), "step");
+    EXPECT_EQ(f.string("expert"), "stairs-up");
+    if (i < 3) {
+      EXPECT_EQ(f.string("blend_from"), "flat");
+      EXPECT_NEAR(f.number("blend_weight"), w, 1e-6);
+    } else {
+      EXPECT_EQ(bytes.find("blend_from"), std::string::npos);  // handed over: the new expert alone
+    }
+  }
+  EXPECT_EQ(got, a_stairs);
+  o.blend = -0.1;
+  EXPECT_EQ(test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); }),
+            "blend: expected 0 or more seconds");
+  EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "blend");
+}
+
 TEST(MoeMixture, ExpertsAndOptionsAreChecked) {
   // No experts at all is a usage error (which of its two messages comes first depends on the order the compiler
   // evaluates the base initialiser's arguments in: GCC names the missing default expert).
