@@ -18,10 +18,10 @@ PAST_COURSES=("flat@2,stairs-up:14@5,flat@2,slope-up:16@6,rough-up:16@6,flat@2,s
               "flat@2,slope-down:10@6,stairs-up:14@5,flat@2,rough-down:10@6,slope-up:16@6,stairs-down:10@5,flat@2,rough-up:16@6,flat@2"
               "flat@2,rough-up:16@6,stairs-down:10@5,flat@2,slope-up:16@6,slope-down:10@6,stairs-up:14@5,flat@2,rough-down:10@6,flat@2")
 
-# The expert that acts until the selector has a whole window (moe-run --default-expert): rough-up.policy, the
-# climber until 2026-12-18 and the rough-slope specialist since (docs/selector.md, "Specialists past Table II" and
-# "A rough-slope expert that climbs past the table").
-MIXTURE_DEFAULT=rough-up
+# The expert that acts until the selector has a whole window (moe-run --default-expert): rough-down.policy, the
+# all-rounder, since the steep rough-slope specialist of 2026-12-18; rough-up.policy before it (docs/selector.md,
+# "Specialists past Table II", "A rough-slope expert that climbs past the table" and "The default expert again").
+MIXTURE_DEFAULT=rough-down
 
 # The mixture's --expert flags: share/policies/KIND.policy for each of the seven kinds.
 expert_flags() {

@@ -4,7 +4,7 @@
 # networks; the descent experts fine-tuned from the climber; flat and slope-down fine-tuned again under harder
 # randomisation (flat-dr, slope-down-dr: flat.md, slope-down.md); the climbing specialists fine-tuned from the
 # climber past Table II (stairs-past and stairs-home, slope-past: stairs-up.md, slope-up.md), and from slope-past
-# the rough-slope one (rough-past: rough-up.md); the generalist fine-tuned from the climber on all seven kinds; the
+# the rough-slope one (rough-past, then rough-steep: rough-up.md); the generalist fine-tuned from the climber on all seven kinds; the
 # selector fitted on histories of the nine products, on single-kind tiles, junction tiles and the ascents past Table
 # II (bench/selector/fit.sh, terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value
 # clip and learning-rate ceiling (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md,
@@ -81,12 +81,17 @@ if stage rough-past; then  # the same recipe on rough slopes up, from the smooth
     "$ROOT/bench/train/kinds.sh" "$BUILD" rough-up 50 "$OUT/rough-past" 2
   finish rough-past
 fi
+if stage rough-steep; then  # on from it at a fifth of the learning-rate ceiling, seed 1: steeper rough slopes (rough-up.md)
+  INIT_POLICY="$OUT/rough-past/expert.policy" CRITIC_WARMUP=10 EXTRA="--lr-max 2e-4" EVAL_EPISODES=2 PAST=1 JUNCTIONS=1 \
+    "$ROOT/bench/train/kinds.sh" "$BUILD" rough-up 100 "$OUT/rough-steep" 1
+  finish rough-steep
+fi
 if stage generalist; then
   INIT_POLICY="$base" CRITIC_WARMUP=10 EVAL_EPISODES=5 "$ROOT/bench/train/kinds.sh" "$BUILD" all 600 "$OUT/generalist" 1
   finish generalist
 fi
 if stage selector; then
-  PATH="$BUILD/bin:$PATH" JUNCTIONS=1 PAST=1 EPISODES=4 FIT_SEED=3 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
+  PATH="$BUILD/bin:$PATH" JUNCTIONS=1 PAST=1 EPISODES=4 FIT_SEED=1 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
     "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat-dr/expert.policy" "$OUT/stairs-home/expert.policy" \
     "$OUT/stairs-down/expert.policy" "$OUT/slope-past/expert.policy" "$OUT/slope-down-dr/expert.policy" \
     "$OUT/stairs-up/expert.policy" "$OUT/rough-past/expert.policy" "$OUT/rough-down/expert.policy" \
@@ -99,7 +104,7 @@ for k in stairs-down rough-down generalist; do
   cp "$OUT/$k/expert.policy" "$OUT/policies/$k.policy"
 done
 cp "$OUT/stairs-up/expert.policy" "$OUT/policies/climber.policy"
-cp "$OUT/rough-past/expert.policy" "$OUT/policies/rough-up.policy"
+cp "$OUT/rough-steep/expert.policy" "$OUT/policies/rough-up.policy"
 cp "$OUT/stairs-home/expert.policy" "$OUT/policies/stairs-up.policy"
 cp "$OUT/slope-past/expert.policy" "$OUT/policies/slope-up.policy"
 cp "$OUT/flat-dr/expert.policy" "$OUT/policies/flat.policy"
