@@ -3,7 +3,8 @@
 # the order they depend on each other: flat and the climber (stage stairs-up, shipped as climber.policy) from random
 # networks; the descent experts fine-tuned from the climber; flat and slope-down fine-tuned again under harder
 # randomisation (flat-dr, slope-down-dr: flat.md, slope-down.md); the climbing specialists fine-tuned from the
-# climber past Table II (stairs-past and stairs-home, slope-past: stairs-up.md, slope-up.md), and from slope-past
+# climber past Table II (stairs-past and stairs-home, then faster: stairs-fast and stairs-fast-past; slope-past:
+# stairs-up.md, slope-up.md), and from slope-past
 # the rough-slope one (rough-past, then rough-steep: rough-up.md); the generalist fine-tuned from the climber on all seven kinds; the
 # selector fitted on histories of the nine products, on single-kind tiles, junction tiles and the ascents past Table
 # II (bench/selector/fit.sh, terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value
@@ -71,6 +72,18 @@ if stage stairs-home; then  # back on Table II's steps, which the thousand itera
     "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 100 "$OUT/stairs-home" 1
   finish stairs-home
 fi
+# Faster on stairs (stairs-up.md): 1,200 iterations on Table II's stairs with four times the progress term and the
+# fall's cost in proportion, then 300 of the same with half the robots past the table again.
+if stage stairs-fast; then
+  INIT_POLICY="$OUT/stairs-home/expert.policy" CRITIC_WARMUP=10 EXTRA="--reward-progress 8 --reward-termination -40" \
+    EVAL_EPISODES=2 "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 1200 "$OUT/stairs-fast" 1
+  finish stairs-fast
+fi
+if stage stairs-fast-past; then
+  INIT_POLICY="$OUT/stairs-fast/expert.policy" CRITIC_WARMUP=10 EXTRA="--reward-progress 8 --reward-termination -40" \
+    EVAL_EPISODES=2 PAST=1 "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 300 "$OUT/stairs-fast-past" 1
+  finish stairs-fast-past
+fi
 if stage slope-past; then
   INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 PAST=1 JUNCTIONS=1 \
     "$ROOT/bench/train/kinds.sh" "$BUILD" slope-up 100 "$OUT/slope-past" 1
@@ -105,7 +118,7 @@ for k in stairs-down rough-down generalist; do
 done
 cp "$OUT/stairs-up/expert.policy" "$OUT/policies/climber.policy"
 cp "$OUT/rough-steep/expert.policy" "$OUT/policies/rough-up.policy"
-cp "$OUT/stairs-home/expert.policy" "$OUT/policies/stairs-up.policy"
+cp "$OUT/stairs-fast-past/expert.policy" "$OUT/policies/stairs-up.policy"
 cp "$OUT/slope-past/expert.policy" "$OUT/policies/slope-up.policy"
 cp "$OUT/flat-dr/expert.policy" "$OUT/policies/flat.policy"
 cp "$OUT/slope-down-dr/expert.policy" "$OUT/policies/slope-down.policy"
