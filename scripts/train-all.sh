@@ -4,10 +4,10 @@
 # networks; the descent experts fine-tuned from the climber; flat and slope-down fine-tuned again under harder
 # randomisation (flat-dr, slope-down-dr: flat.md, slope-down.md); the climbing specialists fine-tuned from the
 # climber past Table II (stairs-past and stairs-home, then faster: stairs-fast and stairs-fast-past; slope-past:
-# stairs-up.md, slope-up.md), and from slope-past
-# the rough-slope one (rough-past, then rough-steep: rough-up.md); the generalist fine-tuned from the climber on all seven kinds; the
-# selector fitted on histories of the nine products, on single-kind tiles, junction tiles and the ascents past Table
-# II (bench/selector/fit.sh, terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value
+# stairs-up.md, slope-up.md), and from slope-past the rough-slope one (rough-past, then rough-steep: rough-up.md);
+# the generalist fine-tuned from the climber on all seven kinds; the selector fitted on histories of the nine
+# products, on single-kind tiles, junction tiles and the ascents past Table II (bench/selector/fit.sh,
+# terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value
 # clip and learning-rate ceiling (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md,
 # "Seeds"): those stages pass them back; the randomisation and past-the-table stages use today's file.
 # Resumable: run it again after an interruption and every training stage continues from its checkpoint

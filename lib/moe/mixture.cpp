@@ -99,7 +99,8 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
 MixtureController::MixtureController(const MixtureController& other)
     : Controller(other), selector_(other.selector_), experts_(other.experts_), o_(other.o_), default_(other.default_),
       class_expert_(other.class_expert_), select_steps_(other.select_steps_), dwell_steps_(other.dwell_steps_),
-      blend_steps_(other.blend_steps_), history_(other.history_), probs_(other.probs_), old_action_(other.old_action_), expert_steps_(other.expert_steps_) {
+      blend_steps_(other.blend_steps_), history_(other.history_), probs_(other.probs_), old_action_(other.old_action_),
+      expert_steps_(other.expert_steps_) {
   for (const Expert& e : experts_) policies_.push_back(std::make_unique<control::PolicyController>(e.policy));
   if (other.classifier_) classifier_ = std::make_unique<selector::Classifier>(selector_);
   reset();
@@ -201,7 +202,8 @@ void MixtureController::annotate_step(io::Map& r) const {
     r.put("probs", probs_);
   }
   if (blend_from_ >= 0)
-    r.put("blend_from", terrain::kind_name(experts_[static_cast<size_t>(blend_from_)].kind)).put("blend_weight", blend_weight_);
+    r.put("blend_from", terrain::kind_name(experts_[static_cast<size_t>(blend_from_)].kind))
+        .put("blend_weight", blend_weight_);
 }
 
 void MixtureController::annotate_episode(io::Map& r) const {

@@ -133,8 +133,9 @@ TEST(MoeMixture, ABlendHandsTheActionOverLinearly) {
     m.act(obs.data(), 0.02 * i, got.data());
     const float w = std::min(1.f, static_cast<float>(i) / 3.f);
     for (int k = 0; k < task::kActionSize; ++k)
-      EXPECT_NEAR(got[static_cast<size_t>(k)], w * a_stairs[static_cast<size_t>(k)] + (1 - w) * a_flat[static_cast<size_t>(k)],
-                  1e-6f) << "step " << i << " action " << k;
+      EXPECT_NEAR(got[static_cast<size_t>(k)],
+                  w * a_stairs[static_cast<size_t>(k)] + (1 - w) * a_flat[static_cast<size_t>(k)], 1e-6f)
+          << "step " << i << " action " << k;
     const std::string bytes = step_fields();
     msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
     const io::Fields f(oh.get(), "step");
