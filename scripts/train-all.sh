@@ -75,13 +75,14 @@ fi
 # Faster on stairs (stairs-up.md): 1,200 iterations on Table II's stairs with four times the progress term and the
 # fall's cost in proportion, then 300 of the same with half the robots past the table again; seed 3, the shipped
 # file's (seed 1: 1.20 m/s but higher steps past the table; stairs-up.md).
+fast_weights="--reward-progress 8 --reward-termination -40"
 if stage stairs-fast; then
-  INIT_POLICY="$OUT/stairs-home/expert.policy" CRITIC_WARMUP=10 EXTRA="--reward-progress 8 --reward-termination -40" \
+  INIT_POLICY="$OUT/stairs-home/expert.policy" CRITIC_WARMUP=10 EXTRA="$fast_weights" \
     EVAL_EPISODES=2 "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 1200 "$OUT/stairs-fast" 3
   finish stairs-fast
 fi
 if stage stairs-fast-past; then
-  INIT_POLICY="$OUT/stairs-fast/expert.policy" CRITIC_WARMUP=10 EXTRA="--reward-progress 8 --reward-termination -40" \
+  INIT_POLICY="$OUT/stairs-fast/expert.policy" CRITIC_WARMUP=10 EXTRA="$fast_weights" \
     EVAL_EPISODES=2 PAST=1 "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 300 "$OUT/stairs-fast-past" 3
   finish stairs-fast-past
 fi
