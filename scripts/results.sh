@@ -5,6 +5,7 @@
 # shipped files give the same bytes. Resumable: the evaluations' records in OUT_DIR are kept and reused.
 # Usage: scripts/results.sh [BUILD_DIR [OUT_DIR]]   (defaults build, out/results)
 #   STAGE=eval  only run the evaluations;  STAGE=docs  only rebuild the tables and figures from OUT_DIR
+#   SPAWN=N     another spawn seed for every evaluation (with STAGE=eval only; default 61)
 #   PARTS=list  the evaluations to run, in this order (default all): courses, pastcourses, fig6, traces, beyond,
 #               bezier, generalist; several processes given different parts share the work
 # On 2 cores (AMD EPYC) the evaluations take about an hour of CPU time; the tables and figures a minute.
@@ -25,7 +26,13 @@ STAGE="${STAGE:-all}"
 # 1001-1007, the selector 1-4, docs/experts.md 4242-4248 and 5001, docs/selector.md's courses 20-22 and 40-45,
 # bench/selector/pick.sh's validation courses 7201-7203 and 7211-7213):
 # grids 6100 + k, past-the-paper grids 6120 + k, courses 6201-6203, past-the-paper courses 6211-6213, spawn points 61.
-GRID_SEED=6100; BEYOND_SEED=6120; SPAWN=61
+GRID_SEED=6100; BEYOND_SEED=6120
+# SPAWN: the spawn seed of every evaluation; another seed repeats them (docs/RESULTS.md, "Both sets of courses, two
+# spawn seeds": SPAWN=62 STAGE=eval PARTS=courses,pastcourses), but only docs/RESULTS.md's own, 61, may write it.
+SPAWN="${SPAWN:-61}"
+if [ "$SPAWN" != 61 ] && [ "$STAGE" != eval ]; then
+  echo "results.sh: SPAWN=$SPAWN: only STAGE=eval (docs/RESULTS.md reports spawn seed 61)" >&2; exit 2
+fi
 PER_TILE=50           # 10 levels x 2 tiles x 50 = 100 episodes a level
 COURSE_EPISODES=40    # 3 courses x 40 = 120 episodes a controller
 

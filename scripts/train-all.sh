@@ -5,7 +5,10 @@
 # randomisation (flat-dr, slope-down-dr: flat.md, slope-down.md); the climbing specialists fine-tuned from the
 # climber past Table II (stairs-past and stairs-home, then faster: stairs-fast and stairs-fast-past; slope-past:
 # stairs-up.md, slope-up.md), and from slope-past the rough-slope one (rough-past, then rough-steep: rough-up.md);
-# the generalist fine-tuned from the climber on all seven kinds; the selector fitted on histories of the nine
+# the generalist fine-tuned from the climber on all seven kinds, first on their plain grids with rsl_rl's settings
+# (generalist-plain: the one shipped until 2026-12-18, whose histories the selector was fitted on), then with today's
+# settings on their plain grids, junction tiles and levels past the table (generalist: shipped since, generalist.md);
+# the selector fitted on histories of the nine
 # products, on single-kind tiles, junction tiles and the ascents past Table II (bench/selector/fit.sh,
 # terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value
 # clip and learning-rate ceiling (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md,
@@ -101,8 +104,13 @@ if stage rough-steep; then  # on from it at a fifth of the learning-rate ceiling
     "$ROOT/bench/train/kinds.sh" "$BUILD" rough-up 100 "$OUT/rough-steep" 1
   finish rough-steep
 fi
-if stage generalist; then
-  INIT_POLICY="$base" CRITIC_WARMUP=10 EVAL_EPISODES=5 "$ROOT/bench/train/kinds.sh" "$BUILD" all 600 "$OUT/generalist" 1
+if stage generalist-plain; then  # the generalist shipped until 2026-12-18, one of the selector's drivers
+  INIT_POLICY="$base" CRITIC_WARMUP=10 EVAL_EPISODES=5 "$ROOT/bench/train/kinds.sh" "$BUILD" all 600 "$OUT/generalist-plain" 1
+  finish generalist-plain
+fi
+if stage generalist; then  # the shipped generalist: today's settings, the specialists' grids, seed 3 (generalist.md)
+  INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 PAST=1 JUNCTIONS=1 \
+    "$ROOT/bench/train/kinds.sh" "$BUILD" all 600 "$OUT/generalist" 3
   finish generalist
 fi
 if stage selector; then
@@ -110,7 +118,7 @@ if stage selector; then
     "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat-dr/expert.policy" "$OUT/stairs-home/expert.policy" \
     "$OUT/stairs-down/expert.policy" "$OUT/slope-past/expert.policy" "$OUT/slope-down-dr/expert.policy" \
     "$OUT/stairs-up/expert.policy" "$OUT/rough-past/expert.policy" "$OUT/rough-down/expert.policy" \
-    "$OUT/generalist/expert.policy"
+    "$OUT/generalist-plain/expert.policy"
   finish selector
 fi
 # The shipped layout: each kind's expert under its name, the generalist and the selector.
