@@ -13,10 +13,16 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="$(cd "${1:-$ROOT/build}" && pwd)"
 OUT="${2:-$ROOT/out/results}"
+STAGE="${STAGE:-all}"
+# SPAWN: the spawn seed of every evaluation; another seed repeats them (docs/RESULTS.md, "Both sets of courses, two
+# spawn seeds": SPAWN=62 STAGE=eval PARTS=courses,pastcourses), but only docs/RESULTS.md's own, 61, may write it.
+SPAWN="${SPAWN:-61}"
+if [ "$SPAWN" != 61 ] && [ "$STAGE" != eval ]; then
+  echo "results.sh: SPAWN=$SPAWN: only STAGE=eval (docs/RESULTS.md reports spawn seed 61)" >&2; exit 2
+fi
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 export PATH="$BUILD/bin:$PATH"
-STAGE="${STAGE:-all}"
 # shellcheck source=../bench/kind_flags.sh
 . "$ROOT/bench/kind_flags.sh"
 # shellcheck source=mixture.sh
@@ -26,13 +32,7 @@ STAGE="${STAGE:-all}"
 # 1001-1007, the selector 1-4, docs/experts.md 4242-4248 and 5001, docs/selector.md's courses 20-22 and 40-45,
 # bench/selector/pick.sh's validation courses 7201-7203 and 7211-7213):
 # grids 6100 + k, past-the-paper grids 6120 + k, courses 6201-6203, past-the-paper courses 6211-6213, spawn points 61.
-GRID_SEED=6100; BEYOND_SEED=6120
-# SPAWN: the spawn seed of every evaluation; another seed repeats them (docs/RESULTS.md, "Both sets of courses, two
-# spawn seeds": SPAWN=62 STAGE=eval PARTS=courses,pastcourses), but only docs/RESULTS.md's own, 61, may write it.
-SPAWN="${SPAWN:-61}"
-if [ "$SPAWN" != 61 ] && [ "$STAGE" != eval ]; then
-  echo "results.sh: SPAWN=$SPAWN: only STAGE=eval (docs/RESULTS.md reports spawn seed 61)" >&2; exit 2
-fi
+GRID_SEED=6100; BEYOND_SEED=6120  # SPAWN: above
 PER_TILE=50           # 10 levels x 2 tiles x 50 = 100 episodes a level
 COURSE_EPISODES=40    # 3 courses x 40 = 120 episodes a controller
 
