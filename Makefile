@@ -75,7 +75,8 @@ uninstall:
 	@echo "uninstall: removed the $$(grep -c "" $(BUILD)/install_manifest.txt) files $(BUILD)/install_manifest.txt lists"
 
 # libFuzzer on the three readers of outside input (streams, URDFs, action streams): clang with ASan and UBSan;
-# FUZZ_SECONDS of fuzzing each (default 600), FUZZ_TARGETS to pick some.
+# FUZZ_SECONDS of fuzzing each (default 600), FUZZ_TARGETS to pick some; the URDF loader with its dictionary of
+# URDF elements, nesting and huge values (fuzz/urdf_loader.dict).
 FUZZ_SECONDS ?= 600
 FUZZ_TARGETS ?= stream_reader urdf_loader action_reader
 FUZZ_FLAGS = -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
@@ -93,8 +94,9 @@ fuzz:
 	  $$(pkg-config --libs urdfdom tinyxml) -o build-fuzz/urdf_loader_fuzz
 	clang++ $(FUZZ_FLAGS) fuzz/action_reader_fuzz.cpp $(FUZZ_IO) -o build-fuzz/action_reader_fuzz
 	for t in $(FUZZ_TARGETS); do \
-	  case $$t in stream_reader) c=fuzz/corpus;; urdf_loader) c=fuzz/corpus/urdf;; action_reader) c=fuzz/corpus/actions;; esac; \
-	  ./fuzz/run.sh build-fuzz/$${t}_fuzz $(FUZZ_SECONDS) $$c || exit 1; done
+	  d=; case $$t in stream_reader) c=fuzz/corpus;; urdf_loader) c=fuzz/corpus/urdf d=fuzz/urdf_loader.dict;; \
+	  action_reader) c=fuzz/corpus/actions;; esac; \
+	  ./fuzz/run.sh build-fuzz/$${t}_fuzz $(FUZZ_SECONDS) $$c $$d || exit 1; done
 
 # Benchmarks (need libmujoco-dev, python3-torch and libopenblas0-pthread; never part of the tests).
 bench: build

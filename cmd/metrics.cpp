@@ -45,6 +45,9 @@ int main(int argc, char** argv) {
   common(selection);
   selection->add_option("--bin", o.bin, "Accuracy over episode time in bins of this many seconds instead");
   selection->add_option("-e,--episode", o.episode, "Episode whose expert and true kind --plot draws (default: the first)");
+  CLI::App* gate = app.add_subcommand("gate", "A soft gate's weights and their entropy by the true kind under the "
+                                              "robot (moe-run --gate step records)");
+  common(gate);
   CLI::App* summary = app.add_subcommand("summary", "One row per controller: success with its 95 % interval, selection "
                                                     "accuracy and delay (moe-run step records), speed, torque, energy");
   common(summary);
@@ -73,6 +76,7 @@ int main(int argc, char** argv) {
     else if (path->parsed()) out = wh::metrics::report_path(o);
     else if (selection->parsed()) out = wh::metrics::report_selection(o);
     else if (summary->parsed()) out = wh::metrics::report_summary(o);
+    else if (gate->parsed()) out = wh::metrics::report_gate(o);
     else out = wh::metrics::report_curve(o);
     wh::io::write_file("-", out);
     return 0;

@@ -1,8 +1,10 @@
-// moe-run: the mixture of experts (a selector and one expert policy per terrain kind) on rollout's runner.
+// moe-run: the mixture of experts (a selector and one expert policy per terrain kind, or a soft gate over experts)
+// on rollout's runner.
 #include "eval/episode_options.hpp"
 #include "eval/rollout.hpp"
 #include "io/cli.hpp"
 #include "io/error.hpp"
+#include "moe/gate.hpp"
 #include "moe/mixture.hpp"
 #include "terrain/terrain.hpp"
 
@@ -36,24 +38,40 @@ int main(int argc, char** argv) {
                  "Seconds over which a switch hands the action linearly from the old expert to the new (0: at once)")
       ->capture_default_str();
   app.add_flag("--oracle", mo.oracle, "Switch on the true kind under the robot instead of the selector (no --selector)");
+  std::string gate_path;
+  wh::moe::GateOptions go;
+  CLI::Option* o_gate = app.add_option("--gate", gate_path,
+      "A wheely.gate file (ppo-train --gate-expert) instead of a selector and experts: its network weighs the experts "
+      "it holds every control step and the action is their weighted mix (step records carry gate_weights)");
+  CLI::Option* o_topk = app.add_option("--top-k", go.top_k, "With --gate: only the k heaviest experts act, renormalised (0: all)")
+      ->capture_default_str();
+  o_topk->needs(o_gate);
   wh::eval::add_episode_options(app, ep);
 
   return wh::io::run_main(app, program, argc, argv, [&] {
     wh::eval::finish_episode_options(app, ep);
-    if (mo.oracle && !selector_path.empty()) throw wh::UsageError("--oracle switches on the true kind: drop --selector");
-    if (!mo.oracle && selector_path.empty()) throw wh::UsageError("expected --selector FILE (or --oracle)");
-    if (expert_specs.empty()) throw wh::UsageError("expected at least one --expert KIND=POLICY");
-    std::vector<wh::moe::Expert> experts;
-    for (const std::string& spec : expert_specs) {
-      auto [kind, path] = wh::moe::parse_expert_spec(spec);
-      experts.push_back({kind, wh::control::read_policy(path)});
+    std::unique_ptr<wh::control::Controller> controller;
+    if (!gate_path.empty()) {
+      for (const char* other : {"--selector", "--expert", "--oracle", "--default-expert", "--select-every", "--min-dwell",
+                                "--margin", "--confidence", "--blend"})
+        if (app.count(other)) throw wh::UsageError(std::string(other) + " applies to the selector's mixture, not --gate");
+      controller = std::make_unique<wh::moe::GateController>(wh::control::read_gate(gate_path), go);
+    } else {
+      if (mo.oracle && !selector_path.empty()) throw wh::UsageError("--oracle switches on the true kind: drop --selector");
+      if (!mo.oracle && selector_path.empty()) throw wh::UsageError("expected --selector FILE, --oracle or --gate FILE");
+      if (expert_specs.empty()) throw wh::UsageError("expected at least one --expert KIND=POLICY");
+      std::vector<wh::moe::Expert> experts;
+      for (const std::string& spec : expert_specs) {
+        auto [kind, path] = wh::moe::parse_expert_spec(spec);
+        experts.push_back({kind, wh::control::read_policy(path)});
+      }
+      std::shared_ptr<const wh::selector::Selector> selector;
+      if (!selector_path.empty()) selector = wh::selector::read_selector(selector_path);
+      controller = std::make_unique<wh::moe::MixtureController>(selector, std::move(experts), mo);
     }
-    std::shared_ptr<const wh::selector::Selector> selector;
-    if (!selector_path.empty()) selector = wh::selector::read_selector(selector_path);
-    wh::moe::MixtureController controller(selector, std::move(experts), mo);
     wh::terrain::TerrainSet set = wh::terrain::read_terrain(ep.terrain);
     wh::io::Writer writer(ep.output.output, {ep.output.json});
-    wh::eval::run_rollout(set, controller, ep.options, writer, wh::io::args_map(app), wh::io::producer(program));
+    wh::eval::run_rollout(set, *controller, ep.options, writer, wh::io::args_map(app), wh::io::producer(program));
     writer.commit();
     return 0;
   });

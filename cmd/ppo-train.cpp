@@ -70,6 +70,16 @@ int main(int argc, char** argv) {
   app.add_option("--critic-warmup", o.train.critic_warmup,
                  "Iterations at the start in which only the critic learns (with --init-policy)")
       ->check(CLI::Range(0LL, wh::io::kMaxIterations))->capture_default_str()->group("Network");
+  app.add_option("--gate-expert", o.gate_experts,
+                 "KIND=POLICY: train a soft gate over these frozen experts (repeat, one per kind) instead of a "
+                 "policy; -o then writes a wheely.gate file")->group("Gate");
+  app.add_option("--gate-frames", o.train.gate_frames, "Earlier observations the gate reads besides the current one")
+      ->check(CLI::Range(0, 200))->capture_default_str()->group("Gate");
+  app.add_option("--gate-stride", o.train.gate_stride, "Control steps between the gate's history frames")
+      ->check(CLI::Range(1, 500))->capture_default_str()->group("Gate");
+  app.add_option("--gate-entropy-coef", o.ppo.gate_entropy_coef,
+                 "Bonus on the entropy of the gate's weights (keeps it from collapsing onto one expert early)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str()->group("Gate");
   app.add_option("--hidden", hidden, "Actor hidden layer sizes")->capture_default_str()->group("Network");
   app.add_option("--critic-hidden", critic_hidden, "Critic hidden layer sizes (default: as the actor)")->group("Network");
   app.add_option("--init-std", o.net.init_std, "Initial action standard deviation")
@@ -112,7 +122,10 @@ int main(int argc, char** argv) {
                            std::to_string(o.ppo.steps_per_env) + " samples per iteration: expected at most 4194304");
     o.net.actor_hidden = parse_sizes(hidden, "--hidden");
     o.net.critic_hidden = critic_hidden.empty() ? o.net.actor_hidden : parse_sizes(critic_hidden, "--critic-hidden");
-    if (o.train.critic_warmup > 0 && o.init_policy.empty()) throw wh::UsageError("--critic-warmup needs --init-policy");
+    if (o.train.critic_warmup > 0 && o.init_policy.empty() && o.gate_experts.empty())
+      throw wh::UsageError("--critic-warmup needs --init-policy or --gate-expert");
+    if (o.gate_experts.empty() && (app.count("--gate-frames") || app.count("--gate-stride") || app.count("--gate-entropy-coef")))
+      throw wh::UsageError("--gate-frames, --gate-stride and --gate-entropy-coef need --gate-expert");
     return wh::rl::run_training(o, name, wh::io::producer(name), wh::io::args_map(app), *comm);
   };
 

@@ -1,8 +1,7 @@
 // selector-fit: fit the terrain selector (a wheely.selector file) on rollout's history windows.
-#include <cstdio>
-
 #include "io/cli.hpp"
 #include "io/error.hpp"
+#include "io/output_file.hpp"
 #include "nn/mlp.hpp"
 #include "selector/fit.hpp"
 
@@ -50,11 +49,17 @@ int main(int argc, char** argv) {
     const wh::selector::WindowSet data = wh::selector::read_histories(inputs, rate);
     std::optional<wh::selector::WindowSet> test;
     if (!tests.empty()) test = wh::selector::read_histories(tests, rate);
+    if (test && test->size() == 0) {
+      std::string names;
+      for (const std::string& t : tests) names += (names.empty() ? "" : ", ") + (t == "-" ? std::string("<stdin>") : t);
+      throw wh::Error(names + ": no history windows to test on (write them with rollout --history-every)");
+    }
     wh::selector::FitResult r = wh::selector::fit_selector(data, test ? &*test : nullptr, o);
     r.selector.training = wh::selector::training_map(r, inputs, tests, o);
     wh::selector::write_selector(output, r.selector, wh::io::producer(program), wh::io::args_map(app));
     const std::string report = json ? wh::selector::report_json(r) : wh::selector::report_text(r);
-    if (std::fwrite(report.data(), 1, report.size(), stdout) != report.size()) throw wh::Error("<stdout>: write failed");
+    // Through the stream library, as every program writes stdout: a full disk or a closed pipe is reported.
+    wh::io::write_file("-", report);
     return 0;
   });
 }

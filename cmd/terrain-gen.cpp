@@ -1,4 +1,5 @@
-// terrain-gen: write a wheely.terrain stream, the paper's grid of tiles (one type) or a course of segments.
+// terrain-gen: write a wheely.terrain stream, the paper's grid of tiles (one type), a course of segments, or a grid
+// of random mixed courses.
 #include <CLI/CLI.hpp>
 
 #include "io/bad_value.hpp"
@@ -39,17 +40,53 @@ int main(int argc, char** argv) {
   CLI::Option* o_approach_len = app.add_option("--approach-length", grid.approach_length, "Approach length, m")
                                     ->check(CLI::Range(0.001, 1000.0));
   o_approach_len->needs(o_approach);
-  app.add_option("--seed", grid.seed, "Seed for the rough terrain's noise");
+  bool random_courses = false;
+  tr::CourseGridSpec courses;
+  std::string course_kinds;
+  std::vector<double> segment_length;
+  CLI::Option* o_random = app.add_flag("--random-courses", random_courses,
+      "A grid of random mixed courses to train on: row r at level first-level + r, each tile a course of "
+      "--segments kinds (every ordered pair of kinds in every row) with lengths in --segment-length");
+  CLI::Option* o_segments = app.add_option("--segments", courses.segments, "Random courses: segments a course")
+                                ->check(CLI::Range(1, 100))->capture_default_str();
+  CLI::Option* o_seglen = app.add_option("--segment-length", segment_length,
+      "Random courses: MIN,MAX segment length, m (whole steps; default 2,4)")->delimiter(',')->expected(2);
+  CLI::Option* o_kinds = app.add_option("--kinds", course_kinds, "Random courses: the kinds drawn from (default: all seven)");
+  for (CLI::Option* o : {o_segments, o_seglen, o_kinds}) o->needs(o_random);
+  app.add_option("--seed", grid.seed, "Seed for the rough terrain's noise (and the random courses' kinds and lengths)");
   wh::io::add_output_options(app, out);
   app.add_option("--preview", preview, "Also write a top-view PNG of ground height to this file");
   app.add_option("--preview-pixel", preview_pixel, "Preview pixel size, m")->check(CLI::Range(0.001, 100.0));
   for (CLI::Option* grid_only : {o_type, o_dir, o_rows, o_cols, o_first, o_tile, o_approach}) o_course->excludes(grid_only);
-  o_width->needs(o_course);
+  for (CLI::Option* other : {o_type, o_dir, o_tile, o_approach, o_course}) o_random->excludes(other);
 
   return wh::io::run_main(app, program, argc, argv, [&] {
     tr::LevelTable levels = tr::read_levels(levels_path);
     tr::TerrainSet set;
-    if (!course.empty() || o_course->count() > 0) {
+    if (o_width->count() > 0 && !random_courses && o_course->count() == 0)
+      throw wh::UsageError("--course-width needs --course or --random-courses");
+    if (random_courses) {
+      courses.rows = grid.rows;
+      courses.cols = grid.cols;
+      courses.first_level = grid.first_level;
+      if (!segment_length.empty()) {
+        courses.min_length = segment_length[0];
+        courses.max_length = segment_length[1];
+      }
+      if (o_kinds->count() > 0) {
+        try {
+          courses.kinds = tr::parse_kinds(course_kinds);
+        } catch (const wh::UsageError& e) {
+          throw wh::BadValue("kinds", e.what());
+        }
+      }
+      courses.width = sizes.width;
+      courses.resolution = grid.resolution;
+      courses.rough_amplitude = grid.rough_amplitude;
+      courses.rough_cell = grid.rough_cell;
+      courses.seed = grid.seed;
+      set = tr::generate_course_grid(courses, levels);
+    } else if (!course.empty() || o_course->count() > 0) {
       tr::CourseSpec spec = tr::parse_course(course);
       spec.width = sizes.width;
       spec.resolution = grid.resolution;

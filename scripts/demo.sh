@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The main job on shipped defaults: the mixture of experts (share/policies/: the seven kinds' experts and
-# terrain.selector) crossing a mixed course of all seven kinds, against its oracle, the best single policy and the
-# generalist; then the other stages briefly. Under two minutes on 2 cores after the build.
+# The main job on shipped defaults: the soft gate over the seven kinds' experts (share/policies/gate.gate, when it
+# ships) and the mixture of experts (the experts and terrain.selector) crossing a mixed course of all seven kinds,
+# against the oracle, the best single policy and the generalist, saying which crossed best; the plots and the 3-D
+# replay show the gate's crossing (the mixture's without a gate); then the other stages briefly. Under two minutes
+# on 2 cores after the build.
 # DEMO_OUT (default out/demo), DEMO_EPISODES (episodes on the course per controller, default 20),
 # DEMO_GRID_EPISODES (the mixture's episodes per tile on each kind's grid, 2 tiles a level; default 1, 0: none),
 # DEMO_OTHER=0 skips the other stages.
@@ -23,10 +25,15 @@ course=${DEMO_COURSE:-${COURSES[0]}}
 step "the mixture of experts on a mixed course of all seven kinds: $course"
 terrain-gen --course "$course" --seed 6201 -o "$out/course.mp" --preview "$out/course.png"
 rm -f "$out"/course-*.rollout  # a new run, not a resumed one: the table must come from this run's records
-course_runs "$out" course "$n" 61
+gate=share/policies/gate.gate
+gate_flags=()
+[ -f "$gate" ] && gate_flags=(--gate "$gate")
+course_runs "$out" course "$n" 61 "${gate_flags[@]}"
 best=$(best_single "$out" course)
-files=("$out/course-moe.rollout" "$out/course-oracle.rollout" "$out/course-single-$best.rollout")
-labels=(-l mixture -l oracle -l "best single ($best)")
+files=() labels=()
+if [ -f "$out/course-gate.rollout" ]; then files+=("$out/course-gate.rollout"); labels+=(-l gate); fi
+files+=("$out/course-moe.rollout" "$out/course-oracle.rollout" "$out/course-single-$best.rollout")
+labels+=(-l mixture -l oracle -l "best single ($best)")
 if [ -f "$out/course-single-generalist.rollout" ]; then
   files+=("$out/course-single-generalist.rollout"); labels+=(-l generalist)
 fi
@@ -35,17 +42,23 @@ metrics summary "${files[@]}" "${labels[@]}" -f md > "$out/results.md"
 # Which records each row was computed from, for anyone (and tests/e2e/demo.bats) checking the table.
 for i in "${!files[@]}"; do echo "${labels[$((2 * i + 1))]},$(basename "${files[$i]}")"; done > "$out/results-records.csv"
 echo >&2
-echo "Mixture (shipped selector and experts), its oracle (the true kind's expert), the best single shipped policy on"
-echo "this course and the generalist: $n episodes each, terrain seed 6201, spawn seed 61."
+echo "${gate_flags[*]:+The soft gate over the seven experts ($gate), }the mixture (shipped selector and experts), its oracle"
+echo "(the true kind's expert), the best single shipped policy on this course and the generalist: $n episodes each,"
+echo "terrain seed 6201, spawn seed 61."
 metrics summary "${files[@]}" "${labels[@]}"
-echo "success_rate with its 95 % interval (ci95_low-ci95_high); selection: steps on which the acting expert is the"
-echo "true kind's, mean delay from a change of terrain to the right expert (s), hand-overs per episode."
+echo "success_rate with its 95 % interval (ci95_low-ci95_high); selection: steps on which the acting expert (the gate's"
+echo "heaviest) is the true kind's, mean delay from a change of terrain to the right expert (s), changes of it per episode."
+# Which crossed best: the most successes, the first row on a tie.
+awk -F, 'NR > 1 && $3 + 0 > best { best = $3 + 0; name = $1; rate = $4 } NR == 2 { best = $3 + 0; name = $1; rate = $4 }
+  END { printf "Best on this course: %s (%.0f %% success).\n", name, 100 * rate }' "$out/results.csv"
+main="$out/course-moe.rollout"
+[ -f "$out/course-gate.rollout" ] && main="$out/course-gate.rollout"
 
 step "plots: $out/selection.png (the acting expert against the true kind), $out/crossing.png (side view),"
 echo "and $out/replay.html: that crossing in 3-D, in any web browser, offline (metrics replay)"
-metrics selection "$out/course-moe.rollout" -e 0 --plot "$out/selection.png" > /dev/null
-metrics path "$out/course-moe.rollout" -e 0 -t "$out/course.mp" --plot "$out/crossing.png" > /dev/null
-metrics replay "$out/course-moe.rollout" -e 0 -t "$out/course.mp" -o "$out/replay.html"
+metrics selection "$main" -e 0 --plot "$out/selection.png" > /dev/null
+metrics path "$main" -e 0 -t "$out/course.mp" --plot "$out/crossing.png" > /dev/null
+metrics replay "$main" -e 0 -t "$out/course.mp" -o "$out/replay.html"
 
 if [ "$grid_n" -gt 0 ]; then
   step "the mixture on each kind's grid (Table II levels 1-10, 2 tiles a level): $out/success-by-level.png"

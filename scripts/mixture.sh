@@ -23,6 +23,10 @@ PAST_COURSES=("flat@2,stairs-up:14@5,flat@2,slope-up:16@6,rough-up:16@6,flat@2,s
 # "Specialists past Table II", "A rough-slope expert that climbs past the table" and "The default expert again").
 MIXTURE_DEFAULT=rough-down
 
+# The hand-over settings the refitted selector (share/policies/terrain-courses.selector, 0.5 s windows) runs with:
+# picked on validation courses (terrain-courses-selector.md), as its short window's probabilities flicker.
+REFIT_MOE_FLAGS=(--min-dwell 0.2 --margin 0.4)
+
 # The mixture's --expert flags: share/policies/KIND.policy for each of the seven kinds.
 expert_flags() {
   local k
@@ -46,17 +50,36 @@ single_policies() {
   return 0
 }
 
-# course_runs DIR NAME EPISODES SEED: on DIR/NAME.mp, the mixture (with step records, for selection), its oracle
-# and every single policy, EPISODES episodes each from spawn seed SEED, 120 s episodes (a course is 4-5 tiles
+# course_runs DIR NAME EPISODES SEED [OPTION...]: on DIR/NAME.mp, the mixture (with step records, for selection), its
+# oracle and every single policy, EPISODES episodes each from spawn seed SEED, 120 s episodes (a course is 4-5 tiles
 # long). Writes DIR/NAME-moe.rollout, DIR/NAME-oracle.rollout, DIR/NAME-single-POLICY.rollout; a file that
-# exists is kept (rerun to resume).
+# exists is kept (rerun to resume). Options (none by default):
+#   --terrain FILE    run on FILE instead of DIR/NAME.mp (a grid of courses: EPISODES a course)
+#   --refit SELECTOR  also the mixture with SELECTOR (the same flags, step records kept): DIR/NAME-moe-refit.rollout
+#   --gate FILE       also the soft gate of FILE (moe-run --gate, step records kept): DIR/NAME-gate.rollout
+#   --tiles LIST      only these tiles (courses) of the terrain; --threads N: the runs' --threads
 course_runs() {
   local dir=$1 name=$2 n=$3 seed=$4
-  local run=(--terrain "$dir/$name.mp" --episodes-per-tile "$n" --seed "$seed" --episode-length 120)
+  shift 4
+  local terrain="$dir/$name.mp" refit="" gate="" more=()
+  while [ $# -gt 0 ]; do
+    case $1 in
+      --terrain) terrain=$2 ;;
+      --refit) refit=$2 ;;
+      --gate) gate=$2 ;;
+      --tiles|--threads) more+=("$1" "$2") ;;
+      *) echo "course_runs: unknown option '$1'" >&2; return 2 ;;
+    esac
+    shift 2
+  done
+  local run=(--terrain "$terrain" --episodes-per-tile "$n" --seed "$seed" --episode-length 120 "${more[@]}")
   local experts
   mapfile -t experts < <(expert_flags)
   [ -f "$dir/$name-moe.rollout" ] || moe-run --selector "$ROOT/share/policies/terrain.selector" "${experts[@]}" \
     --default-expert "$MIXTURE_DEFAULT" "${run[@]}" -o "$dir/$name-moe.rollout"
+  [ -z "$refit" ] || [ -f "$dir/$name-moe-refit.rollout" ] || moe-run --selector "$refit" "${experts[@]}" \
+    --default-expert "$MIXTURE_DEFAULT" "${REFIT_MOE_FLAGS[@]}" "${run[@]}" -o "$dir/$name-moe-refit.rollout"
+  [ -z "$gate" ] || [ -f "$dir/$name-gate.rollout" ] || moe-run --gate "$gate" "${run[@]}" -o "$dir/$name-gate.rollout"
   [ -f "$dir/$name-oracle.rollout" ] || moe-run --oracle "${experts[@]}" --default-expert "$MIXTURE_DEFAULT" "${run[@]}" \
     --summary-only -o "$dir/$name-oracle.rollout"
   local policy file

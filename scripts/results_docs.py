@@ -326,6 +326,209 @@ def mixture(prefix="course"):
             "![Side view of that crossing](figures/results-crossing.png)\n")
 
 
+CHANGING_SETS = [("table2", "Table II"), ("past", "Past the paper")]
+JUNCTION_M = 1.5  # the changing-terrain failures: within this of a junction, either side
+
+
+def unpack(path):
+    """A msgpack stream's header and an iterator over its records."""
+    import msgpack  # Debian python3-msgpack
+    u = msgpack.Unpacker(open(path, "rb"), raw=False, strict_map_key=False)
+    return next(u), u
+
+
+def tile_x0(terrain):
+    """The x of each course's start (its spawn strip's back edge) in a grid of courses: {tile: x}."""
+    header, records = unpack(terrain)
+    x0 = {}
+    for r in records:
+        t = r["row"] * header["cols"] + r["col"]
+        x0[t] = min(x0.get(t, r["min"][0]), r["min"][0])
+    return x0
+
+
+def junction_place(spec, x):
+    """Where a course run ended at x (from the course's start): 'A -> B' within JUNCTION_M of a junction from kind A
+    into kind B (either side), else 'on KIND' (or the spawn or end strip)."""
+    segs = segments(spec)
+    junctions = [(segs[i][0], segs[i - 1][2], segs[i][2]) for i in range(1, len(segs))]
+    near = min(junctions, key=lambda j: abs(x - j[0]), default=None)
+    if near and abs(x - near[0]) <= JUNCTION_M:
+        return f"{near[1]} -> {near[2]}"
+    if x < segs[0][0]:
+        return "on the spawn strip"
+    if x >= segs[-1][1]:
+        return "on the end strip"
+    return "on " + next(k for a, b, k in segs if a <= x < b)
+
+
+def changing_failures(path, x0):
+    """The failed episodes of one run by place (junction_place), from the episode records' course and final_pos."""
+    _, records = unpack(path)
+    counts = collections.Counter()
+    for r in records:
+        if r["kind"] == "episode" and not r["success"]:
+            counts[junction_place(r["course"], r["final_pos"][0] - x0[r["tile"]])] += 1
+    return counts
+
+
+def pairs_per_row(header):
+    """The fewest and most ordered pairs of kinds that meet at a junction in one row of a grid of courses."""
+    cols, per = header["cols"], []
+    for row in range(header["rows"]):
+        pairs = set()
+        for spec in header["courses"][row * cols:(row + 1) * cols]:
+            kinds = [k for _, _, k in segments(spec)]
+            pairs.update(zip(kinds, kinds[1:]))
+        per.append(len(pairs))
+    return min(per), max(per)
+
+
+def level_range(table, first, last):
+    """'1-10 cm steps, 0-14.5 degree slopes' for levels first..last of a levels table (a header's levels)."""
+    rows = {r["level"]: r for r in table}
+    lo, hi = rows[first], rows[last]
+    return (f"{100 * lo['stair_step_height_m']:g}-{100 * hi['stair_step_height_m']:g} cm steps, smooth slopes of "
+            f"{lo['smooth_slope_deg']:g}-{hi['smooth_slope_deg']:g} degrees and rough ones of "
+            f"{lo['rough_slope_deg']:g}-{hi['rough_slope_deg']:g}, up and down")
+
+
+def changing_set(name, title):
+    """One grid of random courses: the controllers' table, per seed, and where they failed."""
+    seeds = sorted(int(m.group(1)) for f in os.listdir(OUT)
+                   if (m := re.fullmatch(rf"changing-{name}-s(\d+)-moe\.rollout", f))
+                   and have(f"changing-{name}-s{m.group(1)}-oracle.rollout"))
+    if not seeds or not have(f"changing-{name}.mp"):
+        return None
+    def runs(suffix):
+        return [rec(f"changing-{name}-s{s}-{suffix}.rollout") for s in seeds]
+    def complete(suffix):
+        return all(have(f"changing-{name}-s{s}-{suffix}.rollout") for s in seeds)
+    singles = sorted({m.group(1) for f in os.listdir(OUT)
+                      if (m := re.fullmatch(rf"changing-{name}-s\d+-single-(.+)\.rollout", f))})
+    singles = [p for p in singles if complete(f"single-{p}")]
+    counts = {p: [metrics("success", f, "--by", "controller")[0] for f in runs(f"single-{p}")] for p in singles}
+    successes = {p: sum(int(r["successes"]) for r in counts[p]) for p in singles}
+    episodes = {p: sum(int(r["episodes"]) for r in counts[p]) for p in singles}
+    experts = [p for p in singles if p != "generalist"]  # single_policies' order: the generalist last
+    best = max(experts, key=lambda p: (successes[p], -experts.index(p))) if experts else None
+    def named(suffix, arg):
+        return os.path.basename(unpack(runs(suffix)[0])[0]["args"][arg])
+    controllers = [("mixture", f"mixture, shipped selector ({named('moe', 'selector')})", "moe")]
+    if complete("moe-refit"):
+        controllers.append(("mixture-refit", f"mixture, refitted selector ({named('moe-refit', 'selector')})", "moe-refit"))
+    if complete("gate"):
+        controllers.append(("gate", f"soft gate ({named('gate', 'gate')})", "gate"))
+    if "generalist" in singles:
+        controllers.append(("generalist", "generalist", "single-generalist"))
+    if best:
+        controllers.append(("best-single", f"best single policy ({best}.policy)", f"single-{best}"))
+    controllers.append(("oracle", "oracle", "oracle"))
+    files, labels = [], []
+    for label, _, suffix in controllers:
+        for f in runs(suffix):
+            files.append(f); labels += ["-l", label]
+    rows = {r["controller"]: r for r in metrics("summary", *files, *labels)}
+    terrain, _ = unpack(rec(f"changing-{name}.mp"))
+    terrain_args = terrain["args"]
+    head = unpack(runs("moe")[0])[0]
+    first, last = terrain["first_level"], terrain["first_level"] + terrain["rows"] - 1
+    n_courses = terrain["rows"] * terrain["cols"]
+    tiles = head["args"].get("tiles") or ""
+    lo, hi = pairs_per_row(terrain)
+    k = len(terrain["kinds"].split(","))
+    seg_lo, seg_hi = terrain["segment_length"]
+    pairs = (f"every ordered pair of different kinds ({k * (k - 1)}) meets at a junction in every row" if lo == k * (k - 1)
+             else f"{lo if lo == hi else f'{lo}-{hi}'} of the {k * (k - 1)} ordered pairs of different kinds meet at a "
+             "junction in each row")
+    levels_file = os.path.basename(terrain_args.get("levels") or "levels.csv")
+    per_tile = head["episodes_per_tile"]
+    out = [f"**{title}**: {n_courses} courses (`terrain-gen --random-courses"
+           + (f" --levels share/terrains/{levels_file}" if levels_file != "levels.csv" else "")
+           + (f" --first-level {first}" if first > 1 else "")
+           + f" --rows {terrain['rows']} --cols {terrain['cols']} --segments {terrain['segments']} --segment-length "
+           f"{seg_lo},{seg_hi} --seed {terrain['seed']}`), levels "
+           f"{first}-{last} ({level_range(terrain['levels'], first, last)}), {terrain['cols']} courses a level, each "
+           f"{terrain['segments']} segments of {seg_lo}-{seg_hi} m of random kinds after a {terrain['strip_length']:g} m spawn strip; {pairs}. "
+           f"{per_tile} episode{'s' if per_tile != 1 else ''} a course from each spawn seed "
+           f"({' and '.join(map(str, seeds))}), {head['episode_length']:g} s episodes"
+           + (f"; only the courses (tiles) {tiles}" if tiles else "") + ". The mixtures: `moe-run --selector FILE` over "
+           f"the seven experts (share/policies/KIND.policy) with `--default-expert {head['args']['default-expert']}`; the "
+           "soft gate: `moe-run --gate FILE`; the oracle: `moe-run --oracle`, the true kind's expert; single policies: "
+           "`rollout --policy`.", "",
+           "| controller | success (%) | episodes | falls | selection accuracy | mean delay (s) | switches / episode "
+           "| mean speed (m/s) |", "|---|---|---|---|---|---|---|---|"]
+    for label, shown, _ in controllers:
+        r = rows[label]
+        sel = (f"{100 * float(r['selection_accuracy']):.1f} %", f"{float(r['mean_delay_s']):.2f}",
+               f"{float(r['switches_per_episode']):.1f}") if r["selection_accuracy"] else ("", "", "")
+        out.append(f"| {shown} | **{pct(r)}** | {r['episodes']} | {r['falls']} | {sel[0]} | {sel[1]} | {sel[2]} | "
+                   f"{float(r['mean_speed']):.2f} |")
+    out += ["", "By spawn seed (%, 95 % interval; successes of episodes):", "",
+            "| controller | " + " | ".join(f"seed {s}" for s in seeds) + " |", "|---|" + "---|" * len(seeds)]
+    for _, shown, suffix in controllers:
+        cells = []
+        for f in runs(suffix):
+            r = metrics("success", f, "--by", "controller")[0]
+            cells.append(f"{pct(r)}; {r['successes']} of {r['episodes']}")
+        out.append(f"| {shown} | " + " | ".join(cells) + " |")
+    out += ["", "Every single policy, the spawn seeds pooled: " + ", ".join(
+        f"{p} {100 * successes[p] / episodes[p]:.1f} % ({successes[p]} of {episodes[p]})" for p in singles)
+        + " (best single policy: the shipped policy other than the generalist with the most successes)."]
+    x0 = tile_x0(rec(f"changing-{name}.mp"))
+    fails = {label: sum((changing_failures(f, x0) for f in runs(suffix)), collections.Counter())
+             for label, _, suffix in controllers}
+    places = sorted({p for c in fails.values() for p in c}, key=lambda p: (-sum(c[p] for c in fails.values()), p))
+    out += ["", f"Where the failed episodes ended: \"A -> B\" within {JUNCTION_M:g} m of a junction from kind A into "
+            "kind B (either side of it), else on the kind (the episode records' final position along the course):", "",
+            "| place | " + " | ".join(shown for _, shown, _ in controllers) + " |", "|---|" + "---|" * len(controllers),
+            "| failed episodes | " + " | ".join(str(sum(fails[l].values())) for l, _, _ in controllers) + " |",
+            f"| within {JUNCTION_M:g} m of a junction | " + " | ".join(
+                str(sum(v for p, v in fails[l].items() if "->" in p)) for l, _, _ in controllers) + " |"]
+    for p in places:
+        out.append(f"| {p} | " + " | ".join(str(fails[l][p] or "") for l, _, _ in controllers) + " |")
+    return "\n".join(out) + "\n"
+
+
+def gate_on_own_grids():
+    """The gate against each kind's expert on that kind's Fig. 6 grid (all ten levels pooled)."""
+    kinds = [k for k in KINDS if have(f"fig6-{k}-gate.rollout", f"fig6-{k}-expert.rollout")]
+    if not kinds:
+        return ""
+    out = ["", "The gate on each kind's own grid (Fig. 6's grids and spawns, all ten levels pooled), against that "
+           "kind's expert:", "", "| kind | expert | gate | gate - expert (points) |", "|---|---|---|---|"]
+    for k in kinds:
+        e = metrics("success", rec(f"fig6-{k}-expert.rollout"), "--by", "controller")[0]
+        g = metrics("success", rec(f"fig6-{k}-gate.rollout"), "--by", "controller")[0]
+        diff = 100 * (float(g["success_rate"]) - float(e["success_rate"]))
+        out.append(f"| {k} | {pct(e)} | **{pct(g)}** | {diff:+.1f} |")
+    return "\n".join(out) + "\n"
+
+
+def changing():
+    """Changing terrain: the mixtures, the gate, the generalist, the best single policy and the oracle on two grids of
+    random mixed courses (scripts/results.sh's part changing), and the gate on each kind's own grid."""
+    sets = [t for t in (changing_set(n, title) for n, title in CHANGING_SETS) if t]
+    if not sets:
+        return missing("changing")
+    sets.append(gate_on_own_grids())
+    return ("\n".join(sets) + "\nSuccess pooled over the spawn seeds, 95 % Wilson intervals; selection columns from the "
+            "step records of the mixtures and the gate (the gate's acting expert: its heaviest; switches: changes of it); "
+            "places on the spawn or end strip are before the first segment or after the last. " + cpu() + ".\n")
+
+
+CHANGING_SECTION = """## Changing terrain
+
+The mixture of experts (with the shipped selector and with a refitted one), the soft gate, the generalist, the best
+single policy and the oracle on fresh random courses of all seven kinds, at Table II's levels and past them, from two
+spawn seeds (scripts/results.sh's part `changing`).
+
+<!-- results:changing -->
+<!-- /results:changing -->
+
+"""
+
+
 def trainlog(name):
     """A shipped training log as a msgpack wheely.trainlog in OUT (the older ones are ppo-train's JSON Lines)."""
     import json
@@ -395,8 +598,12 @@ def main():
     COURSES.update(course_specs())
     path = os.path.join(ROOT, "docs", "RESULTS.md")
     text = open(path).read()
+    if "<!-- results:changing -->" not in text:  # the section, once, before the learning curves
+        at = text.find("## Learning curves of the shipped policies")
+        text = text[:at] + CHANGING_SECTION + text[at:] if at >= 0 else text + "\n" + CHANGING_SECTION
     for name, make in (("fig6", fig6), ("fig7", fig7), ("fig8", fig8), ("bezier", bezier), ("beyond", beyond),
-                       ("mixture", mixture), ("mixture-past", lambda: mixture("pastcourse")), ("curves", curves)):
+                       ("mixture", mixture), ("mixture-past", lambda: mixture("pastcourse")), ("changing", changing),
+                       ("curves", curves)):
         pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(<!-- /results:{name} -->)", re.S)
         if not pattern.search(text):
             sys.exit(f"{path}: no <!-- results:{name} --> ... <!-- /results:{name} --> block")

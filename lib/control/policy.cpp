@@ -3,6 +3,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/stream.hpp"
 #include "nn/serial.hpp"
@@ -29,15 +30,16 @@ void expect_names(const io::Fields& f, std::string_view key, const Names& want, 
 
 }  // namespace
 
-std::shared_ptr<const Policy> read_policy(const std::string& path) {
+namespace {
+
+// The policy in an open reader; `path` names it, `base_dir` is where its URDF's relative mesh paths start.
+std::shared_ptr<const Policy> read_policy_from(io::Reader& in, const std::string& path, const std::string& base_dir) {
   auto p = std::make_shared<Policy>();
   p->path = path;
-  io::Reader in(path, kPolicyFormat, kPolicyMajor);
   const io::Fields& f = in.header();
   try {
     const io::Fields robot = f.map("robot");
     p->urdf = robot.string("urdf");
-    const std::string base_dir = std::filesystem::path(path).parent_path().string();
     p->setup.model = std::make_shared<const robot::Model>(
         robot::parse_urdf(p->urdf, base_dir.empty() ? "." : base_dir, in.name() + ": robot.urdf"));
     p->setup.sim = task::sim_config_from_fields(f.map("sim"));
@@ -47,7 +49,7 @@ std::shared_ptr<const Policy> read_policy(const std::string& path) {
     expect_names(f, "observation_names", task::observation_names(), "observation names");
     expect_names(f, "action_names", robot::wheely_joint_names(), "action names");
     p->normalize_obs = f.boolean("normalize_obs");
-    p->normalizer = nn::RunningNormalizer::from_fields(f.map("normalizer"));
+    p->normalizer = nn::RunningNormalizer::from_fields(f.map("normalizer"), p->normalize_obs);
     if (p->normalizer.dim() != task::kObsSize) f.fail("normalizer", "a normaliser of dimension 52");
     nn::Mlp actor = nn::Mlp::from_fields(f.map("actor"));
     if (actor.inputs() != task::kObsSize || actor.outputs() != task::kActionSize)
@@ -67,6 +69,37 @@ std::shared_ptr<const Policy> read_policy(const std::string& path) {
   if (in.next() != nullptr) throw Error(in.name() + ": expected a single-object policy file, found more records");
   p->setup.name = std::filesystem::path(path).stem().string();
   return p;
+}
+
+}  // namespace
+
+std::pair<terrain::Kind, std::string> parse_expert_spec(const std::string& spec) {
+  const size_t eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
+    throw BadValue("expert", spec, "expected KIND=POLICY, e.g. stairs-up=stairs-up.policy");
+  return {terrain::parse_kind(spec.substr(0, eq)), spec.substr(eq + 1)};
+}
+
+void check_same_setup(const Policy& p, const Policy& base, const std::string& base_role) {
+  const std::string other = base_role + " " + base.path;
+  if (const std::string d = task::layout_difference(task::observation_layout(p.setup.task),
+                                                    task::observation_layout(base.setup.task));
+      !d.empty())
+    throw Error(p.path + ": the expert was trained with other observations than " + other + ": " + d);
+  if (p.urdf != base.urdf) throw Error(p.path + ": the expert was trained on another robot than " + other);
+  if (task::to_map(p.setup.sim).bytes() != task::to_map(base.setup.sim).bytes())
+    throw Error(p.path + ": the expert was trained with other simulator settings than " + other);
+}
+
+std::shared_ptr<const Policy> read_policy(const std::string& path) {
+  io::Reader in(path, kPolicyFormat, kPolicyMajor);
+  return read_policy_from(in, path, std::filesystem::path(path).parent_path().string());
+}
+
+std::shared_ptr<const Policy> read_policy_bytes(const std::string& bytes, const std::string& name,
+                                                const std::string& base_dir) {
+  std::unique_ptr<io::Reader> in = io::Reader::from_memory(bytes, name, kPolicyFormat, kPolicyMajor);
+  return read_policy_from(*in, name, base_dir);
 }
 
 PolicyController::PolicyController(std::shared_ptr<const Policy> policy, int max_batch)

@@ -32,6 +32,16 @@ struct Policy {
 // Reads and checks a policy file: its format, the 52 observation and 16 action names of this version, a network
 // of 52 inputs and 16 outputs, a 52-wide normaliser. Throws Error naming the file and the field.
 std::shared_ptr<const Policy> read_policy(const std::string& path);
+// The same from a policy file's bytes (a gate file embeds its experts'); `name` stands for the file in messages
+// and names the policy, `base_dir` is where the URDF's relative mesh paths start.
+std::shared_ptr<const Policy> read_policy_bytes(const std::string& bytes, const std::string& name,
+                                                const std::string& base_dir);
+
+// "stairs-up=FILE" as the kind and the file; throws UsageError naming the expert option.
+std::pair<terrain::Kind, std::string> parse_expert_spec(const std::string& spec);
+// Throws Error naming p's file unless p runs with base's robot, simulator settings and observations, so that
+// either may act on the other's observations (the experts of a mixture or a gate).
+void check_same_setup(const Policy& p, const Policy& base, const std::string& base_role);
 
 class PolicyController : public Controller {
  public:

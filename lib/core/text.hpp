@@ -1,4 +1,5 @@
-// Small text helpers the readers of hand-written input share (levels tables, course specs, flag values).
+// Small text helpers the readers of hand-written input share (levels tables, course specs, flag values), and the
+// one rule for echoing a value in a message.
 #pragma once
 #include <cerrno>
 #include <cmath>
@@ -22,6 +23,18 @@ inline bool parse_finite(const std::string& s, double& out) {
   char* end = nullptr;
   out = std::strtod(s.c_str(), &end);
   return errno == 0 && end == s.c_str() + s.size() && std::isfinite(out);
+}
+
+// The most characters of a value that a message echoes: a 100 kB flag or attribute would bury the message.
+inline constexpr size_t kShownChars = 80;
+
+// v as a message echoes it: whole up to kShownChars, else its first kShownChars characters (never half a UTF-8
+// character), "..." and its full length, so one shared rule keeps every echoed value short.
+inline std::string shown(const std::string& v) {
+  if (v.size() <= kShownChars) return v;
+  size_t n = kShownChars;
+  while (n > 0 && (static_cast<unsigned char>(v[n]) & 0xC0) == 0x80) --n;
+  return v.substr(0, n) + "... (" + std::to_string(v.size()) + " bytes)";
 }
 
 }  // namespace wh

@@ -6,6 +6,7 @@
 #include "io/cli.hpp"
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
+#include "io/limits.hpp"
 
 namespace wh::eval {
 
@@ -46,6 +47,16 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
 
 namespace {
 
+// The shortest episode, s: ppo-train's bound on its task setting, one control step.
+constexpr double kMinEpisodeSeconds = 0.02;
+
+// A number as messages print it.
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 // "LO,HI" with min <= LO <= HI <= max, for setting `key`; BadValue otherwise.
 std::array<double, 2> parse_range(const std::string& text, const std::string& key, double min, double max) {
   double lo = 0, hi = 0;
@@ -58,6 +69,24 @@ std::array<double, 2> parse_range(const std::string& text, const std::string& ke
     throw BadValue(key, text, want);
   }
   return {lo, hi};
+}
+
+// The episode count and the spans in seconds within their bounds (io/limits.hpp), so that every one converts to
+// a whole number of control steps (past them a run would never end, or overflow into one-step episodes).
+void check_spans(const RolloutOptions& o) {
+  const std::string hour = num(io::kMaxEpisodeSeconds);
+  if (o.episodes_per_tile < 1 || o.episodes_per_tile > io::kMaxEpisodesPerTile)
+    throw BadValue("episodes-per-tile", std::to_string(o.episodes_per_tile),
+                   "expected 1 to " + std::to_string(io::kMaxEpisodesPerTile));
+  if (!(o.episode_length == 0 || (o.episode_length >= kMinEpisodeSeconds && o.episode_length <= io::kMaxEpisodeSeconds)))
+    throw BadValue("episode-length", num(o.episode_length),
+                   "expected " + num(kMinEpisodeSeconds) + " to " + hour + " seconds (0: the controller's own), as "
+                   "ppo-train's");
+  if (!(o.history <= io::kMaxHistorySeconds) || (o.history_every > 0 && !(o.history > 0)))
+    throw BadValue("history", num(o.history),
+                   "expected a window of more than 0 and at most " + num(io::kMaxHistorySeconds) + " seconds");
+  if (!(o.history_every >= 0 && o.history_every <= io::kMaxEpisodeSeconds))
+    throw BadValue("history-every", num(o.history_every), "expected 0 (none) to " + hour + " seconds");
 }
 
 }  // namespace
@@ -75,6 +104,7 @@ void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
     f.options.shard = i;
     f.options.shards = n;
   }
+  check_spans(f.options);
   // The bounds of the task's own keys (friction-min/max, added-mass-min/max in lib/task/settings.cpp).
   if (!f.friction_range.empty() || app.count("--friction-range"))
     f.options.friction_range = parse_range(f.friction_range, "friction-range", 0.01, 10);

@@ -114,7 +114,7 @@ std::vector<EpisodePlan> plan_episodes(const terrain::TerrainSet& set, const Rol
                      "selects tiles of a grid; this terrain is a course (one world)");
     selected.push_back(0);
   } else {
-    const int n = static_cast<int>(set.pieces.size());
+    const int n = set.tile_count();
     for (int t : o.tiles)
       if (t >= n)
         throw BadValue("tiles", "tile " + std::to_string(t) + " is not in the terrain (tiles 0.." +
@@ -123,7 +123,7 @@ std::vector<EpisodePlan> plan_episodes(const terrain::TerrainSet& set, const Rol
       if (std::none_of(set.pieces.begin(), set.pieces.end(), [&](const terrain::Piece& p) { return p.level == l; }))
         throw BadValue("levels", "level " + std::to_string(l) + " is not in the terrain");
     for (int i = 0; i < n; ++i) {
-      const terrain::Piece& p = set.pieces[i];
+      const terrain::Piece& p = set.start_piece(i);
       if (!o.tiles.empty() && !std::binary_search(o.tiles.begin(), o.tiles.end(), i)) continue;
       if (!o.levels.empty() && !std::binary_search(o.levels.begin(), o.levels.end(), p.level)) continue;
       selected.push_back(i);
@@ -211,7 +211,7 @@ class EpisodeRunner {
 
   void run(const EpisodePlan& plan, control::Controller& controller, const std::string& name, EpisodeOutput& out) {
     task::GoalEnv env(controller.setup().model, sim_, task_, plan.seed);
-    const terrain::Piece& start = set_.pieces[static_cast<size_t>(plan.tile)];
+    const terrain::Piece& start = set_.start_piece(plan.tile);
     const bool course = set_.mode == "course";
     const int level = course ? course_level(set_) : start.level;
     env.reset(start, ground_, level);
@@ -243,6 +243,10 @@ class EpisodeRunner {
     e.put("kind", "episode").put("episode", plan.episode).put("controller", name);
     if (course) {
       e.put("terrain", "course").put("direction", "none").put("course", set_.course);
+    } else if (set_.mode == "courses") {
+      e.put("terrain", "course").put("direction", "none");
+      if (static_cast<size_t>(plan.tile) < set_.tile_courses.size())
+        e.put("course", set_.tile_courses[static_cast<size_t>(plan.tile)]);
     } else {
       e.put("terrain", terrain::type_name(start.type)).put("direction", terrain::direction_name(start.direction));
       e.put("terrain_kind", terrain::kind_name({start.type, start.direction}));

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "core/text.hpp"
 #include "io/error.hpp"
 #include "io/json.hpp"
 
@@ -35,7 +36,7 @@ ActionInput::ActionInput(const std::string& path)
     throw Error(where() + ": header has no 'format' string: expected format 'wheely.actions'");
   format_.assign(f->via.str.ptr, f->via.str.size);
   if (format_ != kActionsFormat && format_ != kTrajectoryFormat)
-    throw Error(where() + ": format is '" + format_ + "', expected 'wheely.actions' or 'wheely.trajectory'");
+    throw Error(where() + ": format is '" + shown(format_) + "', expected 'wheely.actions' or 'wheely.trajectory'");
   const msgpack::object* v = h->find("version");
   int major = 0, minor = 0;
   if (!v || v->type != msgpack::type::STR ||

@@ -5,6 +5,7 @@
 #include <string>
 #include <utility>
 
+#include "core/text.hpp"
 #include "io/error.hpp"
 
 namespace wh {
@@ -37,10 +38,10 @@ struct BadValue : UsageError {
       : UsageError(compose(k, with_value, v, p, [](const std::string& s) { return s; })),
         key(std::move(k)), has_value(with_value), value(std::move(v)), problem(std::move(p)) {}
 
-  // Shared by what() and render(): one spelling of the message.
+  // Shared by what() and render(): one spelling of the message, the value shortened as every echoed value is.
   static std::string compose(const std::string& k, bool with_value, const std::string& v, const std::string& p,
                              const std::function<std::string(const std::string&)>& name) {
-    std::string m = name(k) + (with_value ? " '" + v + "'" : "") + ": ";
+    std::string m = name(k) + (with_value ? " '" + shown(v) + "'" : "") + ": ";
     for (size_t i = 0; i < p.size();) {
       const size_t a = p.find(kMark, i), b = a == std::string::npos ? a : p.find(kMark, a + 1);
       if (b == std::string::npos) return m + p.substr(i);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/text.hpp"
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/limits.hpp"
@@ -107,8 +108,39 @@ bool has_flag(const CLI::App& app, const std::string& name) {
 
 std::string flag_for(const CLI::App& app, const std::string& key) { return has_flag(app, key) ? "--" + key : key; }
 
+namespace {
+// Whether a command-line value names a file or a place for one (it or its directory exists): a message must name
+// the file whole, however long its path.
+bool names_a_path(const std::string& value) {
+  std::error_code ec;
+  const std::filesystem::path p(value);
+  return std::filesystem::exists(p, ec) || (p.has_parent_path() && std::filesystem::is_directory(p.parent_path(), ec));
+}
+
+// The message with every command-line value longer than kShownChars (a path aside) cut as shown() cuts it:
+// CLI11's words and the library's echo a value whole, and a 100 kB argument would bury the line's point.
+std::string shorten_arguments(std::string message, int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    std::string value = argv[i];
+    const size_t eq = value.find('=');
+    if (value.rfind("--", 0) == 0 && eq != std::string::npos) value.erase(0, eq + 1);
+    if (value.size() <= kShownChars || names_a_path(value)) continue;
+    const std::string cut = shown(value);
+    for (size_t at = message.find(value); at != std::string::npos; at = message.find(value, at + cut.size()))
+      message.replace(at, value.size(), cut);
+  }
+  return message;
+}
+}  // namespace
+
 int run_main(CLI::App& app, const std::string& program, int argc, char** argv, const std::function<int()>& body) {
   take_last_values(app);
+  // One line on stderr, "PROGRAM: MESSAGE", with long arguments cut; returns the exit status.
+  auto fail = [&](int status, const std::string& message) {
+    const std::string m = shorten_arguments(message, argc, argv);
+    std::fprintf(stderr, "%s: %s\n", program.c_str(), m.c_str());
+    return status;
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -118,8 +150,7 @@ int run_main(CLI::App& app, const std::string& program, int argc, char** argv, c
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "%s: %s (see %s --help)\n", program.c_str(), e.what(), program.c_str());
-    return 2;
+    return fail(2, std::string(e.what()) + " (see " + program + " --help)");
   }
   try {
     return body();
@@ -131,21 +162,15 @@ int run_main(CLI::App& app, const std::string& program, int argc, char** argv, c
     return 141;
   } catch (const BadValue& e) {
     // The library names settings by key; on this command line they are flags.
-    const std::string m = e.render([&app](const std::string& key) { return flag_for(app, key); });
-    std::fprintf(stderr, "%s: %s\n", program.c_str(), m.c_str());
-    return 2;
+    return fail(2, e.render([&app](const std::string& key) { return flag_for(app, key); }));
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "%s: %s\n", program.c_str(), e.what());
-    return 2;
+    return fail(2, e.what());
   } catch (const Error& e) {
-    std::fprintf(stderr, "%s: %s\n", program.c_str(), e.what());
-    return 1;
+    return fail(1, e.what());
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "%s: out of memory\n", program.c_str());
-    return 1;
+    return fail(1, "out of memory");
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: %s\n", program.c_str(), e.what());
-    return 1;
+    return fail(1, e.what());
   }
 }
 

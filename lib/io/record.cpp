@@ -128,6 +128,19 @@ std::vector<double> Fields::numbers(std::string_view key, std::optional<size_t> 
   return out;
 }
 
+std::vector<std::string> Fields::strings(std::string_view key) const {
+  const msgpack::object& o = get(key);
+  if (o.type != msgpack::type::ARRAY) fail(key, "an array of strings");
+  std::vector<std::string> out;
+  out.reserve(o.via.array.size);
+  for (uint32_t i = 0; i < o.via.array.size; ++i) {
+    const msgpack::object& e = o.via.array.ptr[i];
+    if (e.type != msgpack::type::STR) fail(key, "an array of strings (element " + std::to_string(i) + " is not)");
+    out.emplace_back(e.via.str.ptr, e.via.str.size);
+  }
+  return out;
+}
+
 std::vector<float> Fields::floats(std::string_view key, std::optional<size_t> expected_size) const {
   std::vector<double> d = numbers(key, expected_size);
   return std::vector<float>(d.begin(), d.end());

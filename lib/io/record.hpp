@@ -66,6 +66,7 @@ class Fields {
   std::string string(std::string_view key) const;
   std::vector<double> numbers(std::string_view key, std::optional<size_t> expected_size = {}) const;
   std::vector<float> floats(std::string_view key, std::optional<size_t> expected_size = {}) const;
+  std::vector<std::string> strings(std::string_view key) const;
   std::array<double, 3> vec3(std::string_view key) const;
   Fields map(std::string_view key) const;
   std::vector<Fields> maps(std::string_view key) const;

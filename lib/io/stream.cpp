@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "core/text.hpp"
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/output_file.hpp"
@@ -232,14 +233,14 @@ void Reader::open_header(const std::string& expected_format, int supported_major
   if (!f || f->type != msgpack::type::STR) fail(0, "header has no 'format' string: expected format " + want);
   format_.assign(f->via.str.ptr, f->via.str.size);
   if (!expected_format.empty() && format_ != expected_format)
-    fail(0, "format is '" + format_ + "', expected " + want);
+    fail(0, "format is '" + shown(format_) + "', expected " + want);
   if (expected_format.empty() && format_.rfind("wheely.", 0) != 0)
-    fail(0, "format is '" + format_ + "', expected " + want);
+    fail(0, "format is '" + shown(format_) + "', expected " + want);
   const msgpack::object* v = header_->find("version");
   if (!v || v->type != msgpack::type::STR) fail(0, "header has no 'version' string: expected \"MAJOR.MINOR\"");
   std::string vs(v->via.str.ptr, v->via.str.size);
   if (std::sscanf(vs.c_str(), "%d.%d", &major_, &minor_) != 2 || major_ < 0 || minor_ < 0)
-    fail(0, "version '" + vs + "' is not \"MAJOR.MINOR\"");
+    fail(0, "version '" + shown(vs) + "' is not \"MAJOR.MINOR\"");
   if (major_ > supported_major)
     fail(0, format_ + " version " + vs + " is newer than this program reads (major " + std::to_string(supported_major) +
                 ")");

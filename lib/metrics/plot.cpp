@@ -48,6 +48,8 @@ void plot(const Table& table, const PlotSpec& spec) {
   namespace fs = std::filesystem;
   std::string ext = fs::path(spec.output).extension().string();
   if (ext != ".png" && ext != ".svg") throw UsageError(spec.output + ": plot file must end in .png or .svg");
+  // gnuplot's own words for an empty figure ("all points undefined") would read as a failure of gnuplot's.
+  if (table.rows.empty()) throw Error(spec.output + ": nothing to plot: the inputs gave no rows");
 
   size_t xi = column_index(table, spec.x), yi = column_index(table, spec.y);
   bool bars = !spec.y_low.empty();

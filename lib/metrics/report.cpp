@@ -10,6 +10,7 @@
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/stream.hpp"
+#include "metrics/gate_weights.hpp"
 #include "metrics/selection.hpp"
 #include "terrain/terrain.hpp"
 
@@ -307,7 +308,7 @@ std::vector<SelectionStep> read_selection_steps(const ReportOptions& o, bool req
     const size_t before = steps.size();
     while (const io::Fields* f = r.next()) {
       if (kind_of(*f) != "step") continue;
-      if (!required && !f->has("expert")) break;
+      if (!required && !f->has("expert") && !f->has("gate_top")) break;
       steps.push_back(selection_step_from_record(*f, label));
     }
     if (required && steps.size() == before)
@@ -354,6 +355,28 @@ std::string report_selection(const ReportOptions& o) {
   return t.render(parse_format(o.format));
 }
 
+std::string report_gate(const ReportOptions& o) {
+  if (!o.plot.empty()) throw BadValue("plot", "gate draws no figure");
+  check_labels(o.inputs, o.labels);
+  std::vector<GateStep> steps;
+  std::vector<std::string> experts;
+  for (size_t i = 0; i < o.inputs.size(); ++i) {
+    io::Reader r(o.inputs[i], kRolloutFormat, 1);
+    const std::string label = label_for(r, o.labels, i, o.inputs[i]);
+    const io::Fields settings = r.header().map("controller_settings");
+    if (!settings.has("experts")) settings.fail("experts", "the gate's experts (a moe-run --gate stream)");
+    const std::vector<std::string> mine = settings.strings("experts");
+    if (!experts.empty() && mine != experts)
+      settings.fail("experts", "the same experts in the same order as the first input's");
+    experts = mine;
+    const size_t before = steps.size();
+    while (const io::Fields* f = r.next())
+      if (kind_of(*f) == "step") steps.push_back(gate_step_from_record(*f, label, experts.size()));
+    if (steps.size() == before) throw Error(r.name() + ": no step records (run moe-run without --summary-only)");
+  }
+  return gate_table(steps, experts).render(parse_format(o.format));
+}
+
 std::string report_summary(const ReportOptions& o) {
   if (!o.plot.empty()) throw BadValue("plot", "summary draws no figure (success, episodes, selection and path do)");
   const std::vector<Episode> episodes = read_episodes(o.inputs, o.labels);
@@ -393,6 +416,11 @@ std::string report_curve(const ReportOptions& o) {
   }
   Table t = curve_table(rows, o.fields, labels);
   if (!o.plot.empty()) {
+    if (rows.empty()) {
+      std::string names;
+      for (const std::string& input : o.inputs) names += (names.empty() ? "" : ", ") + (input == "-" ? "<stdin>" : input);
+      throw Error(names + ": no training-log records (iterations) to plot");
+    }
     // One panel per field, each on its own scale (a 0-1 success rate next to a reward of 20 would be a flat line),
     // one line per run.
     Table view;

@@ -29,6 +29,8 @@ std::string report_series(const ReportOptions& o);
 std::string report_path(const ReportOptions& o);
 std::string report_curve(const ReportOptions& o);
 std::string report_selection(const ReportOptions& o);  // with --plot: one episode's expert against the true kind
+// A soft gate's weights and their entropy by the true kind under the robot (moe-run --gate step records).
+std::string report_gate(const ReportOptions& o);
 // One row per controller: success with its interval, selection (inputs with moe-run step records), speed, energy.
 std::string report_summary(const ReportOptions& o);
 

@@ -14,9 +14,11 @@ SelectionStep selection_step_from_record(const io::Fields& f, const std::string&
   s.controller = controller;
   s.episode = f.integer("episode");
   s.t = f.number("t");
-  if (!f.has("expert")) f.fail("expert", "the acting expert's kind (a moe-run stream with step records)");
+  // A gate's heaviest expert counts as the one acting.
+  const char* key = f.has("expert") || !f.has("gate_top") ? "expert" : "gate_top";
+  if (!f.has(key)) f.fail("expert", "the acting expert's kind (a moe-run stream with step records)");
   if (!f.has("terrain_kind")) f.fail("terrain_kind", "the kind under the robot (streams of version 1.2)");
-  s.expert = f.string("expert");
+  s.expert = f.string(key);
   s.truth = f.string("terrain_kind");
   return s;
 }

@@ -5,17 +5,11 @@
 
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
+#include "io/limits.hpp"
 #include "task/observation.hpp"
 #include "task/settings.hpp"
 
 namespace wh::moe {
-
-std::pair<terrain::Kind, std::string> parse_expert_spec(const std::string& spec) {
-  const size_t eq = spec.find('=');
-  if (eq == std::string::npos || eq == 0 || eq + 1 == spec.size())
-    throw BadValue("expert", spec, "expected KIND=POLICY, e.g. stairs-up=stairs-up.policy");
-  return {terrain::parse_kind(spec.substr(0, eq)), spec.substr(eq + 1)};
-}
 
 namespace {
 
@@ -46,18 +40,8 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
       if (experts_[i].kind == experts_[j].kind)
         throw BadValue("expert", terrain::kind_name(experts_[i].kind), "given twice");
   const control::Policy& base = *experts_[static_cast<size_t>(default_)].policy;
-  const std::string base_sim = task::to_map(base.setup.sim).bytes();
   const task::ObsLayout base_layout = task::observation_layout(base.setup.task);
-  for (const Expert& e : experts_) {
-    const control::Policy& p = *e.policy;
-    if (const std::string d = task::layout_difference(task::observation_layout(p.setup.task), base_layout); !d.empty())
-      throw Error(p.path + ": the expert was trained with other observations than the default expert " + base.path +
-                  ": " + d);
-    if (p.urdf != base.urdf)
-      throw Error(p.path + ": the expert was trained on another robot than the default expert " + base.path);
-    if (task::to_map(p.setup.sim).bytes() != base_sim)
-      throw Error(p.path + ": the expert was trained with other simulator settings than the default expert " + base.path);
-  }
+  for (const Expert& e : experts_) control::check_same_setup(*e.policy, base, "the default expert");
   const double dt = base.setup.sim.control_dt();
   if (!(o_.select_every > 0) || !std::isfinite(o_.select_every))
     throw BadValue("select-every", "expected a positive number of seconds");
@@ -65,6 +49,12 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
   if (!(o_.margin >= 0 && o_.margin < 1)) throw BadValue("margin", "expected a fraction in [0, 1)");
   if (!(o_.confidence >= 0 && o_.confidence <= 1)) throw BadValue("confidence", "expected a probability in [0, 1]");
   if (!(o_.blend >= 0) || !std::isfinite(o_.blend)) throw BadValue("blend", "expected 0 or more seconds");
+  // Spans of at most the longest episode: each then converts to a whole number of control steps without overflow.
+  for (const auto& [key, span] : {std::pair<const char*, double>{"select-every", o_.select_every},
+                                  {"min-dwell", o_.min_dwell}, {"blend", o_.blend}})
+    if (span > io::kMaxEpisodeSeconds)
+      throw BadValue(key, "expected at most " + std::to_string(static_cast<int>(io::kMaxEpisodeSeconds)) +
+                              " seconds (the longest episode)");
   select_steps_ = std::max<long long>(1, std::llround(o_.select_every / dt));
   dwell_steps_ = std::llround(o_.min_dwell / dt);
   blend_steps_ = std::llround(o_.blend / dt);

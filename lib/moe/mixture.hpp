@@ -32,8 +32,7 @@ struct Expert {
   std::shared_ptr<const control::Policy> policy;
 };
 
-// Parses "stairs-up=FILE" into the kind's name and the file; throws UsageError.
-std::pair<terrain::Kind, std::string> parse_expert_spec(const std::string& spec);
+using control::parse_expert_spec;
 
 class MixtureController : public control::Controller {
  public:

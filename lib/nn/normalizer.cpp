@@ -116,7 +116,7 @@ io::Map RunningNormalizer::to_map() const {
   return r;
 }
 
-RunningNormalizer RunningNormalizer::from_fields(const io::Fields& f) {
+RunningNormalizer RunningNormalizer::from_fields(const io::Fields& f, bool applied) {
   const int dim = read_size(f, "dim", 65536);
   NormalizerConfig c;
   c.eps = f.number("eps");
@@ -125,6 +125,8 @@ RunningNormalizer RunningNormalizer::from_fields(const io::Fields& f) {
   if (!(c.clip > 0)) f.fail("clip", "a positive number");
   const double count = f.number("count");
   if (count < 0) f.fail("count", "a non-negative number");
+  if (applied && !(count > 0))
+    f.fail("count", "a positive number of samples (with none, every observation would be divided by eps alone)");
   const std::vector<double> mean = f.numbers("mean", static_cast<size_t>(dim));
   const std::vector<double> m2 = f.numbers("m2", static_cast<size_t>(dim));
   RunningNormalizer n(dim, c);

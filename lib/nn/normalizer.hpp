@@ -41,7 +41,9 @@ class RunningNormalizer {
   // dim, count, mean and m2 (sums of squared deviations: variance = m2 / count), float64 so a resume is exact;
   // eps, clip.
   io::Map to_map() const;
-  static RunningNormalizer from_fields(const io::Fields& f);
+  // Reads to_map's fields. `applied`: the reader normalises with it, so it must have seen samples (count > 0;
+  // with none every value would be divided by eps alone); a normaliser kept only to go on gathering may be empty.
+  static RunningNormalizer from_fields(const io::Fields& f, bool applied = false);
 
  private:
   void refresh();  // recomputes the float32 shift and scale used by normalize

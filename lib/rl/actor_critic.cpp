@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "io/error.hpp"
+#include "nn/gate_mix.hpp"
 #include "nn/serial.hpp"
 #include "rl/gaussian.hpp"
 
@@ -14,6 +15,9 @@ void ActorCriticSpec::validate(const std::string& context) const {
   critic_spec().validate(context + ": critic");
   if (critic_obs_dim < 0) throw UsageError(context + ": critic observation size must be 0 (shared) or positive");
   if (!(init_std > 0.f) || !std::isfinite(init_std)) throw UsageError(context + ": init_std must be positive");
+  if (experts < 0 || (experts > 0 && actor_inputs() < 1))
+    throw UsageError(context + ": a gate over " + std::to_string(experts) + " experts needs observations longer than their " +
+                     std::to_string(experts * action_dim) + " mean rows");
 }
 
 ActorCritic::ActorCritic(const ActorCriticSpec& spec) : spec_(spec) {
@@ -50,6 +54,38 @@ void ActorCritic::copy_params_from(const ActorCritic& other) {
 void ActorCritic::reserve(int max_batch) {
   actor_.reserve(max_batch);
   critic_.reserve(max_batch);
+  if (spec_.experts > 0 && weights_.cols() < max_batch) {
+    weights_.resize(spec_.experts, max_batch);
+    dlogits_.resize(spec_.experts, max_batch);
+    mix_.resize(spec_.action_dim, max_batch);
+  }
+}
+
+nn::ConstMatrixMap ActorCritic::mean_forward(const nn::ConstMatrixRef& obs) {
+  if (spec_.experts == 0) return actor_.forward(obs);
+  const Eigen::Index b = obs.cols(), f = spec_.actor_inputs();
+  if (obs.rows() != spec_.obs_dim) throw Error("actor-critic: observations of " + std::to_string(obs.rows()) + " rows, expected " + std::to_string(spec_.obs_dim));
+  if (b > weights_.cols()) reserve(static_cast<int>(b));
+  const nn::ConstMatrixMap logits = actor_.forward(obs.topRows(f));
+  nn::gate_mix_forward(logits, obs.bottomRows(obs.rows() - f), weights_.leftCols(b), mix_.leftCols(b));
+  batch_ = static_cast<int>(b);
+  return nn::ConstMatrixMap(mix_.data(), spec_.action_dim, b);
+}
+
+void ActorCritic::mean_backward(const nn::ConstMatrixRef& dmean, const nn::ConstMatrixRef& obs, double gate_entropy_coef) {
+  if (spec_.experts == 0) {
+    actor_.backward(dmean);
+    return;
+  }
+  const Eigen::Index b = dmean.cols(), f = spec_.actor_inputs();
+  if (b != batch_ || obs.cols() != b) throw Error("actor-critic: the gate's backward pass does not follow its forward");
+  nn::gate_mix_backward(weights_.leftCols(b), obs.bottomRows(obs.rows() - f), dmean, gate_entropy_coef,
+                        dlogits_.leftCols(b));
+  actor_.backward(dlogits_.leftCols(b));
+}
+
+nn::ConstMatrixMap ActorCritic::gate_weights() const {
+  return nn::ConstMatrixMap(weights_.data(), spec_.experts > 0 ? spec_.experts : 0, spec_.experts > 0 ? batch_ : 0);
 }
 
 void ActorCritic::act(const nn::ConstMatrixRef& obs, const nn::ConstMatrixRef& critic_obs, Rng& rng,
@@ -60,7 +96,7 @@ void ActorCritic::act(const nn::ConstMatrixRef& obs, const nn::ConstMatrixRef& c
   if (critic_obs.cols() != batch || actions.rows() != d || actions.cols() != batch || means.rows() != d ||
       means.cols() != batch || log_probs.cols() != batch || values.cols() != batch)
     throw Error("actor-critic act: output shapes do not match the batch of " + std::to_string(batch));
-  means = actor_.forward(obs);
+  means = mean_forward(obs);
   values = critic_.forward(critic_obs);
   const float* sigma = params_.data() + std_offset();
   for (Eigen::Index j = 0; j < batch; ++j) {
@@ -74,6 +110,7 @@ io::Map ActorCritic::to_map() const {
   m.put("obs_dim", spec_.obs_dim);
   m.put("critic_obs_dim", spec_.critic_obs_dim);
   m.put("action_dim", spec_.action_dim);
+  if (spec_.experts > 0) m.put("experts", spec_.experts);  // absent for plain actors: their checkpoints keep their bytes
   m.put("actor", actor_.to_map());
   m.put("critic", critic_.to_map());
   const float* s = params_.data() + std_offset();
@@ -88,12 +125,13 @@ ActorCritic ActorCritic::from_fields(const io::Fields& f) {
   if (cod < 0 || cod > 65536) f.fail("critic_obs_dim", "an integer from 0 (shared) to 65536");
   spec.critic_obs_dim = static_cast<int>(cod);
   spec.action_dim = nn::read_size(f, "action_dim", 65536);
+  if (f.has("experts")) spec.experts = nn::read_size(f, "experts", 64);
   const io::Fields af = f.map("actor");
   const io::Fields cf = f.map("critic");
   const nn::MlpSpec as = nn::Mlp::spec_from_fields(af);
   const nn::MlpSpec cs = nn::Mlp::spec_from_fields(cf);
-  if (as.inputs != spec.obs_dim || as.outputs != spec.action_dim)
-    af.fail("inputs", "obs_dim inputs and action_dim outputs");
+  if (as.inputs != spec.actor_inputs() || as.outputs != (spec.experts > 0 ? spec.experts : spec.action_dim))
+    af.fail("inputs", "obs_dim inputs (less the experts' means) and action_dim outputs (a gate: one per expert)");
   if (cs.inputs != spec.critic_inputs() || cs.outputs != 1) cf.fail("inputs", "the critic's observation size and 1 output");
   if (cs.activation != as.activation) cf.fail("activation", "the actor's activation");
   spec.actor_hidden = as.hidden;

@@ -1,5 +1,8 @@
 // rsl_rl's ActorCritic: a Gaussian actor (MLP mean, a learned state-independent standard deviation, the std itself
 // rather than its log) and a separate critic MLP, all parameters in one flat array: [actor | critic | std].
+// With experts > 0 the actor is a soft gate: the observation ends with K experts' mean actions (K x action_dim
+// rows), the MLP reads the rows before them and gives K logits, and the mean is the softmax-weighted mix of the
+// experts' means (nn/gate_mix).
 #pragma once
 #include <cstddef>
 #include <string>
@@ -19,9 +22,14 @@ struct ActorCriticSpec {
   std::vector<int> critic_hidden{512, 256, 128};
   nn::Activation activation = nn::Activation::elu;
   float init_std = 1.0f;
+  int experts = 0;  // a soft gate over this many experts' means (0: a plain Gaussian actor)
 
   int critic_inputs() const { return critic_obs_dim > 0 ? critic_obs_dim : obs_dim; }
-  nn::MlpSpec actor_spec() const { return {obs_dim, actor_hidden, action_dim, activation}; }
+  // The rows of the observation the actor's MLP reads: all, or those before the experts' means.
+  int actor_inputs() const { return obs_dim - experts * action_dim; }
+  nn::MlpSpec actor_spec() const {
+    return {actor_inputs(), actor_hidden, experts > 0 ? experts : action_dim, activation};
+  }
   nn::MlpSpec critic_spec() const { return {critic_inputs(), critic_hidden, 1, activation}; }
   // Throws wh::UsageError naming `context` for a bad size or a non-positive init_std.
   void validate(const std::string& context) const;
@@ -62,7 +70,14 @@ class ActorCritic {
   void act(const nn::ConstMatrixRef& obs, const nn::ConstMatrixRef& critic_obs, Rng& rng, Eigen::Ref<nn::Matrix> actions,
            Eigen::Ref<nn::Matrix> means, Eigen::Ref<nn::RowVector> log_probs, Eigen::Ref<nn::RowVector> values);
   // The deterministic policy: action means (action_dim x B), valid until the next actor forward.
-  nn::ConstMatrixMap act_inference(const nn::ConstMatrixRef& obs) { return actor_.forward(obs); }
+  nn::ConstMatrixMap act_inference(const nn::ConstMatrixRef& obs) { return mean_forward(obs); }
+  // Action means (action_dim x B) for obs (obs_dim x B): the MLP's output, or the gate's mix of the experts' means.
+  nn::ConstMatrixMap mean_forward(const nn::ConstMatrixRef& obs);
+  // Back-propagates d(loss)/d(means) through the last mean_forward (on the same obs) into the actor's gradients;
+  // a gate adds -gate_entropy_coef times the mean entropy of its weights to the loss.
+  void mean_backward(const nn::ConstMatrixRef& dmean, const nn::ConstMatrixRef& obs, double gate_entropy_coef = 0);
+  // The gate's weights of the last mean_forward (experts x B); empty without a gate.
+  nn::ConstMatrixMap gate_weights() const;
   // Values (1 x B), valid until the next critic forward.
   nn::ConstMatrixMap evaluate(const nn::ConstMatrixRef& critic_obs) { return critic_.forward(critic_obs); }
 
@@ -77,6 +92,8 @@ class ActorCritic {
   ActorCriticSpec spec_;
   nn::Vector params_, grads_;
   nn::Mlp actor_, critic_;
+  nn::Matrix weights_, mix_, dlogits_;  // the gate's work buffers (experts > 0)
+  int batch_ = 0;                       // columns of the last mean_forward
 };
 
 }  // namespace wh::rl

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "io/error.hpp"
+#include "nn/gate_mix.hpp"
 #include "rl/gaussian.hpp"
 
 namespace wh::rl {
@@ -39,6 +40,7 @@ void PpoConfig::validate(const std::string& context) const {
   need(lr_factor > 1 && std::isfinite(lr_factor), "lr_factor must be above 1");
   need(max_grad_norm > 0 && std::isfinite(max_grad_norm), "max_grad_norm must be positive");
   need(min_std > 0 && min_std < 1, "min_std must be in (0, 1)");
+  need(gate_entropy_coef >= 0 && gate_entropy_coef <= 1, "gate_entropy_coef must be in [0, 1]");
 }
 
 io::Map PpoConfig::to_map() const {
@@ -49,6 +51,7 @@ io::Map PpoConfig::to_map() const {
   m.put("learning_rate", learning_rate).put("adaptive_lr", adaptive_lr).put("desired_kl", desired_kl);
   m.put("lr_min", lr_min).put("lr_max", lr_max).put("lr_factor", lr_factor);
   m.put("max_grad_norm", max_grad_norm).put("min_std", min_std);
+  if (gate_entropy_coef != 0) m.put("gate_entropy_coef", gate_entropy_coef);  // gates only: other files keep their bytes
   return m;
 }
 
@@ -80,6 +83,7 @@ io::Map PpoStats::to_map() const {
   m.put("surrogate_loss", surrogate_loss).put("value_loss", value_loss).put("entropy", entropy).put("kl", kl);
   m.put("clip_fraction", clip_fraction).put("grad_norm", grad_norm).put("learning_rate", learning_rate);
   m.put("updates", updates);
+  if (gate) m.put("gate_entropy", gate_entropy);
   return m;
 }
 
@@ -106,7 +110,7 @@ LossStats Ppo::compute_gradient(const Minibatch& mb) {
   const int d = ac_.spec().action_dim;
   if (m < 1 || m > dmean_.cols() || mb.actions.rows() != d)
     throw Error("ppo: minibatch of " + std::to_string(m) + " samples does not fit the update's buffers");
-  const nn::ConstMatrixMap mu = ac_.actor().forward(mb.obs);
+  const nn::ConstMatrixMap mu = ac_.mean_forward(mb.obs);
   const nn::ConstMatrixMap value = ac_.critic().forward(mb.critic_input());
   const nn::ConstVectorMap sigma = std::as_const(ac_).std();
   for (int i = 0; i < d; ++i) {
@@ -166,7 +170,8 @@ LossStats Ppo::compute_gradient(const Minibatch& mb) {
   st.value /= m;
   st.kl /= m;
   st.clip_fraction /= m;
-  ac_.actor().backward(dmean_.leftCols(m));
+  ac_.mean_backward(dmean_.leftCols(m), mb.obs, config_.gate_entropy_coef);
+  if (ac_.spec().experts > 0) st.gate_entropy = nn::gate_entropy(ac_.gate_weights());
   ac_.critic().backward(dvalue_.leftCols(m));
   nn::VectorMap gstd = ac_.std_grad();
   const double ent = config_.entropy_coef;
@@ -194,9 +199,9 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor) {
       LossStats st = compute_gradient(mb_);
       if (comm_ && comm_->size() > 1) {
         comm_->mean_in_rank_order(ac_.grads(), n, grad_scratch_);
-        double figures[5] = {st.surrogate, st.value, st.entropy, st.kl, st.clip_fraction};
-        comm_->mean_in_rank_order(figures, 5, stat_scratch_);
-        st = {figures[0], figures[1], figures[2], figures[3], figures[4]};
+        double figures[6] = {st.surrogate, st.value, st.entropy, st.kl, st.clip_fraction, st.gate_entropy};
+        comm_->mean_in_rank_order(figures, 6, stat_scratch_);
+        st = {figures[0], figures[1], figures[2], figures[3], figures[4], figures[5]};
       }
       if (!std::isfinite(st.surrogate) || !std::isfinite(st.value) || !std::isfinite(st.kl))
         throw Error("ppo update: non-finite loss at epoch " + std::to_string(e) + ", minibatch " + std::to_string(b) +
@@ -216,6 +221,7 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor) {
       out.entropy += st.entropy;
       out.kl += st.kl;
       out.clip_fraction += st.clip_fraction;
+      out.gate_entropy += st.gate_entropy;
       ++out.updates;
     }
   }
@@ -225,6 +231,8 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor) {
   out.entropy /= k;
   out.kl /= k;
   out.clip_fraction /= k;
+  out.gate_entropy /= k;
+  out.gate = ac_.spec().experts > 0;
   out.grad_norm /= k;
   out.learning_rate = lr_;
   return out;

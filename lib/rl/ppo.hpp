@@ -34,6 +34,7 @@ struct PpoConfig {
   double lr_factor = 1.5;
   double max_grad_norm = 1.0;
   double min_std = 1e-6;           // floor on the std after each step: keeps log(std) finite (not in rsl_rl)
+  double gate_entropy_coef = 0;    // a soft gate's bonus on its weights' entropy (against collapse onto one expert)
 
   // Throws wh::UsageError naming `context` and the setting for an out-of-range value.
   void validate(const std::string& context) const;
@@ -61,11 +62,14 @@ struct LossStats {
   double entropy = 0;        // mean entropy
   double kl = 0;             // mean KL(old || current)
   double clip_fraction = 0;  // share of samples with |ratio - 1| > clip
+  double gate_entropy = 0;   // a soft gate's mean weight entropy, nats (0 without one)
 };
 
 // Means over all minibatch updates of one PPO update.
 struct PpoStats {
   double surrogate_loss = 0, value_loss = 0, entropy = 0, kl = 0, clip_fraction = 0;
+  double gate_entropy = 0;   // a soft gate's mean weight entropy (logged only for gates)
+  bool gate = false;
   double grad_norm = 0;      // before clipping
   double learning_rate = 0;  // after the update
   int updates = 0;

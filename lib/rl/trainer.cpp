@@ -10,6 +10,7 @@
 #include "io/error.hpp"
 #include "io/limits.hpp"
 #include "io/stream.hpp"
+#include "task/observation.hpp"
 #include "task/settings.hpp"
 
 namespace wh::rl {
@@ -86,6 +87,29 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
   ActorCriticSpec spec = net;
   spec.obs_dim = task::kObsSize;
   spec.action_dim = task::kActionSize;
+  if (trains_gate()) {
+    if (comm_->size() > 1) throw BadValue("gate-expert", "a gate trains in one process (not under mpirun)");
+    gate_layout_.experts = static_cast<int>(opt_.gate_experts.size());
+    gate_layout_.frames = opt_.gate_frames;
+    gate_layout_.stride = opt_.gate_stride;
+    gate_layout_.validate("gate");
+    const control::Policy& first = *opt_.gate_experts.front().policy;
+    if (first.urdf != urdf_xml_) throw BadValue("gate-expert", first.path + " was trained on another robot than --robot");
+    if (task::to_map(first.setup.sim).bytes() != task::to_map(sim_cfg_).bytes())
+      throw BadValue("gate-expert", first.path + " was trained with other simulator settings than this run's (give its "
+                                                 "action scales, gains and time steps)");
+    if (const std::string d = task::layout_difference(task::observation_layout(task_cfg_),
+                                                      task::observation_layout(first.setup.task));
+        !d.empty())
+      throw BadValue("gate-expert", first.path + " was trained with other observations than this run's: " + d);
+    spec.obs_dim = gate_layout_.input_rows();
+    spec.experts = gate_layout_.experts;
+    gate_history_ = control::GateHistory(gate_layout_, local_envs_);
+    for (const control::GateExpert& e : opt_.gate_experts)
+      gate_experts_.push_back(std::make_unique<control::PolicyController>(e.policy, local_envs_));
+    expert_actions_.resize(static_cast<size_t>(local_envs_) * task::kActionSize);
+  }
+  input_rows_ = spec.obs_dim;
   Rng init = rng_.split(2);
   ac_ = std::make_unique<ActorCritic>(spec, init);
   if (comm_->rank() > 0) rng_ = rng_.split(1000 + static_cast<uint64_t>(comm_->rank()));
@@ -93,12 +117,13 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
   int batch = local_envs_ * ppo_cfg_.steps_per_env;
   ppo_ = std::make_unique<Ppo>(ppo_cfg_, *ac_, batch);
   ppo_->set_comm(comm_);
-  storage_ = RolloutStorage(ppo_cfg_.steps_per_env, local_envs_, task::kObsSize, 0, task::kActionSize);
+  storage_ = RolloutStorage(ppo_cfg_.steps_per_env, local_envs_, input_rows_, 0, task::kActionSize);
   normalizer_ = nn::RunningNormalizer(task::kObsSize, opt_.normalizer);
   batch_moments_ = nn::RunningNormalizer(task::kObsSize, opt_.normalizer);
-  obs_norm_.resize(task::kObsSize, local_envs_);
+  obs_norm_.resize(input_rows_, local_envs_);
   last_values_.resize(local_envs_);
   venv_->reset_all();
+  record_gate_history(true);
   if (opt_.normalize_obs) update_normalizer();
 }
 
@@ -168,6 +193,7 @@ void Trainer::gather_episodes() {
 
 void Trainer::warm_start(const nn::Mlp& actor, const std::vector<float>& action_std,
                          const nn::RunningNormalizer& normalizer) {
+  if (trains_gate()) throw BadValue("init-policy", "a gate starts fresh over its experts (no --init-policy)");
   nn::Mlp& mine = ac_->actor();
   const nn::MlpSpec& a = actor.spec();
   const nn::MlpSpec& b = mine.spec();
@@ -187,6 +213,31 @@ void Trainer::normalize_into(const float* raw, nn::MatrixMap out) {
   nn::ConstMatrixMap in(raw, task::kObsSize, local_envs_);
   if (opt_.normalize_obs) normalizer_.normalize(in, out);
   else out = in;
+}
+
+void Trainer::inputs_into(nn::MatrixMap out) {
+  if (!trains_gate()) {
+    normalize_into(venv_->observations(), out);
+    return;
+  }
+  const int n = local_envs_, rows = gate_layout_.feature_rows();
+  const nn::RunningNormalizer* norm = opt_.normalize_obs ? &normalizer_ : nullptr;
+  for (int i = 0; i < n; ++i) gate_history_.features(i, norm, out.col(i).data());
+  for (size_t k = 0; k < gate_experts_.size(); ++k) {
+    gate_experts_[k]->act_batch(venv_->observations(), n, expert_actions_.data());
+    out.block(rows + static_cast<Eigen::Index>(k) * task::kActionSize, 0, task::kActionSize, n) =
+        nn::ConstMatrixMap(expert_actions_.data(), task::kActionSize, n);
+  }
+}
+
+void Trainer::record_gate_history(bool all_start) {
+  if (!trains_gate()) return;
+  const float* obs = venv_->observations();
+  for (int i = 0; i < local_envs_; ++i) {
+    const float* o = obs + static_cast<size_t>(i) * task::kObsSize;
+    if (all_start || venv_->dones()[i]) gate_history_.start(i, o);
+    else gate_history_.push(i, o);
+  }
 }
 
 double Trainer::window_success_rate() const {
@@ -216,11 +267,12 @@ io::Map Trainer::run_iteration() {
   for (int t = 0; t < ppo_cfg_.steps_per_env; ++t) {
     double t0 = now();
     nn::MatrixMap obs_t = storage_.obs(t);
-    normalize_into(venv_->observations(), obs_t);
+    inputs_into(obs_t);
     ac_->act(obs_t, obs_t, rng_, storage_.actions(t), storage_.means(t), storage_.log_probs(t), storage_.values(t));
     storage_.set_stds(t, std::as_const(*ac_).std());
     double t1 = now();
     venv_->step(storage_.actions(t).data());
+    record_gate_history(false);
     double t2 = now();
     storage_.rewards(t) = nn::ConstRowVectorMap(venv_->rewards(), n);
     for (int i = 0; i < n; ++i) {
@@ -237,7 +289,7 @@ io::Map Trainer::run_iteration() {
     t_phys += t2 - t1;
   }
   double t3 = now();
-  normalize_into(venv_->observations(), nn::MatrixMap(obs_norm_.data(), task::kObsSize, n));
+  inputs_into(nn::MatrixMap(obs_norm_.data(), input_rows_, n));
   last_values_ = ac_->evaluate(obs_norm_);
   double t4 = now();
   t_inf += t4 - t3;
@@ -319,6 +371,7 @@ io::Map Trainer::run_iteration() {
   rec.put("grad_norm", stats.grad_norm);
   rec.put("learning_rate", stats.learning_rate);
   rec.put("action_std", std_mean);
+  if (trains_gate()) rec.put("gate_entropy", stats.gate_entropy);
   rec.put("samples_per_second", static_cast<double>(batch) / times_.total);
   rec.put("time_physics", times_.physics);
   rec.put("time_inference", times_.inference);
@@ -346,7 +399,18 @@ io::Map Trainer::run_iteration() {
 }
 
 io::Map Trainer::policy_map() const {
-  io::Map m;
+  io::Map training;
+  training.put("terrain", terrain_label_);
+  if (terrain_labels_.size() > 1) training.put("terrains", terrain_labels_);
+  training.put("iterations", iteration_);
+  training.put("samples", samples_);
+  training.put("seed", opt_.seed);
+  training.put("success_rate", window_success_rate());
+  training.put("mean_level", mean_level());
+  std::vector<float> stdv(ac_->std().data(), ac_->std().data() + task::kActionSize);
+  io::Map m = trains_gate() ? control::gate_map(gate_layout_, opt_.gate_experts, opt_.normalize_obs, normalizer_,
+                                                ac_->actor(), stdv, training)
+                            : io::Map();
   io::Map robot;
   robot.put("name", model_->name);
   robot.put("urdf", urdf_xml_);
@@ -357,19 +421,11 @@ io::Map Trainer::policy_map() const {
   std::vector<std::string> act_names(robot::wheely_joint_names().begin(), robot::wheely_joint_names().end());
   m.put("observation_names", obs_names);
   m.put("action_names", act_names);
+  if (trains_gate()) return m;
   m.put("normalize_obs", opt_.normalize_obs);
   m.put("normalizer", normalizer_.to_map());
   m.put("actor", ac_->actor().to_map());
-  std::vector<float> stdv(ac_->std().data(), ac_->std().data() + task::kActionSize);
   m.put("action_std", stdv);
-  io::Map training;
-  training.put("terrain", terrain_label_);
-  if (terrain_labels_.size() > 1) training.put("terrains", terrain_labels_);
-  training.put("iterations", iteration_);
-  training.put("samples", samples_);
-  training.put("seed", opt_.seed);
-  training.put("success_rate", window_success_rate());
-  training.put("mean_level", mean_level());
   m.put("training", training);
   return m;
 }
@@ -383,6 +439,7 @@ io::Map Trainer::checkpoint_map() const {
   auto st = rng_.state();
   m.put("rng", std::vector<uint64_t>(st.begin(), st.end()));
   m.put("envs", venv_->save_state());
+  if (trains_gate()) m.put("gate_history", gate_history_.save_state());
   std::vector<io::Map> window;
   for (const auto& e : window_) {
     io::Map w;
@@ -417,6 +474,7 @@ void Trainer::load_rank_state(const io::Fields& f) {
   }
   rng_.set_state(s);
   venv_->load_state(f.map("envs"));
+  if (trains_gate()) gate_history_.load_state(f.map("gate_history"));
 }
 
 void Trainer::load_checkpoint(const io::Fields& f) {

@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "control/gate.hpp"
 #include "core/comm.hpp"
 #include "io/formats.hpp"
 #include "nn/normalizer.hpp"
@@ -26,6 +27,9 @@ struct TrainOptions {
   nn::NormalizerConfig normalizer;
   int log_window = 200;  // success rate and episode figures over the last N finished episodes
   int critic_warmup = 0;  // iterations at the start of a warm-started run in which only the critic learns
+  // A soft gate over these frozen experts instead of a policy (empty: a policy); its history layout.
+  std::vector<control::GateExpert> gate_experts;
+  int gate_frames = 0, gate_stride = 1;
 };
 
 // Where the wall time of one iteration went.
@@ -58,8 +62,10 @@ class Trainer {
   // FNV-1a of the parameters' bytes.
   uint64_t parameter_hash() const;
 
-  // The body of a wheely.policy file: everything needed to run the policy with no other flags.
+  // The body of a wheely.policy file (a wheely.gate file when training a gate): everything needed to run it with no
+  // other flags.
   io::Map policy_map() const;
+  bool trains_gate() const { return !opt_.gate_experts.empty(); }
   // Everything needed to continue exactly where this run is: networks, optimiser, normaliser, generators,
   // curriculum and every environment's physical state (every process's, gathered: a collective).
   io::Map checkpoint_map() const;
@@ -67,6 +73,11 @@ class Trainer {
 
  private:
   void normalize_into(const float* raw, nn::MatrixMap out);
+  // The network's input rows for every robot's current observation: normalised, or a gate's history features
+  // and its experts' means.
+  void inputs_into(nn::MatrixMap out);
+  // Feeds the gate's history the observations just made (episodes that ended start a new history).
+  void record_gate_history(bool all_start);
   // Folds this step's observations (every rank's) into the normaliser.
   void update_normalizer();
   // Moves the iteration's finished episodes (every rank's, in rank order) into the window.
@@ -105,6 +116,11 @@ class Trainer {
   std::deque<EpisodeRecord> window_;
   std::vector<EpisodeRecord> new_episodes_;  // finished in this iteration
   nn::RunningNormalizer batch_moments_;
+  int input_rows_ = 0;  // the network's observation rows
+  control::GateLayout gate_layout_;
+  control::GateHistory gate_history_;
+  std::vector<std::unique_ptr<control::PolicyController>> gate_experts_;
+  std::vector<float> expert_actions_;  // one expert's actions for every robot
   std::vector<double> packed_, gathered_;
 };
 

@@ -12,6 +12,7 @@
 #include <memory>
 #include <sstream>
 
+#include "control/gate.hpp"
 #include "control/policy.hpp"
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
@@ -39,7 +40,7 @@ std::string read_text(const std::string& path) {
 // ("stairs-up/junctions") and levels that do not start at the table's first ("stairs-up/11-20", past Table II).
 std::string grid_label(const terrain::TerrainSet& set) {
   if (set.pieces.empty()) return "none";
-  std::string label = terrain::kind_name({set.pieces[0].type, set.pieces[0].direction});
+  std::string label = set.mode == "courses" ? "courses" : terrain::kind_name({set.pieces[0].type, set.pieces[0].direction});
   if (!set.approaches.empty()) label += "/junctions";
   int lowest = set.pieces[0].level, highest = lowest;
   for (const terrain::Piece& p : set.pieces) {
@@ -74,7 +75,13 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     labels.push_back(label);
   }
   const std::string label = labels.size() == 1 ? labels[0] : "mixed";
-  Trainer trainer(o.train, o.ppo, o.net, o.sim, o.task, model, urdf, terrains, labels, &comm);
+  TrainOptions train = o.train;
+  const bool gate = !o.gate_experts.empty();
+  if (gate) {
+    if (!o.init_policy.empty()) throw BadValue("init-policy", "a gate starts fresh over its experts: give no --init-policy");
+    train.gate_experts = control::load_gate_experts(o.gate_experts);
+  }
+  Trainer trainer(train, o.ppo, o.net, o.sim, o.task, model, urdf, terrains, labels, &comm);
   if (!o.init_policy.empty() && o.resume.empty()) {
     auto p = control::read_policy(o.init_policy);
     if (p->setup.sim.wheel_action_scale != o.sim.wheel_action_scale || p->setup.sim.leg_action_scale != o.sim.leg_action_scale)
@@ -170,7 +177,7 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   const int sig = stop ? (g_signal.load() != 0 ? g_signal.load() : SIGTERM) : 0;
   // The policy first: a run that cannot write it has not succeeded, and leaves an old log as it was.
   io::Map policy = trainer.policy_map();  // every rank takes part
-  if (lead) io::write_object_file(o.output, policy_header(kPolicyFormat), policy);
+  if (lead) io::write_object_file(o.output, policy_header(gate ? control::kGateFormat : kPolicyFormat), policy);
   if (stop || trainer.iteration() % o.checkpoint_every != 0) save_checkpoint();
   if (log) log->commit();
   if (stop && lead)

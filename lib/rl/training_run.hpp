@@ -24,6 +24,7 @@ struct TrainingRunOptions {
   int checkpoint_every = 50;
   std::string resume;                 // a checkpoint to continue from
   std::string init_policy;            // a policy to start the actor from (fine-tuning)
+  std::vector<std::string> gate_experts;  // "KIND=POLICY": train a soft gate over these experts (a wheely.gate)
   int iterations = 300;               // in total, counting a resumed run's
   TrainOptions train;
   PpoConfig ppo;

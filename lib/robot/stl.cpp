@@ -3,6 +3,7 @@
 
 #include <cerrno>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "io/error.hpp"
+#include "io/limits.hpp"
 
 namespace wh::robot {
 
@@ -27,6 +29,11 @@ struct VertexKey {
 // Adds a vertex, sharing exact duplicates so the mesh has edge adjacency.
 int add_vertex(TriMesh& m, std::map<VertexKey, int>& index, const Vec3& v, const std::string& path) {
   if (!v.allFinite()) throw Error(path + ": STL vertex is not a finite number");
+  if (v.cwiseAbs().maxCoeff() > io::kMaxUrdfLength) {
+    char at[160];
+    std::snprintf(at, sizeof at, "(%g, %g, %g) m, scaled, is beyond %g m", v.x(), v.y(), v.z(), io::kMaxUrdfLength);
+    throw Error(path + ": STL vertex " + at + ", the largest size this loader simulates (docs/formats.md)");
+  }
   VertexKey k{v.x(), v.y(), v.z()};
   auto it = index.find(k);
   if (it != index.end()) return it->second;

@@ -19,6 +19,7 @@
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include "core/text.hpp"
 #include "io/error.hpp"
 #include "io/limits.hpp"
 #include "robot/stl.hpp"
@@ -27,23 +28,57 @@ namespace wh::robot {
 
 namespace {
 
-// The numeric attributes of URDF elements and how many numbers each holds: urdfdom reports a bad one only as
-// "Error reading Attributes.", so they are checked first, with the line and element named.
+// A number as messages print it.
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// The numeric attributes of URDF elements, how many numbers each holds and the largest magnitude each may have
+// (0: any finite number): urdfdom reports a bad one only as "Error reading Attributes.", so they are checked
+// first, with the line and element named.
 struct NumericAttribute {
   const char* element;
   const char* attribute;
   int count;
+  double max = 0;
+  const char* unit = "";
 };
+constexpr double kMass = io::kMaxUrdfMass, kInertia = io::kMaxUrdfInertia, kLength = io::kMaxUrdfLength;
 constexpr NumericAttribute kNumericAttributes[] = {
-    {"mass", "value", 1},     {"inertia", "ixx", 1},    {"inertia", "ixy", 1},    {"inertia", "ixz", 1},
-    {"inertia", "iyy", 1},    {"inertia", "iyz", 1},    {"inertia", "izz", 1},    {"origin", "xyz", 3},
-    {"origin", "rpy", 3},     {"axis", "xyz", 3},       {"limit", "lower", 1},    {"limit", "upper", 1},
-    {"limit", "effort", 1},   {"limit", "velocity", 1}, {"dynamics", "damping", 1}, {"dynamics", "friction", 1},
-    {"box", "size", 3},       {"cylinder", "radius", 1}, {"cylinder", "length", 1}, {"capsule", "radius", 1},
-    {"capsule", "length", 1}, {"sphere", "radius", 1},  {"mesh", "scale", 3},
+    {"mass", "value", 1, kMass, "kg"},           {"inertia", "ixx", 1, kInertia, "kg m^2"},
+    {"inertia", "ixy", 1, kInertia, "kg m^2"},   {"inertia", "ixz", 1, kInertia, "kg m^2"},
+    {"inertia", "iyy", 1, kInertia, "kg m^2"},   {"inertia", "iyz", 1, kInertia, "kg m^2"},
+    {"inertia", "izz", 1, kInertia, "kg m^2"},   {"origin", "xyz", 3, kLength, "m"},
+    {"origin", "rpy", 3},                        {"axis", "xyz", 3},
+    {"limit", "lower", 1},                       {"limit", "upper", 1},
+    {"limit", "effort", 1},                      {"limit", "velocity", 1},
+    {"dynamics", "damping", 1},                  {"dynamics", "friction", 1},
+    {"box", "size", 3, kLength, "m"},            {"cylinder", "radius", 1, kLength, "m"},
+    {"cylinder", "length", 1, kLength, "m"},     {"capsule", "radius", 1, kLength, "m"},
+    {"capsule", "length", 1, kLength, "m"},      {"sphere", "radius", 1, kLength, "m"},
+    {"mesh", "scale", 3},
 };
 
-// Checks one attribute holds `count` finite numbers; throws naming the line, element and what was found.
+// The attributes each shape needs: urdfdom accepted a <box/> without a size and a <geometry/> without a shape, so
+// the robot simulated was not the one the file describes.
+struct ShapeAttributes {
+  const char* element;
+  const char* first;
+  const char* second;  // nullptr: one attribute
+};
+constexpr ShapeAttributes kShapes[] = {{"box", "size", nullptr},         {"cylinder", "radius", "length"},
+                                       {"capsule", "radius", "length"},  {"sphere", "radius", nullptr},
+                                       {"mesh", "filename", nullptr}};
+
+// "NAME: line N: <ELEMENT>", where messages about an element start.
+std::string at_line(const std::string& name, const TiXmlElement& e) {
+  return name + ": line " + std::to_string(e.Row()) + ": <" + shown(e.ValueStr()) + ">";
+}
+
+// Checks one attribute holds `count` finite numbers within its bound; throws naming the line, element and what
+// was found.
 void check_numbers(const TiXmlElement& e, const NumericAttribute& a, const std::string& name) {
   const char* text = e.Attribute(a.attribute);
   if (!text) return;
@@ -52,13 +87,17 @@ void check_numbers(const TiXmlElement& e, const NumericAttribute& a, const std::
   std::string token;
   int n = 0;
   auto where = [&] {
-    return name + ": line " + std::to_string(e.Row()) + ": <" + a.element + " " + a.attribute + "=\"" + text + "\">: ";
+    return name + ": line " + std::to_string(e.Row()) + ": <" + a.element + " " + a.attribute + "=\"" + shown(text) +
+           "\">: ";
   };
   while (in >> token) {
     char* end = nullptr;
     double v = std::strtod(token.c_str(), &end);
-    if (end == token.c_str() || *end) throw Error(where() + "'" + token + "' is not a number");
-    if (!std::isfinite(v)) throw Error(where() + "'" + token + "' is not a finite number");
+    if (end == token.c_str() || *end) throw Error(where() + "'" + shown(token) + "' is not a number");
+    if (!std::isfinite(v)) throw Error(where() + "'" + shown(token) + "' is not a finite number");
+    if (a.max > 0 && std::abs(v) > a.max)
+      throw Error(where() + "'" + shown(token) + "' is beyond " + num(a.max) + " " + a.unit +
+                  ", the largest this loader simulates (docs/formats.md)");
     ++n;
   }
   if (n != a.count)
@@ -66,17 +105,85 @@ void check_numbers(const TiXmlElement& e, const NumericAttribute& a, const std::
                 std::to_string(n));
 }
 
+// A link's collision or visual <geometry>: its first element is the shape urdfdom reads, with the attributes that
+// size it (or name its mesh). Geometry elsewhere (a <gazebo> block's SDF) is not urdfdom's, nor checked.
+void check_geometry(const TiXmlElement& g, const std::string& name) {
+  const TiXmlElement* shape = g.FirstChildElement();
+  const ShapeAttributes* kind = nullptr;
+  for (const ShapeAttributes& s : kShapes)
+    if (shape && shape->ValueStr() == s.element) kind = &s;
+  if (!kind)
+    throw Error(at_line(name, g) + ": no shape: expected one of <box>, <cylinder>, <capsule>, <sphere> or <mesh> " +
+                "as its first element");
+  for (const char* attribute : {kind->first, kind->second})
+    if (attribute && !shape->Attribute(attribute))
+      throw Error(at_line(name, *shape) + ": no '" + attribute + "' attribute: expected <" + kind->element + " " +
+                  kind->first + (kind->second ? std::string("=... ") + kind->second : std::string()) + "=...>");
+}
+
+// Whether e is <TAG> with a parent <PARENT>.
+bool is_under(const TiXmlElement& e, const char* tag, const char* parent) {
+  const TiXmlNode* p = e.Parent();
+  return e.ValueStr() == tag && p && p->ToElement() && p->ValueStr() == parent;
+}
+
 void check_elements(const TiXmlElement& e, const std::string& name) {
   if (e.ValueStr().rfind("xacro:", 0) == 0)
-    throw Error(name + ": line " + std::to_string(e.Row()) + ": <" + e.ValueStr() +
-                ">: a xacro file, not a URDF: expand it first (xacro FILE.urdf.xacro > FILE.urdf)");
+    throw Error(at_line(name, e) + ": a xacro file, not a URDF: expand it first (xacro FILE.urdf.xacro > FILE.urdf)");
   for (const NumericAttribute& a : kNumericAttributes)
     if (e.ValueStr() == a.element) check_numbers(e, a, name);
+  const TiXmlElement* up = e.Parent() ? e.Parent()->ToElement() : nullptr;
+  if (e.ValueStr() == "geometry" && up && (is_under(*up, "collision", "link") || is_under(*up, "visual", "link")))
+    check_geometry(e, name);
   for (const TiXmlElement* c = e.FirstChildElement(); c; c = c->NextSiblingElement()) check_elements(*c, name);
+}
+
+// Refuses elements nested deeper than kMaxUrdfDepth before TinyXML (which recurses once a level, parsing and
+// freeing) sees them. Tags are told apart as TinyXML tells them (comments, CDATA, declarations and quoted
+// attribute values skipped); any other '<' counts as an element, so the count is never below TinyXML's depth.
+void check_depth(const std::string& xml, const std::string& name) {
+  int depth = 0, line = 1;
+  size_t i = 0;
+  // Moves i to `to`, counting the lines passed.
+  auto advance = [&](size_t to) {
+    to = std::min(to, xml.size());
+    line += static_cast<int>(std::count(xml.begin() + static_cast<long>(i), xml.begin() + static_cast<long>(to), '\n'));
+    i = to;
+  };
+  // Moves i past the next `end` (or to the end of the text).
+  auto skip_past = [&](const char* end) {
+    const size_t e = xml.find(end, i);
+    advance(e == std::string::npos ? xml.size() : e + std::strlen(end));
+  };
+  while (i < xml.size()) {
+    const size_t lt = xml.find('<', i);
+    if (lt == std::string::npos) break;
+    advance(lt);
+    if (xml.compare(i, 4, "<!--") == 0) { skip_past("-->"); continue; }
+    if (xml.compare(i, 9, "<![CDATA[") == 0) { skip_past("]]>"); continue; }
+    if (xml.compare(i, 2, "<?") == 0 || xml.compare(i, 2, "<!") == 0) { skip_past(">"); continue; }
+    const bool closing = xml.compare(i, 2, "</") == 0;
+    size_t end = i + 1;
+    char quote = 0;
+    while (end < xml.size() && (quote || xml[end] != '>')) {
+      if (quote && xml[end] == quote) quote = 0;
+      else if (!quote && !closing && (xml[end] == '"' || xml[end] == '\'')) quote = xml[end];
+      ++end;
+    }
+    const bool self_closing = end < xml.size() && xml[end - 1] == '/';
+    if (closing) {
+      depth = std::max(0, depth - 1);
+    } else if (!self_closing && ++depth > io::kMaxUrdfDepth) {
+      throw Error(name + ": line " + std::to_string(line) + ": elements nested more than " +
+                  std::to_string(io::kMaxUrdfDepth) + " deep: not a robot this loader reads (a URDF nests about 5)");
+    }
+    advance(end + 1);
+  }
 }
 
 // Parses the XML first: a malformed document or a bad number is reported with its line, not urdfdom's words.
 void check_xml(const std::string& xml, const std::string& name) {
+  check_depth(xml, name);
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error())
@@ -179,12 +286,6 @@ bool finite_pose(const urdf::Pose& p) {
          std::isfinite(p.rotation.w);
 }
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 // Checks that an inertia tensor obeys the triangle inequality and is positive definite, or, for one part of a
 // body (a link fixed to others), positive semidefinite: a point mass or a thin rod is a sound part.
 void check_inertia(const Mat3& I, const std::string& where, bool part = false) {
@@ -232,8 +333,8 @@ class Builder {
     Mat3 I;
   };
 
-  std::string where_link(const std::string& link) const { return name_ + ": link '" + link + "'"; }
-  std::string where_joint(const std::string& joint) const { return name_ + ": joint '" + joint + "'"; }
+  std::string where_link(const std::string& link) const { return name_ + ": link '" + shown(link) + "'"; }
+  std::string where_joint(const std::string& joint) const { return name_ + ": joint '" + shown(joint) + "'"; }
 
   // Adds one URDF link (its mass, shapes and children) to body b, with the link frame at t in b's frame.
   void merge_link(int b, const urdf::Link& link, const Transform& t) {
@@ -408,6 +509,9 @@ class Builder {
           throw Error(where + ": limits lower/upper must be finite numbers");
         if (l.lower > l.upper)
           throw Error(where + ": limit lower " + num(l.lower) + " is above upper " + num(l.upper));
+        if (out.type == JointType::Prismatic && std::max(std::abs(l.lower), std::abs(l.upper)) > io::kMaxUrdfLength)
+          throw Error(where + ": limits lower " + num(l.lower) + ", upper " + num(l.upper) + ": a slider's travel is " +
+                      "at most " + num(io::kMaxUrdfLength) + " m each way here (docs/formats.md)");
         out.limited = true;
         out.lower = l.lower;
         out.upper = l.upper;
@@ -463,6 +567,9 @@ class Builder {
         throw Error(where_link(body.name) + ": no mass (no <inertial>, and nothing with mass is fixed to it): " +
                     (body.parent_joint < 0 ? std::string("the root") : "moved by joint '" + m.joints[body.parent_joint].name + "', it") +
                     " is a rigid body and needs mass (a massless link can only be fixed to one with mass)");
+      if (mass < io::kMinUrdfBodyMass)
+        throw Error(where_link(body.name) + ": mass " + num(mass) + " kg is below " + num(io::kMinUrdfBodyMass) +
+                    " kg, the lightest moving body this loader simulates (docs/formats.md)");
       c /= mass;
       Mat3 I = Mat3::Zero();
       for (const MassPart& p : parts_[b]) {
@@ -470,6 +577,10 @@ class Builder {
         I += p.I + p.m * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
       }
       check_inertia(I, where_link(body.name));
+      if (const double least = Eigen::SelfAdjointEigenSolver<Mat3>(I).eigenvalues().minCoeff();
+          least < io::kMinUrdfBodyInertia)
+        throw Error(where_link(body.name) + ": inertia has a principal moment of " + num(least) + " kg m^2, below " +
+                    num(io::kMinUrdfBodyInertia) + " kg m^2, the least this loader simulates (docs/formats.md)");
       body.mass = mass;
       body.com = c;
       body.inertia = I;

@@ -207,15 +207,17 @@ Evaluation evaluate(SelectorNet& net, const Selector& sel, const WindowSet& set,
 }
 
 FitResult fit_selector(const WindowSet& data, const WindowSet* test, const FitOptions& o) {
-  if (data.size() == 0) throw Error("selector-fit: the inputs hold no history windows (rollout --history-every)");
+  if (data.size() == 0) throw Error("the inputs hold no history windows (rollout --history-every)");
   if (o.models.empty()) throw BadValue("model", "expected at least one of mlp, conv");
   if (!(o.validation > 0 && o.validation < 1)) throw BadValue("validation", "expected a fraction in (0, 1)");
   if (o.epochs < 1) throw BadValue("epochs", "expected at least 1");
   if (o.patience < 1) throw BadValue("patience", "expected at least 1");
   if (o.batch < 1) throw BadValue("batch", "expected at least 1");
+  if (test && test->size() == 0)
+    throw Error("the --test inputs hold no history windows (rollout --history-every)");
   if (test && (test->shape.steps != data.shape.steps || test->shape.every != data.shape.every ||
                test->control_dt != data.control_dt || !task::layout_difference(test->layout, data.layout).empty()))
-    throw Error("selector-fit: --test windows differ from the training windows in length, rate or observations");
+    throw Error("--test windows differ from the training windows in length, rate or observations");
   FitResult r;
   Selector& sel = r.selector;
   for (size_t k = 0; k < terrain::all_kinds().size(); ++k)
@@ -224,7 +226,7 @@ FitResult fit_selector(const WindowSet& data, const WindowSet* test, const FitOp
       sel.classes.push_back(terrain::kind_name(terrain::all_kinds()[k]));
     }
   if (sel.classes.size() < 2)
-    throw Error("selector-fit: the windows are all of one terrain kind (" + sel.classes.front() +
+    throw Error("the windows are all of one terrain kind (" + sel.classes.front() +
                 "): a selector needs at least two");
   sel.control_dt = data.control_dt;
   sel.shape = data.shape;
@@ -243,8 +245,17 @@ FitResult fit_selector(const WindowSet& data, const WindowSet* test, const FitOp
   std::vector<size_t> train_idx, val_idx;
   for (size_t i = 0; i < data.size(); ++i) (is_val[static_cast<size_t>(data.episode[i])] ? val_idx : train_idx).push_back(i);
   if (train_idx.empty() || val_idx.empty() || episodes < 2)
-    throw Error("selector-fit: " + std::to_string(episodes) +
+    throw Error(std::to_string(episodes) +
                 " episode(s) cannot be split into training and validation: collect more episodes");
+  // The classes come from every window, but only the training windows teach: with one kind among them the
+  // selector would name that kind whatever it is shown.
+  std::vector<uint8_t> trained(terrain::all_kinds().size(), 0);
+  for (size_t i : train_idx) trained[static_cast<size_t>(data.kind[i])] = 1;
+  if (std::count(trained.begin(), trained.end(), 1) < 2)
+    throw Error("the training episodes (" + std::to_string(episodes - n_val) + " of " + std::to_string(episodes) +
+                ", the rest held out for validation) are all of one terrain kind (" +
+                terrain::kind_name(terrain::all_kinds()[static_cast<size_t>(data.kind[train_idx.front()])]) +
+                "): a selector needs at least two; collect more episodes of the others");
   r.train_windows = static_cast<long long>(train_idx.size());
   r.validation_windows = static_cast<long long>(val_idx.size());
   r.validation_episodes = n_val;

@@ -70,7 +70,7 @@ std::shared_ptr<const Selector> read_selector(const std::string& path) {
     if (s->shape.steps < 1 || s->shape.every < 1 || s->shape.every > s->shape.steps)
       f.fail("every", "1 <= every <= window_steps");
     s->layout = task::obs_layout_from_fields(f.map("observation_layout"));
-    s->normalizer = nn::RunningNormalizer::from_fields(f.map("normalizer"));
+    s->normalizer = nn::RunningNormalizer::from_fields(f.map("normalizer"), true);
     if (s->normalizer.dim() != s->obs_size()) f.fail("normalizer", "one entry per observation element");
     std::unique_ptr<SelectorNet> net = SelectorNet::from_fields(f.map("network"));
     if (net->spec().rows != s->shape.rows() || net->spec().channels != s->obs_size() ||

@@ -67,6 +67,8 @@ Spawn choose_spawn(const SimOptions& o, const Terrain& t, Rng& rng) {
   } else {
     auto xy = parse_xy(o.spawn);
     double z = 0;
+    if (!t.tile && (std::abs(xy[0]) > kMaxPlaneSpawn || std::abs(xy[1]) > kMaxPlaneSpawn))
+      throw BadValue("spawn", o.spawn, "expected X and Y within 1e6 m of the origin (1,000 km) on the plane");
     if (t.tile) {
       z = t.set.height_at(xy[0], xy[1]);
       if (!std::isfinite(z))
@@ -128,12 +130,12 @@ int run_sim(const SimOptions& o, const std::string& producer, const io::Map& arg
   } else {
     t.set = terrain::read_terrain(o.terrain);
     if (t.set.pieces.empty()) throw Error(o.terrain + ": the terrain stream has no pieces");
-    const int count = t.set.mode == "course" ? 1 : static_cast<int>(t.set.pieces.size());
+    const int count = t.set.tile_count();
     if (o.tile >= count)
       throw BadValue("tile", std::to_string(o.tile), o.terrain + " has " + std::to_string(count) +
                        (count == 1 ? " tile (0)" : " tiles (0.." + std::to_string(count - 1) + ")"));
     t.pieces = t.set.world(o.tile);
-    t.tile = t.set.mode == "course" ? t.pieces.front() : &t.set.tile(o.tile);
+    t.tile = &t.set.start_piece(o.tile);
     t.ground = Ground::from_pieces(t.pieces, o.sim.floor_depth);
   }
 
@@ -185,8 +187,9 @@ int run_sim(const SimOptions& o, const std::string& producer, const io::Map& arg
     if (o.mode == "drive") action = drive;
     if (input) {
       const io::Fields* r = input->next();
-      // A trajectory carries records without actions (its first state): skip them when replaying.
-      while (r && o.mode == "replay" && !r->has("action")) r = input->next();
+      // A trajectory carries records without actions (each episode's first state): skip them when replaying. An
+      // action stream has none, so there a record without one is refused below, as pipe mode refuses it.
+      while (r && o.mode == "replay" && input->format() == kTrajectoryFormat && !r->has("action")) r = input->next();
       if (!r) break;
       if (r->has("reset") && r->boolean("reset")) {
         ++episode;

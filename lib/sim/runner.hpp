@@ -16,6 +16,9 @@ namespace wh::sim {
 // numbers finite and a run finite.
 inline constexpr double kMaxAddedMass = 100;
 inline constexpr double kMaxDuration = 86400;
+// How far from the origin a spawn on the plane may be (m): 1,000 km, farther than a robot drives in a day and well
+// inside ODE's range (a spawn at 1e308 m aborted it); on a terrain the spawn must be on its tile instead.
+inline constexpr double kMaxPlaneSpawn = 1e6;
 
 struct SimOptions {
   std::string robot;              // URDF file

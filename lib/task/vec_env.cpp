@@ -27,16 +27,20 @@ VecEnv::VecEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& 
                    std::to_string(grids.size()) + " terrain grids need at least as many environments");
   for (auto& set : grids) {
     if (set->pieces.empty()) throw Error("terrain stream has no tiles");
-    if (set->mode != "grid") throw BadValue("terrain", "training needs a terrain grid, not a course");
+    if (set->mode == "course")
+      throw BadValue("terrain", "training needs a terrain grid (of tiles or of random courses), not one course");
     Grid g;
     g.rows = std::max(1, set->rows);
     g.cols = std::max(1, set->cols);
-    if (static_cast<size_t>(g.rows * g.cols) != set->pieces.size())
-      throw Error("terrain grid: " + std::to_string(set->pieces.size()) + " tiles for " + std::to_string(g.rows) +
+    if (g.rows * g.cols != set->tile_count())
+      throw Error("terrain grid: " + std::to_string(set->tile_count()) + " tiles for " + std::to_string(g.rows) +
                   " x " + std::to_string(g.cols));
-    g.first_level = set->pieces[0].level;
+    g.first_level = set->start_piece(0).level;
     g.first_ground = grounds_.size();
-    for (const terrain::Piece& p : set->pieces) grounds_.push_back(sim::Ground::from_piece(p, sim_config.floor_depth));
+    for (int t = 0; t < set->tile_count(); ++t) {
+      grounds_.push_back(sim::Ground::from_pieces(set->world(t), sim_config.floor_depth));
+      starts_.push_back(&set->start_piece(t));
+    }
     g.set = std::move(set);
     grids_.push_back(std::move(g));
   }
@@ -70,7 +74,7 @@ VecEnv::VecEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& 
 void VecEnv::start_episode(int i) {
   const Grid& g = grids_[grid_of(i)];
   int tile = tile_of(i);
-  envs_[i]->reset(g.set->pieces[tile], grounds_[g.first_ground + tile], g.first_level + row_[i]);
+  envs_[i]->reset(*starts_[g.first_ground + tile], grounds_[g.first_ground + tile], g.first_level + row_[i]);
   std::memcpy(&obs_[static_cast<size_t>(i) * kObsSize], envs_[i]->observation(), sizeof(float) * kObsSize);
 }
 
@@ -166,7 +170,7 @@ void VecEnv::load_state(const io::Fields& f) {
     }
     curriculum_rng_[i].set_state(s);
     int tile = tile_of(i);
-    envs_[i]->load_state(envs[i], g.set->pieces[tile], grounds_[g.first_ground + tile]);
+    envs_[i]->load_state(envs[i], *starts_[g.first_ground + tile], grounds_[g.first_ground + tile]);
   }
   std::vector<float> obs = f.floats("obs", obs_.size());
   std::copy(obs.begin(), obs.end(), obs_.begin());

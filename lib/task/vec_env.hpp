@@ -1,4 +1,4 @@
-// Many GoalEnvs on one or several terrain grids, stepped in parallel (OpenMP), with the game-inspired
+// Many GoalEnvs on one or several terrain grids (of tiles, or of random mixed courses), stepped in parallel (OpenMP), with the game-inspired
 // curriculum: promote on success, demote when less than half the distance was covered, and after the top
 // level go back to a random lower one. With several grids (one per terrain kind), environment i trains on
 // grid i % K and its curriculum moves over that grid's rows alone. Physics only: inference and learning live
@@ -69,6 +69,7 @@ class VecEnv {
   TaskConfig cfg_;
   std::vector<Grid> grids_;
   std::vector<std::shared_ptr<const sim::Ground>> grounds_;  // one per tile of every grid, shared by every env on it
+  std::vector<const terrain::Piece*> starts_;                // per tile, as grounds_: where its episodes start
   std::vector<std::unique_ptr<GoalEnv>> envs_;
   std::vector<int> row_, col_;
   std::vector<Rng> curriculum_rng_;

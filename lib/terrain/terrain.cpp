@@ -243,10 +243,32 @@ std::vector<const Piece*> TerrainSet::world(int index) const {
   std::vector<const Piece*> out;
   if (mode == "course") {
     for (const Piece& p : pieces) out.push_back(&p);
+  } else if (mode == "courses") {
+    for (const Piece& p : pieces)
+      if (tile_of(p) == index) out.push_back(&p);
+    if (out.empty())
+      throw Error("terrain: course tile " + std::to_string(index) + " does not exist (the grid has " +
+                  std::to_string(tile_count()) + ")");
   } else {
     out.push_back(&tile(index));
   }
   return out;
+}
+
+int TerrainSet::tile_count() const {
+  if (mode == "course") return 1;
+  if (mode == "courses") return rows * cols;
+  return static_cast<int>(pieces.size());
+}
+
+const Piece& TerrainSet::start_piece(int index) const {
+  if (mode == "grid") return tile(index);
+  return *world(index).front();
+}
+
+int TerrainSet::tile_of(const Piece& p) const {
+  if (mode == "courses") return p.row * cols + p.col;
+  return mode == "course" ? 0 : p.index;
 }
 
 const Piece& piece_under(const std::vector<const Piece*>& world, double x, double y) {
@@ -409,6 +431,11 @@ io::Map header_extra(const TerrainSet& set) {
     m.put("first_level", set.first_level).put("tile_size", set.tile_size);
     if (!set.approaches.empty())
       m.put("approaches", kinds_text(set.approaches)).put("approach_length", set.approach_length);
+  } else if (set.mode == "courses") {
+    m.put("first_level", set.first_level).put("course_width", set.course_width);
+    m.put("kinds", kinds_text(set.course_kinds)).put("segments", set.course_segments);
+    m.put("segment_length", std::vector<double>{set.segment_length[0], set.segment_length[1]});
+    m.put("courses", set.tile_courses);
   } else {
     m.put("course", set.course).put("course_width", set.course_width);
   }
@@ -443,7 +470,7 @@ TerrainSet read_terrain(const std::string& path) {
   const io::Fields& h = in.header();
   TerrainSet set;
   set.mode = h.string("mode");
-  if (set.mode != "grid" && set.mode != "course") h.fail("mode", "'grid' or 'course'");
+  if (set.mode != "grid" && set.mode != "course" && set.mode != "courses") h.fail("mode", "'grid', 'course' or 'courses'");
   set.rows = int_in(h, "rows", 0, INT_MAX);
   set.cols = int_in(h, "cols", 0, INT_MAX);
   // Settings a reader needs only for information are optional, so other producers can stay small.
@@ -476,6 +503,23 @@ TerrainSet read_terrain(const std::string& path) {
   }
   if (h.has("course")) set.course = h.string("course");
   if (h.has("course_width")) set.course_width = positive(h, "course_width");
+  if (set.mode == "courses") {
+    if (set.rows < 1 || set.cols < 1) h.fail("rows", "at least one row and one column of courses");
+    if (h.has("kinds")) {
+      const std::string list = h.string("kinds");
+      try {
+        set.course_kinds = parse_kinds(list);
+      } catch (const UsageError&) {
+        h.fail("kinds", "a comma list of terrain kinds such as 'flat,stairs-up' (got '" + list + "')");
+      }
+    }
+    if (h.has("segments")) set.course_segments = int_in(h, "segments", 1, 100);
+    if (h.has("segment_length")) {
+      std::vector<double> v = h.numbers("segment_length", 2);
+      set.segment_length = {v[0], v[1]};
+    }
+    if (h.has("courses")) set.tile_courses = h.strings("courses");
+  }
   if (h.has("strip_length")) set.strip_length = positive(h, "strip_length");
   if (h.has("step_length")) set.step_length = positive(h, "step_length");
   if (h.has("resolution")) set.resolution = positive(h, "resolution");
@@ -498,7 +542,9 @@ TerrainSet read_terrain(const std::string& path) {
     int want = static_cast<int>(set.pieces.size());
     if (p.index != want) f->fail("index", std::to_string(want) + " (records come in index order)");
     if (set.mode == "grid" && p.kind != "tile") f->fail("kind", "'tile' in a grid stream");
-    if (set.mode == "course" && p.kind != "segment") f->fail("kind", "'segment' in a course stream");
+    if (set.mode != "grid" && p.kind != "segment") f->fail("kind", "'segment' in a course stream");
+    if (set.mode == "courses" && (p.row < 0 || p.row >= set.rows || p.col < 0 || p.col >= set.cols))
+      f->fail("row", "a tile inside the " + std::to_string(set.rows) + " x " + std::to_string(set.cols) + " grid of courses");
     boxes += p.boxes.size();
     if (boxes > io::kMaxTerrainBoxes)
       f->fail("geometry", "at most " + std::to_string(io::kMaxTerrainBoxes) + " boxes in the whole stream");
@@ -507,6 +553,20 @@ TerrainSet read_terrain(const std::string& path) {
   if (set.mode == "grid" && static_cast<int64_t>(set.pieces.size()) != int64_t{set.rows} * set.cols)
     throw Error(in.name() + ": " + std::to_string(set.pieces.size()) + " tiles, expected rows * cols = " +
                 std::to_string(int64_t{set.rows} * set.cols));
+  if (set.mode == "courses") {
+    // Every tile needs its pieces, and its first one must be where its episodes start.
+    std::vector<int> first(static_cast<size_t>(set.rows) * set.cols, -1);
+    for (const Piece& p : set.pieces) {
+      int& f = first[static_cast<size_t>(set.tile_of(p))];
+      if (f < 0) f = p.index;
+      if (f == p.index && p.role != "spawn")
+        throw Error(in.name() + ": piece " + std::to_string(p.index) + ": expected the spawn segment first in its tile");
+    }
+    for (size_t t = 0; t < first.size(); ++t)
+      if (first[t] < 0) throw Error(in.name() + ": course tile " + std::to_string(t) + " has no segments");
+    if (!set.tile_courses.empty() && set.tile_courses.size() != first.size())
+      h.fail("courses", std::to_string(first.size()) + " course specs, one a tile");
+  }
   return set;
 }
 

@@ -146,7 +146,7 @@ LevelTable read_levels(const std::string& path);  // throws Error "FILE: line N:
 
 // A whole terrain stream: the header's settings and the pieces in stream order.
 struct TerrainSet {
-  std::string mode = "grid";  // "grid" or "course"
+  std::string mode = "grid";  // "grid", "course" or "courses" (a grid whose tiles are courses)
   int rows = 0, cols = 0;
   std::vector<Piece> pieces;
   // Pieces of a tile (grid: just that tile) or all segments (course), for building one simulation world.
@@ -166,8 +166,20 @@ struct TerrainSet {
   std::vector<Level> levels;
   std::vector<Kind> approaches;  // grid mode: the approach kinds the columns cycle through; empty for none
   double approach_length = 0;    // grid mode, with approaches
-  // Every piece one simulation world needs: the tile itself (grid) or all segments (course).
+  std::vector<std::string> tile_courses;  // courses mode: each tile's course spec, in tile order
+  std::vector<Kind> course_kinds;         // courses mode: the kinds drawn from
+  int course_segments = 0;                // courses mode: segments a course
+  std::array<double, 2> segment_length{}; // courses mode: the segments' length range, m
+  // Every piece one simulation world needs: the tile itself (grid), all segments (course), or the segments of
+  // tile `index` (courses).
   std::vector<const Piece*> world(int index) const;
+  // Worlds an episode may run on: the grid's tiles, 1 for a course, rows x cols for courses.
+  int tile_count() const;
+  // Where tile `index`'s episodes start: the tile (grid) or its spawn segment (course, courses); its spawn strip,
+  // goal and level are the episode's.
+  const Piece& start_piece(int index) const;
+  // The tile a piece belongs to (courses mode: row * cols + col; grid: its index; course: 0).
+  int tile_of(const Piece& p) const;
 };
 
 // The piece under planar point (x, y) among a world's pieces (the labels of rollouts and trajectories): the
@@ -225,6 +237,26 @@ struct CourseSpec {
 // Parse "flat@4,stairs-up:6,slope-down:8"; only the segments (sizes keep their defaults). Throws UsageError.
 CourseSpec parse_course(const std::string& text);
 TerrainSet generate_course(const CourseSpec& spec, const LevelTable& levels);
+
+// A grid of random mixed courses to train on: row r holds cols courses at level first_level + r, each a
+// sequence of `segments` kinds drawn from `kinds` with random lengths. The kinds come from random Eulerian
+// circuits of the complete directed graph over `kinds`, cut into the row's tiles, so that every ordered pair of
+// different kinds meets in every row whose tiles hold at least K (K - 1) junctions between them.
+struct CourseGridSpec {
+  int rows = 10, cols = 20;
+  int first_level = 1;
+  int segments = 4;                      // per course
+  double min_length = 2, max_length = 4;  // segment length range, m; lengths are whole steps (step_length)
+  std::vector<Kind> kinds;               // empty: all seven
+  double width = 6;
+  double strip_length = 1, step_length = 1;
+  double resolution = 0.1, rough_amplitude = 0.05, rough_cell = 0.2;
+  uint64_t seed = 1;
+};
+// The kinds of every tile's segments, row-major (tiles x segments); throws UsageError for a bad spec.
+std::vector<std::vector<Kind>> course_grid_kinds(const CourseGridSpec& spec);
+// Throws UsageError for a bad spec or a level beyond the table.
+TerrainSet generate_course_grid(const CourseGridSpec& spec, const LevelTable& levels);
 
 // Top-view PNG of ground height (low to high colour ramp, piece borders, goals), written atomically.
 void write_preview(const TerrainSet& set, const std::string& path, double pixel = 0.1);

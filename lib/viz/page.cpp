@@ -200,13 +200,19 @@ const char* page_script() {
       links[b].quaternion.set(quats[q + 1], quats[q + 2], quats[q + 3], quats[q]).normalize();
     }
   }
+  function gateText(f) {  // the gate's weights at frame f, heaviest first
+    var K = F.gate_experts.length, w = [];
+    for (var e = 0; e < K; e++) w.push([F.gate[f * K + e], F.gate_experts[e]]);
+    w.sort(function (a, b) { return b[0] - a[0]; });
+    return w.filter(function (x) { return x[0] > 0; }).map(function (x) { return x[1] + ' ' + (x[0] / 100).toFixed(2); }).join(', ');
+  }
   function describe(f) {
     var lines = [D.title, 't = ' + (F.t_ms[f] / 1000).toFixed(2) + ' s   frame ' + f + ' / ' + (N - 1),
                  'terrain: ' + label(F.kind[f]) + (F.level[f] ? ' (level ' + F.level[f] + ')' : '')];
     info.textContent = lines.join('\n');
     if (D.mixture) {
       var line = document.createElement('span'), e = label(F.expert[f]);
-      line.textContent = '\nexpert: ' + e + '   selector: ' + label(F.selected[f]);
+      line.textContent = '\nexpert: ' + e + (F.gate ? '   gate: ' + gateText(f) : '   selector: ' + label(F.selected[f]));
       if (e !== label(F.kind[f])) line.className = 'mismatch';
       info.appendChild(line);
     }

@@ -112,7 +112,23 @@ terrain::TerrainSet terrain_from_description(const io::Fields& d) {
       return terrain::generate_course(spec, levels);
     });
   }
-  if (mode != "grid") d.fail("mode", "'grid' or 'course'");
+  if (mode == "courses") {
+    return regenerate(d, [&] {
+      terrain::CourseGridSpec spec;
+      spec.rows = static_cast<int>(d.integer("rows"));
+      spec.cols = static_cast<int>(d.integer("cols"));
+      spec.first_level = static_cast<int>(d.integer("first_level"));
+      spec.segments = static_cast<int>(d.integer("segments"));
+      const std::vector<double> len = d.numbers("segment_length", 2);
+      spec.min_length = len[0];
+      spec.max_length = len[1];
+      spec.kinds = terrain::parse_kinds(d.string("kinds"));
+      spec.width = d.number("course_width");
+      read_shared(spec);
+      return terrain::generate_course_grid(spec, levels);
+    });
+  }
+  if (mode != "grid") d.fail("mode", "'grid', 'course' or 'courses'");
   return regenerate(d, [&] {
     terrain::GridSpec spec;
     spec.type = terrain::parse_type(d.string("type"));
@@ -136,6 +152,10 @@ Replay read_replay(const ReplayOptions& o) {
   const bool rollout = r.format == kRollout;
   const io::Fields& h = in.header();
   r.controller = rollout && h.has("controller") ? h.string("controller") : "wheely-sim";
+  if (rollout && h.has("controller_settings")) {
+    const io::Fields settings = h.map("controller_settings");
+    if (settings.has("kind") && settings.string("kind") == "gate") r.gate_experts = settings.strings("experts");
+  }
   if (h.has("control_dt")) r.control_dt = h.number("control_dt");
 
   r.model = robot::load_urdf(o.robot);
@@ -188,6 +208,11 @@ Replay read_replay(const ReplayOptions& o) {
       r.mixture = true;
     }
     if (f->has("selected")) fr.selected = f->string("selected");
+    if (!r.gate_experts.empty() && f->has("gate_weights")) {
+      fr.gate_weights = f->floats("gate_weights", r.gate_experts.size());
+      fr.expert = f->string("gate_top");
+      r.mixture = true;
+    }
     if (!tile_known && f->has("tile")) tile = static_cast<int>(f->integer("tile"));
     r.frames.push_back(std::move(fr));
   }
@@ -206,9 +231,9 @@ Replay read_replay(const ReplayOptions& o) {
   else if (rollout && h.has("terrain")) set = terrain_from_description(h.map("terrain"));
   else if (!rollout && h.has("terrain") && h.string("terrain") != "plane") set = terrain::read_terrain(h.string("terrain"));
   if (set) {
-    if (set->mode == "grid" && (tile < 0 || tile >= static_cast<int>(set->pieces.size())))
+    if (set->mode != "course" && (tile < 0 || tile >= set->tile_count()))
       throw Error(in.name() + ": tile " + std::to_string(tile) + " is not in the terrain (" +
-                  std::to_string(set->pieces.size()) + " tiles): give the stream's own terrain with -t");
+                  std::to_string(set->tile_count()) + " tiles): give the stream's own terrain with -t");
     for (const terrain::Piece* p : set->world(tile)) r.ground.push_back(*p);
   }
   if (!rollout && h.has("goal")) {
@@ -398,6 +423,21 @@ std::string replay_json(const Replay& r) {
        base64(quats.data()) + "\"";
   j += ",\"t_ms\":" + times + "],\"kind\":" + kinds + "],\"level\":" + levels + "]";
   j += ",\"expert\":" + experts + "],\"selected\":" + selected + "]";
+  if (!r.gate_experts.empty()) {
+    // The gate's weights in hundredths, frame after frame, and its experts' names (other pages keep their bytes).
+    j += ",\"gate\":[";
+    for (size_t f = 0; f < r.frames.size(); ++f)
+      for (size_t e = 0; e < r.gate_experts.size(); ++e) {
+        const float w = e < r.frames[f].gate_weights.size() ? r.frames[f].gate_weights[e] : 0.f;
+        j += (f || e ? "," : "") + std::to_string(std::lround(100.0 * w));
+      }
+    j += "],\"gate_experts\":[";
+    for (size_t e = 0; e < r.gate_experts.size(); ++e) {
+      if (e) j += ",";
+      json_string(j, r.gate_experts[e]);
+    }
+    j += "]";
+  }
   j += ",\"names\":[";
   for (size_t i = 0; i < names.size(); ++i) {
     if (i) j += ",";

@@ -53,6 +53,7 @@ struct Frame {
   std::string terrain_kind;          // the kind under the base (or the terrain type for older streams)
   int level = 0;
   std::string expert, selected;      // moe-run only: the expert that acted and the selector's choice
+  std::vector<float> gate_weights;   // moe-run --gate only: the gate's weight of each expert (expert: the heaviest)
 };
 
 // Everything one page shows.
@@ -67,6 +68,7 @@ struct Replay {
   std::optional<std::array<double, 3>> goal;
   double goal_radius = 0.1;
   bool mixture = false;     // the step records carry expert choices (moe-run)
+  std::vector<std::string> gate_experts;  // a gate's experts, in its weights' order (moe-run --gate)
   std::vector<Frame> frames;
 };
 

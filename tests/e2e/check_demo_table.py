@@ -30,20 +30,25 @@ def wilson(k, n, z=1.959963984540054):
 
 def expected(path):
     """The table's figures for one controller, from its records."""
-    eps, steps, right = [], 0, 0
+    eps, steps, right, changes, last = [], 0, 0, 0, None
     for r in records(path):
         if r["kind"] == "episode":
             eps.append(r)
-        elif r["kind"] == "step" and "expert" in r:
+        elif r["kind"] == "step" and ("expert" in r or "gate_top" in r):
+            # A gate's acting expert is its heaviest; its switches are the changes of it within episodes.
+            acting = r.get("expert", r.get("gate_top"))
             steps += 1
-            right += r["expert"] == r["terrain_kind"]
+            right += acting == r["terrain_kind"]
+            changes += last is not None and last[0] == r["episode"] and last[1] != acting
+            last = (r["episode"], acting)
     n, k = len(eps), sum(e["success"] for e in eps)
     lo, hi = wilson(k, n)
     out = {"episodes": n, "successes": k, "success_rate": k / n, "ci95_low": lo, "ci95_high": hi,
            "falls": sum(e["fell"] for e in eps),
            "mean_speed": sum(e["mean_speed"] for e in eps) / n, "peak_speed": max(e["max_speed"] for e in eps),
            "mean_torque": sum(e["mean_torque"] for e in eps) / n, "energy": sum(e["energy"] for e in eps) / n,
-           "switches_per_episode": sum(e.get("switches", 0) for e in eps) / n if steps else None,
+           "switches_per_episode": (sum(e["switches"] for e in eps) if eps and "switches" in eps[0] else changes) / n
+           if steps else None,
            "selection_accuracy": right / steps if steps else None}
     return out
 

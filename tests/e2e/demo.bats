@@ -19,9 +19,15 @@ setup_file() {
   assert_line --regexp '^oracle +3 '
   assert_line --regexp '^best single \([a-z-]+\) +3 '
   assert_line --regexp '^generalist +3 '
-  # The printed table and the written one hold the same rows.
-  [ "$(grep -c '' "$D/results.csv")" -eq 5 ]
-  [ "$(grep -c '^|' "$D/results.md")" -eq 6 ]
+  assert_line --regexp '^Best on this course: [a-z() -]+ \([0-9]+ % success\)\.$'
+  # The printed table and the written one hold the same rows (and a gate's, when one ships).
+  local rows=4
+  if [ -f "$BATS_TEST_DIRNAME/../../share/policies/gate.gate" ]; then
+    assert_line --regexp '^gate +3 +[0-3] '
+    rows=5
+  fi
+  [ "$(grep -c '' "$D/results.csv")" -eq $((rows + 1)) ]
+  [ "$(grep -c '^|' "$D/results.md")" -eq $((rows + 2)) ]
 }
 
 @test "the demo's table is the records it names counted" {

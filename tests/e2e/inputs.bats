@@ -1,6 +1,7 @@
 #!/usr/bin/env bats
 # Hostile inputs end in one line and exit 1, never a crash or a shorter run: cut action streams, URDFs with a
-# link cycle or bad XML, checkpoints of another run.
+# link cycle, bad XML, deep nesting, sizes past ODE's range or shapes without sizes, action records without an
+# action, selector data that cannot be fitted, reports that cannot be written.
 
 load test_helper
 
@@ -51,4 +52,88 @@ expect_runtime_error() {
   expect_runtime_error wheely-sim "bad.urdf: line 4, column" --robot bad.urdf
   sed 's|<mass value="[^"]*"|<mass value="heavy"|' "$ROOT/robots/wheely.urdf" > heavy.urdf
   expect_runtime_error wheely-sim "<mass value=\"heavy\">: 'heavy' is not a number" --robot heavy.urdf
+}
+
+@test "a URDF nested 10,000 deep is an error in every program that loads one, not a segmentation fault" {
+  python3 -c '
+import sys
+n = 10000
+sys.stdout.write("<robot name=\"deep\">\n" + "<a>" * n + "</a>" * n + "</robot>\n")' > deep.urdf
+  local says="deep.urdf: line 2: elements nested more than 100 deep"
+  expect_runtime_error wheely-sim "$says" --robot deep.urdf -o out.mp
+  terrain-gen --type flat --rows 1 --cols 1 --tile-size 3 -o flat.mp
+  expect_runtime_error rollout "$says" --controller bezier --robot deep.urdf --terrain flat.mp -o out.mp
+  expect_runtime_error ppo-train "$says" -r deep.urdf -t flat.mp -o p.policy -n 1
+  wheely-sim --duration 0.04 -o traj.mp
+  expect_runtime_error metrics "$says" replay traj.mp --robot deep.urdf -o page.html
+  [ ! -e out.mp ] && [ ! -e p.policy ] && [ ! -e page.html ]
+}
+
+@test "URDF sizes, masses and origins past ODE's range are refused before ODE sees them" {
+  # Each of these aborted inside ODE (exit 134) once the robot was stepped.
+  local urdf="$ROOT/robots/wheely.urdf"
+  sed '0,/<mass value="0.376"/s//<mass value="1e200"/' "$urdf" > mass.urdf
+  sed '0,/<box size="0.13 0.035 0.03"/s//<box size="1e4 0.035 0.03"/' "$urdf" > box.urdf
+  sed '0,/<cylinder radius="0.05" length="0.015"/s//<sphere radius="1e308"/' "$urdf" > sphere.urdf
+  sed '0,/<origin xyz="0.125 0.075 0"/s//<origin xyz="1e308 0.075 0"/' "$urdf" > origin.urdf
+  expect_runtime_error wheely-sim "mass.urdf: line 31: <mass value=\"1e200\">: '1e200' is beyond 10000 kg" \
+    --robot mass.urdf --duration 1 -o out.mp
+  expect_runtime_error wheely-sim "box.urdf: line 36: <box size=\"1e4 0.035 0.03\">: '1e4' is beyond 100 m" \
+    --robot box.urdf --duration 1 -o out.mp
+  expect_runtime_error wheely-sim "<sphere radius=\"1e308\">: '1e308' is beyond 100 m" --robot sphere.urdf -o out.mp
+  expect_runtime_error wheely-sim "<origin xyz=\"1e308 0.075 0\">: '1e308' is beyond 100 m" --robot origin.urdf -o out.mp
+  [ ! -e out.mp ]
+}
+
+@test "URDF shapes without their size and geometry without a shape are refused" {
+  local urdf="$ROOT/robots/wheely.urdf"
+  sed '0,/<box size="0.13 0.035 0.03"\/>/s//<box\/>/' "$urdf" > box.urdf
+  sed '0,/<cylinder radius="0.05" length="0.015"\/>/s//<cylinder length="0.015"\/>/' "$urdf" > cylinder.urdf
+  sed '0,/<geometry><box size="0.13 0.035 0.03"\/><\/geometry>/s//<geometry\/>/' "$urdf" > empty.urdf
+  expect_runtime_error wheely-sim "box.urdf: line 36: <box>: no 'size' attribute" --robot box.urdf -o out.mp
+  expect_runtime_error wheely-sim "cylinder.urdf: line 58: <cylinder>: no 'radius' attribute" --robot cylinder.urdf -o out.mp
+  expect_runtime_error wheely-sim "empty.urdf: line 36: <geometry>: no shape" --robot empty.urdf -o out.mp
+}
+
+@test "wheely-sim replay: an action record without an action is an error, as in pipe mode" {
+  printf '{"format": "wheely.actions", "version": "1.0"}\n{"action": [%s]}\n{"actions": []}\n' \
+    "0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0" > actions.jsonl
+  expect_runtime_error wheely-sim "actions.jsonl: line 3: field 'action': expected to be present" \
+    --mode replay --actions actions.jsonl -o out.mp
+  [ ! -e out.mp ]
+  run --separate-stderr wheely-sim --mode pipe < actions.jsonl
+  [ "$status" -eq 1 ] && [[ "$stderr" == *"<stdin>: line 3: field 'action': expected to be present" ]] || fail "$stderr"
+}
+
+@test "selector-fit: a lost report, a training split of one kind and an empty test set fail with one line" {
+  terrain-gen --type flat --rows 1 --cols 1 --tile-size 4 -o flat.mp
+  terrain-gen --type stairs --direction up --rows 1 --cols 1 --tile-size 4 -o stairs.mp
+  local h=(--controller bezier --episode-length 1.5 --history 0.5 --history-every 0.5 --summary-only --threads 1)
+  rollout "${h[@]}" --terrain flat.mp --episodes-per-tile 3 -o h-flat.mp
+  rollout "${h[@]}" --terrain stairs.mp --episodes-per-tile 3 -o h-stairs.mp
+  rollout "${h[@]}" --terrain stairs.mp --episodes-per-tile 1 -o h-one-stairs.mp
+  rollout "${h[@]}" --terrain flat.mp --episodes-per-tile 1 -o h-one-flat.mp
+  rollout --controller bezier --terrain flat.mp --episode-length 0.5 --summary-only -o none.mp
+  local fit=(--epochs 1 --quiet)
+  # The report could not be written (a full disk): exit 0 before, as if all was well.
+  run --separate-stderr bash -c "selector-fit ${fit[*]} h-flat.mp h-stairs.mp -o s.selector > /dev/full"
+  [ "$status" -eq 1 ] && [ "$stderr" = "selector-fit: <stdout>: write failed: No space left on device" ] ||
+    fail "exit $status: $stderr"
+  # Two episodes, one held out: the training windows are all of one kind (it wrote a two-class selector).
+  expect_runtime_error selector-fit "the training episodes (1 of 2, the rest held out for validation) are all of one" \
+    "${fit[@]}" h-one-stairs.mp h-one-flat.mp -o one.selector
+  [[ "$stderr" != *"selector-fit: selector-fit:"* ]] || fail "$stderr"
+  [ ! -e one.selector ]
+  expect_runtime_error selector-fit "none.mp: no history windows to test on" \
+    "${fit[@]}" h-flat.mp h-stairs.mp --test none.mp -o t.selector
+  [ ! -e t.selector ]
+}
+
+@test "metrics curve --plot: a log with no records says so, not that gnuplot failed" {
+  # A header and no iteration: a run that stopped before its first.
+  python3 -c 'import sys; sys.stdout.buffer.write(bytes([0x84, 0xa6]) + b"format" + bytes([0xaf]) + b"wheely.trainlog" +
+    bytes([0xa7]) + b"version" + bytes([0xa3]) + b"1.0" + bytes([0xa8]) + b"producer" + bytes([0xa4]) + b"test" +
+    bytes([0xa4]) + b"args" + bytes([0x80]))' > empty.log
+  expect_runtime_error metrics "empty.log: no training-log records (iterations) to plot" curve empty.log --plot c.png
+  [ ! -e c.png ]
 }

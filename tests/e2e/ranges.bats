@@ -81,3 +81,42 @@ expect_range_error() {
   # 10 x 1000 stair tiles of 20 m (18 steps and 2 strips each): every number in range, 200,000 boxes in all.
   expect_range_error terrain-gen "more than 100000" --type stairs --direction up --rows 10 --cols 1000 --tile-size 20 -o out.mp
 }
+
+@test "wheely-sim: a spawn far off on the plane is a usage error, not an abort inside ODE" {
+  expect_range_error wheely-sim "--spawn '1e308,0': expected X and Y within 1e6 m" --spawn 1e308,0 -o out.mp
+  expect_range_error wheely-sim "--spawn" --spawn 0,-2e6 -o out.mp
+  run wheely-sim --spawn 1e6,0 --duration 0.1 -o out.mp
+  assert_success
+}
+
+@test "rollout and moe-run: episode counts and spans in seconds have bounds, checked before any episode runs" {
+  # 1e308 s overflowed the conversion to control steps: one-step windows and episodes, exit 0; 1e9 episodes a
+  # tile never ended.
+  expect_range_error rollout "--history '1e+308': expected a window of more than 0 and at most 60 seconds" \
+    --controller bezier --terrain ../flat.mp --history 1e308 --history-every 1 -o out.mp
+  expect_range_error rollout "--history-every '1e+308'" --controller bezier --terrain ../flat.mp --history-every 1e308 -o out.mp
+  expect_range_error rollout "--episode-length '1e+308': expected 0.02 to 3600 seconds" \
+    --controller bezier --terrain ../flat.mp --episode-length 1e308 -o out.mp
+  expect_range_error rollout "--episodes-per-tile '1000000000': expected 1 to 100000" \
+    --controller bezier --terrain ../flat.mp --episodes-per-tile 1000000000 -o out.mp
+  local P="$ROOT/share/policies"
+  for span in --select-every --min-dwell --blend; do
+    expect_range_error moe-run "$span: expected at most 3600 seconds" --oracle --expert flat="$P/flat.policy" \
+      --terrain ../flat.mp --episode-length 1 $span 1e308 -o out.mp
+  done
+  expect_range_error moe-run "--history" --oracle --expert flat="$P/flat.policy" --terrain ../flat.mp \
+    --history 1e308 --history-every 1 -o out.mp
+}
+
+@test "a 100 kB value is echoed cut to 80 characters, in one line" {
+  local huge
+  huge=$(head -c 100000 /dev/zero | tr '\0' '7')
+  expect_range_error wheely-sim "--spawn '${huge:0:80}... (100000 bytes)': expected centre, random, or X,Y" \
+    --spawn "$huge" -o out.mp
+  [ "${#stderr}" -lt 300 ] || fail "wheely-sim: ${#stderr} characters"
+  expect_range_error rollout "${huge:0:80}... (100001 bytes)" --controller bezier --terrain ../flat.mp \
+    --history "${huge}x" -o out.mp
+  [ "${#stderr}" -lt 300 ] || fail "rollout: ${#stderr} characters"
+  expect_range_error terrain-gen "${huge:0:80}... (100000 bytes)" --course "$huge" -o out.mp
+  [ "${#stderr}" -lt 300 ] || fail "terrain-gen: ${#stderr} characters"
+}

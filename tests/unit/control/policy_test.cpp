@@ -32,6 +32,7 @@ struct Parts {
   nn::MlpSpec spec{task::kObsSize, {24, 12}, task::kActionSize, nn::Activation::elu};
   std::vector<std::string> obs_names, act_names;
   bool normalize = true;
+  bool unfed_normalizer = false;  // a normaliser that saw no sample (count 0)
 };
 
 // A randomly initialised policy in exactly the wheely.policy layout; the network and normaliser are returned too.
@@ -43,7 +44,7 @@ std::string write_policy(const std::string& name, nn::Mlp& actor, nn::RunningNor
   nn::Matrix batch(task::kObsSize, 40);
   for (int j = 0; j < batch.cols(); ++j)
     for (int i = 0; i < batch.rows(); ++i) batch(i, j) = static_cast<float>(0.3 * i + (1 + 0.1 * i) * rng.normal());
-  norm.update(batch);
+  if (!parts.unfed_normalizer) norm.update(batch);
   if (parts.obs_names.empty()) parts.obs_names.assign(task::observation_names().begin(), task::observation_names().end());
   if (parts.act_names.empty()) parts.act_names.assign(robot::wheely_joint_names().begin(), robot::wheely_joint_names().end());
   io::StreamHeader h;
@@ -180,6 +181,10 @@ TEST(Policy, RefusesCorruptFiles) {
   Parts short_actions;
   short_actions.spec.outputs = 15;
   expect_error(write_policy("act", actor, norm, short_actions), "actor");
+  // A normaliser that saw no sample would divide every observation by its eps.
+  Parts unfed;
+  unfed.unfed_normalizer = true;
+  expect_error(write_policy("unfed", actor, norm, unfed), "normalizer");
   const std::string good = write_policy("good", actor, norm);
   const std::string bytes = read_text(good);
   const std::string cut = wh::test::temp_dir("policy_test") + "/cut.policy";

@@ -108,3 +108,29 @@ TEST(EvalEpisodeOptions, RandomisationRangesArriveOrAreRefused) {
   EXPECT_EQ(usage_error({"--added-mass-range", "-1,1"}), "added-mass-range '-1,1': expected 0 <= LO <= HI <= 100");
   EXPECT_EQ(bad_value_key({"--added-mass-range", "2,1"}), "added-mass-range");
 }
+
+TEST(EvalEpisodeOptions, EpisodeCountsAndSpansHaveBoundsThatKeepStepCountsExact) {
+  // Past these a run never ended (1e9 episodes), took 15.6 GB (a 1e6 s window) or overflowed its seconds-to-steps
+  // conversion into one-step episodes and windows (1e308 s), with exit status 0.
+  EXPECT_EQ(usage_error({"--episodes-per-tile", "1000000000"}), "episodes-per-tile '1000000000': expected 1 to 100000");
+  EXPECT_EQ(bad_value_key({"--episodes-per-tile", "0"}), "episodes-per-tile");
+  for (const char* length : {"1e308", "3601", "0.01", "-1", "nan"}) {
+    EXPECT_NE(usage_error({"--episode-length", length}).find("': expected 0.02 to 3600 seconds (0: the controller's own), "
+                                                              "as ppo-train's"),
+              std::string::npos)
+        << length;
+    EXPECT_EQ(bad_value_key({"--episode-length", length}), "episode-length") << length;
+  }
+  for (const char* window : {"1e308", "1e9", "1e6", "61"})
+    EXPECT_EQ(bad_value_key({"--history", window, "--history-every", "1"}), "history") << window;
+  EXPECT_EQ(usage_error({"--history", "1e6"}),
+            "history '1e+06': expected a window of more than 0 and at most 60 seconds");
+  EXPECT_EQ(bad_value_key({"--history", "0", "--history-every", "1"}), "history");
+  EXPECT_EQ(usage_error({"--history-every", "1e308"}), "history-every '1e+308': expected 0 (none) to 3600 seconds");
+  // The bounds themselves, and 0 for the controller's own length and for no windows.
+  const EpisodeFlags f = parse({"--episodes-per-tile", "100000", "--episode-length", "3600", "--history", "60",
+                                "--history-every", "3600"});
+  EXPECT_EQ(f.options.episodes_per_tile, 100000);
+  EXPECT_EQ(f.options.episode_length, 3600);
+  EXPECT_EQ(parse({"--episode-length", "0", "--history-every", "0"}).options.episode_length, 0);
+}

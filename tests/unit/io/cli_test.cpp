@@ -1,8 +1,10 @@
-// The programs' shared conventions (lib/io/cli): exit statuses for usage and runtime errors, --threads' range,
-// the argument map stream headers record, the producer line and where share/ data is found.
+// The programs' shared conventions (lib/io/cli): exit statuses for usage and runtime errors, long arguments cut in
+// messages, --threads' range, the argument map stream headers record, the producer line and where share/ data is
+// found.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -83,6 +85,37 @@ TEST(IoCli, ExitStatusesAndOneLineErrors) {
     setup_app(app, "prog", false);
     const Outcome r = run(app, {"prog"}, [] { return 7; });
     EXPECT_EQ(r.status, 7);
+  }
+}
+
+TEST(IoCli, LongArgumentsAreEchoedCutButPathsWhole) {
+  const std::string huge(100000, '7');
+  {
+    // CLI11's words: "--n: Value 777... could not be converted".
+    CLI::App app;
+    setup_app(app, "prog", false);
+    int n = 0;
+    app.add_option("--n", n);
+    const Outcome r = run(app, {"prog", "--n", huge + "x"}, [] { return 0; });
+    EXPECT_EQ(r.status, 2);
+    EXPECT_LT(r.err.size(), 300u) << r.err.size();
+    EXPECT_NE(r.err.find(std::string(80, '7') + "... (100001 bytes)"), std::string::npos) << r.err.substr(0, 300);
+  }
+  {
+    // The library's, with --key=value spelt in one argument; a path, however long, stays whole.
+    CLI::App app;
+    setup_app(app, "prog", false);
+    std::string spec, file;
+    app.add_option("--spec", spec);
+    app.add_option("file", file);
+    const std::string dir = std::filesystem::temp_directory_path().string() + "/" + std::string(100, 'd');
+    std::filesystem::create_directories(dir);
+    const std::string path = dir + "/missing.mp";
+    const Outcome r = run(app, {"prog", "--spec=" + huge, path}, [&]() -> int {
+      throw UsageError("course spec '" + spec + "' and " + path + ": no");
+    });
+    std::filesystem::remove_all(dir);
+    EXPECT_EQ(r.err, "prog: course spec '" + std::string(80, '7') + "... (100000 bytes)' and " + path + ": no\n");
   }
 }
 

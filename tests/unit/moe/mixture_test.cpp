@@ -183,6 +183,19 @@ TEST(MoeMixture, ExpertsAndOptionsAreChecked) {
   EXPECT_EQ(test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); }),
             "min-dwell: expected 0 or more seconds");
   EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "min-dwell");
+  // A span past the longest episode overflowed its conversion to control steps: 1e308 s selected every step,
+  // never held and never blended.
+  for (double MixtureOptions::*span : {&MixtureOptions::select_every, &MixtureOptions::min_dwell, &MixtureOptions::blend}) {
+    o = oracle();
+    o.*span = 1e308;
+    const std::string e = test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); });
+    EXPECT_NE(e.find(": expected at most 3600 seconds (the longest episode)"), std::string::npos) << e;
+  }
+  o = oracle();
+  o.min_dwell = 3600;
+  o.blend = 3600;
+  o.select_every = 3600;
+  EXPECT_NO_THROW(MixtureController(nullptr, {expert("flat")}, o));
   o = oracle();
   o.confidence = 1.5;
   EXPECT_EQ(test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); }),

@@ -124,3 +124,18 @@ TEST(NnNormalizer, RejectsBadRecords) {
   RunningNormalizer n(3);
   EXPECT_THROW(n.update(Matrix::Zero(2, 4)), Error);
 }
+
+TEST(NnNormalizer, OneThatIsAppliedMustHaveSeenSamples) {
+  // A fresh normaliser (count 0) divides every value by eps alone: a reader that normalises with it refuses it.
+  const std::string bytes = RunningNormalizer(2).to_map().bytes();
+  auto oh = msgpack::unpack(bytes.data(), bytes.size());
+  const io::Fields f(oh.get(), "terrain.selector: normalizer");
+  EXPECT_EQ(RunningNormalizer::from_fields(f).count(), 0.0);  // one only gathered into (a checkpoint's) may be empty
+  try {
+    RunningNormalizer::from_fields(f, true);
+    FAIL() << "accepted an applied normaliser with count 0";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "terrain.selector: normalizer: field 'count': expected a positive number of samples (with "
+                           "none, every observation would be divided by eps alone)");
+  }
+}

@@ -62,3 +62,46 @@ TEST(RlActorCritic, SeparateCriticObservations) {
   EXPECT_FLOAT_EQ(st.values(0)[2], ac.evaluate(co)(0, 2));
   EXPECT_THROW(ac.act(o, o, rng, st.actions(0), st.means(0), st.log_probs(0), st.values(0)), Error);
 }
+
+TEST(RlActorCritic, GateMixesTheExpertsMeansAndItsGradientMatchesFiniteDifferences) {
+  // 3 feature rows, then 2 experts' 2-dimensional means: the actor reads the features and gives 2 logits.
+  ActorCriticSpec spec;
+  spec.obs_dim = 3 + 2 * 2;
+  spec.action_dim = 2;
+  spec.experts = 2;
+  spec.actor_hidden = {5};
+  spec.critic_hidden = {4};
+  spec.activation = nn::Activation::tanh;
+  Rng rng(4);
+  ActorCritic ac(spec, rng);
+  EXPECT_EQ(ac.actor().inputs(), 3);
+  EXPECT_EQ(ac.actor().outputs(), 2);
+  nn::Matrix obs(7, 3);
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 7; ++i) obs(i, j) = static_cast<float>(rng.uniform(-1, 1));
+  const nn::Matrix c = nn::Matrix::Random(2, 3);
+  auto loss = [&]() {
+    const nn::Matrix mu = ac.mean_forward(obs);
+    return static_cast<double>((mu.array() * c.array()).sum());
+  };
+  const nn::Matrix mu = ac.mean_forward(obs);
+  const nn::Matrix w = ac.gate_weights();
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 2; ++i)
+      EXPECT_NEAR(mu(i, j), w(0, j) * obs(3 + i, j) + w(1, j) * obs(5 + i, j), 1e-6);
+  ac.mean_backward(c, obs);
+  std::vector<float> grads(ac.grads(), ac.grads() + ac.actor().param_count());
+  for (size_t p = 0; p < grads.size(); ++p) {
+    const float keep = ac.params()[p];
+    ac.params()[p] = keep + 1e-3f;
+    const double up = loss();
+    ac.params()[p] = keep - 1e-3f;
+    const double down = loss();
+    ac.params()[p] = keep;
+    EXPECT_NEAR(grads[p], (up - down) / 2e-3, 2e-3) << "actor parameter " << p;
+  }
+  auto oh = test::unpack(ac.to_map());
+  ActorCritic back = ActorCritic::from_fields(io::Fields(oh.get(), "gate.mp: actor_critic"));
+  EXPECT_EQ(back.spec().experts, 2);
+  EXPECT_EQ(0, std::memcmp(ac.params(), back.params(), ac.param_count() * sizeof(float)));
+}

@@ -514,3 +514,105 @@ TEST(RobotUrdf, MasslessAndPointMassLinksMergeIntoTheirBody) {
   EXPECT_LT((b.inertia - diag(0.01 + 0.02, 0.01 + 0.02, 0.01)).norm(), 1e-15);
   EXPECT_LT((m.frames.at(m.frame_index("imu")).origin.translation() - Vec3(5, 5, 5)).norm(), 1e-15);
 }
+
+TEST(RobotUrdf, DeeplyNestedXmlIsRefusedBeforeItIsParsed) {
+  // 10,000 nested elements overflowed TinyXML's recursion (a segmentation fault, no message); 5,000 did not.
+  for (int depth : {5000, 10000, 100000}) {
+    std::string xml = "<robot name='t'>\n";
+    for (int i = 0; i < depth; ++i) xml += "<a>";
+    for (int i = 0; i < depth; ++i) xml += "</a>";
+    xml += "</robot>";
+    EXPECT_EQ(error_of(xml), "bad.urdf: line 2: elements nested more than 100 deep: not a robot this loader reads (a "
+                             "URDF nests about 5)")
+        << depth;
+  }
+  // Unclosed, the same; tags inside comments, CDATA and attribute values are not elements.
+  std::string unclosed = "<robot name='t'>";
+  for (int i = 0; i < 200; ++i) unclosed += "<b>";
+  EXPECT_NE(error_of(unclosed).find("nested more than 100 deep"), std::string::npos);
+  std::string quiet;
+  for (int i = 0; i < 150; ++i) quiet += "<c>";
+  const std::string xml = "<robot name='t'><!-- " + quiet + " --><![CDATA[" + quiet + "]]><link name='" + quiet +
+                          "'>" + kGoodInertial + "</link></robot>";
+  EXPECT_EQ(parse_urdf(xml, kData, "ok.urdf").bodies.size(), 1u);
+  // 100 levels load (their elements unknown to URDF, so ignored).
+  std::string deep = "<robot name='t'><link name='body'>" + kGoodInertial;
+  for (int i = 0; i < 98; ++i) deep += "<x>";
+  for (int i = 0; i < 98; ++i) deep += "</x>";
+  EXPECT_EQ(parse_urdf(deep + "</link></robot>", kData, "ok.urdf").bodies.size(), 1u);
+}
+
+TEST(RobotUrdf, ShapesWithoutTheirSizeAndGeometryWithoutAShapeAreRefused) {
+  struct Case {
+    std::string collision, expect;
+  };
+  const std::vector<Case> cases = {
+      {"<collision><geometry><box/></geometry></collision>", "bad.urdf: line 1: <box>: no 'size' attribute"},
+      {"<collision><geometry><cylinder length='1'/></geometry></collision>",
+       "bad.urdf: line 1: <cylinder>: no 'radius' attribute: expected <cylinder radius=... length=...>"},
+      {"<collision><geometry><cylinder radius='1'/></geometry></collision>", "<cylinder>: no 'length' attribute"},
+      {"<collision><geometry><capsule radius='1'/></geometry></collision>", "<capsule>: no 'length' attribute"},
+      {"<collision><geometry><sphere/></geometry></collision>", "<sphere>: no 'radius' attribute"},
+      {"<collision><geometry/></collision>",
+       "bad.urdf: line 1: <geometry>: no shape: expected one of <box>, <cylinder>, <capsule>, <sphere> or <mesh>"},
+      {"<visual><geometry><cone radius='1'/></geometry></visual>", "<geometry>: no shape"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = error_of(one_link(kGoodInertial, c.collision));
+    EXPECT_NE(e.find(c.expect), std::string::npos) << "got: " << e << "\nexpected: " << c.expect;
+  }
+}
+
+TEST(RobotUrdf, SizesMassesAndInertiasPastODEsRangeAreRefused) {
+  // Each of these made ODE abort (exit 134) once a program stepped the robot.
+  const std::string inertia = "<inertia ixx='0.01' ixy='0' ixz='0' iyy='0.01' iyz='0' izz='0.01'/>";
+  struct Case {
+    std::string xml, expect;
+  };
+  const std::vector<Case> cases = {
+      {one_link("<inertial><mass value='1e200'/>" + inertia + "</inertial>"),
+       "bad.urdf: line 1: <mass value=\"1e200\">: '1e200' is beyond 10000 kg, the largest this loader simulates "
+       "(docs/formats.md)"},
+      {one_link(kGoodInertial, "<collision><geometry><box size='1e4 0.03 0.03'/></geometry></collision>"),
+       "<box size=\"1e4 0.03 0.03\">: '1e4' is beyond 100 m"},
+      {one_link(kGoodInertial, "<collision><geometry><sphere radius='1e308'/></geometry></collision>"),
+       "<sphere radius=\"1e308\">: '1e308' is beyond 100 m"},
+      {two_links("continuous", "<origin xyz='1e308 0 0'/>"), "<origin xyz=\"1e308 0 0\">: '1e308' is beyond 100 m"},
+      {one_link("<inertial><mass value='1'/><inertia ixx='1e9' ixy='0' ixz='0' iyy='1e9' iyz='0' izz='1e9'/>"
+                "</inertial>"),
+       "<inertia ixx=\"1e9\">: '1e9' is beyond 1e+08 kg m^2"},
+      {two_links("prismatic", "<limit lower='0' upper='1e6' effort='1' velocity='1'/>"),
+       "joint 'j': limits lower 0, upper 1e+06: a slider's travel is at most 100 m each way here"},
+      {one_link("<inertial><mass value='1e-12'/><inertia ixx='1e-20' ixy='0' ixz='0' iyy='1e-20' iyz='0' "
+                "izz='1e-20'/></inertial>"),
+       "link 'body': mass 1e-12 kg is below 1e-06 kg, the lightest moving body this loader simulates"},
+      {one_link("<inertial><mass value='1'/><inertia ixx='1e-18' ixy='0' ixz='0' iyy='1e-18' iyz='0' "
+                "izz='1e-18'/></inertial>"),
+       "link 'body': inertia has a principal moment of 1e-18 kg m^2, below 1e-12 kg m^2"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = error_of(c.xml);
+    EXPECT_NE(e.find(c.expect), std::string::npos) << "got: " << e << "\nexpected: " << c.expect;
+    EXPECT_EQ(e.rfind("bad.urdf: ", 0), 0u) << e;
+  }
+  // The bounds themselves load: a 10 t link with a 100 m box, a joint origin 100 m out, a milligram body.
+  const std::string heavy =
+      "<inertial><mass value='1e4'/><inertia ixx='1e8' ixy='0' ixz='0' iyy='1e8' iyz='0' izz='1e8'/></inertial>"
+      "<collision><geometry><box size='100 100 100'/></geometry></collision>";
+  const Model m = parse_urdf("<robot name='t'><link name='a'>" + heavy + "</link><link name='b'>" + kGoodInertial +
+                                 "</link><joint name='j' type='continuous'><origin xyz='-100 100 0'/><parent link='a'/>"
+                                 "<child link='b'/></joint></robot>",
+                             kData, "ok.urdf");
+  EXPECT_DOUBLE_EQ(m.bodies[0].mass, 1e4);
+  EXPECT_DOUBLE_EQ(m.joints[0].origin.translation().x(), -100);
+  EXPECT_NO_THROW(parse_urdf(one_link("<inertial><mass value='1e-6'/><inertia ixx='1e-12' ixy='0' ixz='0' "
+                                      "iyy='1e-12' iyz='0' izz='1e-12'/></inertial>"),
+                             kData, "ok.urdf"));
+}
+
+TEST(RobotUrdf, AHugeValueIsEchoedCutToEightyCharacters) {
+  const std::string huge(100000, '9');
+  const std::string e = error_of(one_link("<inertial><mass value='" + huge + "x'/></inertial>"));
+  EXPECT_LT(e.size(), 400u) << e.size();
+  EXPECT_NE(e.find(std::string(80, '9') + "... (100001 bytes)"), std::string::npos) << e.substr(0, 400);
+}

@@ -111,6 +111,10 @@ TEST(SelectorDataset, InputsThatDisagreeOrAreNotThisVersionsAreRefused) {
   EXPECT_NE(kind.find("field 'direction': expected one of the seven terrain kinds (flat has direction none)"),
             std::string::npos)
       << kind;
+  // A control period of 0 would make the window's rate infinite steps: refused, naming the header field.
+  write_stream(dir + "/dt0.mp", {{"flat", "none", 1, 0, 0}}, 0);
+  EXPECT_EQ(error_of({dir + "/dt0.mp"}), dir + "/dt0.mp: header: field 'control_dt': expected a positive number of "
+                                              "seconds (the control period the windows were taken at)");
   try {
     read_histories({dir + "/a.mp"}, 0);
     ADD_FAILURE() << "a zero rate was accepted";

@@ -1,5 +1,6 @@
 // Fitting the selector (lib/selector/fit): both candidate networks learn a separable toy problem past a threshold
-// on held-out episodes, the fit is the same for the same seed, and a fitted selector survives its file.
+// on held-out episodes, the fit is the same for the same seed, a fitted selector survives its file, and data it
+// cannot learn from is refused in words of its own.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +8,7 @@
 
 #include "core/rng.hpp"
 #include "io/error.hpp"
+#include "../test_support.hpp"
 #include "selector/fit.hpp"
 #include "nn/softmax.hpp"
 #include "selector/network.hpp"
@@ -110,4 +112,38 @@ TEST(SelectorFit, OneKindOrOneEpisodeIsAnError) {
   WindowSet single = toy_windows(3, 4, 5);
   for (int& e : single.episode) e = 0;
   EXPECT_THROW(fit_selector(single, nullptr, toy_options(Arch::mlp)), Error);
+}
+
+TEST(SelectorFit, ATrainingSplitOfOneKindOrAnEmptyTestSetIsAnError) {
+  // Two episodes of two kinds: one is held out for validation, so the training windows are all of one kind; the
+  // fit wrote a two-class selector that had only ever seen one.
+  WindowSet two = toy_windows(2, 4, 6);
+  ASSERT_NE(two.kind.front(), two.kind.back());
+  const std::string e = test::error_of([&] { fit_selector(two, nullptr, toy_options(Arch::mlp)); });
+  EXPECT_NE(e.find("the training episodes (1 of 2, the rest held out for validation) are all of one terrain kind ("),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("a selector needs at least two"), std::string::npos) << e;
+  // The program names itself: the library's words never do.
+  EXPECT_EQ(e.find("selector-fit"), std::string::npos) << e;
+  // A held-out set without windows is said to be empty, not to differ from the training windows.
+  const WindowSet train = toy_windows(6, 4, 7), none;
+  EXPECT_EQ(test::error_of([&] { fit_selector(train, &none, toy_options(Arch::mlp)); }),
+            "the --test inputs hold no history windows (rollout --history-every)");
+  WindowSet nothing;
+  EXPECT_EQ(test::error_of([&] { fit_selector(nothing, nullptr, toy_options(Arch::mlp)); }),
+            "the inputs hold no history windows (rollout --history-every)");
+}
+
+TEST(SelectorFit, ASelectorFileWhoseNormaliserSawNoSamplesIsRefused) {
+  FitOptions o = toy_options(Arch::mlp);
+  o.epochs = 1;
+  FitResult r = fit_selector(toy_windows(6, 4, 8), nullptr, o);
+  r.selector.normalizer = nn::RunningNormalizer(r.selector.obs_size());
+  const std::string path = (std::filesystem::temp_directory_path() / "wheely-selector-count0.selector").string();
+  write_selector(path, r.selector, "test", io::Map());
+  const std::string e = test::error_of([&] { read_selector(path); });
+  std::filesystem::remove(path);
+  EXPECT_NE(e.find("field 'count': expected a positive number of samples"), std::string::npos) << e;
+  EXPECT_EQ(e.rfind(path, 0), 0u) << e;
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "io/error.hpp"
 #include "io/stream.hpp"
@@ -56,6 +57,8 @@ TEST(SimRunner, BadSettingsAreUsageErrorsAndWriteNothing) {
   bad([](sim::SimOptions& o) { o.added_mass = -1; });
   bad([](sim::SimOptions& o) { o.tile = -1; });
   bad([](sim::SimOptions& o) { o.mode = "pipe"; });  // pipe writes to stdout only
+  bad([](sim::SimOptions& o) { o.spawn = "1e308,0"; });  // on the plane: ODE aborted
+  bad([](sim::SimOptions& o) { o.spawn = "0,-2e6"; });
   std::filesystem::remove_all(std::filesystem::path(path).parent_path());
 }
 
@@ -67,4 +70,31 @@ TEST(SimRunner, ForwardWheelSignsCoverEveryWheelAndNoLeg) {
     if (map.velocity_control[k]) EXPECT_TRUE(signs[k] == 1.0 || signs[k] == -1.0) << map.names[k];
     else EXPECT_EQ(signs[k], 0.0) << map.names[k];
   }
+}
+
+TEST(SimRunner, ReplayRefusesAnActionRecordWithoutAnAction) {
+  // A trajectory's records without actions (each episode's first state) are skipped; an action stream has none of
+  // those, so there such a record is an error, as in pipe mode, not a step silently left out.
+  const std::string dir = test::temp_dir("runner_replay");
+  {
+    std::ofstream f(dir + "/actions.jsonl");
+    f << "{\"format\": \"wheely.actions\", \"version\": \"1.0\"}\n"
+      << "{\"action\": [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]}\n{\"act\": []}\n";
+  }
+  sim::SimOptions o = hold_for(-1, dir + "/out.trajectory");
+  o.mode = "replay";
+  o.actions = dir + "/actions.jsonl";
+  EXPECT_EQ(test::error_of([&] { sim::run_sim(o, "test", io::Map{}); }),
+            dir + "/actions.jsonl: line 3: field 'action': expected to be present");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out.trajectory"));
+  // The skipped records of a trajectory still replay: every step of a hold run comes back.
+  ASSERT_EQ(sim::run_sim(hold_for(0.1, dir + "/hold.trajectory"), "test", io::Map{}), 0);
+  o.actions = dir + "/hold.trajectory";
+  o.out.output = dir + "/again.trajectory";
+  ASSERT_EQ(sim::run_sim(o, "test", io::Map{}), 0);
+  io::Reader r(dir + "/again.trajectory", sim::kTrajectoryFormat, sim::kTrajectoryMajor);
+  int records = 0;
+  while (r.next()) ++records;
+  EXPECT_EQ(records, 1 + 5);
+  std::filesystem::remove_all(dir);
 }

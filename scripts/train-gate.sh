@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Trains the soft gate over the seven shipped experts on random mixed courses (terrain-gen --random-courses, rows at
+# the levels of share/terrains/extended.csv: Table II's ten, then six past it), the recipe of share/policies/gate.md.
+# Resumable: run it again after an interruption and it continues from OUT_DIR/checkpoint.
+# Usage: scripts/train-gate.sh OUT_DIR [SEED] [ITERATIONS]   (the programs on PATH; run from anywhere)
+# Environment: FRAMES and STRIDE (the gate's history: FRAMES earlier observations STRIDE control steps apart;
+# default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the gate's layers, default 128,64), ROWS (levels, default 16),
+# COURSE_SEED (the training grid's seed, default 8101), EXTRA (more ppo-train flags).
+# Writes OUT_DIR/courses.mp, OUT_DIR/gate.gate, OUT_DIR/train.trainlog, OUT_DIR/command.txt.
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+OUT="${1:?usage: scripts/train-gate.sh OUT_DIR [SEED] [ITERATIONS]}"
+SEED="${2:-1}" ITERATIONS="${3:-250}"
+FRAMES="${FRAMES:-5}" STRIDE="${STRIDE:-5}" HIDDEN="${HIDDEN:-128,64}" ROWS="${ROWS:-16}" COURSE_SEED="${COURSE_SEED:-8101}"
+source "$ROOT/scripts/mixture.sh"
+mkdir -p "$OUT"
+cd "$ROOT"  # the command lines below, as recorded, use paths relative to the tree
+rel() { realpath --relative-to="$ROOT" "$1"; }
+out=$(rel "$OUT")
+experts=()
+for k in "${KINDS7[@]}"; do experts+=(--gate-expert "$k=share/policies/$k.policy"); done
+[ -f "$out/courses.mp" ] || terrain-gen --random-courses --levels share/terrains/extended.csv --rows "$ROWS" --cols 20 \
+  --seed "$COURSE_SEED" -o "$out/courses.mp"
+resume=()
+[ -f "$out/checkpoint" ] && resume=(--resume "$out/checkpoint")
+cmd=(ppo-train --config share/configs/expert.toml -t "$out/courses.mp" "${experts[@]}" --gate-frames "$FRAMES"
+     --gate-stride "$STRIDE" --hidden "$HIDDEN" --init-std 0.3 --gate-entropy-coef 0.001 -n "$ITERATIONS"
+     --seed "$SEED" --checkpoint "$out/checkpoint" --checkpoint-every 25 -o "$out/gate.gate" -l "$out/train.trainlog"
+     ${EXTRA:-})
+{ printf '%q ' terrain-gen --random-courses --levels share/terrains/extended.csv --rows "$ROWS" --cols 20 --seed "$COURSE_SEED" \
+  -o "$out/courses.mp"; echo; printf '%q ' "${cmd[@]}"; echo; } > "$out/command.txt"
+"${cmd[@]}" "${resume[@]}"

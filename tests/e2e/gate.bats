@@ -1,0 +1,117 @@
+#!/usr/bin/env bats
+# Changing terrain: terrain-gen --random-courses | ppo-train --gate-expert | moe-run --gate | metrics gate on a tiny
+# grid of courses with the shipped flat and stairs-up experts; a resumed gate run equals an uninterrupted one;
+# one-line errors for bad inputs.
+
+load test_helper
+
+setup_file() {
+  export P="$BATS_TEST_DIRNAME/../../share/policies"
+  export D="$BATS_FILE_TMPDIR"
+  cd "$D"
+  terrain-gen --random-courses --kinds flat,stairs-up --rows 2 --cols 3 --segments 3 --segment-length 2,3 --seed 4 \
+    -o courses.mp
+  ppo-train -t courses.mp --gate-expert flat="$P/flat.policy" --gate-expert stairs-up="$P/stairs-up.policy" \
+    --wheel-action-scale 5 --gate-frames 2 --gate-stride 3 --hidden 16 --num-envs 8 --steps-per-env 8 -n 4 \
+    --seed 2 --threads 1 -o gate.gate -l gate.log 2> train.err
+}
+
+setup() {
+  cd "$D"
+}
+
+expect_error() {
+  local want=$1 program=$2
+  shift 2
+  run --separate-stderr "$program" "$@" -o out.mp
+  [ "$status" -eq "$want" ] || fail "$program $*: exit $status, expected $want (stderr: $stderr)"
+  [ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ] || fail "$program $*: expected one line on stderr, got: $stderr"
+  [[ "$stderr" == "$program":* ]] || fail "$program $*: message does not name the program: $stderr"
+  [ ! -e out.mp ] || fail "$program $*: left out.mp behind"
+}
+
+@test "terrain-gen --random-courses: rows of courses at their levels, every tile starting with its spawn segment" {
+  terrain-gen --random-courses --kinds flat,stairs-up --rows 2 --cols 3 --segments 3 --segment-length 2,3 --seed 4 \
+    --json -o courses.jsonl
+  run jq -r 'select(.format) | [.mode, .rows, .cols, .kinds, .segments, (.courses | length)] | join(" ")' courses.jsonl
+  assert_output "courses 2 3 flat,stairs-up 3 6"
+  # 6 tiles x (spawn + 3 segments + end); the segments of row 1 are at level 2; both kinds meet in both orders.
+  [ "$(jq -c 'select(.kind == "segment")' courses.jsonl | wc -l)" -eq 30 ]
+  [ "$(jq -r 'select(.kind == "segment" and .row == 1) | .level' courses.jsonl | sort -u)" = 2 ]
+  run jq -r 'select(.format) | .courses[]' courses.jsonl
+  [[ "$output" == *"flat:1@"*",stairs-up:1@"* ]]
+  [[ "$output" == *"stairs-up:1@"*",flat:1@"* ]]
+}
+
+@test "ppo-train --gate-expert writes a gate file with both experts embedded and logs the gate's entropy" {
+  [ -s gate.gate ]
+  /usr/bin/python3 - <<'PY'
+import msgpack
+g = msgpack.unpackb(open("gate.gate", "rb").read(), raw=False)
+assert g["format"] == "wheely.gate", g["format"]
+assert g["layout"] == {"experts": 2, "frames": 2, "stride": 3}, g["layout"]
+assert [e["kind"] for e in g["experts"]] == ["flat", "stairs-up"]
+assert all(e["policy"][:1] and isinstance(e["policy"], bytes) for e in g["experts"])
+assert g["actor"]["inputs"] == 3 * 52 and g["actor"]["outputs"] == 2, g["actor"]
+PY
+  run metrics curve gate.log --fields gate_entropy -f csv
+  [ "$status" -eq 0 ]
+  # Two experts: the entropy lies in (0, log 2].
+  awk -F, 'NR > 1 && ($3 <= 0 || $3 > 0.6932) { exit 1 }' <<< "$output"
+}
+
+@test "moe-run --gate: step records carry weights that sum to 1; metrics gate and selection read them" {
+  moe-run --gate gate.gate --terrain courses.mp --tiles 0,4 --episodes-per-tile 1 --episode-length 20 --seed 3 \
+    --threads 1 -o run.mp
+  run metrics gate run.mp -f csv
+  [ "$status" -eq 0 ]
+  [[ "${lines[0]}" == "controller,terrain_kind,steps,top_is_truth,entropy,w_flat,w_stairs-up" ]]
+  [[ "$output" == *",flat,"* ]]
+  /usr/bin/python3 - <<'PY'
+import msgpack
+steps = [r for r in msgpack.Unpacker(open("run.mp", "rb"), raw=False) if r.get("kind") == "step"]
+assert steps
+for r in steps:
+    assert abs(sum(r["gate_weights"]) - 1) < 1e-5, r["gate_weights"]
+    assert r["gate_top"] in ("flat", "stairs-up")
+PY
+  run metrics selection run.mp -f csv
+  [ "$status" -eq 0 ]
+  moe-run --gate gate.gate --top-k 1 --terrain courses.mp --tiles 0 --episodes-per-tile 1 --episode-length 5 --seed 3 \
+    --threads 1 -o top1.mp
+  /usr/bin/python3 -c "
+import msgpack
+for r in msgpack.Unpacker(open('top1.mp', 'rb'), raw=False):
+    if r.get('kind') == 'step': assert sorted(r['gate_weights']) == [0.0, 1.0], r['gate_weights']
+"
+}
+
+@test "a gate run resumed from its checkpoint writes the bytes of the run it continues" {
+  args=(-t courses.mp --gate-expert flat="$P/flat.policy" --gate-expert stairs-up="$P/stairs-up.policy"
+        --wheel-action-scale 5 --gate-frames 2 --gate-stride 3 --hidden 16 --num-envs 8 --steps-per-env 8 --seed 5
+        --threads 1 --checkpoint-every 2)
+  ppo-train "${args[@]}" -n 4 -o whole.gate 2> /dev/null
+  ppo-train "${args[@]}" -n 2 --checkpoint ck -o half.gate 2> /dev/null
+  ppo-train "${args[@]}" -n 4 --checkpoint ck --resume ck -o resumed.gate 2> /dev/null
+  # The files differ only in their recorded command lines.
+  /usr/bin/python3 - <<'PY'
+import msgpack
+a, b = (msgpack.unpackb(open(f, "rb").read(), raw=False) for f in ("whole.gate", "resumed.gate"))
+assert a.pop("args") != b.pop("args")
+assert a == b, [k for k in a if a[k] != b.get(k)]
+PY
+}
+
+@test "gate errors: one line, the right status, no output" {
+  expect_error 2 moe-run --gate gate.gate --selector "$P/terrain.selector" --terrain courses.mp
+  expect_error 2 moe-run --top-k 1 --selector "$P/terrain.selector" --expert flat="$P/flat.policy" --terrain courses.mp
+  expect_error 2 moe-run --gate gate.gate --top-k 3 --terrain courses.mp
+  expect_error 1 moe-run --gate "$P/flat.policy" --terrain courses.mp
+  expect_error 2 ppo-train -t courses.mp --gate-frames 3
+  expect_error 2 ppo-train -t courses.mp --gate-expert flat="$P/flat.policy" --gate-expert flat="$P/flat.policy"
+  # The experts' simulator settings (wheel action scale 5) must be the run's.
+  expect_error 2 ppo-train -t courses.mp --gate-expert flat="$P/flat.policy" -n 1
+  expect_error 2 terrain-gen --random-courses --segment-length 0.2,0.5
+  expect_error 2 terrain-gen --random-courses --type flat
+  expect_error 2 terrain-gen --segments 3
+}
