@@ -15,6 +15,8 @@ import subprocess
 import sys
 
 ROOT, OUT = sys.argv[1], sys.argv[2]
+# BLOCKS=fig6,changing,...: rebuild only these blocks (default: all), from an OUT_DIR that holds their records alone.
+BLOCKS = [b for b in os.environ.get("BLOCKS", "").split(",") if b]
 KINDS = ["flat", "stairs-up", "stairs-down", "slope-up", "slope-down", "rough-up", "rough-down"]
 ASCENDING = ["stairs-up", "slope-up", "rough-up"]
 FIG = os.path.join(ROOT, "docs", "figures")
@@ -607,6 +609,8 @@ def main():
         pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(<!-- /results:{name} -->)", re.S)
         if not pattern.search(text):
             sys.exit(f"{path}: no <!-- results:{name} --> ... <!-- /results:{name} --> block")
+        if BLOCKS and name not in BLOCKS:  # only the blocks asked for; the others keep their text
+            continue
         block = make()
         text = pattern.sub(lambda m: m.group(1) + block + m.group(2), text)
     tmp = path + ".tmp"
