@@ -63,6 +63,14 @@ int main(int argc, char** argv) {
   return wh::io::run_main(app, program, argc, argv, [&] {
     tr::LevelTable levels = tr::read_levels(levels_path);
     tr::TerrainSet set;
+    // The sizes a course and a grid of courses take from the flags they share with grids.
+    auto share_sizes = [&](auto& spec) {
+      spec.width = sizes.width;
+      spec.resolution = grid.resolution;
+      spec.rough_amplitude = grid.rough_amplitude;
+      spec.rough_cell = grid.rough_cell;
+      spec.seed = grid.seed;
+    };
     if (o_width->count() > 0 && !random_courses && o_course->count() == 0)
       throw wh::UsageError("--course-width needs --course or --random-courses");
     if (random_courses) {
@@ -80,19 +88,11 @@ int main(int argc, char** argv) {
           throw wh::BadValue("kinds", e.what());
         }
       }
-      courses.width = sizes.width;
-      courses.resolution = grid.resolution;
-      courses.rough_amplitude = grid.rough_amplitude;
-      courses.rough_cell = grid.rough_cell;
-      courses.seed = grid.seed;
+      share_sizes(courses);
       set = tr::generate_course_grid(courses, levels);
     } else if (!course.empty() || o_course->count() > 0) {
       tr::CourseSpec spec = tr::parse_course(course);
-      spec.width = sizes.width;
-      spec.resolution = grid.resolution;
-      spec.rough_amplitude = grid.rough_amplitude;
-      spec.rough_cell = grid.rough_cell;
-      spec.seed = grid.seed;
+      share_sizes(spec);
       set = tr::generate_course(spec, levels);
     } else {
       if (type.empty()) throw wh::UsageError("expected --type flat|stairs|slope|rough or --course SPEC (see terrain-gen --help)");

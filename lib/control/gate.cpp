@@ -2,11 +2,10 @@
 
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
+#include "io/input_file.hpp"
 #include "io/stream.hpp"
 #include "nn/serial.hpp"
 #include "task/observation.hpp"
@@ -18,13 +17,6 @@ constexpr int kMaxFrames = 200;
 constexpr int kMaxStride = 500;
 constexpr int kMaxExperts = 16;
 
-std::string read_bytes(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(path + ": cannot read the expert policy");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 }  // namespace
 
 int GateLayout::feature_rows() const { return (frames + 1) * task::kObsSize; }
@@ -121,7 +113,7 @@ std::vector<GateExpert> load_gate_experts(const std::vector<std::string>& specs)
     e.kind = kind;
     e.source = path;
     e.policy = read_policy(path);
-    e.bytes = read_bytes(path);
+    e.bytes = io::read_whole_file(path, "the expert policy");
     if (!out.empty()) check_same_setup(*e.policy, *out.front().policy, "the first expert");
     out.push_back(std::move(e));
   }

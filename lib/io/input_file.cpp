@@ -6,6 +6,8 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "io/error.hpp"
 
@@ -39,6 +41,14 @@ size_t InputFile::read(char* data, size_t size) {
     if (r < 0) throw Error(name_ + ": read failed: " + std::strerror(errno));
     return static_cast<size_t>(r);
   }
+}
+
+std::string read_whole_file(const std::string& path, const std::string& what) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error(path + ": cannot read " + what);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
 }
 
 }  // namespace wh::io

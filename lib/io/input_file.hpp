@@ -8,6 +8,9 @@ namespace wh::io {
 // The name messages use for an input path: "<stdin>" for "-", else the path.
 std::string display_name(const std::string& path);
 
+// A whole regular file's bytes; Error "PATH: cannot read WHAT" when it cannot be opened.
+std::string read_whole_file(const std::string& path, const std::string& what);
+
 // An input path opened for reading. Errors name display_name(path); `expected` ends the directory message
 // ("a stream file": "runs: is a directory, expected a stream file").
 class InputFile {

@@ -8,14 +8,13 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
 #include <memory>
-#include <sstream>
 
 #include "control/gate.hpp"
 #include "control/policy.hpp"
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
+#include "io/input_file.hpp"
 #include "io/stream.hpp"
 #include "robot/model.hpp"
 #include "task/settings.hpp"
@@ -28,13 +27,6 @@ namespace {
 std::atomic<int> g_signal{0};
 extern "C" void on_signal(int sig) { g_signal.store(sig); }
 
-std::string read_text(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(path + ": cannot read the robot description");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 // A grid's name in the log: its kind, and what tells a kind's other grids apart: junction tiles
 // ("stairs-up/junctions") and levels that do not start at the table's first ("stairs-up/11-20", past Table II).
@@ -56,7 +48,7 @@ std::string grid_label(const terrain::TerrainSet& set) {
 int run_training(const TrainingRunOptions& o, const std::string& program, const std::string& producer,
                  const io::Map& args, Comm& comm) {
   const bool lead = comm.rank() == 0;  // writes the policy, the log and the checkpoints
-  std::string urdf = read_text(o.robot);
+  std::string urdf = io::read_whole_file(o.robot, "the robot description");
   robot::LoadOptions no_meshes;  // thread-parallel simulation
   no_meshes.allow_meshes = false;
   auto model = std::make_shared<const robot::Model>(robot::load_urdf(o.robot, no_meshes));

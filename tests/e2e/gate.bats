@@ -20,16 +20,6 @@ setup() {
   cd "$D"
 }
 
-expect_error() {
-  local want=$1 program=$2
-  shift 2
-  run --separate-stderr "$program" "$@" -o out.mp
-  [ "$status" -eq "$want" ] || fail "$program $*: exit $status, expected $want (stderr: $stderr)"
-  [ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ] || fail "$program $*: expected one line on stderr, got: $stderr"
-  [[ "$stderr" == "$program":* ]] || fail "$program $*: message does not name the program: $stderr"
-  [ ! -e out.mp ] || fail "$program $*: left out.mp behind"
-}
-
 @test "terrain-gen --random-courses: rows of courses at their levels, every tile starting with its spawn segment" {
   terrain-gen --random-courses --kinds flat,stairs-up --rows 2 --cols 3 --segments 3 --segment-length 2,3 --seed 4 \
     --json -o courses.jsonl

@@ -27,18 +27,6 @@ setup() {
   cd "$D"
 }
 
-# Runs the program with the given arguments: it must exit with status $1 and print exactly one line on stderr
-# naming the program, and leave no output file.
-expect_error() {
-  local want=$1 program=$2
-  shift 2
-  run --separate-stderr "$program" "$@" -o out.mp
-  [ "$status" -eq "$want" ] || fail "$program $*: exit $status, expected $want (stderr: $stderr)"
-  [ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ] || fail "$program $*: expected one line on stderr, got: $stderr"
-  [[ "$stderr" == "$program":* ]] || fail "$program $*: message does not name the program: $stderr"
-  [ ! -e out.mp ] || fail "$program $*: left out.mp behind"
-}
-
 @test "selector-fit: a selector of both kinds, both candidates reported, the same bytes for the same seed" {
   grep -q '^mlp' report.txt
   grep -q '^conv' report.txt

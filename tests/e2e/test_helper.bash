@@ -12,3 +12,15 @@ enter_run_dir() {
   mkdir -p "$BATS_TEST_TMPDIR/run"
   cd "$BATS_TEST_TMPDIR/run"
 }
+
+# Runs the program with the given arguments and -o out.mp: it must exit with status $1 and print exactly one line
+# on stderr naming the program, and leave no out.mp (moe.bats, gate.bats).
+expect_error() {
+  local want=$1 program=$2
+  shift 2
+  run --separate-stderr "$program" "$@" -o out.mp
+  [ "$status" -eq "$want" ] || fail "$program $*: exit $status, expected $want (stderr: $stderr)"
+  [ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ] || fail "$program $*: expected one line on stderr, got: $stderr"
+  [[ "$stderr" == "$program":* ]] || fail "$program $*: message does not name the program: $stderr"
+  [ ! -e out.mp ] || fail "$program $*: left out.mp behind"
+}
