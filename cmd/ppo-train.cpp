@@ -79,17 +79,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 500))->capture_default_str()->group("Gate");
   app.add_option("--gate-entropy-coef", o.ppo.gate_entropy_coef,
                  "Bonus on the entropy of the gate's weights (keeps it from collapsing onto one expert early)")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str()->group("Gate");
+      ->check(wh::io::finite_range(0.0, 1.0))->capture_default_str()->group("Gate");
   app.add_option("--hidden", hidden, "Actor hidden layer sizes")->capture_default_str()->group("Network");
   app.add_option("--critic-hidden", critic_hidden, "Critic hidden layer sizes (default: as the actor)")->group("Network");
   app.add_option("--init-std", o.net.init_std, "Initial action standard deviation")
-      ->check(CLI::Range(0.001, 10.0))->capture_default_str()->group("Network");
+      ->check(wh::io::finite_range(0.001, 10.0))->capture_default_str()->group("Network");
   app.add_option("--normalize-obs", o.train.normalize_obs, "Running observation normalisation (true/false)")->capture_default_str()->group("Network");
   app.add_option("--log-window", o.train.log_window, "Episodes averaged for success and reward")
       ->check(CLI::Range(1, 1000000))->capture_default_str();
   // Every PPO number with the range in which training means something (ends of clip and lambda as PpoConfig).
   auto P = [&](const char* flag, double& v, double lo, double hi, const char* help) {
-    app.add_option(flag, v, help)->check(CLI::Range(lo, hi))->capture_default_str()->group("PPO");
+    app.add_option(flag, v, help)->check(wh::io::finite_range(lo, hi))->capture_default_str()->group("PPO");
   };
   app.add_option("--steps-per-env", o.ppo.steps_per_env, "Steps per robot per iteration")
       ->check(CLI::Range(1, 10000))->capture_default_str()->group("PPO");

@@ -30,7 +30,8 @@ int main(int argc, char** argv) {
   app.add_option("--epochs", o.epochs, "Most passes over the training windows")->capture_default_str();
   app.add_option("--patience", o.patience, "Stop after this many epochs without a better validation")->capture_default_str();
   app.add_option("--batch", o.batch, "Windows per Adam step")->capture_default_str();
-  app.add_option("--learning-rate", o.learning_rate, "Adam's learning rate")->capture_default_str();
+  app.add_option("--learning-rate", o.learning_rate, "Adam's learning rate")
+      ->check(wh::io::finite_range(1e-9, 1.0))->capture_default_str();
   app.add_option("--seed", o.seed, "Seed of the split, the shuffles and the initial weights")->capture_default_str();
   app.add_option("--threads", threads, "Threads for the matrix products (the output depends on it)")->capture_default_str();
   app.add_option("--mlp-hidden", o.mlp_hidden, "Hidden layers of the MLP candidate")->delimiter(',')->capture_default_str();

@@ -27,6 +27,22 @@ void setup_app(CLI::App& app, const std::string& program, bool with_config) {
   app.option_defaults()->always_capture_default();
 }
 
+CLI::Validator finite_range(double lo, double hi) {
+  const CLI::Range range(lo, hi);
+  return CLI::Validator(
+      [lo, hi](std::string& value) -> std::string {
+        double x = 0;
+        if (!parse_finite(value, x)) return "expected a finite number, got '" + shown(value) + "'";
+        if (x < lo || x > hi) {
+          char bounds[64];
+          std::snprintf(bounds, sizeof bounds, "%g to %g", lo, hi);
+          return "expected " + std::string(bounds) + ", got " + shown(value);
+        }
+        return "";
+      },
+      range.get_description(), range.get_name());
+}
+
 CLI::Validator thread_count() {
   return CLI::Validator(
       [](std::string& value) -> std::string {

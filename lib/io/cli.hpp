@@ -15,6 +15,8 @@ namespace wh::io {
 void setup_app(CLI::App& app, const std::string& program, bool with_config);
 // --threads N: 0 (every core) to kMaxThreads; above it, refused with the cap and the reason.
 CLI::Validator thread_count();
+// CLI::Range(lo, hi) that also refuses NaN and the infinities, which compare false with any bound and so pass it.
+CLI::Validator finite_range(double lo, double hi);
 // Add -o/--output and --json (the output flags every stream-writing program shares).
 void add_output_options(CLI::App& app, OutputOptions& out);
 // The arguments the program ran with, as a map for stream headers (option name -> value or list), less the

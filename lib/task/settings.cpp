@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/math.hpp"
+#include "io/cli.hpp"
 #include "io/error.hpp"
 
 namespace wh::task {
@@ -147,7 +148,7 @@ template <typename C>
 void add_option(CLI::App& app, C& c, const Field<C>& f, const char* group) {
   std::string flagname = std::string("--") + f.name;
   CLI::Option* o = nullptr;
-  if (f.num) o = app.add_option(flagname, f.num(c), f.help)->check(CLI::Range(f.lo, f.hi));
+  if (f.num) o = app.add_option(flagname, f.num(c), f.help)->check(io::finite_range(f.lo, f.hi));
   else if (f.integer) o = app.add_option(flagname, f.integer(c), f.help)->check(CLI::Range(f.lo, f.hi));
   else o = app.add_option(flagname, f.flag(c), std::string(f.help) + " (true/false)");
   o->group(group)->capture_default_str();
@@ -233,7 +234,7 @@ void add_task_options(CLI::App& app, TaskConfig& c) {
   add_options(app, c, task_fields(), "Task");
   for (int t = 0; t < kTermCount; ++t)
     app.add_option("--" + reward_flag(t), c.scale[t], std::string("Reward scale of the ") + term_name(t) + " term")
-        ->check(CLI::Range(-kRewardScaleMax, kRewardScaleMax))
+        ->check(io::finite_range(-kRewardScaleMax, kRewardScaleMax))
         ->group("Rewards")
         ->capture_default_str();
 }

@@ -63,6 +63,20 @@ expect_range_error() {
   expect_range_error ppo-train "at most 16 hidden layers" "${common[@]}" --hidden 8,8,8,8,8,8,8,8,8,8,8,8,8,8,8,8,8
 }
 
+@test "NaN and the infinities are outside every range: ppo-train's settings and selector-fit's learning rate" {
+  common=(-t ../flat.mp -o p.policy -n 1 --num-envs 4 --steps-per-env 2 --hidden 8 --threads 1)
+  # CLI11's Range lets NaN through (it compares false with both bounds); these ran, or failed later with exit 1.
+  for bad in "--fall-below nan" "--floor-depth nan" "--noise-ang-vel=inf" "--noise-gravity nan" "--noise-heading nan" "--noise-dof-pos nan" \
+    "--noise-dof-vel nan" "--noise-level nan" "--gamma nan" "--learning-rate=-inf" "--reward-position nan" \
+    "--gate-entropy-coef nan"; do
+    # shellcheck disable=SC2086
+    expect_range_error ppo-train "expected a finite number" "${common[@]}" $bad
+  done
+  for bad in nan inf 0 -1; do
+    expect_range_error selector-fit "--learning-rate" ../flat.mp --learning-rate=$bad -o s.selector
+  done
+}
+
 @test "rollout: Bezier gait settings outside their ranges are usage errors" {
   for bad in "--step-length 1" "--step-height 1e308" "--overshoot -1" "--gait-period 1e308" "--duty 2" \
     "--stance-height 5" "--steer-gain 1e308"; do
