@@ -80,6 +80,20 @@ int main(int argc, char** argv) {
   app.add_option("--gate-entropy-coef", o.ppo.gate_entropy_coef,
                  "Bonus on the entropy of the gate's weights (keeps it from collapsing onto one expert early)")
       ->check(wh::io::finite_range(0.0, 1.0))->capture_default_str()->group("Gate");
+  app.add_option("--student-frames", o.train.student_frames,
+                 "Train a student: a policy that also reads this many earlier observations through a 1-D convolution")
+      ->check(CLI::Range(0, 200))->capture_default_str()->group("Student");
+  app.add_option("--student-stride", o.train.student_stride, "Control steps between the student's history frames")
+      ->check(CLI::Range(1, 500))->capture_default_str()->group("Student");
+  app.add_option("--encoder-channels", o.net.encoder_channels, "Filters of the student's convolution")
+      ->check(CLI::Range(1, 1024))->capture_default_str()->group("Student");
+  app.add_option("--encoder-kernel", o.net.encoder_kernel, "Frames each filter of the student's convolution spans")
+      ->check(CLI::Range(1, 201))->capture_default_str()->group("Student");
+  app.add_option("--encoder-stride", o.net.encoder_stride, "Frames between the student's convolution steps")
+      ->check(CLI::Range(1, 201))->capture_default_str()->group("Student");
+  app.add_option("--distill-expert", o.distill_experts,
+                 "KIND=POLICY: distil these experts into the student (repeat, one per kind): at every step the expert "
+                 "of the kind under each robot gives the target action, instead of PPO")->group("Student");
   app.add_option("--hidden", hidden, "Actor hidden layer sizes")->capture_default_str()->group("Network");
   app.add_option("--critic-hidden", critic_hidden, "Critic hidden layer sizes (default: as the actor)")->group("Network");
   app.add_option("--init-std", o.net.init_std, "Initial action standard deviation")
@@ -126,6 +140,19 @@ int main(int argc, char** argv) {
       throw wh::UsageError("--critic-warmup needs --init-policy or --gate-expert");
     if (o.gate_experts.empty() && (app.count("--gate-frames") || app.count("--gate-stride") || app.count("--gate-entropy-coef")))
       throw wh::UsageError("--gate-frames, --gate-stride and --gate-entropy-coef need --gate-expert");
+    const bool student_flags = app.count("--student-frames") || app.count("--student-stride") ||
+                               app.count("--encoder-channels") || app.count("--encoder-kernel") ||
+                               app.count("--encoder-stride");
+    if (student_flags && !o.gate_experts.empty())
+      throw wh::UsageError("--student-frames and --encoder-* train a student, --gate-expert a gate: give one or the other");
+    if (student_flags && !o.init_policy.empty())
+      throw wh::UsageError("--student-frames, --student-stride and --encoder-* come from the --init-policy student");
+    if ((app.count("--student-stride") || app.count("--encoder-channels") || app.count("--encoder-kernel") ||
+         app.count("--encoder-stride")) && !app.count("--student-frames"))
+      throw wh::UsageError("--student-stride and --encoder-* need --student-frames");
+    if (!o.distill_experts.empty() && !app.count("--student-frames"))
+      throw wh::UsageError("--distill-expert teaches a student: give --student-frames too");
+    o.train.student = app.count("--student-frames") > 0;
     return wh::rl::run_training(o, name, wh::io::producer(name), wh::io::args_map(app), *comm);
   };
 

@@ -14,6 +14,7 @@ SEED="${2:-1}" ITERATIONS="${3:-250}"
 FRAMES="${FRAMES:-5}" STRIDE="${STRIDE:-5}" HIDDEN="${HIDDEN:-128,64}" ROWS="${ROWS:-16}" COURSE_SEED="${COURSE_SEED:-8101}"
 source "$ROOT/scripts/mixture.sh"
 mkdir -p "$OUT"
+OUT=$(realpath "$OUT")  # before the cd: OUT_DIR is relative to the caller's directory
 cd "$ROOT"  # the command lines below, as recorded, use paths relative to the tree
 rel() { realpath --relative-to="$ROOT" "$1"; }
 out=$(rel "$OUT")

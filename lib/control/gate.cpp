@@ -13,23 +13,16 @@
 namespace wh::control {
 
 namespace {
-constexpr int kMaxFrames = 200;
-constexpr int kMaxStride = 500;
 constexpr int kMaxExperts = 16;
 
 }  // namespace
 
-int GateLayout::feature_rows() const { return (frames + 1) * task::kObsSize; }
 int GateLayout::input_rows() const { return feature_rows() + experts * task::kActionSize; }
 
 void GateLayout::validate(const std::string& context) const {
   if (experts < 1 || experts > kMaxExperts)
     throw UsageError(context + ": expected 1 to " + std::to_string(kMaxExperts) + " experts, got " + std::to_string(experts));
-  if (frames < 0 || frames > kMaxFrames)
-    throw UsageError(context + ": expected 0 to " + std::to_string(kMaxFrames) + " history frames, got " + std::to_string(frames));
-  if (stride < 1 || stride > kMaxStride)
-    throw UsageError(context + ": expected a history stride of 1 to " + std::to_string(kMaxStride) + " control steps, got " +
-                     std::to_string(stride));
+  history().validate(context);
 }
 
 io::Map GateLayout::to_map() const {
@@ -41,78 +34,27 @@ io::Map GateLayout::to_map() const {
 GateLayout GateLayout::from_fields(const io::Fields& f) {
   GateLayout l;
   l.experts = nn::read_size(f, "experts", kMaxExperts);
-  const int64_t frames = f.integer("frames");
-  if (frames < 0 || frames > kMaxFrames) f.fail("frames", "an integer from 0 to " + std::to_string(kMaxFrames));
-  l.frames = static_cast<int>(frames);
-  l.stride = nn::read_size(f, "stride", kMaxStride);
+  const FrameLayout h = FrameLayout::from_fields(f);
+  l.frames = h.frames;
+  l.stride = h.stride;
   return l;
 }
 
-GateHistory::GateHistory(const GateLayout& layout, int robots)
-    : layout_(layout), robots_(robots), steps_(layout.history_steps()) {
-  rows_.assign(static_cast<size_t>(robots) * static_cast<size_t>(steps_) * task::kObsSize, 0.f);
-  head_.assign(static_cast<size_t>(robots), 0);
-}
-
-void GateHistory::start(int robot, const float* obs) {
-  float* ring = rows_.data() + static_cast<size_t>(robot) * static_cast<size_t>(steps_) * task::kObsSize;
-  for (int k = 0; k < steps_; ++k) std::memcpy(ring + static_cast<size_t>(k) * task::kObsSize, obs, sizeof(float) * task::kObsSize);
-  head_[static_cast<size_t>(robot)] = 0;
-}
-
-void GateHistory::push(int robot, const float* obs) {
-  int& head = head_[static_cast<size_t>(robot)];
-  head = (head + 1) % steps_;
-  float* ring = rows_.data() + static_cast<size_t>(robot) * static_cast<size_t>(steps_) * task::kObsSize;
-  std::memcpy(ring + static_cast<size_t>(head) * task::kObsSize, obs, sizeof(float) * task::kObsSize);
-}
-
-void GateHistory::features(int robot, const nn::RunningNormalizer* normalizer, float* out) const {
-  const float* ring = rows_.data() + static_cast<size_t>(robot) * static_cast<size_t>(steps_) * task::kObsSize;
-  const int head = head_[static_cast<size_t>(robot)];
-  for (int f = 0; f <= layout_.frames; ++f) {
-    const int slot = ((head - f * layout_.stride) % steps_ + steps_) % steps_;
-    const float* src = ring + static_cast<size_t>(slot) * task::kObsSize;
-    float* dst = out + static_cast<size_t>(f) * task::kObsSize;
-    if (normalizer) {
-      nn::MatrixMap o(dst, task::kObsSize, 1);
-      normalizer->normalize(nn::ConstMatrixMap(src, task::kObsSize, 1), o);
-    } else {
-      std::memcpy(dst, src, sizeof(float) * task::kObsSize);
-    }
-  }
-}
-
-io::Map GateHistory::save_state() const {
-  io::Map m;
-  m.put("robots", robots_).put("steps", steps_).put("head", head_).put("rows", rows_);
-  return m;
-}
-
-void GateHistory::load_state(const io::Fields& f) {
-  if (f.integer("robots") != robots_ || f.integer("steps") != steps_)
-    f.fail("robots", std::to_string(robots_) + " robots of " + std::to_string(steps_) + " history steps");
-  std::vector<double> head = f.numbers("head", static_cast<size_t>(robots_));
-  for (int i = 0; i < robots_; ++i) {
-    if (head[static_cast<size_t>(i)] < 0 || head[static_cast<size_t>(i)] >= steps_) f.fail("head", "slots inside the history");
-    head_[static_cast<size_t>(i)] = static_cast<int>(head[static_cast<size_t>(i)]);
-  }
-  rows_ = f.floats("rows", rows_.size());
-}
-
-std::vector<GateExpert> load_gate_experts(const std::vector<std::string>& specs) {
-  if (specs.empty()) throw BadValue("gate-expert", "expected at least one KIND=POLICY");
+std::vector<GateExpert> load_gate_experts(const std::vector<std::string>& specs, const char* flag) {
+  if (specs.empty()) throw BadValue(flag, "expected at least one KIND=POLICY");
   if (static_cast<int>(specs.size()) > kMaxExperts)
-    throw BadValue("gate-expert", "expected at most " + std::to_string(kMaxExperts) + " experts");
+    throw BadValue(flag, "expected at most " + std::to_string(kMaxExperts) + " experts");
   std::vector<GateExpert> out;
   for (const std::string& spec : specs) {
     auto [kind, path] = parse_expert_spec(spec);
     for (const GateExpert& e : out)
-      if (e.kind == kind) throw BadValue("gate-expert", terrain::kind_name(kind), "given twice");
+      if (e.kind == kind) throw BadValue(flag, terrain::kind_name(kind), "given twice");
     GateExpert e;
     e.kind = kind;
     e.source = path;
     e.policy = read_policy(path);
+    if (e.policy->student)
+      throw BadValue(flag, path, "is a student policy (it keeps its own history); give terrain experts");
     e.bytes = io::read_whole_file(path, "the expert policy");
     if (!out.empty()) check_same_setup(*e.policy, *out.front().policy, "the first expert");
     out.push_back(std::move(e));

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "control/frame_history.hpp"
 #include "control/policy.hpp"
 #include "io/formats.hpp"
 #include "nn/mlp.hpp"
@@ -22,37 +23,13 @@ struct GateLayout {
   int experts = 0;
   int frames = 0;  // earlier observations read besides the current one
   int stride = 1;  // control steps between them
-  int feature_rows() const;  // (frames + 1) observations
-  int input_rows() const;    // feature rows, then the experts' means
-  int history_steps() const { return frames * stride + 1; }
+  FrameLayout history() const { return {frames, stride}; }
+  int feature_rows() const { return history().rows(); }
+  int input_rows() const;  // feature rows, then the experts' means
   // Throws UsageError naming `context` for a count or stride out of range.
   void validate(const std::string& context) const;
   io::Map to_map() const;
   static GateLayout from_fields(const io::Fields& f);
-};
-
-// The raw observations of a batch of robots over their last history_steps() control steps, and the gate's
-// feature rows made from them. Allocation-free once built.
-class GateHistory {
- public:
-  GateHistory() = default;
-  GateHistory(const GateLayout& layout, int robots);
-  // A robot's episode starts at obs: every earlier row is this observation (the robot stood still before it).
-  void start(int robot, const float* obs);
-  // The robot's observation of a new control step.
-  void push(int robot, const float* obs);
-  // Writes the robot's feature rows: the current observation first, then each earlier frame, normalised when
-  // `normalizer` is given.
-  void features(int robot, const nn::RunningNormalizer* normalizer, float* out) const;
-  // Every robot's rows and place, for checkpoints that resume exactly.
-  io::Map save_state() const;
-  void load_state(const io::Fields& f);
-
- private:
-  GateLayout layout_;
-  int robots_ = 0, steps_ = 0;
-  std::vector<float> rows_;  // robots x steps x kObsSize, a ring per robot
-  std::vector<int> head_;    // per robot: the slot of its newest row
 };
 
 // One expert of a gate: its kind, where it was read from, and the policy file's bytes (embedded in the gate file).
@@ -63,9 +40,9 @@ struct GateExpert {
   std::shared_ptr<const Policy> policy;
 };
 
-// Reads "KIND=FILE" experts, each kind once, checking that all share the first one's robot, simulator settings and
-// observations; throws UsageError or Error naming the file.
-std::vector<GateExpert> load_gate_experts(const std::vector<std::string>& specs);
+// Reads "KIND=FILE" experts (a gate's, or a student's teachers), each kind once, checking that all share the first
+// one's robot, simulator settings and observations; throws UsageError naming `flag`, or Error naming the file.
+std::vector<GateExpert> load_gate_experts(const std::vector<std::string>& specs, const char* flag = "gate-expert");
 
 // Everything a gate file holds that running it needs; read-only once loaded.
 struct Gate {

@@ -51,11 +51,29 @@ std::shared_ptr<const Policy> read_policy_from(io::Reader& in, const std::string
     p->normalize_obs = f.boolean("normalize_obs");
     p->normalizer = nn::RunningNormalizer::from_fields(f.map("normalizer"), p->normalize_obs);
     if (p->normalizer.dim() != task::kObsSize) f.fail("normalizer", "a normaliser of dimension 52");
-    nn::Mlp actor = nn::Mlp::from_fields(f.map("actor"));
-    if (actor.inputs() != task::kObsSize || actor.outputs() != task::kActionSize)
-      f.fail("actor", "a network of 52 inputs and 16 outputs");
-    p->actor_spec = actor.spec();
-    p->actor_params.assign(actor.params(), actor.params() + actor.param_count());
+    if (f.has("encoder")) {
+      // A student: the history it reads, its convolution over that history and its head.
+      p->student = true;
+      p->history = FrameLayout::from_fields(f.map("history"));
+      p->history.validate(in.name() + ": history");
+      const io::Fields enc = f.map("encoder"), head = f.map("actor");
+      p->student_spec = nn::ConvMlp::spec_from_fields(enc, head);
+      if (p->student_spec.frame_rows != task::kObsSize || p->student_spec.frames != p->history.frames + 1 ||
+          p->student_spec.outputs != task::kActionSize)
+        f.fail("encoder", "a convolution over the history's " + std::to_string(p->history.frames + 1) +
+                              " frames of 52 observations, and a head of 16 outputs");
+      nn::ConvMlp net(p->student_spec);
+      net.load(enc, head);
+      p->student_params.assign(net.params(), net.params() + net.param_count());
+      p->actor_spec = net.head().spec();
+      p->actor_params.assign(net.head().params(), net.head().params() + net.head().param_count());
+    } else {
+      nn::Mlp actor = nn::Mlp::from_fields(f.map("actor"));
+      if (actor.inputs() != task::kObsSize || actor.outputs() != task::kActionSize)
+        f.fail("actor", "a network of 52 inputs and 16 outputs");
+      p->actor_spec = actor.spec();
+      p->actor_params.assign(actor.params(), actor.params() + actor.param_count());
+    }
     if (f.has("action_std")) p->action_std = f.floats("action_std", task::kActionSize);
     if (f.has("training")) {
       const io::Fields t = f.map("training");
@@ -103,7 +121,16 @@ std::shared_ptr<const Policy> read_policy_bytes(const std::string& bytes, const 
 }
 
 PolicyController::PolicyController(std::shared_ptr<const Policy> policy, int max_batch)
-    : Controller(policy->setup), policy_(std::move(policy)), max_batch_(std::max(1, max_batch)), actor_(policy_->actor_spec) {
+    : Controller(policy->setup), policy_(std::move(policy)), max_batch_(std::max(1, max_batch)) {
+  if (policy_->student) {
+    student_ = nn::ConvMlp(policy_->student_spec);
+    std::memcpy(student_.params(), policy_->student_params.data(), policy_->student_params.size() * sizeof(float));
+    student_.reserve(1);
+    history_ = FrameHistory(policy_->history, 1);
+    input_.resize(policy_->history.rows(), 1);
+    return;
+  }
+  actor_ = nn::Mlp(policy_->actor_spec);
   std::memcpy(actor_.params(), policy_->actor_params.data(), policy_->actor_params.size() * sizeof(float));
   actor_.reserve(max_batch_);
   input_.resize(task::kObsSize, max_batch_);
@@ -114,6 +141,11 @@ io::Map PolicyController::describe() const {
   m.put("kind", "policy").put("path", policy_->path).put("trained_on", policy_->trained_on);
   m.put("normalize_obs", policy_->normalize_obs).put("actor_hidden", policy_->actor_spec.hidden);
   m.put("activation", nn::activation_name(policy_->actor_spec.activation));
+  if (policy_->student) {
+    const nn::ConvMlpSpec& c = policy_->student_spec;
+    m.put("history", policy_->history.to_map());
+    m.put("encoder", io::Map().put("channels", c.channels).put("kernel", c.kernel).put("stride", c.stride));
+  }
   return m;
 }
 
@@ -124,6 +156,15 @@ std::unique_ptr<Controller> PolicyController::clone() const {
 void PolicyController::act(const float* obs, double, float* action) { act_batch(obs, 1, action); }
 
 void PolicyController::act_batch(const float* obs, int count, float* actions) {
+  if (policy_->student) {
+    if (count != 1) throw Error("policy " + policy_->path + ": a student keeps one robot's history (batch of 1)");
+    if (steps_++ == 0) history_.start(0, obs);
+    else history_.push(0, obs);
+    history_.features(0, policy_->normalize_obs ? &policy_->normalizer : nullptr, input_.data());
+    nn::ConstMatrixMap mean = student_.forward(input_);
+    std::memcpy(actions, mean.data(), sizeof(float) * static_cast<size_t>(task::kActionSize));
+    return;
+  }
   if (count < 1 || count > max_batch_)
     throw Error("policy " + policy_->path + ": batch of " + std::to_string(count) + " exceeds its " +
                 std::to_string(max_batch_));

@@ -1,13 +1,17 @@
 // A trained policy (a wheely.policy file, written by ppo-train) as a controller: the robot from the URDF text the
 // file embeds, the simulator and task settings it was trained with, its observation normaliser and the actor
-// network; it acts with the Gaussian's mean (the deterministic policy), one environment or a batch at a time.
+// network; it acts with the Gaussian's mean (the deterministic policy), one environment or a batch at a time. A
+// student policy (ppo-train --student-frames) also reads a short history of its observations through a 1-D
+// convolution (nn/conv_mlp); it keeps that history itself, one robot per controller.
 #pragma once
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "control/controller.hpp"
+#include "control/frame_history.hpp"
 #include "io/formats.hpp"
+#include "nn/conv_mlp.hpp"
 #include "nn/mlp.hpp"
 #include "nn/normalizer.hpp"
 
@@ -23,10 +27,15 @@ struct Policy {
   std::string urdf;
   bool normalize_obs = true;
   nn::RunningNormalizer normalizer;
-  nn::MlpSpec actor_spec;
+  nn::MlpSpec actor_spec;  // a student's: its head
   std::vector<float> actor_params;
   std::vector<float> action_std;
   std::string trained_on;  // training.terrain, when the file says
+  // A student's history and whole network (the convolution's parameters, then the head's).
+  bool student = false;
+  FrameLayout history;
+  nn::ConvMlpSpec student_spec;
+  std::vector<float> student_params;
 };
 
 // Reads and checks a policy file: its format, the 52 observation and 16 action names of this version, a network
@@ -50,10 +59,11 @@ class PolicyController : public Controller {
 
   std::unique_ptr<Controller> clone() const override;
   io::Map describe() const override;
-  void reset() override {}
+  void reset() override { steps_ = 0; }
   void act(const float* obs, double t, float* action) override;
   // Actions for `count` environments at once: obs is count x kObsSize, actions count x kActionSize (row-major:
-  // one environment after another). Allocation-free for count <= max_batch.
+  // one environment after another). Allocation-free for count <= max_batch. A student's history is one robot's:
+  // it takes count 1 only.
   void act_batch(const float* obs, int count, float* actions);
   const Policy& policy() const { return *policy_; }
 
@@ -62,6 +72,9 @@ class PolicyController : public Controller {
   int max_batch_ = 1;
   nn::Mlp actor_;
   nn::Matrix input_;
+  nn::ConvMlp student_;   // a student's network
+  FrameHistory history_;  // and its robot's history
+  long long steps_ = 0;   // control steps since reset()
 };
 
 }  // namespace wh::control

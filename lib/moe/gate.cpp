@@ -14,7 +14,7 @@
 namespace wh::moe {
 
 GateController::GateController(std::shared_ptr<const control::Gate> gate, GateOptions o)
-    : Controller(gate->setup), gate_(std::move(gate)), o_(o), history_(gate_->layout, 1), net_(gate_->actor_spec) {
+    : Controller(gate->setup), gate_(std::move(gate)), o_(o), history_(gate_->layout.history(), 1), net_(gate_->actor_spec) {
   const int k = gate_->layout.experts;
   if (o_.top_k < 0 || o_.top_k > k)
     throw BadValue("top-k", std::to_string(o_.top_k), "expected 0 (every expert) to the gate's " + std::to_string(k) + " experts");

@@ -32,7 +32,7 @@ class GateController : public control::Controller {
   std::shared_ptr<const control::Gate> gate_;
   GateOptions o_;
   std::vector<std::unique_ptr<control::PolicyController>> experts_;
-  control::GateHistory history_;
+  control::FrameHistory history_;
   nn::Mlp net_;
   nn::Vector features_;
   nn::Matrix weights_;        // experts x 1

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "io/error.hpp"
+#include "nn/activation.hpp"
 #include "nn/serial.hpp"
 
 namespace wh::nn {
@@ -15,26 +16,11 @@ namespace {
 constexpr int kMaxLayerSize = 65536;
 constexpr size_t kMaxHiddenLayers = 64;
 
-// Adds the bias to one column and applies the activation in place, fused so the column stays in cache. Written
-// with min/max rather than select, which Eigen 3.4 does not vectorise.
+// Adds the bias to one column and applies the activation in place, fused so the column stays in cache.
 template <typename Col>
 void bias_activate(Col y, const ConstVectorMap& b, Activation act) {
   y += b.array();
-  switch (act) {
-    case Activation::elu: y = y.max(0.f) + y.min(0.f).expm1(); break;
-    case Activation::relu: y = y.max(0.f); break;
-    case Activation::tanh: y = y.tanh(); break;
-  }
-}
-
-// Multiplies a delta column by the activation's derivative, written in terms of the activation's output a.
-template <typename Col, typename ACol>
-void times_derivative(Col d, const ACol& a, Activation act) {
-  switch (act) {
-    case Activation::elu: d *= a.min(0.f) + 1.f; break;  // 1 where a > 0, exp(z) = a + 1 elsewhere
-    case Activation::relu: d *= (a > 0.f).template cast<float>(); break;
-    case Activation::tanh: d *= 1.f - a.square(); break;
-  }
+  activate(y, act);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The actor-critic: two MLPs and the std vector viewing one parameter array.
 #include "rl/actor_critic.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "io/error.hpp"
@@ -10,8 +11,29 @@
 
 namespace wh::rl {
 
+nn::ConvMlpSpec ActorCriticSpec::student_spec() const {
+  nn::ConvMlpSpec s;
+  s.frame_rows = encoder_frames > 0 ? obs_dim / encoder_frames : obs_dim;
+  s.frames = std::max(1, encoder_frames);
+  s.channels = encoder_channels;
+  s.kernel = encoder_kernel;
+  s.stride = encoder_stride;
+  s.hidden = actor_hidden;
+  s.outputs = action_dim;
+  s.activation = activation;
+  return s;
+}
+
+size_t ActorCriticSpec::actor_param_count() const {
+  return has_encoder() ? student_spec().param_count() : actor_spec().param_count();
+}
+
 void ActorCriticSpec::validate(const std::string& context) const {
-  actor_spec().validate(context + ": actor");
+  if (encoder_frames < 0 || (has_encoder() && (experts > 0 || obs_dim % encoder_frames != 0)))
+    throw UsageError(context + ": a student's " + std::to_string(encoder_frames) +
+                     " history frames must divide its observation, and a gate has none");
+  if (has_encoder()) student_spec().validate(context + ": student");
+  else actor_spec().validate(context + ": actor");
   critic_spec().validate(context + ": critic");
   if (critic_obs_dim < 0) throw UsageError(context + ": critic observation size must be 0 (shared) or positive");
   if (!(init_std > 0.f) || !std::isfinite(init_std)) throw UsageError(context + ": init_std must be positive");
@@ -22,7 +44,7 @@ void ActorCriticSpec::validate(const std::string& context) const {
 
 ActorCritic::ActorCritic(const ActorCriticSpec& spec) : spec_(spec) {
   spec_.validate("actor-critic");
-  const size_t n = spec_.actor_spec().param_count() + spec_.critic_spec().param_count() +
+  const size_t n = spec_.actor_param_count() + spec_.critic_spec().param_count() +
                    static_cast<size_t>(spec_.action_dim);
   params_ = nn::Vector::Zero(static_cast<Eigen::Index>(n));
   grads_ = nn::Vector::Zero(static_cast<Eigen::Index>(n));
@@ -30,14 +52,17 @@ ActorCritic::ActorCritic(const ActorCriticSpec& spec) : spec_(spec) {
 }
 
 ActorCritic::ActorCritic(const ActorCriticSpec& spec, Rng& rng) : ActorCritic(spec) {
-  actor_.init(rng);
+  if (spec_.has_encoder()) student_.init(rng);
+  else actor_.init(rng);
   critic_.init(rng);
   std().setConstant(spec_.init_std);
 }
 
 void ActorCritic::bind() {
-  actor_ = nn::Mlp(spec_.actor_spec(), params_.data(), grads_.data());
-  critic_ = nn::Mlp(spec_.critic_spec(), params_.data() + actor_.param_count(), grads_.data() + actor_.param_count());
+  if (spec_.has_encoder()) student_ = nn::ConvMlp(spec_.student_spec(), params_.data(), grads_.data());
+  else actor_ = nn::Mlp(spec_.actor_spec(), params_.data(), grads_.data());
+  const size_t c = spec_.actor_param_count();
+  critic_ = nn::Mlp(spec_.critic_spec(), params_.data() + c, grads_.data() + c);
 }
 
 nn::VectorMap ActorCritic::std() { return nn::VectorMap(params_.data() + std_offset(), spec_.action_dim); }
@@ -46,13 +71,15 @@ nn::VectorMap ActorCritic::std_grad() { return nn::VectorMap(grads_.data() + std
 
 void ActorCritic::copy_params_from(const ActorCritic& other) {
   if (other.params_.size() != params_.size() || !(other.spec_.actor_spec() == spec_.actor_spec()) ||
+      other.spec_.has_encoder() != spec_.has_encoder() || !(other.spec_.student_spec() == spec_.student_spec()) ||
       !(other.spec_.critic_spec() == spec_.critic_spec()))
     throw Error("actor-critic: cannot copy parameters between networks of different shapes");
   params_ = other.params_;
 }
 
 void ActorCritic::reserve(int max_batch) {
-  actor_.reserve(max_batch);
+  if (spec_.has_encoder()) student_.reserve(max_batch);
+  else actor_.reserve(max_batch);
   critic_.reserve(max_batch);
   if (spec_.experts > 0 && weights_.cols() < max_batch) {
     weights_.resize(spec_.experts, max_batch);
@@ -62,6 +89,7 @@ void ActorCritic::reserve(int max_batch) {
 }
 
 nn::ConstMatrixMap ActorCritic::mean_forward(const nn::ConstMatrixRef& obs) {
+  if (spec_.has_encoder()) return student_.forward(obs);
   if (spec_.experts == 0) return actor_.forward(obs);
   const Eigen::Index b = obs.cols(), f = spec_.actor_inputs();
   if (obs.rows() != spec_.obs_dim) throw Error("actor-critic: observations of " + std::to_string(obs.rows()) + " rows, expected " + std::to_string(spec_.obs_dim));
@@ -73,6 +101,10 @@ nn::ConstMatrixMap ActorCritic::mean_forward(const nn::ConstMatrixRef& obs) {
 }
 
 void ActorCritic::mean_backward(const nn::ConstMatrixRef& dmean, const nn::ConstMatrixRef& obs, double gate_entropy_coef) {
+  if (spec_.has_encoder()) {
+    student_.backward(dmean);
+    return;
+  }
   if (spec_.experts == 0) {
     actor_.backward(dmean);
     return;
@@ -111,7 +143,8 @@ io::Map ActorCritic::to_map() const {
   m.put("critic_obs_dim", spec_.critic_obs_dim);
   m.put("action_dim", spec_.action_dim);
   if (spec_.experts > 0) m.put("experts", spec_.experts);  // absent for plain actors: their checkpoints keep their bytes
-  m.put("actor", actor_.to_map());
+  if (spec_.has_encoder()) m.put("encoder", student_.conv_map());
+  m.put("actor", actor().to_map());
   m.put("critic", critic_.to_map());
   const float* s = params_.data() + std_offset();
   m.put("std", std::vector<float>(s, s + spec_.action_dim));
@@ -130,15 +163,26 @@ ActorCritic ActorCritic::from_fields(const io::Fields& f) {
   const io::Fields cf = f.map("critic");
   const nn::MlpSpec as = nn::Mlp::spec_from_fields(af);
   const nn::MlpSpec cs = nn::Mlp::spec_from_fields(cf);
-  if (as.inputs != spec.actor_inputs() || as.outputs != (spec.experts > 0 ? spec.experts : spec.action_dim))
+  if (f.has("encoder")) {
+    if (spec.experts > 0) f.fail("encoder", "no encoder in a gate");
+    const nn::ConvMlpSpec ss = nn::ConvMlp::spec_from_fields(f.map("encoder"), af);
+    if (ss.inputs() != spec.obs_dim || ss.outputs != spec.action_dim)
+      f.fail("encoder", "frames of obs_dim / frames rows each and action_dim outputs");
+    spec.encoder_frames = ss.frames;
+    spec.encoder_channels = ss.channels;
+    spec.encoder_kernel = ss.kernel;
+    spec.encoder_stride = ss.stride;
+  } else if (as.inputs != spec.actor_inputs() || as.outputs != (spec.experts > 0 ? spec.experts : spec.action_dim)) {
     af.fail("inputs", "obs_dim inputs (less the experts' means) and action_dim outputs (a gate: one per expert)");
+  }
   if (cs.inputs != spec.critic_inputs() || cs.outputs != 1) cf.fail("inputs", "the critic's observation size and 1 output");
   if (cs.activation != as.activation) cf.fail("activation", "the actor's activation");
   spec.actor_hidden = as.hidden;
   spec.critic_hidden = cs.hidden;
   spec.activation = as.activation;
   ActorCritic ac(spec);
-  ac.actor_.load(af);
+  if (spec.has_encoder()) ac.student_.load(f.map("encoder"), af);
+  else ac.actor_.load(af);
   ac.critic_.load(cf);
   nn::read_floats_into(f, "std", ac.params_.data() + ac.std_offset(), static_cast<size_t>(spec.action_dim));
   for (int i = 0; i < spec.action_dim; ++i)

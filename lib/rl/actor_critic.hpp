@@ -2,7 +2,8 @@
 // rather than its log) and a separate critic MLP, all parameters in one flat array: [actor | critic | std].
 // With experts > 0 the actor is a soft gate: the observation ends with K experts' mean actions (K x action_dim
 // rows), the MLP reads the rows before them and gives K logits, and the mean is the softmax-weighted mix of the
-// experts' means (nn/gate_mix).
+// experts' means (nn/gate_mix). With encoder_frames > 0 the actor is a blind student's (nn/conv_mlp): the observation
+// is that many frames, the current one first, and a 1-D convolution over them feeds the MLP beside the current frame.
 #pragma once
 #include <cstddef>
 #include <string>
@@ -10,6 +11,7 @@
 
 #include "core/rng.hpp"
 #include "io/record.hpp"
+#include "nn/conv_mlp.hpp"
 #include "nn/mlp.hpp"
 
 namespace wh::rl {
@@ -23,6 +25,8 @@ struct ActorCriticSpec {
   nn::Activation activation = nn::Activation::elu;
   float init_std = 1.0f;
   int experts = 0;  // a soft gate over this many experts' means (0: a plain Gaussian actor)
+  int encoder_frames = 0;  // a student's history frames in the observation (0: no convolution)
+  int encoder_channels = 16, encoder_kernel = 3, encoder_stride = 2;  // its convolution, in frames
 
   int critic_inputs() const { return critic_obs_dim > 0 ? critic_obs_dim : obs_dim; }
   // The rows of the observation the actor's MLP reads: all, or those before the experts' means.
@@ -31,6 +35,11 @@ struct ActorCriticSpec {
     return {actor_inputs(), actor_hidden, experts > 0 ? experts : action_dim, activation};
   }
   nn::MlpSpec critic_spec() const { return {critic_inputs(), critic_hidden, 1, activation}; }
+  bool has_encoder() const { return encoder_frames > 0; }
+  // The student's network: frames of obs_dim / encoder_frames rows.
+  nn::ConvMlpSpec student_spec() const;
+  // The actor's parameters: the MLP's, or the student's convolution and head.
+  size_t actor_param_count() const;
   // Throws wh::UsageError naming `context` for a bad size or a non-positive init_std.
   void validate(const std::string& context) const;
 };
@@ -45,9 +54,13 @@ class ActorCritic {
   ActorCritic& operator=(const ActorCritic&) = delete;
 
   const ActorCriticSpec& spec() const { return spec_; }
-  nn::Mlp& actor() { return actor_; }
+  // The actor's MLP (a student's: the head after its convolution).
+  nn::Mlp& actor() { return spec_.has_encoder() ? student_.head() : actor_; }
   nn::Mlp& critic() { return critic_; }
-  const nn::Mlp& actor() const { return actor_; }
+  const nn::Mlp& actor() const { return spec_.has_encoder() ? student_.head() : actor_; }
+  // A student's whole actor (valid only with an encoder).
+  nn::ConvMlp& student() { return student_; }
+  const nn::ConvMlp& student() const { return student_; }
   const nn::Mlp& critic() const { return critic_; }
   nn::VectorMap std();
   nn::ConstVectorMap std() const;
@@ -57,8 +70,8 @@ class ActorCritic {
   const float* params() const { return params_.data(); }
   float* grads() { return grads_.data(); }
   size_t param_count() const { return static_cast<size_t>(params_.size()); }
-  size_t critic_offset() const { return actor_.param_count(); }
-  size_t std_offset() const { return actor_.param_count() + critic_.param_count(); }
+  size_t critic_offset() const { return spec_.actor_param_count(); }
+  size_t std_offset() const { return critic_offset() + critic_.param_count(); }
   // Copies another network's parameters (same spec), e.g. into an inference copy.
   void copy_params_from(const ActorCritic& other);
 
@@ -81,7 +94,8 @@ class ActorCritic {
   // Values (1 x B), valid until the next critic forward.
   nn::ConstMatrixMap evaluate(const nn::ConstMatrixRef& critic_obs) { return critic_.forward(critic_obs); }
 
-  // {obs_dim, critic_obs_dim, action_dim, actor: network, critic: network, std: float32 array}.
+  // {obs_dim, critic_obs_dim, action_dim, actor: network, critic: network, std: float32 array}; a student adds
+  // encoder: its convolution (nn::ConvMlp::conv_map), and actor is its head.
   io::Map to_map() const;
   static ActorCritic from_fields(const io::Fields& f);
 
@@ -92,6 +106,7 @@ class ActorCritic {
   ActorCriticSpec spec_;
   nn::Vector params_, grads_;
   nn::Mlp actor_, critic_;
+  nn::ConvMlp student_;  // the actor, with an encoder
   nn::Matrix weights_, mix_, dlogits_;  // the gate's work buffers (experts > 0)
   int batch_ = 0;                       // columns of the last mean_forward
 };

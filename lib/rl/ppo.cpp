@@ -84,6 +84,7 @@ io::Map PpoStats::to_map() const {
   m.put("clip_fraction", clip_fraction).put("grad_norm", grad_norm).put("learning_rate", learning_rate);
   m.put("updates", updates);
   if (gate) m.put("gate_entropy", gate_entropy);
+  if (distilled) m.put("distill_loss", distill_loss);
   return m;
 }
 
@@ -179,17 +180,57 @@ LossStats Ppo::compute_gradient(const Minibatch& mb) {
   return st;
 }
 
-PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor) {
-  if (storage.size() != batch_size_)
-    throw Error("ppo update: storage holds " + std::to_string(storage.size()) + " samples, the update was sized for " +
-                std::to_string(batch_size_));
-  // One shuffle for all epochs, as rsl_rl v1.0.2's minibatch generator (Fisher-Yates from the top).
+void Ppo::shuffle(Rng& rng) {
   const int used = static_cast<int>(perm_.size());
   for (int i = 0; i < used; ++i) perm_[static_cast<size_t>(i)] = i;
   for (int i = used - 1; i > 0; --i) {
     const auto j = static_cast<size_t>(rng.below(static_cast<uint64_t>(i) + 1));
     std::swap(perm_[static_cast<size_t>(i)], perm_[j]);
   }
+}
+
+PpoStats Ppo::distill_update(RolloutStorage& storage, const nn::Matrix& targets, Rng& rng) {
+  const int d = ac_.spec().action_dim, m = minibatch_size_;
+  if (storage.size() != batch_size_ || targets.rows() != d || targets.cols() != batch_size_)
+    throw Error("distillation update: " + std::to_string(storage.size()) + " samples and " +
+                std::to_string(targets.cols()) + " targets, the update was sized for " + std::to_string(batch_size_));
+  shuffle(rng);
+  target_mb_.resize(d, m);
+  PpoStats out;
+  out.distilled = true;
+  const size_t n = ac_.param_count();
+  const float scale = 2.f / (static_cast<float>(m) * static_cast<float>(d));
+  for (int e = 0; e < config_.epochs; ++e) {
+    for (int b = 0; b < config_.minibatches; ++b) {
+      const int32_t* idx = perm_.data() + static_cast<size_t>(b) * static_cast<size_t>(m);
+      storage.gather(idx, m, mb_);
+      for (int j = 0; j < m; ++j) target_mb_.col(j) = targets.col(idx[j]);
+      const nn::ConstMatrixMap mu = ac_.mean_forward(mb_.obs);
+      dmean_.leftCols(m) = mu - target_mb_;
+      const double loss = static_cast<double>(dmean_.leftCols(m).squaredNorm()) / (static_cast<double>(m) * d);
+      if (!std::isfinite(loss))
+        throw Error("distillation update: non-finite loss at epoch " + std::to_string(e) + ", minibatch " +
+                    std::to_string(b) + " (learning rate " + std::to_string(lr_) + ")");
+      dmean_.leftCols(m) *= scale;
+      ac_.mean_backward(dmean_.leftCols(m), mb_.obs);
+      std::fill(ac_.grads() + ac_.critic_offset(), ac_.grads() + n, 0.f);  // the critic and the std stay
+      out.grad_norm += nn::clip_grad_norm(ac_.grads(), n, config_.max_grad_norm);
+      adam_.step(ac_.params(), ac_.grads(), lr_);
+      out.distill_loss += loss;
+      ++out.updates;
+    }
+  }
+  out.distill_loss /= out.updates;
+  out.grad_norm /= out.updates;
+  out.learning_rate = lr_;
+  return out;
+}
+
+PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor) {
+  if (storage.size() != batch_size_)
+    throw Error("ppo update: storage holds " + std::to_string(storage.size()) + " samples, the update was sized for " +
+                std::to_string(batch_size_));
+  shuffle(rng);
   PpoStats out;
   const size_t n = ac_.param_count();
   const float min_std = static_cast<float>(config_.min_std);

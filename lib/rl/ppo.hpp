@@ -70,6 +70,8 @@ struct PpoStats {
   double surrogate_loss = 0, value_loss = 0, entropy = 0, kl = 0, clip_fraction = 0;
   double gate_entropy = 0;   // a soft gate's mean weight entropy (logged only for gates)
   bool gate = false;
+  double distill_loss = 0;   // a distillation update's mean squared error of the action means (the PPO terms 0)
+  bool distilled = false;
   double grad_norm = 0;      // before clipping
   double learning_rate = 0;  // after the update
   int updates = 0;
@@ -94,6 +96,11 @@ class Ppo {
   // false only the critic learns (the actor's and std's gradients are zeroed, the learning rate is not adapted):
   // a critic warm-up under a policy loaded from a file.
   PpoStats update(RolloutStorage& storage, Rng& rng, bool train_actor = true);
+  // Distillation instead of PPO (DAgger's supervised step): the same epochs over the same shuffled minibatches,
+  // the loss the mean over samples and action dimensions of (mean - target)^2, targets (action_dim x
+  // storage.size(), column t * N + n) the teachers' mean actions for the stored observations. Only the actor learns;
+  // the learning rate stays as configured.
+  PpoStats distill_update(RolloutStorage& storage, const nn::Matrix& targets, Rng& rng);
   // Forward over mb, the loss terms, and the gradient of surrogate + value_coef value - entropy_coef entropy written
   // into the actor-critic's grads(); no step.
   LossStats compute_gradient(const Minibatch& mb);
@@ -103,6 +110,9 @@ class Ppo {
   void load_state(const io::Fields& f);
 
  private:
+  // One permutation of the batch for all of an update's epochs (Fisher-Yates from the top, as rsl_rl v1.0.2).
+  void shuffle(Rng& rng);
+
   PpoConfig config_;
   ActorCritic& ac_;
   int batch_size_ = 0;
@@ -111,7 +121,7 @@ class Ppo {
   nn::Adam adam_;
   std::vector<int32_t> perm_;
   Minibatch mb_;
-  nn::Matrix dmean_;
+  nn::Matrix dmean_, target_mb_;
   nn::RowVector dvalue_;
   Eigen::VectorXd dstd_;
   Comm* comm_ = nullptr;

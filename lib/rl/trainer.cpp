@@ -1,5 +1,6 @@
 #include "rl/trainer.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cmath>
@@ -93,22 +94,39 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
     gate_layout_.frames = opt_.gate_frames;
     gate_layout_.stride = opt_.gate_stride;
     gate_layout_.validate("gate");
-    const control::Policy& first = *opt_.gate_experts.front().policy;
-    if (first.urdf != urdf_xml_) throw BadValue("gate-expert", first.path + " was trained on another robot than --robot");
-    if (task::to_map(first.setup.sim).bytes() != task::to_map(sim_cfg_).bytes())
-      throw BadValue("gate-expert", first.path + " was trained with other simulator settings than this run's (give its "
-                                                 "action scales, gains and time steps)");
-    if (const std::string d = task::layout_difference(task::observation_layout(task_cfg_),
-                                                      task::observation_layout(first.setup.task));
-        !d.empty())
-      throw BadValue("gate-expert", first.path + " was trained with other observations than this run's: " + d);
+    check_experts_fit(opt_.gate_experts, "gate-expert");
     spec.obs_dim = gate_layout_.input_rows();
     spec.experts = gate_layout_.experts;
-    gate_history_ = control::GateHistory(gate_layout_, local_envs_);
+    history_layout_ = gate_layout_.history();
     for (const control::GateExpert& e : opt_.gate_experts)
       gate_experts_.push_back(std::make_unique<control::PolicyController>(e.policy, local_envs_));
     expert_actions_.resize(static_cast<size_t>(local_envs_) * task::kActionSize);
   }
+  if (opt_.student) {
+    if (trains_gate()) throw BadValue("student-frames", "a gate is not a student: give --gate-expert or --student-frames");
+    history_layout_ = {opt_.student_frames, opt_.student_stride};
+    history_layout_.validate("student");
+    spec.obs_dim = history_layout_.rows();
+    spec.encoder_frames = history_layout_.frames + 1;
+  }
+  if (distills()) {
+    if (!opt_.student) throw BadValue("distill-expert", "distillation teaches a student: give --student-frames too");
+    if (comm_->size() > 1) throw BadValue("distill-expert", "distillation runs in one process (not under mpirun)");
+    check_experts_fit(opt_.distill_experts, "distill-expert");
+    teacher_of_kind_.fill(-1);
+    for (const control::GateExpert& e : opt_.distill_experts) {
+      teacher_of_kind_[static_cast<size_t>(terrain::kind_index(e.kind))] = static_cast<int>(teachers_.size());
+      teachers_.push_back(std::make_unique<control::PolicyController>(e.policy, local_envs_));
+    }
+    for (const terrain::Kind k : venv_->kinds())
+      if (teacher_of_kind_[static_cast<size_t>(terrain::kind_index(k))] < 0)
+        throw BadValue("distill-expert", "the terrain has " + terrain::kind_name(k) +
+                                             " ground, and no expert of that kind was given to teach it");
+    expert_actions_.resize(static_cast<size_t>(local_envs_) * task::kActionSize);
+    kind_under_.resize(static_cast<size_t>(local_envs_));
+    targets_.resize(task::kActionSize, static_cast<Eigen::Index>(local_envs_) * ppo_cfg_.steps_per_env);
+  }
+  if (uses_history()) history_ = control::FrameHistory(history_layout_, local_envs_);
   input_rows_ = spec.obs_dim;
   Rng init = rng_.split(2);
   ac_ = std::make_unique<ActorCritic>(spec, init);
@@ -123,8 +141,20 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
   obs_norm_.resize(input_rows_, local_envs_);
   last_values_.resize(local_envs_);
   venv_->reset_all();
-  record_gate_history(true);
+  record_history(true);
   if (opt_.normalize_obs) update_normalizer();
+}
+
+void Trainer::check_experts_fit(const std::vector<control::GateExpert>& experts, const char* flag) const {
+  const control::Policy& first = *experts.front().policy;
+  if (first.urdf != urdf_xml_) throw BadValue(flag, first.path + " was trained on another robot than --robot");
+  if (task::to_map(first.setup.sim).bytes() != task::to_map(sim_cfg_).bytes())
+    throw BadValue(flag, first.path + " was trained with other simulator settings than this run's (give its "
+                                      "action scales, gains and time steps)");
+  if (const std::string d = task::layout_difference(task::observation_layout(task_cfg_),
+                                                    task::observation_layout(first.setup.task));
+      !d.empty())
+    throw BadValue(flag, first.path + " was trained with other observations than this run's: " + d);
 }
 
 void Trainer::update_normalizer() {
@@ -191,22 +221,32 @@ void Trainer::gather_episodes() {
   }
 }
 
-void Trainer::warm_start(const nn::Mlp& actor, const std::vector<float>& action_std,
-                         const nn::RunningNormalizer& normalizer) {
+void Trainer::warm_start(const control::Policy& p) {
   if (trains_gate()) throw BadValue("init-policy", "a gate starts fresh over its experts (no --init-policy)");
-  nn::Mlp& mine = ac_->actor();
-  const nn::MlpSpec& a = actor.spec();
-  const nn::MlpSpec& b = mine.spec();
-  if (a.inputs != b.inputs || a.outputs != b.outputs || a.hidden != b.hidden || a.activation != b.activation)
-    throw BadValue("hidden", "the initial policy's actor (" + describe(a) + ") differs from this run's (" + describe(b) +
-                                 "): give the same " + BadValue::ref("hidden"));
-  if (action_std.size() != static_cast<size_t>(task::kActionSize))
-    throw UsageError("the initial policy has " + std::to_string(action_std.size()) + " action stds, expected " +
+  if (p.student != opt_.student)
+    throw UsageError(p.student ? "the initial policy is a student (it reads a history); train it as one"
+                               : "the initial policy reads no history; a student cannot start from it");
+  if (p.action_std.size() != static_cast<size_t>(task::kActionSize))
+    throw UsageError("the initial policy has " + std::to_string(p.action_std.size()) + " action stds, expected " +
                      std::to_string(task::kActionSize));
-  if (normalizer.dim() != task::kObsSize) throw UsageError("the initial policy's normaliser is not 52 wide");
-  std::copy(actor.params(), actor.params() + actor.param_count(), mine.params());
-  for (int k = 0; k < task::kActionSize; ++k) ac_->std()[k] = action_std[static_cast<size_t>(k)];
-  normalizer_ = normalizer;
+  if (p.normalizer.dim() != task::kObsSize) throw UsageError("the initial policy's normaliser is not 52 wide");
+  if (p.student) {
+    const nn::ConvMlpSpec& mine = ac_->spec().student_spec();
+    if (!(p.history == history_layout_) || !(p.student_spec == mine))
+      throw BadValue("hidden", "the initial student's history and network differ from this run's: give the same " +
+                                   BadValue::ref("hidden"));
+    std::copy(p.student_params.begin(), p.student_params.end(), ac_->student().params());
+  } else {
+    nn::Mlp& mine = ac_->actor();
+    const nn::MlpSpec& a = p.actor_spec;
+    const nn::MlpSpec& b = mine.spec();
+    if (a.inputs != b.inputs || a.outputs != b.outputs || a.hidden != b.hidden || a.activation != b.activation)
+      throw BadValue("hidden", "the initial policy's actor (" + describe(a) + ") differs from this run's (" +
+                                   describe(b) + "): give the same " + BadValue::ref("hidden"));
+    std::copy(p.actor_params.begin(), p.actor_params.end(), mine.params());
+  }
+  for (int k = 0; k < task::kActionSize; ++k) ac_->std()[k] = p.action_std[static_cast<size_t>(k)];
+  normalizer_ = p.normalizer;
 }
 
 void Trainer::normalize_into(const float* raw, nn::MatrixMap out) {
@@ -216,13 +256,14 @@ void Trainer::normalize_into(const float* raw, nn::MatrixMap out) {
 }
 
 void Trainer::inputs_into(nn::MatrixMap out) {
-  if (!trains_gate()) {
+  if (!uses_history()) {
     normalize_into(venv_->observations(), out);
     return;
   }
-  const int n = local_envs_, rows = gate_layout_.feature_rows();
+  const int n = local_envs_, rows = history_layout_.rows();
   const nn::RunningNormalizer* norm = opt_.normalize_obs ? &normalizer_ : nullptr;
-  for (int i = 0; i < n; ++i) gate_history_.features(i, norm, out.col(i).data());
+  for (int i = 0; i < n; ++i) history_.features(i, norm, out.col(i).data());
+  if (!trains_gate()) return;
   for (size_t k = 0; k < gate_experts_.size(); ++k) {
     gate_experts_[k]->act_batch(venv_->observations(), n, expert_actions_.data());
     out.block(rows + static_cast<Eigen::Index>(k) * task::kActionSize, 0, task::kActionSize, n) =
@@ -230,13 +271,34 @@ void Trainer::inputs_into(nn::MatrixMap out) {
   }
 }
 
-void Trainer::record_gate_history(bool all_start) {
-  if (!trains_gate()) return;
+void Trainer::label_step(int t) {
+  const int n = local_envs_;
+  for (int i = 0; i < n; ++i) {
+    const terrain::Kind k = venv_->kind_under(i);
+    const int idx = terrain::kind_index(k);
+    const int teacher = idx < 0 ? -1 : teacher_of_kind_[static_cast<size_t>(idx)];
+    if (teacher < 0) throw Error("distillation: robot " + std::to_string(i) + " is on " + terrain::kind_name(k) +
+                                 " ground, which no expert teaches");
+    kind_under_[static_cast<size_t>(i)] = teacher;
+  }
+  for (size_t k = 0; k < teachers_.size(); ++k) {
+    const int teacher = static_cast<int>(k);
+    if (std::find(kind_under_.begin(), kind_under_.end(), teacher) == kind_under_.end()) continue;
+    teachers_[k]->act_batch(venv_->observations(), n, expert_actions_.data());
+    for (int i = 0; i < n; ++i)
+      if (kind_under_[static_cast<size_t>(i)] == teacher)
+        targets_.col(static_cast<Eigen::Index>(t) * n + i) =
+            nn::ConstVectorMap(expert_actions_.data() + static_cast<size_t>(i) * task::kActionSize, task::kActionSize);
+  }
+}
+
+void Trainer::record_history(bool all_start) {
+  if (!uses_history()) return;
   const float* obs = venv_->observations();
   for (int i = 0; i < local_envs_; ++i) {
     const float* o = obs + static_cast<size_t>(i) * task::kObsSize;
-    if (all_start || venv_->dones()[i]) gate_history_.start(i, o);
-    else gate_history_.push(i, o);
+    if (all_start || venv_->dones()[i]) history_.start(i, o);
+    else history_.push(i, o);
   }
 }
 
@@ -270,9 +332,10 @@ io::Map Trainer::run_iteration() {
     inputs_into(obs_t);
     ac_->act(obs_t, obs_t, rng_, storage_.actions(t), storage_.means(t), storage_.log_probs(t), storage_.values(t));
     storage_.set_stds(t, std::as_const(*ac_).std());
+    if (distills()) label_step(t);
     double t1 = now();
     venv_->step(storage_.actions(t).data());
-    record_gate_history(false);
+    record_history(false);
     double t2 = now();
     storage_.rewards(t) = nn::ConstRowVectorMap(venv_->rewards(), n);
     for (int i = 0; i < n; ++i) {
@@ -299,7 +362,8 @@ io::Map Trainer::run_iteration() {
   // The actor's first update after a critic warm-up starts a fresh Adam: moments that only the critic filled
   // (zero for the actor, with a bias correction long gone) would make its first steps about 3x the learning rate.
   if (opt_.critic_warmup > 0 && iteration_ == opt_.critic_warmup) ppo_->optimizer().reset();
-  PpoStats stats = ppo_->update(storage_, rng_, iteration_ >= opt_.critic_warmup);
+  PpoStats stats = distills() ? ppo_->distill_update(storage_, targets_, rng_)
+                              : ppo_->update(storage_, rng_, iteration_ >= opt_.critic_warmup);
   double t5 = now();
   ++iteration_;
   gather_episodes();
@@ -363,11 +427,15 @@ io::Map Trainer::run_iteration() {
   rec.put("mean_episode_length", w_len / wn * sim_cfg_.control_dt());
   rec.put("reward_terms", terms);
   rec.put("step_reward_terms", step_term_means);
-  rec.put("value_loss", stats.value_loss);
-  rec.put("surrogate_loss", stats.surrogate_loss);
-  rec.put("entropy", stats.entropy);
-  rec.put("kl", stats.kl);
-  rec.put("clip_fraction", stats.clip_fraction);
+  if (stats.distilled) {
+    rec.put("distill_loss", stats.distill_loss);  // no PPO terms: nothing of them was computed
+  } else {
+    rec.put("value_loss", stats.value_loss);
+    rec.put("surrogate_loss", stats.surrogate_loss);
+    rec.put("entropy", stats.entropy);
+    rec.put("kl", stats.kl);
+    rec.put("clip_fraction", stats.clip_fraction);
+  }
   rec.put("grad_norm", stats.grad_norm);
   rec.put("learning_rate", stats.learning_rate);
   rec.put("action_std", std_mean);
@@ -407,6 +475,11 @@ io::Map Trainer::policy_map() const {
   training.put("seed", opt_.seed);
   training.put("success_rate", window_success_rate());
   training.put("mean_level", mean_level());
+  if (distills()) {
+    std::vector<std::string> teachers;
+    for (const control::GateExpert& e : opt_.distill_experts) teachers.push_back(terrain::kind_name(e.kind) + "=" + e.source);
+    training.put("distilled_from", teachers);
+  }
   std::vector<float> stdv(ac_->std().data(), ac_->std().data() + task::kActionSize);
   io::Map m = trains_gate() ? control::gate_map(gate_layout_, opt_.gate_experts, opt_.normalize_obs, normalizer_,
                                                 ac_->actor(), stdv, training)
@@ -424,6 +497,10 @@ io::Map Trainer::policy_map() const {
   if (trains_gate()) return m;
   m.put("normalize_obs", opt_.normalize_obs);
   m.put("normalizer", normalizer_.to_map());
+  if (opt_.student) {
+    m.put("history", history_layout_.to_map());
+    m.put("encoder", ac_->student().conv_map());
+  }
   m.put("actor", ac_->actor().to_map());
   m.put("action_std", stdv);
   m.put("training", training);
@@ -439,7 +516,7 @@ io::Map Trainer::checkpoint_map() const {
   auto st = rng_.state();
   m.put("rng", std::vector<uint64_t>(st.begin(), st.end()));
   m.put("envs", venv_->save_state());
-  if (trains_gate()) m.put("gate_history", gate_history_.save_state());
+  if (uses_history()) m.put(trains_gate() ? "gate_history" : "history_state", history_.save_state());  // "history" is a student's layout
   std::vector<io::Map> window;
   for (const auto& e : window_) {
     io::Map w;
@@ -474,7 +551,7 @@ void Trainer::load_rank_state(const io::Fields& f) {
   }
   rng_.set_state(s);
   venv_->load_state(f.map("envs"));
-  if (trains_gate()) gate_history_.load_state(f.map("gate_history"));
+  if (uses_history()) history_.load_state(f.map(trains_gate() ? "gate_history" : "history_state"));
 }
 
 void Trainer::load_checkpoint(const io::Fields& f) {

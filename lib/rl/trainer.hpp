@@ -30,6 +30,12 @@ struct TrainOptions {
   // A soft gate over these frozen experts instead of a policy (empty: a policy); its history layout.
   std::vector<control::GateExpert> gate_experts;
   int gate_frames = 0, gate_stride = 1;
+  // A student: an actor that also reads student_frames earlier observations, student_stride control steps apart,
+  // through a 1-D convolution (ActorCriticSpec's encoder sizes). With distill_experts it learns from the expert of
+  // the kind under each robot (the student acts, the expert labels: DAgger) instead of from PPO.
+  bool student = false;
+  int student_frames = 0, student_stride = 1;
+  std::vector<control::GateExpert> distill_experts;
 };
 
 // Where the wall time of one iteration went.
@@ -45,9 +51,9 @@ class Trainer {
           std::vector<std::shared_ptr<const terrain::TerrainSet>> terrains, std::vector<std::string> terrain_labels,
           Comm* comm = nullptr);
 
-  // Starts from a trained actor (its parameters and action std) and its observation normaliser, as a policy file
-  // holds them; the critic keeps its fresh initialisation. Throws UsageError when the network's shape differs.
-  void warm_start(const nn::Mlp& actor, const std::vector<float>& action_std, const nn::RunningNormalizer& normalizer);
+  // Starts from a trained policy's actor (a student's convolution too), action std and observation normaliser;
+  // the critic keeps its fresh initialisation. Throws UsageError when the network's shape or history differs.
+  void warm_start(const control::Policy& policy);
 
   int iteration() const { return iteration_; }
   long long samples() const { return samples_; }
@@ -66,6 +72,7 @@ class Trainer {
   // other flags.
   io::Map policy_map() const;
   bool trains_gate() const { return !opt_.gate_experts.empty(); }
+  bool distills() const { return !opt_.distill_experts.empty(); }
   // Everything needed to continue exactly where this run is: networks, optimiser, normaliser, generators,
   // curriculum and every environment's physical state (every process's, gathered: a collective).
   io::Map checkpoint_map() const;
@@ -76,8 +83,13 @@ class Trainer {
   // The network's input rows for every robot's current observation: normalised, or a gate's history features
   // and its experts' means.
   void inputs_into(nn::MatrixMap out);
-  // Feeds the gate's history the observations just made (episodes that ended start a new history).
-  void record_gate_history(bool all_start);
+  // Feeds the history (a gate's, a student's) the observations just made (episodes that ended start anew).
+  void record_history(bool all_start);
+  bool uses_history() const { return trains_gate() || opt_.student; }
+  // Checks that frozen experts (a gate's, a student's teachers) run with this run's robot, settings, observations.
+  void check_experts_fit(const std::vector<control::GateExpert>& experts, const char* flag) const;
+  // Writes column t * N + i of targets_: the mean action of the expert of the kind under robot i now.
+  void label_step(int t);
   // Folds this step's observations (every rank's) into the normaliser.
   void update_normalizer();
   // Moves the iteration's finished episodes (every rank's, in rank order) into the window.
@@ -118,9 +130,15 @@ class Trainer {
   nn::RunningNormalizer batch_moments_;
   int input_rows_ = 0;  // the network's observation rows
   control::GateLayout gate_layout_;
-  control::GateHistory gate_history_;
+  control::FrameLayout history_layout_;  // a gate's or a student's
+  control::FrameHistory history_;
   std::vector<std::unique_ptr<control::PolicyController>> gate_experts_;
   std::vector<float> expert_actions_;  // one expert's actions for every robot
+  // Distillation: the teachers, each kind's teacher (-1: none), the kind under each robot, the labels.
+  std::vector<std::unique_ptr<control::PolicyController>> teachers_;
+  std::array<int, terrain::kKindCount> teacher_of_kind_{};
+  std::vector<int> kind_under_;
+  nn::Matrix targets_;
   std::vector<double> packed_, gathered_;
 };
 

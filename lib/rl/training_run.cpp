@@ -68,25 +68,36 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   }
   const std::string label = labels.size() == 1 ? labels[0] : "mixed";
   TrainOptions train = o.train;
+  ActorCriticSpec net = o.net;
   const bool gate = !o.gate_experts.empty();
   if (gate) {
     if (!o.init_policy.empty()) throw BadValue("init-policy", "a gate starts fresh over its experts: give no --init-policy");
     train.gate_experts = control::load_gate_experts(o.gate_experts);
   }
-  Trainer trainer(train, o.ppo, o.net, o.sim, o.task, model, urdf, terrains, labels, &comm);
-  if (!o.init_policy.empty() && o.resume.empty()) {
-    auto p = control::read_policy(o.init_policy);
-    if (p->setup.sim.wheel_action_scale != o.sim.wheel_action_scale || p->setup.sim.leg_action_scale != o.sim.leg_action_scale)
+  if (!o.distill_experts.empty()) train.distill_experts = control::load_gate_experts(o.distill_experts, "distill-expert");
+  // The initial policy is read on a resume too: a student's history and network come from it.
+  std::shared_ptr<const control::Policy> init;
+  if (!o.init_policy.empty()) init = control::read_policy(o.init_policy);
+  if (init && init->student) {
+    train.student = true;
+    train.student_frames = init->history.frames;
+    train.student_stride = init->history.stride;
+    net.encoder_channels = init->student_spec.channels;
+    net.encoder_kernel = init->student_spec.kernel;
+    net.encoder_stride = init->student_spec.stride;
+  }
+  Trainer trainer(train, o.ppo, net, o.sim, o.task, model, urdf, terrains, labels, &comm);
+  if (init && o.resume.empty()) {
+    const control::Policy& p = *init;
+    if (p.setup.sim.wheel_action_scale != o.sim.wheel_action_scale || p.setup.sim.leg_action_scale != o.sim.leg_action_scale)
       throw BadValue("init-policy", o.init_policy,
-                     "trained with action scales leg " + std::to_string(p->setup.sim.leg_action_scale) + ", wheel " +
-                         std::to_string(p->setup.sim.wheel_action_scale) + "; give the same scales");
-    if (p->normalize_obs != o.train.normalize_obs)
+                     "trained with action scales leg " + std::to_string(p.setup.sim.leg_action_scale) + ", wheel " +
+                         std::to_string(p.setup.sim.wheel_action_scale) + "; give the same scales");
+    if (p.normalize_obs != o.train.normalize_obs)
       throw BadValue("init-policy", o.init_policy,
                      "its observation normalisation differs from " + BadValue::ref("normalize-obs"));
-    nn::Mlp actor(p->actor_spec);
-    std::copy(p->actor_params.begin(), p->actor_params.end(), actor.params());
     try {
-      trainer.warm_start(actor, p->action_std, p->normalizer);
+      trainer.warm_start(p);
     } catch (const BadValue& e) {
       throw BadValue("init-policy", o.init_policy, e.problem);  // its problem names its settings
     } catch (const UsageError& e) {

@@ -40,6 +40,7 @@ VecEnv::VecEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& 
     for (int t = 0; t < set->tile_count(); ++t) {
       grounds_.push_back(sim::Ground::from_pieces(set->world(t), sim_config.floor_depth));
       starts_.push_back(&set->start_piece(t));
+      worlds_.push_back(set->world(t));
     }
     g.set = std::move(set);
     grids_.push_back(std::move(g));
@@ -174,6 +175,28 @@ void VecEnv::load_state(const io::Fields& f) {
   }
   std::vector<float> obs = f.floats("obs", obs_.size());
   std::copy(obs.begin(), obs.end(), obs_.begin());
+}
+
+terrain::Kind VecEnv::kind_under(int i) const {
+  const sim::State& st = envs_[static_cast<size_t>(i)]->world().state();
+  const std::vector<const terrain::Piece*>& world = worlds_[grids_[static_cast<size_t>(grid_of(i))].first_ground +
+                                                            static_cast<size_t>(tile_of(i))];
+  return terrain::kind_at(terrain::piece_under(world, st.base_pos[0], st.base_pos[1]), st.base_pos[0]);
+}
+
+std::vector<terrain::Kind> VecEnv::kinds() const {
+  std::array<bool, terrain::kKindCount> seen{};
+  for (const std::vector<const terrain::Piece*>& world : worlds_)
+    for (const terrain::Piece* p : world) {
+      if (const int k = terrain::kind_index({p->type, p->direction}); k >= 0) seen[static_cast<size_t>(k)] = true;
+      if (p->approach)
+        if (const int k = terrain::kind_index({p->approach->type, p->approach->direction}); k >= 0)
+          seen[static_cast<size_t>(k)] = true;
+    }
+  std::vector<terrain::Kind> out;
+  for (int k = 0; k < terrain::kKindCount; ++k)
+    if (seen[static_cast<size_t>(k)]) out.push_back(terrain::all_kinds()[static_cast<size_t>(k)]);
+  return out;
 }
 
 double VecEnv::mean_level() const {

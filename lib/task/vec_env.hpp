@@ -50,6 +50,10 @@ class VecEnv {
   double mean_level_of_grid(int grid) const;
   int level_of(int env) const { return grids_[grid_of(env)].first_level + row_[env]; }
   const GoalEnv& env(int i) const { return *envs_[i]; }
+  // The terrain kind under robot i now (the privileged label a distillation teacher is chosen by).
+  terrain::Kind kind_under(int i) const;
+  // Every kind a robot of this run can stand on (each tile's pieces and approaches), in all_kinds() order.
+  std::vector<terrain::Kind> kinds() const;
   // Every environment's episode and curriculum state, for checkpoints that resume exactly.
   io::Map save_state() const;
   void load_state(const io::Fields& f);
@@ -70,6 +74,7 @@ class VecEnv {
   std::vector<Grid> grids_;
   std::vector<std::shared_ptr<const sim::Ground>> grounds_;  // one per tile of every grid, shared by every env on it
   std::vector<const terrain::Piece*> starts_;                // per tile, as grounds_: where its episodes start
+  std::vector<std::vector<const terrain::Piece*>> worlds_;   // per tile, as grounds_: its pieces
   std::vector<std::unique_ptr<GoalEnv>> envs_;
   std::vector<int> row_, col_;
   std::vector<Rng> curriculum_rng_;

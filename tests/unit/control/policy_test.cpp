@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include "control/policy.hpp"
 #include "io/cli.hpp"
 #include "io/error.hpp"
+#include "io/stream.hpp"
 #include "robot/wheely.hpp"
 #include "task/goal_env.hpp"
 #include "task/settings.hpp"
@@ -198,4 +200,71 @@ TEST(Policy, RefusesCorruptFiles) {
   const std::string other = wh::test::temp_dir("policy_test") + "/terrain.policy";
   io::write_object_file(other, h, io::Map{});
   expect_error(other, "wheely.policy");
+}
+
+TEST(Policy, StudentKeepsItsOwnHistoryAndRestartsItOnReset) {
+  // A student reading 2 earlier frames 2 control steps apart through a convolution of 3 filters over 2 frames.
+  nn::ConvMlpSpec spec;
+  spec.frame_rows = task::kObsSize;
+  spec.frames = 3;
+  spec.channels = 3;
+  spec.kernel = 2;
+  spec.stride = 1;
+  spec.hidden = {8};
+  spec.outputs = task::kActionSize;
+  nn::ConvMlp net(spec);
+  Rng rng(21);
+  net.init(rng);
+  nn::Mlp unused;
+  nn::RunningNormalizer norm;
+  const std::string plain = write_policy("student-base", unused, norm);
+  // The plain file's fields, with the student's history, convolution and head in place of its actor.
+  io::Reader in(plain, "wheely.policy", 1);
+  io::Map body;
+  const msgpack::object& h = in.header().object();
+  for (uint32_t i = 0; i < h.via.map.size; ++i) {
+    const std::string key(h.via.map.ptr[i].key.via.str.ptr, h.via.map.ptr[i].key.via.str.size);
+    if (key == "actor" || key == "format" || key == "version" || key == "producer" || key == "args") continue;
+    body.put(key, h.via.map.ptr[i].val);
+  }
+  body.put("history", io::Map().put("frames", 2).put("stride", 2));
+  body.put("encoder", net.conv_map());
+  body.put("actor", net.head().to_map());
+  const std::string path = wh::test::temp_dir("policy_test") + "/student.policy";
+  io::StreamHeader sh;
+  sh.format = "wheely.policy";
+  sh.producer = "policy_test";
+  io::write_object_file(path, sh, body);
+
+  auto p = read_policy(path);
+  ASSERT_TRUE(p->student);
+  EXPECT_EQ(p->history.frames, 2);
+  EXPECT_EQ(p->history.stride, 2);
+  PolicyController c(p);
+  // Normalised observations o1..o5; at step t the input is [n(o_t), n(o_{t-2}), n(o_{t-4})], the first
+  // observation standing in for those before the episode.
+  std::vector<std::array<float, task::kObsSize>> seen;
+  auto normalised = [&](const std::array<float, task::kObsSize>& o) {
+    nn::Matrix out(task::kObsSize, 1);
+    norm.normalize(nn::ConstMatrixMap(o.data(), task::kObsSize, 1), out);
+    return out;
+  };
+  for (int round = 0; round < 2; ++round) {
+    seen.clear();
+    c.reset();
+    for (int t = 0; t < 5; ++t) {
+      seen.push_back(some_obs(100 + static_cast<uint64_t>(t) + 10 * static_cast<uint64_t>(round)));
+      std::array<float, task::kActionSize> a{};
+      c.act(seen.back().data(), 0.0, a.data());
+      nn::Matrix x(3 * task::kObsSize, 1);
+      for (int f = 0; f < 3; ++f)
+        x.block(f * task::kObsSize, 0, task::kObsSize, 1) = normalised(seen[static_cast<size_t>(std::max(0, t - 2 * f))]);
+      const nn::Matrix want = net.forward(x);
+      for (int k = 0; k < task::kActionSize; ++k) EXPECT_NEAR(a[k], want(k, 0), 1e-5) << "round " << round << " step " << t;
+    }
+  }
+  std::array<float, 2 * task::kObsSize> two{};
+  std::array<float, 2 * task::kActionSize> out{};
+  PolicyController batch(p, 2);
+  EXPECT_THROW(batch.act_batch(two.data(), 2, out.data()), Error);
 }

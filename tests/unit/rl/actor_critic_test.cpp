@@ -105,3 +105,51 @@ TEST(RlActorCritic, GateMixesTheExpertsMeansAndItsGradientMatchesFiniteDifferenc
   EXPECT_EQ(back.spec().experts, 2);
   EXPECT_EQ(0, std::memcmp(ac.params(), back.params(), ac.param_count() * sizeof(float)));
 }
+
+TEST(RlActorCritic, StudentsConvolutionLearnsThroughMeanBackwardAndRoundTrips) {
+  // Three frames of 4 rows: a convolution of 2 filters over 2 frames, stride 1 (4 features), then the head.
+  ActorCriticSpec spec;
+  spec.obs_dim = 3 * 4;
+  spec.action_dim = 2;
+  spec.encoder_frames = 3;
+  spec.encoder_channels = 2;
+  spec.encoder_kernel = 2;
+  spec.encoder_stride = 1;
+  spec.actor_hidden = {5};
+  spec.critic_hidden = {4};
+  spec.activation = nn::Activation::tanh;
+  Rng rng(8);
+  ActorCritic ac(spec, rng);
+  EXPECT_EQ(ac.actor().inputs(), 4 + 4);
+  EXPECT_EQ(ac.critic().inputs(), 12);
+  EXPECT_EQ(ac.critic_offset(), ac.student().param_count());
+  nn::Matrix obs(12, 3);
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 12; ++i) obs(i, j) = static_cast<float>(rng.uniform(-1, 1));
+  const nn::Matrix c = nn::Matrix::Random(2, 3);
+  auto loss = [&]() { return static_cast<double>((ac.mean_forward(obs).array() * c.array()).sum()); };
+  loss();
+  ac.mean_backward(c, obs);
+  const std::vector<float> grads(ac.grads(), ac.grads() + ac.critic_offset());
+  for (size_t p = 0; p < grads.size(); ++p) {
+    const float keep = ac.params()[p];
+    ac.params()[p] = keep + 1e-3f;
+    const double up = loss();
+    ac.params()[p] = keep - 1e-3f;
+    const double down = loss();
+    ac.params()[p] = keep;
+    EXPECT_NEAR(grads[p], (up - down) / 2e-3, 2e-3) << "student parameter " << p;
+  }
+  auto oh = test::unpack(ac.to_map());
+  ActorCritic back = ActorCritic::from_fields(io::Fields(oh.get(), "student.mp: actor_critic"));
+  EXPECT_EQ(back.spec().encoder_frames, 3);
+  EXPECT_EQ(back.spec().encoder_kernel, 2);
+  ASSERT_EQ(back.param_count(), ac.param_count());
+  EXPECT_EQ(0, std::memcmp(ac.params(), back.params(), ac.param_count() * sizeof(float)));
+  const nn::Matrix a = ac.mean_forward(obs), b = back.mean_forward(obs);
+  EXPECT_EQ(a, b);
+  // Frames that do not divide the observation are refused.
+  ActorCriticSpec bad = spec;
+  bad.encoder_frames = 5;
+  EXPECT_THROW(bad.validate("student"), UsageError);
+}

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Trains the student of share/policies/student.md: one policy distilled from the seven shipped experts on random
+# mixed courses (terrain-gen --random-courses, rows at the levels of share/terrains/extended.csv), the expert of the
+# kind under each robot labelling the student's own steps, then fine-tuned by PPO on the same courses after a critic
+# warm-up with the actor frozen.
+# Resumable: run it again after an interruption and each stage continues from its checkpoint in OUT_DIR.
+# Usage: scripts/train-student.sh OUT_DIR [SEED] [DISTILL_ITERATIONS] [PPO_ITERATIONS]   (the programs on PATH)
+# Environment: FRAMES and STRIDE (the student's history: FRAMES earlier observations STRIDE control steps apart;
+# default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the head's layers, default 256,128,64), WARMUP (critic warm-up
+# iterations, default 20), ROWS (levels, default 16), COURSE_SEED (the training grid's seed, default 8101),
+# EXTRA (more flags for both stages).
+# Writes OUT_DIR/courses.mp, distilled.policy + distill.trainlog, student.policy + student.trainlog, command.txt.
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+OUT="${1:?usage: scripts/train-student.sh OUT_DIR [SEED] [DISTILL_ITERATIONS] [PPO_ITERATIONS]}"
+SEED="${2:-1}" DISTILL="${3:-100}" PPO="${4:-200}"
+FRAMES="${FRAMES:-5}" STRIDE="${STRIDE:-5}" HIDDEN="${HIDDEN:-256,128,64}" WARMUP="${WARMUP:-20}"
+ROWS="${ROWS:-16}" COURSE_SEED="${COURSE_SEED:-8101}"
+source "$ROOT/scripts/mixture.sh"
+mkdir -p "$OUT"
+OUT=$(realpath "$OUT")  # before the cd: OUT_DIR is relative to the caller's directory
+cd "$ROOT"  # the command lines below, as recorded, use paths relative to the tree
+out=$(realpath --relative-to="$ROOT" "$OUT")
+teachers=()
+for k in "${KINDS7[@]}"; do teachers+=(--distill-expert "$k=share/policies/$k.policy"); done
+grid=(terrain-gen --random-courses --levels share/terrains/extended.csv --rows "$ROWS" --cols 20 --seed "$COURSE_SEED"
+      -o "$out/courses.mp")
+[ -f "$out/courses.mp" ] || "${grid[@]}"
+distill=(ppo-train --config share/configs/expert.toml -t "$out/courses.mp" "${teachers[@]}" --student-frames "$FRAMES"
+         --student-stride "$STRIDE" --hidden "$HIDDEN" --init-std 0.2 -n "$DISTILL" --seed "$SEED"
+         --checkpoint "$out/distill.checkpoint" --checkpoint-every 25 -o "$out/distilled.policy"
+         -l "$out/distill.trainlog" ${EXTRA:-})
+ppo=(ppo-train --config share/configs/expert.toml -t "$out/courses.mp" --init-policy "$out/distilled.policy"
+     --critic-warmup "$WARMUP" --hidden "$HIDDEN" -n "$PPO" --seed "$SEED" --checkpoint "$out/student.checkpoint"
+     --checkpoint-every 25 -o "$out/student.policy" -l "$out/student.trainlog" ${EXTRA:-})
+{ printf '%q ' "${grid[@]}"; echo; printf '%q ' "${distill[@]}"; echo; printf '%q ' "${ppo[@]}"; echo; } > "$out/command.txt"
+# A stage is done when its marker exists: an interrupted stage also writes its policy, so the file alone says nothing.
+resume() { [ -f "$1" ] && echo --resume "$1"; true; }
+if [ ! -f "$out/distill.done" ]; then
+  "${distill[@]}" $(resume "$out/distill.checkpoint")
+  touch "$out/distill.done"
+fi
+"${ppo[@]}" $(resume "$out/student.checkpoint")
