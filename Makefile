@@ -98,7 +98,8 @@ fuzz:
 	  action_reader) c=fuzz/corpus/actions;; esac; \
 	  ./fuzz/run.sh build-fuzz/$${t}_fuzz $(FUZZ_SECONDS) $$c $$d || exit 1; done
 
-# Benchmarks (need libmujoco-dev, python3-torch and libopenblas0-pthread; never part of the tests).
+# Benchmarks (need libmujoco-dev, python3-torch and libopenblas0-pthread). Their programs are CMake targets
+# (WHEELY_BENCH, on by default), so every build, and so `make test`, compiles and links them; only this runs them.
 bench: build
 	./bench/sim/run.sh $(BUILD)
 	BUILD=$(BUILD) ./bench/nn/run.sh

@@ -1,18 +1,15 @@
 #!/bin/bash
-# PPO update throughput, ours against PyTorch's on the CPU, for the network sizes issue 4 compares.
+# PPO update throughput, ours against PyTorch's on the CPU, for three network sizes (512,256,128; 256,128,64; 128,64,32).
 # Usage: bench/nn/run.sh [threads...]   (default: 1 and all cores). BUILD=build selects the CMake build to link;
 # BUILD_ONLY=1 only builds $BUILD/bench/update_bench.
-# Builds bench/nn/update_bench.cpp against $BUILD/libwheely.a with the flags that build used (so -march agrees).
+# update_bench is a CMake target (WHEELY_BENCH), linked through the library's target, so -march agrees.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 BUILD=${BUILD:-build}
-[ -f "$BUILD/libwheely.a" ] || { echo "bench/nn: $BUILD/libwheely.a not found: run 'make build' first" >&2; exit 1; }
-flags="$(bench/lib_flags.sh "$BUILD")"
+[ -f "$BUILD/CMakeCache.txt" ] || { echo "bench/nn: $BUILD is not a CMake build: run 'make build' first" >&2; exit 1; }
+cmake -S . -B "$BUILD" -DWHEELY_BENCH=ON > /dev/null
+cmake --build "$BUILD" --target update_bench -j"$(nproc)"
 bin="$BUILD/bench/update_bench"
-mkdir -p "$BUILD/bench"
-# shellcheck disable=SC2086
-eval g++ $flags -fopenmp \
-  bench/nn/update_bench.cpp "$BUILD/libwheely.a" -o "$bin"
 [ "${BUILD_ONLY:-0}" = 1 ] && exit 0  # bench/train/throughput.sh only needs the binary
 threads=("$@")
 [ ${#threads[@]} -gt 0 ] || threads=(1 "$(nproc)")

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Simulator benchmark: Wheely in ODE (lib/sim) and in MuJoCo 2.2.2 on the same URDF and terrain tiles (flat,
 # stairs, rough slope), 1 and 2 threads, dt 0.005, every robot rolling forward at 10 rad/s.
-# Usage: bench/sim/run.sh [BUILD_DIR] [SECONDS]   (BUILD_DIR has libwheely.a and bin/terrain-gen; default build)
+# Usage: bench/sim/run.sh [BUILD_DIR] [SECONDS]   (a CMake build folder; default build)
 # Needs libmujoco-dev (benchmark-only): installed here with apt-get when missing and run as root.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -13,14 +13,11 @@ mkdir -p "$OUT"
 if ! dpkg-query -W -f='${Status}' libmujoco-dev 2>/dev/null | grep -q "install ok installed"; then
   if [ "$(id -u)" = 0 ]; then apt-get install -y -q libmujoco-dev >/dev/null; else echo "bench/sim: needs libmujoco-dev"; exit 1; fi
 fi
-[ -f "$BUILD/libwheely.a" ] || cmake --build "$BUILD" --target wheely terrain-gen -j"$(nproc)"
-[ -x "$BUILD/bin/terrain-gen" ] || cmake --build "$BUILD" --target terrain-gen -j"$(nproc)"
-
-# Compile with exactly the library's flags (its -march decides Eigen's alignment, so it must match).
-FLAGS="$("$ROOT/bench/lib_flags.sh" "$BUILD")"
-LIBS="$BUILD/libwheely.a $(pkg-config --libs ode urdfdom) -fopenmp"
-eval c++ $FLAGS "$ROOT/bench/sim/ode_bench.cpp" -o "$OUT/ode_bench" $LIBS
-eval c++ $FLAGS "$ROOT/bench/sim/mujoco_bench.cpp" -o "$OUT/mujoco_bench" $LIBS -lmujoco
+# The programs are CMake targets (WHEELY_BENCH), linked through the library's target: its flags, its dependencies.
+# Configuring again finds a MuJoCo installed since the last configure.
+cmake -S "$ROOT" -B "$BUILD" -DWHEELY_BENCH=ON > /dev/null
+cmake --build "$BUILD" --target ode_bench mujoco_bench terrain-gen -j"$(nproc)"
+BENCH="$BUILD/bench"
 
 # One tile each: flat, stairs up at level 5 (5 cm steps), rough slope up at level 5.
 "$BUILD/bin/terrain-gen" --type flat --rows 1 --cols 1 -o "$OUT/flat.mp"
@@ -32,11 +29,11 @@ for terrain in plane flat stairs rough; do
   t="$OUT/$terrain.mp"; [ "$terrain" = plane ] && t=plane
   for threads in 1 2; do
     # libode as Debian builds it; with our LDLT kernels; and with our LCP driver and wheel-on-face contacts too.
-    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile --ode-kernels libode \
+    "$BENCH/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile --ode-kernels libode \
       --ode-lcp libode --general-collider
-    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile --ode-kernels ours \
+    "$BENCH/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile --ode-kernels ours \
       --ode-lcp libode --general-collider
-    "$OUT/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile
-    "$OUT/mujoco_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile
+    "$BENCH/ode_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile
+    "$BENCH/mujoco_bench" --terrain "$t" --threads "$threads" --seconds "$SECONDS_TIMED" --profile
   done
 done
