@@ -15,10 +15,8 @@ n=${DEMO_EPISODES:-20}
 grid_n=${DEMO_GRID_EPISODES:-1}
 mkdir -p "$out"
 step() { printf '\n== %s\n' "$*" >&2; }
-# shellcheck source=../bench/kind_flags.sh
-. bench/kind_flags.sh
 # shellcheck source=mixture.sh
-. scripts/mixture.sh
+. scripts/mixture.sh  # and scripts/kinds.sh: the kinds, kind_flags, the courses
 
 # The default course: docs/RESULTS.md's course 1 (same terrain seed and spawn seed), about 47 m.
 course=${DEMO_COURSE:-${COURSES[0]}}

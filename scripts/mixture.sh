@@ -1,26 +1,12 @@
 # Sourced by scripts/demo.sh and scripts/results.sh: the mixture of experts against single policies on a mixed
 # course, from whatever share/policies/ ships (the seven kinds' experts, the generalist, terrain.selector).
-# Needs ROOT (the source tree) and the programs on PATH.
+# Needs ROOT (the source tree) and the programs on PATH; sources scripts/kinds.sh (the kinds and the courses).
 
-KINDS7=(flat stairs-up stairs-down slope-up slope-down rough-up rough-down)
-
-# The three mixed courses of all seven kinds that docs/RESULTS.md reports (terrain seeds 6201-6203), that make demo
-# runs the first of, and that bench/selector/pick.sh validates selector fits on (seeds 7201-7203).
-COURSES=("flat@2,stairs-up:6@5,flat@2,slope-up:6@6,rough-up:5@6,flat@2,stairs-down:6@5,slope-down:6@6,rough-down:5@6,flat@2"
-         "flat@2,slope-down:8@6,stairs-up:8@5,flat@2,rough-down:7@6,slope-up:8@6,stairs-down:8@5,flat@2,rough-up:7@6,flat@2"
-         "flat@2,rough-up:9@6,stairs-down:4@5,flat@2,slope-up:10@6,slope-down:10@6,stairs-up:4@5,flat@2,rough-down:9@6,flat@2")
-
-# Three courses of the same shapes past the paper (share/terrains/extended.csv, terrain seeds 6211-6213 in
-# docs/RESULTS.md): every climb past Table II (level 14: 12 cm steps; level 16: smooth and rough slopes of 26
-# degrees) and every descent at its top (level 10), where a climbing specialist and the all-rounders part.
-PAST_COURSE_LEVELS=share/terrains/extended.csv
-PAST_COURSES=("flat@2,stairs-up:14@5,flat@2,slope-up:16@6,rough-up:16@6,flat@2,stairs-down:10@5,slope-down:10@6,rough-down:10@6,flat@2"
-              "flat@2,slope-down:10@6,stairs-up:14@5,flat@2,rough-down:10@6,slope-up:16@6,stairs-down:10@5,flat@2,rough-up:16@6,flat@2"
-              "flat@2,rough-up:16@6,stairs-down:10@5,flat@2,slope-up:16@6,slope-down:10@6,stairs-up:14@5,flat@2,rough-down:10@6,flat@2")
+# shellcheck source=kinds.sh
+. "$(dirname "${BASH_SOURCE[0]}")/kinds.sh"
 
 # The expert that acts until the selector has a whole window (moe-run --default-expert): rough-down.policy, the
-# all-rounder, since the steep rough-slope specialist of 2026-12-18; rough-up.policy before it (docs/selector.md,
-# "Specialists past Table II", "A rough-slope expert that climbs past the table" and "The default expert again").
+# best all-rounder among the experts (docs/selector.md, "The default expert").
 MIXTURE_DEFAULT=rough-down
 
 # The hand-over settings the refitted selector (share/policies/terrain-courses.selector, 0.5 s windows) runs with:

@@ -38,10 +38,8 @@ fi
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 export PATH="$BUILD/bin:$PATH"
-# shellcheck source=../bench/kind_flags.sh
-. "$ROOT/bench/kind_flags.sh"
 # shellcheck source=mixture.sh
-. "$ROOT/scripts/mixture.sh"
+. "$ROOT/scripts/mixture.sh"  # and scripts/kinds.sh: the kinds, kind_flags, the courses
 
 # Seeds no training run, selector fit or earlier evaluation used (training grids 1-7, their evaluation grids
 # 1001-1007, the selector 1-4, docs/experts.md 4242-4248 and 5001, docs/selector.md's courses 20-22 and 40-45,
@@ -110,7 +108,7 @@ evaluate() {
       -o "$OUT/course$((i + 1)).mp"
     course_runs "$OUT" "course$((i + 1))" "$COURSE_EPISODES" "$SPAWN"
   done
-  # The same against each other on three courses past the paper (scripts/mixture.sh's PAST_COURSES).
+  # The same against each other on three courses past the paper (scripts/kinds.sh's PAST_COURSES).
   part pastcourses && for i in "${!PAST_COURSES[@]}"; do
     run_once "$OUT/pastcourse$((i + 1)).mp" terrain-gen --course "${PAST_COURSES[$i]}" --levels "$ROOT/$PAST_COURSE_LEVELS" \
       --seed $((6211 + i)) -o "$OUT/pastcourse$((i + 1)).mp"

@@ -14,11 +14,23 @@ import re
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from courses import JUNCTION_M, junction_place, segments  # noqa: E402  scripts/courses.py
+
 ROOT, OUT = sys.argv[1], sys.argv[2]
 # BLOCKS=fig6,changing,...: rebuild only these blocks (default: all), from an OUT_DIR that holds their records alone.
 BLOCKS = [b for b in os.environ.get("BLOCKS", "").split(",") if b]
-KINDS = ["flat", "stairs-up", "stairs-down", "slope-up", "slope-down", "rough-up", "rough-down"]
-ASCENDING = ["stairs-up", "slope-up", "rough-up"]
+
+
+def kinds_sh(name):
+    """An array of scripts/kinds.sh (the one place the kinds and the courses are listed), as a list."""
+    out = subprocess.run(["bash", "-c", f'. "$0/scripts/kinds.sh" && printf "%s\\n" "${{{name}[@]}}"', ROOT],
+                         check=True, capture_output=True, text=True).stdout
+    return out.splitlines()
+
+
+KINDS = kinds_sh("KINDS7")
+ASCENDING = kinds_sh("ASCENDING")
 FIG = os.path.join(ROOT, "docs", "figures")
 
 
@@ -237,48 +249,23 @@ def beyond():
             + cpu() + ".\n\n![Past the paper](figures/results-beyond.png)\n")
 
 
-COURSES = {}  # courseN and pastcourseN -> its spec, read from scripts/mixture.sh
+COURSES = {}  # courseN and pastcourseN -> its spec, from scripts/kinds.sh
 
 
 def course_specs():
-    """The courses' specs, from scripts/mixture.sh's COURSES and PAST_COURSES (one place for them)."""
-    text = open(os.path.join(ROOT, "scripts", "mixture.sh")).read()
+    """The courses' specs: scripts/kinds.sh's COURSES and PAST_COURSES."""
     specs = {}
     for var, prefix in (("COURSES", "course"), ("PAST_COURSES", "pastcourse")):
-        body = re.search(rf"^{var}=\((.*?)\)\n", text, re.S | re.M).group(1)
-        specs.update({f"{prefix}{i + 1}": spec for i, spec in enumerate(re.findall(r'"([^"]+)"', body))})
+        specs.update({f"{prefix}{i + 1}": spec for i, spec in enumerate(kinds_sh(var))})
     return specs
 
 
-def segments(spec):
-    """A course's segments along x: (start, end, kind), after the 1 m spawn strip (terrain-gen(1) --course)."""
-    out, x = [], 1.0
-    for seg in spec.split(","):
-        m = re.fullmatch(r"([a-z]+(?:-(?:up|down))?)(?::(\d+))?(?:@([\d.]+))?", seg)
-        length = float(m.group(3) or 8)
-        out.append((x, x + length, m.group(1)))
-        x += length
-    return out
-
-
 def failures_where(course, path):
-    """Where the failed episodes of one run ended: 'A -> B' within 1 m after the junction from kind A into B, else
-    'on B' (episode records' final_pos)."""
-    import collections
-    import msgpack  # Debian python3-msgpack
-    segs = segments(COURSES[course])
-    counts = collections.Counter()
-    with open(path, "rb") as f:
-        u = msgpack.Unpacker(f, raw=False, strict_map_key=False)
-        next(u)
-        for r in u:
-            if r["kind"] != "episode" or r["success"]:
-                continue
-            x = r["final_pos"][0]
-            i = next((i for i, (a, b, _) in enumerate(segs) if a <= x < b), len(segs) - 1)
-            a, _, kind = segs[i]
-            counts[f"{segs[i - 1][2]} -> {kind}" if i > 0 and x - a < 1 else f"on {kind}"] += 1
-    return counts
+    """Where the failed episodes of one run on one course ended (junction_place, from the episode records'
+    final_pos)."""
+    _, records = unpack(path)
+    return collections.Counter(junction_place(COURSES[course], r["final_pos"][0]) for r in records
+                               if r["kind"] == "episode" and not r["success"])
 
 
 def mixture(prefix="course"):
@@ -311,13 +298,12 @@ def mixture(prefix="course"):
     fails = {label: sum((failures_where(c, rec(f"{c}-{suffix}.rollout")) for c in courses), collections.Counter())
              for label, suffix in controllers}
     places = sorted({p for c in fails.values() for p in c}, key=lambda p: (-sum(c[p] for c in fails.values()), p))
-    per += ["", "Where the failed episodes ended (within 1 m after a junction from kind A into kind B, else on the kind; "
-            "the episode records' final position on the course):", "",
+    per += ["", f"Where the failed episodes ended: \"A -> B\" within {JUNCTION_M:g} m of a junction from kind A into "
+            "kind B (either side of it), else on the kind (the episode records' final position on the course):", "",
             "| place | " + " | ".join(label for label, _ in controllers) + " |", "|---|" + "---|" * len(controllers)]
     for p in places:
         per.append(f"| {p} | " + " | ".join(str(fails[label][p] or "") for label, _ in controllers) + " |")
-    text = ("\n".join(lines + per) + f"\n\n{cpu()}. Single policies are the distinct shipped files (a link such as "
-            "slope-up.policy -> stairs-up.policy once, under its target's name).\n")
+    text = ("\n".join(lines + per) + f"\n\n{cpu()}. Single policies: every shipped .policy file.\n")
     if prefix != "course":
         return text
     plot("selection", rec("course1-moe.rollout"), "-l", "mixture", "-e", "0", "--plot",
@@ -329,7 +315,6 @@ def mixture(prefix="course"):
 
 
 CHANGING_SETS = [("table2", "Table II"), ("past", "Past the paper")]
-JUNCTION_M = 1.5  # the changing-terrain failures: within this of a junction, either side
 
 
 def unpack(path):
@@ -347,21 +332,6 @@ def tile_x0(terrain):
         t = r["row"] * header["cols"] + r["col"]
         x0[t] = min(x0.get(t, r["min"][0]), r["min"][0])
     return x0
-
-
-def junction_place(spec, x):
-    """Where a course run ended at x (from the course's start): 'A -> B' within JUNCTION_M of a junction from kind A
-    into kind B (either side), else 'on KIND' (or the spawn or end strip)."""
-    segs = segments(spec)
-    junctions = [(segs[i][0], segs[i - 1][2], segs[i][2]) for i in range(1, len(segs))]
-    near = min(junctions, key=lambda j: abs(x - j[0]), default=None)
-    if near and abs(x - near[0]) <= JUNCTION_M:
-        return f"{near[1]} -> {near[2]}"
-    if x < segs[0][0]:
-        return "on the spawn strip"
-    if x >= segs[-1][1]:
-        return "on the end strip"
-    return "on " + next(k for a, b, k in segs if a <= x < b)
 
 
 def changing_failures(path, x0):
@@ -574,8 +544,8 @@ def curves():
         plot("success", rec("fig6-stairs-up-expert.rollout"), "-l", "stairs-up.policy", "--by",
              "controller,terrain,direction,level", "--plot", os.path.join(FIG, "stairs-up-expert-success.png"))
     text = ("Each a panel per quantity (`metrics curve LOG --plot`): flat.policy's base run "
-            "(share/policies/flat-train.jsonl) and the climber, climber.policy (climber-train.jsonl; "
-            "stairs-up.policy until 2026-12-17, rough-up.policy until 2026-12-18), the four fine-tuned from it "
+            "(share/policies/flat-train.jsonl) and the climber, climber.policy (climber-train.jsonl), the four fine-tuned "
+            "from it "
             f"({', '.join(n for n, _ in logs)}; slope-down's first stage)")
     if dr_logs:
         text += (f", and the last stage of {' and '.join(n + '.policy' for n, _ in dr_logs)}: 200 iterations under "

@@ -25,7 +25,7 @@
 #   The mixture with SELECTOR (oracle: moe-run --oracle, the true kind's expert) and the flags (e.g. --min-dwell
 #   0.2 --margin 0.4) on fresh courses no fit uses, step records kept only until measured. SET=grid (default):
 #   terrain-gen --random-courses 10 x 14 from terrain seed MEASURE_SEED (default 9901), one episode a tile, spawn
-#   seed 99, 60 s episodes, split by level into levels 1-2 and 3-10. SET=courses: scripts/mixture.sh's three
+#   seed 99, 60 s episodes, split by level into levels 1-2 and 3-10. SET=courses: scripts/kinds.sh's three
 #   COURSES (terrain seeds 6201-6203, as docs/RESULTS.md), COURSE_EPISODES (default 40) episodes each from spawn
 #   seed 61, 120 s episodes. Appends to OUT_DIR/measure.csv one row per part: name,set,part,episodes,successes,
 #   success_rate,ci95_low,ci95_high,selection_accuracy,switches_per_change,changes,resolved,mean_delay_s,

@@ -9,7 +9,7 @@
 # (generalist-plain: the one shipped until 2026-12-18, whose histories the selector was fitted on), then with today's
 # settings on their plain grids, junction tiles and levels past the table (generalist: shipped since, generalist.md);
 # the selector fitted on histories of the nine
-# products, on single-kind tiles, junction tiles and the ascents past Table II (bench/selector/fit.sh,
+# products, on single-kind tiles, junction tiles and the ascents past Table II (scripts/fit-selector.sh,
 # terrain-selector.md). The stages before 2026-12-17 were trained with rsl_rl's value
 # clip and learning-rate ceiling (1e-2), which share/configs/expert.toml has dropped since (docs/experts.md,
 # "Seeds"): those stages pass them back; the randomisation and past-the-table stages use today's file.
@@ -41,38 +41,38 @@ stage() {  # stage NAME: skipped when OUT/NAME/done exists
 }
 finish() { touch "$OUT/$1/done"; }
 
-if stage flat; then "$ROOT/bench/train/kinds.sh" "$BUILD" flat 300 "$OUT/flat" 1; finish flat; fi
+if stage flat; then "$ROOT/scripts/train-kinds.sh" "$BUILD" flat 300 "$OUT/flat" 1; finish flat; fi
 # The randomisation fine-tunes (today's settings, so no EXTRA of rsl_rl's): wider friction and heavier loads than
 # the evaluation's, for flat ground; slippery ground alone, for slopes down (flat.md, slope-down.md).
 if stage flat-dr; then
   INIT_POLICY="$OUT/flat/expert.policy" CRITIC_WARMUP=10 EXTRA="--friction-min 0.15 --friction-max 1.25 --added-mass-max 2.0" \
-    "$ROOT/bench/train/kinds.sh" "$BUILD" flat 200 "$OUT/flat-dr" 1
+    "$ROOT/scripts/train-kinds.sh" "$BUILD" flat 200 "$OUT/flat-dr" 1
   finish flat-dr
 fi
-if stage stairs-up; then "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 1493 "$OUT/stairs-up" 1; finish stairs-up; fi
+if stage stairs-up; then "$ROOT/scripts/train-kinds.sh" "$BUILD" stairs-up 1493 "$OUT/stairs-up" 1; finish stairs-up; fi
 base="$OUT/stairs-up/expert.policy"
 for job in "stairs-down 200" "rough-down 250" "slope-down 150"; do
   set -- $job
   if stage "$1"; then
-    INIT_POLICY="$base" CRITIC_WARMUP=10 "$ROOT/bench/train/kinds.sh" "$BUILD" "$1" "$2" "$OUT/$1" 1
+    INIT_POLICY="$base" CRITIC_WARMUP=10 "$ROOT/scripts/train-kinds.sh" "$BUILD" "$1" "$2" "$OUT/$1" 1
     finish "$1"
   fi
 done
 if stage slope-down-dr; then
   INIT_POLICY="$OUT/slope-down/expert.policy" CRITIC_WARMUP=10 EXTRA="--friction-min 0.2 --friction-max 0.7 --added-mass-max 2.0" \
-    "$ROOT/bench/train/kinds.sh" "$BUILD" slope-down 200 "$OUT/slope-down-dr" 1
+    "$ROOT/scripts/train-kinds.sh" "$BUILD" slope-down 200 "$OUT/slope-down-dr" 1
   finish slope-down-dr
 fi
 # The climbing specialists past Table II (today's settings): stairs up on the twenty levels of extended.csv, and
 # smooth slopes up on Table II, its junction tiles and the ten levels past it (stairs-up.md, slope-up.md).
 if stage stairs-past; then
   INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 LEVELS="$ROOT/share/terrains/extended.csv" ROWS=20 \
-    "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 1000 "$OUT/stairs-past" 1
+    "$ROOT/scripts/train-kinds.sh" "$BUILD" stairs-up 1000 "$OUT/stairs-past" 1
   finish stairs-past
 fi
 if stage stairs-home; then  # back on Table II's steps, which the thousand iterations past it partly forgot
   INIT_POLICY="$OUT/stairs-past/expert.policy" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 \
-    "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 100 "$OUT/stairs-home" 1
+    "$ROOT/scripts/train-kinds.sh" "$BUILD" stairs-up 100 "$OUT/stairs-home" 1
   finish stairs-home
 fi
 # Faster on stairs (stairs-up.md): 1,200 iterations on Table II's stairs with four times the progress term and the
@@ -81,41 +81,41 @@ fi
 fast_weights="--reward-progress 8 --reward-termination -40"
 if stage stairs-fast; then
   INIT_POLICY="$OUT/stairs-home/expert.policy" CRITIC_WARMUP=10 EXTRA="$fast_weights" \
-    EVAL_EPISODES=2 "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 1200 "$OUT/stairs-fast" 3
+    EVAL_EPISODES=2 "$ROOT/scripts/train-kinds.sh" "$BUILD" stairs-up 1200 "$OUT/stairs-fast" 3
   finish stairs-fast
 fi
 if stage stairs-fast-past; then
   INIT_POLICY="$OUT/stairs-fast/expert.policy" CRITIC_WARMUP=10 EXTRA="$fast_weights" \
-    EVAL_EPISODES=2 PAST=1 "$ROOT/bench/train/kinds.sh" "$BUILD" stairs-up 300 "$OUT/stairs-fast-past" 3
+    EVAL_EPISODES=2 PAST=1 "$ROOT/scripts/train-kinds.sh" "$BUILD" stairs-up 300 "$OUT/stairs-fast-past" 3
   finish stairs-fast-past
 fi
 if stage slope-past; then
   INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 PAST=1 JUNCTIONS=1 \
-    "$ROOT/bench/train/kinds.sh" "$BUILD" slope-up 100 "$OUT/slope-past" 1
+    "$ROOT/scripts/train-kinds.sh" "$BUILD" slope-up 100 "$OUT/slope-past" 1
   finish slope-past
 fi
 if stage rough-past; then  # the same recipe on rough slopes up, from the smooth-slope specialist, seed 2 (rough-up.md)
   INIT_POLICY="$OUT/slope-past/expert.policy" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 PAST=1 JUNCTIONS=1 \
-    "$ROOT/bench/train/kinds.sh" "$BUILD" rough-up 50 "$OUT/rough-past" 2
+    "$ROOT/scripts/train-kinds.sh" "$BUILD" rough-up 50 "$OUT/rough-past" 2
   finish rough-past
 fi
 if stage rough-steep; then  # on from it at a fifth of the learning-rate ceiling, seed 1: steeper rough slopes (rough-up.md)
   INIT_POLICY="$OUT/rough-past/expert.policy" CRITIC_WARMUP=10 EXTRA="--lr-max 2e-4" EVAL_EPISODES=2 PAST=1 JUNCTIONS=1 \
-    "$ROOT/bench/train/kinds.sh" "$BUILD" rough-up 100 "$OUT/rough-steep" 1
+    "$ROOT/scripts/train-kinds.sh" "$BUILD" rough-up 100 "$OUT/rough-steep" 1
   finish rough-steep
 fi
 if stage generalist-plain; then  # the generalist shipped until 2026-12-18, one of the selector's drivers
-  INIT_POLICY="$base" CRITIC_WARMUP=10 EVAL_EPISODES=5 "$ROOT/bench/train/kinds.sh" "$BUILD" all 600 "$OUT/generalist-plain" 1
+  INIT_POLICY="$base" CRITIC_WARMUP=10 EVAL_EPISODES=5 "$ROOT/scripts/train-kinds.sh" "$BUILD" all 600 "$OUT/generalist-plain" 1
   finish generalist-plain
 fi
 if stage generalist; then  # the shipped generalist: today's settings, the specialists' grids, seed 3 (generalist.md)
   INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 PAST=1 JUNCTIONS=1 \
-    "$ROOT/bench/train/kinds.sh" "$BUILD" all 600 "$OUT/generalist" 3
+    "$ROOT/scripts/train-kinds.sh" "$BUILD" all 600 "$OUT/generalist" 3
   finish generalist
 fi
 if stage selector; then
   PATH="$BUILD/bin:$PATH" JUNCTIONS=1 PAST=1 EPISODES=4 FIT_SEED=1 FIT_ARGS="--model conv --conv-channels 64 --conv-hidden 64 --patience 12" \
-    "$ROOT/bench/selector/fit.sh" "$OUT/selector" "$OUT/flat-dr/expert.policy" "$OUT/stairs-home/expert.policy" \
+    "$ROOT/scripts/fit-selector.sh" "$OUT/selector" "$OUT/flat-dr/expert.policy" "$OUT/stairs-home/expert.policy" \
     "$OUT/stairs-down/expert.policy" "$OUT/slope-past/expert.policy" "$OUT/slope-down-dr/expert.policy" \
     "$OUT/stairs-up/expert.policy" "$OUT/rough-past/expert.policy" "$OUT/rough-down/expert.policy" \
     "$OUT/generalist-plain/expert.policy"

@@ -7,17 +7,18 @@
 # hour on 2 cores.
 # Usage: bench/experts/junctions.sh BUILD_DIR OUT_DIR [ITERATIONS]
 #   ITERATIONS per expert (default 150); COURSES_DIR (default out/results): where results.sh left course1-3.mp
-#   KINDS (default flat,stairs-up,stairs-down,slope-down,rough-down: the distinct shipped experts; slope-up and
-#   rough-up stay links to stairs-up as shipped)
+#   KINDS (default the seven: a comma list of the shipped experts to fine-tune; the others stay the shipped files)
 # Resumable: a finished expert (OUT_DIR/KIND/done) and an existing record are kept.
-# Writes OUT_DIR/KIND/ (bench/train/kinds.sh's run), OUT_DIR/tree/share/policies/ (the experts under the kinds'
-# names, the links, the shipped selector and generalist), OUT_DIR/own/ (matrix.sh's), OUT_DIR/courses/ and
+# Writes OUT_DIR/KIND/ (scripts/train-kinds.sh's run), OUT_DIR/tree/share/policies/ (the experts under the kinds'
+# names, the shipped selector and generalist), OUT_DIR/own/ (matrix.sh's), OUT_DIR/courses/ and
 # OUT_DIR/courses.md.
 set -euo pipefail
 SRC="$(cd "$(dirname "$0")/../.." && pwd)"
 BUILD="$(cd "${1:?build dir}" && pwd)"; OUT="${2:?output dir}"; ITERS="${3:-150}"
 COURSES_DIR="${COURSES_DIR:-$SRC/out/results}"
-KINDS="${KINDS:-flat,stairs-up,stairs-down,slope-down,rough-down}"
+# shellcheck source=../../scripts/kinds.sh
+. "$SRC/scripts/kinds.sh"
+KINDS="${KINDS:-$(all_kinds)}"
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 # The shipped experts' own settings (scripts/train-all.sh): rsl_rl's value clip and learning-rate ceiling.
@@ -26,14 +27,14 @@ IFS=, read -r -a kinds <<< "$KINDS"
 for kind in "${kinds[@]}"; do
   [ -f "$OUT/$kind/done" ] && continue
   JUNCTIONS=1 INIT_POLICY="$SRC/share/policies/$kind.policy" CRITIC_WARMUP=10 \
-    "$SRC/bench/train/kinds.sh" "$BUILD" "$kind" "$ITERS" "$OUT/$kind" 1
+    "$SRC/scripts/train-kinds.sh" "$BUILD" "$kind" "$ITERS" "$OUT/$kind" 1
   touch "$OUT/$kind/done"
 done
 
 # A tree laid out like share/policies/, for the mixture's scripts: junction experts where trained, else shipped.
 tree="$OUT/tree/share/policies"
 mkdir -p "$tree"
-for kind in flat stairs-up stairs-down slope-up slope-down rough-up rough-down; do
+for kind in "${KINDS7[@]}"; do
   rm -f "$tree/$kind.policy"
   if [ -f "$OUT/$kind/done" ]; then cp "$OUT/$kind/expert.policy" "$tree/$kind.policy"
   elif [ -L "$SRC/share/policies/$kind.policy" ]; then ln -s "$(readlink "$SRC/share/policies/$kind.policy")" "$tree/$kind.policy"
@@ -43,7 +44,7 @@ cp "$SRC/share/policies/terrain.selector" "$SRC/share/policies/generalist.policy
 
 mkdir -p "$OUT/own"
 # The seven names, so that stairs-up's junction expert is also measured on the slopes and rough slopes up it serves.
-own=("$tree"/{flat,stairs-up,stairs-down,slope-up,slope-down,rough-up,rough-down}.policy)
+own=(); for kind in "${KINDS7[@]}"; do own+=("$tree/$kind.policy"); done
 [ -f "$OUT/own/matrix.md" ] || OWN=1 "$SRC/bench/experts/matrix.sh" "$BUILD" "$OUT/own" "${own[@]}" > /dev/null
 
 export PATH="$BUILD/bin:$PATH"

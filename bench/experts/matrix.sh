@@ -27,10 +27,10 @@ for p in "${given[@]}"; do
   [ "$name" != "$target" ] && aliases[$real]="${aliases[$real]:+${aliases[$real]}, }$name"
 done
 EPISODES="${EPISODES:-5}"; SEED="${SEED:-4242}"
-KINDS="${KINDS:-flat,stairs-up,stairs-down,slope-up,slope-down,rough-up,rough-down}"
+# shellcheck source=../../scripts/kinds.sh
+. "$ROOT/scripts/kinds.sh"
+KINDS="${KINDS:-$(all_kinds)}"
 IFS=, read -r -a kinds <<< "$KINDS"
-# shellcheck source=../kind_flags.sh
-. "$ROOT/bench/kind_flags.sh"
 mkdir -p "$OUT"
 echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(nproc) cores" >&2
 levels=(); [ -n "${LEVELS:-}" ] && levels=(--levels "$LEVELS")

@@ -9,12 +9,9 @@ shift 2
 mkdir -p "$out"
 experts=()
 for spec in "$@"; do experts+=(--expert "$spec"); done
-courses=("flat@3,stairs-up:7,slope-up:5@5,flat@2,rough-down:6@5"
-         "flat@2,stairs-down:6,flat@3,rough-up:5@5,slope-down:4@5"
-         "flat@2,slope-down:6@6,stairs-up:3,flat@2,stairs-down:8"
-         "flat@2,rough-up:8@6,flat@2,slope-up:8@5,stairs-down:3"
-         "flat@2,stairs-up:9,stairs-down:9,flat@2,slope-up:3@5"
-         "flat@2,rough-down:3@5,slope-down:9@5,flat@3,stairs-up:2")
+# shellcheck source=../../scripts/kinds.sh
+. "$(dirname "$0")/../../scripts/kinds.sh"
+courses=("${HISTORY_COURSES[@]}")
 hist=(--history 5 --history-every 0.5 --summary-only --threads 1 --seed 3)
 for i in "${!courses[@]}"; do
   c=train-course$((i + 1))

@@ -15,12 +15,9 @@ shift 2
 mkdir -p "$out"
 experts=()
 for spec in "$@"; do experts+=(--expert "$spec"); done
-courses=("flat@2,stairs-up:5,flat@2,slope-up:6@6,stairs-down:4"
-         "flat@2,slope-up:4@5,stairs-down:5,flat@2,stairs-up:6"
-         "flat@2,rough-down:5@6,flat@2,stairs-up:4,stairs-down:4"
-         # Six kinds each, near the top of Table II: where one policy for all should find it hardest.
-         "flat@2,stairs-up:9@5,slope-down:9@5,stairs-down:9@5,rough-up:9@5,slope-up:9@5,rough-down:9@5"
-         "flat@2,rough-down:10@5,stairs-up:10@5,slope-up:10@5,stairs-down:10@5,rough-up:10@5,slope-down:10@5")
+# shellcheck source=../../scripts/kinds.sh
+. "$(dirname "$0")/../../scripts/kinds.sh"
+courses=("${SELECTOR_COURSES[@]}")
 n=${EPISODES:-40}
 singles=${SINGLE_EPISODES:-20}
 run=(--threads 1 --seed 11)

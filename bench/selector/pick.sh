@@ -7,7 +7,7 @@
 # Usage: bench/selector/pick.sh OUT_DIR SELECTOR...   (the programs on PATH; the experts: share/policies/KIND.policy)
 #   EPISODES per course (default 20); DEFAULT_EXPERT (default scripts/mixture.sh's MIXTURE_DEFAULT, as
 #   docs/RESULTS.md); MOE_ARGS: more moe-run flags (e.g. "--min-dwell 2 --margin 0.3"), to pick those settings
-#   the same way; PAST=1: courses shaped like docs/RESULTS.md's past the paper (scripts/mixture.sh's PAST_COURSES)
+#   the same way; PAST=1: courses shaped like docs/RESULTS.md's past the paper (scripts/kinds.sh's PAST_COURSES)
 #   on terrain seeds 7211-7213 instead
 # Prints one row per selector: successes of the 3 x EPISODES episodes, with the 95 % interval; OUT_DIR/picked
 # names the best (the first of equals).
@@ -18,7 +18,7 @@ shift
 mkdir -p "$out"
 # shellcheck source=../../scripts/mixture.sh
 . "$ROOT/scripts/mixture.sh"
-courses=("${COURSES[@]}")  # scripts/mixture.sh
+courses=("${COURSES[@]}")  # scripts/kinds.sh
 levels=() first_seed=7201
 if [ -n "${PAST:-}" ]; then courses=("${PAST_COURSES[@]}"); levels=(--levels "$ROOT/$PAST_COURSE_LEVELS"); first_seed=7211; fi
 mapfile -t experts < <(expert_flags)

@@ -1,18 +1,18 @@
 #!/usr/bin/env bash
 # The physics-step experiment: trains one kind at dt 0.01 with decimation 2 (control stays at 50 Hz) with the
 # shipped settings, evaluates the policy at its own step and at dt 0.005 (rollout --physics-dt), and times the
-# training loop at both steps, alternated in one run. The dt 0.005 policy to compare with is kinds.sh's run
+# training loop at both steps, alternated in one run. The dt 0.005 policy to compare with is scripts/train-kinds.sh's run
 # with the same kind, iterations, seed and EXTRA. Not a test: minutes to an hour.
 # Usage: bench/train/physics_dt.sh BUILD_DIR KIND ITERATIONS OUT_DIR [SEED]
-#   INIT_POLICY, CRITIC_WARMUP, EXTRA, EVAL_EPISODES: as kinds.sh; ROUNDS=N timing rounds (default 2, 0: none)
-# Writes OUT_DIR/ (kinds.sh's files for the dt 0.01 run), OUT_DIR/eval-KIND-at-0.005.rollout, OUT_DIR/dt.md.
+#   INIT_POLICY, CRITIC_WARMUP, EXTRA, EVAL_EPISODES: as scripts/train-kinds.sh; ROUNDS=N timing rounds (default 2, 0: none)
+# Writes OUT_DIR/ (scripts/train-kinds.sh's files for the dt 0.01 run), OUT_DIR/eval-KIND-at-0.005.rollout, OUT_DIR/dt.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 BUILD="$(cd "${1:?build dir}" && pwd)"; KIND="${2:?kind}"; ITERS="${3:?iterations}"; OUT="${4:?output dir}"
 SEED="${5:-1}"
 BIN="$BUILD/bin"
 mkdir -p "$OUT"
-EXTRA="${EXTRA:-} --dt 0.01 --decimation 2" bash "$ROOT/bench/train/kinds.sh" "$BUILD" "$KIND" "$ITERS" "$OUT" "$SEED"
+EXTRA="${EXTRA:-} --dt 0.01 --decimation 2" bash "$ROOT/scripts/train-kinds.sh" "$BUILD" "$KIND" "$ITERS" "$OUT" "$SEED"
 "$BIN/rollout" --policy "$OUT/expert.policy" --terrain "$OUT/eval-$KIND.mp" --episodes-per-tile "${EVAL_EPISODES:-10}" \
   --seed 7 --summary-only --physics-dt 0.005 -o "$OUT/eval-$KIND-at-0.005.rollout"
 {

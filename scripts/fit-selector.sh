@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fits the terrain selector on every expert acting on every terrain kind, and reports it on fresh terrain.
-# Usage: bench/selector/fit.sh OUT_DIR EXPERT.policy...   (each expert's kind is its file's name or its
-# directory's: flat.policy, /work/runs/stairs-down/expert.policy)
+# Usage: scripts/fit-selector.sh OUT_DIR EXPERT.policy...   (each expert's kind is its file's name or its
+# directory's: flat.policy, RUN_DIR/stairs-down/expert.policy)
 # Histories: 5 s windows every 0.5 s on 20 m tiles (the flat expert crosses a 10 m tile in about 4 s, shorter
 # than a window), levels 1-10 of all seven kinds; training on terrain seed 1 and spawn seed 1, the report on
 # terrain seed 2 and spawn seed 2 (windows training never saw).
@@ -15,12 +15,12 @@
 # levels 11-20, terrain seed 4, one episode of 20 s a tile), which docs/RESULTS.md's courses past the paper climb.
 # Resumable: a history file that exists is kept (delete OUT_DIR to start over); the fit always runs.
 set -euo pipefail
-# shellcheck source=../kind_flags.sh
-. "$(dirname "$0")/../kind_flags.sh"
+# shellcheck source=kinds.sh
+. "$(dirname "$0")/kinds.sh"
 out=$1
 shift
 mkdir -p "$out"
-kinds=(flat stairs-up stairs-down slope-up slope-down rough-up rough-down)
+kinds=("${KINDS7[@]}")
 episodes=${EPISODES:-3}
 length=${EPISODE_LENGTH:-15}
 for kind in "${kinds[@]}"; do
@@ -43,8 +43,8 @@ if [ -n "${JUNCTIONS:-}" ]; then
   done
 fi
 if [ -n "${PAST:-}" ]; then
-  root="$(cd "$(dirname "$0")/../.." && pwd)"
-  for kind in "${ASCENDING[@]}"; do  # bench/kind_flags.sh
+  root="$(cd "$(dirname "$0")/.." && pwd)"
+  for kind in "${ASCENDING[@]}"; do  # scripts/kinds.sh
     # shellcheck disable=SC2046
     terrain-gen $(kind_flags "$kind") --levels "$root/share/terrains/extended.csv" --first-level 11 \
       --rows 10 --cols 2 --tile-size 20 --seed 4 -o "$out/terrain-$kind-past.mp"

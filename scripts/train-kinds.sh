@@ -2,7 +2,7 @@
 # Trains one policy on one or several terrain kinds with the shipped settings, resumably, and evaluates it on each
 # kind from random spawn points on fresh grids: the recipe behind the descent experts and the generalist
 # (share/policies/*.md). Not a test: it takes minutes to hours.
-# Usage: bench/train/kinds.sh BUILD_DIR KINDS ITERATIONS OUT_DIR [SEED]
+# Usage: scripts/train-kinds.sh BUILD_DIR KINDS ITERATIONS OUT_DIR [SEED]
 #   KINDS: one kind (stairs-down), a comma list (flat,stairs-up), or "all" (the seven kinds)
 #   INIT_POLICY=FILE  fine-tune from this policy (ppo-train --init-policy); CRITIC_WARMUP=N (default 10 with it)
 #   EXTRA="..."       more ppo-train flags;  EVAL_EPISODES=N per tile (default 10: 200 episodes a kind)
@@ -17,16 +17,16 @@
 # Writes OUT_DIR/{train-KIND.mp,eval-KIND.mp,expert.policy,train.trainlog,train.log,command.txt,eval-KIND.rollout,
 # success.md,success_by_level.md}.
 set -euo pipefail
-ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="$(cd "${1:?build dir}" && pwd)"; KINDS="${2:?kinds}"; ITERS="${3:?iterations}"; OUT="${4:?output dir}"
 SEED="${5:-1}"
 BIN="$BUILD/bin"
-[ "$KINDS" = all ] && KINDS="flat,stairs-up,stairs-down,slope-up,slope-down,rough-up,rough-down"
 mkdir -p "$OUT"
 echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(nproc) cores" >&2
 
-# shellcheck source=../kind_flags.sh
-. "$ROOT/bench/kind_flags.sh"
+# shellcheck source=kinds.sh
+. "$ROOT/scripts/kinds.sh"
+[ "$KINDS" = all ] && KINDS="$(all_kinds)"
 
 IFS=, read -r -a kinds <<< "$KINDS"
 levels=(); [ -n "${LEVELS:-}" ] && levels=(--levels "$LEVELS")
