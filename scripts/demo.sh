@@ -5,7 +5,8 @@
 # replay show the gate's crossing (the mixture's without a gate); then the other stages briefly. Under two minutes
 # on 2 cores after the build.
 # DEMO_OUT (default out/demo), DEMO_EPISODES (episodes on the course per controller, default 20),
-# DEMO_GRID_EPISODES (the mixture's episodes per tile on each kind's grid, 2 tiles a level; default 1, 0: none),
+# DEMO_GRID_EPISODES (the mixture's episodes per tile on each kind's grid, 2 tiles a level; default 1, 0: none; the
+# plot says it is a sketch and points to docs/RESULTS.md's Fig. 6),
 # DEMO_OTHER=0 skips the other stages.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
@@ -59,7 +60,7 @@ metrics path "$main" -e 0 -t "$out/course.mp" --plot "$out/crossing.png" > /dev/
 metrics replay "$main" -e 0 -t "$out/course.mp" -o "$out/replay.html"
 
 if [ "$grid_n" -gt 0 ]; then
-  step "the mixture on each kind's grid (Table II levels 1-10, 2 tiles a level): $out/success-by-level.png"
+  step "the mixture on each kind's grid (Table II levels 1-10, 2 tiles a level), a sketch: $out/success-by-level.png"
   experts=()
   mapfile -t experts < <(expert_flags)
   grids=()
@@ -71,7 +72,12 @@ if [ "$grid_n" -gt 0 ]; then
       --terrain "$out/grid-$kind.mp" --episodes-per-tile "$grid_n" --seed 61 --summary-only -o "$out/grid-$kind-moe.rollout"
     grids+=("$out/grid-$kind-moe.rollout")
   done
-  metrics success "${grids[@]}" --by controller,terrain,direction,level --plot "$out/success-by-level.png" > /dev/null
+  # 2 x DEMO_GRID_EPISODES episodes a level: a sketch (intervals of 34-100 % at 2), labelled as one on the plot; the
+  # measured figure, 100 episodes a level, is docs/RESULTS.md's Fig. 6.
+  sketch="mixture: a sketch, $((2 * grid_n)) episodes a level (measured: docs/RESULTS.md, Fig. 6)"
+  labels=(); for _ in "${grids[@]}"; do labels+=(-l "$sketch"); done
+  metrics success "${grids[@]}" "${labels[@]}" --by controller,terrain,direction,level \
+    --plot "$out/success-by-level.png" > /dev/null
   metrics success "${grids[@]}" --by terrain,direction >&2
 fi
 
