@@ -43,10 +43,10 @@ if [ -n "${JUNCTIONS:-}" ]; then
   done
 fi
 if [ -n "${PAST:-}" ]; then
-  root="$(cd "$(dirname "$0")/.." && pwd)"
+  extended="$(realpath -m --relative-to=. "$(dirname "$0")/../share/terrains/extended.csv")"
   for kind in "${ASCENDING[@]}"; do  # scripts/kinds.sh
     # shellcheck disable=SC2046
-    terrain-gen $(kind_flags "$kind") --levels "$root/share/terrains/extended.csv" --first-level 11 \
+    terrain-gen $(kind_flags "$kind") --levels "$extended" --first-level 11 \
       --rows 10 --cols 2 --tile-size 20 --seed 4 -o "$out/terrain-$kind-past.mp"
   done
 fi

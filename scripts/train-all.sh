@@ -33,7 +33,9 @@ export EXTRA="--clipped-value-loss true --lr-max 1e-2"
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="$(cd "${1:?build dir}" && pwd)"; OUT="${2:?output dir}"
 mkdir -p "$OUT"
-OUT="$(cd "$OUT" && pwd)"
+# Every stage runs from the tree's root with OUT relative to it, so the shipped files' logs record relative paths.
+OUT="$(realpath -m --relative-to="$ROOT" "$OUT")"
+cd "$ROOT"
 stage() {  # stage NAME: skipped when OUT/NAME/done exists
   [ -f "$OUT/$1/done" ] && { echo "train-all: $1 already trained"; return 1; }
   echo "train-all: $1 ($(date -u +%T))"
@@ -66,7 +68,7 @@ fi
 # The climbing specialists past Table II (today's settings): stairs up on the twenty levels of extended.csv, and
 # smooth slopes up on Table II, its junction tiles and the ten levels past it (stairs-up.md, slope-up.md).
 if stage stairs-past; then
-  INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 LEVELS="$ROOT/share/terrains/extended.csv" ROWS=20 \
+  INIT_POLICY="$base" CRITIC_WARMUP=10 EXTRA="" EVAL_EPISODES=5 LEVELS=share/terrains/extended.csv ROWS=20 \
     "$ROOT/scripts/train-kinds.sh" "$BUILD" stairs-up 1000 "$OUT/stairs-past" 1
   finish stairs-past
 fi

@@ -26,6 +26,10 @@ echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
 
 # shellcheck source=kinds.sh
 . "$ROOT/scripts/kinds.sh"
+# The tree's files as paths relative to here, so that the policy and its log record the arguments as a user
+# would type them (share/configs/expert.toml from the tree's root), not this machine's absolute paths.
+CONFIG="$(realpath -m --relative-to=. "$ROOT/share/configs/expert.toml")"
+EXTENDED="$(realpath -m --relative-to=. "$ROOT/share/terrains/extended.csv")"
 [ "$KINDS" = all ] && KINDS="$(all_kinds)"
 
 IFS=, read -r -a kinds <<< "$KINDS"
@@ -48,14 +52,14 @@ for kind in "${kinds[@]}"; do
   fi
   if [ -n "${PAST:-}" ]; then
     # shellcheck disable=SC2046
-    "$BIN/terrain-gen" $(kind_flags "$kind") --levels "$ROOT/share/terrains/extended.csv" --first-level 11 --rows 10 \
+    "$BIN/terrain-gen" $(kind_flags "$kind") --levels "$EXTENDED" --first-level 11 --rows 10 \
       --cols 4 --seed $((SEED + 200 + k)) -o "$OUT/train-$kind-past.mp"
     terrains+=(-t "$OUT/train-$kind-past.mp")
   fi
   k=$((k + 1))
 done
 
-cmd=("$BIN/ppo-train" --config "$ROOT/share/configs/expert.toml" "${terrains[@]}" -o "$OUT/expert.policy"
+cmd=("$BIN/ppo-train" --config "$CONFIG" "${terrains[@]}" -o "$OUT/expert.policy"
      -l "$OUT/train.trainlog" -n "$ITERS" --seed "$SEED" --threads 0 --checkpoint "$OUT/train.ckpt")
 if [ -n "${INIT_POLICY:-}" ]; then
   cmd+=(--init-policy "$INIT_POLICY" --critic-warmup "${CRITIC_WARMUP:-10}")
