@@ -94,6 +94,9 @@ int main(int argc, char** argv) {
   app.add_option("--distill-expert", o.distill_experts,
                  "KIND=POLICY: distil these experts into the student (repeat, one per kind): at every step the expert "
                  "of the kind under each robot gives the target action, instead of PPO")->group("Student");
+  app.add_option("--distill-gate", o.distill_gate,
+                 "GATE: distil this gate into the student instead (the target: the gate's mix of its experts)")
+      ->group("Student");
   app.add_option("--hidden", hidden, "Actor hidden layer sizes")->capture_default_str()->group("Network");
   app.add_option("--critic-hidden", critic_hidden, "Critic hidden layer sizes (default: as the actor)")->group("Network");
   app.add_option("--init-std", o.net.init_std, "Initial action standard deviation")
@@ -150,8 +153,10 @@ int main(int argc, char** argv) {
     if ((app.count("--student-stride") || app.count("--encoder-channels") || app.count("--encoder-kernel") ||
          app.count("--encoder-stride")) && !app.count("--student-frames"))
       throw wh::UsageError("--student-stride and --encoder-* need --student-frames");
-    if (!o.distill_experts.empty() && !app.count("--student-frames"))
-      throw wh::UsageError("--distill-expert teaches a student: give --student-frames too");
+    if ((!o.distill_experts.empty() || !o.distill_gate.empty()) && !app.count("--student-frames"))
+      throw wh::UsageError("--distill-expert and --distill-gate teach a student: give --student-frames too");
+    if (!o.distill_experts.empty() && !o.distill_gate.empty())
+      throw wh::UsageError("--distill-gate and --distill-expert: one teacher, not both");
     o.train.student = app.count("--student-frames") > 0;
     return wh::rl::run_training(o, name, wh::io::producer(name), wh::io::args_map(app), *comm);
   };

@@ -29,10 +29,12 @@ single_policies() {
     name=$(basename "$real" .policy)
     [[ "$seen" == *" $real "* ]] && continue
     seen="$seen$real "
-    [ "$name" = generalist ] && continue
+    [ "$name" = generalist ] || [ "$name" = student ] && continue
     echo "$name $real"
   done
-  [ -f "$ROOT/share/policies/generalist.policy" ] && echo "generalist $ROOT/share/policies/generalist.policy"
+  for p in generalist student; do
+    [ -f "$ROOT/share/policies/$p.policy" ] && echo "$p $ROOT/share/policies/$p.policy"
+  done
   return 0
 }
 
@@ -81,7 +83,7 @@ best_single() {
   local dir=$1; shift
   local policy file best="" best_k=-1
   while read -r policy file; do
-    [ "$policy" = generalist ] && continue
+    [ "$policy" = generalist ] || [ "$policy" = student ] && continue
     local files=() c
     for c in "$@"; do files+=("$dir/$c-single-$policy.rollout"); done
     local k

@@ -63,7 +63,8 @@ run_once() {
 part() { [[ ",${PARTS:-courses,pastcourses,fig6,traces,beyond,bezier,generalist,changing}," == *",$1,"* ]]; }
 
 # changing: the controllers on the two grids of random courses, from spawn seeds 61 and 62 (header comment).
-# Writes OUT/changing-SET.mp and OUT/changing-SET-sSEED-{moe,moe-refit,gate,oracle,single-POLICY}.rollout.
+# Writes OUT/changing-SET.mp and OUT/changing-SET-sSEED-{moe,moe-refit,gate,oracle,single-POLICY}.rollout (the
+# student among the single policies), and OUT/fig6-KIND-{gate,student}.rollout.
 changing() {
   local gate=${GATE:-$ROOT/share/policies/gate.gate}
   local refit=${REFIT_SELECTOR:-$ROOT/share/policies/terrain-courses.selector}
@@ -82,6 +83,12 @@ changing() {
     run_once "$OUT/fig6-$kind-gate.rollout" moe-run --gate "$gate" --terrain "$OUT/grid-$kind.mp" \
       --episodes-per-tile "$PER_TILE" --seed "$SPAWN" --summary-only ${THREADS:+--threads "$THREADS"} \
       -o "$OUT/fig6-$kind-gate.rollout"
+  done
+  # The student on each kind's own grid too (it must not lose to the experts there either).
+  [ -f "$ROOT/share/policies/student.policy" ] && for kind in "${KINDS7[@]}"; do
+    run_once "$OUT/fig6-$kind-student.rollout" rollout --policy "$ROOT/share/policies/student.policy" \
+      --terrain "$OUT/grid-$kind.mp" --episodes-per-tile "$PER_TILE" --seed "$SPAWN" --summary-only \
+      ${THREADS:+--threads "$THREADS"} -o "$OUT/fig6-$kind-student.rollout"
   done
   local seed
   for seed in 61 62; do

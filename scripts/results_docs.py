@@ -382,7 +382,7 @@ def changing_set(name, title):
     counts = {p: [metrics("success", f, "--by", "controller")[0] for f in runs(f"single-{p}")] for p in singles}
     successes = {p: sum(int(r["successes"]) for r in counts[p]) for p in singles}
     episodes = {p: sum(int(r["episodes"]) for r in counts[p]) for p in singles}
-    experts = [p for p in singles if p != "generalist"]  # single_policies' order: the generalist last
+    experts = [p for p in singles if p not in ("generalist", "student")]  # single_policies' order: those two last
     best = max(experts, key=lambda p: (successes[p], -experts.index(p))) if experts else None
     def named(suffix, arg):
         return os.path.basename(unpack(runs(suffix)[0])[0]["args"][arg])
@@ -391,6 +391,8 @@ def changing_set(name, title):
         controllers.append(("mixture-refit", f"mixture, refitted selector ({named('moe-refit', 'selector')})", "moe-refit"))
     if complete("gate"):
         controllers.append(("gate", f"soft gate ({named('gate', 'gate')})", "gate"))
+    if "student" in singles:
+        controllers.append(("student", "student (student.policy)", "single-student"))
     if "generalist" in singles:
         controllers.append(("generalist", "generalist", "single-generalist"))
     if best:
@@ -446,7 +448,7 @@ def changing_set(name, title):
         out.append(f"| {shown} | " + " | ".join(cells) + " |")
     out += ["", "Every single policy, the spawn seeds pooled: " + ", ".join(
         f"{p} {100 * successes[p] / episodes[p]:.1f} % ({successes[p]} of {episodes[p]})" for p in singles)
-        + " (best single policy: the shipped policy other than the generalist with the most successes)."]
+        + " (best single policy: the shipped policy other than the generalist and the student with the most successes)."]
     x0 = tile_x0(rec(f"changing-{name}.mp"))
     fails = {label: sum((changing_failures(f, x0) for f in runs(suffix)), collections.Counter())
              for label, _, suffix in controllers}
@@ -462,28 +464,34 @@ def changing_set(name, title):
     return "\n".join(out) + "\n"
 
 
-def gate_on_own_grids():
-    """The gate against each kind's expert on that kind's Fig. 6 grid (all ten levels pooled)."""
-    kinds = [k for k in KINDS if have(f"fig6-{k}-gate.rollout", f"fig6-{k}-expert.rollout")]
-    if not kinds:
+def on_own_grids():
+    """The gate and the student against each kind's expert on that kind's Fig. 6 grid (all ten levels pooled)."""
+    others = [c for c in ("gate", "student") if any(have(f"fig6-{k}-{c}.rollout") for k in KINDS)]
+    kinds = [k for k in KINDS if have(f"fig6-{k}-expert.rollout") and all(have(f"fig6-{k}-{c}.rollout") for c in others)]
+    if not others or not kinds:
         return ""
-    out = ["", "The gate on each kind's own grid (Fig. 6's grids and spawns, all ten levels pooled), against that "
-           "kind's expert:", "", "| kind | expert | gate | gate - expert (points) |", "|---|---|---|---|"]
+    out = ["", f"The {' and the '.join(others)} on each kind's own grid (Fig. 6's grids and spawns, all ten levels "
+           "pooled), against that kind's expert:", "",
+           "| kind | expert | " + " | ".join(f"{c} | {c} - expert (points)" for c in others) + " |",
+           "|---|---|" + "---|---|" * len(others)]
     for k in kinds:
         e = metrics("success", rec(f"fig6-{k}-expert.rollout"), "--by", "controller")[0]
-        g = metrics("success", rec(f"fig6-{k}-gate.rollout"), "--by", "controller")[0]
-        diff = 100 * (float(g["success_rate"]) - float(e["success_rate"]))
-        out.append(f"| {k} | {pct(e)} | **{pct(g)}** | {diff:+.1f} |")
+        cells = []
+        for c in others:
+            g = metrics("success", rec(f"fig6-{k}-{c}.rollout"), "--by", "controller")[0]
+            cells.append(f"**{pct(g)}** | {100 * (float(g['success_rate']) - float(e['success_rate'])):+.1f}")
+        out.append(f"| {k} | {pct(e)} | " + " | ".join(cells) + " |")
     return "\n".join(out) + "\n"
 
 
 def changing():
-    """Changing terrain: the mixtures, the gate, the generalist, the best single policy and the oracle on two grids of
-    random mixed courses (scripts/results.sh's part changing), and the gate on each kind's own grid."""
+    """Changing terrain: the mixtures, the gate, the student, the generalist, the best single policy and the oracle on
+    two grids of random mixed courses (scripts/results.sh's part changing), and the gate and the student on each kind's
+    own grid."""
     sets = [t for t in (changing_set(n, title) for n, title in CHANGING_SETS) if t]
     if not sets:
         return missing("changing")
-    sets.append(gate_on_own_grids())
+    sets.append(on_own_grids())
     return ("\n".join(sets) + "\nSuccess pooled over the spawn seeds, 95 % Wilson intervals; selection columns from the "
             "step records of the mixtures and the gate (the gate's acting expert: its heaviest; switches: changes of it); "
             "places on the spawn or end strip are before the first segment or after the last. " + cpu() + ".\n")
@@ -491,8 +499,8 @@ def changing():
 
 CHANGING_SECTION = """## Changing terrain
 
-The mixture of experts (with the shipped selector and with a refitted one), the soft gate, the generalist, the best
-single policy and the oracle on fresh random courses of all seven kinds, at Table II's levels and past them, from two
+The mixture of experts (with the shipped selector and with a refitted one), the soft gate, the student, the
+generalist, the best single policy and the oracle on fresh random courses of all seven kinds, at Table II's levels and past them, from two
 spawn seeds (scripts/results.sh's part `changing`).
 
 <!-- results:changing -->

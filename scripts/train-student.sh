@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
-# Trains the student of share/policies/student.md: one policy distilled from the seven shipped experts on random
-# mixed courses (terrain-gen --random-courses, rows at the levels of share/terrains/extended.csv), the expert of the
-# kind under each robot labelling the student's own steps, then fine-tuned by PPO on the same courses after a critic
-# warm-up with the actor frozen.
+# Trains the student of share/policies/student.md: one policy distilled on random mixed courses (terrain-gen
+# --random-courses, rows at the levels of share/terrains/extended.csv) from the seven shipped experts (the expert of
+# the kind under each robot labelling the student's own steps) or from the shipped gate, then fine-tuned by PPO on the
+# same courses after a critic warm-up with the actor frozen.
 # Resumable: run it again after an interruption and each stage continues from its checkpoint in OUT_DIR.
 # Usage: scripts/train-student.sh OUT_DIR [SEED] [DISTILL_ITERATIONS] [PPO_ITERATIONS]   (the programs on PATH)
 # Environment: FRAMES and STRIDE (the student's history: FRAMES earlier observations STRIDE control steps apart;
 # default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the head's layers, default 256,128,64), WARMUP (critic warm-up
-# iterations, default 20), ROWS (levels, default 16), COURSE_SEED (the training grid's seed, default 8101),
-# EXTRA (more flags for both stages).
+# iterations, default 20), TEACHER (experts: the kinds' experts, the default; gate: share/policies/gate.gate),
+# ROWS (levels, default 16), COURSE_SEED (the training grid's seed, default 8101), EXTRA (more flags for both stages).
 # Writes OUT_DIR/courses.mp, distilled.policy + distill.trainlog, student.policy + student.trainlog, command.txt.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
@@ -22,7 +22,11 @@ OUT=$(realpath "$OUT")  # before the cd: OUT_DIR is relative to the caller's dir
 cd "$ROOT"  # the command lines below, as recorded, use paths relative to the tree
 out=$(realpath --relative-to="$ROOT" "$OUT")
 teachers=()
-for k in "${KINDS7[@]}"; do teachers+=(--distill-expert "$k=share/policies/$k.policy"); done
+case "${TEACHER:-experts}" in
+  experts) for k in "${KINDS7[@]}"; do teachers+=(--distill-expert "$k=share/policies/$k.policy"); done ;;
+  gate) teachers=(--distill-gate share/policies/gate.gate) ;;
+  *) echo "train-student.sh: TEACHER must be experts or gate, not '$TEACHER'" >&2; exit 2 ;;
+esac
 grid=(terrain-gen --random-courses --levels share/terrains/extended.csv --rows "$ROWS" --cols 20 --seed "$COURSE_SEED"
       -o "$out/courses.mp")
 [ -f "$out/courses.mp" ] || "${grid[@]}"

@@ -11,6 +11,7 @@
 #include "io/error.hpp"
 #include "io/limits.hpp"
 #include "io/stream.hpp"
+#include "nn/softmax.hpp"
 #include "task/observation.hpp"
 #include "task/settings.hpp"
 
@@ -110,18 +111,33 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
     spec.encoder_frames = history_layout_.frames + 1;
   }
   if (distills()) {
-    if (!opt_.student) throw BadValue("distill-expert", "distillation teaches a student: give --student-frames too");
-    if (comm_->size() > 1) throw BadValue("distill-expert", "distillation runs in one process (not under mpirun)");
-    check_experts_fit(opt_.distill_experts, "distill-expert");
+    const char* flag = opt_.distill_gate ? "distill-gate" : "distill-expert";
+    if (!opt_.student) throw BadValue(flag, "distillation teaches a student: give --student-frames too");
+    if (comm_->size() > 1) throw BadValue(flag, "distillation runs in one process (not under mpirun)");
+    if (opt_.distill_gate && !opt_.distill_experts.empty())
+      throw BadValue("distill-gate", "one teacher: a gate or the experts of the kinds (--distill-expert), not both");
+    const std::vector<control::GateExpert>& experts =
+        opt_.distill_gate ? opt_.distill_gate->experts : opt_.distill_experts;
+    check_experts_fit(experts, flag);
     teacher_of_kind_.fill(-1);
-    for (const control::GateExpert& e : opt_.distill_experts) {
+    for (const control::GateExpert& e : experts) {
       teacher_of_kind_[static_cast<size_t>(terrain::kind_index(e.kind))] = static_cast<int>(teachers_.size());
       teachers_.push_back(std::make_unique<control::PolicyController>(e.policy, local_envs_));
     }
-    for (const terrain::Kind k : venv_->kinds())
-      if (teacher_of_kind_[static_cast<size_t>(terrain::kind_index(k))] < 0)
-        throw BadValue("distill-expert", "the terrain has " + terrain::kind_name(k) +
-                                             " ground, and no expert of that kind was given to teach it");
+    if (opt_.distill_gate) {
+      const control::Gate& g = *opt_.distill_gate;
+      teacher_history_ = control::FrameHistory(g.layout.history(), local_envs_);
+      teacher_gate_ = nn::Mlp(g.actor_spec);
+      std::copy(g.actor_params.begin(), g.actor_params.end(), teacher_gate_.params());
+      teacher_gate_.reserve(local_envs_);
+      teacher_features_.resize(g.layout.feature_rows(), local_envs_);
+      teacher_weights_.resize(g.layout.experts, local_envs_);
+    } else {
+      for (const terrain::Kind k : venv_->kinds())
+        if (teacher_of_kind_[static_cast<size_t>(terrain::kind_index(k))] < 0)
+          throw BadValue("distill-expert", "the terrain has " + terrain::kind_name(k) +
+                                               " ground, and no expert of that kind was given to teach it");
+    }
     expert_actions_.resize(static_cast<size_t>(local_envs_) * task::kActionSize);
     kind_under_.resize(static_cast<size_t>(local_envs_));
     targets_.resize(task::kActionSize, static_cast<Eigen::Index>(local_envs_) * ppo_cfg_.steps_per_env);
@@ -273,6 +289,21 @@ void Trainer::inputs_into(nn::MatrixMap out) {
 
 void Trainer::label_step(int t) {
   const int n = local_envs_;
+  if (opt_.distill_gate) {
+    // The gate's soft mix of its experts' means, as moe-run --gate acts.
+    const control::Gate& g = *opt_.distill_gate;
+    for (int i = 0; i < n; ++i)
+      teacher_history_.features(i, g.normalize_obs ? &g.normalizer : nullptr, teacher_features_.col(i).data());
+    nn::softmax(teacher_gate_.forward(teacher_features_), teacher_weights_);
+    auto target = targets_.middleCols(static_cast<Eigen::Index>(t) * n, n);
+    target.setZero();
+    for (size_t k = 0; k < teachers_.size(); ++k) {
+      teachers_[k]->act_batch(venv_->observations(), n, expert_actions_.data());
+      const nn::ConstMatrixMap a(expert_actions_.data(), task::kActionSize, n);
+      for (int i = 0; i < n; ++i) target.col(i) += teacher_weights_(static_cast<Eigen::Index>(k), i) * a.col(i);
+    }
+    return;
+  }
   for (int i = 0; i < n; ++i) {
     const terrain::Kind k = venv_->kind_under(i);
     const int idx = terrain::kind_index(k);
@@ -297,8 +328,12 @@ void Trainer::record_history(bool all_start) {
   const float* obs = venv_->observations();
   for (int i = 0; i < local_envs_; ++i) {
     const float* o = obs + static_cast<size_t>(i) * task::kObsSize;
-    if (all_start || venv_->dones()[i]) history_.start(i, o);
+    const bool start = all_start || venv_->dones()[i];
+    if (start) history_.start(i, o);
     else history_.push(i, o);
+    if (!opt_.distill_gate) continue;
+    if (start) teacher_history_.start(i, o);
+    else teacher_history_.push(i, o);
   }
 }
 
@@ -477,6 +512,7 @@ io::Map Trainer::policy_map() const {
   training.put("mean_level", mean_level());
   if (distills()) {
     std::vector<std::string> teachers;
+    if (opt_.distill_gate) teachers.push_back("gate=" + opt_.distill_gate->path);
     for (const control::GateExpert& e : opt_.distill_experts) teachers.push_back(terrain::kind_name(e.kind) + "=" + e.source);
     training.put("distilled_from", teachers);
   }
@@ -517,6 +553,7 @@ io::Map Trainer::checkpoint_map() const {
   m.put("rng", std::vector<uint64_t>(st.begin(), st.end()));
   m.put("envs", venv_->save_state());
   if (uses_history()) m.put(trains_gate() ? "gate_history" : "history_state", history_.save_state());  // "history" is a student's layout
+  if (opt_.distill_gate) m.put("teacher_history_state", teacher_history_.save_state());
   std::vector<io::Map> window;
   for (const auto& e : window_) {
     io::Map w;
@@ -552,6 +589,7 @@ void Trainer::load_rank_state(const io::Fields& f) {
   rng_.set_state(s);
   venv_->load_state(f.map("envs"));
   if (uses_history()) history_.load_state(f.map(trains_gate() ? "gate_history" : "history_state"));
+  if (opt_.distill_gate) teacher_history_.load_state(f.map("teacher_history_state"));
 }
 
 void Trainer::load_checkpoint(const io::Fields& f) {

@@ -36,6 +36,8 @@ struct TrainOptions {
   bool student = false;
   int student_frames = 0, student_stride = 1;
   std::vector<control::GateExpert> distill_experts;
+  // Or the teacher is a trained gate: its mix of its experts, from its own history of each robot.
+  std::shared_ptr<const control::Gate> distill_gate;
 };
 
 // Where the wall time of one iteration went.
@@ -72,7 +74,7 @@ class Trainer {
   // other flags.
   io::Map policy_map() const;
   bool trains_gate() const { return !opt_.gate_experts.empty(); }
-  bool distills() const { return !opt_.distill_experts.empty(); }
+  bool distills() const { return !opt_.distill_experts.empty() || opt_.distill_gate != nullptr; }
   // Everything needed to continue exactly where this run is: networks, optimiser, normaliser, generators,
   // curriculum and every environment's physical state (every process's, gathered: a collective).
   io::Map checkpoint_map() const;
@@ -139,6 +141,10 @@ class Trainer {
   std::array<int, terrain::kKindCount> teacher_of_kind_{};
   std::vector<int> kind_under_;
   nn::Matrix targets_;
+  // A gate as the teacher: its history of every robot, its network and its weights and features of this step.
+  control::FrameHistory teacher_history_;
+  nn::Mlp teacher_gate_;
+  nn::Matrix teacher_features_, teacher_weights_;
   std::vector<double> packed_, gathered_;
 };
 

@@ -75,6 +75,7 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     train.gate_experts = control::load_gate_experts(o.gate_experts);
   }
   if (!o.distill_experts.empty()) train.distill_experts = control::load_gate_experts(o.distill_experts, "distill-expert");
+  if (!o.distill_gate.empty()) train.distill_gate = control::read_gate(o.distill_gate);
   // The initial policy is read on a resume too: a student's history and network come from it.
   std::shared_ptr<const control::Policy> init;
   if (!o.init_policy.empty()) init = control::read_policy(o.init_policy);

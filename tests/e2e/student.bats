@@ -78,18 +78,38 @@ PY
 }
 
 @test "a distillation run resumed from its checkpoint writes the bytes of the run it continues" {
-  args=(-t courses.mp --distill-expert flat="$P/flat.policy" --distill-expert stairs-up="$P/stairs-up.policy"
-        --wheel-action-scale 5 --student-frames 2 --student-stride 2 --encoder-kernel 2 --encoder-stride 1
-        --hidden 16 --num-envs 8 --steps-per-env 8 --seed 5 --threads 1 --checkpoint-every 2)
-  ppo-train "${args[@]}" -n 4 -o whole.policy 2> /dev/null
-  ppo-train "${args[@]}" -n 2 --checkpoint ck -o half.policy 2> /dev/null
-  ppo-train "${args[@]}" -n 4 --checkpoint ck --resume ck -o resumed.policy 2> /dev/null
-  /usr/bin/python3 - <<'PY'
+  for teacher in experts gate; do
+    if [ $teacher = experts ]; then t=(--distill-expert flat="$P/flat.policy" --distill-expert stairs-up="$P/stairs-up.policy")
+    else t=(--distill-gate "$P/gate.gate"); fi
+    args=(-t courses.mp "${t[@]}" --wheel-action-scale 5 --student-frames 2 --student-stride 2 --encoder-kernel 2
+          --encoder-stride 1 --hidden 16 --num-envs 8 --steps-per-env 8 --seed 5 --threads 1 --checkpoint-every 2)
+    ppo-train "${args[@]}" -n 4 -o whole.policy 2> /dev/null
+    ppo-train "${args[@]}" -n 2 --checkpoint ck -o half.policy 2> /dev/null
+    ppo-train "${args[@]}" -n 4 --checkpoint ck --resume ck -o resumed.policy 2> /dev/null
+    rm ck
+    /usr/bin/python3 - <<'PY'
 import msgpack
 a, b = (msgpack.unpackb(open(f, "rb").read(), raw=False) for f in ("whole.policy", "resumed.policy"))
 assert a.pop("args") != b.pop("args")
 assert a == b, [k for k in a if a[k] != b.get(k)]
 PY
+  done
+}
+
+@test "distillation from a gate: the student learns the gate's mix of its experts" {
+  ppo-train -t courses.mp --distill-gate "$P/gate.gate" --wheel-action-scale 5 --student-frames 4 --student-stride 3 \
+    --hidden 32,16 --init-std 0.1 --num-envs 16 --steps-per-env 16 -n 12 --seed 2 --threads 1 -o from-gate.policy \
+    -l from-gate.log 2> /dev/null
+  run metrics curve from-gate.log --fields distill_loss -f csv
+  first=$(awk -F, 'NR == 2 { print $3 }' <<< "$output")
+  last=$(awk -F, 'END { print $3 }' <<< "$output")
+  # 0.78 to 0.048 when this was written.
+  awk -v f="$first" -v l="$last" 'BEGIN { exit !(f > 0 && l < f / 5) }' || fail "distill_loss $first -> $last"
+  /usr/bin/python3 -c "
+import msgpack
+p = msgpack.unpackb(open('from-gate.policy', 'rb').read(), raw=False)
+assert p['training']['distilled_from'] == ['gate=$P/gate.gate'], p['training']['distilled_from']
+"
 }
 
 @test "student errors: one line, the right status, no output" {
@@ -107,4 +127,8 @@ PY
   expect_error 2 ppo-train -t courses.mp --gate-expert flat=student.policy --wheel-action-scale 5 -n 1
   expect_error 2 ppo-train -t courses.mp --distill-expert flat="$P/flat.policy" --distill-expert stairs-up=student.policy \
     --student-frames 2 --wheel-action-scale 5 -n 1
+  expect_error 2 ppo-train -t courses.mp --distill-gate "$P/gate.gate" --distill-expert flat="$P/flat.policy" \
+    --student-frames 2 --wheel-action-scale 5 -n 1
+  expect_error 2 ppo-train -t courses.mp --distill-gate "$P/gate.gate" --wheel-action-scale 5 -n 1
+  expect_error 1 ppo-train -t courses.mp --distill-gate "$P/flat.policy" --student-frames 2 --wheel-action-scale 5 -n 1
 }
