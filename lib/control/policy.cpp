@@ -109,6 +109,38 @@ void check_same_setup(const Policy& p, const Policy& base, const std::string& ba
     throw Error(p.path + ": the expert was trained with other simulator settings than " + other);
 }
 
+void put_setup(io::Map& m, const std::string& robot_name, const std::string& urdf, const sim::SimConfig& sim,
+               const task::TaskConfig& task) {
+  io::Map robot;
+  robot.put("name", robot_name);
+  robot.put("urdf", urdf);
+  m.put("robot", robot);
+  m.put("sim", task::to_map(sim));
+  m.put("task", task::to_map(task));
+  const std::vector<std::string> obs_names(task::observation_names().begin(), task::observation_names().end());
+  const std::vector<std::string> act_names(robot::wheely_joint_names().begin(), robot::wheely_joint_names().end());
+  m.put("observation_names", obs_names);
+  m.put("action_names", act_names);
+}
+
+io::Map policy_map(const std::string& robot_name, const std::string& urdf, const sim::SimConfig& sim,
+                   const task::TaskConfig& task, bool normalize_obs, const nn::RunningNormalizer& normalizer,
+                   const nn::Mlp& actor, const std::vector<float>& action_std, const io::Map& training,
+                   const nn::ConvMlp* student, const FrameLayout& history) {
+  io::Map m;
+  put_setup(m, robot_name, urdf, sim, task);
+  m.put("normalize_obs", normalize_obs);
+  m.put("normalizer", normalizer.to_map());
+  if (student) {
+    m.put("history", history.to_map());
+    m.put("encoder", student->conv_map());
+  }
+  m.put("actor", actor.to_map());
+  m.put("action_std", action_std);
+  m.put("training", training);
+  return m;
+}
+
 std::shared_ptr<const Policy> read_policy(const std::string& path) {
   io::Reader in(path, kPolicyFormat, kPolicyMajor);
   return read_policy_from(in, path, std::filesystem::path(path).parent_path().string());

@@ -25,31 +25,6 @@ std::string describe(const nn::MlpSpec& s) {
   return out + "-" + std::to_string(s.outputs) + " " + nn::activation_name(s.activation);
 }
 
-// Checks that a checkpoint's settings map (sim or task) is the run's, naming the first setting that differs.
-void check_same_settings(const io::Fields& f, const char* key, const io::Map& run) {
-  const std::string bytes = run.bytes();
-  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
-  const msgpack::object& want = oh.get();
-  const msgpack::object& got = f.get(key);
-  if (got.type != msgpack::type::MAP) f.fail(key, "a map of settings");
-  for (uint32_t i = 0; i < want.via.map.size; ++i) {
-    const msgpack::object_kv& kv = want.via.map.ptr[i];
-    const std::string_view name(kv.key.via.str.ptr, kv.key.via.str.size);
-    const msgpack::object* have = nullptr;
-    for (uint32_t j = 0; j < got.via.map.size && !have; ++j) {
-      const msgpack::object& k = got.via.map.ptr[j].key;
-      if (k.type == msgpack::type::STR && std::string_view(k.via.str.ptr, k.via.str.size) == name)
-        have = &got.via.map.ptr[j].val;
-    }
-    if (have && *have == kv.val) continue;
-    std::string was = "absent", now;
-    if (have) io::to_json(*have, was = "");
-    io::to_json(kv.val, now);
-    f.fail(key, "this run's settings, but its " + std::string(name) + " is " + was + " and this run's " + now +
-                    " (resume with the settings the run was started with)");
-  }
-}
-
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -352,15 +327,28 @@ double Trainer::window_mean_reward() const {
 }
 
 io::Map Trainer::run_iteration() {
-  const int n = local_envs_;
   const double t_start = now();
-  double t_phys = 0, t_inf = 0;
   // Inference batches are small: Eigen's own threads would only wake and wait (and stall under load), so the
   // rollout's products run on one thread; the update's large minibatches use them all.
   const int update_threads = nn::threads();
   nn::set_threads(1);
-  new_episodes_.clear();
   std::array<double, task::kTermCount> step_terms{};
+  collect(step_terms);
+  nn::set_threads(update_threads);
+  const double t4 = now();
+  const PpoStats stats = update();
+  const double t5 = now();
+  ++iteration_;
+  gather_episodes();
+  times_.learning = t5 - t4;
+  times_.total = t5 - t_start;
+  return iteration_record(stats, step_terms);
+}
+
+void Trainer::collect(std::array<double, task::kTermCount>& step_terms) {
+  const int n = local_envs_;
+  double t_phys = 0, t_inf = 0;
+  new_episodes_.clear();
   for (int t = 0; t < ppo_cfg_.steps_per_env; ++t) {
     double t0 = now();
     nn::MatrixMap obs_t = storage_.obs(t);
@@ -389,24 +377,27 @@ io::Map Trainer::run_iteration() {
   double t3 = now();
   inputs_into(nn::MatrixMap(obs_norm_.data(), input_rows_, n));
   last_values_ = ac_->evaluate(obs_norm_);
-  double t4 = now();
-  t_inf += t4 - t3;
-  nn::set_threads(update_threads);
-  storage_.compute_returns(nn::ConstRowVectorMap(last_values_.data(), n), static_cast<float>(ppo_cfg_.gamma),
+  t_inf += now() - t3;
+  times_.physics = t_phys;
+  times_.inference = t_inf;
+}
+
+PpoStats Trainer::update() {
+  storage_.compute_returns(nn::ConstRowVectorMap(last_values_.data(), local_envs_), static_cast<float>(ppo_cfg_.gamma),
                            static_cast<float>(ppo_cfg_.lambda));
   // The actor's first update after a critic warm-up starts a fresh Adam: moments that only the critic filled
   // (zero for the actor, with a bias correction long gone) would make its first steps about 3x the learning rate.
   if (opt_.critic_warmup > 0 && iteration_ == opt_.critic_warmup) ppo_->optimizer().reset();
-  PpoStats stats = distills() ? ppo_->distill_update(storage_, targets_, rng_)
-                              : ppo_->update(storage_, rng_, iteration_ >= opt_.critic_warmup);
-  double t5 = now();
-  ++iteration_;
-  gather_episodes();
+  return distills() ? ppo_->distill_update(storage_, targets_, rng_)
+                    : ppo_->update(storage_, rng_, iteration_ >= opt_.critic_warmup);
+}
+
+io::Map Trainer::iteration_record(const PpoStats& stats, std::array<double, task::kTermCount>& step_terms) {
+  const int n = local_envs_;
   int finished = static_cast<int>(new_episodes_.size()), successes = 0;
   for (const EpisodeRecord& e : new_episodes_) successes += e.success;
   long long batch = static_cast<long long>(n) * ppo_cfg_.steps_per_env * comm_->size();
   samples_ += batch;
-  times_ = {t_phys, t_inf, t5 - t4, t5 - t_start};
   std::vector<double> scratch;
   comm_->sum_in_rank_order(step_terms.data(), step_terms.size(), scratch);
 
@@ -517,151 +508,14 @@ io::Map Trainer::policy_map() const {
     training.put("distilled_from", teachers);
   }
   std::vector<float> stdv(ac_->std().data(), ac_->std().data() + task::kActionSize);
-  io::Map m = trains_gate() ? control::gate_map(gate_layout_, opt_.gate_experts, opt_.normalize_obs, normalizer_,
-                                                ac_->actor(), stdv, training)
-                            : io::Map();
-  io::Map robot;
-  robot.put("name", model_->name);
-  robot.put("urdf", urdf_xml_);
-  m.put("robot", robot);
-  m.put("sim", task::to_map(sim_cfg_));
-  m.put("task", task::to_map(task_cfg_));
-  std::vector<std::string> obs_names(task::observation_names().begin(), task::observation_names().end());
-  std::vector<std::string> act_names(robot::wheely_joint_names().begin(), robot::wheely_joint_names().end());
-  m.put("observation_names", obs_names);
-  m.put("action_names", act_names);
-  if (trains_gate()) return m;
-  m.put("normalize_obs", opt_.normalize_obs);
-  m.put("normalizer", normalizer_.to_map());
-  if (opt_.student) {
-    m.put("history", history_layout_.to_map());
-    m.put("encoder", ac_->student().conv_map());
+  if (trains_gate()) {
+    io::Map m = control::gate_map(gate_layout_, opt_.gate_experts, opt_.normalize_obs, normalizer_, ac_->actor(), stdv,
+                                  training);
+    control::put_setup(m, model_->name, urdf_xml_, sim_cfg_, task_cfg_);
+    return m;
   }
-  m.put("actor", ac_->actor().to_map());
-  m.put("action_std", stdv);
-  m.put("training", training);
-  return m;
-}
-
-io::Map Trainer::checkpoint_map() const {
-  io::Map m = policy_map();
-  m.put("iteration", iteration_);
-  m.put("samples_total", samples_);
-  m.put("actor_critic", ac_->to_map());
-  m.put("ppo", ppo_->state_to_map());
-  auto st = rng_.state();
-  m.put("rng", std::vector<uint64_t>(st.begin(), st.end()));
-  m.put("envs", venv_->save_state());
-  if (uses_history()) m.put(trains_gate() ? "gate_history" : "history_state", history_.save_state());  // "history" is a student's layout
-  if (opt_.distill_gate) m.put("teacher_history_state", teacher_history_.save_state());
-  std::vector<io::Map> window;
-  for (const auto& e : window_) {
-    io::Map w;
-    if (venv_->grid_count() > 1) w.put("grid", e.grid);
-    w.put("success", e.success).put("reward", e.reward).put("length", e.length).put("level", e.level);
-    w.put("terms", std::vector<double>(e.terms.begin(), e.terms.end()));
-    window.push_back(w);
-  }
-  m.put("window", window);
-  if (comm_->size() > 1) {
-    // Every other rank's own robots and generator, as msgpack maps in byte strings, rank after rank.
-    io::Map local;
-    local.put("rng", std::vector<uint64_t>(st.begin(), st.end()));
-    local.put("envs", venv_->save_state());
-    std::vector<std::string> all = comm_->all_gather_bytes(local.bytes());
-    std::vector<std::vector<char>> others;
-    for (size_t r = 1; r < all.size(); ++r) others.emplace_back(all[r].begin(), all[r].end());
-    m.put("processes", comm_->size());
-    m.put("rank_states", others);
-  }
-  return m;
-}
-
-void Trainer::load_rank_state(const io::Fields& f) {
-  const msgpack::object& rng_obj = f.get("rng");
-  if (rng_obj.type != msgpack::type::ARRAY || rng_obj.via.array.size != 4) f.fail("rng", "four unsigned 64-bit integers");
-  std::array<uint64_t, 4> s{};
-  for (int i = 0; i < 4; ++i) {
-    const msgpack::object& o = rng_obj.via.array.ptr[i];
-    if (o.type != msgpack::type::POSITIVE_INTEGER) f.fail("rng", "four unsigned 64-bit integers");
-    s[i] = o.via.u64;
-  }
-  rng_.set_state(s);
-  venv_->load_state(f.map("envs"));
-  if (uses_history()) history_.load_state(f.map(trains_gate() ? "gate_history" : "history_state"));
-  if (opt_.distill_gate) teacher_history_.load_state(f.map("teacher_history_state"));
-}
-
-void Trainer::load_checkpoint(const io::Fields& f) {
-  // Every field is checked against this run: a checkpoint of another robot, terrain or settings must not resume.
-  const int64_t iteration = f.integer("iteration");
-  if (iteration < 0 || iteration > io::kMaxIterations)
-    f.fail("iteration", "a count of iterations in [0, " + std::to_string(io::kMaxIterations) + "], got " +
-                            std::to_string(iteration));
-  const int64_t samples = f.integer("samples_total");
-  if (samples < 0) f.fail("samples_total", "a count of samples >= 0, got " + std::to_string(samples));
-  if (f.map("robot").string("urdf") != urdf_xml_)
-    f.fail("robot", "the robot of this run: the checkpoint was made with another URDF (robot '" +
-                        f.map("robot").string("name") + "'; resume with the --robot the run was started with)");
-  const io::Fields training = f.map("training");
-  std::vector<std::string> grids{training.string("terrain")};
-  if (const msgpack::object* list = training.find("terrains")) {
-    if (list->type != msgpack::type::ARRAY) training.fail("terrains", "a list of terrain kinds");
-    grids.clear();
-    for (uint32_t i = 0; i < list->via.array.size; ++i) {
-      const msgpack::object& o = list->via.array.ptr[i];
-      if (o.type != msgpack::type::STR) training.fail("terrains", "a list of terrain kinds");
-      grids.emplace_back(o.via.str.ptr, o.via.str.size);
-    }
-  }
-  if (grids != terrain_labels_) {
-    auto join = [](const std::vector<std::string>& v) {
-      std::string out;
-      for (const std::string& s : v) out += (out.empty() ? "" : ", ") + s;
-      return out;
-    };
-    f.fail("training", "the terrain grids of this run (" + join(terrain_labels_) + "), but it was made on the grids " +
-                           join(grids) + " (resume with the -t grids the run was started with)");
-  }
-  const msgpack::object& seed = training.get("seed");
-  if (seed.type != msgpack::type::POSITIVE_INTEGER || seed.via.u64 != opt_.seed)
-    f.fail("training", "this run's --seed " + std::to_string(opt_.seed) + ", but it was made with another seed");
-  check_same_settings(f, "sim", task::to_map(sim_cfg_));
-  check_same_settings(f, "task", task::to_map(task_cfg_));
-  iteration_ = static_cast<int>(iteration);
-  samples_ = samples;
-  ActorCritic loaded = ActorCritic::from_fields(f.map("actor_critic"));
-  ac_->copy_params_from(loaded);
-  ppo_->load_state(f.map("ppo"));
-  normalizer_ = nn::RunningNormalizer::from_fields(f.map("normalizer"));
-  const int64_t processes = f.has("processes") ? f.integer("processes") : 1;
-  if (processes != comm_->size())
-    f.fail("processes", std::to_string(comm_->size()) + " process" + (comm_->size() == 1 ? "" : "es") +
-                            " (the checkpoint was made by " + std::to_string(processes) + "; resume with as many)");
-  if (comm_->rank() == 0) {
-    load_rank_state(f);
-  } else {
-    const msgpack::object& states = f.get("rank_states");
-    if (states.type != msgpack::type::ARRAY || states.via.array.size != static_cast<uint32_t>(comm_->size() - 1))
-      f.fail("rank_states", "one state for each process after the first");
-    const msgpack::object& mine = states.via.array.ptr[comm_->rank() - 1];
-    if (mine.type != msgpack::type::BIN) f.fail("rank_states", "byte strings");
-    msgpack::object_handle h = msgpack::unpack(mine.via.bin.ptr, mine.via.bin.size);
-    load_rank_state(io::Fields(h.get(), f.context() + ": rank_states[" + std::to_string(comm_->rank() - 1) + "]"));
-  }
-  window_.clear();
-  for (const io::Fields& w : f.maps("window")) {
-    EpisodeRecord e{};
-    e.grid = w.has("grid") ? static_cast<int>(w.integer("grid")) : 0;
-    if (e.grid < 0 || e.grid >= venv_->grid_count()) w.fail("grid", "a terrain grid of this run");
-    e.success = w.boolean("success");
-    e.reward = w.number("reward");
-    e.length = w.number("length");
-    e.level = w.number("level");
-    std::vector<double> terms = w.numbers("terms", task::kTermCount);
-    for (int k = 0; k < task::kTermCount; ++k) e.terms[k] = terms[k];
-    window_.push_back(e);
-  }
+  return control::policy_map(model_->name, urdf_xml_, sim_cfg_, task_cfg_, opt_.normalize_obs, normalizer_,
+                             ac_->actor(), stdv, training, opt_.student ? &ac_->student() : nullptr, history_layout_);
 }
 
 }  // namespace wh::rl

@@ -1,6 +1,7 @@
 // The PPO training loop over the goal-reaching task. Physics (task::VecEnv), inference (ActorCritic::act) and
 // learning (Ppo::update) are separate phases with their own timers, so each can be parallelised or distributed.
 #pragma once
+#include <array>
 #include <deque>
 #include <memory>
 #include <string>
@@ -81,6 +82,11 @@ class Trainer {
   void load_checkpoint(const io::Fields& f);
 
  private:
+  // The iteration's three phases: steps_per_env steps of every robot into the storage (summing the reward terms),
+  // the update (PPO or distillation), and the log record (from every process's figures: a collective).
+  void collect(std::array<double, task::kTermCount>& step_terms);
+  PpoStats update();
+  io::Map iteration_record(const PpoStats& stats, std::array<double, task::kTermCount>& step_terms);
   void normalize_into(const float* raw, nn::MatrixMap out);
   // The network's input rows for every robot's current observation: normalised, or a gate's history features
   // and its experts' means.

@@ -1,5 +1,5 @@
-// Resuming checks every field of a checkpoint against the run: counts in range, the same robot, terrain grids,
-// seed and settings; anything else is an error naming the field, before any state is replaced.
+// The checkpoint codec (lib/rl/trainer_checkpoint): resuming checks every field of a checkpoint against the run,
+// counts in range, the same robot, terrain grids, seed and settings; anything else is an error naming the field.
 #include <gtest/gtest.h>
 
 #include <fstream>
