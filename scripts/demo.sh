@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job on shipped defaults: the soft gate over the seven kinds' experts (share/policies/gate.gate, when it
-# ships) and the mixture of experts (the experts and terrain.selector) crossing a mixed course of all seven kinds,
+# ships), the student distilled from it (share/policies/student.policy, when it ships) and the mixture of experts (the experts and terrain.selector) crossing a mixed course of all seven kinds,
 # against the oracle, the best single policy and the generalist, saying which crossed best; the plots and the 3-D
 # replay show the gate's crossing (the mixture's without a gate); then the other stages briefly. Under two minutes
 # on 2 cores after the build.
@@ -31,6 +31,7 @@ course_runs "$out" course "$n" 61 "${gate_flags[@]}"
 best=$(best_single "$out" course)
 files=() labels=()
 if [ -f "$out/course-gate.rollout" ]; then files+=("$out/course-gate.rollout"); labels+=(-l gate); fi
+if [ -f "$out/course-single-student.rollout" ]; then files+=("$out/course-single-student.rollout"); labels+=(-l student); fi
 files+=("$out/course-moe.rollout" "$out/course-oracle.rollout" "$out/course-single-$best.rollout")
 labels+=(-l mixture -l oracle -l "best single ($best)")
 if [ -f "$out/course-single-generalist.rollout" ]; then
@@ -41,7 +42,7 @@ metrics summary "${files[@]}" "${labels[@]}" -f md > "$out/results.md"
 # Which records each row was computed from, for anyone (and tests/e2e/demo.bats) checking the table.
 for i in "${!files[@]}"; do echo "${labels[$((2 * i + 1))]},$(basename "${files[$i]}")"; done > "$out/results-records.csv"
 echo >&2
-echo "${gate_flags[*]:+The soft gate over the seven experts ($gate), }the mixture (shipped selector and experts), its oracle"
+echo "${gate_flags[*]:+The soft gate over the seven experts ($gate), }$([ -f "$out/course-single-student.rollout" ] && echo "the student (share/policies/student.policy), ")the mixture (shipped selector and experts), its oracle"
 echo "(the true kind's expert), the best single shipped policy on this course and the generalist: $n episodes each,"
 echo "terrain seed 6201, spawn seed 61."
 metrics summary "${files[@]}" "${labels[@]}"

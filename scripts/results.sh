@@ -16,10 +16,12 @@
 #               share/terrains/extended.csv (6 x 6, seed 6311, 5 a course), each from spawn seeds 61 and 62 (this
 #               part runs both itself, whatever SPAWN says): 360 episodes a controller on each. The controllers:
 #               the mixture, the mixture with REFIT_SELECTOR and the gate GATE when those files exist, the oracle
-#               and every single policy (scripts/mixture.sh's course_runs). Its own settings:
+#               and every single policy, the student among them (scripts/mixture.sh's course_runs); the gate and the
+#               student also on each kind's Fig. 6 grid. Its own settings:
 #     GATE=file            the soft gate (default share/policies/gate.gate)
 #     REFIT_SELECTOR=file  the refitted selector (default share/policies/terrain-courses.selector)
 #     THREADS=n            --threads n for its runs (default: the programs' default)
+#     STUDENT_PER_TILE=n   the student's episodes a tile on the Fig. 6 grids (default the experts' 50)
 #     CHANGING_EPISODES=n  episodes a course on both grids instead of 3 and 5, and CHANGING_TILES=list only those
 #                          courses (rollout --tiles) on both: a smoke test, into another OUT_DIR (files are reused)
 # On 2 cores (AMD EPYC) the evaluations take about an hour of CPU time, changing half an hour more; the tables and
@@ -87,8 +89,8 @@ changing() {
   # The student on each kind's own grid too (it must not lose to the experts there either).
   [ -f "$ROOT/share/policies/student.policy" ] && for kind in "${KINDS7[@]}"; do
     run_once "$OUT/fig6-$kind-student.rollout" rollout --policy "$ROOT/share/policies/student.policy" \
-      --terrain "$OUT/grid-$kind.mp" --episodes-per-tile "$PER_TILE" --seed "$SPAWN" --summary-only \
-      ${THREADS:+--threads "$THREADS"} -o "$OUT/fig6-$kind-student.rollout"
+      --terrain "$OUT/grid-$kind.mp" --episodes-per-tile "${STUDENT_PER_TILE:-$PER_TILE}" --seed "$SPAWN" \
+      --summary-only ${THREADS:+--threads "$THREADS"} -o "$OUT/fig6-$kind-student.rollout"
   done
   local seed
   for seed in 61 62; do

@@ -471,7 +471,7 @@ def on_own_grids():
     if not others or not kinds:
         return ""
     out = ["", f"The {' and the '.join(others)} on each kind's own grid (Fig. 6's grids and spawns, all ten levels "
-           "pooled), against that kind's expert:", "",
+           "pooled), against that kind's expert (success %, 95 % interval; episodes):", "",
            "| kind | expert | " + " | ".join(f"{c} | {c} - expert (points)" for c in others) + " |",
            "|---|---|" + "---|---|" * len(others)]
     for k in kinds:
@@ -479,8 +479,9 @@ def on_own_grids():
         cells = []
         for c in others:
             g = metrics("success", rec(f"fig6-{k}-{c}.rollout"), "--by", "controller")[0]
-            cells.append(f"**{pct(g)}** | {100 * (float(g['success_rate']) - float(e['success_rate'])):+.1f}")
-        out.append(f"| {k} | {pct(e)} | " + " | ".join(cells) + " |")
+            cells.append(f"**{pct(g)}**; {g['episodes']} | "
+                         f"{100 * (float(g['success_rate']) - float(e['success_rate'])):+.1f}")
+        out.append(f"| {k} | {pct(e)}; {e['episodes']} | " + " | ".join(cells) + " |")
     return "\n".join(out) + "\n"
 
 

@@ -4,7 +4,8 @@
 # the kind under each robot labelling the student's own steps) or from the shipped gate, then fine-tuned by PPO on the
 # same courses after a critic warm-up with the actor frozen.
 # Resumable: run it again after an interruption and each stage continues from its checkpoint in OUT_DIR.
-# Usage: scripts/train-student.sh OUT_DIR [SEED] [DISTILL_ITERATIONS] [PPO_ITERATIONS]   (the programs on PATH)
+# Usage: scripts/train-student.sh OUT_DIR [SEED] [DISTILL_ITERATIONS] [PPO_ITERATIONS]   (the programs on PATH;
+# PPO_ITERATIONS 0: distillation only, as share/policies/student.policy was made)
 # Environment: FRAMES and STRIDE (the student's history: FRAMES earlier observations STRIDE control steps apart;
 # default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the head's layers, default 256,128,64), WARMUP (critic warm-up
 # iterations, default 20), TEACHER (experts: the kinds' experts, the default; gate: share/policies/gate.gate),
@@ -37,11 +38,13 @@ distill=(ppo-train --config share/configs/expert.toml -t "$out/courses.mp" "${te
 ppo=(ppo-train --config share/configs/expert.toml -t "$out/courses.mp" --init-policy "$out/distilled.policy"
      --critic-warmup "$WARMUP" --hidden "$HIDDEN" -n "$PPO" --seed "$SEED" --checkpoint "$out/student.checkpoint"
      --checkpoint-every 25 -o "$out/student.policy" -l "$out/student.trainlog" ${EXTRA:-})
-{ printf '%q ' "${grid[@]}"; echo; printf '%q ' "${distill[@]}"; echo; printf '%q ' "${ppo[@]}"; echo; } > "$out/command.txt"
+{ printf '%q ' "${grid[@]}"; echo; printf '%q ' "${distill[@]}"; echo
+  [ "$PPO" -gt 0 ] && { printf '%q ' "${ppo[@]}"; echo; }; true; } > "$out/command.txt"
 # A stage is done when its marker exists: an interrupted stage also writes its policy, so the file alone says nothing.
 resume() { [ -f "$1" ] && echo --resume "$1"; true; }
 if [ ! -f "$out/distill.done" ]; then
   "${distill[@]}" $(resume "$out/distill.checkpoint")
   touch "$out/distill.done"
 fi
+[ "$PPO" -gt 0 ] || exit 0
 "${ppo[@]}" $(resume "$out/student.checkpoint")

@@ -12,7 +12,7 @@ setup_file() {
     > "$BATS_FILE_TMPDIR/stdout" 2> "$BATS_FILE_TMPDIR/stderr"
 }
 
-@test "the demo prints the mixture's table beside the oracle, the best single policy and the generalist" {
+@test "the demo prints the mixture's table beside the oracle, the best single policy, the generalist, the gate and the student" {
   run cat "$BATS_FILE_TMPDIR/stdout"
   assert_line --regexp '^controller +episodes +successes +success_rate +ci95_low +ci95_high +falls +selection_accuracy'
   assert_line --regexp '^mixture +3 +[0-3] '
@@ -24,7 +24,11 @@ setup_file() {
   local rows=4
   if [ -f "$BATS_TEST_DIRNAME/../../share/policies/gate.gate" ]; then
     assert_line --regexp '^gate +3 +[0-3] '
-    rows=5
+    rows=$((rows + 1))
+  fi
+  if [ -f "$BATS_TEST_DIRNAME/../../share/policies/student.policy" ]; then
+    assert_line --regexp '^student +3 +[0-3] '
+    rows=$((rows + 1))
   fi
   [ "$(grep -c '' "$D/results.csv")" -eq $((rows + 1)) ]
   [ "$(grep -c '^|' "$D/results.md")" -eq $((rows + 2)) ]
