@@ -14,28 +14,6 @@ namespace {
 
 constexpr uint64_t kJsonExactMax = uint64_t{1} << 53;  // the largest integer every JSON reader keeps exactly
 
-void json_string(std::string_view s, std::string& out) {
-  out.push_back('"');
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out.push_back(static_cast<char>(c));
-        }
-    }
-  }
-  out.push_back('"');
-}
-
 class JsonParser {
  public:
   JsonParser(const std::string& text, const std::string& where, msgpack::sbuffer& out)
@@ -219,6 +197,31 @@ class JsonParser {
 
 }  // namespace
 
+// The one JSON string escaper: streams' JSON lines, metrics' tables and replay pages all write through it.
+void json_string(std::string& out, std::string_view s, JsonEscape mode) {
+  const bool html = mode == JsonEscape::Html;
+  out.push_back('"');
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') {
+      out.push_back('\\');
+      out.push_back(static_cast<char>(c));
+    } else if (!html && c == '\n') {
+      out += "\\n";
+    } else if (!html && c == '\r') {
+      out += "\\r";
+    } else if (!html && c == '\t') {
+      out += "\\t";
+    } else if (c < 0x20 || (html && (c == '<' || c == '>' || c == '&'))) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out.push_back(static_cast<char>(c));
+    }
+  }
+  out.push_back('"');
+}
+
 void to_json(const msgpack::object& o, std::string& out) {
   char buf[40];
   switch (o.type) {
@@ -244,7 +247,7 @@ void to_json(const msgpack::object& o, std::string& out) {
         out += buf;
       }
       break;
-    case msgpack::type::STR: json_string(std::string_view(o.via.str.ptr, o.via.str.size), out); break;
+    case msgpack::type::STR: json_string(out, std::string_view(o.via.str.ptr, o.via.str.size)); break;
     case msgpack::type::BIN: {
       // Binary has no JSON form; hex keeps it lossless and readable.
       out.push_back('"');
@@ -269,11 +272,11 @@ void to_json(const msgpack::object& o, std::string& out) {
         if (i) out.push_back(',');
         const auto& k = o.via.map.ptr[i].key;
         if (k.type == msgpack::type::STR) {
-          json_string(std::string_view(k.via.str.ptr, k.via.str.size), out);
+          json_string(out, std::string_view(k.via.str.ptr, k.via.str.size));
         } else {
           std::string key;
           to_json(k, key);
-          json_string(key, out);
+          json_string(out, key);
         }
         out.push_back(':');
         to_json(o.via.map.ptr[i].val, out);

@@ -1,3 +1,4 @@
+// Result tables rendered for people (aligned text, Markdown) and for programs (CSV, JSON Lines).
 #include "metrics/table.hpp"
 
 #include <cmath>
@@ -5,6 +6,7 @@
 
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
+#include "io/json.hpp"
 
 namespace wh::metrics {
 
@@ -48,16 +50,6 @@ std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') { out += "\\n"; continue; }
-    out += c;
-  }
-  return out + "\"";
-}
-
 }  // namespace
 
 std::string Table::render(Format f) const {
@@ -76,8 +68,9 @@ std::string Table::render(Format f) const {
         out += "{";
         for (size_t c = 0; c < r.size(); ++c) {
           if (c) out += ",";
-          out += json_string(columns[c]) + ":";
-          if (r[c].is_text()) out += json_string(r[c].text(true));
+          io::json_string(out, columns[c]);
+          out += ":";
+          if (r[c].is_text()) io::json_string(out, r[c].text(true));
           else {
             std::string t = r[c].text(true);
             out += t.empty() ? "null" : t;

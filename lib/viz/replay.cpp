@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "io/error.hpp"
+#include "io/json.hpp"
 #include "io/output_file.hpp"
 #include "io/stream.hpp"
 #include "viz/page.hpp"
@@ -249,24 +250,6 @@ Replay read_replay(const ReplayOptions& o) {
 
 namespace {
 
-// Appends a JSON string literal; '<' is escaped too, so no "</script>" can end the data block early.
-void json_string(std::string& out, const std::string& s) {
-  out += '"';
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20 || c == '<' || c == '>' || c == '&') {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  out += '"';
-}
-
 // Text for an HTML element: the characters markup gives meaning to, as entities.
 std::string html_text(const std::string& s) {
   std::string out;
@@ -342,7 +325,7 @@ std::string pose_json(const robot::Transform& t) {
 // One collision shape as the page builds it.
 std::string shape_json(const robot::Collision& c) {
   std::string s = "{\"type\":";
-  json_string(s, robot::geom_type_name(c.type));
+  io::json_string(s, robot::geom_type_name(c.type), io::JsonEscape::Html);
   s += ",\"origin\":" + pose_json(c.origin);
   switch (c.type) {
     case robot::GeomType::Box: s += ",\"size\":" + list(std::array<double, 3>{c.size.x(), c.size.y(), c.size.z()}, 5); break;
@@ -375,20 +358,21 @@ std::string replay_json(const Replay& r) {
     if (!r.model.bodies[b].collisions.empty()) drawn.push_back(b);
 
   std::string j = "{\"title\":";
-  json_string(j, r.controller + ", episode " + std::to_string(r.episode) + " (" + r.source + ")");
+  io::json_string(j, r.controller + ", episode " + std::to_string(r.episode) + " (" + r.source + ")",
+                  io::JsonEscape::Html);
   j += ",\"controller\":";
-  json_string(j, r.controller);
+  io::json_string(j, r.controller, io::JsonEscape::Html);
   j += ",\"episode\":" + std::to_string(r.episode) + ",\"robot\":";
-  json_string(j, r.model.name);
+  io::json_string(j, r.model.name, io::JsonEscape::Html);
   j += ",\"mixture\":" + std::string(r.mixture ? "true" : "false");
   j += ",\"bodies\":[";
   for (size_t k = 0; k < drawn.size(); ++k) {
     const robot::Body& b = r.model.bodies[drawn[k]];
     const bool wheel = b.parent_joint >= 0 && r.model.joints[static_cast<size_t>(b.parent_joint)].type == robot::JointType::Continuous;
     j += k ? ",{\"name\":" : "{\"name\":";
-    json_string(j, b.name);
+    io::json_string(j, b.name, io::JsonEscape::Html);
     j += ",\"color\":";
-    json_string(j, drawn[k] == 0 ? "#3b6ea5" : wheel ? "#2b2b2b" : "#e0892b");
+    io::json_string(j, drawn[k] == 0 ? "#3b6ea5" : wheel ? "#2b2b2b" : "#e0892b", io::JsonEscape::Html);
     j += ",\"shapes\":[";
     for (size_t s = 0; s < b.collisions.size(); ++s) j += (s ? "," : "") + shape_json(b.collisions[s]);
     j += "]}";
@@ -434,14 +418,14 @@ std::string replay_json(const Replay& r) {
     j += "],\"gate_experts\":[";
     for (size_t e = 0; e < r.gate_experts.size(); ++e) {
       if (e) j += ",";
-      json_string(j, r.gate_experts[e]);
+      io::json_string(j, r.gate_experts[e], io::JsonEscape::Html);
     }
     j += "]";
   }
   j += ",\"names\":[";
   for (size_t i = 0; i < names.size(); ++i) {
     if (i) j += ",";
-    json_string(j, names[i]);
+    io::json_string(j, names[i], io::JsonEscape::Html);
   }
   j += "]}";
 
@@ -450,7 +434,7 @@ std::string replay_json(const Replay& r) {
   for (size_t p = 0; p < r.ground.size(); ++p) {
     const terrain::Piece& piece = r.ground[p];
     j += p ? ",{\"type\":" : "{\"type\":";
-    json_string(j, terrain::type_name(piece.type));
+    io::json_string(j, terrain::type_name(piece.type), io::JsonEscape::Html);
     j += ",\"boxes\":[";
     for (size_t b = 0; b < piece.boxes.size(); ++b) {
       const terrain::Box& box = piece.boxes[b];

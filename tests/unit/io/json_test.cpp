@@ -1,4 +1,5 @@
-// JSON Lines read back: json_to_msgpack keeps integers exact, and names the column of malformed input.
+// JSON Lines both ways: the string escaper leaves no control character raw, json_to_msgpack keeps integers exact
+// and names the column of malformed input.
 #include <gtest/gtest.h>
 
 #include <msgpack.hpp>
@@ -28,4 +29,23 @@ TEST(IoJson, MalformedTextNamesWhereAndWhat) {
       EXPECT_EQ(std::string(e.what()).rfind("in.jsonl: line 4: not valid JSON at column ", 0), 0u) << e.what();
     }
   }
+}
+
+TEST(IoJson, StringsEscapeEveryControlCharacter) {
+  std::string out;
+  io::json_string(out, std::string("a\tb\x01\x1f\"\\\n\r<&>\0z", 14));
+  EXPECT_EQ(out, R"("a\tb\u0001\u001f\"\\\n\r<&>\u0000z")");
+  // What it writes is JSON: read back, the string is the one given.
+  std::string doc = "[";
+  io::json_string(doc, std::string("tab\there\x7f\x02"));
+  doc += "]";
+  const std::string bytes = io::json_to_msgpack(doc, "test");
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  EXPECT_EQ(oh.get().via.array.ptr[0].as<std::string>(), std::string("tab\there\x7f\x02"));
+}
+
+TEST(IoJson, HtmlStringsKeepMarkupAndControlsOutOfTheScriptBlock) {
+  std::string out;
+  io::json_string(out, "</script>\t&\"\n", io::JsonEscape::Html);
+  EXPECT_EQ(out, R"("\u003c/script\u003e\u0009\u0026\"\u000a")");
 }

@@ -5,8 +5,11 @@
 #include <cmath>
 #include <string>
 
+#include <msgpack.hpp>
+
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
+#include "io/json.hpp"
 #include "metrics/table.hpp"
 
 using namespace wh;
@@ -72,4 +75,18 @@ TEST(MetricsTable, FormatsByNameAndRowsOfTheWrongWidth) {
   EXPECT_EQ(Cell(1.23456, 1).text(false), "1.2");
   EXPECT_EQ(Cell(1.23456, 1).text(true), "1.23456");
   EXPECT_EQ(Cell(42).text(false), "42");
+}
+
+TEST(MetricsTable, JsonEscapesTabsAndControlCharacters) {
+  Table t;
+  t.columns = {"name\tcol", "n"};
+  t.add({"a\tb\x01\rc", 1});
+  const std::string json = t.render(Format::Json);
+  EXPECT_EQ(json, "{\"name\\tcol\":\"a\\tb\\u0001\\rc\",\"n\":1}\n");
+  // Each line is valid JSON (a strict reader refuses a raw control character) and gives the strings back.
+  const std::string bytes = io::json_to_msgpack(json.substr(0, json.size() - 1), "table");
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  const auto& kv = oh.get().via.map.ptr[0];
+  EXPECT_EQ(kv.key.as<std::string>(), "name\tcol");
+  EXPECT_EQ(kv.val.as<std::string>(), "a\tb\x01\rc");
 }
