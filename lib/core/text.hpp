@@ -1,10 +1,12 @@
-// Small text helpers the readers of hand-written input share (levels tables, course specs, flag values), and the
-// one rule for echoing a value in a message.
+// Small text helpers the readers of hand-written input share (levels tables, course specs, flag values): the one
+// list splitter, and the one rule each for echoing a value and a number in a message.
 #pragma once
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 namespace wh {
 
@@ -14,6 +16,19 @@ inline std::string trim(const std::string& s, const char* space = " \t\r") {
   if (a == std::string::npos) return "";
   const size_t b = s.find_last_not_of(space);
   return s.substr(a, b - a + 1);
+}
+
+// The fields of a list separated by `sep`, as written (untrimmed): n separators give n + 1 fields, so "" is one
+// empty field and "a," ends with one.
+inline std::vector<std::string> split_list(const std::string& s, char sep = ',') {
+  std::vector<std::string> fields;
+  size_t start = 0;
+  for (;;) {
+    const size_t at = s.find(sep, start);
+    fields.push_back(s.substr(start, at == std::string::npos ? std::string::npos : at - start));
+    if (at == std::string::npos) return fields;
+    start = at + 1;
+  }
 }
 
 // The whole of s as a finite number (strtod's syntax, nothing after it, no overflow), or false.
@@ -35,6 +50,13 @@ inline std::string shown(const std::string& v) {
   size_t n = kShownChars;
   while (n > 0 && (static_cast<unsigned char>(v[n]) & 0xC0) == 0x80) --n;
   return v.substr(0, n) + "... (" + std::to_string(v.size()) + " bytes)";
+}
+
+// v as a message (or a spec written back as text) shows it: printf's %g, six significant digits.
+inline std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
 }
 
 }  // namespace wh

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/text.hpp"
 #include "io/cli.hpp"
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
@@ -50,13 +51,6 @@ namespace {
 // The shortest episode, s: ppo-train's bound on its task setting, one control step.
 constexpr double kMinEpisodeSeconds = 0.02;
 
-// A number as messages print it.
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 // "LO,HI" with min <= LO <= HI <= max, for setting `key`; BadValue otherwise.
 std::array<double, 2> parse_range(const std::string& text, const std::string& key, double min, double max) {
   double lo = 0, hi = 0;
@@ -64,9 +58,7 @@ std::array<double, 2> parse_range(const std::string& text, const std::string& ke
   if (std::sscanf(text.c_str(), "%lf,%lf%c", &lo, &hi, &tail) != 2 || !std::isfinite(lo) || !std::isfinite(hi))
     throw BadValue(key, text, "expected LO,HI (e.g. 0.25,1.25)");
   if (lo < min || hi > max || lo > hi) {
-    char want[96];
-    std::snprintf(want, sizeof want, "expected %g <= LO <= HI <= %g", min, max);
-    throw BadValue(key, text, want);
+    throw BadValue(key, text, "expected " + number_text(min) + " <= LO <= HI <= " + number_text(max));
   }
   return {lo, hi};
 }
@@ -74,19 +66,19 @@ std::array<double, 2> parse_range(const std::string& text, const std::string& ke
 // The episode count and the spans in seconds within their bounds (io/limits.hpp), so that every one converts to
 // a whole number of control steps (past them a run would never end, or overflow into one-step episodes).
 void check_spans(const RolloutOptions& o) {
-  const std::string hour = num(io::kMaxEpisodeSeconds);
+  const std::string hour = number_text(io::kMaxEpisodeSeconds);
   if (o.episodes_per_tile < 1 || o.episodes_per_tile > io::kMaxEpisodesPerTile)
     throw BadValue("episodes-per-tile", std::to_string(o.episodes_per_tile),
                    "expected 1 to " + std::to_string(io::kMaxEpisodesPerTile));
   if (!(o.episode_length == 0 || (o.episode_length >= kMinEpisodeSeconds && o.episode_length <= io::kMaxEpisodeSeconds)))
-    throw BadValue("episode-length", num(o.episode_length),
-                   "expected " + num(kMinEpisodeSeconds) + " to " + hour + " seconds (0: the controller's own), as "
+    throw BadValue("episode-length", number_text(o.episode_length),
+                   "expected " + number_text(kMinEpisodeSeconds) + " to " + hour + " seconds (0: the controller's own), as "
                    "ppo-train's");
   if (!(o.history <= io::kMaxHistorySeconds) || (o.history_every > 0 && !(o.history > 0)))
-    throw BadValue("history", num(o.history),
-                   "expected a window of more than 0 and at most " + num(io::kMaxHistorySeconds) + " seconds");
+    throw BadValue("history", number_text(o.history),
+                   "expected a window of more than 0 and at most " + number_text(io::kMaxHistorySeconds) + " seconds");
   if (!(o.history_every >= 0 && o.history_every <= io::kMaxEpisodeSeconds))
-    throw BadValue("history-every", num(o.history_every), "expected 0 (none) to " + hour + " seconds");
+    throw BadValue("history-every", number_text(o.history_every), "expected 0 (none) to " + hour + " seconds");
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "control/history.hpp"
+#include "core/text.hpp"
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "io/limits.hpp"
@@ -80,9 +81,10 @@ int course_level(const terrain::TerrainSet& set) {
 
 std::vector<int> parse_int_list(const std::string& text, const std::string& key) {
   std::vector<int> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
+  std::vector<std::string> items = split_list(text);
+  // A trailing comma (or no text) is reported below as a malformed list, not as a malformed item.
+  if (items.back().empty()) items.pop_back();
+  for (const std::string& item : items) {
     const size_t dash = item.find('-', 1);
     if (dash == std::string::npos) {
       out.push_back(parse_int(item, key, text));

@@ -34,9 +34,7 @@ CLI::Validator finite_range(double lo, double hi) {
         double x = 0;
         if (!parse_finite(value, x)) return "expected a finite number, got '" + shown(value) + "'";
         if (x < lo || x > hi) {
-          char bounds[64];
-          std::snprintf(bounds, sizeof bounds, "%g to %g", lo, hi);
-          return "expected " + std::string(bounds) + ", got " + shown(value);
+          return "expected " + number_text(lo) + " to " + number_text(hi) + ", got " + shown(value);
         }
         return "";
       },

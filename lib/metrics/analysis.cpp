@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <tuple>
 
+#include "core/text.hpp"
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
 
@@ -61,9 +61,7 @@ std::pair<double, double> wilson_interval(long long k, long long n, double z) {
 
 GroupBy parse_group_by(const std::string& spec) {
   GroupBy g{false, false, false, false};
-  std::stringstream ss(spec);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
+  for (const std::string& item : split_list(spec)) {
     if (item == "controller") g.controller = true;
     else if (item == "terrain") g.terrain = true;
     else if (item == "direction") g.direction = true;

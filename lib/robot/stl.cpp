@@ -3,13 +3,13 @@
 
 #include <cerrno>
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <map>
 #include <sstream>
 
+#include "core/text.hpp"
 #include "io/error.hpp"
 #include "io/limits.hpp"
 
@@ -30,9 +30,9 @@ struct VertexKey {
 int add_vertex(TriMesh& m, std::map<VertexKey, int>& index, const Vec3& v, const std::string& path) {
   if (!v.allFinite()) throw Error(path + ": STL vertex is not a finite number");
   if (v.cwiseAbs().maxCoeff() > io::kMaxUrdfLength) {
-    char at[160];
-    std::snprintf(at, sizeof at, "(%g, %g, %g) m, scaled, is beyond %g m", v.x(), v.y(), v.z(), io::kMaxUrdfLength);
-    throw Error(path + ": STL vertex " + at + ", the largest size this loader simulates (docs/formats.md)");
+    throw Error(path + ": STL vertex (" + number_text(v.x()) + ", " + number_text(v.y()) + ", " + number_text(v.z()) +
+                ") m, scaled, is beyond " + number_text(io::kMaxUrdfLength) +
+                " m, the largest size this loader simulates (docs/formats.md)");
   }
   VertexKey k{v.x(), v.y(), v.z()};
   auto it = index.find(k);

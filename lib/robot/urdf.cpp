@@ -28,13 +28,6 @@ namespace wh::robot {
 
 namespace {
 
-// A number as messages print it.
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 // The numeric attributes of URDF elements, how many numbers each holds and the largest magnitude each may have
 // (0: any finite number): urdfdom reports a bad one only as "Error reading Attributes.", so they are checked
 // first, with the line and element named.
@@ -96,7 +89,7 @@ void check_numbers(const TiXmlElement& e, const NumericAttribute& a, const std::
     if (end == token.c_str() || *end) throw Error(where() + "'" + shown(token) + "' is not a number");
     if (!std::isfinite(v)) throw Error(where() + "'" + shown(token) + "' is not a finite number");
     if (a.max > 0 && std::abs(v) > a.max)
-      throw Error(where() + "'" + shown(token) + "' is beyond " + num(a.max) + " " + a.unit +
+      throw Error(where() + "'" + shown(token) + "' is beyond " + number_text(a.max) + " " + a.unit +
                   ", the largest this loader simulates (docs/formats.md)");
     ++n;
   }
@@ -292,14 +285,14 @@ void check_inertia(const Mat3& I, const std::string& where, bool part = false) {
   if (!I.allFinite()) throw Error(where + ": inertia has a value that is not a finite number");
   Eigen::SelfAdjointEigenSolver<Mat3> es(I);
   Vec3 e = es.eigenvalues();
-  auto moments = [&] { return " (principal moments " + num(e[0]) + ", " + num(e[1]) + ", " + num(e[2]) + ")"; };
+  auto moments = [&] { return " (principal moments " + number_text(e[0]) + ", " + number_text(e[1]) + ", " + number_text(e[2]) + ")"; };
   if (part && e.minCoeff() < -1e-12 * std::max(1.0, e.cwiseAbs().maxCoeff()))
     throw Error(where + ": inertia has a negative principal moment" + moments());
   if (!part && e.minCoeff() <= 0) throw Error(where + ": inertia is not positive definite" + moments());
   const double tol = 1e-6 * e.maxCoeff();
   if (e[0] + e[1] < e[2] - tol)
-    throw Error(where + ": inertia is physically impossible (principal moments " + num(e[0]) + " + " + num(e[1]) +
-                " < " + num(e[2]) + ")");
+    throw Error(where + ": inertia is physically impossible (principal moments " + number_text(e[0]) + " + " + number_text(e[1]) +
+                " < " + number_text(e[2]) + ")");
 }
 
 class Builder {
@@ -377,7 +370,7 @@ class Builder {
   bool massless_frame(const urdf::Inertial& in, const std::string& link) const {
     if (!std::isfinite(in.mass)) throw Error(where_link(link) + ": mass is not a finite number");
     if (in.mass > 0) return false;
-    if (in.mass < 0) throw Error(where_link(link) + ": mass must be positive, got " + num(in.mass));
+    if (in.mass < 0) throw Error(where_link(link) + ": mass must be positive, got " + number_text(in.mass));
     for (double v : {in.ixx, in.ixy, in.ixz, in.iyy, in.iyz, in.izz})
       if (v != 0)
         throw Error(where_link(link) + ": mass 0 with a non-zero inertia (a massless frame has all six inertia "
@@ -394,7 +387,7 @@ class Builder {
   void fill_geometry(Collision& c, const urdf::Geometry& g, const std::string& link, bool capsule) {
     const std::string where = where_link(link) + ": collision";
     auto positive = [&](double v, const char* what) {
-      if (!std::isfinite(v) || v <= 0) throw Error(where + " " + what + " must be a positive number, got " + num(v));
+      if (!std::isfinite(v) || v <= 0) throw Error(where + " " + what + " must be a positive number, got " + number_text(v));
     };
     switch (g.type) {
       case urdf::Geometry::BOX: {
@@ -419,7 +412,7 @@ class Builder {
         positive(s.radius, capsule ? "capsule radius" : "cylinder radius");
         if (capsule) {
           if (!std::isfinite(s.length) || s.length < 0)
-            throw Error(where + " capsule length must be zero or positive, got " + num(s.length));
+            throw Error(where + " capsule length must be zero or positive, got " + number_text(s.length));
         } else {
           positive(s.length, "cylinder length");
         }
@@ -454,7 +447,7 @@ class Builder {
         std::error_code ec;
         if (!std::filesystem::is_regular_file(p, ec))
           throw Error(where + " mesh '" + s.filename + "': file not found (" + p.lexically_normal().string() + ")");
-        std::string key = p.lexically_normal().string() + "|" + num(s.scale.x) + "," + num(s.scale.y) + "," + num(s.scale.z);
+        std::string key = p.lexically_normal().string() + "|" + number_text(s.scale.x) + "," + number_text(s.scale.y) + "," + number_text(s.scale.z);
         auto it = meshes_.find(key);
         if (it == meshes_.end())
           it = meshes_.emplace(key, std::make_shared<TriMesh>(read_stl(p.lexically_normal().string(),
@@ -499,19 +492,19 @@ class Builder {
     out.origin = origin;
     if (j.limits) {
       const urdf::JointLimits& l = *j.limits;
-      if (!std::isfinite(l.effort) || l.effort < 0) throw Error(where + ": limit effort must be zero or positive, got " + num(l.effort));
+      if (!std::isfinite(l.effort) || l.effort < 0) throw Error(where + ": limit effort must be zero or positive, got " + number_text(l.effort));
       if (!std::isfinite(l.velocity) || l.velocity < 0)
-        throw Error(where + ": limit velocity must be zero or positive, got " + num(l.velocity));
+        throw Error(where + ": limit velocity must be zero or positive, got " + number_text(l.velocity));
       out.effort = l.effort;
       out.velocity = l.velocity;
       if (out.type != JointType::Continuous) {
         if (!std::isfinite(l.lower) || !std::isfinite(l.upper))
           throw Error(where + ": limits lower/upper must be finite numbers");
         if (l.lower > l.upper)
-          throw Error(where + ": limit lower " + num(l.lower) + " is above upper " + num(l.upper));
+          throw Error(where + ": limit lower " + number_text(l.lower) + " is above upper " + number_text(l.upper));
         if (out.type == JointType::Prismatic && std::max(std::abs(l.lower), std::abs(l.upper)) > io::kMaxUrdfLength)
-          throw Error(where + ": limits lower " + num(l.lower) + ", upper " + num(l.upper) + ": a slider's travel is " +
-                      "at most " + num(io::kMaxUrdfLength) + " m each way here (docs/formats.md)");
+          throw Error(where + ": limits lower " + number_text(l.lower) + ", upper " + number_text(l.upper) + ": a slider's travel is " +
+                      "at most " + number_text(io::kMaxUrdfLength) + " m each way here (docs/formats.md)");
         out.limited = true;
         out.lower = l.lower;
         out.upper = l.upper;
@@ -521,9 +514,9 @@ class Builder {
     }
     if (j.dynamics) {
       if (!std::isfinite(j.dynamics->damping) || j.dynamics->damping < 0)
-        throw Error(where + ": dynamics damping must be zero or positive, got " + num(j.dynamics->damping));
+        throw Error(where + ": dynamics damping must be zero or positive, got " + number_text(j.dynamics->damping));
       if (j.dynamics->friction != 0)
-        throw Error(where + ": dynamics friction " + num(j.dynamics->friction) + " is not supported (only 0)");
+        throw Error(where + ": dynamics friction " + number_text(j.dynamics->friction) + " is not supported (only 0)");
       out.damping = j.dynamics->damping;
     }
     Body b;
@@ -568,7 +561,7 @@ class Builder {
                     (body.parent_joint < 0 ? std::string("the root") : "moved by joint '" + m.joints[body.parent_joint].name + "', it") +
                     " is a rigid body and needs mass (a massless link can only be fixed to one with mass)");
       if (mass < io::kMinUrdfBodyMass)
-        throw Error(where_link(body.name) + ": mass " + num(mass) + " kg is below " + num(io::kMinUrdfBodyMass) +
+        throw Error(where_link(body.name) + ": mass " + number_text(mass) + " kg is below " + number_text(io::kMinUrdfBodyMass) +
                     " kg, the lightest moving body this loader simulates (docs/formats.md)");
       c /= mass;
       Mat3 I = Mat3::Zero();
@@ -579,8 +572,8 @@ class Builder {
       check_inertia(I, where_link(body.name));
       if (const double least = Eigen::SelfAdjointEigenSolver<Mat3>(I).eigenvalues().minCoeff();
           least < io::kMinUrdfBodyInertia)
-        throw Error(where_link(body.name) + ": inertia has a principal moment of " + num(least) + " kg m^2, below " +
-                    num(io::kMinUrdfBodyInertia) + " kg m^2, the least this loader simulates (docs/formats.md)");
+        throw Error(where_link(body.name) + ": inertia has a principal moment of " + number_text(least) + " kg m^2, below " +
+                    number_text(io::kMinUrdfBodyInertia) + " kg m^2, the least this loader simulates (docs/formats.md)");
       body.mass = mass;
       body.com = c;
       body.inertia = I;
@@ -606,11 +599,9 @@ std::mutex g_urdf_mutex;  // console_bridge's handler is process-wide
 std::vector<std::string> package_search_path(const LoadOptions& options) {
   std::vector<std::string> dirs = options.package_paths;
   const char* env = options.ros_package_path ? std::getenv("ROS_PACKAGE_PATH") : nullptr;
-  if (env) {
-    std::stringstream in(env);
-    for (std::string dir; std::getline(in, dir, ':');)
+  if (env)
+    for (const std::string& dir : split_list(env, ':'))
       if (!dir.empty()) dirs.push_back(dir);
-  }
   return dirs;
 }
 

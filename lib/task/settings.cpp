@@ -1,24 +1,18 @@
 #include "task/settings.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "core/math.hpp"
+#include "core/text.hpp"
 #include "io/cli.hpp"
 #include "io/error.hpp"
 
 namespace wh::task {
 
 namespace {
-
-std::string range_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 // One table per config type: name, physical range, help, and accessors, so flags, TOML keys, policy and checkpoint
 // files are all checked against the same range and cannot drift apart.
@@ -180,8 +174,8 @@ void fields_from(C& c, const io::Fields& in, const std::vector<Field<C>>& fields
     }
     double v = f.num ? in.number(f.name) : static_cast<double>(in.integer(f.name));
     if (!(v >= f.lo && v <= f.hi))
-      in.fail(f.name, (f.num ? "a number in [" : "an integer in [") + range_text(f.lo) + ", " + range_text(f.hi) +
-                          "], got " + range_text(v));
+      in.fail(f.name, (f.num ? "a number in [" : "an integer in [") + number_text(f.lo) + ", " + number_text(f.hi) +
+                          "], got " + number_text(v));
     if (f.num) f.num(c) = v;
     else f.integer(c) = static_cast<int>(v);
   }
@@ -269,8 +263,8 @@ TaskConfig task_config_from_fields(const io::Fields& f) {
       if (!s.has(term_name(t))) continue;
       c.scale[t] = s.number(term_name(t));
       if (!(std::abs(c.scale[t]) <= kRewardScaleMax))
-        s.fail(term_name(t), "a number in [" + range_text(-kRewardScaleMax) + ", " + range_text(kRewardScaleMax) +
-                                 "], got " + range_text(c.scale[t]));
+        s.fail(term_name(t), "a number in [" + number_text(-kRewardScaleMax) + ", " + number_text(kRewardScaleMax) +
+                                 "], got " + number_text(c.scale[t]));
     }
   }
   return c;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/text.hpp"
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
 #include "terrain/generate.hpp"
@@ -29,19 +30,19 @@ struct Section {
 void check_approaches(const GridSpec& s) {
   if (s.approaches.empty()) return;
   if (!(std::isfinite(s.approach_length) && s.approach_length > 0))
-    throw BadValue("approach-length", num(s.approach_length), "expected a positive length in metres");
+    throw BadValue("approach-length", number_text(s.approach_length), "expected a positive length in metres");
   whole_multiple(s.approach_length, s.resolution, "the approach length", "the resolution");
   const double own = s.tile_size - 2 * s.strip_length - s.approach_length;
   if (!(own >= s.resolution - 1e-9))
-    throw BadValue("approach-length", num(s.approach_length), "leaves no room for the tile's own terrain (" +
-                   num(s.tile_size - 2 * s.strip_length) + " m between the strips)");
+    throw BadValue("approach-length", number_text(s.approach_length), "leaves no room for the tile's own terrain (" +
+                   number_text(s.tile_size - 2 * s.strip_length) + " m between the strips)");
   const Kind tile{s.type, s.direction};
   for (const Kind& k : s.approaches) {
     if (k == tile) throw BadValue("approach", kind_name(k), "is the tiles' own kind: expected other kinds");
     if (k.type == Type::Stairs)
       whole_multiple(s.approach_length, s.step_length, "the approach length", "the step length");
   }
-  if (s.type == Type::Stairs) whole_multiple(own, s.step_length, "the tile's own stairs (" + num(own) + " m)", "the step length");
+  if (s.type == Type::Stairs) whole_multiple(own, s.step_length, "the tile's own stairs (" + number_text(own) + " m)", "the step length");
 }
 
 void build_approach_tile(Piece& p, const GridSpec& s, const Level& lv, Kind approach, const Cells& cells,

@@ -72,18 +72,14 @@ CourseSpec parse_course(const std::string& text) {
   spec.text = text;
   if (trim_blanks(text).empty())
     throw UsageError("empty course spec: expected comma-separated segments TYPE[-DIRECTION][:LEVEL][@LENGTH_M], e.g. 'flat@4,stairs-up:6'");
-  size_t start = 0;
   int n = 0;
-  for (;;) {
-    size_t comma = text.find(',', start);
-    std::string part = trim_blanks(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+  for (const std::string& field : split_list(text)) {
+    const std::string part = trim_blanks(field);
     ++n;
     if (part.empty())
       throw UsageError("course spec '" + text + "': segment " + std::to_string(n) + " is empty, expected TYPE[-DIRECTION][:LEVEL][@LENGTH_M]");
     spec.segments.push_back(parse_segment(part));
     if (spec.segments.size() > 1000) throw UsageError("course spec has more than 1000 segments");
-    if (comma == std::string::npos) break;
-    start = comma + 1;
   }
   return spec;
 }
@@ -93,10 +89,10 @@ TerrainSet generate_course(const CourseSpec& s, const LevelTable& levels) {
   require_positive(s.width, "the course width");
   Cells cells = check_common(s.resolution, s.strip_length, s.step_length, s.rough_amplitude, s.rough_cell);
   int64_t width_cells = whole_multiple(s.width, s.resolution, "the course width", "the resolution");
-  if (width_cells > (1 << 20)) throw UsageError("the course width " + num(s.width) + " m is too large");
+  if (width_cells > (1 << 20)) throw UsageError("the course width " + number_text(s.width) + " m is too large");
   const int ny = static_cast<int>(width_cells) + 1;
   const double W = s.width, L = s.strip_length;
-  if (W <= 2 * kSpawnMargin) throw UsageError("the course width must exceed " + num(2 * kSpawnMargin) + " m (twice the spawn margin), got " + num(W));
+  if (W <= 2 * kSpawnMargin) throw UsageError("the course width must exceed " + number_text(2 * kSpawnMargin) + " m (twice the spawn margin), got " + number_text(W));
 
   // Pass 1: check every segment and find its start and end heights, so the boxes can share one floor.
   struct Plan {
@@ -114,7 +110,7 @@ TerrainSet generate_course(const CourseSpec& s, const LevelTable& levels) {
       throw UsageError(where + "level " + std::to_string(seg.level) + " is out of range: the levels table " +
                        levels.source + " has levels 1.." + std::to_string(levels.count()));
     if (!(std::isfinite(seg.length) && seg.length > 0 && seg.length <= 10000))
-      throw UsageError(where + "expected a length in (0, 10000] m, got " + num(seg.length));
+      throw UsageError(where + "expected a length in (0, 10000] m, got " + number_text(seg.length));
     Plan& pl = plan[k];
     pl.level = &levels.at(seg.level);
     pl.x0 = x;
@@ -124,7 +120,7 @@ TerrainSet generate_course(const CourseSpec& s, const LevelTable& levels) {
     try {
       if (seg.type == Type::Stairs) {
         int64_t n = whole_multiple(seg.length, s.step_length, "the stairs length", "the step length");
-        if (n < 1 || n > kMaxSteps) throw UsageError("the stairs length " + num(seg.length) + " m gives " + std::to_string(n) + " steps");
+        if (n < 1 || n > kMaxSteps) throw UsageError("the stairs length " + number_text(seg.length) + " m gives " + std::to_string(n) + " steps");
         pl.steps = static_cast<int>(n);
         z += sign * pl.steps * pl.level->step_height;
       } else if (is_ramp(seg.type)) {
@@ -145,7 +141,7 @@ TerrainSet generate_course(const CourseSpec& s, const LevelTable& levels) {
     x += seg.length;
     total += seg.length;
   }
-  if (total > 100000) throw UsageError("the course is " + num(total) + " m long, expected at most 100000 m");
+  if (total > 100000) throw UsageError("the course is " + number_text(total) + " m long, expected at most 100000 m");
   if (samples > kMaxSamples)
     throw UsageError("the course needs " + std::to_string(samples) + " heightfield samples, more than " + std::to_string(kMaxSamples) +
                      ": use a coarser resolution or shorter slopes");

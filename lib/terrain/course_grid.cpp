@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/text.hpp"
 #include "io/error.hpp"
 #include "io/limits.hpp"
 #include "terrain/generate.hpp"
@@ -43,7 +44,7 @@ std::vector<int> random_circuit(int n, int start, Rng& rng) {
 
 // The course spec's text for one segment: KIND:LEVEL@LENGTH.
 std::string segment_text(Kind k, int level, double length) {
-  return kind_name(k) + ":" + std::to_string(level) + "@" + num(length);
+  return kind_name(k) + ":" + std::to_string(level) + "@" + number_text(length);
 }
 
 void shift_y(Piece& p, double dy) {
@@ -66,12 +67,12 @@ void check_spec(const CourseGridSpec& s) {
   if (!(std::isfinite(s.min_length) && std::isfinite(s.max_length) && s.min_length > 0 && s.min_length <= s.max_length &&
         s.max_length <= 1000))
     throw UsageError("course grid: expected segment lengths MIN,MAX with 0 < MIN <= MAX <= 1000 m, got " +
-                     num(s.min_length) + "," + num(s.max_length));
+                     number_text(s.min_length) + "," + number_text(s.max_length));
   require_positive(s.step_length, "the step length");
   const double lo = std::ceil(s.min_length / s.step_length - 1e-9), hi = std::floor(s.max_length / s.step_length + 1e-9);
   if (lo < 1 || lo > hi)
-    throw UsageError("course grid: the segment lengths " + num(s.min_length) + "-" + num(s.max_length) +
-                     " m hold no whole number of steps of " + num(s.step_length) + " m");
+    throw UsageError("course grid: the segment lengths " + number_text(s.min_length) + "-" + number_text(s.max_length) +
+                     " m hold no whole number of steps of " + number_text(s.step_length) + " m");
   for (size_t i = 0; i < s.kinds.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (s.kinds[i] == s.kinds[j]) throw UsageError("course grid: kind " + kind_name(s.kinds[i]) + " is listed twice");

@@ -3,30 +3,24 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 
+#include "core/text.hpp"
 #include "io/error.hpp"
 
 namespace wh::terrain::detail {
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 void require_positive(double v, const std::string& what) {
-  if (!(std::isfinite(v) && v > 0)) throw UsageError(what + " must be a positive number, got " + num(v));
+  if (!(std::isfinite(v) && v > 0)) throw UsageError(what + " must be a positive number, got " + number_text(v));
 }
 
 // n with value == n * unit up to rounding; a UsageError naming both otherwise.
 int64_t whole_multiple(double value, double unit, const std::string& what, const std::string& unit_what) {
   double q = value / unit;
-  if (!(q < 1e9)) throw UsageError(what + " " + num(value) + " is too large for " + unit_what + " " + num(unit));
+  if (!(q < 1e9)) throw UsageError(what + " " + number_text(value) + " is too large for " + unit_what + " " + number_text(unit));
   double n = std::round(q);
   if (std::abs(q - n) > 1e-6 * std::max(1.0, n))
-    throw UsageError(what + " " + num(value) + " m is not a whole multiple of " + unit_what + " " + num(unit) + " m");
+    throw UsageError(what + " " + number_text(value) + " m is not a whole multiple of " + unit_what + " " + number_text(unit) + " m");
   return static_cast<int64_t>(n);
 }
 
@@ -95,11 +89,11 @@ Cells check_common(double resolution, double strip_length, double step_length, d
   require_positive(step_length, "the step length");
   require_positive(rough_cell, "the rough cell");
   if (!(std::isfinite(rough_amplitude) && rough_amplitude >= 0))
-    throw UsageError("the rough amplitude must be a number >= 0, got " + num(rough_amplitude));
+    throw UsageError("the rough amplitude must be a number >= 0, got " + number_text(rough_amplitude));
   Cells c;
   c.strip = static_cast<int>(whole_multiple(strip_length, resolution, "the strip length", "the resolution"));
   c.noise = static_cast<int>(whole_multiple(rough_cell, resolution, "the rough cell", "the resolution"));
-  if (c.noise < 1) throw UsageError("the rough cell " + num(rough_cell) + " m is smaller than the resolution");
+  if (c.noise < 1) throw UsageError("the rough cell " + number_text(rough_cell) + " m is smaller than the resolution");
   return c;
 }
 

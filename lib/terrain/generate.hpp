@@ -15,8 +15,6 @@ inline constexpr int kMaxRowsCols = 1000;
 inline constexpr int64_t kMaxSamples = int64_t{1} << 26;  // heightfield samples per stream (256 MiB of float32)
 inline constexpr int kMaxSteps = 100000;
 
-// A number as %g, for messages.
-std::string num(double v);
 // UsageError unless v is a finite number > 0.
 void require_positive(double v, const std::string& what);
 // n with value == n * unit up to rounding; a UsageError naming both otherwise.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/text.hpp"
 #include "io/error.hpp"
 #include "io/limits.hpp"
 #include "terrain/generate.hpp"
@@ -24,9 +25,9 @@ TerrainSet generate_grid(const GridSpec& s, const LevelTable& levels) {
   int64_t tile_cells = whole_multiple(s.tile_size, s.resolution, "the tile size", "the resolution");
   Cells cells = check_common(s.resolution, s.strip_length, s.step_length, s.rough_amplitude, s.rough_cell);
   if (2 * cells.strip >= tile_cells)
-    throw UsageError("the tile size " + num(s.tile_size) + " m leaves no room between two " + num(s.strip_length) + " m strips");
+    throw UsageError("the tile size " + number_text(s.tile_size) + " m leaves no room between two " + number_text(s.strip_length) + " m strips");
   if (s.tile_size <= 2 * kSpawnMargin)
-    throw UsageError("the tile size must exceed " + num(2 * kSpawnMargin) + " m (twice the spawn margin), got " + num(s.tile_size));
+    throw UsageError("the tile size must exceed " + number_text(2 * kSpawnMargin) + " m (twice the spawn margin), got " + number_text(s.tile_size));
   int last_level = s.first_level + s.rows - 1;
   if (last_level > levels.count())
     throw UsageError("grid row " + std::to_string(s.rows - 1) + " needs level " + std::to_string(last_level) +
@@ -36,7 +37,7 @@ TerrainSet generate_grid(const GridSpec& s, const LevelTable& levels) {
   double middle = s.tile_size - 2 * s.strip_length;
   if (s.type == Type::Stairs && s.approaches.empty()) {
     int64_t n = whole_multiple(middle, s.step_length, "the stair run (tile size minus the strips)", "the step length");
-    if (n < 1 || n > kMaxSteps) throw UsageError("the stair run " + num(middle) + " m gives " + std::to_string(n) + " steps, expected 1.." + std::to_string(kMaxSteps));
+    if (n < 1 || n > kMaxSteps) throw UsageError("the stair run " + number_text(middle) + " m gives " + std::to_string(n) + " steps, expected 1.." + std::to_string(kMaxSteps));
     steps = static_cast<int>(n);
   }
   // A junction tile has at most a box a step length between its strips, and one for each strip.

@@ -17,12 +17,10 @@ namespace {
 
 constexpr const char* kHeader = "level,stair_step_height_m,smooth_slope_deg,rough_slope_deg";
 
+// The cells of one line of the table, trimmed.
 std::vector<std::string> split_commas(const std::string& line) {
   std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(trim(cell));
-  if (!line.empty() && line.back() == ',') out.push_back("");
+  for (const std::string& cell : split_list(line)) out.push_back(trim(cell));
   return out;
 }
 

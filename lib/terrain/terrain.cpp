@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/text.hpp"
 #include "io/error.hpp"
 #include "io/limits.hpp"
 
@@ -160,13 +161,8 @@ Kind parse_kind(const std::string& s) {
 
 std::vector<Kind> parse_kinds(const std::string& list) {
   std::vector<Kind> out;
-  size_t start = 0;
-  for (;;) {
-    const size_t comma = list.find(',', start);
-    out.push_back(parse_kind(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) return out;
-    start = comma + 1;
-  }
+  for (const std::string& name : split_list(list)) out.push_back(parse_kind(name));
+  return out;
 }
 
 std::string kinds_text(const std::vector<Kind>& kinds) {

@@ -1,5 +1,9 @@
-// The shared text helpers: trim's character set, parse_finite's whole-string, finite-only rule and shown's cut.
+// The shared text helpers: trim's character set, split_list's fields, parse_finite's whole-string, finite-only rule,
+// shown's cut and number_text's %g.
 #include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
 
 #include "core/text.hpp"
 
@@ -27,4 +31,22 @@ TEST(CoreText, ShownCutsLongValuesToEightyCharactersAndAnEllipsis) {
   // A two-byte character across the cut is left out whole, not halved.
   const std::string accents = std::string(79, 'a') + "\xc3\xa9" + std::string(10, 'b');
   EXPECT_EQ(wh::shown(accents), std::string(79, 'a') + "... (91 bytes)");
+}
+
+TEST(CoreText, SplitListKeepsEveryFieldAsWritten) {
+  using V = std::vector<std::string>;
+  EXPECT_EQ(wh::split_list("flat,stairs-up"), (V{"flat", "stairs-up"}));
+  EXPECT_EQ(wh::split_list(""), (V{""}));
+  EXPECT_EQ(wh::split_list("a,"), (V{"a", ""}));
+  EXPECT_EQ(wh::split_list(",a,,b"), (V{"", "a", "", "b"}));
+  EXPECT_EQ(wh::split_list(" a , b"), (V{" a ", " b"}));
+  EXPECT_EQ(wh::split_list("/opt/a::/opt/b", ':'), (V{"/opt/a", "", "/opt/b"}));
+}
+
+TEST(CoreText, NumberTextIsPercentG) {
+  EXPECT_EQ(wh::number_text(0.1), "0.1");
+  EXPECT_EQ(wh::number_text(2), "2");
+  EXPECT_EQ(wh::number_text(1e-05), "1e-05");
+  EXPECT_EQ(wh::number_text(1234567), "1.23457e+06");
+  EXPECT_EQ(wh::number_text(-0.25), "-0.25");
 }

@@ -88,7 +88,6 @@ TEST(TerrainGenerate, SizesAreWholeCellsOrUsageErrorsSayingWhy) {
             "the rough cell 0.25 m is not a whole multiple of the resolution 0.1 m");
   EXPECT_EQ(test::error_of<UsageError>([] { check_common(0.1, 1.0, 1.0, 0.05, 0.04); }),
             "the rough cell 0.04 m is not a whole multiple of the resolution 0.1 m");
-  EXPECT_EQ(num(0.1), "0.1");
 }
 
 TEST(TerrainGenerate, LevelParametersGoToTheirTypeOnly) {
