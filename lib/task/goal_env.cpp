@@ -133,16 +133,17 @@ void GoalEnv::write_observation() {
   auto put = [&](int i, double v) {
     o[i] = static_cast<float>(std::clamp(v, -cfg_.obs_clip, cfg_.obs_clip));
   };
-  for (int a = 0; a < 3; ++a) put(a, (s.imu_ang_vel[a] + noise(cfg_.noise_ang_vel)) * cfg_.obs_scale_ang_vel);
-  for (int a = 0; a < 3; ++a) put(3 + a, (s.projected_gravity[a] + noise(cfg_.noise_gravity)) * cfg_.obs_scale_gravity);
+  for (int a = 0; a < 3; ++a)
+    put(kObsAngVel + a, (s.imu_ang_vel[a] + noise(cfg_.noise_ang_vel)) * cfg_.obs_scale_ang_vel);
+  for (int a = 0; a < 3; ++a)
+    put(kObsGravity + a, (s.projected_gravity[a] + noise(cfg_.noise_gravity)) * cfg_.obs_scale_gravity);
   for (int k = 0; k < kLegJoints; ++k)
-    put(6 + k, (s.joint_pos[k] - default_pos_[k] + noise(cfg_.noise_dof_pos)) * cfg_.obs_scale_dof_pos);
+    put(kObsDofPos + k, (s.joint_pos[k] - default_pos_[k] + noise(cfg_.noise_dof_pos)) * cfg_.obs_scale_dof_pos);
   for (int k = 0; k < kActionSize; ++k)
-    put(18 + k, (s.joint_vel[k] + noise(cfg_.noise_dof_vel)) *
-                    cfg_.obs_scale_dof_vel);
-  for (int k = 0; k < kActionSize; ++k) put(34 + k, action_[k]);
-  put(50, goal_distance() < cfg_.position_radius ? 1.0 : 0.0);
-  put(51, (heading_error() + noise(cfg_.noise_heading)) * cfg_.obs_scale_heading);
+    put(kObsDofVel + k, (s.joint_vel[k] + noise(cfg_.noise_dof_vel)) * cfg_.obs_scale_dof_vel);
+  for (int k = 0; k < kActionSize; ++k) put(kObsLastAction + k, action_[k]);
+  put(kObsReached, goal_distance() < cfg_.position_radius ? 1.0 : 0.0);
+  put(kObsHeadingError, (heading_error() + noise(cfg_.noise_heading)) * cfg_.obs_scale_heading);
 }
 
 StepResult GoalEnv::step(const float* action) {

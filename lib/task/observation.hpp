@@ -11,10 +11,18 @@
 
 namespace wh::task {
 
-// 3 gyro + 3 gravity + 12 leg positions + 16 joint velocities + 16 last actions + reached + heading error.
-inline constexpr int kObsSize = 52;
 inline constexpr int kActionSize = 16;
 inline constexpr int kLegJoints = 12;
+
+// Where each part of the observation starts, in order; every reader and writer of an element indexes through these.
+inline constexpr int kObsAngVel = 0;                              // 3: base angular velocity (gyro), x y z
+inline constexpr int kObsGravity = kObsAngVel + 3;                // 3: gravity projected into the base frame
+inline constexpr int kObsDofPos = kObsGravity + 3;                // kLegJoints: leg joint positions off default
+inline constexpr int kObsDofVel = kObsDofPos + kLegJoints;        // kActionSize: every joint's velocity
+inline constexpr int kObsLastAction = kObsDofVel + kActionSize;   // kActionSize: the action being applied
+inline constexpr int kObsReached = kObsLastAction + kActionSize;  // 1: 1 inside the goal's radius, else 0
+inline constexpr int kObsHeadingError = kObsReached + 1;          // 1: heading to the goal, wrapped
+inline constexpr int kObsSize = kObsHeadingError + 1;             // 52
 
 // Names of the observation elements in order (for stream headers and docs).
 const std::array<const char*, kObsSize>& observation_names();

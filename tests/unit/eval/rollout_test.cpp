@@ -192,7 +192,7 @@ TEST(Rollout, EpisodeSummariesAgreeWithTheirStepsAndHistoriesHoldTheObservations
       EXPECT_NEAR(f->number("t"), 0.02 * static_cast<double>(n - 1), 1e-9);
       for (int j = 1; j < 50; ++j) {
         const auto& act = a.actions[static_cast<size_t>(n - 50 + j - 1)];
-        for (int k = 0; k < 16; ++k) EXPECT_FLOAT_EQ(obs[static_cast<size_t>(j * task::kObsSize + 34 + k)], static_cast<float>(act[k]));
+        for (int k = 0; k < 16; ++k) EXPECT_FLOAT_EQ(obs[static_cast<size_t>(j * task::kObsSize + task::kObsLastAction + k)], static_cast<float>(act[k]));
       }
     } else {
       ASSERT_EQ(kind, "episode");

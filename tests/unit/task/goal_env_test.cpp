@@ -28,18 +28,18 @@ TEST(TaskMath, YawAndWrap) {
 }
 
 TEST(TaskObservation, BlindLayoutAtSpawn) {
-  EXPECT_EQ(std::string(observation_names()[50]), "cmd_reached");
-  EXPECT_EQ(std::string(observation_names()[51]), "cmd_heading_error");
+  EXPECT_EQ(std::string(observation_names()[kObsReached]), "cmd_reached");
+  EXPECT_EQ(std::string(observation_names()[kObsHeadingError]), "cmd_heading_error");
   GoalEnv env(wh::test::wheely(), sim::SimConfig{}, quiet_task(), 3);
   terrain::Piece tile = flat_tile(0, 9.0);
   env.reset(tile, sim::Ground::from_piece(tile, 2.0), 1);
   float zero[kActionSize] = {};
   for (int i = 0; i < 25; ++i) env.step(zero);  // settle on the wheels
   const float* o = env.observation();
-  EXPECT_NEAR(o[5], -1.0, 0.05);  // projected gravity z: level
-  EXPECT_EQ(o[50], 0.0f);         // not reached, 9 m away
+  EXPECT_NEAR(o[kObsGravity + 2], -1.0, 0.05);  // projected gravity z: level
+  EXPECT_EQ(o[kObsReached], 0.0f);              // not reached, 9 m away
   // Spawned facing +x on the strip's centre line, the goal is at most ~atan(4.7/9) to the side.
-  EXPECT_LT(std::fabs(o[51]), 0.5f);
+  EXPECT_LT(std::fabs(o[kObsHeadingError]), 0.5f);
   EXPECT_NEAR(env.goal_distance(), std::hypot(9.0, env.world().state().base_pos[1] - 5.0), 0.05);
 }
 

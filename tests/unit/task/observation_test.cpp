@@ -29,22 +29,25 @@ ObsLayout round_trip(const ObsLayout& l) {
 
 TEST(TaskObservation, SizesAndTheOrderOfTheElements) {
   static_assert(kObsSize == 3 + 3 + kLegJoints + kActionSize + kActionSize + 2);
+  // The offsets are the format policies were trained on: these numbers may never change.
+  static_assert(kObsAngVel == 0 && kObsGravity == 3 && kObsDofPos == 6 && kObsDofVel == 18 && kObsLastAction == 34 &&
+                kObsReached == 50 && kObsHeadingError == 51 && kObsSize == 52);
   EXPECT_EQ(kActionSize, 16);
   EXPECT_EQ(kLegJoints, 12);
   const auto& n = observation_names();
-  EXPECT_STREQ(n[0], "ang_vel_x");
-  EXPECT_STREQ(n[2], "ang_vel_z");
-  EXPECT_STREQ(n[3], "gravity_x");
-  EXPECT_STREQ(n[5], "gravity_z");
-  EXPECT_STREQ(n[6], "dof_pos_FL_HU");     // leg positions: 12, from the front left hip
-  EXPECT_STREQ(n[17], "dof_pos_BR_K");
-  EXPECT_STREQ(n[18], "dof_vel_FL_HU");    // velocities: all 16 joints, wheels last
-  EXPECT_STREQ(n[30], "dof_vel_FL_W");
-  EXPECT_STREQ(n[33], "dof_vel_BR_W");
-  EXPECT_STREQ(n[34], "last_action_FL_HU");
-  EXPECT_STREQ(n[49], "last_action_BR_W");
-  EXPECT_STREQ(n[50], "cmd_reached");
-  EXPECT_STREQ(n[51], "cmd_heading_error");
+  EXPECT_STREQ(n[kObsAngVel], "ang_vel_x");
+  EXPECT_STREQ(n[kObsAngVel + 2], "ang_vel_z");
+  EXPECT_STREQ(n[kObsGravity], "gravity_x");
+  EXPECT_STREQ(n[kObsGravity + 2], "gravity_z");
+  EXPECT_STREQ(n[kObsDofPos], "dof_pos_FL_HU");  // leg positions: 12, from the front left hip
+  EXPECT_STREQ(n[kObsDofPos + 11], "dof_pos_BR_K");
+  EXPECT_STREQ(n[kObsDofVel], "dof_vel_FL_HU");  // velocities: all 16 joints, wheels last
+  EXPECT_STREQ(n[kObsDofVel + 12], "dof_vel_FL_W");
+  EXPECT_STREQ(n[kObsDofVel + 15], "dof_vel_BR_W");
+  EXPECT_STREQ(n[kObsLastAction], "last_action_FL_HU");
+  EXPECT_STREQ(n[kObsLastAction + 15], "last_action_BR_W");
+  EXPECT_STREQ(n[kObsReached], "cmd_reached");
+  EXPECT_STREQ(n[kObsHeadingError], "cmd_heading_error");
   std::set<std::string> unique(n.begin(), n.end());
   EXPECT_EQ(unique.size(), static_cast<size_t>(kObsSize));
 }
@@ -55,7 +58,7 @@ TEST(TaskObservation, LayoutTakesTheTaskSettingsAndRoundTrips) {
   c.obs_clip = 5;
   const ObsLayout l = observation_layout(c);
   ASSERT_EQ(l.names.size(), static_cast<size_t>(kObsSize));
-  EXPECT_EQ(l.names[51], "cmd_heading_error");
+  EXPECT_EQ(l.names[kObsHeadingError], "cmd_heading_error");
   EXPECT_EQ(l.scale_ang_vel, 0.25);
   EXPECT_EQ(l.scale_gravity, 1.0);
   EXPECT_EQ(l.scale_dof_pos, 1.0);
