@@ -5,7 +5,7 @@
 #include "io/cli.hpp"
 #include "io/error.hpp"
 #include "metrics/report.hpp"
-#include "viz/replay.hpp"
+#include "viz/replay_page.hpp"
 
 int main(int argc, char** argv) {
   const std::string name = "metrics";

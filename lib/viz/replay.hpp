@@ -1,6 +1,5 @@
-// A 3-D replay of one episode as one self-contained HTML page: the terrain, the robot's collision shapes posed
-// per frame by the model's forward kinematics (computed here, never in the page), a goal marker, and three.js
-// inlined so the page needs nothing else to play.
+// A 3-D replay of one episode, read: the terrain, the robot's collision shapes posed per frame by the model's
+// forward kinematics (computed here, never in the page) and a goal marker, for the page (replay_page.hpp) to show.
 #pragma once
 #include <array>
 #include <optional>
@@ -78,11 +77,5 @@ Replay read_replay(const ReplayOptions& o);
 
 // The terrain a rollout header describes (its `terrain` map), regenerated exactly as terrain-gen made it.
 terrain::TerrainSet terrain_from_description(const io::Fields& description);
-
-// The whole page. Deterministic: the same replay and three.js give the same bytes.
-std::string replay_html(const Replay& r, const std::string& three_js);
-
-// read_replay, then the page written atomically to o.output.
-void write_replay(const ReplayOptions& o);
 
 }  // namespace wh::viz

@@ -1,6 +1,9 @@
-// Shared helpers for the terrain tests: Table II as printed in the paper, and the shipped levels table.
+// Shared helpers for the terrain tests: Table II as printed in the paper, the shipped levels table, grids of one
+// kind, and a check that two pieces agree in every field.
 #pragma once
 #include <array>
+
+#include <gtest/gtest.h>
 
 #include "io/cli.hpp"
 #include "terrain/terrain.hpp"
@@ -36,6 +39,45 @@ inline wh::terrain::GridSpec grid_of(wh::terrain::Type type, wh::terrain::Direct
   s.rows = rows;
   s.cols = cols;
   return s;
+}
+
+// Every field of two pieces equal (records and streams keep them all).
+inline void expect_same(const wh::terrain::Piece& a, const wh::terrain::Piece& b) {
+  EXPECT_EQ(a.kind, b.kind);
+  EXPECT_EQ(a.index, b.index);
+  EXPECT_EQ(a.row, b.row);
+  EXPECT_EQ(a.col, b.col);
+  EXPECT_EQ(a.origin, b.origin);
+  EXPECT_EQ(a.min, b.min);
+  EXPECT_EQ(a.max, b.max);
+  EXPECT_EQ(a.type, b.type);
+  EXPECT_EQ(a.direction, b.direction);
+  EXPECT_EQ(a.level, b.level);
+  EXPECT_EQ(a.role, b.role);
+  EXPECT_EQ(a.step_height, b.step_height);
+  EXPECT_EQ(a.slope_deg, b.slope_deg);
+  EXPECT_EQ(a.rough_amplitude, b.rough_amplitude);
+  EXPECT_EQ(a.goal.center, b.goal.center);
+  EXPECT_EQ(a.goal.radius, b.goal.radius);
+  EXPECT_EQ(a.spawn.min, b.spawn.min);
+  EXPECT_EQ(a.spawn.max, b.spawn.max);
+  EXPECT_EQ(a.spawn.z, b.spawn.z);
+  EXPECT_EQ(a.spawn.heading, b.spawn.heading);
+  EXPECT_EQ(a.spawn.margin, b.spawn.margin);
+  ASSERT_EQ(a.boxes.size(), b.boxes.size());
+  for (size_t k = 0; k < a.boxes.size(); ++k) {
+    EXPECT_EQ(a.boxes[k].center, b.boxes[k].center);
+    EXPECT_EQ(a.boxes[k].size, b.boxes[k].size);
+  }
+  ASSERT_EQ(a.heightfield.has_value(), b.heightfield.has_value());
+  if (a.heightfield) {
+    EXPECT_EQ(a.heightfield->x0, b.heightfield->x0);
+    EXPECT_EQ(a.heightfield->y0, b.heightfield->y0);
+    EXPECT_EQ(a.heightfield->cell, b.heightfield->cell);
+    EXPECT_EQ(a.heightfield->nx, b.heightfield->nx);
+    EXPECT_EQ(a.heightfield->ny, b.heightfield->ny);
+    EXPECT_EQ(a.heightfield->heights, b.heightfield->heights);
+  }
 }
 
 }  // namespace terrain_test

@@ -1,5 +1,5 @@
 // The replay page's fixed parts (lib/viz/page): every element the script looks up exists in the body (or is the
-// data block replay.cpp adds), nothing can close a <script> or <style> early, the error trap records on
+// data block replay_page.cpp adds), nothing can close a <script> or <style> early, the error trap records on
 // <html data-errors>, and the script answers #frame=N on #probe.
 #include <gtest/gtest.h>
 
@@ -18,7 +18,7 @@ TEST(VizPage, EveryElementTheScriptUsesIsInTheBody) {
   for (std::sregex_iterator it(script.begin(), script.end(), lookup), end; it != end; ++it) ids.insert((*it)[1]);
   EXPECT_GE(ids.size(), 7u);
   for (const std::string& id : ids) {
-    if (id == "replay-data") continue;  // the data block, written by replay.cpp around these parts
+    if (id == "replay-data") continue;  // the data block, written by replay_page.cpp around these parts
     EXPECT_NE(body.find("id=\"" + id + "\""), std::string::npos) << "#" << id << " is not in the body";
   }
   EXPECT_TRUE(ids.count("replay-data"));

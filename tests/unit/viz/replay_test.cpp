@@ -1,5 +1,5 @@
-// The replay's frames: link poses from the stream by forward kinematics agree with the simulator's own bodies,
-// the terrain a rollout header describes is the one terrain-gen made, bad input is refused, and pages repeat.
+// Reading a replay (lib/viz/replay): link poses from the stream by forward kinematics agree with the simulator's
+// own bodies, the terrain a rollout header describes is the one terrain-gen made, and bad input is refused.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -116,21 +116,6 @@ TEST(Replay, LinkPosesMatchTheSimulatorsBodies) {
   const Eigen::Vector3d wheel0 = r.frames.front().bodies.back().translation();
   const Eigen::Vector3d wheel1 = r.frames.back().bodies.back().translation();
   EXPECT_GT((wheel1 - wheel0).norm(), 0.01);
-  std::filesystem::remove_all(dir);
-}
-
-// The same stream gives the same page, byte for byte; the data cannot close its <script> early.
-TEST(Replay, PageIsDeterministicAndScriptSafe) {
-  const std::string dir = scratch("page");
-  simulate(dir + "/traj.mp", 10, 4);
-  const std::string three = "var THREE = {}; var s = '</script><b>';";
-  const std::string a = viz::replay_html(viz::read_replay(options(dir + "/traj.mp")), three);
-  const std::string b = viz::replay_html(viz::read_replay(options(dir + "/traj.mp")), three);
-  EXPECT_EQ(a, b);
-  size_t closes = 0;
-  for (size_t at = a.find("</script"); at != std::string::npos; at = a.find("</script", at + 1)) ++closes;
-  EXPECT_EQ(closes, 4u);  // the error trap, the data, three.js and the player
-  EXPECT_NE(a.find("<\\/script><b>"), std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

@@ -1,19 +1,16 @@
-// Terrain records and streams (lib/terrain/terrain): round trips keep every field, bad records fail with one-line
-// errors, and the seven kinds' names.
+// Terrain records (lib/terrain/record): round trips keep every field, the fields other programs rely on, and bad
+// records fail with one-line errors naming the record and field.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <filesystem>
+#include <cmath>
 #include <functional>
 
 #include "io/error.hpp"
-#include "io/limits.hpp"
-#include "io/stream.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"
-#include "../test_support.hpp"
 
 using namespace wh::terrain;
+using terrain_test::expect_same;
 using terrain_test::grid_of;
 using terrain_test::shipped_levels;
 
@@ -23,44 +20,6 @@ Piece round_trip(const Piece& p) {
   std::string bytes = to_record(p).bytes();
   msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
   return from_record(wh::io::Fields(oh.get(), "rec"));
-}
-
-void expect_same(const Piece& a, const Piece& b) {
-  EXPECT_EQ(a.kind, b.kind);
-  EXPECT_EQ(a.index, b.index);
-  EXPECT_EQ(a.row, b.row);
-  EXPECT_EQ(a.col, b.col);
-  EXPECT_EQ(a.origin, b.origin);
-  EXPECT_EQ(a.min, b.min);
-  EXPECT_EQ(a.max, b.max);
-  EXPECT_EQ(a.type, b.type);
-  EXPECT_EQ(a.direction, b.direction);
-  EXPECT_EQ(a.level, b.level);
-  EXPECT_EQ(a.role, b.role);
-  EXPECT_EQ(a.step_height, b.step_height);
-  EXPECT_EQ(a.slope_deg, b.slope_deg);
-  EXPECT_EQ(a.rough_amplitude, b.rough_amplitude);
-  EXPECT_EQ(a.goal.center, b.goal.center);
-  EXPECT_EQ(a.goal.radius, b.goal.radius);
-  EXPECT_EQ(a.spawn.min, b.spawn.min);
-  EXPECT_EQ(a.spawn.max, b.spawn.max);
-  EXPECT_EQ(a.spawn.z, b.spawn.z);
-  EXPECT_EQ(a.spawn.heading, b.spawn.heading);
-  EXPECT_EQ(a.spawn.margin, b.spawn.margin);
-  ASSERT_EQ(a.boxes.size(), b.boxes.size());
-  for (size_t k = 0; k < a.boxes.size(); ++k) {
-    EXPECT_EQ(a.boxes[k].center, b.boxes[k].center);
-    EXPECT_EQ(a.boxes[k].size, b.boxes[k].size);
-  }
-  ASSERT_EQ(a.heightfield.has_value(), b.heightfield.has_value());
-  if (a.heightfield) {
-    EXPECT_EQ(a.heightfield->x0, b.heightfield->x0);
-    EXPECT_EQ(a.heightfield->y0, b.heightfield->y0);
-    EXPECT_EQ(a.heightfield->cell, b.heightfield->cell);
-    EXPECT_EQ(a.heightfield->nx, b.heightfield->nx);
-    EXPECT_EQ(a.heightfield->ny, b.heightfield->ny);
-    EXPECT_EQ(a.heightfield->heights, b.heightfield->heights);
-  }
 }
 
 msgpack::object* field(msgpack::object& map, const std::string& key) {
@@ -180,90 +139,4 @@ TEST(TerrainRecord, BadRecordsNameTheRecordAndField) {
     EXPECT_EQ(msg.find('\n'), std::string::npos) << c.what;
   }
   EXPECT_EQ(error_after(p, [](auto&, auto&) {}), "") << "the unedited record is valid";
-}
-
-TEST(TerrainRecord, StreamRoundTripThroughAFile) {
-  std::string path = wh::test::temp_dir("terrain_test") + "/grid.mp";
-  GridSpec spec = grid_of(Type::Rough, Direction::Down, 3, 4);
-  spec.first_level = 2;
-  spec.seed = 99;
-  TerrainSet set = generate_grid(spec, shipped_levels());
-  {
-    wh::io::Writer w(path);
-    wh::io::Map args;
-    args.put("seed", "99");
-    write_terrain(w, set, "terrain_test 0", args);
-    w.commit();
-  }
-  TerrainSet back = read_terrain(path);
-  EXPECT_EQ(back.mode, "grid");
-  EXPECT_EQ(back.rows, 3);
-  EXPECT_EQ(back.cols, 4);
-  EXPECT_EQ(back.type, Type::Rough);
-  EXPECT_EQ(back.direction, Direction::Down);
-  EXPECT_EQ(back.first_level, 2);
-  EXPECT_EQ(back.seed, 99u);
-  EXPECT_DOUBLE_EQ(back.tile_size, 10);
-  EXPECT_DOUBLE_EQ(back.resolution, 0.1);
-  EXPECT_DOUBLE_EQ(back.rough_cell, 0.2);
-  EXPECT_DOUBLE_EQ(back.rough_amplitude, 0.05);
-  ASSERT_EQ(back.levels.size(), 10u);
-  EXPECT_DOUBLE_EQ(back.levels[9].rough_slope_deg, 14.5);
-  ASSERT_EQ(back.pieces.size(), set.pieces.size());
-  for (size_t k = 0; k < set.pieces.size(); ++k) expect_same(set.pieces[k], back.pieces[k]);
-  EXPECT_EQ(back.height_at(25.3, 14.2), set.height_at(25.3, 14.2));
-
-  // A grid stream missing its last tile is refused.
-  {
-    wh::io::Writer w(path);
-    TerrainSet cut = set;
-    cut.pieces.pop_back();
-    write_terrain(w, cut, "terrain_test 0", wh::io::Map());
-    w.commit();
-  }
-  try {
-    read_terrain(path);
-    ADD_FAILURE() << "a short grid was accepted";
-  } catch (const wh::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("11 tiles, expected rows * cols = 12"), std::string::npos) << e.what();
-  }
-  std::filesystem::remove_all(wh::test::temp_dir("terrain_test"));
-}
-
-// A stream may hold at most io::kMaxTerrainBoxes boxes: more would make every physics step crawl (the reader
-// refuses what terrain-gen would never write, e.g. a hand-made or corrupted stream).
-TEST(TerrainRecord, StreamWithTooManyBoxesIsRefused) {
-  std::string path = wh::test::temp_dir("terrain_boxes") + "/grid.mp";
-  TerrainSet set = generate_grid(grid_of(Type::Stairs, Direction::Up, 1, 2), shipped_levels());
-  Piece& p = set.pieces[1];
-  const Box b = p.boxes.back();
-  p.boxes.resize(wh::io::kMaxTerrainBoxes - set.pieces[0].boxes.size() + 1, b);  // one over, in the last tile
-  auto write = [&] {
-    wh::io::Writer w(path);
-    write_terrain(w, set, "terrain_test 0", wh::io::Map());
-    w.commit();
-  };
-  write();
-  try {
-    read_terrain(path);
-    ADD_FAILURE() << "a stream of more than kMaxTerrainBoxes boxes was accepted";
-  } catch (const wh::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("at most 100000 boxes"), std::string::npos) << e.what();
-  }
-  p.boxes.pop_back();  // exactly the limit: accepted
-  write();
-  EXPECT_EQ(read_terrain(path).pieces[1].boxes.size(), p.boxes.size());
-  std::filesystem::remove_all(wh::test::temp_dir("terrain_boxes"));
-}
-
-TEST(TerrainKind, SevenNamesParseBackToTheirKinds) {
-  std::vector<std::string> names;
-  for (const Kind& k : all_kinds()) {
-    names.push_back(kind_name(k));
-    EXPECT_EQ(parse_kind(kind_name(k)), k);
-  }
-  EXPECT_EQ(names, (std::vector<std::string>{"flat", "stairs-up", "stairs-down", "slope-up", "slope-down", "rough-up",
-                                             "rough-down"}));
-  EXPECT_THROW(parse_kind("stairs"), wh::UsageError);
-  EXPECT_THROW(parse_kind("flat-up"), wh::UsageError);
 }
