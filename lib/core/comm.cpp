@@ -1,3 +1,4 @@
+// One process's communicator: every collective a copy of its own values (ppo-train without MPI).
 #include "core/comm.hpp"
 
 namespace wh {

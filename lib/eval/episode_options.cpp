@@ -1,3 +1,4 @@
+// The evaluation programs' episode flags declared once, checked, and turned into rollout options.
 #include "eval/episode_options.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// Evaluation rollouts: seeded episodes on the selected tiles, in parallel, written in episode order.
 #include "eval/rollout.hpp"
 
 #include <omp.h>

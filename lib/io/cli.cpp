@@ -1,3 +1,4 @@
+// The programs' shared command-line conventions: help and version, exit statuses, finding share/ data.
 #include "io/cli.hpp"
 
 #include <unistd.h>

@@ -1,3 +1,4 @@
+// Opening and reading inputs: stdin for "-", otherwise a file that is not a directory; and whole-file reads.
 #include "io/input_file.hpp"
 
 #include <fcntl.h>

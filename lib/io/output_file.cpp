@@ -1,3 +1,4 @@
+// Opening and writing outputs: atomic onto regular files, straight through to devices and pipes.
 #include "io/output_file.hpp"
 
 #include <fcntl.h>

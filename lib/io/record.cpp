@@ -1,3 +1,4 @@
+// Records as msgpack maps: building them, and reading their fields with errors naming record and field.
 #include "io/record.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// msgpack streams: writing a header and records atomically, reading them back in constant memory.
 #include "io/stream.hpp"
 
 #include <fcntl.h>

@@ -1,3 +1,4 @@
+// Evaluation statistics over parsed rollout records: success rates, intervals, groups and curves.
 #include "metrics/analysis.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// A soft gate's weights grouped by the true kind under the robot, and their entropy.
 #include "metrics/gate_weights.hpp"
 
 #include <algorithm>

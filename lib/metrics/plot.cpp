@@ -1,3 +1,4 @@
+// Plots by gnuplot: a table's columns and the script piped to it, its PNG or SVG checked and written atomically.
 #include "metrics/plot.hpp"
 
 #include <sys/wait.h>

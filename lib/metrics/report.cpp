@@ -1,3 +1,4 @@
+// The metrics program's reports: read the streams, build the table, print it, plot it.
 #include "metrics/report.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// A mixture's selection figures: right-expert rate, takeover delay after a change of terrain, switches.
 #include "metrics/selection.hpp"
 
 #include <algorithm>

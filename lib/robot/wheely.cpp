@@ -1,3 +1,4 @@
+// Wheely's joint order and default pose, the one convention actions, observations and streams share.
 #include "robot/wheely.hpp"
 
 #include <algorithm>

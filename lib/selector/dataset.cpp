@@ -1,3 +1,4 @@
+// The selector's training windows read from rollout history records, subsampled and labelled by kind.
 #include "selector/dataset.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// Fitting a selector: split by episode, train each candidate, stop early, keep the better, evaluate.
 #include "selector/fit.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// The selector's classifier networks (an MLP, a 1-D convolution pooled over time): passes and their file map.
 #include "selector/network.hpp"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// The terrain selector's file (written, and checked on reading) and the classifier that runs it on windows.
 #include "selector/selector.hpp"
 
 #include <algorithm>

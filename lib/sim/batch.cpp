@@ -1,3 +1,4 @@
+// Many independent worlds stepped together in one static OpenMP loop, buffers allocated up front.
 #include "sim/batch.hpp"
 
 #include <omp.h>

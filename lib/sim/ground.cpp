@@ -1,3 +1,4 @@
+// Terrain pieces as ODE collision geometry: boxes for stairs and strips, heightfields, or a plane.
 #include "sim/ground.hpp"
 
 #include <algorithm>

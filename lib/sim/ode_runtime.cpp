@@ -1,3 +1,4 @@
+// ODE as a process-wide library: initialisation once, per-thread data, per-world reordering.
 #include "sim/ode_runtime.hpp"
 
 #include "sim/ode_lcp.hpp"

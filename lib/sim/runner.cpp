@@ -1,3 +1,4 @@
+// wheely-sim's job: one robot held, driven, replayed or piped on one tile, written as a trajectory.
 #include "sim/runner.hpp"
 
 #include <cmath>

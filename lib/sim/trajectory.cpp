@@ -1,3 +1,4 @@
+// wheely.trajectory streams: the header a world gives, and one state record per control step.
 #include "sim/trajectory.hpp"
 
 namespace wh::sim {

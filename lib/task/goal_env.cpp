@@ -1,3 +1,4 @@
+// One robot's goal-reaching task on one tile: observations, Table I rewards, terminations, saved state.
 #include "task/goal_env.hpp"
 
 #include <algorithm>

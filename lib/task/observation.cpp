@@ -1,3 +1,4 @@
+// The observation's element names and layout, as policy and selector files carry and compare them.
 #include "task/observation.hpp"
 
 #include <sstream>

@@ -1,3 +1,4 @@
+// The simulator and task settings table: flags, TOML keys and the maps policy files carry, one range each.
 #include "task/settings.hpp"
 
 #include <cmath>

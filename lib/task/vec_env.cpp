@@ -1,3 +1,4 @@
+// Many GoalEnvs stepped in parallel with the curriculum (promote, demote, revisit a lower level).
 #include "task/vec_env.hpp"
 
 #include <omp.h>

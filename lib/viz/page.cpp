@@ -1,3 +1,4 @@
+// The replay page's fixed text: its CSS, error trap, markup and player script.
 #include "viz/page.hpp"
 
 namespace wh::viz {
