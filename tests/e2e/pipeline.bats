@@ -71,3 +71,14 @@ PY
   run metrics success -f csv --by controller a.mp b.mp
   assert_line --index 1 --regexp '^bezier,2,'
 }
+
+@test "metrics -f json escapes a label's tab and control characters: every line is JSON" {
+  terrain-gen --type flat --rows 1 --cols 1 --tile-size 3 |
+    rollout --controller bezier --episodes-per-tile 1 --episode-length 1 --summary-only -o a.mp
+  metrics success -f json --by controller -l "$(printf 'tab\there\001')" a.mp > table.jsonl
+  run jq -r '.controller' table.jsonl
+  assert_success
+  assert_output "$(printf 'tab\there\001')"
+  run grep -c "$(printf '\t')" table.jsonl
+  assert_output 0
+}
