@@ -59,7 +59,8 @@ int main(int argc, char** argv) {
   app.add_option("--num-envs", o.train.num_envs, "Parallel robots")->check(CLI::Range(1, 65536))->capture_default_str();
   app.add_option("--seed", o.train.seed, "Random seed")->capture_default_str();
   app.add_option("--threads", threads, "Threads (0: all cores)")->check(wh::io::thread_count())->capture_default_str();
-  app.add_option("--checkpoint", o.checkpoint, "Checkpoint file, written every --checkpoint-every iterations and on SIGINT/SIGTERM");
+  app.add_option("--checkpoint", o.checkpoint, "Checkpoint file, written every --checkpoint-every iterations and on SIGINT/SIGTERM")
+      ->check(wh::io::rewritable_file());
   app.add_option("--checkpoint-every", o.checkpoint_every, "Iterations between checkpoints")
       ->check(CLI::Range(1LL, wh::io::kMaxIterations))
       ->capture_default_str();

@@ -1,5 +1,6 @@
 #include "io/cli.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -41,6 +42,22 @@ CLI::Validator finite_range(double lo, double hi) {
         return "";
       },
       range.get_description(), range.get_name());
+}
+
+CLI::Validator rewritable_file() {
+  return CLI::Validator([](std::string& value) -> std::string {
+    const std::string why = ": expected a regular file (rewritten in place, read back by --resume)";
+    if (value.empty() || value == "-") return "'" + value + "'" + why;
+    struct stat st;
+    if (::stat(value.c_str(), &st) != 0 || S_ISREG(st.st_mode)) return "";  // a new file, or one to replace
+    const char* kind = S_ISFIFO(st.st_mode) ? "a FIFO"
+                       : S_ISCHR(st.st_mode) ? "a character device"
+                       : S_ISDIR(st.st_mode) ? "a directory"
+                       : S_ISBLK(st.st_mode) ? "a block device"
+                       : S_ISSOCK(st.st_mode) ? "a socket"
+                                              : "not a regular file";
+    return value + ": is " + kind + why;
+  }, "");
 }
 
 CLI::Validator thread_count() {

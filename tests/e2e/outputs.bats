@@ -177,3 +177,21 @@ no_temporaries() {
   [ "$(metrics curve -f csv run.log | tail -n +2 | wc -l)" -ge 2 ]
   no_temporaries
 }
+
+@test "ppo-train --checkpoint: a FIFO, a device, a directory or stdout is refused, not a hang" {
+  terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o flat.mp
+  small=(-t flat.mp -n 2 --num-envs 4 --steps-per-env 4 --hidden 8 --threads 1 --checkpoint-every 1 -o p.policy)
+  mkfifo ck.fifo
+  mkdir ck.dir
+  # Its first checkpoint blocked in open(2) on a FIFO with no reader, and SIGTERM only asked the loop to stop.
+  for ck in ck.fifo /dev/null ck.dir -; do
+    run --separate-stderr timeout -k 5 30 ppo-train "${small[@]}" --checkpoint "$ck"
+    [ "$status" -eq 2 ] || fail "--checkpoint '$ck': exit $status, expected 2 (stderr: $stderr)"
+    [ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ] || fail "--checkpoint '$ck': expected one line: $stderr"
+    [[ "$stderr" == "ppo-train: --checkpoint: "*"expected a regular file"* ]] || fail "--checkpoint '$ck': $stderr"
+    [ ! -e p.policy ] || fail "--checkpoint '$ck': wrote the policy"
+  done
+  [ -p ck.fifo ] && [ -d ck.dir ] && [ -c /dev/null ]
+  no_temporaries
+}
+

@@ -2,6 +2,7 @@
 // messages, --threads' range, the argument map stream headers record, the producer line and where share/ data is
 // found.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "io/limits.hpp"
 #include "io/output_options.hpp"
 #include "io/record.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::io;
@@ -138,6 +140,27 @@ TEST(IoCli, ThreadCountIsZeroToTheCap) {
   EXPECT_EQ(word.status, 2);
   EXPECT_NE(word.err.find("expected a whole number of threads, got '4x'"), std::string::npos) << word.err;
   EXPECT_EQ(run(app, {"prog", "--threads", "-1"}, [] { return 0; }).status, 2);
+}
+
+TEST(IoCli, ARewrittenFileMustBeARegularOneOrNew) {
+  CLI::App app;
+  setup_app(app, "prog", false);
+  std::string ck;
+  app.add_option("--checkpoint", ck)->check(rewritable_file());
+  const std::string dir = wh::test::temp_dir("cli_test");
+  const std::string fifo = dir + "/ck.fifo";
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  Outcome r = run(app, {"prog", "--checkpoint", fifo}, [] { return 0; });
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--checkpoint: " + fifo + ": is a FIFO: expected a regular file"), std::string::npos) << r.err;
+  for (const std::string& bad : {std::string("/dev/null"), std::string("-"), dir}) {
+    r = run(app, {"prog", "--checkpoint", bad}, [] { return 0; });
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_NE(r.err.find("expected a regular file"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(run(app, {"prog", "--checkpoint", dir + "/new.ck"}, [] { return 0; }).status, 0);
+  std::filesystem::remove(fifo);
 }
 
 TEST(IoCli, ArgsMapRecordsValuesDefaultsAndFlagsButNoDestinations) {
