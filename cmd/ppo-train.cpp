@@ -127,6 +127,9 @@ int main(int argc, char** argv) {
       throw wh::UsageError("--critic-warmup needs --init-policy or --gate-expert");
     if (o.gate_experts.empty() && (app.count("--gate-frames") || app.count("--gate-stride") || app.count("--gate-entropy-coef")))
       throw wh::UsageError("--gate-frames, --gate-stride and --gate-entropy-coef need --gate-expert");
+    // A resumed log goes on from the old one's first bytes: they must be this run's log up to its checkpoint.
+    if (!o.resume.empty() && !o.log.empty() && comm->rank() == 0)
+      wh::io::check_log_to_resume(o.log, o.json, o.resume);
     return wh::rl::run_training(o, name, wh::io::producer(name), wh::io::args_map(app), *comm);
   };
 

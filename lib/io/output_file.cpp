@@ -185,7 +185,15 @@ OutputFile::~OutputFile() {
 
 void OutputFile::write(const char* data, size_t size) {
   if (committed_) throw Error(name_ + ": write after commit");
-  write_all(fd_, data, size, name_);
+  struct stat st;
+  const off_t before = ::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode) ? ::lseek(fd_, 0, SEEK_CUR) : -1;
+  try {
+    write_all(fd_, data, size, name_);
+  } catch (...) {
+    // Half a record at the end would make the whole log unreadable: take back what this write put there.
+    if (before >= 0 && ::ftruncate(fd_, before) == 0) ::lseek(fd_, before, SEEK_SET);
+    throw;
+  }
 }
 
 void OutputFile::publish() {

@@ -19,6 +19,8 @@ class OutputFile {
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
 
+  // All of it, or Error; a regular file is then cut back to where this write began, so a full disk leaves a log
+  // written in place ending at its last whole write (one record each).
   void write(const char* data, size_t size);
   void write(std::string_view bytes) { write(bytes.data(), bytes.size()); }
   // Finish: a temporary file is synced, closed and renamed into place; without commit it is removed.

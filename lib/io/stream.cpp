@@ -14,6 +14,7 @@
 #include "core/text.hpp"
 #include "io/bad_value.hpp"
 #include "io/error.hpp"
+#include "io/formats.hpp"
 #include "io/output_file.hpp"
 
 namespace wh::io {
@@ -124,6 +125,69 @@ void Writer::publish() {
   out_->publish();
 }
 
+void check_log_to_resume(const std::string& log, bool json, const std::string& checkpoint) {
+  struct stat st;
+  if (::stat(checkpoint.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return;
+  long long bytes = 0, iteration = 0;
+  {
+    Reader ck(checkpoint, kCheckpointFormat, 1);
+    if (!ck.header().has("log_bytes") || !ck.header().has("iteration")) return;  // the run says what it lacks
+    bytes = ck.header().integer("log_bytes");
+    iteration = ck.header().integer("iteration");
+  }
+  if (bytes <= 0)
+    throw BadValue("log", log, "the run being resumed wrote no log (" + checkpoint + " records none): resume without it");
+  const std::string whose = ": expected the log of the run being resumed";
+  if (log == "-") throw BadValue("log", log, "a resumed log is continued in its file: give the file the run wrote");
+  std::ifstream in(log, std::ios::binary);
+  if (!in && errno == ENOENT) throw Error(log + ": not found" + whose);
+  if (!in || ::stat(log.c_str(), &st) != 0) throw Error(log + ": cannot read the log being resumed: " + errno_text());
+  if (!S_ISREG(st.st_mode)) throw Error(log + ": not a regular file" + whose);
+  if (st.st_size < bytes)
+    throw Error(log + ": shorter than the " + std::to_string(bytes) + " bytes the checkpoint recorded" + whose);
+  const bool json_log = in.peek() == '{';
+  if (json_log != json)
+    throw Error(log + (json_log ? ": JSON Lines, and this run writes msgpack: resume with --json, as the run was started"
+                                : ": not JSON Lines, and this run writes them (--json): resume as the run was started"));
+  // Each record must be the next iteration, and the checkpoint's bytes must end at the record of its iteration.
+  long long records = 0;
+  auto check_record = [&](const Fields& r, bool header) {
+    if (header) {
+      const std::string format = r.string("format");
+      if (format != kTrainLogFormat) r.fail("format", std::string("'") + kTrainLogFormat + "', got '" + shown(format) + "'");
+      return;
+    }
+    ++records;
+    if (r.integer("iteration") != records)
+      r.fail("iteration", std::to_string(records) + ", the next (not the log of the run being resumed), got " +
+                              std::to_string(r.integer("iteration")));
+  };
+  if (json) {
+    std::string line;
+    long long at = 0, number = 0;
+    while (at < bytes && std::getline(in, line)) {
+      ++number;
+      at += static_cast<long long>(line.size()) + 1;
+      if (at > bytes || in.eof())
+        throw Error(log + ": line " + std::to_string(number) + ": goes past the " + std::to_string(bytes) +
+                    " bytes the checkpoint recorded" + whose);
+      const std::string where = log + ": line " + std::to_string(number);
+      const std::string packed = json_to_msgpack(line, where);
+      msgpack::object_handle h = msgpack::unpack(packed.data(), packed.size());
+      if (h.get().type != msgpack::type::MAP) throw Error(where + ": expected a " + std::string(kTrainLogFormat) + " record");
+      check_record(Fields(h.get(), where), number == 1);
+    }
+  } else {
+    ReaderLimits prefix;
+    prefix.end = static_cast<uint64_t>(bytes);
+    Reader r(log, kTrainLogFormat, 1, prefix);
+    while (const Fields* f = r.next()) check_record(*f, false);
+  }
+  if (records != iteration)
+    throw Error(log + ": its first " + std::to_string(bytes) + " bytes hold " + std::to_string(records) +
+                " iterations, and the checkpoint is at iteration " + std::to_string(iteration) + whose);
+}
+
 void write_object_file(const std::string& path, const StreamHeader& h, const Map& body, WriterOptions options) {
   Map m = header_map(h);
   msgpack::sbuffer buf;
@@ -175,13 +239,15 @@ void Reader::fail(uint64_t offset, const std::string& what) const {
 size_t Reader::fill() {
   if (eof_) return 0;
   unpacker_.reserve_buffer(kReadChunk);
+  const size_t want = static_cast<size_t>(std::min<uint64_t>(kReadChunk, limits_.end - std::min(fed_, limits_.end)));
   size_t n = 0;
-  if (memory_) {
-    n = std::min(kReadChunk, memory_->size() - memory_pos_);
+  if (want == 0) {
+  } else if (memory_) {
+    n = std::min(want, memory_->size() - memory_pos_);
     std::memcpy(unpacker_.buffer(), memory_->data() + memory_pos_, n);
     memory_pos_ += n;
   } else {
-    n = input_->read(unpacker_.buffer(), kReadChunk);
+    n = input_->read(unpacker_.buffer(), want);
   }
   if (n == 0) eof_ = true;
   unpacker_.buffer_consumed(n);

@@ -80,6 +80,7 @@ struct ReaderLimits {
   size_t max_ext = 1u << 20;
   size_t max_depth = 32;
   size_t max_record_bytes = size_t(1) << 28;
+  uint64_t end = UINT64_MAX;  // read no byte at or past this offset: the stream is a file's first `end` bytes
 };
 
 // Reads a stream from a file or stdin ("-"); checks the header's format and major version.
@@ -133,6 +134,12 @@ class Reader {
   uint64_t next_start_ = 0;  // offset where the next object begins
   msgpack::object_handle header_handle_;
 };
+
+// Before a run resumed from `checkpoint` continues the training log `log` (JSON Lines when json): the log's first
+// bytes, as many as the checkpoint records, must be a whole wheely.trainlog in that form with one record for each
+// iteration up to the checkpoint's, or Error says what differs (a checkpoint whose run wrote no log: BadValue).
+// A checkpoint that is not a regular file is left to the run to read: it can be read only once.
+void check_log_to_resume(const std::string& log, bool json, const std::string& checkpoint);
 
 // Single-object files (policies, selectors, checkpoints): one map carrying the header keys too.
 void write_object_file(const std::string& path, const StreamHeader& h, const Map& body, WriterOptions options = {});

@@ -195,3 +195,59 @@ no_temporaries() {
   no_temporaries
 }
 
+@test "ppo-train --resume: a log that is not the run's own up to its checkpoint is refused and kept" {
+  terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o flat.mp
+  small=(-t flat.mp --num-envs 4 --steps-per-env 4 --hidden 8 --threads 1 --seed 5)
+  ppo-train "${small[@]}" -n 2 -o a.policy -l run.log --checkpoint a.ck --checkpoint-every 1 2> /dev/null
+  ppo-train "${small[@]}" -n 3 -o b.policy -l longer.log 2> /dev/null
+  ppo-train "${small[@]}" -n 2 -o c.policy -l run.jsonl --json --checkpoint c.ck 2> /dev/null
+  ppo-train "${small[@]}" -n 2 -o d.policy --checkpoint nolog.ck 2> /dev/null
+  # Each resume copied the log's first bytes without a look and ended 0 with a log no reader could read.
+  size=$(stat -c %s run.log)
+  { head -c $((size - 50)) run.log; head -c 50 /dev/zero | tr '\0' '\301'; } > corrupt.log
+  { cat flat.mp; head -c "$size" /dev/zero; } > terrain.log
+  expect_refused() {
+    local log=$1 what=$2 want=$3
+    shift 3
+    cp "$log" before
+    run --separate-stderr ppo-train "${small[@]}" -n 3 -o p.policy -l "$log" "$@"
+    [ "$status" -eq "$want" ] || fail "-l $log $*: exit $status, expected $want (stderr: $stderr)"
+    [ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ] || fail "-l $log: expected one line: $stderr"
+    [[ "$stderr" == "ppo-train: "*"$what"* ]] || fail "-l $log: message lacks '$what': $stderr"
+    cmp before "$log" || fail "-l $log: the log was changed"
+    [ ! -e p.policy ] || fail "-l $log: wrote a policy"
+  }
+  expect_refused corrupt.log "corrupt.log: byte " 1 --resume a.ck
+  expect_refused terrain.log "terrain.log: byte 0: format is 'wheely.terrain', expected 'wheely.trainlog'" 1 --resume a.ck
+  expect_refused longer.log "longer.log: byte " 1 --resume a.ck
+  expect_refused run.jsonl "run.jsonl: JSON Lines, and this run writes msgpack" 1 --resume c.ck
+  expect_refused run.log "run.log: not JSON Lines, and this run writes them (--json)" 1 --resume a.ck --json
+  expect_refused run.log "--log 'run.log': the run being resumed wrote no log" 2 --resume nolog.ck
+  no_temporaries
+  # The run's own log resumes, in either form.
+  ppo-train "${small[@]}" -n 3 -o p.policy -l run.log --resume a.ck 2> /dev/null
+  ppo-train "${small[@]}" -n 3 -o p.policy -l run.jsonl --json --resume c.ck 2> /dev/null
+  [ "$(metrics curve -f csv run.log | tail -n +2 | wc -l)" -eq 3 ]
+  [ "$(tail -n +2 run.jsonl | wc -l)" -eq 3 ]
+}
+
+@test "ppo-train -l on a full disk: exit 1 with one line, and the log in place whole to its last record" {
+  terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o flat.mp
+  small=(-t flat.mp --num-envs 4 --steps-per-env 4 --hidden 8 --threads 1 --seed 5 -n 100 -o p.policy)
+  # A file size limit of 8 KiB stands in for a full disk: the log is put in place at iteration 1 (every
+  # iteration is a checkpoint), and a later record is cut short where the limit falls.
+  run --separate-stderr bash -c 'trap "" XFSZ; ulimit -f 8; exec ppo-train "$@" -l run.log --checkpoint-every 1' _ "${small[@]}"
+  [ "$status" -eq 1 ] || fail "exit $status, expected 1 (stderr: $stderr)"
+  [[ "$stderr" == *"ppo-train: run.log: write failed: File too large" ]] || fail "$stderr"
+  [ "$(printf '%s\n' "$stderr" | grep -vc '^it \|robots on')" -eq 1 ] || fail "expected one error line: $stderr"
+  # Half a last record made the whole log unreadable.
+  records=$(metrics curve -f csv run.log | tail -n +2 | wc -l)
+  [ "$records" -ge 1 ] && [ "$records" -eq "$(printf '%s\n' "$stderr" | grep -c '^it ')" ] || \
+    fail "$records records for $(printf '%s\n' "$stderr" | grep -c '^it ') iterations"
+  [ ! -e p.policy ]
+  no_temporaries
+  # A device that is full fails the same way, at once.
+  run --separate-stderr ppo-train "${small[@]}" -l /dev/full
+  [ "$status" -eq 1 ] && [ "$stderr" = "ppo-train: /dev/full: write failed: No space left on device" ] || \
+    fail "exit $status: $stderr"
+}

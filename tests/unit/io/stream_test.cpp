@@ -1,15 +1,19 @@
 // Stream library: round trips, and every kind of bad input stops with a one-line error naming the byte offset.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
+#include "io/bad_value.hpp"
 #include "io/error.hpp"
+#include "io/formats.hpp"
 #include "io/stream.hpp"
 #include "../test_support.hpp"
 
@@ -263,6 +267,115 @@ TEST(Stream, DirectLogKeepsFinishedRecordsAndResumesAtACheckpoint) {
   std::vector<int64_t> seen;
   while (const Fields* f = r.next()) seen.push_back(f->integer("i"));
   EXPECT_EQ(seen, (std::vector<int64_t>{0, 1, 2}));
+}
+
+TEST(Stream, AFullDiskLeavesADirectLogWholeToItsLastRecord) {
+  // A file size limit stands in for a full disk: the write that crosses it is cut short, the next one fails.
+  const std::string path = wh::test::temp_dir("io_test") + "/full.mp";
+  WriterOptions o;
+  o.direct = true;
+  Writer w(path, o);
+  w.write_header(test_header());
+  w.publish();
+  struct sigaction ignore {}, old_action {};
+  ignore.sa_handler = SIG_IGN;
+  ::sigaction(SIGXFSZ, &ignore, &old_action);
+  struct rlimit old_limit {};
+  ::getrlimit(RLIMIT_FSIZE, &old_limit);
+  struct rlimit limit = old_limit;
+  limit.rlim_cur = static_cast<rlim_t>(w.bytes_written() + 1000);
+  ::setrlimit(RLIMIT_FSIZE, &limit);
+  std::string error;
+  int written = 0;
+  try {
+    for (; written < 100; ++written) {
+      Map r;
+      r.put("i", written).put("pad", std::string(300, 'x'));
+      w.write(r);
+    }
+  } catch (const wh::Error& e) {
+    error = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old_limit);
+  ::sigaction(SIGXFSZ, &old_action, nullptr);
+  EXPECT_NE(error.find(path + ": write failed: "), std::string::npos) << error;
+  EXPECT_EQ(static_cast<long long>(std::filesystem::file_size(path)), w.bytes_written());
+  Reader r(path, "wheely.test", 1);
+  int n = 0;
+  while (r.next()) ++n;  // no truncated last record
+  EXPECT_EQ(n, written);
+  EXPECT_GT(n, 0);
+}
+
+namespace {
+// A ppo-train log with these iteration records (JSON Lines when json); returns its length.
+long long write_log(const std::string& path, const std::vector<int>& iterations, bool json) {
+  WriterOptions o;
+  o.json = json;
+  o.direct = true;
+  Writer w(path, o);
+  w.write_header(test_header(kTrainLogFormat));
+  for (int i : iterations) {
+    Map r;
+    r.put("iteration", i).put("mean_reward", 0.5 * i);
+    w.write(r);
+  }
+  w.commit();
+  return w.bytes_written();
+}
+
+// A checkpoint at this iteration that records this length of its log.
+void write_checkpoint(const std::string& path, int iteration, long long log_bytes) {
+  Map state;
+  state.put("iteration", iteration).put("log_bytes", log_bytes);
+  write_object_file(path, test_header(kCheckpointFormat), state);
+}
+
+void overwrite(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
+}  // namespace
+
+TEST(Stream, AResumedLogMustBeTheRunsOwnUpToItsCheckpoint) {
+  const std::string dir = wh::test::temp_dir("io_test");
+  const std::string log = dir + "/run.log", ck = dir + "/run.ck";
+  auto problem = [&](bool json) { return wh::test::error_of([&] { check_log_to_resume(log, json, ck); }); };
+  for (bool json : {false, true}) {
+    SCOPED_TRACE(json ? "JSON Lines" : "msgpack");
+    const long long three = write_log(log, {1, 2, 3}, json);
+    const std::string good = wh::test::read_file(log);
+    write_checkpoint(ck, 3, three);
+    EXPECT_EQ(problem(json), "");
+    // The run went on past its checkpoint and died inside a record: the checkpoint's bytes are still whole.
+    write_log(log, {1, 2, 3, 4, 5}, json);
+    overwrite(log, wh::test::read_file(log).substr(0, wh::test::read_file(log).size() - 3));
+    EXPECT_EQ(problem(json), "");
+    EXPECT_NE(problem(!json).find(json ? ": JSON Lines, and this run writes msgpack" : ": not JSON Lines"),
+              std::string::npos) << problem(!json);
+    overwrite(log, good.substr(0, good.size() - 1));
+    EXPECT_NE(problem(json).find(log + ": shorter than the " + std::to_string(three) + " bytes"), std::string::npos)
+        << problem(json);
+    std::string rollout = good;
+    rollout.replace(rollout.find("trainlog"), 8, "rollout_");
+    overwrite(log, rollout);
+    EXPECT_NE(problem(json).find("'wheely.rollout_'"), std::string::npos) << problem(json);
+    std::string garbage = good;  // the first record's first byte
+    garbage[json ? good.find('\n') + 1 : header_map(test_header(kTrainLogFormat)).bytes().size()] = json ? '}' : '\xc1';
+    overwrite(log, garbage);
+    EXPECT_NE(problem(json).find(log + ": "), std::string::npos) << problem(json);
+    // Another run's log: more iterations in the checkpoint's bytes, or a record out of order.
+    write_checkpoint(ck, 2, three);
+    overwrite(log, good);
+    EXPECT_NE(problem(json).find(log + ": its first " + std::to_string(three) +
+                                 " bytes hold 3 iterations, and the checkpoint is at iteration 2"),
+              std::string::npos) << problem(json);
+    write_checkpoint(ck, 3, write_log(log, {1, 3, 4}, json));
+    EXPECT_NE(problem(json).find("field 'iteration': expected 2, the next"), std::string::npos) << problem(json);
+    std::filesystem::remove(log);
+    EXPECT_NE(problem(json).find(log + ": not found: expected the log of the run being resumed"), std::string::npos);
+    // A checkpoint of a run that wrote no log cannot continue one.
+    write_checkpoint(ck, 3, 0);
+    EXPECT_NE(wh::test::error_of<wh::BadValue>([&] { check_log_to_resume(log, json, ck); }).find("wrote no log"),
+              std::string::npos);
+  }
 }
 
 TEST(Stream, JsonKeepsIntegersBeyondTwoToThe53ExactAsStrings) {
