@@ -1,14 +1,17 @@
 // metrics: success rates, torque, speed, energy, paths, learning curves and 3-D replays from rollout, moe-run,
 // wheely-sim and ppo-train streams.
 #include <cstdio>
+#include <limits>
 
 #include "io/cli.hpp"
 #include "io/error.hpp"
+#include "io/limits.hpp"
 #include "metrics/report.hpp"
 #include "viz/replay.hpp"
 
 int main(int argc, char** argv) {
   const std::string name = "metrics";
+  constexpr long long kLastEpisode = std::numeric_limits<long long>::max();
   CLI::App app{"Report evaluation figures (the paper's Figs. 6-8), learning curves and 3-D replays from Wheely streams"};
   wh::io::setup_app(app, name, false);
   app.require_subcommand(1);
@@ -31,20 +34,28 @@ int main(int argc, char** argv) {
   CLI::App* series = app.add_subcommand("series", "A per-step quantity over one episode (torque, speed, power, height)");
   common(series);
   series->add_option("-q,--quantity", o.quantity, "torque, speed, power or height")->capture_default_str();
-  series->add_option("-e,--episode", o.episode, "Episode number (default: the first in each input)");
+  series->add_option("-e,--episode", o.episode, "Episode number (default: the first in each input)")
+      ->check(wh::io::whole_range(0, kLastEpisode));
   CLI::App* path = app.add_subcommand("path", "The base's path seen from the side, over the terrain profile");
   common(path);
-  path->add_option("-e,--episode", o.episode, "Episode number (default: the first in each input)");
+  path->add_option("-e,--episode", o.episode, "Episode number (default: the first in each input)")
+      ->check(wh::io::whole_range(0, kLastEpisode));
   path->add_option("-t,--terrain", o.terrain, "Terrain stream, for the ground profile under the path");
   CLI::App* curve = app.add_subcommand("curve", "Learning curves from ppo-train logs");
   common(curve);
-  curve->add_option("--fields", o.fields, "Training-log fields to report")->delimiter(',')->capture_default_str();
+  // One argument a --fields, split at its commas: the log's name after it stays an input.
+  curve->add_option("--fields", o.fields, "Training-log fields to report")
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->capture_default_str();
 
   CLI::App* selection = app.add_subcommand("selection", "A mixture's selection accuracy, switches and delay after a "
                                                         "terrain change (moe-run step records)");
   common(selection);
-  selection->add_option("--bin", o.bin, "Accuracy over episode time in bins of this many seconds instead");
-  selection->add_option("-e,--episode", o.episode, "Episode whose expert and true kind --plot draws (default: the first)");
+  selection->add_option("--bin", o.bin, "Accuracy over episode time in bins of this many seconds instead")
+      ->check(wh::io::finite_range(0.01, wh::io::kMaxEpisodeSeconds));
+  selection->add_option("-e,--episode", o.episode, "Episode whose expert and true kind --plot draws (default: the first)")
+      ->check(wh::io::whole_range(0, kLastEpisode));
   CLI::App* gate = app.add_subcommand("gate", "A soft gate's weights and their entropy by the true kind under the "
                                               "robot (moe-run --gate step records)");
   common(gate);
@@ -58,7 +69,8 @@ int main(int argc, char** argv) {
   ro.robot = wh::io::share_path("robots/wheely.urdf");
   replay->add_option("input", ro.input, "A wheely.rollout or wheely.trajectory stream (or - for stdin)")->capture_default_str();
   replay->add_option("-o,--output", ro.output, "The HTML page (- for stdout)")->capture_default_str();
-  replay->add_option("-e,--episode", ro.episode, "Episode number (default: the first in the stream)");
+  replay->add_option("-e,--episode", ro.episode, "Episode number (default: the first in the stream)")
+      ->check(wh::io::whole_range(0, kLastEpisode));
   replay->add_option("--robot", ro.robot, "The robot's URDF (its name must be the stream's robot)")->capture_default_str();
   replay->add_option("-t,--terrain", ro.terrain, "Terrain stream (default: the rollout header's description, or the "
                                                  "file wheely-sim names)");

@@ -1,12 +1,15 @@
 // selector-fit: fit the terrain selector (a wheely.selector file) on rollout's history windows.
 #include "io/cli.hpp"
 #include "io/error.hpp"
+#include "io/limits.hpp"
 #include "io/output_file.hpp"
 #include "nn/mlp.hpp"
 #include "selector/fit.hpp"
 
 int main(int argc, char** argv) {
   const std::string program = "selector-fit";
+  // Layer widths as a selector file may hold them (nn::read_sizes), and a window's most rows (60 s, --rate 0.001).
+  constexpr long long kMaxWidth = 65536, kMaxRows = 60000;
   CLI::App app{"Fit the blind terrain selector on history windows (rollout --history-every): an MLP over the "
                "subsampled window and a 1-D convolution over time, split by episode, early-stopped on validation; "
                "the better one is written as a wheely.selector file and both are reported."};
@@ -23,29 +26,38 @@ int main(int argc, char** argv) {
   app.add_option("--test", tests, "Held-out rollout streams (terrains of seeds training never saw): the report's windows "
                                   "(default: the validation episodes)");
   app.add_flag("--json", json, "The report as one JSON line instead of text");
-  app.add_option("--rate", rate, "Seconds between the window rows the selector sees")->capture_default_str();
+  app.add_option("--rate", rate, "Seconds between the window rows the selector sees")
+      ->check(wh::io::finite_range(0.001, wh::io::kMaxHistorySeconds))
+      ->capture_default_str();
   app.add_option("--model", models, "Candidate networks (mlp, conv): the better on validation is kept")
-      ->delimiter(',')->capture_default_str();
+      ->delimiter(',')->allow_extra_args(false)->capture_default_str();
   app.add_option("--validation", o.validation, "Fraction of the episodes held out for early stopping")->capture_default_str();
-  app.add_option("--epochs", o.epochs, "Most passes over the training windows")->capture_default_str();
-  app.add_option("--patience", o.patience, "Stop after this many epochs without a better validation")->capture_default_str();
-  app.add_option("--batch", o.batch, "Windows per Adam step")->capture_default_str();
+  app.add_option("--epochs", o.epochs, "Most passes over the training windows")
+      ->check(wh::io::whole_range(1, 1000000))->capture_default_str();
+  app.add_option("--patience", o.patience, "Stop after this many epochs without a better validation")
+      ->check(wh::io::whole_range(1, 1000000))->capture_default_str();
+  app.add_option("--batch", o.batch, "Windows per Adam step")->check(wh::io::whole_range(1, 1 << 20))->capture_default_str();
   app.add_option("--learning-rate", o.learning_rate, "Adam's learning rate")
       ->check(wh::io::finite_range(1e-9, 1.0))->capture_default_str();
   app.add_option("--seed", o.seed, "Seed of the split, the shuffles and the initial weights")->capture_default_str();
-  app.add_option("--threads", threads, "Threads for the matrix products (the output depends on it)")->capture_default_str();
-  app.add_option("--mlp-hidden", o.mlp_hidden, "Hidden layers of the MLP candidate")->delimiter(',')->capture_default_str();
-  app.add_option("--conv-channels", o.conv_channels, "Channels of the convolution")->capture_default_str();
-  app.add_option("--conv-kernel", o.conv_kernel, "Kernel of the convolution, in window rows")->capture_default_str();
-  app.add_option("--conv-stride", o.conv_stride, "Stride of the convolution, in window rows")->capture_default_str();
-  app.add_option("--conv-hidden", o.conv_hidden, "Hidden layers of the convolution's head")->delimiter(',')->capture_default_str();
+  app.add_option("--threads", threads, "Threads for the matrix products (the output depends on it)")
+      ->check(wh::io::whole_range(1, wh::io::kMaxThreads))->capture_default_str();
+  app.add_option("--mlp-hidden", o.mlp_hidden, "Hidden layers of the MLP candidate")
+      ->delimiter(',')->allow_extra_args(false)->check(wh::io::whole_range(1, kMaxWidth))->capture_default_str();
+  app.add_option("--conv-channels", o.conv_channels, "Channels of the convolution")
+      ->check(wh::io::whole_range(1, kMaxWidth))->capture_default_str();
+  app.add_option("--conv-kernel", o.conv_kernel, "Kernel of the convolution, in window rows")
+      ->check(wh::io::whole_range(1, kMaxRows))->capture_default_str();
+  app.add_option("--conv-stride", o.conv_stride, "Stride of the convolution, in window rows")
+      ->check(wh::io::whole_range(1, kMaxRows))->capture_default_str();
+  app.add_option("--conv-hidden", o.conv_hidden, "Hidden layers of the convolution's head")
+      ->delimiter(',')->allow_extra_args(false)->check(wh::io::whole_range(1, kMaxWidth))->capture_default_str();
   app.add_flag("--no-balance", [&](std::int64_t) { o.balance = false; }, "Do not weight the classes by inverse frequency");
   app.add_flag("-q,--quiet", o.quiet, "No progress lines on stderr");
 
   return wh::io::run_main(app, program, argc, argv, [&] {
     o.models.clear();
     for (const std::string& m : models) o.models.push_back(wh::selector::parse_arch(m, "--model"));
-    if (threads < 1) throw wh::UsageError("--threads must be >= 1");
     wh::nn::set_threads(threads);
     const wh::selector::WindowSet data = wh::selector::read_histories(inputs, rate);
     std::optional<wh::selector::WindowSet> test;

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
                  "Seconds to simulate (default: 10 for hold and drive, until the input ends for replay and pipe)")
       ->check(CLI::Range(0.0, wh::sim::kMaxDuration));
   app.add_option("--wheel-speed", o.wheel_speed, "drive: wheel speed target, rad/s (positive: forward)")
+      ->check(wh::io::finite_range(-wh::sim::kMaxWheelSpeed, wh::sim::kMaxWheelSpeed))
       ->capture_default_str();
   app.add_option("--actions", o.actions, "replay: wheely.actions or wheely.trajectory stream (- for stdin)");
   // The simulation settings a single run is tuned by, from the table ppo-train and policy files use (the order
@@ -51,8 +52,9 @@ int main(int argc, char** argv) {
     if (heading != "strip") {
       char* end = nullptr;
       o.heading = std::strtod(heading.c_str(), &end);
-      if (end == heading.c_str() || *end || !std::isfinite(o.heading))
-        throw wh::UsageError("--heading '" + heading + "': expected radians or strip");
+      // One turn either way: a yaw of 1e308 rad has no digits left for its angle.
+      if (end == heading.c_str() || *end || !(std::fabs(o.heading) <= 2 * M_PI))
+        throw wh::UsageError("--heading '" + heading + "': expected radians, -6.28319 to 6.28319, or strip");
     }
     o.sim.self_collision = !no_self_collision;
     return wh::sim::run_sim(o, wh::io::producer(program), wh::io::args_map(app));

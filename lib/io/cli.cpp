@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -42,6 +43,24 @@ CLI::Validator finite_range(double lo, double hi) {
         return "";
       },
       range.get_description(), range.get_name());
+}
+
+CLI::Validator whole_range(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& value) -> std::string {
+        long long n = 0;
+        size_t used = 0;
+        try {
+          n = std::stoll(value, &used, 10);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        const std::string bounds = "expected " + std::to_string(lo) + " to " + std::to_string(hi);
+        if (used == 0 || used != value.size()) return bounds + ", got '" + shown(value) + "'";
+        if (n < lo || n > hi) return bounds + ", got " + value;
+        return "";
+      },
+      "INT in [" + std::to_string(lo) + " - " + std::to_string(hi) + "]");
 }
 
 CLI::Validator rewritable_file() {
@@ -166,8 +185,54 @@ std::string shorten_arguments(std::string message, int argc, char** argv) {
 }
 }  // namespace
 
+namespace {
+// The problem with a whole number as written ("" when there is none), rewritten to plain decimal: CLI11 reads
+// "010" as octal 8 and "0x10" as hex, and an unsigned option took "-1" or 1e20's digits as 2^64 - 1.
+std::string whole_number_problem(std::string& value, bool is_unsigned) {
+  const std::string given = value;
+  std::string digits = value;
+  std::string sign;
+  if (!digits.empty() && (digits[0] == '+' || (digits[0] == '-' && !is_unsigned))) {
+    if (digits[0] == '-') sign = "-";
+    digits.erase(0, 1);
+  }
+  const bool plain = !digits.empty() && digits.find_first_not_of("0123456789") == std::string::npos;
+  const std::string expected = is_unsigned ? "expected a whole number 0 to 18446744073709551615" : "expected a whole number";
+  if (!plain) return expected + ", got '" + shown(given) + "'";
+  digits.erase(0, std::min(digits.find_first_not_of('0'), digits.size() - 1));
+  if (is_unsigned && (digits.size() > 20 || (digits.size() == 20 && digits > "18446744073709551615")))
+    return expected + ", got " + shown(given);
+  value = sign + digits;
+  return "";
+}
+
+// One check for every option that takes a value, whatever its program: no empty value (CLI11 took "" as 0 or as
+// the default), booleans only true or false (it took 2, yes, on), whole numbers in plain decimal with no wrap,
+// and no NaN or infinity for a number (CLI11's Range, and options without one, let them through).
+void check_values_strictly(CLI::App& app) {
+  for (CLI::Option* opt : app.get_options()) {
+    if (opt->get_type_size() == 0) continue;  // flags take no value
+    const std::string full = opt->get_type_name();  // "INT" or "INT:" and its validators' descriptions
+    const std::string type = full.substr(0, full.find(':'));
+    opt->transform(CLI::Validator(
+        [type](std::string& value) -> std::string {
+          if (value.empty()) return "expected a value, got an empty string";
+          if (type == "BOOLEAN" && value != "true" && value != "false")
+            return "expected true or false, got '" + shown(value) + "'";
+          if (type == "INT" || type == "UINT") return whole_number_problem(value, type == "UINT");
+          double x = 0;
+          if (type == "FLOAT" && !parse_finite(value, x)) return "expected a finite number, got '" + shown(value) + "'";
+          return "";
+        },
+        ""));
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) check_values_strictly(*sub);
+}
+}  // namespace
+
 int run_main(CLI::App& app, const std::string& program, int argc, char** argv, const std::function<int()>& body) {
   take_last_values(app);
+  check_values_strictly(app);
   // One line on stderr, "PROGRAM: MESSAGE", with long arguments cut; returns the exit status.
   auto fail = [&](int status, const std::string& message) {
     const std::string m = shorten_arguments(message, argc, argv);

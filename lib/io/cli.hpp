@@ -17,6 +17,8 @@ void setup_app(CLI::App& app, const std::string& program, bool with_config);
 CLI::Validator thread_count();
 // CLI::Range(lo, hi) that also refuses NaN and the infinities, which compare false with any bound and so pass it.
 CLI::Validator finite_range(double lo, double hi);
+// A whole number from lo to hi, with finite_range's words ("expected 1 to 256, got 0").
+CLI::Validator whole_range(long long lo, long long hi);
 // A file that is rewritten in place and read back later (ppo-train's --checkpoint): a regular file or a new path.
 // A FIFO blocked the second write for ever (its reader had gone), and a device or stdout keeps nothing to resume.
 CLI::Validator rewritable_file();

@@ -108,7 +108,7 @@ int run_sim(const SimOptions& o, const std::string& producer, const io::Map& arg
     throw BadValue("mode", "replay", "needs " + BadValue::ref("actions") + " FILE");
   if (o.mode != "replay" && !o.actions.empty())
     throw BadValue("actions", "only " + BadValue::ref("mode") + " replay reads actions");
-  if (!std::isfinite(o.wheel_speed)) throw BadValue("wheel-speed", "expected a finite number of rad/s");
+  if (!(std::fabs(o.wheel_speed) <= kMaxWheelSpeed)) throw BadValue("wheel-speed", "expected -1000 to 1000 rad/s");
   if (o.tile < 0) throw BadValue("tile", "expected 0 or more");
   if (o.mode == "pipe" && o.out.output != "-")
     throw BadValue("mode", "pipe", "writes its states to stdout, in lockstep: drop " + BadValue::ref("output") +

@@ -19,6 +19,8 @@ inline constexpr double kMaxDuration = 86400;
 // How far from the origin a spawn on the plane may be (m): 1,000 km, farther than a robot drives in a day and well
 // inside ODE's range (a spawn at 1e308 m aborted it); on a terrain the spawn must be on its tile instead.
 inline constexpr double kMaxPlaneSpawn = 1e6;
+// The fastest wheel speed drive mode may ask for (rad/s): Wheely's wheels are rated for 70.
+inline constexpr double kMaxWheelSpeed = 1000;
 
 struct SimOptions {
   std::string robot;              // URDF file

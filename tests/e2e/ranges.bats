@@ -134,3 +134,44 @@ expect_range_error() {
   expect_range_error terrain-gen "${huge:0:80}... (100000 bytes)" --course "$huge" -o out.mp
   [ "${#stderr}" -lt 300 ] || fail "terrain-gen: ${#stderr} characters"
 }
+
+@test "values are taken as written: no empty value, booleans true or false, seeds that do not wrap, ranged counts" {
+  common=(-t ../flat.mp -o p.policy -n 1 --num-envs 4 --steps-per-env 2 --hidden 8 --threads 1)
+  # An empty value became 0 or the default, -o '' meant stdout; 2 and yes were true; -1 and 1e20 wrapped.
+  expect_range_error terrain-gen "--output: expected a value, got an empty string" --type flat -o ''
+  expect_range_error rollout "--seed: expected a value, got an empty string" --controller bezier --terrain ../flat.mp \
+    --seed '' -o out.mp
+  expect_range_error ppo-train "--gamma: " "${common[@]}" --gamma ''
+  expect_range_error ppo-train "--normalize-obs: expected true or false, got '2'" "${common[@]}" --normalize-obs 2
+  expect_range_error ppo-train "--curriculum: expected true or false, got 'yes'" "${common[@]}" --curriculum yes
+  expect_range_error ppo-train "--seed: expected a whole number 0 to 18446744073709551615, got '-1'" "${common[@]}" --seed -1
+  expect_range_error terrain-gen "--seed: expected a whole number 0 to 18446744073709551615, got '1e20'" \
+    --type rough --direction up --seed 1e20 -o out.mp
+  expect_range_error wheely-sim "--seed: expected a whole number 0 to 18446744073709551615, got 100000000000000000000" \
+    --seed 100000000000000000000 -o out.mp
+  # metrics: episodes from 0, bins of a hundredth of a second to an hour (-1 and NaN gave the totals, 1e-300 bins
+  # printed garbage).
+  expect_range_error metrics "--episode: expected 0 to 9223372036854775807, got -5" series -e -5 ../flat.mp
+  for bin in -1 nan 1e-300 0; do
+    expect_range_error metrics "--bin: expected" selection --bin "$bin" ../flat.mp
+  done
+  # selector-fit's counts and sizes, wheely-sim's heading and wheel speed.
+  for bad in "--threads 0" "--threads 1000" "--rate 1e308" "--rate 0" "--conv-kernel 0" "--conv-stride 100000000" \
+    "--conv-channels -1" "--conv-hidden 0" "--mlp-hidden 8,0" "--epochs 0" "--patience 1e9" "--batch 0"; do
+    # shellcheck disable=SC2086
+    expect_range_error selector-fit "${bad%% *}: expected" ../flat.mp -o s.selector $bad
+  done
+  expect_range_error wheely-sim "--heading '1e308': expected radians, -6.28319 to 6.28319, or strip" --heading 1e308 -o out.mp
+  expect_range_error wheely-sim "--wheel-speed: expected -1000 to 1000" --mode drive --wheel-speed 1e308 -o out.mp
+  run wheely-sim --heading -3.14 --mode drive --wheel-speed -20 --seed 007 --duration 0.1 -o out.mp
+  assert_success
+}
+
+@test "metrics curve --fields FIELDS LOG: the log stays an input, as the synopsis has it" {
+  ppo-train -t ../flat.mp -o p.policy -l run.log -n 2 --num-envs 4 --steps-per-env 2 --hidden 8 --threads 1 2> /dev/null
+  # --fields took every word after it: the log's name became a field and the report read stdin.
+  run --separate-stderr timeout 20 metrics curve --fields kl,mean_reward run.log -f csv < /dev/null
+  assert_success
+  [ "$(head -n 1 <<< "$output")" = "run,iteration,kl,mean_reward" ] || fail "$output"
+  [ "$(wc -l <<< "$output")" -eq 3 ] || fail "$output"
+}

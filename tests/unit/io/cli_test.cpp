@@ -138,8 +138,63 @@ TEST(IoCli, ThreadCountIsZeroToTheCap) {
       << over.err;
   const Outcome word = run(app, {"prog", "--threads", "4x"}, [] { return 0; });
   EXPECT_EQ(word.status, 2);
-  EXPECT_NE(word.err.find("expected a whole number of threads, got '4x'"), std::string::npos) << word.err;
+  EXPECT_NE(word.err.find("--threads: expected a whole number, got '4x'"), std::string::npos) << word.err;
   EXPECT_EQ(run(app, {"prog", "--threads", "-1"}, [] { return 0; }).status, 2);
+}
+
+TEST(IoCli, ValuesAreTakenAsWrittenOrRefused) {
+  // Every program's options, through run_main: what CLI11 took leniently is a usage error naming the option.
+  CLI::App app;
+  setup_app(app, "prog", false);
+  std::string out = "-";
+  bool on = true;
+  uint64_t seed = 1;
+  int n = 3;
+  double x = 0.5;
+  app.add_option("-o,--output", out);
+  app.add_option("--on", on);
+  app.add_option("--seed", seed);
+  app.add_option("--n", n);
+  app.add_option("--x", x);
+  auto refused = [&](std::vector<std::string> args, const std::string& words) {
+    args.insert(args.begin(), "prog");
+    const Outcome r = run(app, args, [] { return 0; });
+    EXPECT_EQ(r.status, 2) << args[1] << " " << args[2];
+    EXPECT_NE(r.err.find(args[1] + ": " + words), std::string::npos) << r.err;
+  };
+  refused({"--output", ""}, "expected a value, got an empty string");
+  refused({"--seed", ""}, "expected a value, got an empty string");
+  refused({"--x", ""}, "expected a value, got an empty string");
+  refused({"--on", "2"}, "expected true or false, got '2'");
+  refused({"--on", "yes"}, "expected true or false, got 'yes'");
+  refused({"--seed", "-1"}, "expected a whole number 0 to 18446744073709551615, got '-1'");
+  refused({"--seed", "1e20"}, "expected a whole number 0 to 18446744073709551615, got '1e20'");
+  refused({"--seed", "100000000000000000000"}, "expected a whole number 0 to 18446744073709551615, got 1000");
+  refused({"--seed", "0x10"}, "expected a whole number 0 to 18446744073709551615, got '0x10'");
+  refused({"--n", "1.5"}, "expected a whole number, got '1.5'");
+  refused({"--x", "nan"}, "expected a finite number, got 'nan'");
+  refused({"--x", "-inf"}, "expected a finite number, got '-inf'");
+  // What is written is what is taken: plain decimal (CLI11 read "010" as octal 8), the largest seed whole.
+  EXPECT_EQ(run(app, {"prog", "--seed", "18446744073709551615", "--n", "010", "--on", "false", "--x", "-2"},
+                [] { return 0; }).status, 0);
+  EXPECT_EQ(seed, 18446744073709551615ull);
+  EXPECT_EQ(n, 10);
+  EXPECT_FALSE(on);
+  EXPECT_EQ(x, -2);
+  EXPECT_EQ(run(app, {"prog", "--n", "-007"}, [] { return 0; }).status, 0);
+  EXPECT_EQ(n, -7);
+}
+
+TEST(IoCli, WholeRangeSaysItsBounds) {
+  CLI::App app;
+  setup_app(app, "prog", false);
+  long long e = -1;
+  app.add_option("-e", e)->check(whole_range(0, 9));
+  const Outcome r = run(app, {"prog", "-e", "-5"}, [] { return 0; });
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("-e: expected 0 to 9, got -5"), std::string::npos) << r.err;
+  EXPECT_EQ(run(app, {"prog", "-e", "9"}, [] { return 0; }).status, 0);
+  EXPECT_EQ(e, 9);
 }
 
 TEST(IoCli, ARewrittenFileMustBeARegularOneOrNew) {
