@@ -59,7 +59,8 @@ int main(int argc, char** argv) {
   app.add_option("--num-envs", o.train.num_envs, "Parallel robots")->check(CLI::Range(1, 65536))->capture_default_str();
   app.add_option("--seed", o.train.seed, "Random seed")->capture_default_str();
   app.add_option("--threads", threads, "Threads (0: all cores)")->check(wh::io::thread_count())->capture_default_str();
-  app.add_option("--checkpoint", o.checkpoint, "Checkpoint file, written every --checkpoint-every iterations and on SIGINT/SIGTERM");
+  app.add_option("--checkpoint", o.checkpoint, "Checkpoint file, written every --checkpoint-every iterations and on SIGINT/SIGTERM")
+      ->check(wh::io::rewritable_file());
   app.add_option("--checkpoint-every", o.checkpoint_every, "Iterations between checkpoints")
       ->check(CLI::Range(1LL, wh::io::kMaxIterations))
       ->capture_default_str();
@@ -158,6 +159,9 @@ int main(int argc, char** argv) {
     if (!o.distill_experts.empty() && !o.distill_gate.empty())
       throw wh::UsageError("--distill-gate and --distill-expert: one teacher, not both");
     o.train.student = app.count("--student-frames") > 0;
+    // A resumed log goes on from the old one's first bytes: they must be this run's log up to its checkpoint.
+    if (!o.resume.empty() && !o.log.empty() && comm->rank() == 0)
+      wh::io::check_log_to_resume(o.log, o.json, o.resume);
     return wh::rl::run_training(o, name, wh::io::producer(name), wh::io::args_map(app), *comm);
   };
 
