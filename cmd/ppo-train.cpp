@@ -3,10 +3,10 @@
 
 #include <cstdio>
 #include <memory>
-#include <sstream>
 
 #include "core/comm.hpp"
 #include "io/cli.hpp"
+#include "core/text.hpp"
 #include "io/error.hpp"
 #include "io/limits.hpp"
 #include "rl/training_run.hpp"
@@ -17,11 +17,10 @@
 
 namespace {
 
+// "128,64,32" as layer sizes; throws UsageError naming the flag.
 std::vector<int> parse_sizes(const std::string& s, const char* flag) {
   std::vector<int> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
+  for (const std::string& item : wh::split_list(s)) {
     char* end = nullptr;
     long v = std::strtol(item.c_str(), &end, 10);
     if (item.empty() || *end || v < 1 || v > 4096)

@@ -1,3 +1,4 @@
+// The open-loop Bezier-curve gait (the paper's previous controller): swing curves, stance lines, inverse kinematics.
 #include "control/bezier_gait.hpp"
 
 #include <algorithm>
@@ -11,7 +12,7 @@ namespace wh::control {
 
 namespace {
 // cmd_heading_error, the last blind observation (task::observation_names).
-constexpr int kHeadingObs = task::kObsSize - 1;
+constexpr int kHeadingObs = task::kObsHeadingError;
 }  // namespace
 
 void GaitConfig::validate() const {

@@ -1,3 +1,4 @@
+// The built-in controllers by name (make_builtin).
 #include "control/controller.hpp"
 
 #include "control/bezier_gait.hpp"

@@ -1,3 +1,4 @@
+// The blind history of each robot: rings of raw observations and the normalised rows a network reads.
 #include "control/frame_history.hpp"
 
 #include <cstring>

@@ -1,3 +1,4 @@
+// The gate file: its layout, its experts (loaded, checked and embedded), written and read here.
 #include "control/gate.hpp"
 
 #include <cstring>

@@ -1,3 +1,4 @@
+// The observation history ring behind every history window (rollout's records, selector-fit, moe-run).
 #include "control/history.hpp"
 
 #include <algorithm>

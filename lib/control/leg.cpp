@@ -1,3 +1,4 @@
+// One leg as a planar two-link chain, measured from the robot model: forward and inverse kinematics in its plane.
 #include "control/leg.hpp"
 
 #include <algorithm>

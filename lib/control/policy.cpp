@@ -1,3 +1,4 @@
+// The policy file, written and read here, and the controller that runs it (a student with its own history).
 #include "control/policy.hpp"
 
 #include <cstring>
@@ -50,7 +51,8 @@ std::shared_ptr<const Policy> read_policy_from(io::Reader& in, const std::string
     expect_names(f, "action_names", robot::wheely_joint_names(), "action names");
     p->normalize_obs = f.boolean("normalize_obs");
     p->normalizer = nn::RunningNormalizer::from_fields(f.map("normalizer"), p->normalize_obs);
-    if (p->normalizer.dim() != task::kObsSize) f.fail("normalizer", "a normaliser of dimension 52");
+    if (p->normalizer.dim() != task::kObsSize)
+      f.fail("normalizer", "a normaliser of dimension " + std::to_string(task::kObsSize));
     if (f.has("encoder")) {
       // A student: the history it reads, its convolution over that history and its head.
       p->student = true;
@@ -70,7 +72,8 @@ std::shared_ptr<const Policy> read_policy_from(io::Reader& in, const std::string
     } else {
       nn::Mlp actor = nn::Mlp::from_fields(f.map("actor"));
       if (actor.inputs() != task::kObsSize || actor.outputs() != task::kActionSize)
-        f.fail("actor", "a network of 52 inputs and 16 outputs");
+        f.fail("actor", "a network of " + std::to_string(task::kObsSize) + " inputs and " +
+                            std::to_string(task::kActionSize) + " outputs");
       p->actor_spec = actor.spec();
       p->actor_params.assign(actor.params(), actor.params() + actor.param_count());
     }

@@ -110,6 +110,18 @@ bool names_a_destination(const std::string& name) {
 }
 }  // namespace
 
+namespace {
+// A default that is a shipped file (share_path) as its name inside the data directory, e.g. robots/wheely.urdf:
+// what a user would type from the source tree, not the absolute path of the machine the file was made on.
+std::string data_relative(const std::string& value) {
+  const std::string base = share_dir();
+  if (base.empty() || value.size() <= base.size() + 1 || value.compare(0, base.size(), base) != 0 ||
+      value[base.size()] != '/')
+    return value;
+  return value.substr(base.size() + 1);
+}
+}  // namespace
+
 Map args_map(const CLI::App& app) {
   Map m;
   for (const CLI::Option* opt : app.get_options()) {
@@ -123,7 +135,7 @@ Map args_map(const CLI::App& app) {
         m.put(name, false);
         continue;
       }
-      m.put(name, def);
+      m.put(name, data_relative(def));
       continue;
     }
     if (opt->get_type_size() == 0) {

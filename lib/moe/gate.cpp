@@ -1,3 +1,4 @@
+// The gate as a controller: its network weighs the experts every step (optionally the top k of them).
 #include "moe/gate.hpp"
 
 #include <algorithm>

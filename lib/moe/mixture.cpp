@@ -1,3 +1,4 @@
+// The mixture of experts: the selector names the kind every selection step, the margin and dwell decide the switch.
 #include "moe/mixture.hpp"
 
 #include <algorithm>

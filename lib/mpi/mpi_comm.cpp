@@ -1,3 +1,4 @@
+// Comm over MPI's world communicator, for mpirun -np N ppo-train: the collectives in rank order.
 #include "mpi/mpi_comm.hpp"
 
 #include <mpi.h>

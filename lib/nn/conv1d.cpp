@@ -1,3 +1,4 @@
+// The 1-D convolution over time: one matrix-vector product per output step, its backward as the transposed scatter.
 #include "nn/conv1d.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// The soft gate's output layer: softmax weights, the experts' mix, its backward pass and the weights' entropy.
 #include "nn/gate_mix.hpp"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// Softmax over columns and its weighted cross-entropy, with the gradient.
 #include "nn/softmax.hpp"
 
 #include <cmath>

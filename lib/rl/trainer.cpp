@@ -1,3 +1,4 @@
+// The training loop: every robot's steps into the storage, the PPO or distillation update, the log record.
 #include "rl/trainer.hpp"
 
 #include <algorithm>

@@ -215,12 +215,12 @@ TEST(BezierGait, SteersTowardAGoalOffToTheSide) {
   tile.goal.center = {4.0, 7.5, 0};  // 3.5 m ahead, 2.5 m to the left: 35 degrees off the spawn heading
   env.reset(tile, sim::Ground::from_piece(tile, 2.0), 1);
   std::array<float, 16> a{};
-  const double start_error = std::fabs(env.observation()[51]);
+  const double start_error = std::fabs(env.observation()[task::kObsHeadingError]);
   while (env.world().state().t < 15.0) {
     g.act(env.observation(), env.world().state().t, a.data());
     ASSERT_FALSE(env.step(a.data()).done);
   }
   EXPECT_GT(start_error, 0.5);
   EXPECT_GT(task::yaw_of(env.world().state().base_quat), 0.3);  // turned left, toward the goal
-  EXPECT_LT(std::fabs(env.observation()[51]), 0.25);
+  EXPECT_LT(std::fabs(env.observation()[task::kObsHeadingError]), 0.25);
 }

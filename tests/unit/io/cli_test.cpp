@@ -283,3 +283,30 @@ TEST(IoCli, SharePathFindsTerrainsUnderShareAndRobotsAtTheTop) {
   if (was) ::setenv("WHEELY_SHARE", saved.c_str(), 1);
   else ::unsetenv("WHEELY_SHARE");
 }
+
+TEST(IoCli, ArgsMapRecordsAShippedDefaultByItsNameInTheDataDirectory) {
+  const char* was = std::getenv("WHEELY_SHARE");
+  const std::string saved = was ? was : "";
+  ::setenv("WHEELY_SHARE", WHEELY_SOURCE_DIR, 1);
+  CLI::App app;
+  setup_app(app, "prog", false);
+  std::string robot = share_path("robots/wheely.urdf"), levels = share_path("terrains/levels.csv"), given;
+  app.add_option("--robot", robot)->capture_default_str();
+  app.add_option("--levels", levels)->capture_default_str();
+  app.add_option("--other", given)->capture_default_str();
+  Map m;
+  const Outcome r = run(app, {"prog", "--other", std::string(WHEELY_SOURCE_DIR) + "/robots/wheely.urdf"}, [&] {
+    m = args_map(app);
+    return 0;
+  });
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string bytes = m.bytes();
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  Fields f(oh.get(), "args");
+  EXPECT_EQ(f.string("robot"), "robots/wheely.urdf");
+  EXPECT_EQ(f.string("levels"), "share/terrains/levels.csv");
+  // What the user typed stays as typed, an absolute path included.
+  EXPECT_EQ(f.string("other"), std::string(WHEELY_SOURCE_DIR) + "/robots/wheely.urdf");
+  if (was) ::setenv("WHEELY_SHARE", saved.c_str(), 1);
+  else ::unsetenv("WHEELY_SHARE");
+}
