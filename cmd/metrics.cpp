@@ -4,8 +4,8 @@
 #include <limits>
 
 #include "io/cli.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "metrics/report.hpp"
 #include "viz/replay_page.hpp"
 
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
                                                         "terrain change (moe-run step records)");
   common(selection);
   selection->add_option("--bin", o.bin, "Accuracy over episode time in bins of this many seconds instead")
-      ->check(wh::io::finite_range(0.01, wh::io::kMaxEpisodeSeconds));
+      ->check(wh::io::finite_range(0.01, wh::kMaxEpisodeSeconds));
   selection->add_option("-e,--episode", o.episode, "Episode whose expert and true kind --plot draws (default: the first)")
       ->check(wh::io::whole_range(0, kLastEpisode));
   CLI::App* gate = app.add_subcommand("gate", "A soft gate's weights and their entropy by the true kind under the "

@@ -3,7 +3,7 @@
 #include "eval/episode_options.hpp"
 #include "eval/rollout.hpp"
 #include "io/cli.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "moe/gate.hpp"
 #include "moe/mixture.hpp"
 #include "terrain/terrain.hpp"

@@ -7,8 +7,8 @@
 #include "core/comm.hpp"
 #include "io/cli.hpp"
 #include "core/text.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "rl/training_run.hpp"
 #include "task/settings.hpp"
 #ifdef WHEELY_MPI
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   app.add_option("-l,--log", o.log, "Training log stream (wheely.trainlog), one record per iteration");
   app.add_flag("--json", o.json, "Write the log as JSON Lines");
   app.add_option("-n,--iterations", o.iterations, "Iterations to run (in total, counting a resumed run's)")
-      ->check(CLI::Range(1LL, wh::io::kMaxIterations))
+      ->check(CLI::Range(1LL, wh::kMaxIterations))
       ->capture_default_str();
   app.add_option("--num-envs", o.train.num_envs, "Parallel robots")->check(CLI::Range(1, 65536))->capture_default_str();
   app.add_option("--seed", o.train.seed, "Random seed")->capture_default_str();
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint", o.checkpoint, "Checkpoint file, written every --checkpoint-every iterations and on SIGINT/SIGTERM")
       ->check(wh::io::rewritable_file());
   app.add_option("--checkpoint-every", o.checkpoint_every, "Iterations between checkpoints")
-      ->check(CLI::Range(1LL, wh::io::kMaxIterations))
+      ->check(CLI::Range(1LL, wh::kMaxIterations))
       ->capture_default_str();
   app.add_option("--resume", o.resume, "Continue from this checkpoint (same seed and threads reproduce the run exactly)");
   app.add_option("--init-policy", o.init_policy,
@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
                  "starts fresh")->group("Network");
   app.add_option("--critic-warmup", o.train.critic_warmup,
                  "Iterations at the start in which only the critic learns (with --init-policy)")
-      ->check(CLI::Range(0LL, wh::io::kMaxIterations))->capture_default_str()->group("Network");
+      ->check(CLI::Range(0LL, wh::kMaxIterations))->capture_default_str()->group("Network");
   app.add_option("--gate-expert", o.gate_experts,
                  "KIND=POLICY: train a soft gate over these frozen experts (repeat, one per kind) instead of a "
                  "policy; -o then writes a wheely.gate file")->group("Gate");

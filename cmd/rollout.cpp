@@ -6,7 +6,7 @@
 #include "eval/episode_options.hpp"
 #include "eval/rollout.hpp"
 #include "io/cli.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "robot/model.hpp"
 #include "terrain/terrain.hpp"
 

@@ -1,7 +1,7 @@
 // selector-fit: fit the terrain selector (a wheely.selector file) on rollout's history windows.
 #include "io/cli.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "io/output_file.hpp"
 #include "nn/mlp.hpp"
 #include "selector/fit.hpp"
@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
                                   "(default: the validation episodes)");
   app.add_flag("--json", json, "The report as one JSON line instead of text");
   app.add_option("--rate", rate, "Seconds between the window rows the selector sees")
-      ->check(wh::io::finite_range(0.001, wh::io::kMaxHistorySeconds))
+      ->check(wh::io::finite_range(0.001, wh::kMaxHistorySeconds))
       ->capture_default_str();
   app.add_option("--model", models, "Candidate networks (mlp, conv): the better on validation is kept")
       ->delimiter(',')->allow_extra_args(false)->capture_default_str();
@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
       ->check(wh::io::finite_range(1e-9, 1.0))->capture_default_str();
   app.add_option("--seed", o.seed, "Seed of the split, the shuffles and the initial weights")->capture_default_str();
   app.add_option("--threads", threads, "Threads for the matrix products (the output depends on it)")
-      ->check(wh::io::whole_range(1, wh::io::kMaxThreads))->capture_default_str();
+      ->check(wh::io::whole_range(1, wh::kMaxThreads))->capture_default_str();
   app.add_option("--mlp-hidden", o.mlp_hidden, "Hidden layers of the MLP candidate")
       ->delimiter(',')->allow_extra_args(false)->check(wh::io::whole_range(1, kMaxWidth))->capture_default_str();
   app.add_option("--conv-channels", o.conv_channels, "Channels of the convolution")

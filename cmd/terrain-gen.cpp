@@ -4,7 +4,7 @@
 
 #include "io/bad_value.hpp"
 #include "io/cli.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "terrain/terrain.hpp"
 
 namespace tr = wh::terrain;

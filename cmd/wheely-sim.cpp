@@ -6,7 +6,7 @@
 #include <cstdlib>
 
 #include "io/cli.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "sim/runner.hpp"
 #include "task/settings.hpp"
 

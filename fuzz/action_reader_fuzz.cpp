@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/action_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

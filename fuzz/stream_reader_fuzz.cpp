@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/stream.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

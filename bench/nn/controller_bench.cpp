@@ -13,7 +13,7 @@
 #include "control/gate.hpp"
 #include "control/policy.hpp"
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "moe/gate.hpp"
 #include "task/observation.hpp"
 

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "robot/wheely.hpp"
 #include "task/observation.hpp"
 

@@ -3,7 +3,7 @@
 
 #include "control/bezier_gait.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh::control {
 

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/serial.hpp"
 #include "task/observation.hpp"
 

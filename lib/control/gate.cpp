@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/input_file.hpp"
 #include "io/stream.hpp"
 #include "nn/serial.hpp"

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh::control {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/math.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "robot/wheely.hpp"
 
 namespace wh::control {

@@ -7,8 +7,8 @@
 #include "core/text.hpp"
 #include "io/cli.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 
 namespace wh::eval {
 
@@ -64,21 +64,21 @@ std::array<double, 2> parse_range(const std::string& text, const std::string& ke
   return {lo, hi};
 }
 
-// The episode count and the spans in seconds within their bounds (io/limits.hpp), so that every one converts to
+// The episode count and the spans in seconds within their bounds (core/limits.hpp), so that every one converts to
 // a whole number of control steps (past them a run would never end, or overflow into one-step episodes).
 void check_spans(const RolloutOptions& o) {
-  const std::string hour = number_text(io::kMaxEpisodeSeconds);
-  if (o.episodes_per_tile < 1 || o.episodes_per_tile > io::kMaxEpisodesPerTile)
+  const std::string hour = number_text(kMaxEpisodeSeconds);
+  if (o.episodes_per_tile < 1 || o.episodes_per_tile > kMaxEpisodesPerTile)
     throw BadValue("episodes-per-tile", std::to_string(o.episodes_per_tile),
-                   "expected 1 to " + std::to_string(io::kMaxEpisodesPerTile));
-  if (!(o.episode_length == 0 || (o.episode_length >= kMinEpisodeSeconds && o.episode_length <= io::kMaxEpisodeSeconds)))
+                   "expected 1 to " + std::to_string(kMaxEpisodesPerTile));
+  if (!(o.episode_length == 0 || (o.episode_length >= kMinEpisodeSeconds && o.episode_length <= kMaxEpisodeSeconds)))
     throw BadValue("episode-length", number_text(o.episode_length),
                    "expected " + number_text(kMinEpisodeSeconds) + " to " + hour + " seconds (0: the controller's own), as "
                    "ppo-train's");
-  if (!(o.history <= io::kMaxHistorySeconds) || (o.history_every > 0 && !(o.history > 0)))
+  if (!(o.history <= kMaxHistorySeconds) || (o.history_every > 0 && !(o.history > 0)))
     throw BadValue("history", number_text(o.history),
-                   "expected a window of more than 0 and at most " + number_text(io::kMaxHistorySeconds) + " seconds");
-  if (!(o.history_every >= 0 && o.history_every <= io::kMaxEpisodeSeconds))
+                   "expected a window of more than 0 and at most " + number_text(kMaxHistorySeconds) + " seconds");
+  if (!(o.history_every >= 0 && o.history_every <= kMaxEpisodeSeconds))
     throw BadValue("history-every", number_text(o.history_every), "expected 0 (none) to " + hour + " seconds");
 }
 

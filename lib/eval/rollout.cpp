@@ -15,8 +15,8 @@
 #include "control/history.hpp"
 #include "core/text.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "robot/wheely.hpp"
 #include "sim/batch.hpp"
 #include "sim/ground.hpp"
@@ -331,9 +331,9 @@ sim::SimConfig with_physics_dt(sim::SimConfig sim, double physics_dt) {
 
 long long run_rollout(const terrain::TerrainSet& set, const control::Controller& controller, const RolloutOptions& o,
                       io::Writer& out, const io::Map& args, const std::string& producer) {
-  if (o.threads < 0 || o.threads > io::kMaxThreads)
+  if (o.threads < 0 || o.threads > kMaxThreads)
     throw BadValue("threads", std::to_string(o.threads),
-                   "expected 0 (every core) to " + std::to_string(io::kMaxThreads));
+                   "expected 0 (every core) to " + std::to_string(kMaxThreads));
   if (o.history_every < 0 || !std::isfinite(o.history_every))
     throw BadValue("history-every", "expected 0 or more seconds");
   if (o.history_every > 0 && !(o.history > 0 && std::isfinite(o.history)))

@@ -6,7 +6,7 @@
 #include <cstring>
 
 #include "core/text.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/json.hpp"
 
 namespace wh::io {

@@ -6,7 +6,7 @@
 #include <utility>
 
 #include "core/text.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh {
 

@@ -11,8 +11,8 @@
 
 #include "core/text.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "wheely_build_info.hpp"
 
 namespace wh::io {

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh::io {
 

@@ -14,7 +14,7 @@
 #include <mutex>
 #include <vector>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh::io {
 

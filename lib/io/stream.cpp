@@ -14,7 +14,7 @@
 
 #include "core/text.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/formats.hpp"
 #include "io/output_file.hpp"
 

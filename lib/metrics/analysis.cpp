@@ -7,7 +7,7 @@
 
 #include "core/text.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh::metrics {
 

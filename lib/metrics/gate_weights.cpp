@@ -5,7 +5,7 @@
 #include <cmath>
 #include <map>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "terrain/terrain.hpp"
 
 namespace wh::metrics {

@@ -11,7 +11,7 @@
 #include <algorithm>
 #include <map>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/output_file.hpp"
 
 namespace wh::metrics {

@@ -9,7 +9,7 @@
 #include <set>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/stream.hpp"
 #include "metrics/gate_weights.hpp"
 #include "metrics/selection.hpp"

@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/json.hpp"
 
 namespace wh::metrics {

@@ -8,7 +8,7 @@
 #include <numeric>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/softmax.hpp"
 #include "task/observation.hpp"
 

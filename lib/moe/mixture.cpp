@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "task/observation.hpp"
 #include "task/settings.hpp"
 
@@ -53,8 +53,8 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
   // Spans of at most the longest episode: each then converts to a whole number of control steps without overflow.
   for (const auto& [key, span] : {std::pair<const char*, double>{"select-every", o_.select_every},
                                   {"min-dwell", o_.min_dwell}, {"blend", o_.blend}})
-    if (span > io::kMaxEpisodeSeconds)
-      throw BadValue(key, "expected at most " + std::to_string(static_cast<int>(io::kMaxEpisodeSeconds)) +
+    if (span > kMaxEpisodeSeconds)
+      throw BadValue(key, "expected at most " + std::to_string(static_cast<int>(kMaxEpisodeSeconds)) +
                               " seconds (the longest episode)");
   select_steps_ = std::max<long long>(1, std::llround(o_.select_every / dt));
   dwell_steps_ = std::llround(o_.min_dwell / dt);

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <limits>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh::mpi {
 

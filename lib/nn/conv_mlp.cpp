@@ -3,7 +3,7 @@
 
 #include <cstring>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/activation.hpp"
 #include "nn/serial.hpp"
 

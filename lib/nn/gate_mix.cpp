@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/softmax.hpp"
 
 namespace wh::nn {

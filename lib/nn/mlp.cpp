@@ -5,7 +5,7 @@
 #include <cmath>
 #include <utility>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/activation.hpp"
 #include "nn/serial.hpp"
 

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/gate_mix.hpp"
 #include "nn/serial.hpp"
 #include "rl/gaussian.hpp"

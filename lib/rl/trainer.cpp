@@ -9,8 +9,8 @@
 #include <utility>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "io/stream.hpp"
 #include "nn/softmax.hpp"
 #include "task/observation.hpp"

@@ -5,8 +5,8 @@
 #include <cstring>
 #include <string>
 
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "io/stream.hpp"
 #include "rl/trainer.hpp"
 #include "task/settings.hpp"
@@ -94,8 +94,8 @@ void Trainer::load_rank_state(const io::Fields& f) {
 void Trainer::load_checkpoint(const io::Fields& f) {
   // Every field is checked against this run: a checkpoint of another robot, terrain or settings must not resume.
   const int64_t iteration = f.integer("iteration");
-  if (iteration < 0 || iteration > io::kMaxIterations)
-    f.fail("iteration", "a count of iterations in [0, " + std::to_string(io::kMaxIterations) + "], got " +
+  if (iteration < 0 || iteration > kMaxIterations)
+    f.fail("iteration", "a count of iterations in [0, " + std::to_string(kMaxIterations) + "], got " +
                             std::to_string(iteration));
   const int64_t samples = f.integer("samples_total");
   if (samples < 0) f.fail("samples_total", "a count of samples >= 0, got " + std::to_string(samples));

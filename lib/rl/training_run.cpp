@@ -13,7 +13,7 @@
 #include "control/gate.hpp"
 #include "control/policy.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/input_file.hpp"
 #include "io/stream.hpp"
 #include "robot/model.hpp"

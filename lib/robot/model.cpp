@@ -4,7 +4,7 @@
 #include <cctype>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh::robot {
 

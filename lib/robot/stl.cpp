@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "core/text.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 
 namespace wh::robot {
 
@@ -29,9 +29,9 @@ struct VertexKey {
 // Adds a vertex, sharing exact duplicates so the mesh has edge adjacency.
 int add_vertex(TriMesh& m, std::map<VertexKey, int>& index, const Vec3& v, const std::string& path) {
   if (!v.allFinite()) throw Error(path + ": STL vertex is not a finite number");
-  if (v.cwiseAbs().maxCoeff() > io::kMaxUrdfLength) {
+  if (v.cwiseAbs().maxCoeff() > kMaxUrdfLength) {
     throw Error(path + ": STL vertex (" + number_text(v.x()) + ", " + number_text(v.y()) + ", " + number_text(v.z()) +
-                ") m, scaled, is beyond " + number_text(io::kMaxUrdfLength) +
+                ") m, scaled, is beyond " + number_text(kMaxUrdfLength) +
                 " m, the largest size this loader simulates (docs/formats.md)");
   }
   VertexKey k{v.x(), v.y(), v.z()};

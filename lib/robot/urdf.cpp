@@ -20,8 +20,8 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "core/text.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "robot/stl.hpp"
 
 namespace wh::robot {
@@ -38,7 +38,7 @@ struct NumericAttribute {
   double max = 0;
   const char* unit = "";
 };
-constexpr double kMass = io::kMaxUrdfMass, kInertia = io::kMaxUrdfInertia, kLength = io::kMaxUrdfLength;
+constexpr double kMass = kMaxUrdfMass, kInertia = kMaxUrdfInertia, kLength = kMaxUrdfLength;
 constexpr NumericAttribute kNumericAttributes[] = {
     {"mass", "value", 1, kMass, "kg"},           {"inertia", "ixx", 1, kInertia, "kg m^2"},
     {"inertia", "ixy", 1, kInertia, "kg m^2"},   {"inertia", "ixz", 1, kInertia, "kg m^2"},
@@ -166,9 +166,9 @@ void check_depth(const std::string& xml, const std::string& name) {
     const bool self_closing = end < xml.size() && xml[end - 1] == '/';
     if (closing) {
       depth = std::max(0, depth - 1);
-    } else if (!self_closing && ++depth > io::kMaxUrdfDepth) {
+    } else if (!self_closing && ++depth > kMaxUrdfDepth) {
       throw Error(name + ": line " + std::to_string(line) + ": elements nested more than " +
-                  std::to_string(io::kMaxUrdfDepth) + " deep: not a robot this loader reads (a URDF nests about 5)");
+                  std::to_string(kMaxUrdfDepth) + " deep: not a robot this loader reads (a URDF nests about 5)");
     }
     advance(end + 1);
   }
@@ -502,9 +502,9 @@ class Builder {
           throw Error(where + ": limits lower/upper must be finite numbers");
         if (l.lower > l.upper)
           throw Error(where + ": limit lower " + number_text(l.lower) + " is above upper " + number_text(l.upper));
-        if (out.type == JointType::Prismatic && std::max(std::abs(l.lower), std::abs(l.upper)) > io::kMaxUrdfLength)
+        if (out.type == JointType::Prismatic && std::max(std::abs(l.lower), std::abs(l.upper)) > kMaxUrdfLength)
           throw Error(where + ": limits lower " + number_text(l.lower) + ", upper " + number_text(l.upper) + ": a slider's travel is " +
-                      "at most " + number_text(io::kMaxUrdfLength) + " m each way here (docs/formats.md)");
+                      "at most " + number_text(kMaxUrdfLength) + " m each way here (docs/formats.md)");
         out.limited = true;
         out.lower = l.lower;
         out.upper = l.upper;
@@ -533,8 +533,8 @@ class Builder {
   void reach(const urdf::Joint& j, const urdf::Link& child) {
     auto [it, first] = reached_by_.emplace(child.name, j.name);
     if (first) {
-      if (reached_by_.size() > io::kMaxUrdfLinks)
-        throw Error(name_ + ": more than " + std::to_string(io::kMaxUrdfLinks) + " links: not a robot this loader simulates");
+      if (reached_by_.size() > kMaxUrdfLinks)
+        throw Error(name_ + ": more than " + std::to_string(kMaxUrdfLinks) + " links: not a robot this loader simulates");
       return;
     }
     if (it->second.empty())
@@ -560,8 +560,8 @@ class Builder {
         throw Error(where_link(body.name) + ": no mass (no <inertial>, and nothing with mass is fixed to it): " +
                     (body.parent_joint < 0 ? std::string("the root") : "moved by joint '" + m.joints[body.parent_joint].name + "', it") +
                     " is a rigid body and needs mass (a massless link can only be fixed to one with mass)");
-      if (mass < io::kMinUrdfBodyMass)
-        throw Error(where_link(body.name) + ": mass " + number_text(mass) + " kg is below " + number_text(io::kMinUrdfBodyMass) +
+      if (mass < kMinUrdfBodyMass)
+        throw Error(where_link(body.name) + ": mass " + number_text(mass) + " kg is below " + number_text(kMinUrdfBodyMass) +
                     " kg, the lightest moving body this loader simulates (docs/formats.md)");
       c /= mass;
       Mat3 I = Mat3::Zero();
@@ -571,9 +571,9 @@ class Builder {
       }
       check_inertia(I, where_link(body.name));
       if (const double least = Eigen::SelfAdjointEigenSolver<Mat3>(I).eigenvalues().minCoeff();
-          least < io::kMinUrdfBodyInertia)
+          least < kMinUrdfBodyInertia)
         throw Error(where_link(body.name) + ": inertia has a principal moment of " + number_text(least) + " kg m^2, below " +
-                    number_text(io::kMinUrdfBodyInertia) + " kg m^2, the least this loader simulates (docs/formats.md)");
+                    number_text(kMinUrdfBodyInertia) + " kg m^2, the least this loader simulates (docs/formats.md)");
       body.mass = mass;
       body.com = c;
       body.inertia = I;

@@ -6,7 +6,7 @@
 #include <map>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/stream.hpp"
 #include "task/observation.hpp"
 #include "task/settings.hpp"

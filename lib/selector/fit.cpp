@@ -11,7 +11,7 @@
 
 #include "core/rng.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/stream.hpp"
 #include "nn/adam.hpp"
 #include "nn/softmax.hpp"

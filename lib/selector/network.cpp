@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/serial.hpp"
 
 namespace wh::selector {

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/softmax.hpp"
 
 namespace wh::selector {

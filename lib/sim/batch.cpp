@@ -5,7 +5,7 @@
 
 #include "core/rng.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "sim/ode_runtime.hpp"
 
 namespace wh::sim {

@@ -7,7 +7,7 @@
 
 #include <ode/ode.h>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "sim/ode_runtime.hpp"
 
 namespace wh::sim {

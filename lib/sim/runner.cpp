@@ -7,7 +7,7 @@
 
 #include "core/rng.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/stream.hpp"
 #include "robot/model.hpp"
 #include "robot/wheely.hpp"

@@ -4,7 +4,7 @@
 
 #include <ode/ode.h>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "sim/ode_pose.hpp"
 #include "sim/ode_runtime.hpp"
 #include "sim/world.hpp"

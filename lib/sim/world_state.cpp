@@ -3,7 +3,7 @@
 
 #include <cstring>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "sim/world.hpp"
 
 namespace wh::sim {

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include "core/math.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh::task {
 

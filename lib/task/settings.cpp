@@ -9,7 +9,7 @@
 #include "core/math.hpp"
 #include "core/text.hpp"
 #include "io/cli.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh::task {
 

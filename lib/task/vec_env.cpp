@@ -7,7 +7,7 @@
 #include <cstring>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "sim/ode_runtime.hpp"
 
 namespace wh::task {

@@ -5,7 +5,7 @@
 
 #include "core/text.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "terrain/generate.hpp"
 #include "terrain/terrain.hpp"
 

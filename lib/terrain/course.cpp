@@ -5,8 +5,8 @@
 #include <numbers>
 
 #include "core/text.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "terrain/generate.hpp"
 #include "terrain/terrain.hpp"
 
@@ -217,9 +217,9 @@ TerrainSet generate_course(const CourseSpec& s, const LevelTable& levels) {
   set.pieces.push_back(std::move(last));
   size_t boxes = 0;
   for (const Piece& p : set.pieces) boxes += p.boxes.size();
-  if (boxes > io::kMaxTerrainBoxes)
+  if (boxes > kMaxTerrainBoxes)
     throw UsageError("the course needs " + std::to_string(boxes) + " boxes, more than " +
-                     std::to_string(io::kMaxTerrainBoxes) + ": use fewer or shorter stair segments");
+                     std::to_string(kMaxTerrainBoxes) + ": use fewer or shorter stair segments");
   return set;
 }
 

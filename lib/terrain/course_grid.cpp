@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "core/text.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "terrain/generate.hpp"
 #include "terrain/terrain.hpp"
 
@@ -166,8 +166,8 @@ TerrainSet generate_course_grid(const CourseGridSpec& s, const LevelTable& level
         boxes += p.boxes.size();
         set.pieces.push_back(std::move(p));
       }
-      if (boxes > io::kMaxTerrainBoxes)
-        throw UsageError("the course grid needs more than " + std::to_string(io::kMaxTerrainBoxes) +
+      if (boxes > kMaxTerrainBoxes)
+        throw UsageError("the course grid needs more than " + std::to_string(kMaxTerrainBoxes) +
                          " boxes: use fewer tiles or shorter stair segments");
       set.tile_courses.push_back(spec.text);
     }

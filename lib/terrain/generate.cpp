@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "core/text.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh::terrain::detail {
 

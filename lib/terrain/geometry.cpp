@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "terrain/terrain.hpp"
 
 namespace wh::terrain {

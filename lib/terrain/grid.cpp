@@ -4,8 +4,8 @@
 #include <numbers>
 
 #include "core/text.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "terrain/generate.hpp"
 #include "terrain/terrain.hpp"
 
@@ -44,9 +44,9 @@ TerrainSet generate_grid(const GridSpec& s, const LevelTable& levels) {
   const int64_t per_tile = !s.approaches.empty() ? std::llround(middle / s.step_length) + 2
                            : s.type == Type::Stairs ? steps + 2 : s.type == Type::Flat ? 1 : 0;
   const int64_t boxes = int64_t{s.rows} * s.cols * per_tile;
-  if (boxes > static_cast<int64_t>(io::kMaxTerrainBoxes))
+  if (boxes > static_cast<int64_t>(kMaxTerrainBoxes))
     throw UsageError("the grid needs " + std::to_string(boxes) + " boxes, more than " +
-                     std::to_string(io::kMaxTerrainBoxes) + ": use fewer or larger tiles, or longer steps");
+                     std::to_string(kMaxTerrainBoxes) + ": use fewer or larger tiles, or longer steps");
   int n_side = static_cast<int>(tile_cells) + 1;
   if (is_ramp(s.type) || std::any_of(s.approaches.begin(), s.approaches.end(), [](Kind k) { return is_ramp(k.type); })) {
     int64_t total = int64_t{n_side} * n_side * s.rows * s.cols;

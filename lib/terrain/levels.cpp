@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "core/text.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "terrain/terrain.hpp"
 
 namespace wh::terrain {

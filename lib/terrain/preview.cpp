@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/output_file.hpp"
 #include "terrain/terrain.hpp"
 #include "viz/png.hpp"

@@ -2,7 +2,7 @@
 #include <climits>
 #include <cmath>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "terrain/fields.hpp"
 #include "terrain/terrain.hpp"
 

@@ -2,8 +2,8 @@
 // across its records (order, kinds, tiles, the box limit).
 #include <climits>
 
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "terrain/fields.hpp"
 #include "terrain/terrain.hpp"
 
@@ -134,8 +134,8 @@ TerrainSet read_terrain(const std::string& path) {
     if (set.mode == "courses" && (p.row < 0 || p.row >= set.rows || p.col < 0 || p.col >= set.cols))
       f->fail("row", "a tile inside the " + std::to_string(set.rows) + " x " + std::to_string(set.cols) + " grid of courses");
     boxes += p.boxes.size();
-    if (boxes > io::kMaxTerrainBoxes)
-      f->fail("geometry", "at most " + std::to_string(io::kMaxTerrainBoxes) + " boxes in the whole stream");
+    if (boxes > kMaxTerrainBoxes)
+      f->fail("geometry", "at most " + std::to_string(kMaxTerrainBoxes) + " boxes in the whole stream");
     set.pieces.push_back(std::move(p));
   }
   if (set.mode == "grid" && static_cast<int64_t>(set.pieces.size()) != int64_t{set.rows} * set.cols)

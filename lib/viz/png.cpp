@@ -3,7 +3,7 @@
 
 #include <zlib.h>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 namespace wh::viz::png {
 

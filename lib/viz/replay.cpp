@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/stream.hpp"
 
 namespace wh::viz {

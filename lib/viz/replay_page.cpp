@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/json.hpp"
 #include "io/output_file.hpp"
 #include "viz/page.hpp"

@@ -11,7 +11,7 @@
 
 #include <msgpack.hpp>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/record.hpp"
 #include "robot/model.hpp"
 

@@ -5,7 +5,7 @@
 
 #include "control/bezier_gait.hpp"
 #include "io/cli.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "robot/wheely.hpp"
 #include "sim/ground.hpp"
 #include "sim/ode_runtime.hpp"

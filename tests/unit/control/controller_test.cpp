@@ -8,7 +8,7 @@
 #include "control/bezier_gait.hpp"
 #include "control/controller.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "task/observation.hpp"
 #include "../test_support.hpp"
 

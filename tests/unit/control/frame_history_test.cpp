@@ -5,7 +5,7 @@
 #include <array>
 
 #include "control/frame_history.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "task/observation.hpp"
 #include "../test_support.hpp"
 

@@ -5,7 +5,7 @@
 
 #include "control/leg.hpp"
 #include "io/cli.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "robot/wheely.hpp"
 
 using namespace wh;

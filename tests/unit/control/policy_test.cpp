@@ -11,7 +11,7 @@
 
 #include "control/policy.hpp"
 #include "io/cli.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/stream.hpp"
 #include "robot/wheely.hpp"
 #include "task/goal_env.hpp"

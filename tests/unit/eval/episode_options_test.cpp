@@ -8,7 +8,7 @@
 
 #include "eval/episode_options.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 
 using namespace wh;
 using namespace wh::eval;

@@ -13,7 +13,7 @@
 #include "control/bezier_gait.hpp"
 #include "eval/rollout.hpp"
 #include "io/cli.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "task/goal_env.hpp"
 #include "../test_support.hpp"
 

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <vector>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/record.hpp"
 #include "io/action_input.hpp"
 

@@ -12,8 +12,8 @@
 #include <msgpack.hpp>
 
 #include "io/cli.hpp"
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "io/output_options.hpp"
 #include "io/record.hpp"
 #include "../test_support.hpp"

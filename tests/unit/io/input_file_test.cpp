@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/input_file.hpp"
 #include "io/output_file.hpp"
 #include "../test_support.hpp"

@@ -4,7 +4,7 @@
 
 #include <msgpack.hpp>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/json.hpp"
 
 using namespace wh;

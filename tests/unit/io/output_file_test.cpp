@@ -9,7 +9,7 @@
 #include <fstream>
 #include <thread>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/output_file.hpp"
 #include "io/stream.hpp"
 #include "../test_support.hpp"

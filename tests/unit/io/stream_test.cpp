@@ -12,7 +12,7 @@
 #include <fstream>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/formats.hpp"
 #include "io/stream.hpp"
 #include "../test_support.hpp"

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "metrics/analysis.hpp"
 
 using namespace wh::metrics;

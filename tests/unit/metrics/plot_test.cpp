@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "metrics/plot.hpp"
 #include "metrics/table.hpp"
 #include "../test_support.hpp"

@@ -3,7 +3,7 @@
 
 #include <variant>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "metrics/selection.hpp"
 
 using namespace wh::metrics;

@@ -8,7 +8,7 @@
 #include <msgpack.hpp>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/json.hpp"
 #include "metrics/table.hpp"
 

@@ -13,7 +13,7 @@
 #include "control/policy.hpp"
 #include "io/bad_value.hpp"
 #include "io/cli.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/record.hpp"
 #include "moe/mixture.hpp"
 #include "selector/selector.hpp"

@@ -6,7 +6,7 @@
 
 #include <msgpack.hpp>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/adam.hpp"
 
 using namespace wh;

@@ -8,7 +8,7 @@
 #include <msgpack.hpp>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/conv1d.hpp"
 #include "nn_test_util.hpp"
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/gate_mix.hpp"
 #include "nn_test_util.hpp"
 

@@ -11,7 +11,7 @@
 #include <msgpack.hpp>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/mlp.hpp"
 #include "reference_mlp.hpp"
 #include "nn_test_util.hpp"

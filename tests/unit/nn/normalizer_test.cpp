@@ -6,7 +6,7 @@
 #include <msgpack.hpp>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/normalizer.hpp"
 
 using namespace wh;

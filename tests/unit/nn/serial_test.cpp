@@ -8,7 +8,7 @@
 
 #include <msgpack.hpp>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/record.hpp"
 #include "nn/serial.hpp"
 #include "../test_support.hpp"

@@ -10,7 +10,7 @@
 #include <msgpack.hpp>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "rl/actor_critic.hpp"
 #include "rl/gaussian.hpp"
 #include "rl/storage.hpp"

@@ -11,7 +11,7 @@
 
 #include "../nn/reference_mlp.hpp"
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "rl/actor_critic.hpp"
 #include "rl/gaussian.hpp"
 #include "rl/ppo.hpp"

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "rl/storage.hpp"
 
 using namespace wh;

@@ -6,7 +6,7 @@
 #include <iterator>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/record.hpp"
 #include "robot/model.hpp"
 #include "rl/trainer.hpp"

@@ -10,7 +10,7 @@
 #include "control/policy.hpp"
 #include "core/comm.hpp"
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/formats.hpp"
 #include "io/stream.hpp"
 #include "rl/training_run.hpp"

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "robot/model.hpp"
 
 using namespace wh::robot;

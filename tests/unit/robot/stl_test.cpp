@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "robot/stl.hpp"
 #include "robot_test_util.hpp"
 

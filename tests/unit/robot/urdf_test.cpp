@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "robot/urdf.hpp"
 #include "robot/wheely.hpp"
 #include "robot_test_util.hpp"

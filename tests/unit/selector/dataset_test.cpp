@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/stream.hpp"
 #include "selector/dataset.hpp"
 #include "task/config.hpp"

@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "../test_support.hpp"
 #include "selector/fit.hpp"
 #include "nn/softmax.hpp"

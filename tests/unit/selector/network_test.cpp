@@ -9,7 +9,7 @@
 #include <msgpack.hpp>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "nn/softmax.hpp"
 #include "selector/network.hpp"
 

@@ -9,7 +9,7 @@
 
 #include "core/rng.hpp"
 #include "io/cli.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "robot/model.hpp"
 #include "sim/batch.hpp"
 #include "sim/ode_runtime.hpp"

@@ -6,7 +6,7 @@
 #include <functional>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "sim/config.hpp"
 
 using namespace wh;

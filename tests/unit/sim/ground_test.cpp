@@ -10,7 +10,7 @@
 #include <ode/ode.h>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "robot/model.hpp"
 #include "sim/ode_pose.hpp"
 #include "sim/world.hpp"

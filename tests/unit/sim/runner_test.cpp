@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/stream.hpp"
 #include "sim/runner.hpp"
 #include "sim/trajectory.hpp"

@@ -9,7 +9,7 @@
 
 #include <ode/ode.h>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "robot/wheely.hpp"
 #include "sim/world.hpp"
 #include "world_test_util.hpp"

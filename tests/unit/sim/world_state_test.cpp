@@ -9,7 +9,7 @@
 #include <msgpack.hpp>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "sim/world.hpp"
 #include "world_test_util.hpp"
 

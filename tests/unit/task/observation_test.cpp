@@ -9,7 +9,7 @@
 
 #include <msgpack.hpp>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/record.hpp"
 #include "task/config.hpp"
 #include "task/observation.hpp"

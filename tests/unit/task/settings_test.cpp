@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/record.hpp"
 #include "task/settings.hpp"
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "io/bad_value.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/record.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <set>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"
 

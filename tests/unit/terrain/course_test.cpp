@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "terrain/generate.hpp"
 #include "terrain/terrain.hpp"
 #include "../test_support.hpp"

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "terrain/terrain.hpp"
 
 using namespace wh::terrain;

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/output_file.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "terrain/preview.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"

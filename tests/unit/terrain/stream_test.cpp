@@ -4,8 +4,8 @@
 
 #include <filesystem>
 
-#include "io/error.hpp"
-#include "io/limits.hpp"
+#include "core/error.hpp"
+#include "core/limits.hpp"
 #include "io/stream.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"
@@ -64,14 +64,14 @@ TEST(TerrainStream, RoundTripThroughAFile) {
   std::filesystem::remove_all(wh::test::temp_dir("terrain_test"));
 }
 
-// A stream may hold at most io::kMaxTerrainBoxes boxes: more would make every physics step crawl (the reader
+// A stream may hold at most kMaxTerrainBoxes boxes: more would make every physics step crawl (the reader
 // refuses what terrain-gen would never write, e.g. a hand-made or corrupted stream).
 TEST(TerrainStream, WithTooManyBoxesIsRefused) {
   std::string path = wh::test::temp_dir("terrain_boxes") + "/grid.mp";
   TerrainSet set = generate_grid(grid_of(Type::Stairs, Direction::Up, 1, 2), shipped_levels());
   Piece& p = set.pieces[1];
   const Box b = p.boxes.back();
-  p.boxes.resize(wh::io::kMaxTerrainBoxes - set.pieces[0].boxes.size() + 1, b);  // one over, in the last tile
+  p.boxes.resize(wh::kMaxTerrainBoxes - set.pieces[0].boxes.size() + 1, b);  // one over, in the last tile
   auto write = [&] {
     wh::io::Writer w(path);
     write_terrain(w, set, "terrain_test 0", wh::io::Map());

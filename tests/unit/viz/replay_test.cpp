@@ -7,7 +7,7 @@
 #include <ode/ode.h>
 
 #include "core/rng.hpp"
-#include "io/error.hpp"
+#include "core/error.hpp"
 #include "io/stream.hpp"
 #include "robot/model.hpp"
 #include "sim/ode_runtime.hpp"

@@ -2,7 +2,7 @@
 #pragma once
 #include <cstddef>
 
-namespace wh::io {
+namespace wh {
 
 // Threads a program starts at most: more than the cores of any machine we run on, few enough to start.
 inline constexpr int kMaxThreads = 256;
@@ -39,4 +39,4 @@ inline constexpr int kMaxEpisodesPerTile = 100'000;
 // Training iterations in one run (-n, and a checkpoint's count): about four months at a second an iteration.
 inline constexpr long long kMaxIterations = 10'000'000;
 
-}  // namespace wh::io
+}  // namespace wh
