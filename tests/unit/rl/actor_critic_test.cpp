@@ -20,6 +20,29 @@
 using namespace wh;
 using namespace wh::rl;
 
+namespace {
+
+// The gradient mean_backward writes for loss = sum(means .* c) against central differences of that loss, for the
+// first `count` parameters (the actor's); the last mean_forward may be on any input.
+void expect_actor_gradient_matches_finite_differences(ActorCritic& ac, const nn::Matrix& obs, const nn::Matrix& c,
+                                                      size_t count, const char* what) {
+  auto loss = [&]() { return static_cast<double>((ac.mean_forward(obs).array() * c.array()).sum()); };
+  loss();
+  ac.mean_backward(c, obs);
+  const std::vector<float> grads(ac.grads(), ac.grads() + count);
+  for (size_t p = 0; p < count; ++p) {
+    const float keep = ac.params()[p];
+    ac.params()[p] = keep + 1e-3f;
+    const double up = loss();
+    ac.params()[p] = keep - 1e-3f;
+    const double down = loss();
+    ac.params()[p] = keep;
+    EXPECT_NEAR(grads[p], (up - down) / 2e-3, 2e-3) << what << " parameter " << p;
+  }
+}
+
+}  // namespace
+
 TEST(RlActorCritic, SamplesFollowTheGaussianAndRoundTrip) {
   Rng rng(12);
   ActorCritic ac(rl_test::small_spec(), rng);
@@ -80,26 +103,12 @@ TEST(RlActorCritic, GateMixesTheExpertsMeansAndItsGradientMatchesFiniteDifferenc
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 7; ++i) obs(i, j) = static_cast<float>(rng.uniform(-1, 1));
   const nn::Matrix c = nn::Matrix::Random(2, 3);
-  auto loss = [&]() {
-    const nn::Matrix mu = ac.mean_forward(obs);
-    return static_cast<double>((mu.array() * c.array()).sum());
-  };
   const nn::Matrix mu = ac.mean_forward(obs);
   const nn::Matrix w = ac.gate_weights();
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 2; ++i)
       EXPECT_NEAR(mu(i, j), w(0, j) * obs(3 + i, j) + w(1, j) * obs(5 + i, j), 1e-6);
-  ac.mean_backward(c, obs);
-  std::vector<float> grads(ac.grads(), ac.grads() + ac.actor().param_count());
-  for (size_t p = 0; p < grads.size(); ++p) {
-    const float keep = ac.params()[p];
-    ac.params()[p] = keep + 1e-3f;
-    const double up = loss();
-    ac.params()[p] = keep - 1e-3f;
-    const double down = loss();
-    ac.params()[p] = keep;
-    EXPECT_NEAR(grads[p], (up - down) / 2e-3, 2e-3) << "actor parameter " << p;
-  }
+  expect_actor_gradient_matches_finite_differences(ac, obs, c, ac.actor().param_count(), "actor");
   auto oh = test::unpack(ac.to_map());
   ActorCritic back = ActorCritic::from_fields(io::Fields(oh.get(), "gate.mp: actor_critic"));
   EXPECT_EQ(back.spec().experts, 2);
@@ -127,19 +136,7 @@ TEST(RlActorCritic, StudentsConvolutionLearnsThroughMeanBackwardAndRoundTrips) {
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 12; ++i) obs(i, j) = static_cast<float>(rng.uniform(-1, 1));
   const nn::Matrix c = nn::Matrix::Random(2, 3);
-  auto loss = [&]() { return static_cast<double>((ac.mean_forward(obs).array() * c.array()).sum()); };
-  loss();
-  ac.mean_backward(c, obs);
-  const std::vector<float> grads(ac.grads(), ac.grads() + ac.critic_offset());
-  for (size_t p = 0; p < grads.size(); ++p) {
-    const float keep = ac.params()[p];
-    ac.params()[p] = keep + 1e-3f;
-    const double up = loss();
-    ac.params()[p] = keep - 1e-3f;
-    const double down = loss();
-    ac.params()[p] = keep;
-    EXPECT_NEAR(grads[p], (up - down) / 2e-3, 2e-3) << "student parameter " << p;
-  }
+  expect_actor_gradient_matches_finite_differences(ac, obs, c, ac.critic_offset(), "student");
   auto oh = test::unpack(ac.to_map());
   ActorCritic back = ActorCritic::from_fields(io::Fields(oh.get(), "student.mp: actor_critic"));
   EXPECT_EQ(back.spec().encoder_frames, 3);
