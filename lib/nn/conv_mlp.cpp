@@ -50,7 +50,6 @@ void ConvMlp::init(Rng& rng) {
 void ConvMlp::reserve(int max_batch) {
   if (max_batch <= capacity_) return;
   capacity_ = max_batch;
-  input_.resize(spec_.inputs(), max_batch);
   encoded_.resize(spec_.encoded_rows(), max_batch);
   dencoded_.resize(spec_.encoded_rows(), max_batch);
   head_in_.resize(spec_.head_spec().inputs, max_batch);
@@ -63,7 +62,6 @@ ConstMatrixMap ConvMlp::forward(const ConstMatrixRef& x) {
   const Eigen::Index b = x.cols();
   if (b > capacity_) reserve(static_cast<int>(b));
   batch_ = static_cast<int>(b);
-  input_.leftCols(b) = x;
   auto enc = encoded_.leftCols(b);
   conv_.forward(x, enc);
   activate(enc.array(), spec_.activation);
@@ -72,14 +70,15 @@ ConstMatrixMap ConvMlp::forward(const ConstMatrixRef& x) {
   return head_.forward(head_in_.leftCols(b));
 }
 
-void ConvMlp::backward(const ConstMatrixRef& grad_out) {
+void ConvMlp::backward(const ConstMatrixRef& x, const ConstMatrixRef& grad_out) {
   const Eigen::Index b = grad_out.cols();
-  if (b != batch_) throw Error("conv-mlp: the backward pass does not follow its forward");
+  if (b != batch_ || x.cols() != b || x.rows() != spec_.inputs())
+    throw Error("conv-mlp: the backward pass does not follow its forward");
   const ConstMatrixMap dhead_in = head_.backward(grad_out, true);
   auto d = dencoded_.leftCols(b);
   d = dhead_in.bottomRows(spec_.encoded_rows());
   times_derivative(d.array(), encoded_.leftCols(b).array(), spec_.activation);
-  conv_.backward(input_.leftCols(b), d, nullptr);
+  conv_.backward(x, d, nullptr);
 }
 
 io::Map ConvMlp::conv_map() const {

@@ -58,8 +58,9 @@ class ConvMlp {
   void reserve(int max_batch);
   // Outputs (outputs x B) for x (inputs x B); valid until the next forward.
   ConstMatrixMap forward(const ConstMatrixRef& x);
-  // Back-propagates dL/d(output) through the last forward: writes (not adds) every parameter gradient.
-  void backward(const ConstMatrixRef& grad_out);
+  // Back-propagates dL/d(output) through the last forward, which was on x: writes (not adds) every parameter
+  // gradient.
+  void backward(const ConstMatrixRef& x, const ConstMatrixRef& grad_out);
 
   // The convolution: {spec fields..., params}; the head is written as an ordinary network (Mlp::to_map).
   io::Map conv_map() const;
@@ -78,7 +79,7 @@ class ConvMlp {
   Conv1d conv_;
   Mlp head_;
   int capacity_ = 0, batch_ = 0;
-  Matrix input_, encoded_, head_in_, dencoded_;  // the last input, the activated features, the head's input
+  Matrix encoded_, head_in_, dencoded_;  // the activated features, the head's input, their gradient
 };
 
 }  // namespace wh::nn

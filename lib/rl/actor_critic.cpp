@@ -102,7 +102,7 @@ nn::ConstMatrixMap ActorCritic::mean_forward(const nn::ConstMatrixRef& obs) {
 
 void ActorCritic::mean_backward(const nn::ConstMatrixRef& dmean, const nn::ConstMatrixRef& obs, double gate_entropy_coef) {
   if (spec_.has_encoder()) {
-    student_.backward(dmean);
+    student_.backward(obs, dmean);
     return;
   }
   if (spec_.experts == 0) {

@@ -67,7 +67,7 @@ TEST(NnConvMlp, GradientsMatchFiniteDifferences) {
     const Matrix r = nn_test::random_matrix(spec.outputs, 4, rng);
     auto loss = [&]() { return static_cast<double>((net.forward(x).array() * r.array()).sum()); };
     loss();
-    net.backward(r);
+    net.backward(x, r);
     const std::vector<float> grads(net.grads(), net.grads() + net.param_count());
     for (size_t p = 0; p < grads.size(); ++p) {
       const float keep = net.params()[p];
