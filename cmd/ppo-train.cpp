@@ -73,6 +73,12 @@ int main(int argc, char** argv) {
   app.add_option("--gate-expert", o.gate_experts,
                  "KIND=POLICY: train a soft gate over these frozen experts (repeat, one per kind) instead of a "
                  "policy; -o then writes a wheely.gate file")->group("Gate");
+  app.add_option("--init-gate", o.init_gate,
+                 "GATE: go on training this gate file (its network, action std, normaliser, history and experts) "
+                 "instead of a fresh one over --gate-expert; the critic starts fresh")->group("Gate");
+  app.add_option("--expert-lr-scale", o.ppo.expert_lr_scale,
+                 "Train the gate's experts with it at this fraction of its learning rate (0: the experts stay frozen)")
+      ->check(wh::io::finite_range(0.0, 1.0))->capture_default_str()->group("Gate");
   app.add_option("--gate-frames", o.train.gate_frames, "Earlier observations the gate reads besides the current one")
       ->check(CLI::Range(0, 200))->capture_default_str()->group("Gate");
   app.add_option("--gate-stride", o.train.gate_stride, "Control steps between the gate's history frames")
@@ -139,14 +145,18 @@ int main(int argc, char** argv) {
                            std::to_string(o.ppo.steps_per_env) + " samples per iteration: expected at most 4194304");
     o.net.actor_hidden = parse_sizes(hidden, "--hidden");
     o.net.critic_hidden = critic_hidden.empty() ? o.net.actor_hidden : parse_sizes(critic_hidden, "--critic-hidden");
-    if (o.train.critic_warmup > 0 && o.init_policy.empty() && o.gate_experts.empty())
-      throw wh::UsageError("--critic-warmup needs --init-policy or --gate-expert");
-    if (o.gate_experts.empty() && (app.count("--gate-frames") || app.count("--gate-stride") || app.count("--gate-entropy-coef")))
-      throw wh::UsageError("--gate-frames, --gate-stride and --gate-entropy-coef need --gate-expert");
+    const bool gate = !o.gate_experts.empty() || !o.init_gate.empty();
+    if (o.train.critic_warmup > 0 && o.init_policy.empty() && !gate)
+      throw wh::UsageError("--critic-warmup needs --init-policy, --gate-expert or --init-gate");
+    if (!gate && (app.count("--gate-entropy-coef") || app.count("--expert-lr-scale")))
+      throw wh::UsageError("--gate-entropy-coef and --expert-lr-scale need --gate-expert or --init-gate");
+    if (o.gate_experts.empty() && (app.count("--gate-frames") || app.count("--gate-stride")))
+      throw wh::UsageError(o.init_gate.empty() ? "--gate-frames and --gate-stride need --gate-expert"
+                                               : "--gate-frames and --gate-stride come from the --init-gate file");
     const bool student_flags = app.count("--student-frames") || app.count("--student-stride") ||
                                app.count("--encoder-channels") || app.count("--encoder-kernel") ||
                                app.count("--encoder-stride");
-    if (student_flags && !o.gate_experts.empty())
+    if (student_flags && gate)
       throw wh::UsageError("--student-frames and --encoder-* train a student, --gate-expert a gate: give one or the other");
     if (student_flags && !o.init_policy.empty())
       throw wh::UsageError("--student-frames, --student-stride and --encoder-* come from the --init-policy student");

@@ -82,6 +82,35 @@ io::Map gate_map(const GateLayout& layout, const std::vector<GateExpert>& expert
   return m;
 }
 
+std::string fine_tuned_expert_bytes(const GateExpert& expert, const nn::Mlp& actor, const io::Map& fine_tuned) {
+  std::size_t offset = 0;
+  const msgpack::object_handle oh = msgpack::unpack(expert.bytes.data(), expert.bytes.size(), offset);
+  const msgpack::object& file = oh.get();
+  if (file.type != msgpack::type::MAP) throw Error(expert.source + ": not a policy file to retrain");
+  io::Map out;
+  for (uint32_t i = 0; i < file.via.map.size; ++i) {
+    const msgpack::object_kv& kv = file.via.map.ptr[i];
+    if (kv.key.type != msgpack::type::STR) throw Error(expert.source + ": a policy file's keys are strings");
+    const std::string_view key(kv.key.via.str.ptr, kv.key.via.str.size);
+    if (key == "actor") {
+      out.put(key, actor.to_map());
+    } else if (key == "training" && kv.val.type == msgpack::type::MAP) {
+      io::Map training;
+      for (uint32_t j = 0; j < kv.val.via.map.size; ++j) {
+        const msgpack::object_kv& t = kv.val.via.map.ptr[j];
+        if (t.key.type != msgpack::type::STR) throw Error(expert.source + ": a policy file's keys are strings");
+        const std::string_view name(t.key.via.str.ptr, t.key.via.str.size);
+        if (name != "fine_tuned") training.put(name, t.val);  // a second fine-tune says only how it was made
+      }
+      training.put("fine_tuned", fine_tuned);
+      out.put(key, training);
+    } else {
+      out.put(key, kv.val);
+    }
+  }
+  return out.bytes();
+}
+
 std::shared_ptr<const Gate> read_gate(const std::string& path) {
   auto g = std::make_shared<Gate>();
   g->path = path;

@@ -61,6 +61,9 @@ struct Gate {
 io::Map gate_map(const GateLayout& layout, const std::vector<GateExpert>& experts, bool normalize_obs,
                  const nn::RunningNormalizer& normalizer, const nn::Mlp& actor, const std::vector<float>& action_std,
                  const io::Map& training);
+// An expert's policy file as it was, with its actor replaced by `actor` (trained under a gate) and `fine_tuned`
+// (how) added to its `training` record: the bytes a gate file embeds for an expert it trained.
+std::string fine_tuned_expert_bytes(const GateExpert& expert, const nn::Mlp& actor, const io::Map& fine_tuned);
 // Reads and checks a gate file and its experts; throws Error naming the file and the field.
 std::shared_ptr<const Gate> read_gate(const std::string& path);
 

@@ -190,6 +190,12 @@ void check_log_to_resume(const std::string& log, bool json, const std::string& c
 }
 
 void write_object_file(const std::string& path, const StreamHeader& h, const Map& body, WriterOptions options) {
+  Writer w(path, options);
+  w.write(object_map(h, body));
+  w.commit();
+}
+
+Map object_map(const StreamHeader& h, const Map& body) {
   Map m = header_map(h);
   msgpack::sbuffer buf;
   body.pack_into(buf);
@@ -199,9 +205,7 @@ void write_object_file(const std::string& path, const StreamHeader& h, const Map
     const auto& k = bm.ptr[i].key;
     m.put(std::string_view(k.via.str.ptr, k.via.str.size), bm.ptr[i].val);
   }
-  Writer w(path, options);
-  w.write(m);
-  w.commit();
+  return m;
 }
 
 // ---------------------------------------------------------------- Reader

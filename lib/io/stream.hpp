@@ -143,5 +143,7 @@ void check_log_to_resume(const std::string& log, bool json, const std::string& c
 
 // Single-object files (policies, selectors, checkpoints): one map carrying the header keys too.
 void write_object_file(const std::string& path, const StreamHeader& h, const Map& body, WriterOptions options = {});
+// That one map: the header's fields, then the body's (a file embedded in another is its bytes()).
+Map object_map(const StreamHeader& h, const Map& body);
 
 }  // namespace wh::io

@@ -1,6 +1,7 @@
 // Adam and gradient clipping: plain loops in index order, so results do not depend on threads or alignment.
 #include "nn/adam.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -20,7 +21,7 @@ void Adam::reset() {
   t_ = 0;
 }
 
-void Adam::step(float* params, const float* grads, double lr) {
+void Adam::step(float* params, const float* grads, double lr, size_t split, double lr_after) {
   ++t_;
   // The scalars are formed in double and rounded once, as PyTorch passes Python floats to float32 kernels.
   const float b1 = static_cast<float>(config_.beta1);
@@ -29,19 +30,22 @@ void Adam::step(float* params, const float* grads, double lr) {
   const float one_minus_b2 = static_cast<float>(1.0 - config_.beta2);
   const double bc1 = 1.0 - std::pow(config_.beta1, static_cast<double>(t_));
   const double bc2 = 1.0 - std::pow(config_.beta2, static_cast<double>(t_));
-  const float step_size = static_cast<float>(lr / bc1);
   const float bc2_sqrt = static_cast<float>(std::sqrt(bc2));
   const float eps = static_cast<float>(config_.eps);
   float* m = m_.data();
   float* v = v_.data();
-  const Eigen::Index n = m_.size();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const float g = grads[i];
-    m[i] = m[i] * b1 + g * one_minus_b1;
-    v[i] = v[i] * b2 + g * g * one_minus_b2;
-    const float denom = std::sqrt(v[i]) / bc2_sqrt + eps;
-    params[i] -= step_size * (m[i] / denom);
-  }
+  auto update = [&](Eigen::Index begin, Eigen::Index end, float step_size) {
+    for (Eigen::Index i = begin; i < end; ++i) {
+      const float g = grads[i];
+      m[i] = m[i] * b1 + g * one_minus_b1;
+      v[i] = v[i] * b2 + g * g * one_minus_b2;
+      const float denom = std::sqrt(v[i]) / bc2_sqrt + eps;
+      params[i] -= step_size * (m[i] / denom);
+    }
+  };
+  const Eigen::Index n = m_.size(), split_at = std::min(static_cast<Eigen::Index>(split), n);
+  update(0, split_at, static_cast<float>(lr / bc1));
+  update(split_at, n, static_cast<float>(lr_after / bc1));
 }
 
 io::Map Adam::to_map() const {

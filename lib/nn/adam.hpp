@@ -21,7 +21,10 @@ class Adam {
   explicit Adam(size_t n, AdamConfig config = {});
 
   // One step: m = b1 m + (1-b1) g, v = b2 v + (1-b2) g^2, p -= lr/(1-b1^t) * m / (sqrt(v)/sqrt(1-b2^t) + eps).
-  void step(float* params, const float* grads, double lr);
+  void step(float* params, const float* grads, double lr) { step(params, grads, lr, size(), lr); }
+  // The same with two learning rates: lr for the parameters before index `split`, lr_after from it on (a gate's
+  // experts fine-tuned at a fraction of the gate's rate).
+  void step(float* params, const float* grads, double lr, size_t split, double lr_after);
   // Forgets the moments and the step count, as a fresh optimiser of the same size.
   void reset();
   size_t size() const { return static_cast<size_t>(m_.size()); }

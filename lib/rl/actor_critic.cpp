@@ -24,6 +24,13 @@ nn::ConvMlpSpec ActorCriticSpec::student_spec() const {
   return s;
 }
 
+int ActorCriticSpec::expert_rows() const {
+  if (!trains_experts()) return experts * action_dim;
+  int rows = 0;
+  for (const nn::MlpSpec& e : expert_nets) rows += e.inputs;
+  return rows;
+}
+
 size_t ActorCriticSpec::actor_param_count() const {
   return has_encoder() ? student_spec().param_count() : actor_spec().param_count();
 }
@@ -39,13 +46,23 @@ void ActorCriticSpec::validate(const std::string& context) const {
   if (!(init_std > 0.f) || !std::isfinite(init_std)) throw UsageError(context + ": init_std must be positive");
   if (experts < 0 || (experts > 0 && actor_inputs() < 1))
     throw UsageError(context + ": a gate over " + std::to_string(experts) + " experts needs observations longer than their " +
-                     std::to_string(experts * action_dim) + " mean rows");
+                     std::to_string(expert_rows()) + " rows");
+  if (trains_experts()) {
+    if (static_cast<int>(expert_nets.size()) != experts)
+      throw UsageError(context + ": " + std::to_string(expert_nets.size()) + " expert networks for a gate over " +
+                       std::to_string(experts) + " experts");
+    for (const nn::MlpSpec& e : expert_nets) {
+      e.validate(context + ": expert");
+      if (e.outputs != action_dim) throw UsageError(context + ": an expert's network must give the " +
+                                                    std::to_string(action_dim) + " actions");
+    }
+  }
 }
 
 ActorCritic::ActorCritic(const ActorCriticSpec& spec) : spec_(spec) {
   spec_.validate("actor-critic");
-  const size_t n = spec_.actor_param_count() + spec_.critic_spec().param_count() +
-                   static_cast<size_t>(spec_.action_dim);
+  size_t n = spec_.actor_param_count() + spec_.critic_spec().param_count() + static_cast<size_t>(spec_.action_dim);
+  for (const nn::MlpSpec& e : spec_.expert_nets) n += e.param_count();
   params_ = nn::Vector::Zero(static_cast<Eigen::Index>(n));
   grads_ = nn::Vector::Zero(static_cast<Eigen::Index>(n));
   bind();
@@ -63,6 +80,12 @@ void ActorCritic::bind() {
   else actor_ = nn::Mlp(spec_.actor_spec(), params_.data(), grads_.data());
   const size_t c = spec_.actor_param_count();
   critic_ = nn::Mlp(spec_.critic_spec(), params_.data() + c, grads_.data() + c);
+  experts_.clear();
+  size_t at = experts_offset();
+  for (const nn::MlpSpec& e : spec_.expert_nets) {
+    experts_.emplace_back(e, params_.data() + at, grads_.data() + at);
+    at += e.param_count();
+  }
 }
 
 nn::VectorMap ActorCritic::std() { return nn::VectorMap(params_.data() + std_offset(), spec_.action_dim); }
@@ -72,7 +95,7 @@ nn::VectorMap ActorCritic::std_grad() { return nn::VectorMap(grads_.data() + std
 void ActorCritic::copy_params_from(const ActorCritic& other) {
   if (other.params_.size() != params_.size() || !(other.spec_.actor_spec() == spec_.actor_spec()) ||
       other.spec_.has_encoder() != spec_.has_encoder() || !(other.spec_.student_spec() == spec_.student_spec()) ||
-      !(other.spec_.critic_spec() == spec_.critic_spec()))
+      !(other.spec_.critic_spec() == spec_.critic_spec()) || other.spec_.expert_nets != spec_.expert_nets)
     throw Error("actor-critic: cannot copy parameters between networks of different shapes");
   params_ = other.params_;
 }
@@ -86,6 +109,11 @@ void ActorCritic::reserve(int max_batch) {
     dlogits_.resize(spec_.experts, max_batch);
     mix_.resize(spec_.action_dim, max_batch);
   }
+  if (spec_.trains_experts() && expert_means_.cols() < max_batch) {
+    for (nn::Mlp& e : experts_) e.reserve(max_batch);
+    expert_means_.resize(spec_.experts * spec_.action_dim, max_batch);
+    dexpert_.resize(spec_.action_dim, max_batch);
+  }
 }
 
 nn::ConstMatrixMap ActorCritic::mean_forward(const nn::ConstMatrixRef& obs) {
@@ -95,7 +123,18 @@ nn::ConstMatrixMap ActorCritic::mean_forward(const nn::ConstMatrixRef& obs) {
   if (obs.rows() != spec_.obs_dim) throw Error("actor-critic: observations of " + std::to_string(obs.rows()) + " rows, expected " + std::to_string(spec_.obs_dim));
   if (b > weights_.cols()) reserve(static_cast<int>(b));
   const nn::ConstMatrixMap logits = actor_.forward(obs.topRows(f));
-  nn::gate_mix_forward(logits, obs.bottomRows(obs.rows() - f), weights_.leftCols(b), mix_.leftCols(b));
+  if (spec_.trains_experts()) {
+    const int a = spec_.action_dim;
+    Eigen::Index row = f;
+    for (int k = 0; k < spec_.experts; ++k) {
+      const Eigen::Index rows = spec_.expert_nets[static_cast<size_t>(k)].inputs;
+      expert_means_.block(static_cast<Eigen::Index>(k) * a, 0, a, b) = experts_[static_cast<size_t>(k)].forward(obs.middleRows(row, rows));
+      row += rows;
+    }
+    nn::gate_mix_forward(logits, expert_means_.leftCols(b), weights_.leftCols(b), mix_.leftCols(b));
+  } else {
+    nn::gate_mix_forward(logits, obs.bottomRows(obs.rows() - f), weights_.leftCols(b), mix_.leftCols(b));
+  }
   batch_ = static_cast<int>(b);
   return nn::ConstMatrixMap(mix_.data(), spec_.action_dim, b);
 }
@@ -111,9 +150,19 @@ void ActorCritic::mean_backward(const nn::ConstMatrixRef& dmean, const nn::Const
   }
   const Eigen::Index b = dmean.cols(), f = spec_.actor_inputs();
   if (b != batch_ || obs.cols() != b) throw Error("actor-critic: the gate's backward pass does not follow its forward");
-  nn::gate_mix_backward(weights_.leftCols(b), obs.bottomRows(obs.rows() - f), dmean, gate_entropy_coef,
-                        dlogits_.leftCols(b));
+  if (!spec_.trains_experts()) {
+    nn::gate_mix_backward(weights_.leftCols(b), obs.bottomRows(obs.rows() - f), dmean, gate_entropy_coef,
+                          dlogits_.leftCols(b));
+    actor_.backward(dlogits_.leftCols(b));
+    return;
+  }
+  nn::gate_mix_backward(weights_.leftCols(b), expert_means_.leftCols(b), dmean, gate_entropy_coef, dlogits_.leftCols(b));
   actor_.backward(dlogits_.leftCols(b));
+  // Each expert's mean enters the mix with its weight: d(loss)/d(mean_k) = w_k d(loss)/d(mix).
+  for (int k = 0; k < spec_.experts; ++k) {
+    dexpert_.leftCols(b) = dmean.array().rowwise() * weights_.row(k).leftCols(b).array();
+    experts_[static_cast<size_t>(k)].backward(dexpert_.leftCols(b));
+  }
 }
 
 nn::ConstMatrixMap ActorCritic::gate_weights() const {
@@ -148,6 +197,11 @@ io::Map ActorCritic::to_map() const {
   m.put("critic", critic_.to_map());
   const float* s = params_.data() + std_offset();
   m.put("std", std::vector<float>(s, s + spec_.action_dim));
+  if (spec_.trains_experts()) {
+    std::vector<io::Map> nets;
+    for (const nn::Mlp& e : experts_) nets.push_back(e.to_map());
+    m.put("trained_experts", nets);
+  }
   return m;
 }
 
@@ -159,6 +213,12 @@ ActorCritic ActorCritic::from_fields(const io::Fields& f) {
   spec.critic_obs_dim = static_cast<int>(cod);
   spec.action_dim = nn::read_size(f, "action_dim", 65536);
   if (f.has("experts")) spec.experts = nn::read_size(f, "experts", 64);
+  std::vector<io::Fields> trained;
+  if (f.has("trained_experts")) {
+    trained = f.maps("trained_experts");
+    if (static_cast<int>(trained.size()) != spec.experts) f.fail("trained_experts", "one network for each of the experts");
+    for (const io::Fields& e : trained) spec.expert_nets.push_back(nn::Mlp::spec_from_fields(e));
+  }
   const io::Fields af = f.map("actor");
   const io::Fields cf = f.map("critic");
   const nn::MlpSpec as = nn::Mlp::spec_from_fields(af);
@@ -184,6 +244,7 @@ ActorCritic ActorCritic::from_fields(const io::Fields& f) {
   if (spec.has_encoder()) ac.student_.load(f.map("encoder"), af);
   else ac.actor_.load(af);
   ac.critic_.load(cf);
+  for (size_t k = 0; k < trained.size(); ++k) ac.experts_[k].load(trained[k]);
   nn::read_floats_into(f, "std", ac.params_.data() + ac.std_offset(), static_cast<size_t>(spec.action_dim));
   for (int i = 0; i < spec.action_dim; ++i)
     if (!(ac.std()[i] > 0.f)) f.fail("std", "positive standard deviations");

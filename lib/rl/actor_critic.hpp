@@ -2,7 +2,9 @@
 // rather than its log) and a separate critic MLP, all parameters in one flat array: [actor | critic | std].
 // With experts > 0 the actor is a soft gate: the observation ends with K experts' mean actions (K x action_dim
 // rows), the MLP reads the rows before them and gives K logits, and the mean is the softmax-weighted mix of the
-// experts' means (nn/gate_mix). With encoder_frames > 0 the actor is a blind student's (nn/conv_mlp): the observation
+// experts' means (nn/gate_mix). With expert_nets the experts are the gate's own to fine-tune: the rows after the
+// gate's hold each expert's normalised observation, its network gives its mean, and its parameters follow the std:
+// [actor | critic | std | expert 1 | ... | expert K]. With encoder_frames > 0 the actor is a blind student's (nn/conv_mlp): the observation
 // is that many frames, the current one first, and a 1-D convolution over them feeds the MLP beside the current frame.
 #pragma once
 #include <cstddef>
@@ -25,12 +27,17 @@ struct ActorCriticSpec {
   nn::Activation activation = nn::Activation::elu;
   float init_std = 1.0f;
   int experts = 0;  // a soft gate over this many experts' means (0: a plain Gaussian actor)
+  // A gate's experts trained with it, one network each (empty: frozen experts, whose means are in the observation).
+  std::vector<nn::MlpSpec> expert_nets;
   int encoder_frames = 0;  // a student's history frames in the observation (0: no convolution)
   int encoder_channels = 16, encoder_kernel = 3, encoder_stride = 2;  // its convolution, in frames
 
   int critic_inputs() const { return critic_obs_dim > 0 ? critic_obs_dim : obs_dim; }
-  // The rows of the observation the actor's MLP reads: all, or those before the experts' means.
-  int actor_inputs() const { return obs_dim - experts * action_dim; }
+  bool trains_experts() const { return !expert_nets.empty(); }
+  // The rows after the gate's: the frozen experts' means, or the trained experts' observations.
+  int expert_rows() const;
+  // The rows of the observation the actor's MLP reads: all, or those before the experts' rows.
+  int actor_inputs() const { return obs_dim - expert_rows(); }
   nn::MlpSpec actor_spec() const {
     return {actor_inputs(), actor_hidden, experts > 0 ? experts : action_dim, activation};
   }
@@ -72,6 +79,11 @@ class ActorCritic {
   size_t param_count() const { return static_cast<size_t>(params_.size()); }
   size_t critic_offset() const { return spec_.actor_param_count(); }
   size_t std_offset() const { return critic_offset() + critic_.param_count(); }
+  // Where the trained experts' parameters start (param_count() without them).
+  size_t experts_offset() const { return std_offset() + static_cast<size_t>(spec_.action_dim); }
+  // A trained expert's network (valid only with expert_nets).
+  nn::Mlp& expert(int k) { return experts_[static_cast<size_t>(k)]; }
+  const nn::Mlp& expert(int k) const { return experts_[static_cast<size_t>(k)]; }
   // Copies another network's parameters (same spec), e.g. into an inference copy.
   void copy_params_from(const ActorCritic& other);
 
@@ -95,7 +107,8 @@ class ActorCritic {
   nn::ConstMatrixMap evaluate(const nn::ConstMatrixRef& critic_obs) { return critic_.forward(critic_obs); }
 
   // {obs_dim, critic_obs_dim, action_dim, actor: network, critic: network, std: float32 array}; a student adds
-  // encoder: its convolution (nn::ConvMlp::conv_map), and actor is its head.
+  // encoder: its convolution (nn::ConvMlp::conv_map), and actor is its head; a gate that trains its experts adds
+  // trained_experts: their networks.
   io::Map to_map() const;
   static ActorCritic from_fields(const io::Fields& f);
 
@@ -107,7 +120,9 @@ class ActorCritic {
   nn::Vector params_, grads_;
   nn::Mlp actor_, critic_;
   nn::ConvMlp student_;  // the actor, with an encoder
+  std::vector<nn::Mlp> experts_;       // a gate's trained experts
   nn::Matrix weights_, mix_, dlogits_;  // the gate's work buffers (experts > 0)
+  nn::Matrix expert_means_, dexpert_;   // the trained experts' stacked means and one expert's d(loss)/d(mean)
   int batch_ = 0;                       // columns of the last mean_forward
 };
 

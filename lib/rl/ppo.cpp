@@ -41,6 +41,7 @@ void PpoConfig::validate(const std::string& context) const {
   need(max_grad_norm > 0 && std::isfinite(max_grad_norm), "max_grad_norm must be positive");
   need(min_std > 0 && min_std < 1, "min_std must be in (0, 1)");
   need(gate_entropy_coef >= 0 && gate_entropy_coef <= 1, "gate_entropy_coef must be in [0, 1]");
+  need(expert_lr_scale >= 0 && expert_lr_scale <= 1, "expert_lr_scale must be in [0, 1]");
 }
 
 io::Map PpoConfig::to_map() const {
@@ -52,6 +53,7 @@ io::Map PpoConfig::to_map() const {
   m.put("lr_min", lr_min).put("lr_max", lr_max).put("lr_factor", lr_factor);
   m.put("max_grad_norm", max_grad_norm).put("min_std", min_std);
   if (gate_entropy_coef != 0) m.put("gate_entropy_coef", gate_entropy_coef);  // gates only: other files keep their bytes
+  if (expert_lr_scale != 0) m.put("expert_lr_scale", expert_lr_scale);
   return m;
 }
 
@@ -254,7 +256,7 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor) {
         lr_ = adapt_learning_rate(lr_, st.kl, config_);
       }
       out.grad_norm += nn::clip_grad_norm(ac_.grads(), n, config_.max_grad_norm);
-      adam_.step(ac_.params(), ac_.grads(), lr_);
+      adam_.step(ac_.params(), ac_.grads(), lr_, ac_.experts_offset(), lr_ * config_.expert_lr_scale);
       nn::VectorMap sigma = ac_.std();
       sigma = sigma.cwiseMax(min_std);
       out.surrogate_loss += st.surrogate;

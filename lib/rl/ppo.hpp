@@ -35,6 +35,7 @@ struct PpoConfig {
   double max_grad_norm = 1.0;
   double min_std = 1e-6;           // floor on the std after each step: keeps log(std) finite (not in rsl_rl)
   double gate_entropy_coef = 0;    // a soft gate's bonus on its weights' entropy (against collapse onto one expert)
+  double expert_lr_scale = 0;      // a gate's experts trained with it at this fraction of its learning rate (0: frozen)
 
   // Throws wh::UsageError naming `context` and the setting for an out-of-range value.
   void validate(const std::string& context) const;

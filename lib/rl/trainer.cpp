@@ -74,9 +74,17 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
     check_experts_fit(opt_.gate_experts, "gate-expert");
     spec.obs_dim = gate_layout_.input_rows();
     spec.experts = gate_layout_.experts;
+    if (trains_experts()) {
+      // Each expert's network reads its own normalised observation, in the rows after the gate's features.
+      spec.obs_dim = gate_layout_.feature_rows();
+      for (const control::GateExpert& e : opt_.gate_experts) {
+        spec.expert_nets.push_back(e.policy->actor_spec);
+        spec.obs_dim += e.policy->actor_spec.inputs;
+      }
+    }
     history_layout_ = gate_layout_.history();
-    for (const control::GateExpert& e : opt_.gate_experts)
-      gate_experts_.push_back(std::make_unique<control::PolicyController>(e.policy, local_envs_));
+    for (size_t k = 0; !trains_experts() && k < opt_.gate_experts.size(); ++k)
+      gate_experts_.push_back(std::make_unique<control::PolicyController>(opt_.gate_experts[k].policy, local_envs_));
     expert_actions_.resize(static_cast<size_t>(local_envs_) * task::kActionSize);
   }
   if (opt_.student) {
@@ -122,6 +130,10 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
   input_rows_ = spec.obs_dim;
   Rng init = rng_.split(2);
   ac_ = std::make_unique<ActorCritic>(spec, init);
+  for (size_t k = 0; trains_experts() && k < opt_.gate_experts.size(); ++k) {
+    const std::vector<float>& p = opt_.gate_experts[k].policy->actor_params;
+    std::copy(p.begin(), p.end(), ac_->expert(static_cast<int>(k)).params());
+  }
   if (comm_->rank() > 0) rng_ = rng_.split(1000 + static_cast<uint64_t>(comm_->rank()));
   ac_->reserve(std::max(local_envs_, local_envs_ * ppo_cfg_.steps_per_env / ppo_cfg_.minibatches));
   int batch = local_envs_ * ppo_cfg_.steps_per_env;
@@ -213,6 +225,16 @@ void Trainer::gather_episodes() {
   }
 }
 
+void Trainer::warm_start_gate(const control::Gate& g) {
+  nn::Mlp& mine = ac_->actor();
+  if (!(g.actor_spec == mine.spec()))
+    throw BadValue("hidden", "the initial gate's network (" + describe(g.actor_spec) + ") differs from this run's (" +
+                                 describe(mine.spec()) + "): give the same " + BadValue::ref("hidden"));
+  std::copy(g.actor_params.begin(), g.actor_params.end(), mine.params());
+  for (int k = 0; k < task::kActionSize; ++k) ac_->std()[k] = g.action_std[static_cast<size_t>(k)];
+  normalizer_ = g.normalizer;
+}
+
 void Trainer::warm_start(const control::Policy& p) {
   if (trains_gate()) throw BadValue("init-policy", "a gate starts fresh over its experts (no --init-policy)");
   if (p.student != opt_.student)
@@ -256,6 +278,17 @@ void Trainer::inputs_into(nn::MatrixMap out) {
   const nn::RunningNormalizer* norm = opt_.normalize_obs ? &normalizer_ : nullptr;
   for (int i = 0; i < n; ++i) history_.features(i, norm, out.col(i).data());
   if (!trains_gate()) return;
+  if (trains_experts()) {
+    // The experts' own observations, through their own (frozen) normalisers: their networks run in the actor.
+    const nn::ConstMatrixMap raw(venv_->observations(), task::kObsSize, n);
+    for (size_t k = 0; k < opt_.gate_experts.size(); ++k) {
+      const control::Policy& p = *opt_.gate_experts[k].policy;
+      auto block = out.middleRows(rows + static_cast<Eigen::Index>(k) * task::kObsSize, task::kObsSize);
+      if (p.normalize_obs) p.normalizer.normalize(raw, block);
+      else block = raw;
+    }
+    return;
+  }
   for (size_t k = 0; k < gate_experts_.size(); ++k) {
     gate_experts_[k]->act_batch(venv_->observations(), n, expert_actions_.data());
     out.block(rows + static_cast<Eigen::Index>(k) * task::kActionSize, 0, task::kActionSize, n) =
@@ -510,8 +543,15 @@ io::Map Trainer::policy_map() const {
   }
   std::vector<float> stdv(ac_->std().data(), ac_->std().data() + task::kActionSize);
   if (trains_gate()) {
-    io::Map m = control::gate_map(gate_layout_, opt_.gate_experts, opt_.normalize_obs, normalizer_, ac_->actor(), stdv,
-                                  training);
+    std::vector<control::GateExpert> experts = opt_.gate_experts;
+    if (trains_experts()) {
+      io::Map how;
+      how.put("under_gate", terrain_label_).put("iterations", iteration_).put("seed", opt_.seed);
+      how.put("expert_lr_scale", ppo_cfg_.expert_lr_scale);
+      for (size_t k = 0; k < experts.size(); ++k)
+        experts[k].bytes = control::fine_tuned_expert_bytes(experts[k], ac_->expert(static_cast<int>(k)), how);
+    }
+    io::Map m = control::gate_map(gate_layout_, experts, opt_.normalize_obs, normalizer_, ac_->actor(), stdv, training);
     control::put_setup(m, model_->name, urdf_xml_, sim_cfg_, task_cfg_);
     return m;
   }

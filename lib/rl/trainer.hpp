@@ -57,6 +57,9 @@ class Trainer {
   // Starts from a trained policy's actor (a student's convolution too), action std and observation normaliser;
   // the critic keeps its fresh initialisation. Throws UsageError when the network's shape or history differs.
   void warm_start(const control::Policy& policy);
+  // Starts a gate from a trained one's network, action std and normaliser (its experts are already the run's);
+  // throws BadValue naming --hidden when the networks differ.
+  void warm_start_gate(const control::Gate& gate);
 
   int iteration() const { return iteration_; }
   long long samples() const { return samples_; }
@@ -75,6 +78,8 @@ class Trainer {
   // other flags.
   io::Map policy_map() const;
   bool trains_gate() const { return !opt_.gate_experts.empty(); }
+  // A gate whose experts learn with it (PpoConfig::expert_lr_scale > 0) rather than frozen ones.
+  bool trains_experts() const { return trains_gate() && ppo_cfg_.expert_lr_scale > 0; }
   bool distills() const { return !opt_.distill_experts.empty() || opt_.distill_gate != nullptr; }
   // Everything needed to continue exactly where this run is: networks, optimiser, normaliser, generators,
   // curriculum and every environment's physical state (every process's, gathered: a collective).

@@ -69,10 +69,19 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   const std::string label = labels.size() == 1 ? labels[0] : "mixed";
   TrainOptions train = o.train;
   ActorCriticSpec net = o.net;
-  const bool gate = !o.gate_experts.empty();
-  if (gate) {
-    if (!o.init_policy.empty()) throw BadValue("init-policy", "a gate starts fresh over its experts: give no --init-policy");
-    train.gate_experts = control::load_gate_experts(o.gate_experts);
+  const bool gate = !o.gate_experts.empty() || !o.init_gate.empty();
+  if (gate && !o.init_policy.empty())
+    throw BadValue("init-policy", "a gate starts over its experts, or from --init-gate: give no --init-policy");
+  if (!o.gate_experts.empty() && !o.init_gate.empty())
+    throw BadValue("init-gate", "the experts come from the gate file: give no --gate-expert");
+  if (!o.gate_experts.empty()) train.gate_experts = control::load_gate_experts(o.gate_experts);
+  // The initial gate is read on a resume too: its experts and history layout are the run's.
+  std::shared_ptr<const control::Gate> init_gate;
+  if (!o.init_gate.empty()) {
+    init_gate = control::read_gate(o.init_gate);
+    train.gate_experts = init_gate->experts;
+    train.gate_frames = init_gate->layout.frames;
+    train.gate_stride = init_gate->layout.stride;
   }
   if (!o.distill_experts.empty()) train.distill_experts = control::load_gate_experts(o.distill_experts, "distill-expert");
   if (!o.distill_gate.empty()) train.distill_gate = control::read_gate(o.distill_gate);
@@ -88,6 +97,15 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     net.encoder_stride = init->student_spec.stride;
   }
   Trainer trainer(train, o.ppo, net, o.sim, o.task, model, urdf, terrains, labels, &comm);
+  if (init_gate && o.resume.empty()) {
+    if (init_gate->normalize_obs != o.train.normalize_obs)
+      throw BadValue("init-gate", o.init_gate, "its observation normalisation differs from " + BadValue::ref("normalize-obs"));
+    try {
+      trainer.warm_start_gate(*init_gate);
+    } catch (const BadValue& e) {
+      throw BadValue("init-gate", o.init_gate, e.problem);
+    }
+  }
   if (init && o.resume.empty()) {
     const control::Policy& p = *init;
     if (p.setup.sim.wheel_action_scale != o.sim.wheel_action_scale || p.setup.sim.leg_action_scale != o.sim.leg_action_scale)

@@ -25,6 +25,7 @@ struct TrainingRunOptions {
   std::string resume;                 // a checkpoint to continue from
   std::string init_policy;            // a policy to start the actor from (fine-tuning)
   std::vector<std::string> gate_experts;  // "KIND=POLICY": train a soft gate over these experts (a wheely.gate)
+  std::string init_gate;                  // or go on from a gate file: its network, std, normaliser and experts
   std::vector<std::string> distill_experts;  // "KIND=POLICY": teachers of a student (with train.student)
   std::string distill_gate;                  // or a gate file as the student's teacher
   int iterations = 300;               // in total, counting a resumed run's

@@ -1,7 +1,7 @@
 #!/usr/bin/env bats
 # Changing terrain: terrain-gen --random-courses | ppo-train --gate-expert | moe-run --gate | metrics gate on a tiny
-# grid of courses with the shipped flat and stairs-up experts; a resumed gate run equals an uninterrupted one;
-# one-line errors for bad inputs.
+# grid of courses with the shipped flat and stairs-up experts; a resumed gate run equals an uninterrupted one; a gate
+# trained on from its file with its experts; one-line errors for bad inputs.
 
 load test_helper
 
@@ -90,6 +90,46 @@ a, b = (msgpack.unpackb(open(f, "rb").read(), raw=False) for f in ("whole.gate",
 assert a.pop("args") != b.pop("args")
 assert a == b, [k for k in a if a[k] != b.get(k)]
 PY
+}
+
+@test "ppo-train --init-gate --expert-lr-scale: the experts learn with the gate, the file embeds them, moe-run runs it" {
+  args=(-t courses.mp --init-gate gate.gate --wheel-action-scale 5 --hidden 16 --num-envs 8 --steps-per-env 8 --seed 6
+        --threads 1)
+  # Frozen experts (scale 0) stay byte for byte the files they came from; trained ones change their actor only.
+  ppo-train "${args[@]}" -n 2 -o frozen.gate 2> /dev/null
+  ppo-train "${args[@]}" -n 2 --expert-lr-scale 0.5 --critic-warmup 1 --checkpoint-every 1 --checkpoint tuned.ck \
+    -o tuned.gate 2> /dev/null
+  /usr/bin/python3 - "$P" <<'PY'
+import msgpack, sys
+load = lambda b: msgpack.unpackb(b, raw=False)
+start, frozen, tuned = (load(open(f, "rb").read()) for f in ("gate.gate", "frozen.gate", "tuned.gate"))
+# The warm start: the gate's own network moved on from the initial gate's in both runs.
+assert frozen["actor"]["params"] != start["actor"]["params"] and tuned["actor"]["params"] != start["actor"]["params"]
+for s, f, t in zip(start["experts"], frozen["experts"], tuned["experts"]):
+    assert f["policy"] == s["policy"], s["kind"]
+    before, after = load(s["policy"]), load(t["policy"])
+    assert [k for k in before if before[k] != after[k]] == ["actor", "training"], s["kind"]
+    assert after["actor"]["params"] != before["actor"]["params"]
+    assert after["training"]["fine_tuned"] == {"under_gate": "courses", "iterations": 2, "seed": 6, "expert_lr_scale": 0.5}
+PY
+  # The critic warm-up held the experts: the checkpoint after iteration 1 still has their initial networks.
+  ppo-train "${args[@]}" -n 1 --expert-lr-scale 0.5 --critic-warmup 1 -o held.gate 2> /dev/null
+  /usr/bin/python3 -c "
+import msgpack
+load = lambda b: msgpack.unpackb(b, raw=False)
+s, h = (load(open(f, 'rb').read()) for f in ('gate.gate', 'held.gate'))
+for a, b in zip(s['experts'], h['experts']): assert load(a['policy'])['actor'] == load(b['policy'])['actor']
+"
+  moe-run --gate tuned.gate --terrain courses.mp --tiles 0 --episodes-per-tile 1 --episode-length 5 --seed 3 \
+    --threads 1 -o tuned.mp
+  [ -s tuned.mp ]
+  expect_error 2 ppo-train "${args[@]}" --gate-frames 3 -n 1
+  expect_error 2 ppo-train "${args[@]}" --gate-expert flat="$P/flat.policy" -n 1
+  expect_error 2 ppo-train "${args[@]}" --init-policy "$P/flat.policy" -n 1
+  expect_error 2 ppo-train "${args[@]}" --hidden 8 -n 1
+  expect_error 2 ppo-train -t courses.mp --expert-lr-scale 0.1 -n 1
+  expect_error 2 ppo-train "${args[@]}" --expert-lr-scale 2 -n 1
+  expect_error 1 ppo-train -t courses.mp --init-gate "$P/flat.policy" -n 1
 }
 
 @test "gate errors: one line, the right status, no output" {

@@ -36,6 +36,28 @@ TEST(NnAdam, MatchesHandComputation) {
   EXPECT_EQ(adam.steps(), 3);
 }
 
+TEST(NnAdam, TwoLearningRatesSplitTheArray) {
+  // The first step moves every parameter by its rate times sign(g): 0.1 before the split, 0.01 from it on; the
+  // moments are the same as with one rate.
+  Adam adam(3);
+  std::vector<float> p{1.0f, 1.0f, 1.0f};
+  const std::vector<float> g{0.5f, -1.0f, 2.0f};
+  adam.step(p.data(), g.data(), 0.1, 1, 0.01);
+  EXPECT_NEAR(p[0], 0.9, 1e-6);
+  EXPECT_NEAR(p[1], 1.01, 1e-6);
+  EXPECT_NEAR(p[2], 0.99, 1e-6);
+  EXPECT_NEAR(adam.first_moment()[2], 0.2, 1e-7);
+  // A rate of 0 from the split on leaves those parameters where they are; a split past the end is one rate.
+  adam.step(p.data(), g.data(), 0.1, 1, 0.0);
+  EXPECT_FLOAT_EQ(p[1], 1.01f);
+  EXPECT_FLOAT_EQ(p[2], 0.99f);
+  Adam one(2), split(2);
+  std::vector<float> a{0.3f, -0.2f}, b = a;
+  one.step(a.data(), g.data(), 0.05);
+  split.step(b.data(), g.data(), 0.05, 7, 0.9);
+  EXPECT_EQ(a, b);
+}
+
 TEST(NnAdam, StateRoundTripContinuesIdentically) {
   Adam a(3);
   std::vector<float> p{0.1f, 0.2f, 0.3f};

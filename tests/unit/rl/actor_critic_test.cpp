@@ -23,14 +23,14 @@ using namespace wh::rl;
 namespace {
 
 // The gradient mean_backward writes for loss = sum(means .* c) against central differences of that loss, for the
-// first `count` parameters (the actor's); the last mean_forward may be on any input.
+// parameters from `begin` to `end` (the actor's); the last mean_forward may be on any input.
 void expect_actor_gradient_matches_finite_differences(ActorCritic& ac, const nn::Matrix& obs, const nn::Matrix& c,
-                                                      size_t count, const char* what) {
+                                                      size_t begin, size_t end, const char* what) {
   auto loss = [&]() { return static_cast<double>((ac.mean_forward(obs).array() * c.array()).sum()); };
   loss();
   ac.mean_backward(c, obs);
-  const std::vector<float> grads(ac.grads(), ac.grads() + count);
-  for (size_t p = 0; p < count; ++p) {
+  const std::vector<float> grads(ac.grads(), ac.grads() + end);
+  for (size_t p = begin; p < end; ++p) {
     const float keep = ac.params()[p];
     ac.params()[p] = keep + 1e-3f;
     const double up = loss();
@@ -108,11 +108,52 @@ TEST(RlActorCritic, GateMixesTheExpertsMeansAndItsGradientMatchesFiniteDifferenc
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 2; ++i)
       EXPECT_NEAR(mu(i, j), w(0, j) * obs(3 + i, j) + w(1, j) * obs(5 + i, j), 1e-6);
-  expect_actor_gradient_matches_finite_differences(ac, obs, c, ac.actor().param_count(), "actor");
+  expect_actor_gradient_matches_finite_differences(ac, obs, c, 0, ac.actor().param_count(), "actor");
   auto oh = test::unpack(ac.to_map());
   ActorCritic back = ActorCritic::from_fields(io::Fields(oh.get(), "gate.mp: actor_critic"));
   EXPECT_EQ(back.spec().experts, 2);
   EXPECT_EQ(0, std::memcmp(ac.params(), back.params(), ac.param_count() * sizeof(float)));
+}
+
+TEST(RlActorCritic, GateTrainingItsExpertsMixesTheirNetworksAndEveryGradientMatchesFiniteDifferences) {
+  // 3 feature rows, then 2 experts' own 4-row observations; each expert a 4-6-2 network, placed after the std.
+  ActorCriticSpec spec;
+  spec.obs_dim = 3 + 2 * 4;
+  spec.action_dim = 2;
+  spec.experts = 2;
+  spec.actor_hidden = {5};
+  spec.critic_hidden = {4};
+  spec.activation = nn::Activation::tanh;
+  spec.expert_nets = {{4, {6}, 2, nn::Activation::elu}, {4, {6}, 2, nn::Activation::elu}};
+  Rng rng(9);
+  ActorCritic ac(spec, rng);
+  EXPECT_EQ(ac.actor().inputs(), 3);
+  ASSERT_EQ(ac.param_count(), ac.experts_offset() + 2 * ac.expert(0).param_count());
+  for (int k = 0; k < 2; ++k)
+    for (size_t p = 0; p < ac.expert(k).param_count(); ++p) ac.expert(k).params()[p] = static_cast<float>(rng.uniform(-1, 1));
+  nn::Matrix obs(11, 3);
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 11; ++i) obs(i, j) = static_cast<float>(rng.uniform(-1, 1));
+  // The mix is the weights times each expert's network on its own rows.
+  const nn::Matrix mu = ac.mean_forward(obs);
+  const nn::Matrix w = ac.gate_weights();
+  const nn::Matrix m0 = ac.expert(0).forward(obs.middleRows(3, 4));
+  const nn::Matrix m1 = ac.expert(1).forward(obs.middleRows(7, 4));
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 2; ++i) EXPECT_NEAR(mu(i, j), w(0, j) * m0(i, j) + w(1, j) * m1(i, j), 1e-6);
+  // The gate's gradient and both experts' (the parameters after the std).
+  const nn::Matrix c = nn::Matrix::Random(2, 3);
+  expect_actor_gradient_matches_finite_differences(ac, obs, c, 0, ac.actor().param_count(), "gate");
+  expect_actor_gradient_matches_finite_differences(ac, obs, c, ac.experts_offset(), ac.param_count(), "experts");
+  // The record carries the experts' networks and reads back to the same parameters.
+  auto oh = test::unpack(ac.to_map());
+  ActorCritic back = ActorCritic::from_fields(io::Fields(oh.get(), "ckpt.mp: actor_critic"));
+  EXPECT_EQ(back.spec().expert_nets, spec.expert_nets);
+  ASSERT_EQ(back.param_count(), ac.param_count());
+  EXPECT_EQ(0, std::memcmp(ac.params(), back.params(), ac.param_count() * sizeof(float)));
+  // A gate with a network too few for its experts is refused.
+  spec.expert_nets.pop_back();
+  EXPECT_THROW(ActorCritic(spec, rng), UsageError);
 }
 
 TEST(RlActorCritic, StudentsConvolutionLearnsThroughMeanBackwardAndRoundTrips) {
@@ -136,7 +177,7 @@ TEST(RlActorCritic, StudentsConvolutionLearnsThroughMeanBackwardAndRoundTrips) {
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 12; ++i) obs(i, j) = static_cast<float>(rng.uniform(-1, 1));
   const nn::Matrix c = nn::Matrix::Random(2, 3);
-  expect_actor_gradient_matches_finite_differences(ac, obs, c, ac.critic_offset(), "student");
+  expect_actor_gradient_matches_finite_differences(ac, obs, c, 0, ac.critic_offset(), "student");
   auto oh = test::unpack(ac.to_map());
   ActorCritic back = ActorCritic::from_fields(io::Fields(oh.get(), "student.mp: actor_critic"));
   EXPECT_EQ(back.spec().encoder_frames, 3);
