@@ -142,7 +142,9 @@ if(WHEELY_TESTS)
   target_compile_definitions(wheely_unit_tests PRIVATE WHEELY_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
     WHEELY_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   include(GoogleTest)
-  gtest_discover_tests(wheely_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # ctest -j runs the tests side by side, one core each: a test's matrix products on one thread, so that tiny
+  # products never wait for a second thread on a busy core (a test's own set_threads still applies).
+  gtest_discover_tests(wheely_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ENVIRONMENT OMP_NUM_THREADS=1)
 endif()
 
 # The benchmark programs (bench/*/run.sh runs them; `make bench`): built with every build, so a change that breaks
