@@ -13,8 +13,10 @@ DEB_PACKAGES = g++ cmake make pkg-config libode-dev libeigen3-dev liburdfdom-dev
   libcli11-dev libmsgpack-cxx-dev libboost-dev zlib1g-dev libgtest-dev bats bats-assert bats-support \
   groff-base man-db gnuplot-nox jq python3 libopenmpi-dev openmpi-bin libjs-three
 # Only the end-to-end tests need these (chromium: loads a replay page headless; python3-msgpack:
-# tests/e2e/demo.bats reads the demo's streams without going through metrics); make test installs them too.
-DEB_PACKAGES_TEST = chromium python3-msgpack
+# tests/e2e/demo.bats reads the demo's streams without going through metrics; python3-onnx, python3-opencv and
+# python3-numpy: tests/e2e/export.bats checks the exported ONNX files with onnx's checker and runs them with
+# OpenCV's ONNX importer, an evaluator of its own); make test installs them too.
+DEB_PACKAGES_TEST = chromium python3-msgpack python3-onnx python3-opencv python3-numpy
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 
 .PHONY: all deps test-deps build compile test unit e2e demo install uninstall fuzz bench clean

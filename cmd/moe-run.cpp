@@ -2,6 +2,7 @@
 // on rollout's runner.
 #include "eval/episode_options.hpp"
 #include "eval/rollout.hpp"
+#include "export/export.hpp"
 #include "io/cli.hpp"
 #include "core/error.hpp"
 #include "moe/gate.hpp"
@@ -46,10 +47,28 @@ int main(int argc, char** argv) {
   CLI::Option* o_topk = app.add_option("--top-k", go.top_k, "With --gate: only the k heaviest experts act, renormalised (0: all)")
       ->capture_default_str();
   o_topk->needs(o_gate);
+  std::string export_path;
+  app.add_option("--export", export_path, "Write the --gate, or the --selector alone, for a robot instead of running "
+                                          "episodes: FILE.onnx (an ONNX model) or FILE.c (one C99 file)");
   wh::eval::add_episode_options(app, ep);
 
   return wh::io::run_main(app, program, argc, argv, [&] {
     wh::eval::finish_episode_options(app, ep);
+    if (!export_path.empty()) {
+      if (app.count("--output") || app.count("--json"))
+        throw wh::UsageError("--export writes FILE and no stream: drop -o and --json");
+      if (go.top_k != 0) throw wh::UsageError("--export: a gate's top-k is not exportable (drop --top-k)");
+      if (mo.oracle || !expert_specs.empty())
+        throw wh::UsageError("--export writes the --gate, or the --selector alone: the mixture's switching between "
+                             "experts is not exportable (drop --expert and --oracle)");
+      if (gate_path.empty() == selector_path.empty())
+        throw wh::UsageError("--export: expected --gate FILE or --selector FILE");
+      const wh::exporter::Model model = gate_path.empty()
+                                            ? wh::exporter::from_selector(*wh::selector::read_selector(selector_path))
+                                            : wh::exporter::from_gate(*wh::control::read_gate(gate_path));
+      wh::exporter::write_model(model, export_path, wh::io::producer(program));
+      return 0;
+    }
     std::unique_ptr<wh::control::Controller> controller;
     if (!gate_path.empty()) {
       for (const char* other : {"--selector", "--expert", "--oracle", "--default-expert", "--select-every", "--min-dwell",

@@ -5,6 +5,7 @@
 #include "control/policy.hpp"
 #include "eval/episode_options.hpp"
 #include "eval/rollout.hpp"
+#include "export/export.hpp"
 #include "io/cli.hpp"
 #include "core/error.hpp"
 #include "robot/model.hpp"
@@ -25,6 +26,9 @@ int main(int argc, char** argv) {
   CLI::Option* o_policy = app.add_option("--policy", policy_path, "A wheely.policy file (ppo-train): run its mean action");
   CLI::Option* o_ctrl = app.add_option("--controller", controller_name, "A built-in controller instead: bezier");
   o_policy->excludes(o_ctrl);
+  std::string export_path;
+  app.add_option("--export", export_path, "Write the --policy for a robot instead of running episodes: FILE.onnx (an "
+                                          "ONNX model) or FILE.c (one C99 file)");
   wh::eval::add_episode_options(app, ep);
   app.add_option("--robot", robot_path, "Robot URDF for a built-in controller")->capture_default_str();
   app.add_option("--package-path", package_paths,
@@ -47,6 +51,15 @@ int main(int argc, char** argv) {
     if (policy_path.empty() && controller_name.empty())
       throw wh::UsageError("expected --policy FILE or --controller bezier (see rollout --help)");
     wh::eval::finish_episode_options(app, ep);
+    if (!export_path.empty()) {
+      if (policy_path.empty())
+        throw wh::UsageError("--export: the built-in controllers are not exportable (expected --policy FILE)");
+      if (app.count("--output") || app.count("--json"))
+        throw wh::UsageError("--export writes FILE and no stream: drop -o and --json");
+      wh::exporter::write_model(wh::exporter::from_policy(*wh::control::read_policy(policy_path)), export_path,
+                                wh::io::producer(program));
+      return 0;
+    }
     std::unique_ptr<wh::control::Controller> controller;
     if (!policy_path.empty()) {
       for (const char* gait_flag : {"--step-length", "--step-height", "--gait-period", "--overshoot", "--duty", "--stance-height",

@@ -106,7 +106,8 @@ namespace {
 // Options that only say where outputs go: the bytes written do not depend on them, so headers leave them out
 // (the same run written to two names gives the same bytes).
 bool names_a_destination(const std::string& name) {
-  return name == "output" || name == "log" || name == "checkpoint" || name == "preview" || name == "plot";
+  return name == "output" || name == "log" || name == "checkpoint" || name == "preview" || name == "plot" ||
+         name == "export";
 }
 }  // namespace
 

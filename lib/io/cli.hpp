@@ -25,8 +25,9 @@ CLI::Validator rewritable_file();
 // Add -o/--output and --json (the output flags every stream-writing program shares).
 void add_output_options(CLI::App& app, OutputOptions& out);
 // The arguments the program ran with, as a map for stream headers (option name -> value or list), less the
-// options that only name a destination (-o, --log, --checkpoint, --preview, --plot). A default that is a shipped
-// file is recorded by its name in the data directory (robots/wheely.urdf), not by this machine's absolute path.
+// options that only name a destination (-o, --log, --checkpoint, --preview, --plot, --export). A default that is a
+// shipped file is recorded by its name in the data directory (robots/wheely.urdf), not by this machine's absolute
+// path.
 Map args_map(const CLI::App& app);
 // "program 0.1.0": what stream headers record.
 std::string producer(const std::string& program);
