@@ -5,7 +5,7 @@
 # scratch directory holding the shipped files a reader has at hand: share/ (the source tree's) and the shipped
 # policies and selector under their own names (flat.policy, ..., terrain.selector). A block passes when every
 # command in it exits 0 (a pipeline's writer that the reader closed early, as `| head -n 2` does, may die of
-# SIGPIPE) and every output file it names (-o, --preview, --plot, --checkpoint, ppo-train's -l, chromium's
+# SIGPIPE) and every output file it names (-o, --preview, --plot, --checkpoint, --export, ppo-train's -l, chromium's
 # --screenshot=) exists and is not empty.
 #
 # Long examples are shortened by marked substitutions, so that the pages show the command a reader would type:

@@ -6,7 +6,7 @@ Writes OUTDIR/NN/ for block NN (01, 02, ... in document order):
   shown     the block as a reader sees it (a man page's text unescaped, and checked against what groff renders)
   script    the block to run: shown, with the block's substitutions applied
   outputs   the files its commands are told to write (the seven programs' -o, --output, --preview, --plot,
-            --checkpoint, ppo-train's -l and --log, chromium's --screenshot=), one a line, shell variables
+            --checkpoint, --export, ppo-train's -l and --log, chromium's --screenshot=), one a line, shell variables
             turned into the glob *
   where     the file and line the block starts at
   skip      present when the block is marked skip: its reason
@@ -166,7 +166,7 @@ def markdown_blocks(path, problems):
 
 PROGRAMS = {"terrain-gen", "wheely-sim", "ppo-train", "rollout", "selector-fit", "moe-run", "metrics"}
 # The options that name an output file, by program.
-OUTPUT_FLAGS = {"-o", "--output", "--preview", "--plot", "--checkpoint"}
+OUTPUT_FLAGS = {"-o", "--output", "--preview", "--plot", "--checkpoint", "--export"}
 PROGRAM_OUTPUT_FLAGS = {"ppo-train": {"-l", "--log"}, "chromium": {"--screenshot"}}
 
 
