@@ -2,7 +2,6 @@
 #include "export/model.hpp"
 
 #include <algorithm>
-#include <cmath>
 
 #include "robot/wheely.hpp"
 #include "task/observation.hpp"
@@ -11,16 +10,13 @@ namespace wh::exporter {
 
 namespace {
 
-// The float32 shift and scale nn::RunningNormalizer applies (its refresh(), from the same doubles).
+// The float32 shift and scale nn::RunningNormalizer applies, when it is applied.
 Normalization normalization(bool applied, const nn::RunningNormalizer& n) {
   Normalization out;
   out.applied = applied;
   if (!applied) return out;
-  const Eigen::VectorXd var = n.variance();
-  for (int i = 0; i < n.dim(); ++i) {
-    out.shift.push_back(static_cast<float>(n.mean()[i]));
-    out.scale.push_back(static_cast<float>(1.0 / (std::sqrt(var[i]) + n.config().eps)));
-  }
+  out.shift.assign(n.shift().data(), n.shift().data() + n.shift().size());
+  out.scale.assign(n.scale().data(), n.scale().data() + n.scale().size());
   out.clip = static_cast<float>(n.config().clip);
   return out;
 }

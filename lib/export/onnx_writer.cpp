@@ -158,12 +158,12 @@ class GraphBuilder {
 std::vector<std::string> normalized_rows(GraphBuilder& b, const Model& m) {
   std::vector<std::string> out;
   for (size_t i = 0; i < m.rows.size(); ++i)
-    out.push_back(b.normalize(b.row(m.rows[i]), m.norm, "normalizer", "input" + std::to_string(i)));
+    out.push_back(b.normalize(b.row(m.rows[i]), m.norm, "normalizer", "frame" + std::to_string(i)));
   return out;
 }
 
 void policy_graph(GraphBuilder& b, const Model& m) {
-  const std::string x = b.normalize("obs", m.norm, "normalizer", "input0");
+  const std::string x = b.normalize("obs", m.norm, "normalizer", "frame0");
   b.action_outputs(b.dense(x, m.net, "actor", "action"));
 }
 

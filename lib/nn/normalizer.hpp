@@ -37,6 +37,9 @@ class RunningNormalizer {
   void merge_packed(const double* in);
   // out = clip((x - mean) / (std + eps)); out may be x itself. Allocation-free.
   void normalize(const ConstMatrixRef& x, Eigen::Ref<Matrix> out) const;
+  // What normalize applies, in float32: clip((x - shift) * scale, -clip, clip) (the exporters write these).
+  const Vector& shift() const { return shift_; }
+  const Vector& scale() const { return scale_; }
 
   // dim, count, mean and m2 (sums of squared deviations: variance = m2 / count), float64 so a resume is exact;
   // eps, clip.

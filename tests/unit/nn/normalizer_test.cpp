@@ -1,6 +1,7 @@
 // The running normaliser against a direct mean and variance, merging, the normalising formula, and round trips.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <msgpack.hpp>
@@ -81,6 +82,16 @@ TEST(NnNormalizer, NormalizesAndClips) {
   // In place.
   n.normalize(in, in);
   EXPECT_EQ(in, out);
+  // shift() and scale() are what it applies, float for float (the exporters write them out).
+  EXPECT_EQ(n.shift()(0), 2.f);
+  EXPECT_EQ(n.shift()(1), 10.f);
+  EXPECT_EQ(n.scale()(0), static_cast<float>(1.0 / 1.01));
+  EXPECT_EQ(n.scale()(1), static_cast<float>(1.0 / 0.01));
+  Matrix raw(2, 3);
+  raw << 2, 4, -100, 10, 10.01f, 10.1f;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 2; ++i)
+      EXPECT_EQ(out(i, j), std::clamp((raw(i, j) - n.shift()(i)) * n.scale()(i), -5.f, 5.f)) << i << " " << j;
 }
 
 TEST(NnNormalizer, SerialisationRoundTripIsExact) {
