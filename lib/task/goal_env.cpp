@@ -10,10 +10,6 @@ namespace wh::task {
 
 namespace {
 
-double planar_distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
-  return std::hypot(a[0] - b[0], a[1] - b[1]);
-}
-
 bool name_ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
@@ -91,12 +87,21 @@ GoalEnv::GoalEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig
   max_steps_ = static_cast<long long>(std::llround(cfg_.episode_length_s / sim_cfg_.control_dt()));
 }
 
-double GoalEnv::goal_distance() const { return planar_distance(world_->state().base_pos, goal_); }
+double goal_distance(const std::array<double, 3>& goal, const std::array<double, 3>& pos) {
+  return std::hypot(pos[0] - goal[0], pos[1] - goal[1]);
+}
+
+double heading_error(const std::array<double, 3>& goal, const std::array<double, 3>& pos,
+                     const std::array<double, 4>& quat) {
+  double to_goal = std::atan2(goal[1] - pos[1], goal[0] - pos[0]);
+  return wrap_angle(to_goal - yaw_of(quat));
+}
+
+double GoalEnv::goal_distance() const { return task::goal_distance(goal_, world_->state().base_pos); }
 
 double GoalEnv::heading_error() const {
   const sim::State& s = world_->state();
-  double to_goal = std::atan2(goal_[1] - s.base_pos[1], goal_[0] - s.base_pos[0]);
-  return wrap_angle(to_goal - yaw_of(s.base_quat));
+  return task::heading_error(goal_, s.base_pos, s.base_quat);
 }
 
 void GoalEnv::reset(const terrain::Piece& piece, std::shared_ptr<const sim::Ground> ground, int level) {
@@ -127,24 +132,13 @@ void GoalEnv::reset(const terrain::Piece& piece, std::shared_ptr<const sim::Grou
 
 void GoalEnv::write_observation() {
   const sim::State& s = world_->state();
-  float* o = obs_.data();
-  auto noise = [&](double scale) {
-    return cfg_.obs_noise ? cfg_.noise_level * scale * rng_.uniform(-1.0, 1.0) : 0.0;
-  };
-  auto put = [&](int i, double v) {
-    o[i] = static_cast<float>(std::clamp(v, -cfg_.obs_clip, cfg_.obs_clip));
-  };
-  for (int a = 0; a < 3; ++a)
-    put(kObsAngVel + a, (s.imu_ang_vel[a] + noise(cfg_.noise_ang_vel)) * cfg_.obs_scale_ang_vel);
-  for (int a = 0; a < 3; ++a)
-    put(kObsGravity + a, (s.projected_gravity[a] + noise(cfg_.noise_gravity)) * cfg_.obs_scale_gravity);
-  for (int k = 0; k < kLegJoints; ++k)
-    put(kObsDofPos + k, (s.joint_pos[k] - default_pos_[k] + noise(cfg_.noise_dof_pos)) * cfg_.obs_scale_dof_pos);
-  for (int k = 0; k < kActionSize; ++k)
-    put(kObsDofVel + k, (s.joint_vel[k] + noise(cfg_.noise_dof_vel)) * cfg_.obs_scale_dof_vel);
-  for (int k = 0; k < kActionSize; ++k) put(kObsLastAction + k, action_[k]);
-  put(kObsReached, goal_distance() < cfg_.position_radius ? 1.0 : 0.0);
-  put(kObsHeadingError, (heading_error() + noise(cfg_.noise_heading)) * cfg_.obs_scale_heading);
+  Sensors sensors;
+  sensors.imu_ang_vel = s.imu_ang_vel.data();
+  sensors.projected_gravity = s.projected_gravity.data();
+  sensors.joint_pos = s.joint_pos.data();
+  sensors.joint_vel = s.joint_vel.data();
+  task::write_observation(cfg_, sensors, default_pos_.data(), action_.data(), goal_distance(), heading_error(),
+                          cfg_.obs_noise ? &rng_ : nullptr, obs_.data());
 }
 
 StepResult GoalEnv::step(const float* action) {

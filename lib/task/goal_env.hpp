@@ -17,6 +17,11 @@ namespace wh::task {
 double yaw_of(const std::array<double, 4>& q);
 // Angle wrapped into [-pi, pi).
 double wrap_angle(double a);
+// The task's two commands from a base pose: the planar distance to the goal (m), and the heading error (rad, the
+// goal's direction minus the base's yaw, wrapped into [-pi, pi)).
+double goal_distance(const std::array<double, 3>& goal, const std::array<double, 3>& pos);
+double heading_error(const std::array<double, 3>& goal, const std::array<double, 3>& pos,
+                     const std::array<double, 4>& quat);
 
 // Why an episode ended.
 enum class EndReason { None, Success, Fall, Timeout, BlowUp };

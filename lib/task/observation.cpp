@@ -1,6 +1,7 @@
 // The observation's element names and layout, as policy and selector files carry and compare them.
 #include "task/observation.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 #include "robot/wheely.hpp"
@@ -69,6 +70,22 @@ ObsLayout obs_layout_from_fields(const io::Fields& f) {
   for (const auto& [name, field] : scale_fields()) l.*field = scales.number(name);
   l.clip = f.number("clip");
   return l;
+}
+
+void write_observation(const TaskConfig& c, const Sensors& s, const double* default_pos, const double* action,
+                       double goal_distance, double heading_error, Rng* noise_rng, float* o) {
+  auto noise = [&](double scale) { return noise_rng ? c.noise_level * scale * noise_rng->uniform(-1.0, 1.0) : 0.0; };
+  auto put = [&](int i, double v) { o[i] = static_cast<float>(std::clamp(v, -c.obs_clip, c.obs_clip)); };
+  for (int a = 0; a < 3; ++a) put(kObsAngVel + a, (s.imu_ang_vel[a] + noise(c.noise_ang_vel)) * c.obs_scale_ang_vel);
+  for (int a = 0; a < 3; ++a)
+    put(kObsGravity + a, (s.projected_gravity[a] + noise(c.noise_gravity)) * c.obs_scale_gravity);
+  for (int k = 0; k < kLegJoints; ++k)
+    put(kObsDofPos + k, (s.joint_pos[k] - default_pos[k] + noise(c.noise_dof_pos)) * c.obs_scale_dof_pos);
+  for (int k = 0; k < kActionSize; ++k)
+    put(kObsDofVel + k, (s.joint_vel[k] + noise(c.noise_dof_vel)) * c.obs_scale_dof_vel);
+  for (int k = 0; k < kActionSize; ++k) put(kObsLastAction + k, action[k]);
+  put(kObsReached, goal_distance < c.position_radius ? 1.0 : 0.0);
+  put(kObsHeadingError, (heading_error + noise(c.noise_heading)) * c.obs_scale_heading);
 }
 
 std::string layout_difference(const ObsLayout& have, const ObsLayout& want) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/rng.hpp"
 #include "io/record.hpp"
 #include "task/config.hpp"
 
@@ -40,6 +41,22 @@ ObsLayout observation_layout(const TaskConfig& c);
 io::Map to_map(const ObsLayout& l);
 // Reads what to_map wrote; errors name the record and field.
 ObsLayout obs_layout_from_fields(const io::Fields& f);
+// What the robot senses in one control step, in the joint order of the actions.
+struct Sensors {
+  const double* imu_ang_vel = nullptr;        // 3: gyro, base frame, rad/s
+  const double* projected_gravity = nullptr;  // 3: unit gravity direction, base frame
+  const double* joint_pos = nullptr;          // kActionSize: rad (only the kLegJoints leg joints are read)
+  const double* joint_vel = nullptr;          // kActionSize: rad/s
+};
+
+// The observation (kObsSize floats) a policy acts on, from the sensors, the robot's default leg pose (kLegJoints),
+// the action being applied (kActionSize, already clipped), and the two commands: the planar distance to the goal
+// (m; 'reached' within the position radius) and the heading error (rad). Each element scaled and clipped as c
+// says; with `noise` (c.obs_noise), uniform noise drawn from it in element order. The one place an observation is
+// made: the task's environments and a controller fed from outside the simulator alike.
+void write_observation(const TaskConfig& c, const Sensors& s, const double* default_pos, const double* action,
+                       double goal_distance, double heading_error, Rng* noise, float* out);
+
 // The first difference between two layouts in words ("element 3: gravity_x against ang_vel_x"); empty when equal.
 std::string layout_difference(const ObsLayout& have, const ObsLayout& want);
 
