@@ -1,6 +1,7 @@
 // The action stream reader: msgpack or JSON Lines told apart by the first byte, one record at a time.
 #include "io/action_input.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -11,32 +12,41 @@
 
 namespace wh::io {
 
-ActionInput::ActionInput(const std::string& path)
+namespace {
+
+// "'wheely.actions' or 'wheely.trajectory'": the formats a reader takes, for messages.
+std::string format_list(const std::vector<std::string>& formats) {
+  std::string out;
+  for (size_t i = 0; i < formats.size(); ++i) out += (i == 0 ? "'" : i + 1 == formats.size() ? " or '" : ", '") + formats[i] + "'";
+  return out;
+}
+
+}  // namespace
+
+ActionInput::ActionInput(const std::string& path, std::vector<std::string> formats)
     : name_(display_name(path)),
-      input_(path, "an action stream"),
+      input_(path, "a " + formats.at(0) + " stream"),
       unpacker_(nullptr, nullptr, 1 << 16, msgpack::unpack_limit(1 << 16, 1 << 12, 1 << 20, 1 << 20, 1 << 10, 16)) {
+  const std::string first_format = formats.at(0);
   // Peek at the first meaningful byte to tell JSON Lines from msgpack.
   while (buffer_.find_first_not_of(" \t\r\n") == std::string::npos && read_more()) {
   }
   const size_t first = buffer_.find_first_not_of(" \t\r\n");
-  if (first == std::string::npos) throw Error(name_ + ": empty input: expected a wheely.actions stream header");
+  if (first == std::string::npos) throw Error(name_ + ": empty input: expected a " + first_format + " stream header");
   json_ = buffer_[first] == '{';
   if (!json_) {
-    unpacker_.reserve_buffer(buffer_.size());
-    std::memcpy(unpacker_.buffer(), buffer_.data(), buffer_.size());
-    unpacker_.buffer_consumed(buffer_.size());
-    fed_ = buffer_.size();
+    feed_unpacker(buffer_.data(), buffer_.size());
     buffer_.clear();
   }
   const io::Fields* h = next();
   record_ = 0;
-  if (!h) throw Error(name_ + ": empty input: expected a wheely.actions stream header");
+  if (!h) throw Error(name_ + ": empty input: expected a " + first_format + " stream header");
   const msgpack::object* f = h->find("format");
   if (!f || f->type != msgpack::type::STR)
-    throw Error(where() + ": header has no 'format' string: expected format 'wheely.actions'");
+    throw Error(where() + ": header has no 'format' string: expected format '" + first_format + "'");
   format_.assign(f->via.str.ptr, f->via.str.size);
-  if (format_ != kActionsFormat && format_ != kTrajectoryFormat)
-    throw Error(where() + ": format is '" + shown(format_) + "', expected 'wheely.actions' or 'wheely.trajectory'");
+  if (std::find(formats.begin(), formats.end(), format_) == formats.end())
+    throw Error(where() + ": format is '" + shown(format_) + "', expected " + format_list(formats));
   const msgpack::object* v = h->find("version");
   int major = 0, minor = 0;
   if (!v || v->type != msgpack::type::STR ||
@@ -45,6 +55,16 @@ ActionInput::ActionInput(const std::string& path)
   if (major > kActionsMajor)
     throw Error(where() + ": " + format_ + " version " + std::to_string(major) + "." + std::to_string(minor) +
                 " is newer than this program reads (major 1)");
+  header_handle_ = std::move(handle_);
+  header_.emplace(header_handle_.get(), name_ + ": header");
+  current_.reset();
+}
+
+void ActionInput::feed_unpacker(const char* data, size_t size) {
+  unpacker_.reserve_buffer(size);
+  std::memcpy(unpacker_.buffer(), data, size);
+  unpacker_.buffer_consumed(size);
+  fed_ += size;
 }
 
 // Appends what the input has now to the text buffer (format detection and JSON Lines).
@@ -102,10 +122,7 @@ bool ActionInput::next_object(msgpack::object_handle& out) {
                     ": truncated (" + std::to_string(fed_ - next_start_) + " bytes, then the stream ends)");
       return false;
     }
-    unpacker_.reserve_buffer(r);
-    std::memcpy(unpacker_.buffer(), buf, r);
-    unpacker_.buffer_consumed(r);
-    fed_ += r;
+    feed_unpacker(buf, r);
   }
 }
 
@@ -134,6 +151,25 @@ void ActionInput::action(const io::Fields& record, size_t n, double* out) const 
     if (!std::isfinite(a[k])) record.fail("action", "finite numbers");
     out[k] = a[k];
   }
+}
+
+}  // namespace wh::io
+
+namespace wh::io {
+
+bool ActionInput::ends_within(int timeout_ms) {
+  if (json_ ? buffer_.find_first_not_of(" \t\r\n") != std::string::npos : fed_ > next_start_) return false;
+  if (eof_) return true;
+  if (!input_.wait(timeout_ms)) return false;
+  char buf[1 << 16];
+  const size_t r = input_.read(buf, sizeof buf);
+  if (r == 0) {
+    eof_ = true;
+    return true;
+  }
+  if (json_) buffer_.append(buf, r);
+  else feed_unpacker(buf, r);
+  return false;
 }
 
 }  // namespace wh::io

@@ -1,9 +1,12 @@
-// Action input for driving the simulator (wheely-sim replay and pipe): a wheely.actions or wheely.trajectory
-// stream, msgpack or JSON Lines, read one record at a time, so a driver can step it in lockstep through a pipe.
+// Lockstep input: a stream read one record at a time, msgpack or JSON Lines, never waiting for more than the
+// record asked for, so two programs can step each other through pipes. The simulator reads its actions with it
+// (wheely-sim replay and pipe: wheely.actions or wheely.trajectory), a controller outside the simulator its
+// observations (rollout and moe-run --obs-in: wheely.observations or wheely-sim's wheely.trajectory).
 #pragma once
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <msgpack.hpp>
 
@@ -15,25 +18,32 @@ namespace wh::io {
 
 inline constexpr int kActionsMajor = 1;
 
-// Reads action records from a file or stdin ("-"). The format is detected from the first byte: '{' starts
-// JSON Lines, anything else msgpack. The first object must be a wheely.actions or wheely.trajectory header.
+// Reads records from a file or stdin ("-"). The format is detected from the first byte: '{' starts JSON Lines,
+// anything else msgpack. The first object must be the header of one of `formats` (major version 1).
 class ActionInput {
  public:
-  explicit ActionInput(const std::string& path);
+  explicit ActionInput(const std::string& path,
+                       std::vector<std::string> formats = {kActionsFormat, kTrajectoryFormat});
   ActionInput(const ActionInput&) = delete;
   ActionInput& operator=(const ActionInput&) = delete;
 
   const std::string& format() const { return format_; }
+  // The stream's header.
+  const io::Fields& header() const { return *header_; }
   // The next record, or nullptr at the end of the input. Valid until the next call.
   const io::Fields* next();
   // Where the last record came from, for messages: "<stdin>: line 3" or "actions.mp: byte 118: record 2".
   std::string where() const;
   // The record's "action": exactly n finite numbers (throws Error naming the record otherwise).
   void action(const io::Fields& record, size_t n, double* out) const;
+  // Whether the input ends, with no byte of another record, within timeout_ms milliseconds (a lockstep peer that
+  // stopped reading us after its last record has also closed what we read).
+  bool ends_within(int timeout_ms);
 
  private:
   bool read_more();
   bool next_object(msgpack::object_handle& out);
+  void feed_unpacker(const char* data, size_t size);
 
   std::string name_;
   InputFile input_;
@@ -47,6 +57,8 @@ class ActionInput {
   uint64_t record_offset_ = 0;  // msgpack: offset of the record last returned
   msgpack::unpacker unpacker_;
   msgpack::object_handle handle_;
+  msgpack::object_handle header_handle_;
+  std::optional<io::Fields> header_;
   std::optional<io::Fields> current_;
   std::string format_;
 };

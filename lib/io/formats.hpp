@@ -5,6 +5,7 @@ namespace wh::io {
 
 inline constexpr const char* kTrajectoryFormat = "wheely.trajectory";
 inline constexpr const char* kActionsFormat = "wheely.actions";
+inline constexpr const char* kObservationsFormat = "wheely.observations";
 inline constexpr const char* kPolicyFormat = "wheely.policy";
 inline constexpr const char* kGateFormat = "wheely.gate";
 inline constexpr const char* kCheckpointFormat = "wheely.checkpoint";

@@ -2,6 +2,7 @@
 #include "io/input_file.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -41,6 +42,18 @@ size_t InputFile::read(char* data, size_t size) {
     if (r < 0 && errno == EINTR) continue;
     if (r < 0) throw Error(name_ + ": read failed: " + std::strerror(errno));
     return static_cast<size_t>(r);
+  }
+}
+
+bool InputFile::wait(int timeout_ms) {
+  struct pollfd p {};
+  p.fd = fd_;
+  p.events = POLLIN;
+  for (;;) {
+    const int r = ::poll(&p, 1, timeout_ms);
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) throw Error(name_ + ": poll failed: " + std::strerror(errno));
+    return r > 0;
   }
 }
 

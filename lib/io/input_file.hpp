@@ -23,6 +23,8 @@ class InputFile {
   // read(2) of up to size bytes, retrying on EINTR: what the input has now (a pipe gives what is written), 0 at
   // the end. Other errors throw Error.
   size_t read(char* data, size_t size);
+  // Waits up to timeout_ms for the input to have bytes to read or to end; false when it has neither by then.
+  bool wait(int timeout_ms);
   const std::string& name() const { return name_; }
 
  private:

@@ -115,18 +115,39 @@ std::string Fields::string(std::string_view key) const {
   return std::string(o.via.str.ptr, o.via.str.size);
 }
 
-std::vector<double> Fields::numbers(std::string_view key, std::optional<size_t> expected_size) const {
-  const msgpack::object& o = get(key);
-  if (o.type != msgpack::type::ARRAY) fail(key, "an array of numbers");
+namespace {
+
+// The array under key, checked to hold n elements when n is given (the message saying how many it has, if asked).
+const msgpack::object_array& number_array(const Fields& f, std::string_view key, std::optional<size_t> n,
+                                          bool say_count) {
+  const msgpack::object& o = f.get(key);
+  if (o.type != msgpack::type::ARRAY) f.fail(key, "an array of numbers");
   const auto& a = o.via.array;
-  if (expected_size && a.size != *expected_size) fail(key, "an array of " + std::to_string(*expected_size) + " numbers");
+  if (n && a.size != *n)
+    f.fail(key, "an array of " + std::to_string(*n) + " numbers" + (say_count ? ", got " + std::to_string(a.size) : ""));
+  return a;
+}
+
+// Element i of an array of numbers, finite.
+double number_at(const Fields& f, std::string_view key, const msgpack::object_array& a, uint32_t i) {
+  if (!is_number(a.ptr[i])) f.fail(key, "an array of numbers (element " + std::to_string(i) + " is not)");
+  const double v = as_number(a.ptr[i]);
+  if (!std::isfinite(v)) f.fail(key, "finite numbers (element " + std::to_string(i) + " is not)");
+  return v;
+}
+
+}  // namespace
+
+std::vector<double> Fields::numbers(std::string_view key, std::optional<size_t> expected_size) const {
+  const msgpack::object_array& a = number_array(*this, key, expected_size, false);
   std::vector<double> out(a.size);
-  for (uint32_t i = 0; i < a.size; ++i) {
-    if (!is_number(a.ptr[i])) fail(key, "an array of numbers (element " + std::to_string(i) + " is not)");
-    out[i] = as_number(a.ptr[i]);
-    if (!std::isfinite(out[i])) fail(key, "finite numbers (element " + std::to_string(i) + " is not)");
-  }
+  for (uint32_t i = 0; i < a.size; ++i) out[i] = number_at(*this, key, a, i);
   return out;
+}
+
+void Fields::numbers_into(std::string_view key, size_t n, double* out) const {
+  const msgpack::object_array& a = number_array(*this, key, n, true);
+  for (uint32_t i = 0; i < a.size; ++i) out[i] = number_at(*this, key, a, i);
 }
 
 std::vector<std::string> Fields::strings(std::string_view key) const {

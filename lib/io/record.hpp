@@ -41,6 +41,11 @@ class Map {
 
   // Number of entries so far.
   uint32_t size() const { return count_; }
+  // Empty again, keeping its buffer (a record rebuilt every control step without allocating).
+  void clear() {
+    body_.clear();
+    count_ = 0;
+  }
   // Append the complete map (header and body) to a buffer.
   void pack_into(msgpack::sbuffer& out) const;
   // The complete map as bytes.
@@ -66,6 +71,8 @@ class Fields {
   std::string string(std::string_view key) const;
   std::vector<double> numbers(std::string_view key, std::optional<size_t> expected_size = {}) const;
   std::vector<float> floats(std::string_view key, std::optional<size_t> expected_size = {}) const;
+  // Exactly n finite numbers into out, without allocating (errors name the field and the count found).
+  void numbers_into(std::string_view key, size_t n, double* out) const;
   std::vector<std::string> strings(std::string_view key) const;
   std::array<double, 3> vec3(std::string_view key) const;
   Fields map(std::string_view key) const;
