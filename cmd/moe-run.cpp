@@ -1,5 +1,6 @@
 // moe-run: the mixture of experts (a selector and one expert policy per terrain kind, or a soft gate over experts)
 // on rollout's runner.
+#include "eval/controller_io.hpp"
 #include "eval/episode_options.hpp"
 #include "eval/rollout.hpp"
 #include "io/cli.hpp"
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   o_topk->needs(o_gate);
   wh::eval::add_episode_options(app, ep);
+  std::string obs_in;
+  wh::eval::add_obs_in_option(app, obs_in);
 
   return wh::io::run_main(app, program, argc, argv, [&] {
     wh::eval::finish_episode_options(app, ep);
@@ -57,6 +60,8 @@ int main(int argc, char** argv) {
         if (app.count(other)) throw wh::UsageError(std::string(other) + " applies to the selector's mixture, not --gate");
       controller = std::make_unique<wh::moe::GateController>(wh::control::read_gate(gate_path), go);
     } else {
+      if (mo.oracle && !obs_in.empty())
+        throw wh::UsageError("--oracle switches on the true kind under the robot, which --obs-in's records do not hold");
       if (mo.oracle && !selector_path.empty()) throw wh::UsageError("--oracle switches on the true kind: drop --selector");
       if (!mo.oracle && selector_path.empty()) throw wh::UsageError("expected --selector FILE, --oracle or --gate FILE");
       if (expert_specs.empty()) throw wh::UsageError("expected at least one --expert KIND=POLICY");
@@ -68,6 +73,11 @@ int main(int argc, char** argv) {
       std::shared_ptr<const wh::selector::Selector> selector;
       if (!selector_path.empty()) selector = wh::selector::read_selector(selector_path);
       controller = std::make_unique<wh::moe::MixtureController>(selector, std::move(experts), mo);
+    }
+    if (!obs_in.empty()) {
+      wh::eval::refuse_episode_options(app, "--obs-in");
+      wh::eval::run_controller_io(*controller, obs_in, ep.output, wh::io::args_map(app), wh::io::producer(program));
+      return 0;
     }
     wh::terrain::TerrainSet set = wh::terrain::read_terrain(ep.terrain);
     wh::io::Writer writer(ep.output.output, {ep.output.json});

@@ -3,6 +3,7 @@
 
 #include "control/bezier_gait.hpp"
 #include "control/policy.hpp"
+#include "eval/controller_io.hpp"
 #include "eval/episode_options.hpp"
 #include "eval/rollout.hpp"
 #include "io/cli.hpp"
@@ -26,6 +27,8 @@ int main(int argc, char** argv) {
   CLI::Option* o_ctrl = app.add_option("--controller", controller_name, "A built-in controller instead: bezier");
   o_policy->excludes(o_ctrl);
   wh::eval::add_episode_options(app, ep);
+  std::string obs_in;
+  wh::eval::add_obs_in_option(app, obs_in);
   app.add_option("--robot", robot_path, "Robot URDF for a built-in controller")->capture_default_str();
   app.add_option("--package-path", package_paths,
                  "Where the --robot URDF's package://NAME/ meshes are: DIR/NAME, DIR/share/NAME or DIR itself named "
@@ -60,6 +63,11 @@ int main(int argc, char** argv) {
       load.package_paths = package_paths;
       auto model = std::make_shared<const wh::robot::Model>(wh::robot::load_urdf(robot_path, load));
       controller = wh::control::make_builtin(controller_name, model, gait);
+    }
+    if (!obs_in.empty()) {
+      wh::eval::refuse_episode_options(app, "--obs-in");
+      wh::eval::run_controller_io(*controller, obs_in, ep.output, wh::io::args_map(app), wh::io::producer(program));
+      return 0;
     }
     wh::terrain::TerrainSet set = wh::terrain::read_terrain(ep.terrain);
     wh::io::Writer writer(ep.output.output, {ep.output.json});

@@ -26,5 +26,8 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f);
 // After parsing: the level and tile lists, the shard and the randomisation ranges into options (UsageError on a
 // bad list, a level below 1, a bad shard or a range that is not LO,HI with LO <= HI in the flag's bounds).
 void finish_episode_options(const CLI::App& app, EpisodeFlags& f);
+// Throws UsageError naming the first episode option given (all but -o and --json): a run with `instead`
+// (--obs-in) simulates no episodes.
+void refuse_episode_options(const CLI::App& app, const std::string& instead);
 
 }  // namespace wh::eval

@@ -165,7 +165,7 @@ io::Map header_args(const io::Map& args) {
   const msgpack::object_map& m = oh.get().via.map;
   for (uint32_t i = 0; i < m.size; ++i) {
     const std::string_view key(m.ptr[i].key.via.str.ptr, m.ptr[i].key.via.str.size);
-    if (key != "threads") out.put(key, m.ptr[i].val);
+    if (key != "threads" && key != "obs-in") out.put(key, m.ptr[i].val);
   }
   return out;
 }

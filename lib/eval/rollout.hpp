@@ -66,7 +66,8 @@ using terrain::piece_under;
 task::TaskConfig rollout_task_config(const control::Controller& c, const RolloutOptions& o);
 
 // The program's arguments for the stream header without --threads, which never changes the output, so that the
-// whole stream (header included) is the same bytes for any thread count.
+// whole stream (header included) is the same bytes for any thread count, and without --obs-in, which names where a
+// controller run outside the simulator reads its observations (a live stream, as -o names where outputs go).
 io::Map header_args(const io::Map& args);
 
 // Runs every planned episode and writes the header and records to `out` (the caller commits).
