@@ -15,8 +15,10 @@ setup_file() {
   terrain-gen --course "flat@3,stairs-up:2@3,flat@2" -o course.mp
   # Long enough for the selector's 5 s window and its switches before the goal.
   terrain-gen --course "flat@12,slope-up:3@6,flat@2" -o long-course.mp
+  # shellcheck source=../../scripts/kinds.sh
+  . "$BATS_TEST_DIRNAME/../../scripts/kinds.sh"
   EXPERTS=()
-  for k in flat stairs-up stairs-down slope-up slope-down rough-up rough-down; do EXPERTS+=(--expert "$k=$P/$k.policy"); done
+  for k in "${KINDS7[@]}"; do EXPERTS+=(--expert "$k=$P/$k.policy"); done
   export MIXTURE="--selector $P/terrain.selector ${EXPERTS[*]}"
 }
 
