@@ -150,7 +150,7 @@ endif()
 # dependencies (ODE, urdfdom, tinyxml, zlib, OpenMP). mujoco_bench only where libmujoco-dev is installed.
 option(WHEELY_BENCH "Build the benchmark programs (bench/)" ON)
 if(WHEELY_BENCH)
-  foreach(bench sim/ode_bench nn/update_bench nn/controller_bench)
+  foreach(bench sim/ode_bench nn/update_bench nn/controller_bench nn/controller_pipe_bench)
     get_filename_component(name ${bench} NAME)
     add_executable(${name} ${CMAKE_SOURCE_DIR}/bench/${bench}.cpp)
     target_link_libraries(${name} PRIVATE wheely)
