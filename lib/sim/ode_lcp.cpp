@@ -19,6 +19,13 @@
 // libode calls dxSolveLCP through its PLT, so the definition below, linked into our programs, replaces libode's
 // (as for the kernels); set_fast_lcp(false), or a world's sparse_lcp = false, routes calls back to the original
 // (dlsym(RTLD_NEXT)).
+//
+// libode's driver takes its scratch from the step's arena and does not hand it back: dWorldStep sizes the arena
+// for one call on the whole LCP and brackets that call with a save and a restore of the arena's allocation point.
+// Ours calls libode's on the sub-problem once a round, up to kRounds + 1 times a step, so it brackets each of
+// those calls the same way: each then finds the room the step left for one call on the whole problem (the sum of
+// up to five calls overflowed it when hundreds of rows were bounded, as under a 30 m box on a leg, and libode
+// aborted on its arena assertion).
 #include "sim/ode_lcp.hpp"
 
 #include "sim/simd.hpp"
@@ -31,6 +38,7 @@
 #include <cmath>
 #include <bit>
 #include <cstddef>
+#include <cstring>
 #include <vector>
 
 #include <ode/ode.h>
@@ -45,6 +53,8 @@
 class dxWorldProcessMemArena;
 void dxSolveLCP(dxWorldProcessMemArena* memarena, unsigned n, double* A, double* pairsbx, double* w, unsigned nub,
                 double* pairslh, int* findex);
+// The scratch, in bytes, libode's driver takes from the arena for n rows (its lcp.cpp; exported too).
+size_t dxEstimateSolveLCPMemoryReq(unsigned n, bool outer_w_avail);
 
 namespace {
 
@@ -60,6 +70,33 @@ std::atomic<bool> g_fast{true};
 thread_local wh::sim::ode::LcpStats t_stats;
 
 inline unsigned pad(unsigned n) { return n > 1 ? ((n + 3) & ~3u) : n; }
+
+// The head of libode's dxWorldProcessMemArena (ode/src/util.h, the same from 0.13 to 0.16.6): its allocation point,
+// then the bounds of its block. libode's SaveState and RestoreState are inline there, so they are done here.
+struct ArenaHead {
+  char* current;
+  char* begin;
+  char* end;
+};
+
+ArenaHead head_of(const dxWorldProcessMemArena* arena) {
+  ArenaHead h;
+  std::memcpy(&h, arena, sizeof h);
+  return h;
+}
+
+// libode's driver on the bounded sub-problem (n rows, no outer w), in the room the step left in the arena, which it
+// gets back after the call, as libode's own callers give it back; false, with nothing solved, when that room is
+// less than libode's estimate for the sub-problem (the caller then hands the whole LCP to libode's driver).
+bool solve_bounded(dxWorldProcessMemArena* arena, unsigned n, double* A, double* bx, double* lh, int* findex) {
+  const ArenaHead h = head_of(arena);
+  if (!(h.begin <= h.current && h.current <= h.end) ||
+      static_cast<size_t>(h.end - h.current) < dxEstimateSolveLCPMemoryReq(n, false))
+    return false;
+  original()(arena, n, A, bx, nullptr, 0, lh, findex);
+  std::memcpy(arena, &h.current, sizeof h.current);  // RestoreState
+  return true;
+}
 
 }  // namespace
 
@@ -210,7 +247,7 @@ bool solve_split(dxWorldProcessMemArena* arena, unsigned n, double* A, double* b
       w.sub_lh[2 * q1 + 1] = lh[2 * r + 1];
       w.sub_findex[q1] = findex && findex[r] >= 0 ? -1 - w.local[findex[r]] : -1;
     }
-    original()(arena, nbd, w.sub_a.data(), w.sub_bx.data(), nullptr, 0, w.sub_lh.data(), w.sub_findex.data());
+    if (!solve_bounded(arena, nbd, w.sub_a.data(), w.sub_bx.data(), w.sub_lh.data(), w.sub_findex.data())) return false;
     for (unsigned q = 0; q < nbd; ++q) bx[2 * w.b[q] + 1] = w.sub_bx[2 * q + 1];
   }
   // x_U = L⁻ᵀ D⁻¹ (L⁻¹ b_U - Y x_B).

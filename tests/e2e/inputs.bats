@@ -1,7 +1,7 @@
 #!/usr/bin/env bats
 # Hostile inputs end in one line and exit 1, never a crash or a shorter run: cut action streams, URDFs with a
-# link cycle, bad XML, deep nesting, sizes past ODE's range or shapes without sizes, action records without an
-# action, selector data that cannot be fitted, reports that cannot be written.
+# link cycle, bad XML, deep nesting, sizes past ODE's range or shapes without sizes, huge boxes within it, action
+# records without an action, selector data that cannot be fitted, reports that cannot be written.
 
 load test_helper
 
@@ -83,6 +83,15 @@ sys.stdout.write("<robot name=\"deep\">\n" + "<a>" * n + "</a>" * n + "</robot>\
   expect_runtime_error wheely-sim "<sphere radius=\"1e308\">: '1e308' is beyond 100 m" --robot sphere.urdf -o out.mp
   expect_runtime_error wheely-sim "<origin xyz=\"1e308 0.075 0\">: '1e308' is beyond 100 m" --robot origin.urdf -o out.mp
   [ ! -e out.mp ]
+}
+
+@test "URDF boxes of 30 m on a leg are simulated by the sparse LCP driver, not an abort inside ODE" {
+  # Hundreds of contact rows: the driver's calls on its sub-problem overflowed the step's arena (exit 134).
+  sed '0,/<box size="0.13 0.035 0.03"/s//<box size="30 30 30"/;0,/<box size="0.14 0.02 0.03"/s//<box size="30 30 30"/' \
+    "$ROOT/robots/wheely.urdf" > leg.urdf
+  run --separate-stderr timeout 60 wheely-sim --robot leg.urdf --duration 0.2 --json -o out.jsonl
+  [ "$status" -eq 0 ] && [ -z "$stderr" ] || fail "exit $status: $stderr"
+  [ "$(jq -s '[.[] | select(has("step"))] | length' out.jsonl)" -ge 11 ] || fail "$(wc -l < out.jsonl) lines"
 }
 
 @test "URDF shapes without their size and geometry without a shape are refused" {

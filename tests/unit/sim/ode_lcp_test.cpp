@@ -10,6 +10,7 @@
 
 #include "core/rng.hpp"
 #include "robot/model.hpp"
+#include "robot/urdf.hpp"
 #include "sim/ode_lcp.hpp"
 #include "sim/ode_runtime.hpp"
 #include "sim/wheel_contact.hpp"
@@ -107,6 +108,38 @@ TEST(OdeLcp, StepsLikeLibodesDantzigDriver) {
     EXPECT_EQ(after.fallbacks, before.fallbacks);
     EXPECT_GT(after.bounded - before.bounded, 0u) << "contacts and motors at their bounds went to the sub-problem";
   }
+}
+
+// A leg whose hip and thigh are 30 m boxes (inside the URDF's 100 m bound), held on the plane: they touch the
+// ground and the other links at hundreds of rows, so our driver hands libode's a sub-problem of some 270 rows, in
+// more than one round a step. Each call took its scratch from the step's arena anew, which dWorldStep sizes for one
+// call, and libode aborted on its arena assertion (exit 134) in the first step; each call now finds the room the
+// step left, and ours solves every step itself (the robot is thrown in its third step, as under libode's driver).
+TEST(OdeLcp, HugeBoxesOnALegSolveInTheRoomTheStepLeft) {
+  ode::ensure_initialized();
+  std::string urdf = wh::test::read_file(std::string(WHEELY_SOURCE_DIR) + "/robots/wheely.urdf");
+  for (const char* box : {"<box size=\"0.13 0.035 0.03\"", "<box size=\"0.14 0.02 0.03\""}) {
+    const size_t at = urdf.find(box);
+    ASSERT_NE(at, std::string::npos) << box;
+    urdf.replace(at, std::string(box).size(), "<box size=\"30 30 30\"");
+  }
+  auto model = std::make_shared<const robot::Model>(robot::parse_urdf(urdf, ".", "huge-leg.urdf"));
+  SimConfig cfg;
+  World w(model, cfg, Ground::plane(0), 3);
+  w.reset(Spawn{});
+  std::vector<double> hold(w.action_size(), 0.0);
+  const ode::LcpStats before = ode::lcp_stats();
+  for (int step = 0; step < 2; ++step) {
+    w.set_action(hold.data());
+    w.step();
+    ASSERT_FALSE(w.blown_up()) << "step " << step;
+  }
+  const ode::LcpStats after = ode::lcp_stats();
+  const uint64_t calls = after.calls - before.calls, resolves = after.resolves - before.resolves;
+  EXPECT_EQ(after.fallbacks, before.fallbacks) << "our driver solved every LCP itself";
+  EXPECT_EQ(calls, 2u * static_cast<uint64_t>(cfg.decimation)) << "every physics step";
+  EXPECT_GT(resolves, 0u) << "steps that called libode's driver more than once";
+  EXPECT_GT((after.bounded - before.bounded) / (calls + resolves), 200u) << "rows in each sub-problem";
 }
 
 // Determinism: the driver keeps per-world history (which motors were at their bounds), so a checkpoint must carry
