@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
       controller = std::make_unique<wh::moe::GateController>(wh::control::read_gate(gate_path), go);
     } else {
       if (mo.oracle && !obs_in.empty())
-        throw wh::UsageError("--oracle switches on the true kind under the robot, which --obs-in's records do not hold");
+        throw wh::UsageError("--oracle switches on the true kind under the robot, which --obs-in's records lack");
       if (mo.oracle && !selector_path.empty()) throw wh::UsageError("--oracle switches on the true kind: drop --selector");
       if (!mo.oracle && selector_path.empty()) throw wh::UsageError("expected --selector FILE, --oracle or --gate FILE");
       if (expert_specs.empty()) throw wh::UsageError("expected at least one --expert KIND=POLICY");

@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "controller_pipe_bench: STEPS must be above %d and RATE_HZ 0 or more\n", kWarmUp);
     return 2;
   }
-  const std::string dir = (std::filesystem::temp_directory_path() / ("controller_pipe_bench_" + std::to_string(::getpid()))).string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("controller_pipe_bench_" + std::to_string(::getpid()))).string();
   try {
     const std::vector<std::string> states = read_packed(argv[2]);
     std::filesystem::create_directories(dir);
@@ -118,11 +119,11 @@ int main(int argc, char** argv) {
     write_all(obs, states[0]);
     std::vector<double> us;
     us.reserve(static_cast<size_t>(steps));
-    const auto period = std::chrono::duration<double>(rate > 0 ? 1.0 / rate : 0.0);
-    const auto start = std::chrono::steady_clock::now();
+    using Clock = std::chrono::steady_clock;
+    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rate > 0 ? 1 / rate : 0));
+    const auto start = Clock::now();
     for (int s = 0; s < steps; ++s) {
-      if (rate > 0)
-        std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * s));
+      if (rate > 0) std::this_thread::sleep_until(start + period * s);
       const std::string& record = states[1 + static_cast<size_t>(s) % (states.size() - 1)];
       const auto t0 = std::chrono::steady_clock::now();
       write_all(obs, record);

@@ -1,4 +1,5 @@
-// The action stream reader: msgpack or JSON Lines told apart by the first byte, one record at a time.
+// The lockstep stream reader (actions for the simulator, observations for a controller outside it): msgpack or
+// JSON Lines told apart by the first byte, one record at a time.
 #include "io/action_input.hpp"
 
 #include <algorithm>
@@ -17,7 +18,8 @@ namespace {
 // "'wheely.actions' or 'wheely.trajectory'": the formats a reader takes, for messages.
 std::string format_list(const std::vector<std::string>& formats) {
   std::string out;
-  for (size_t i = 0; i < formats.size(); ++i) out += (i == 0 ? "'" : i + 1 == formats.size() ? " or '" : ", '") + formats[i] + "'";
+  for (size_t i = 0; i < formats.size(); ++i)
+    out += (i == 0 ? "'" : i + 1 == formats.size() ? " or '" : ", '") + formats[i] + "'";
   return out;
 }
 

@@ -124,7 +124,8 @@ const msgpack::object_array& number_array(const Fields& f, std::string_view key,
   if (o.type != msgpack::type::ARRAY) f.fail(key, "an array of numbers");
   const auto& a = o.via.array;
   if (n && a.size != *n)
-    f.fail(key, "an array of " + std::to_string(*n) + " numbers" + (say_count ? ", got " + std::to_string(a.size) : ""));
+    f.fail(key,
+           "an array of " + std::to_string(*n) + " numbers" + (say_count ? ", got " + std::to_string(a.size) : ""));
   return a;
 }
 

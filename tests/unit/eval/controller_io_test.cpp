@@ -84,8 +84,8 @@ TEST(LockstepController, TheSimulatorsStatesGiveTheTasksObservationsAndTheContro
       io::Map r = sim::state_record(e.env->world(), sim::StepLabels{}, nullptr);
       if (commands) {
         r.put("goal_distance", e.env->goal_distance());
-        r.put("heading_error",
-              task::heading_error(e.piece->goal.center, e.env->world().state().base_pos, e.env->world().state().base_quat));
+        const sim::State& s = e.env->world().state();
+        r.put("heading_error", task::heading_error(e.piece->goal.center, s.base_pos, s.base_quat));
       }
       double action[task::kActionSize];
       ASSERT_TRUE(answer(lockstep, r, action));
@@ -146,15 +146,18 @@ TEST(LockstepController, BadRecordsAndHeadersAreErrorsNamingTheField) {
             "in: field 'obs': expected an array of 52 numbers, got 3");
   io::Map only_gyro;
   only_gyro.put("imu_ang_vel", std::vector<double>{0, 0, 0});
-  EXPECT_EQ(test::error_of([&] { answer(lockstep, only_gyro, a); }).rfind("in: field 'projected_gravity': expected to be present", 0),
+  EXPECT_EQ(test::error_of([&] { answer(lockstep, only_gyro, a); })
+                .rfind("in: field 'projected_gravity': expected to be present", 0),
             0u);
   // Sensors without commands, and no goal in the header to make them from the pose.
   io::Map sensors = sim::state_record(e.env->world(), sim::StepLabels{}, nullptr);
-  EXPECT_EQ(test::error_of([&] { answer(lockstep, sensors, a); }).rfind("in: field 'goal_distance': expected to be present", 0),
+  EXPECT_EQ(test::error_of([&] { answer(lockstep, sensors, a); })
+                .rfind("in: field 'goal_distance': expected to be present", 0),
             0u);
   io::Map wrapped = sim::state_record(e.env->world(), sim::StepLabels{}, nullptr);
   wrapped.put("goal_distance", 1.0).put("heading_error", 4.0);
-  EXPECT_EQ(test::error_of([&] { answer(lockstep, wrapped, a); }), "in: field 'heading_error': expected radians from -pi to pi");
+  EXPECT_EQ(test::error_of([&] { answer(lockstep, wrapped, a); }),
+            "in: field 'heading_error': expected radians from -pi to pi");
   // The simulator's blown-up state is not answered: its next record starts a new episode.
   io::Map blown = obs_record(e.env->observation());
   blown.put("blown_up", true);
