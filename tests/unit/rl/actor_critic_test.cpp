@@ -41,6 +41,18 @@ void expect_actor_gradient_matches_finite_differences(ActorCritic& ac, const nn:
   }
 }
 
+// A gate over 2 experts with 2 actions: 3 feature rows for its 5-unit network, then `expert_rows` rows.
+ActorCriticSpec small_gate_spec(int expert_rows) {
+  ActorCriticSpec spec;
+  spec.obs_dim = 3 + expert_rows;
+  spec.action_dim = 2;
+  spec.experts = 2;
+  spec.actor_hidden = {5};
+  spec.critic_hidden = {4};
+  spec.activation = nn::Activation::tanh;
+  return spec;
+}
+
 }  // namespace
 
 TEST(RlActorCritic, SamplesFollowTheGaussianAndRoundTrip) {
@@ -88,13 +100,7 @@ TEST(RlActorCritic, SeparateCriticObservations) {
 
 TEST(RlActorCritic, GateMixesTheExpertsMeansAndItsGradientMatchesFiniteDifferences) {
   // 3 feature rows, then 2 experts' 2-dimensional means: the actor reads the features and gives 2 logits.
-  ActorCriticSpec spec;
-  spec.obs_dim = 3 + 2 * 2;
-  spec.action_dim = 2;
-  spec.experts = 2;
-  spec.actor_hidden = {5};
-  spec.critic_hidden = {4};
-  spec.activation = nn::Activation::tanh;
+  const ActorCriticSpec spec = small_gate_spec(2 * 2);
   Rng rng(4);
   ActorCritic ac(spec, rng);
   EXPECT_EQ(ac.actor().inputs(), 3);
@@ -117,13 +123,7 @@ TEST(RlActorCritic, GateMixesTheExpertsMeansAndItsGradientMatchesFiniteDifferenc
 
 TEST(RlActorCritic, GateTrainingItsExpertsMixesTheirNetworksAndEveryGradientMatchesFiniteDifferences) {
   // 3 feature rows, then 2 experts' own 4-row observations; each expert a 4-6-2 network, placed after the std.
-  ActorCriticSpec spec;
-  spec.obs_dim = 3 + 2 * 4;
-  spec.action_dim = 2;
-  spec.experts = 2;
-  spec.actor_hidden = {5};
-  spec.critic_hidden = {4};
-  spec.activation = nn::Activation::tanh;
+  ActorCriticSpec spec = small_gate_spec(2 * 4);
   spec.expert_nets = {{4, {6}, 2, nn::Activation::elu}, {4, {6}, 2, nn::Activation::elu}};
   Rng rng(9);
   ActorCritic ac(spec, rng);
