@@ -70,7 +70,7 @@ target_include_directories(wheely PUBLIC ${CMAKE_SOURCE_DIR}/lib ${CLI11_INCLUDE
 target_link_libraries(wheely PUBLIC PkgConfig::ODE PkgConfig::URDFDOM PkgConfig::TINYXML PkgConfig::ZLIB Eigen3::Eigen msgpackc-cxx OpenMP::OpenMP_CXX)
 target_compile_definitions(wheely PUBLIC MSGPACK_NO_BOOST)
 # Only the file that finds share/ needs the checkout's path and the version: other objects do not change with them.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/io/cli.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/app/cli.cpp PROPERTIES COMPILE_DEFINITIONS
   "WHEELY_VERSION=\"${PROJECT_VERSION}\";WHEELY_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";WHEELY_SHARE_RELATIVE=\"../${WHEELY_SHARE_INSTALL_DIR}\"")
 # --version names the commit and the build: a header regenerated at every build (git describe), rewritten only
 # when it changes, and included by cli.cpp alone.

@@ -81,8 +81,8 @@ FUZZ_SECONDS ?= 600
 FUZZ_TARGETS ?= stream_reader urdf_loader action_reader
 FUZZ_FLAGS = -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
   -DMSGPACK_DEFAULT_API_VERSION=3 -DMSGPACK_NO_BOOST -Ilib
-# The stream and action readers need lib/io alone (its command-line layer aside).
-FUZZ_IO = $(filter-out lib/io/cli.cpp,$(wildcard lib/io/*.cpp))
+# The stream and action readers need lib/io alone.
+FUZZ_IO = $(wildcard lib/io/*.cpp)
 # The URDF loader and what it builds: the model, its STL meshes.
 FUZZ_ROBOT = lib/robot/model.cpp lib/robot/stl.cpp lib/robot/urdf.cpp
 fuzz:

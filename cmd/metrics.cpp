@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <limits>
 
-#include "io/cli.hpp"
+#include "app/cli.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
 #include "metrics/report.hpp"
@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   const std::string name = "metrics";
   constexpr long long kLastEpisode = std::numeric_limits<long long>::max();
   CLI::App app{"Report evaluation figures (the paper's Figs. 6-8), learning curves and 3-D replays from Wheely streams"};
-  wh::io::setup_app(app, name, false);
+  wh::app::setup_app(app, name, false);
   app.require_subcommand(1);
   wh::metrics::ReportOptions o;
 
@@ -35,11 +35,11 @@ int main(int argc, char** argv) {
   common(series);
   series->add_option("-q,--quantity", o.quantity, "torque, speed, power or height")->capture_default_str();
   series->add_option("-e,--episode", o.episode, "Episode number (default: the first in each input)")
-      ->check(wh::io::whole_range(0, kLastEpisode));
+      ->check(wh::app::whole_range(0, kLastEpisode));
   CLI::App* path = app.add_subcommand("path", "The base's path seen from the side, over the terrain profile");
   common(path);
   path->add_option("-e,--episode", o.episode, "Episode number (default: the first in each input)")
-      ->check(wh::io::whole_range(0, kLastEpisode));
+      ->check(wh::app::whole_range(0, kLastEpisode));
   path->add_option("-t,--terrain", o.terrain, "Terrain stream, for the ground profile under the path");
   CLI::App* curve = app.add_subcommand("curve", "Learning curves from ppo-train logs");
   common(curve);
@@ -53,9 +53,9 @@ int main(int argc, char** argv) {
                                                         "terrain change (moe-run step records)");
   common(selection);
   selection->add_option("--bin", o.bin, "Accuracy over episode time in bins of this many seconds instead")
-      ->check(wh::io::finite_range(0.01, wh::kMaxEpisodeSeconds));
+      ->check(wh::app::finite_range(0.01, wh::kMaxEpisodeSeconds));
   selection->add_option("-e,--episode", o.episode, "Episode whose expert and true kind --plot draws (default: the first)")
-      ->check(wh::io::whole_range(0, kLastEpisode));
+      ->check(wh::app::whole_range(0, kLastEpisode));
   CLI::App* gate = app.add_subcommand("gate", "A soft gate's weights and their entropy by the true kind under the "
                                               "robot (moe-run --gate step records)");
   common(gate);
@@ -66,17 +66,17 @@ int main(int argc, char** argv) {
   CLI::App* replay = app.add_subcommand("replay", "One episode as a self-contained 3-D HTML page (rollout, moe-run or "
                                                   "wheely-sim step records)");
   wh::viz::ReplayOptions ro;
-  ro.robot = wh::io::share_path("robots/wheely.urdf");
+  ro.robot = wh::app::share_path("robots/wheely.urdf");
   replay->add_option("input", ro.input, "A wheely.rollout or wheely.trajectory stream (or - for stdin)")->capture_default_str();
   replay->add_option("-o,--output", ro.output, "The HTML page (- for stdout)")->capture_default_str();
   replay->add_option("-e,--episode", ro.episode, "Episode number (default: the first in the stream)")
-      ->check(wh::io::whole_range(0, kLastEpisode));
+      ->check(wh::app::whole_range(0, kLastEpisode));
   replay->add_option("--robot", ro.robot, "The robot's URDF (its name must be the stream's robot)")->capture_default_str();
   replay->add_option("-t,--terrain", ro.terrain, "Terrain stream (default: the rollout header's description, or the "
                                                  "file wheely-sim names)");
   replay->add_option("--three-js", ro.three_js, "three.js to inline (Debian's libjs-three)")->capture_default_str();
 
-  return wh::io::run_main(app, name, argc, argv, [&]() {
+  return wh::app::run_main(app, name, argc, argv, [&]() {
     if (replay->parsed()) {
       wh::viz::write_replay(ro);
       return 0;

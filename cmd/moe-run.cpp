@@ -1,9 +1,9 @@
 // moe-run: the mixture of experts (a selector and one expert policy per terrain kind, or a soft gate over experts)
 // on rollout's runner.
-#include "eval/episode_options.hpp"
-#include "eval/rollout.hpp"
-#include "io/cli.hpp"
+#include "app/cli.hpp"
+#include "app/episode_options.hpp"
 #include "core/error.hpp"
+#include "eval/rollout.hpp"
 #include "moe/gate.hpp"
 #include "moe/mixture.hpp"
 #include "terrain/terrain.hpp"
@@ -14,12 +14,12 @@ int main(int argc, char** argv) {
                "the selector names the terrain kind from the last window of blind observations and that kind's "
                "expert acts. Writes rollout's wheely.rollout stream, with the acting expert, the selector's "
                "probabilities and the true kind in every step record."};
-  wh::io::setup_app(app, program, true);
+  wh::app::setup_app(app, program, true);
 
   std::string selector_path;
   std::vector<std::string> expert_specs;
   wh::moe::MixtureOptions mo;
-  wh::eval::EpisodeFlags ep;
+  wh::app::EpisodeFlags ep;
   app.add_option("--selector", selector_path, "A wheely.selector file (selector-fit)");
   app.add_option("--expert", expert_specs, "An expert per class: KIND=POLICY, e.g. stairs-up=stairs-up.policy (repeat; "
                                            "in a --config TOML: expert = [\"flat=flat.policy\", ...])")
@@ -46,10 +46,10 @@ int main(int argc, char** argv) {
   CLI::Option* o_topk = app.add_option("--top-k", go.top_k, "With --gate: only the k heaviest experts act, renormalised (0: all)")
       ->capture_default_str();
   o_topk->needs(o_gate);
-  wh::eval::add_episode_options(app, ep);
+  wh::app::add_episode_options(app, ep);
 
-  return wh::io::run_main(app, program, argc, argv, [&] {
-    wh::eval::finish_episode_options(app, ep);
+  return wh::app::run_main(app, program, argc, argv, [&] {
+    wh::app::finish_episode_options(app, ep);
     std::unique_ptr<wh::control::Controller> controller;
     if (!gate_path.empty()) {
       for (const char* other : {"--selector", "--expert", "--oracle", "--default-expert", "--select-every", "--min-dwell",
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     }
     wh::terrain::TerrainSet set = wh::terrain::read_terrain(ep.terrain);
     wh::io::Writer writer(ep.output.output, {ep.output.json});
-    wh::eval::run_rollout(set, *controller, ep.options, writer, wh::io::args_map(app), wh::io::producer(program));
+    wh::eval::run_rollout(set, *controller, ep.options, writer, wh::app::args_map(app), wh::app::producer(program));
     writer.commit();
     return 0;
   });

@@ -4,13 +4,13 @@
 #include <cstdio>
 #include <memory>
 
+#include "app/cli.hpp"
+#include "app/setting_flags.hpp"
 #include "core/comm.hpp"
-#include "io/cli.hpp"
-#include "core/text.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
+#include "core/text.hpp"
 #include "rl/training_run.hpp"
-#include "task/settings.hpp"
 #ifdef WHEELY_MPI
 #include "mpi/mpi_comm.hpp"
 #endif
@@ -37,10 +37,10 @@ std::vector<int> parse_sizes(const std::string& s, const char* flag) {
 int main(int argc, char** argv) {
   const std::string name = "ppo-train";
   CLI::App app{"Train a PPO locomotion expert for Wheely on one terrain (goal-reaching task, curriculum)"};
-  wh::io::setup_app(app, name, true);
+  wh::app::setup_app(app, name, true);
 
   wh::rl::TrainingRunOptions o;
-  o.robot = wh::io::share_path("robots/wheely.urdf");
+  o.robot = wh::app::share_path("robots/wheely.urdf");
   o.ppo.entropy_coef = 0.01;
   int threads = 0;
   std::string hidden = "128,64,32", critic_hidden;
@@ -57,9 +57,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--num-envs", o.train.num_envs, "Parallel robots")->check(CLI::Range(1, 65536))->capture_default_str();
   app.add_option("--seed", o.train.seed, "Random seed")->capture_default_str();
-  app.add_option("--threads", threads, "Threads (0: all cores)")->check(wh::io::thread_count())->capture_default_str();
+  app.add_option("--threads", threads, "Threads (0: all cores)")->check(wh::app::thread_count())->capture_default_str();
   app.add_option("--checkpoint", o.checkpoint, "Checkpoint file, written every --checkpoint-every iterations and on SIGINT/SIGTERM")
-      ->check(wh::io::rewritable_file());
+      ->check(wh::app::rewritable_file());
   app.add_option("--checkpoint-every", o.checkpoint_every, "Iterations between checkpoints")
       ->check(CLI::Range(1LL, wh::kMaxIterations))
       ->capture_default_str();
@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 500))->capture_default_str()->group("Gate");
   app.add_option("--gate-entropy-coef", o.ppo.gate_entropy_coef,
                  "Bonus on the entropy of the gate's weights (keeps it from collapsing onto one expert early)")
-      ->check(wh::io::finite_range(0.0, 1.0))->capture_default_str()->group("Gate");
+      ->check(wh::app::finite_range(0.0, 1.0))->capture_default_str()->group("Gate");
   app.add_option("--student-frames", o.train.student_frames,
                  "Train a student: a policy that also reads this many earlier observations through a 1-D convolution")
       ->check(CLI::Range(0, 200))->capture_default_str()->group("Student");
@@ -100,13 +100,13 @@ int main(int argc, char** argv) {
   app.add_option("--hidden", hidden, "Actor hidden layer sizes")->capture_default_str()->group("Network");
   app.add_option("--critic-hidden", critic_hidden, "Critic hidden layer sizes (default: as the actor)")->group("Network");
   app.add_option("--init-std", o.net.init_std, "Initial action standard deviation")
-      ->check(wh::io::finite_range(0.001, 10.0))->capture_default_str()->group("Network");
+      ->check(wh::app::finite_range(0.001, 10.0))->capture_default_str()->group("Network");
   app.add_option("--normalize-obs", o.train.normalize_obs, "Running observation normalisation (true/false)")->capture_default_str()->group("Network");
   app.add_option("--log-window", o.train.log_window, "Episodes averaged for success and reward")
       ->check(CLI::Range(1, 1000000))->capture_default_str();
   // Every PPO number with the range in which training means something (ends of clip and lambda as PpoConfig).
   auto P = [&](const char* flag, double& v, double lo, double hi, const char* help) {
-    app.add_option(flag, v, help)->check(wh::io::finite_range(lo, hi))->capture_default_str()->group("PPO");
+    app.add_option(flag, v, help)->check(wh::app::finite_range(lo, hi))->capture_default_str()->group("PPO");
   };
   app.add_option("--steps-per-env", o.ppo.steps_per_env, "Steps per robot per iteration")
       ->check(CLI::Range(1, 10000))->capture_default_str()->group("PPO");
@@ -126,8 +126,8 @@ int main(int argc, char** argv) {
   app.add_option("--clipped-value-loss", o.ppo.clipped_value_loss,
                  "Clip the value loss around the old values, as rsl_rl (true/false)")->capture_default_str()->group("PPO");
   app.add_option("--adaptive-lr", o.ppo.adaptive_lr, "Adapt the learning rate on the KL (true/false)")->capture_default_str()->group("PPO");
-  wh::task::add_sim_options(app, o.sim);
-  wh::task::add_task_options(app, o.task);
+  wh::app::add_sim_options(app, o.sim);
+  wh::app::add_task_options(app, o.task);
 
   std::unique_ptr<wh::Comm> comm;
   auto body = [&]() -> int {
@@ -161,10 +161,10 @@ int main(int argc, char** argv) {
     // A resumed log goes on from the old one's first bytes: they must be this run's log up to its checkpoint.
     if (!o.resume.empty() && !o.log.empty() && comm->rank() == 0)
       wh::io::check_log_to_resume(o.log, o.json, o.resume);
-    return wh::rl::run_training(o, name, wh::io::producer(name), wh::io::args_map(app), *comm);
+    return wh::rl::run_training(o, name, wh::app::producer(name), wh::app::args_map(app), *comm);
   };
 
-  return wh::io::run_main(app, name, argc, argv, [&]() {
+  return wh::app::run_main(app, name, argc, argv, [&]() {
 #ifdef WHEELY_MPI
     if (wh::mpi::launched_by_mpi()) comm = wh::mpi::world(nullptr, nullptr);
 #endif

@@ -1,12 +1,12 @@
 // rollout: run a trained policy or a built-in controller on a terrain stream and write a wheely.rollout stream.
 #include <CLI/CLI.hpp>
 
+#include "app/cli.hpp"
+#include "app/episode_options.hpp"
 #include "control/bezier_gait.hpp"
 #include "control/policy.hpp"
-#include "eval/episode_options.hpp"
-#include "eval/rollout.hpp"
-#include "io/cli.hpp"
 #include "core/error.hpp"
+#include "eval/rollout.hpp"
 #include "robot/model.hpp"
 #include "terrain/terrain.hpp"
 
@@ -14,18 +14,18 @@ int main(int argc, char** argv) {
   const std::string program = "rollout";
   CLI::App app{"Evaluate a policy or a built-in controller on a terrain stream: seeded episodes of the goal task on "
                "every selected tile, in parallel, written in episode order as a wheely.rollout stream."};
-  wh::io::setup_app(app, program, true);
+  wh::app::setup_app(app, program, true);
 
   std::string policy_path, controller_name;
-  std::string robot_path = wh::io::share_path("robots/wheely.urdf");
+  std::string robot_path = wh::app::share_path("robots/wheely.urdf");
   std::vector<std::string> package_paths;
-  wh::eval::EpisodeFlags ep;
+  wh::app::EpisodeFlags ep;
   wh::control::GaitConfig gait;
 
   CLI::Option* o_policy = app.add_option("--policy", policy_path, "A wheely.policy file (ppo-train): run its mean action");
   CLI::Option* o_ctrl = app.add_option("--controller", controller_name, "A built-in controller instead: bezier");
   o_policy->excludes(o_ctrl);
-  wh::eval::add_episode_options(app, ep);
+  wh::app::add_episode_options(app, ep);
   app.add_option("--robot", robot_path, "Robot URDF for a built-in controller")->capture_default_str();
   app.add_option("--package-path", package_paths,
                  "Where the --robot URDF's package://NAME/ meshes are: DIR/NAME, DIR/share/NAME or DIR itself named "
@@ -43,10 +43,10 @@ int main(int argc, char** argv) {
   G("--stance-height", gait.stance_height, -1, 0.3, "Wheel centre below the hip joint, m (< 0: the default pose's)");
   G("--steer-gain", gait.steer_gain, 0, 100, "Step-length difference per rad of heading error");
 
-  return wh::io::run_main(app, program, argc, argv, [&] {
+  return wh::app::run_main(app, program, argc, argv, [&] {
     if (policy_path.empty() && controller_name.empty())
       throw wh::UsageError("expected --policy FILE or --controller bezier (see rollout --help)");
-    wh::eval::finish_episode_options(app, ep);
+    wh::app::finish_episode_options(app, ep);
     std::unique_ptr<wh::control::Controller> controller;
     if (!policy_path.empty()) {
       for (const char* gait_flag : {"--step-length", "--step-height", "--gait-period", "--overshoot", "--duty", "--stance-height",
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
     }
     wh::terrain::TerrainSet set = wh::terrain::read_terrain(ep.terrain);
     wh::io::Writer writer(ep.output.output, {ep.output.json});
-    wh::eval::run_rollout(set, *controller, ep.options, writer, wh::io::args_map(app), wh::io::producer(program));
+    wh::eval::run_rollout(set, *controller, ep.options, writer, wh::app::args_map(app), wh::app::producer(program));
     writer.commit();
     return 0;
   });

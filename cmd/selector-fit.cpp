@@ -1,5 +1,5 @@
 // selector-fit: fit the terrain selector (a wheely.selector file) on rollout's history windows.
-#include "io/cli.hpp"
+#include "app/cli.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
 #include "io/output_file.hpp"
@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Fit the blind terrain selector on history windows (rollout --history-every): an MLP over the "
                "subsampled window and a 1-D convolution over time, split by episode, early-stopped on validation; "
                "the better one is written as a wheely.selector file and both are reported."};
-  wh::io::setup_app(app, program, true);
+  wh::app::setup_app(app, program, true);
 
   std::vector<std::string> inputs{"-"}, tests, models{"mlp", "conv"};
   std::string output;
@@ -27,35 +27,35 @@ int main(int argc, char** argv) {
                                   "(default: the validation episodes)");
   app.add_flag("--json", json, "The report as one JSON line instead of text");
   app.add_option("--rate", rate, "Seconds between the window rows the selector sees")
-      ->check(wh::io::finite_range(0.001, wh::kMaxHistorySeconds))
+      ->check(wh::app::finite_range(0.001, wh::kMaxHistorySeconds))
       ->capture_default_str();
   app.add_option("--model", models, "Candidate networks (mlp, conv): the better on validation is kept")
       ->delimiter(',')->allow_extra_args(false)->capture_default_str();
   app.add_option("--validation", o.validation, "Fraction of the episodes held out for early stopping")->capture_default_str();
   app.add_option("--epochs", o.epochs, "Most passes over the training windows")
-      ->check(wh::io::whole_range(1, 1000000))->capture_default_str();
+      ->check(wh::app::whole_range(1, 1000000))->capture_default_str();
   app.add_option("--patience", o.patience, "Stop after this many epochs without a better validation")
-      ->check(wh::io::whole_range(1, 1000000))->capture_default_str();
-  app.add_option("--batch", o.batch, "Windows per Adam step")->check(wh::io::whole_range(1, 1 << 20))->capture_default_str();
+      ->check(wh::app::whole_range(1, 1000000))->capture_default_str();
+  app.add_option("--batch", o.batch, "Windows per Adam step")->check(wh::app::whole_range(1, 1 << 20))->capture_default_str();
   app.add_option("--learning-rate", o.learning_rate, "Adam's learning rate")
-      ->check(wh::io::finite_range(1e-9, 1.0))->capture_default_str();
+      ->check(wh::app::finite_range(1e-9, 1.0))->capture_default_str();
   app.add_option("--seed", o.seed, "Seed of the split, the shuffles and the initial weights")->capture_default_str();
   app.add_option("--threads", threads, "Threads for the matrix products (the output depends on it)")
-      ->check(wh::io::whole_range(1, wh::kMaxThreads))->capture_default_str();
+      ->check(wh::app::whole_range(1, wh::kMaxThreads))->capture_default_str();
   app.add_option("--mlp-hidden", o.mlp_hidden, "Hidden layers of the MLP candidate")
-      ->delimiter(',')->allow_extra_args(false)->check(wh::io::whole_range(1, kMaxWidth))->capture_default_str();
+      ->delimiter(',')->allow_extra_args(false)->check(wh::app::whole_range(1, kMaxWidth))->capture_default_str();
   app.add_option("--conv-channels", o.conv_channels, "Channels of the convolution")
-      ->check(wh::io::whole_range(1, kMaxWidth))->capture_default_str();
+      ->check(wh::app::whole_range(1, kMaxWidth))->capture_default_str();
   app.add_option("--conv-kernel", o.conv_kernel, "Kernel of the convolution, in window rows")
-      ->check(wh::io::whole_range(1, kMaxRows))->capture_default_str();
+      ->check(wh::app::whole_range(1, kMaxRows))->capture_default_str();
   app.add_option("--conv-stride", o.conv_stride, "Stride of the convolution, in window rows")
-      ->check(wh::io::whole_range(1, kMaxRows))->capture_default_str();
+      ->check(wh::app::whole_range(1, kMaxRows))->capture_default_str();
   app.add_option("--conv-hidden", o.conv_hidden, "Hidden layers of the convolution's head")
-      ->delimiter(',')->allow_extra_args(false)->check(wh::io::whole_range(1, kMaxWidth))->capture_default_str();
+      ->delimiter(',')->allow_extra_args(false)->check(wh::app::whole_range(1, kMaxWidth))->capture_default_str();
   app.add_flag("--no-balance", [&](std::int64_t) { o.balance = false; }, "Do not weight the classes by inverse frequency");
   app.add_flag("-q,--quiet", o.quiet, "No progress lines on stderr");
 
-  return wh::io::run_main(app, program, argc, argv, [&] {
+  return wh::app::run_main(app, program, argc, argv, [&] {
     o.models.clear();
     for (const std::string& m : models) o.models.push_back(wh::selector::parse_arch(m, "--model"));
     wh::nn::set_threads(threads);
@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
     }
     wh::selector::FitResult r = wh::selector::fit_selector(data, test ? &*test : nullptr, o);
     r.selector.training = wh::selector::training_map(r, inputs, tests, o);
-    wh::selector::write_selector(output, r.selector, wh::io::producer(program), wh::io::args_map(app));
+    wh::selector::write_selector(output, r.selector, wh::app::producer(program), wh::app::args_map(app));
     const std::string report = json ? wh::selector::report_json(r) : wh::selector::report_text(r);
     // Through the stream library, as every program writes stdout: a full disk or a closed pipe is reported.
     wh::io::write_file("-", report);

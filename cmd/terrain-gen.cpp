@@ -2,9 +2,9 @@
 // of random mixed courses.
 #include <CLI/CLI.hpp>
 
-#include "io/bad_value.hpp"
-#include "io/cli.hpp"
+#include "app/cli.hpp"
 #include "core/error.hpp"
+#include "io/bad_value.hpp"
 #include "terrain/terrain.hpp"
 
 namespace tr = wh::terrain;
@@ -13,10 +13,10 @@ int main(int argc, char** argv) {
   const std::string program = "terrain-gen";
   CLI::App app{"Generate terrain: a grid of tiles of one type, one difficulty level per row (Table II), "
                "or a course of segments for the switching controller."};
-  wh::io::setup_app(app, program, true);
+  wh::app::setup_app(app, program, true);
 
   std::string type, direction, course, preview;
-  std::string levels_path = wh::io::share_path("terrains/levels.csv");
+  std::string levels_path = wh::app::share_path("terrains/levels.csv");
   tr::GridSpec grid;
   tr::CourseSpec sizes;
   double preview_pixel = 0.1;
@@ -54,13 +54,13 @@ int main(int argc, char** argv) {
   CLI::Option* o_kinds = app.add_option("--kinds", course_kinds, "Random courses: the kinds drawn from (default: all seven)");
   for (CLI::Option* o : {o_segments, o_seglen, o_kinds}) o->needs(o_random);
   app.add_option("--seed", grid.seed, "Seed for the rough terrain's noise (and the random courses' kinds and lengths)");
-  wh::io::add_output_options(app, out);
+  wh::app::add_output_options(app, out);
   app.add_option("--preview", preview, "Also write a top-view PNG of ground height to this file");
   app.add_option("--preview-pixel", preview_pixel, "Preview pixel size, m")->check(CLI::Range(0.001, 100.0));
   for (CLI::Option* grid_only : {o_type, o_dir, o_rows, o_cols, o_first, o_tile, o_approach}) o_course->excludes(grid_only);
   for (CLI::Option* other : {o_type, o_dir, o_tile, o_approach, o_course}) o_random->excludes(other);
 
-  return wh::io::run_main(app, program, argc, argv, [&] {
+  return wh::app::run_main(app, program, argc, argv, [&] {
     tr::LevelTable levels = tr::read_levels(levels_path);
     tr::TerrainSet set;
     // The sizes a course and a grid of courses take from the flags they share with grids.
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
       set = tr::generate_grid(grid, levels);
     }
     wh::io::Writer writer(out.output, {out.json});
-    tr::write_terrain(writer, set, wh::io::producer(program), wh::io::args_map(app));
+    tr::write_terrain(writer, set, wh::app::producer(program), wh::app::args_map(app));
     if (!preview.empty()) tr::write_preview(set, preview, preview_pixel);
     writer.commit();
     return 0;

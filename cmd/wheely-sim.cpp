@@ -5,18 +5,18 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "io/cli.hpp"
+#include "app/cli.hpp"
+#include "app/setting_flags.hpp"
+#include "app/wheely_sim.hpp"
 #include "core/error.hpp"
-#include "sim/runner.hpp"
-#include "task/settings.hpp"
 
 int main(int argc, char** argv) {
   const std::string program = "wheely-sim";
   CLI::App app{"Simulate Wheely (ODE) on a terrain tile and write a wheely.trajectory stream: hold the default pose, "
                "drive at a wheel speed, replay an action stream, or step in lockstep with actions read from stdin."};
-  wh::io::setup_app(app, program, true);
-  wh::sim::SimOptions o;
-  o.robot = wh::io::share_path("robots/wheely.urdf");
+  wh::app::setup_app(app, program, true);
+  wh::app::SimOptions o;
+  o.robot = wh::app::share_path("robots/wheely.urdf");
   bool no_self_collision = false;
 
   app.add_option("--mode", o.mode, "hold, drive, replay or pipe")->capture_default_str();
@@ -32,23 +32,23 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "Seed for the random spawn and the solver")->capture_default_str();
   app.add_option("--duration", o.duration,
                  "Seconds to simulate (default: 10 for hold and drive, until the input ends for replay and pipe)")
-      ->check(CLI::Range(0.0, wh::sim::kMaxDuration));
+      ->check(CLI::Range(0.0, wh::app::kMaxDuration));
   app.add_option("--wheel-speed", o.wheel_speed, "drive: wheel speed target, rad/s (positive: forward)")
-      ->check(wh::io::finite_range(-wh::sim::kMaxWheelSpeed, wh::sim::kMaxWheelSpeed))
+      ->check(wh::app::finite_range(-wh::app::kMaxWheelSpeed, wh::app::kMaxWheelSpeed))
       ->capture_default_str();
   app.add_option("--actions", o.actions, "replay: wheely.actions or wheely.trajectory stream (- for stdin)");
   // The simulation settings a single run is tuned by, from the table ppo-train and policy files use (the order
   // is the one stream headers record the arguments in).
-  wh::task::add_sim_options(app, o.sim,
-                            {"dt", "decimation", "friction", "solver", "quickstep-iterations", "leg-kp", "leg-kd",
-                             "leg-action-scale", "wheel-kp", "wheel-kd", "wheel-action-scale", "spawn-height"});
+  wh::app::add_sim_options(app, o.sim,
+                           {"dt", "decimation", "friction", "solver", "quickstep-iterations", "leg-kp", "leg-kd",
+                            "leg-action-scale", "wheel-kp", "wheel-kd", "wheel-action-scale", "spawn-height"});
   app.add_option("--added-mass", o.added_mass, "Mass added to the base, kg")
-      ->check(CLI::Range(0.0, wh::sim::kMaxAddedMass))
+      ->check(CLI::Range(0.0, wh::app::kMaxAddedMass))
       ->capture_default_str();
   app.add_flag("--no-self-collision", no_self_collision, "Let non-adjacent links pass through each other");
-  wh::io::add_output_options(app, o.out);
+  wh::app::add_output_options(app, o.out);
 
-  return wh::io::run_main(app, program, argc, argv, [&]() {
+  return wh::app::run_main(app, program, argc, argv, [&]() {
     if (heading != "strip") {
       char* end = nullptr;
       o.heading = std::strtod(heading.c_str(), &end);
@@ -57,6 +57,6 @@ int main(int argc, char** argv) {
         throw wh::UsageError("--heading '" + heading + "': expected radians, -6.28319 to 6.28319, or strip");
     }
     o.sim.self_collision = !no_self_collision;
-    return wh::sim::run_sim(o, wh::io::producer(program), wh::io::args_map(app));
+    return wh::app::run_sim(o, wh::app::producer(program), wh::app::args_map(app));
   });
 }

@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "io/cli.hpp"
+#include "app/cli.hpp"
+#include "app/wheely_sim.hpp"
 #include "robot/model.hpp"
 #include "robot/wheely.hpp"
-#include "sim/runner.hpp"
 #include "terrain/terrain.hpp"
 
 using namespace wh;
@@ -46,7 +46,7 @@ mjtNum ticks() {
 
 int main(int argc, char** argv) {
   CLI::App app{"MuJoCo robot-steps per second on a terrain tile"};
-  std::string robot = io::share_path("robots/wheely.urdf"), terrain = "plane", solver = "Newton", xml_out;
+  std::string robot = app::share_path("robots/wheely.urdf"), terrain = "plane", solver = "Newton", xml_out;
   int tile = 0, threads = 1, envs_per_thread = 8, iterations = 100;
   double seconds = 4.0, wheel = 10.0;
   bool profile = false;
@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
   // 4. Robots spread along the spawn strip, in the default pose, rolling forward.
   const size_t n = static_cast<size_t>(threads * envs_per_thread);
   std::vector<mjData*> data(n);
-  std::vector<double> signs = sim::forward_wheel_signs(model);
+  std::vector<double> signs = robot::forward_wheel_signs(model);
   for (size_t i = 0; i < n; ++i) {
     mjData* d = mj_makeData(m);
     double x = 0, y = static_cast<double>(i), z = 0, heading = 0;

@@ -9,13 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "io/cli.hpp"
+#include "app/cli.hpp"
+#include "app/wheely_sim.hpp"
 #include "robot/model.hpp"
 #include "sim/batch.hpp"
 #include "sim/ode_lcp.hpp"
-#include "sim/ode_runtime.hpp"
 #include "sim/ode_linalg.hpp"
-#include "sim/runner.hpp"
+#include "sim/ode_runtime.hpp"
 #include "terrain/terrain.hpp"
 
 using namespace wh;
@@ -28,7 +28,7 @@ double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC
 
 int main(int argc, char** argv) {
   CLI::App app{"ODE robot-steps per second on a terrain tile"};
-  std::string robot = io::share_path("robots/wheely.urdf"), terrain = "plane", solver = "auto";
+  std::string robot = app::share_path("robots/wheely.urdf"), terrain = "plane", solver = "auto";
   int tile = 0, threads = 1, envs_per_thread = 8, iterations = 20, max_contacts = 4;
   double seconds = 4.0, wheel = 10.0;
   bool profile = false, unbounded = true, self_collision = true, fast_contacts = true, shared_memory = true;
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
     }
     batch.reset(i, s);
   }
-  std::vector<double> signs = sim::forward_wheel_signs(*model);
+  std::vector<double> signs = robot::forward_wheel_signs(*model);
   std::vector<double> actions(n * batch.action_size(), 0.0);
   for (size_t i = 0; i < n; ++i)
     for (size_t k = 0; k < batch.action_size(); ++k) actions[i * batch.action_size() + k] = signs[k] * wheel / cfg.wheel_action_scale;

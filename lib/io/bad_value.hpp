@@ -5,13 +5,13 @@
 #include <string>
 #include <utility>
 
-#include "core/text.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 
 namespace wh {
 
 // A value the library refuses for one setting, named by its key ("spawn", "quickstep-iterations") and never by
-// a program's flag: the program that took it from its command line renders the key as its flag (io::run_main),
+// a program's flag: the program that took it from its command line renders the key as its flag (app::run_main),
 // so the library need not know how, or whether, a setting is spelled on a command line. Exit status 2.
 struct BadValue : UsageError {
   // "KEY: PROBLEM", rendered by a program as "--KEY: PROBLEM".

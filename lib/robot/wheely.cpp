@@ -1,8 +1,11 @@
-// Wheely's joint order and default pose, the one convention actions, observations and streams share.
+// Wheely's joint order, default pose and which way each wheel rolls forward: the one convention actions,
+// observations and streams share.
 #include "robot/wheely.hpp"
 
 #include <algorithm>
 #include <cmath>
+
+#include "core/error.hpp"
 
 namespace wh::robot {
 
@@ -45,6 +48,26 @@ JointMap joint_map(const Model& model) {
     map.velocity_control.push_back(j.type == JointType::Continuous);
   }
   return map;
+}
+
+std::vector<double> forward_wheel_signs(const Model& model) {
+  const JointMap map = joint_map(model);
+  std::vector<double> q(model.joints.size(), 0.0);
+  for (size_t k = 0; k < map.size(); ++k) q[map.model_joint[k]] = map.default_pos[k];
+  std::vector<Transform> fk = model.forward_kinematics(q);
+  std::vector<double> signs(map.size(), 0.0);
+  for (size_t k = 0; k < map.size(); ++k) {
+    if (!map.velocity_control[k]) continue;
+    const Joint& j = model.joints[map.model_joint[k]];
+    // A wheel spinning at w about axis a rolls its centre along w a x (its radius up), i.e. along a x z.
+    const Vec3 a = fk[j.child].linear() * j.axis;
+    const Vec3 d = a.cross(Vec3::UnitZ());
+    if (std::abs(d.x()) < 0.5)
+      throw UsageError(model.path + ": joint '" + j.name + "' does not roll along the base's x axis, so 'forward' "
+                       "is not defined for it (drive mode needs wheels whose axes are across the base)");
+    signs[k] = d.x() > 0 ? 1.0 : -1.0;
+  }
+  return signs;
 }
 
 }  // namespace wh::robot

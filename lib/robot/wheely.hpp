@@ -1,4 +1,5 @@
-// Wheely's joint conventions: the one joint order used by actions, observations and streams, and the default pose.
+// Wheely's joint conventions: the one joint order used by actions, observations and streams, the default pose,
+// and which way each wheel rolls the robot forward.
 #pragma once
 #include <array>
 #include <string>
@@ -27,5 +28,10 @@ struct JointMap {
 
 // Wheely order when the model has every Wheely joint; otherwise every moving joint in model order.
 JointMap joint_map(const Model& model);
+
+// Per wheel (velocity-controlled joint, action order): +1 if a positive speed rolls the robot forward (+x of
+// the base), -1 if backward; 0 for position-controlled joints. Throws UsageError when a wheel's axis does not
+// tell (it lies along the base's x axis).
+std::vector<double> forward_wheel_signs(const Model& model);
 
 }  // namespace wh::robot

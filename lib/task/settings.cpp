@@ -1,4 +1,4 @@
-// The simulator and task settings table: flags, TOML keys and the maps policy files carry, one range each.
+// The simulator and task settings table, one range each, and the maps policy and checkpoint files carry.
 #include "task/settings.hpp"
 
 #include <cmath>
@@ -6,27 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
 #include "core/math.hpp"
 #include "core/text.hpp"
-#include "io/cli.hpp"
-#include "core/error.hpp"
 
 namespace wh::task {
 
 namespace {
 
-// One table per config type: name, physical range, help, and accessors, so flags, TOML keys, policy and checkpoint
-// files are all checked against the same range and cannot drift apart.
-template <typename C>
-struct Field {
-  const char* name;
-  double lo, hi;  // the range every numeric value must lie in (flags and files alike)
-  const char* help;
-  std::function<double&(C&)> num;  // numeric fields
-  std::function<bool&(C&)> flag;   // boolean fields
-  std::function<int&(C&)> integer; // integer fields
-};
-
+// A row of a table: a numeric, boolean or integer setting, its range and its accessor. One table per config type,
+// so flags, TOML keys, policy and checkpoint files are all checked against the same range and cannot drift apart.
 template <typename C>
 Field<C> num(const char* n, double lo, double hi, const char* h, std::function<double&(C&)> f) {
   return {n, lo, hi, h, f, nullptr, nullptr};
@@ -39,6 +28,10 @@ Field<C> integer(const char* n, double lo, double hi, const char* h, std::functi
 }
 
 using S = sim::SimConfig;
+using T = TaskConfig;
+
+}  // namespace
+
 const std::vector<Field<S>>& sim_fields() {
   static const std::vector<Field<S>> f{
       num<S>("dt", 1e-05, 0.05, "Physics step, s", [](S& c) -> double& { return c.dt; }),
@@ -82,7 +75,6 @@ const std::vector<Field<S>>& sim_fields() {
   return f;
 }
 
-using T = TaskConfig;
 const std::vector<Field<T>>& task_fields() {
   static const std::vector<Field<T>> f = [] {
     std::vector<Field<T>> v{
@@ -128,31 +120,7 @@ const std::vector<Field<T>>& task_fields() {
   return f;
 }
 
-std::string reward_flag(int t) {
-  std::string n = std::string("reward-") + term_name(t);
-  for (char& ch : n)
-    if (ch == '_') ch = '-';
-  return n;
-}
-
-// Reward scales: any sign, but a finite size the returns can still be added up in.
-constexpr double kRewardScaleMax = 1e4;
-
-// One field as the flag --NAME: its range checked as it is read, its help and default shown in --help.
-template <typename C>
-void add_option(CLI::App& app, C& c, const Field<C>& f, const char* group) {
-  std::string flagname = std::string("--") + f.name;
-  CLI::Option* o = nullptr;
-  if (f.num) o = app.add_option(flagname, f.num(c), f.help)->check(io::finite_range(f.lo, f.hi));
-  else if (f.integer) o = app.add_option(flagname, f.integer(c), f.help)->check(CLI::Range(f.lo, f.hi));
-  else o = app.add_option(flagname, f.flag(c), std::string(f.help) + " (true/false)");
-  o->group(group)->capture_default_str();
-}
-
-template <typename C>
-void add_options(CLI::App& app, C& c, const std::vector<Field<C>>& fields, const char* group) {
-  for (const auto& f : fields) add_option(app, c, f, group);
-}
+namespace {
 
 template <typename C>
 io::Map fields_to_map(C c, const std::vector<Field<C>>& fields) {
@@ -182,56 +150,12 @@ void fields_from(C& c, const io::Fields& in, const std::vector<Field<C>>& fields
   }
 }
 
+}  // namespace
+
 const Field<S>* sim_field(const std::string& name) {
   for (const auto& f : sim_fields())
     if (name == f.name) return &f;
   return nullptr;
-}
-
-}  // namespace
-
-namespace {
-// --solver: a name refused as it is read (a usage error naming the flag), so the callback cannot throw.
-void add_solver_option(CLI::App& app, sim::SimConfig& c) {
-  const CLI::Validator known(
-      [](std::string& s) -> std::string {
-        if (s == "auto" || s == "quickstep" || s == "worldstep") return "";
-        return "expected auto, quickstep or worldstep, got '" + s + "'";
-      },
-      "auto|quickstep|worldstep");
-  app.add_option_function<std::string>(
-         "--solver", [&c](const std::string& s) { c.solver = sim::parse_solver(s); },
-         "ODE solver: auto, quickstep or worldstep")
-      ->check(known)
-      ->group("Simulation")
-      ->default_str(sim::solver_name(c.solver));
-}
-}  // namespace
-
-void add_sim_options(CLI::App& app, sim::SimConfig& c) {
-  add_options(app, c, sim_fields(), "Simulation");
-  add_solver_option(app, c);
-}
-
-void add_sim_options(CLI::App& app, sim::SimConfig& c, const std::vector<std::string>& names) {
-  for (const std::string& name : names) {
-    if (name == "solver") {
-      add_solver_option(app, c);
-      continue;
-    }
-    const Field<S>* f = sim_field(name);
-    if (!f) throw std::logic_error("add_sim_options: no simulation setting '" + name + "'");
-    add_option(app, c, *f, "Simulation");
-  }
-}
-
-void add_task_options(CLI::App& app, TaskConfig& c) {
-  add_options(app, c, task_fields(), "Task");
-  for (int t = 0; t < kTermCount; ++t)
-    app.add_option("--" + reward_flag(t), c.scale[t], std::string("Reward scale of the ") + term_name(t) + " term")
-        ->check(io::finite_range(-kRewardScaleMax, kRewardScaleMax))
-        ->group("Rewards")
-        ->capture_default_str();
 }
 
 io::Map to_map(const sim::SimConfig& c) {

@@ -1,10 +1,10 @@
-// Every simulator and task setting as a command-line flag (and so a TOML key), and as a map inside policy and
-// checkpoint files, so a policy carries the exact settings it was trained with.
+// The simulator and task settings table: every setting's name, range and help, once, and the maps policy and
+// checkpoint files carry them in, so a policy carries the exact settings it was trained with (app/setting_flags
+// makes the same table the programs' flags and TOML keys).
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "io/record.hpp"
 #include "sim/config.hpp"
@@ -12,12 +12,25 @@
 
 namespace wh::task {
 
-// Flags named after the fields (--dt, --leg-kp, --reward-proximity, ...), grouped in --help.
-void add_sim_options(CLI::App& app, sim::SimConfig& c);
-void add_task_options(CLI::App& app, TaskConfig& c);
-// Only the named simulation settings ("dt", "solver", ...), in that order: for a program that takes a few of them,
-// still with the table's names, ranges, help and defaults. An unknown name is a programming error (logic_error).
-void add_sim_options(CLI::App& app, sim::SimConfig& c, const std::vector<std::string>& names);
+// One setting of a config type: its name (the flag, the TOML key and the file's key), the range every value must
+// lie in (flags and files alike), its help, and its accessor (one of the three, by the setting's type).
+template <typename C>
+struct Field {
+  const char* name;
+  double lo, hi;
+  const char* help;
+  std::function<double&(C&)> num;  // numeric fields
+  std::function<bool&(C&)> flag;   // boolean fields
+  std::function<int&(C&)> integer; // integer fields
+};
+
+// The tables, in the order files and --help list them; the solver and the reward scales are apart (below).
+const std::vector<Field<sim::SimConfig>>& sim_fields();
+const std::vector<Field<TaskConfig>>& task_fields();
+// The simulation setting named `name`, or nullptr.
+const Field<sim::SimConfig>* sim_field(const std::string& name);
+// Reward scales: any sign, but a finite size the returns can still be added up in.
+inline constexpr double kRewardScaleMax = 1e4;
 
 io::Map to_map(const sim::SimConfig& c);
 io::Map to_map(const TaskConfig& c);

@@ -1,7 +1,7 @@
 #!/usr/bin/env bats
 # The documents state what the tree is: no words of the process that wrote them and no paths of the machine they
 # were written on, in docs/, README.md, the man pages and share/policies/*.md; RESULTS.md's generated blocks undated;
-# scripts/ standing without bench/.
+# scripts/ standing without bench/; lib/'s stages standing without the programs' drivers (lib/app).
 
 load test_helper
 
@@ -45,4 +45,11 @@ hits() {
 @test "the seven kinds are listed once, in scripts/kinds.sh, for every script" {
   run grep -rlE 'flat[ ,"]+stairs-up[ ,"]+stairs-down[ ,"]+slope-up' "$ROOT/scripts" "$ROOT/bench"
   [ "$output" = "$ROOT/scripts/kinds.sh" ] || fail "the kinds listed in: $output"
+}
+
+@test "lib/app holds the programs' drivers: no other folder of lib/ includes it, and only it includes CLI11" {
+  found=$(grep -rlE '#include "app/' "$ROOT/lib" | grep -v "^$ROOT/lib/app/" | sed "s|^$ROOT/||" || true)
+  [ -z "$found" ] || fail "$(printf 'lib/ files outside lib/app that include it:\n%s' "$found")"
+  found=$(grep -rl '#include <CLI/' "$ROOT/lib" | grep -v "^$ROOT/lib/app/" | sed "s|^$ROOT/||" || true)
+  [ -z "$found" ] || fail "$(printf 'lib/ files outside lib/app that include CLI11:\n%s' "$found")"
 }

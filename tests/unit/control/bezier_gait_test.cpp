@@ -3,8 +3,8 @@
 
 #include <cmath>
 
+#include "app/cli.hpp"
 #include "control/bezier_gait.hpp"
-#include "io/cli.hpp"
 #include "core/error.hpp"
 #include "robot/wheely.hpp"
 #include "sim/ground.hpp"

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
+#include "app/cli.hpp"
 #include "control/leg.hpp"
-#include "io/cli.hpp"
 #include "core/error.hpp"
 #include "robot/wheely.hpp"
 
@@ -14,7 +14,7 @@ using namespace wh::control;
 namespace {
 
 const robot::Model& wheely() {
-  static const robot::Model m = robot::load_urdf(io::share_path("robots/wheely.urdf"));
+  static const robot::Model m = robot::load_urdf(app::share_path("robots/wheely.urdf"));
   return m;
 }
 

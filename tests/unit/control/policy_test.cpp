@@ -9,8 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "app/cli.hpp"
 #include "control/policy.hpp"
-#include "io/cli.hpp"
 #include "core/error.hpp"
 #include "io/stream.hpp"
 #include "robot/wheely.hpp"
@@ -53,7 +53,7 @@ std::string write_policy(const std::string& name, nn::Mlp& actor, nn::RunningNor
   h.format = "wheely.policy";
   h.producer = "policy_test";
   io::Map body, robot;
-  robot.put("name", "wheely").put("urdf", read_text(io::share_path("robots/wheely.urdf")));
+  robot.put("name", "wheely").put("urdf", read_text(app::share_path("robots/wheely.urdf")));
   body.put("robot", robot);
   body.put("sim", task::to_map(sim::SimConfig{}));
   body.put("task", task::to_map(task::TaskConfig{}));

@@ -10,10 +10,10 @@
 #include <map>
 #include <sstream>
 
+#include "app/cli.hpp"
 #include "control/bezier_gait.hpp"
-#include "eval/rollout.hpp"
-#include "io/cli.hpp"
 #include "core/error.hpp"
+#include "eval/rollout.hpp"
 #include "task/goal_env.hpp"
 #include "../test_support.hpp"
 
@@ -30,7 +30,7 @@ std::string read_bytes(const std::string& path) {
 }
 
 const terrain::LevelTable& levels() {
-  static const terrain::LevelTable t = terrain::read_levels(io::share_path("terrains/levels.csv"));
+  static const terrain::LevelTable t = terrain::read_levels(app::share_path("terrains/levels.csv"));
   return t;
 }
 
@@ -45,7 +45,7 @@ terrain::TerrainSet small_grid(terrain::Type type, terrain::Direction dir, int r
 }
 
 std::unique_ptr<control::Controller> bezier() {
-  static auto model = std::make_shared<const robot::Model>(robot::load_urdf(io::share_path("robots/wheely.urdf")));
+  static auto model = std::make_shared<const robot::Model>(robot::load_urdf(app::share_path("robots/wheely.urdf")));
   return control::make_builtin("bezier", model, control::GaitConfig{});
 }
 

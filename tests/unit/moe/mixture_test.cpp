@@ -10,10 +10,10 @@
 
 #include <msgpack.hpp>
 
+#include "app/cli.hpp"
 #include "control/policy.hpp"
-#include "io/bad_value.hpp"
-#include "io/cli.hpp"
 #include "core/error.hpp"
+#include "io/bad_value.hpp"
 #include "io/record.hpp"
 #include "moe/mixture.hpp"
 #include "selector/selector.hpp"
@@ -26,7 +26,7 @@ using namespace wh::moe;
 namespace {
 
 std::shared_ptr<const control::Policy> shipped(const std::string& kind) {
-  return control::read_policy(io::share_path("policies/" + kind + ".policy"));
+  return control::read_policy(app::share_path("policies/" + kind + ".policy"));
 }
 
 Expert expert(const std::string& kind) { return {terrain::parse_kind(kind), shipped(kind)}; }
@@ -202,7 +202,7 @@ TEST(MoeMixture, ExpertsAndOptionsAreChecked) {
             "confidence: expected a probability in [0, 1]");
   EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "confidence");
   // The shipped selector names kinds with no expert here: the error names the selector and the missing flag.
-  const auto sel = selector::read_selector(io::share_path("policies/terrain.selector"));
+  const auto sel = selector::read_selector(app::share_path("policies/terrain.selector"));
   ASSERT_GT(sel->classes.size(), 1u);
   const std::string e =
       test::error_of<std::exception>([&] { MixtureController(sel, {expert("flat")}, MixtureOptions{}); });
@@ -214,7 +214,7 @@ TEST(MoeMixture, UnderTheConfidenceTheDefaultExpertActs) {
   // The shipped selector and the seven experts, one constant observation: every selection gives the same answer,
   // so the confidence just above its top probability keeps the default expert on, and at it the selector's
   // kind takes over.
-  const auto sel = selector::read_selector(io::share_path("policies/terrain.selector"));
+  const auto sel = selector::read_selector(app::share_path("policies/terrain.selector"));
   std::vector<Expert> experts;
   for (const char* k : {"flat", "stairs-up", "stairs-down", "slope-up", "slope-down", "rough-up", "rough-down"})
     experts.push_back(expert(k));

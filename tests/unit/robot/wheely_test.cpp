@@ -1,9 +1,12 @@
-// Wheely's joint conventions on our URDF: the action order, the default pose and the stance it gives.
+// Wheely's joint conventions on our URDF: the action order, the default pose, the stance it gives and which way
+// each wheel rolls forward.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
+#include "core/error.hpp"
 #include "robot/urdf.hpp"
 #include "robot/wheely.hpp"
 #include "robot_test_util.hpp"
@@ -74,4 +77,34 @@ TEST(RobotWheely, ARobotWithoutWheelyJointsIsDrivenInModelOrder) {
   EXPECT_EQ(map.names, (std::vector<std::string>{"hinge", "wheel"}));
   EXPECT_EQ(map.default_pos, (std::vector<double>{0.2, 0.0})) << "0 clamped into the hinge's limits";
   EXPECT_EQ(map.velocity_control, (std::vector<bool>{false, true}));
+}
+
+TEST(RobotWheely, ForwardWheelSignsCoverEveryWheelAndNoLeg) {
+  Model m = load_urdf(kOurs);
+  const JointMap map = joint_map(m);
+  const std::vector<double> signs = forward_wheel_signs(m);
+  ASSERT_EQ(signs.size(), map.size());
+  for (size_t k = 0; k < map.size(); ++k) {
+    if (map.velocity_control[k]) EXPECT_TRUE(signs[k] == 1.0 || signs[k] == -1.0) << map.names[k];
+    else EXPECT_EQ(signs[k], 0.0) << map.names[k];
+  }
+}
+
+TEST(RobotWheely, AWheelRollsForwardAlongItsAxisCrossUpOrIsRefused) {
+  const std::string link = "<inertial><mass value='1'/><inertia ixx='0.01' ixy='0' ixz='0' iyy='0.01' iyz='0' izz='0.01'/></inertial>";
+  auto robot = [&](const std::string& axis) {
+    return parse_urdf("<robot name='t'><link name='a'>" + link + "</link><link name='c'>" + link + "</link>"
+                      "<joint name='wheel' type='continuous'><parent link='a'/><child link='c'/><axis xyz='" + axis +
+                          "'/></joint></robot>",
+                      kData, "t.urdf");
+  };
+  EXPECT_EQ(forward_wheel_signs(robot("0 1 0")), (std::vector<double>{1.0}));   // (0, 1, 0) x z = +x
+  EXPECT_EQ(forward_wheel_signs(robot("0 -1 0")), (std::vector<double>{-1.0}));
+  try {
+    forward_wheel_signs(robot("1 0 0"));
+    ADD_FAILURE() << "an axle along x rolls neither way";
+  } catch (const wh::UsageError& e) {
+    EXPECT_EQ(std::string(e.what()), "t.urdf: joint 'wheel' does not roll along the base's x axis, so 'forward' is not "
+                                     "defined for it (drive mode needs wheels whose axes are across the base)");
+  }
 }

@@ -7,9 +7,9 @@
 
 #include <ode/ode.h>
 
-#include "core/rng.hpp"
-#include "io/cli.hpp"
+#include "app/cli.hpp"
 #include "core/error.hpp"
+#include "core/rng.hpp"
 #include "robot/model.hpp"
 #include "sim/batch.hpp"
 #include "sim/ode_runtime.hpp"
@@ -30,7 +30,7 @@ terrain::TerrainSet tile(terrain::Type type, terrain::Direction dir, int level) 
   spec.cols = 1;
   spec.first_level = level;
   spec.seed = 11;
-  return terrain::generate_grid(spec, terrain::read_levels(io::share_path("terrains/levels.csv")));
+  return terrain::generate_grid(spec, terrain::read_levels(app::share_path("terrains/levels.csv")));
 }
 
 bool finite(const State& s) {

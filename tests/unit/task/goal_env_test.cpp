@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "io/cli.hpp"
+#include "app/cli.hpp"
 #include "robot/model.hpp"
 #include "task/goal_env.hpp"
 #include "task/vec_env.hpp"

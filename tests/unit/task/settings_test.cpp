@@ -1,5 +1,5 @@
-// The settings table: every numeric setting read from a policy or checkpoint file is checked against the same
-// physical range as its flag.
+// The settings table: every numeric setting read from a policy or checkpoint file is checked against its physical
+// range (the range its flag is checked against too: app/setting_flags_test.cpp).
 #include <gtest/gtest.h>
 
 #include <string>
@@ -47,19 +47,4 @@ TEST(Settings, FileValuesOutsideTheirRangeNameTheField) {
                 .find("field 'position': expected a number in [-10000, 10000]"),
             std::string::npos);
   EXPECT_EQ(error_reading(io::Map().put("added-mass-max", 2.5), task::task_config_from_fields), "");
-}
-
-TEST(Settings, FlagsOutsideTheirRangeAreUsageErrors) {
-  CLI::App app;
-  sim::SimConfig s;
-  task::TaskConfig t;
-  task::add_sim_options(app, s);
-  task::add_task_options(app, t);
-  const char* bad[] = {"prog", "--wheel-kp", "1e308"};
-  EXPECT_THROW(app.parse(3, bad), CLI::ValidationError);
-  const char* good[] = {"prog", "--wheel-kp", "30", "--added-mass-max", "2"};
-  app.clear();
-  EXPECT_NO_THROW(app.parse(5, good));
-  EXPECT_EQ(s.wheel_kp, 30);
-  EXPECT_EQ(t.added_mass_max, 2);
 }

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "io/cli.hpp"
+#include "app/cli.hpp"
 #include "terrain/terrain.hpp"
 
 namespace terrain_test {
@@ -28,7 +28,7 @@ inline constexpr std::array<PaperLevel, 10> kTableII{{{1, 0.01, 0.00, 0.00},
 
 // The table terrain-gen uses by default (share/terrains/levels.csv).
 inline const wh::terrain::LevelTable& shipped_levels() {
-  static const wh::terrain::LevelTable table = wh::terrain::read_levels(wh::io::share_path("terrains/levels.csv"));
+  static const wh::terrain::LevelTable table = wh::terrain::read_levels(wh::app::share_path("terrains/levels.csv"));
   return table;
 }
 

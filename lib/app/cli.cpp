@@ -1,5 +1,5 @@
 // The programs' shared command-line conventions: help and version, exit statuses, finding share/ data.
-#include "io/cli.hpp"
+#include "app/cli.hpp"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -9,13 +9,13 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "core/text.hpp"
-#include "io/bad_value.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
+#include "core/text.hpp"
+#include "io/bad_value.hpp"
 #include "wheely_build_info.hpp"
 
-namespace wh::io {
+namespace wh::app {
 
 std::string producer(const std::string& program) { return program + " " + WHEELY_VERSION; }
 
@@ -97,7 +97,7 @@ CLI::Validator thread_count() {
       "0.." + std::to_string(kMaxThreads));
 }
 
-void add_output_options(CLI::App& app, OutputOptions& out) {
+void add_output_options(CLI::App& app, io::OutputOptions& out) {
   app.add_option("-o,--output", out.output, "Output file (written atomically), or - for stdout")->capture_default_str();
   app.add_flag("--json", out.json, "Write JSON Lines instead of msgpack");
 }
@@ -122,8 +122,8 @@ std::string data_relative(const std::string& value) {
 }
 }  // namespace
 
-Map args_map(const CLI::App& app) {
-  Map m;
+io::Map args_map(const CLI::App& app) {
+  io::Map m;
   for (const CLI::Option* opt : app.get_options()) {
     std::string name = opt->get_single_name();
     if (name.empty() || name == "help" || name == "version" || name == "help-all") continue;
@@ -308,4 +308,4 @@ std::string share_path(const std::string& relative) {
   return (base / relative).string();
 }
 
-}  // namespace wh::io
+}  // namespace wh::app

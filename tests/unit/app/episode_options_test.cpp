@@ -6,12 +6,12 @@
 #include <string>
 #include <vector>
 
-#include "eval/episode_options.hpp"
-#include "io/bad_value.hpp"
+#include "app/episode_options.hpp"
 #include "core/error.hpp"
+#include "io/bad_value.hpp"
 
 using namespace wh;
-using namespace wh::eval;
+using namespace wh::app;
 
 namespace {
 
@@ -53,18 +53,18 @@ std::string bad_value_key(std::vector<std::string> args) {
 
 }  // namespace
 
-TEST(EvalEpisodeOptions, DefaultsSelectEverything) {
+TEST(AppEpisodeOptions, DefaultsSelectEverything) {
   const EpisodeFlags f = parse({});
   EXPECT_EQ(f.terrain, "-");
   EXPECT_TRUE(f.options.levels.empty());
   EXPECT_TRUE(f.options.tiles.empty());
-  EXPECT_EQ(f.options.shards, RolloutOptions{}.shards);
-  EXPECT_EQ(f.options.shard, RolloutOptions{}.shard);
+  EXPECT_EQ(f.options.shards, eval::RolloutOptions{}.shards);
+  EXPECT_EQ(f.options.shard, eval::RolloutOptions{}.shard);
   EXPECT_EQ(f.output.output, io::OutputOptions{}.output);
   EXPECT_FALSE(f.output.json);
 }
 
-TEST(EvalEpisodeOptions, ListsShardsAndValuesArrive) {
+TEST(AppEpisodeOptions, ListsShardsAndValuesArrive) {
   const EpisodeFlags f = parse({"--terrain", "t.mp", "--levels", "6,8-10", "--tiles", "0-2,7", "--shard", "1/4",
                                 "--seed", "9", "--episodes-per-tile", "3", "--summary-only", "-o", "r.mp", "--json"});
   EXPECT_EQ(f.terrain, "t.mp");
@@ -79,7 +79,7 @@ TEST(EvalEpisodeOptions, ListsShardsAndValuesArrive) {
   EXPECT_TRUE(f.output.json);
 }
 
-TEST(EvalEpisodeOptions, BadValuesAreUsageErrors) {
+TEST(AppEpisodeOptions, BadValuesAreUsageErrors) {
   EXPECT_EQ(usage_error({"--levels", "0,1"}), "levels: levels start at 1");
   EXPECT_EQ(bad_value_key({"--levels", "0,1"}), "levels");
   for (const char* shard : {"4/4", "1", "-1/2", "1/0", "1/2x", "a/b"}) {
@@ -93,7 +93,7 @@ TEST(EvalEpisodeOptions, BadValuesAreUsageErrors) {
   EXPECT_EQ(usage_error({"--threads", "100000"}).rfind("parse: ", 0), 0u);
 }
 
-TEST(EvalEpisodeOptions, RandomisationRangesArriveOrAreRefused) {
+TEST(AppEpisodeOptions, RandomisationRangesArriveOrAreRefused) {
   EXPECT_FALSE(parse({}).options.friction_range.has_value());
   EXPECT_FALSE(parse({}).options.added_mass_range.has_value());
   const EpisodeFlags f = parse({"--friction-range", "0.25,0.5", "--added-mass-range", "1,1.5"});
@@ -109,7 +109,7 @@ TEST(EvalEpisodeOptions, RandomisationRangesArriveOrAreRefused) {
   EXPECT_EQ(bad_value_key({"--added-mass-range", "2,1"}), "added-mass-range");
 }
 
-TEST(EvalEpisodeOptions, EpisodeCountsAndSpansHaveBoundsThatKeepStepCountsExact) {
+TEST(AppEpisodeOptions, EpisodeCountsAndSpansHaveBoundsThatKeepStepCountsExact) {
   // Past these a run never ended (1e9 episodes), took 15.6 GB (a 1e6 s window) or overflowed its seconds-to-steps
   // conversion into one-step episodes and windows (1e308 s), with exit status 0.
   EXPECT_EQ(usage_error({"--episodes-per-tile", "1000000000"}), "episodes-per-tile '1000000000': expected 1 to 100000");

@@ -1,4 +1,4 @@
-// The programs' shared conventions (lib/io/cli): exit statuses for usage and runtime errors, long arguments cut in
+// The programs' shared conventions (lib/app/cli): exit statuses for usage and runtime errors, long arguments cut in
 // messages, --threads' range, the argument map stream headers record, the producer line and where share/ data is
 // found.
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 
 #include <msgpack.hpp>
 
-#include "io/cli.hpp"
+#include "app/cli.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
 #include "io/output_options.hpp"
@@ -19,7 +19,7 @@
 #include "../test_support.hpp"
 
 using namespace wh;
-using namespace wh::io;
+using namespace wh::app;
 
 namespace {
 
@@ -47,7 +47,7 @@ bool flag_value(const msgpack::object& o) {
 
 }  // namespace
 
-TEST(IoCli, ExitStatusesAndOneLineErrors) {
+TEST(AppCli, ExitStatusesAndOneLineErrors) {
   {
     CLI::App app;
     setup_app(app, "prog", false);
@@ -90,7 +90,7 @@ TEST(IoCli, ExitStatusesAndOneLineErrors) {
   }
 }
 
-TEST(IoCli, LongArgumentsAreEchoedCutButPathsWhole) {
+TEST(AppCli, LongArgumentsAreEchoedCutButPathsWhole) {
   const std::string huge(100000, '7');
   {
     // CLI11's words: "--n: Value 777... could not be converted".
@@ -121,7 +121,7 @@ TEST(IoCli, LongArgumentsAreEchoedCutButPathsWhole) {
   }
 }
 
-TEST(IoCli, ThreadCountIsZeroToTheCap) {
+TEST(AppCli, ThreadCountIsZeroToTheCap) {
   CLI::App app;
   setup_app(app, "prog", false);
   int threads = -1;
@@ -142,7 +142,7 @@ TEST(IoCli, ThreadCountIsZeroToTheCap) {
   EXPECT_EQ(run(app, {"prog", "--threads", "-1"}, [] { return 0; }).status, 2);
 }
 
-TEST(IoCli, ValuesAreTakenAsWrittenOrRefused) {
+TEST(AppCli, ValuesAreTakenAsWrittenOrRefused) {
   // Every program's options, through run_main: what CLI11 took leniently is a usage error naming the option.
   CLI::App app;
   setup_app(app, "prog", false);
@@ -185,7 +185,7 @@ TEST(IoCli, ValuesAreTakenAsWrittenOrRefused) {
   EXPECT_EQ(n, -7);
 }
 
-TEST(IoCli, WholeRangeSaysItsBounds) {
+TEST(AppCli, WholeRangeSaysItsBounds) {
   CLI::App app;
   setup_app(app, "prog", false);
   long long e = -1;
@@ -197,7 +197,7 @@ TEST(IoCli, WholeRangeSaysItsBounds) {
   EXPECT_EQ(e, 9);
 }
 
-TEST(IoCli, ARewrittenFileMustBeARegularOneOrNew) {
+TEST(AppCli, ARewrittenFileMustBeARegularOneOrNew) {
   CLI::App app;
   setup_app(app, "prog", false);
   std::string ck;
@@ -218,10 +218,10 @@ TEST(IoCli, ARewrittenFileMustBeARegularOneOrNew) {
   std::filesystem::remove(fifo);
 }
 
-TEST(IoCli, ArgsMapRecordsValuesDefaultsAndFlagsButNoDestinations) {
+TEST(AppCli, ArgsMapRecordsValuesDefaultsAndFlagsButNoDestinations) {
   CLI::App app;
   setup_app(app, "prog", false);
-  OutputOptions out;
+  io::OutputOptions out;
   add_output_options(app, out);
   int seed = 1;
   double dt = 0.005;
@@ -233,7 +233,7 @@ TEST(IoCli, ArgsMapRecordsValuesDefaultsAndFlagsButNoDestinations) {
   app.add_flag("--fast", fast);
   app.add_option("-t,--terrain", inputs);
   app.add_option("--log", log);
-  Map m;
+  io::Map m;
   const Outcome r = run(app, {"prog", "--seed", "3", "--seed", "5", "-t", "a.mp", "-t", "b.mp", "-o", "x.mp", "--json",
                           "--log", "l.mp"},
                     [&] {
@@ -246,7 +246,7 @@ TEST(IoCli, ArgsMapRecordsValuesDefaultsAndFlagsButNoDestinations) {
   EXPECT_TRUE(out.json);
   const std::string bytes = m.bytes();
   msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
-  Fields f(oh.get(), "args");
+  io::Fields f(oh.get(), "args");
   EXPECT_EQ(f.string("seed"), "5");
   EXPECT_EQ(f.string("dt"), "0.005");  // not given: its default
   // A flag given reads as set, one not given as unset (with the installed CLI11 the map holds the flag's text:
@@ -263,7 +263,7 @@ TEST(IoCli, ArgsMapRecordsValuesDefaultsAndFlagsButNoDestinations) {
   EXPECT_FALSE(f.has("version"));
 }
 
-TEST(IoCli, ProducerAndVersionText) {
+TEST(AppCli, ProducerAndVersionText) {
   const std::string p = producer("rollout");
   EXPECT_EQ(p.rfind("rollout ", 0), 0u);
   EXPECT_GT(p.size(), std::string("rollout ").size());
@@ -272,7 +272,7 @@ TEST(IoCli, ProducerAndVersionText) {
   EXPECT_NE(v.find("\nbuilt "), std::string::npos) << v;
 }
 
-TEST(IoCli, SharePathFindsTerrainsUnderShareAndRobotsAtTheTop) {
+TEST(AppCli, SharePathFindsTerrainsUnderShareAndRobotsAtTheTop) {
   const char* was = std::getenv("WHEELY_SHARE");
   const std::string saved = was ? was : "";
   ::setenv("WHEELY_SHARE", WHEELY_SOURCE_DIR, 1);
@@ -284,7 +284,7 @@ TEST(IoCli, SharePathFindsTerrainsUnderShareAndRobotsAtTheTop) {
   else ::unsetenv("WHEELY_SHARE");
 }
 
-TEST(IoCli, ArgsMapRecordsAShippedDefaultByItsNameInTheDataDirectory) {
+TEST(AppCli, ArgsMapRecordsAShippedDefaultByItsNameInTheDataDirectory) {
   const char* was = std::getenv("WHEELY_SHARE");
   const std::string saved = was ? was : "";
   ::setenv("WHEELY_SHARE", WHEELY_SOURCE_DIR, 1);
@@ -294,7 +294,7 @@ TEST(IoCli, ArgsMapRecordsAShippedDefaultByItsNameInTheDataDirectory) {
   app.add_option("--robot", robot)->capture_default_str();
   app.add_option("--levels", levels)->capture_default_str();
   app.add_option("--other", given)->capture_default_str();
-  Map m;
+  io::Map m;
   const Outcome r = run(app, {"prog", "--other", std::string(WHEELY_SOURCE_DIR) + "/robots/wheely.urdf"}, [&] {
     m = args_map(app);
     return 0;
@@ -302,7 +302,7 @@ TEST(IoCli, ArgsMapRecordsAShippedDefaultByItsNameInTheDataDirectory) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string bytes = m.bytes();
   msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
-  Fields f(oh.get(), "args");
+  io::Fields f(oh.get(), "args");
   EXPECT_EQ(f.string("robot"), "robots/wheely.urdf");
   EXPECT_EQ(f.string("levels"), "share/terrains/levels.csv");
   // What the user typed stays as typed, an absolute path included.

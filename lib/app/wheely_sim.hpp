@@ -7,10 +7,9 @@
 
 #include "io/output_options.hpp"
 #include "io/record.hpp"
-#include "robot/model.hpp"
 #include "sim/config.hpp"
 
-namespace wh::sim {
+namespace wh::app {
 
 // The largest mass that may be added to the base (kg) and the longest simulation (s): bounds that keep ODE's
 // numbers finite and a run finite.
@@ -35,7 +34,7 @@ struct SimOptions {
   double wheel_speed = 10;        // drive: wheel speed target, rad/s (positive rolls forward)
   std::string actions;            // replay: the action stream ("-" for stdin)
   double added_mass = 0;          // kg at the base's centre of mass
-  SimConfig sim;
+  sim::SimConfig sim;
   io::OutputOptions out;
 };
 
@@ -43,9 +42,4 @@ struct SimOptions {
 // Throws UsageError / Error.
 int run_sim(const SimOptions& options, const std::string& producer, const io::Map& args);
 
-// Per wheel (velocity-controlled joint, action order): +1 if a positive speed rolls the robot forward (+x of
-// the base), -1 if backward; 0 for position-controlled joints. Throws UsageError when a wheel's axis does not
-// tell (it lies along the base's x axis).
-std::vector<double> forward_wheel_signs(const robot::Model& model);
-
-}  // namespace wh::sim
+}  // namespace wh::app

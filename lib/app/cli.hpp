@@ -1,4 +1,5 @@
-// The conventions every program follows: --help/--version, exit 2 for usage, 1 for runtime, quiet on a closed pipe.
+// The conventions every program's command line follows: --help and --version, values taken as written, exit 2 for
+// usage and 1 for runtime errors, quiet on a closed pipe; the args a header records; where share/ data is.
 #pragma once
 #include <functional>
 #include <string>
@@ -9,7 +10,7 @@
 #include "io/record.hpp"
 #include "io/stream.hpp"
 
-namespace wh::io {
+namespace wh::app {
 
 // Create an App with the program's description, --version and a TOML --config (when with_config).
 void setup_app(CLI::App& app, const std::string& program, bool with_config);
@@ -23,11 +24,11 @@ CLI::Validator whole_range(long long lo, long long hi);
 // A FIFO blocked the second write for ever (its reader had gone), and a device or stdout keeps nothing to resume.
 CLI::Validator rewritable_file();
 // Add -o/--output and --json (the output flags every stream-writing program shares).
-void add_output_options(CLI::App& app, OutputOptions& out);
+void add_output_options(CLI::App& app, io::OutputOptions& out);
 // The arguments the program ran with, as a map for stream headers (option name -> value or list), less the
 // options that only name a destination (-o, --log, --checkpoint, --preview, --plot). A default that is a shipped
 // file is recorded by its name in the data directory (robots/wheely.urdf), not by this machine's absolute path.
-Map args_map(const CLI::App& app);
+io::Map args_map(const CLI::App& app);
 // "program 0.1.0": what stream headers record.
 std::string producer(const std::string& program);
 // What --version prints: the producer line, then the commit and the build type, compiler and flags.
@@ -44,4 +45,4 @@ std::string share_dir();
 // A file under share/ (e.g. "terrains/levels.csv") or under the robots directory ("robots/wheely.urdf").
 std::string share_path(const std::string& relative);
 
-}  // namespace wh::io
+}  // namespace wh::app

@@ -1,19 +1,19 @@
 // The evaluation programs' episode flags declared once, checked, and turned into rollout options.
-#include "eval/episode_options.hpp"
+#include "app/episode_options.hpp"
 
 #include <cmath>
 #include <cstdio>
 
-#include "core/text.hpp"
-#include "io/cli.hpp"
-#include "io/bad_value.hpp"
+#include "app/cli.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
+#include "core/text.hpp"
+#include "io/bad_value.hpp"
 
-namespace wh::eval {
+namespace wh::app {
 
 void add_episode_options(CLI::App& app, EpisodeFlags& f) {
-  RolloutOptions& ro = f.options;
+  eval::RolloutOptions& ro = f.options;
   app.add_option("--terrain", f.terrain, "Terrain stream (terrain-gen), - for stdin")->capture_default_str();
   app.add_option("--episodes-per-tile", ro.episodes_per_tile, "Episodes on each selected tile (or the course)")
       ->capture_default_str();
@@ -22,7 +22,7 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
   app.add_option("--seed", ro.seed, "Seed of the spawn points (and of any randomisation)")->capture_default_str();
   app.add_option("--threads", ro.threads, "Episodes run in parallel on this many threads (0: every core); the output "
                                           "does not depend on it")
-      ->check(io::thread_count())
+      ->check(thread_count())
       ->capture_default_str();
   app.add_flag("--summary-only", ro.summary_only, "Write only the episode records (and history windows), no steps");
   app.add_option("--history", ro.history, "Length of each history window, s")->capture_default_str();
@@ -44,7 +44,7 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
   app.add_option("--shard", f.shard,
                  "Run only every N-th episode from the I-th (I/N, 0 <= I < N), for several processes or machines; "
                  "metrics reads the N outputs as one");
-  io::add_output_options(app, f.output);
+  add_output_options(app, f.output);
 }
 
 namespace {
@@ -66,7 +66,7 @@ std::array<double, 2> parse_range(const std::string& text, const std::string& ke
 
 // The episode count and the spans in seconds within their bounds (core/limits.hpp), so that every one converts to
 // a whole number of control steps (past them a run would never end, or overflow into one-step episodes).
-void check_spans(const RolloutOptions& o) {
+void check_spans(const eval::RolloutOptions& o) {
   const std::string hour = number_text(kMaxEpisodeSeconds);
   if (o.episodes_per_tile < 1 || o.episodes_per_tile > kMaxEpisodesPerTile)
     throw BadValue("episodes-per-tile", std::to_string(o.episodes_per_tile),
@@ -85,8 +85,8 @@ void check_spans(const RolloutOptions& o) {
 }  // namespace
 
 void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
-  if (!f.levels.empty() || app.count("--levels")) f.options.levels = parse_int_list(f.levels, "levels");
-  if (!f.tiles.empty() || app.count("--tiles")) f.options.tiles = parse_int_list(f.tiles, "tiles");
+  if (!f.levels.empty() || app.count("--levels")) f.options.levels = eval::parse_int_list(f.levels, "levels");
+  if (!f.tiles.empty() || app.count("--tiles")) f.options.tiles = eval::parse_int_list(f.tiles, "tiles");
   for (int l : f.options.levels)
     if (l < 1) throw BadValue("levels", "levels start at 1");
   if (!f.shard.empty()) {
@@ -105,4 +105,4 @@ void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
     f.options.added_mass_range = parse_range(f.added_mass_range, "added-mass-range", 0, 100);
 }
 
-}  // namespace wh::eval
+}  // namespace wh::app

@@ -5,17 +5,17 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/cli.hpp"
 #include "eval/rollout.hpp"
-#include "io/cli.hpp"
 
-namespace wh::eval {
+namespace wh::app {
 
 struct EpisodeFlags {
   std::string terrain = "-";
   std::string levels, tiles;  // as given; parsed into options by finish_episode_options
   std::string shard;          // "I/N", parsed by finish_episode_options
   std::string friction_range, added_mass_range;  // "LO,HI", parsed by finish_episode_options
-  RolloutOptions options;
+  eval::RolloutOptions options;
   io::OutputOptions output;
 };
 
@@ -27,4 +27,4 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f);
 // bad list, a level below 1, a bad shard or a range that is not LO,HI with LO <= HI in the flag's bounds).
 void finish_episode_options(const CLI::App& app, EpisodeFlags& f);
 
-}  // namespace wh::eval
+}  // namespace wh::app

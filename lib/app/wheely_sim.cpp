@@ -1,13 +1,13 @@
 // wheely-sim's job: one robot held, driven, replayed or piped on one tile, written as a trajectory.
-#include "sim/runner.hpp"
+#include "app/wheely_sim.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <memory>
 
+#include "core/error.hpp"
 #include "core/rng.hpp"
 #include "io/bad_value.hpp"
-#include "core/error.hpp"
 #include "io/stream.hpp"
 #include "robot/model.hpp"
 #include "robot/wheely.hpp"
@@ -15,27 +15,19 @@
 #include "sim/world.hpp"
 #include "terrain/terrain.hpp"
 
-namespace wh::sim {
+namespace wh::app {
 
-std::vector<double> forward_wheel_signs(const robot::Model& model) {
-  const robot::JointMap map = robot::joint_map(model);
-  std::vector<double> q(model.joints.size(), 0.0);
-  for (size_t k = 0; k < map.size(); ++k) q[map.model_joint[k]] = map.default_pos[k];
-  std::vector<robot::Transform> fk = model.forward_kinematics(q);
-  std::vector<double> signs(map.size(), 0.0);
-  for (size_t k = 0; k < map.size(); ++k) {
-    if (!map.velocity_control[k]) continue;
-    const robot::Joint& j = model.joints[map.model_joint[k]];
-    // A wheel spinning at w about axis a rolls its centre along w a x (its radius up), i.e. along a x z.
-    const robot::Vec3 a = fk[j.child].linear() * j.axis;
-    const robot::Vec3 d = a.cross(robot::Vec3::UnitZ());
-    if (std::abs(d.x()) < 0.5)
-      throw UsageError(model.path + ": joint '" + j.name + "' does not roll along the base's x axis, so 'forward' "
-                       "is not defined for it (drive mode needs wheels whose axes are across the base)");
-    signs[k] = d.x() > 0 ? 1.0 : -1.0;
-  }
-  return signs;
-}
+using sim::Ground;
+using sim::Spawn;
+using sim::State;
+using sim::StepLabels;
+using sim::World;
+using sim::kTrajectoryFormat;
+using sim::kTrajectoryMajor;
+using sim::kTrajectoryMinor;
+using sim::state_record;
+using sim::trajectory_header;
+using io::ActionInput;
 
 namespace {
 
@@ -218,4 +210,4 @@ int run_sim(const SimOptions& o, const std::string& producer, const io::Map& arg
   return 0;
 }
 
-}  // namespace wh::sim
+}  // namespace wh::app

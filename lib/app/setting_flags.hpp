@@ -1,0 +1,21 @@
+// Every simulator and task setting of the settings table (task/settings) as a command-line flag, and so a TOML key:
+// --dt, --leg-kp, --reward-proximity, ..., grouped in --help, each range checked as the flag is read.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "sim/config.hpp"
+#include "task/config.hpp"
+
+namespace wh::app {
+
+// Flags named after the fields, grouped in --help.
+void add_sim_options(CLI::App& app, sim::SimConfig& c);
+void add_task_options(CLI::App& app, task::TaskConfig& c);
+// Only the named simulation settings ("dt", "solver", ...), in that order: for a program that takes a few of them,
+// still with the table's names, ranges, help and defaults. An unknown name is a programming error (logic_error).
+void add_sim_options(CLI::App& app, sim::SimConfig& c, const std::vector<std::string>& names);
+
+}  // namespace wh::app
