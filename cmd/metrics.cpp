@@ -1,5 +1,5 @@
-// metrics: success rates, torque, speed, energy, paths, learning curves and 3-D replays from rollout, moe-run,
-// wheely-sim and ppo-train streams.
+// metrics: success rates, torque, speed, energy, paths, learning curves, where episodes failed on courses and 3-D
+// replays from rollout, moe-run, wheely-sim and ppo-train streams.
 #include <cstdio>
 #include <limits>
 
@@ -62,6 +62,13 @@ int main(int argc, char** argv) {
   CLI::App* summary = app.add_subcommand("summary", "One row per controller: success with its 95 % interval, selection "
                                                     "accuracy and delay (moe-run step records), speed, torque, energy");
   common(summary);
+  CLI::App* failures = app.add_subcommand("failures", "Where the failed episodes ended on courses: at a junction (by "
+                                                      "the pair of kinds), on a kind or a strip");
+  common(failures);
+  failures->add_option("-t,--terrain", o.terrain, "The course or grid of courses the episodes ran on")->required();
+  failures->add_option("--radius", o.radius, "An end this near a junction, either side, is at it (m)")
+      ->check(wh::app::finite_range(0, wh::metrics::kMaxJunctionRadius))
+      ->capture_default_str();
 
   CLI::App* replay = app.add_subcommand("replay", "One episode as a self-contained 3-D HTML page (rollout, moe-run or "
                                                   "wheely-sim step records)");
@@ -89,6 +96,7 @@ int main(int argc, char** argv) {
     else if (selection->parsed()) out = wh::metrics::report_selection(o);
     else if (summary->parsed()) out = wh::metrics::report_summary(o);
     else if (gate->parsed()) out = wh::metrics::report_gate(o);
+    else if (failures->parsed()) out = wh::metrics::report_failures(o);
     else out = wh::metrics::report_curve(o);
     wh::io::write_file("-", out);
     return 0;

@@ -14,9 +14,6 @@ import re
 import subprocess
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from courses import JUNCTION_M, junction_place, segments  # noqa: E402  scripts/courses.py
-
 ROOT, OUT = sys.argv[1], sys.argv[2]
 # BLOCKS=fig6,changing,...: rebuild only these blocks (default: all), from an OUT_DIR that holds their records alone.
 BLOCKS = [b for b in os.environ.get("BLOCKS", "").split(",") if b]
@@ -81,6 +78,23 @@ def unit(kind, table, level):
     if kind.startswith("rough"):
         return f"{rough:g} deg"
     return f"level {level}"
+
+
+# The failure tables' junctions: an episode that ended within this distance of one, either side, ended at it
+# (metrics failures --radius; metrics places every end).
+JUNCTION_M = 1.5
+
+
+def failure_places(terrain, files, labels):
+    """{label: Counter(place)} of the failed episodes in files (labelled by labels, one a file) on terrain, placed by
+    `metrics failures`: 'A -> B' at a junction from kind A into kind B, else 'on KIND' or on a strip."""
+    shown = {"junction": lambda p: p.replace(">", " -> "), "segment": lambda p: f"on {p}",
+             "spawn": lambda p: "on the spawn strip", "end": lambda p: "on the end strip"}
+    out = collections.defaultdict(collections.Counter)
+    for r in metrics("failures", "-t", terrain, "--radius", f"{JUNCTION_M:g}", *files,
+                     *sum((["-l", l] for l in labels), [])):
+        out[r["controller"]][shown[r["where"]](r["place"])] += int(r["failures"])
+    return out
 
 
 def missing(part):
@@ -249,28 +263,10 @@ def beyond():
             + cpu() + ".\n\n![Past the paper](figures/results-beyond.png)\n")
 
 
-COURSES = {}  # courseN and pastcourseN -> its spec, from scripts/kinds.sh
-
-
-def course_specs():
-    """The courses' specs: scripts/kinds.sh's COURSES and PAST_COURSES."""
-    specs = {}
-    for var, prefix in (("COURSES", "course"), ("PAST_COURSES", "pastcourse")):
-        specs.update({f"{prefix}{i + 1}": spec for i, spec in enumerate(kinds_sh(var))})
-    return specs
-
-
-def failures_where(course, path):
-    """Where the failed episodes of one run on one course ended (junction_place, from the episode records'
-    final_pos)."""
-    _, records = unpack(path)
-    return collections.Counter(junction_place(COURSES[course], r["final_pos"][0]) for r in records
-                               if r["kind"] == "episode" and not r["success"])
-
-
 def mixture(prefix="course"):
     """The mixture, its oracle and the single policies on one set of three courses (course1-3 or pastcourse1-3)."""
-    courses = [c for c in (f"{prefix}{i}" for i in (1, 2, 3)) if have(f"{c}-moe.rollout", f"{c}-oracle.rollout")]
+    courses = [c for c in (f"{prefix}{i}" for i in (1, 2, 3))
+               if have(f"{c}.mp", f"{c}-moe.rollout", f"{c}-oracle.rollout")]
     if not courses:
         return missing(f"{prefix}s")
     singles = sorted({m.group(1) for c in courses for f in os.listdir(OUT)
@@ -295,8 +291,11 @@ def mixture(prefix="course"):
     for label, suffix in controllers:
         per.append(f"| {label} | " + " | ".join(
             pct(metrics("success", rec(f"{c}-{suffix}.rollout"), "--by", "controller")[0]) for c in courses) + " |")
-    fails = {label: sum((failures_where(c, rec(f"{c}-{suffix}.rollout")) for c in courses), collections.Counter())
-             for label, suffix in controllers}
+    fails = collections.defaultdict(collections.Counter)
+    for c in courses:
+        for label, places in failure_places(rec(f"{c}.mp"), [rec(f"{c}-{suffix}.rollout") for _, suffix in controllers],
+                                            [label for label, _ in controllers]).items():
+            fails[label] += places
     places = sorted({p for c in fails.values() for p in c}, key=lambda p: (-sum(c[p] for c in fails.values()), p))
     per += ["", f"Where the failed episodes ended: \"A -> B\" within {JUNCTION_M:g} m of a junction from kind A into "
             "kind B (either side of it), else on the kind (the episode records' final position on the course):", "",
@@ -324,35 +323,16 @@ def unpack(path):
     return next(u), u
 
 
-def tile_x0(terrain):
-    """The x of each course's start (its spawn strip's back edge) in a grid of courses: {tile: x}."""
+def pairs_per_row(terrain):
+    """The fewest and most ordered pairs of kinds that meet at a junction in one row of a grid of courses, from its
+    course segment records (in order along each course)."""
     header, records = unpack(terrain)
-    x0 = {}
+    kinds = collections.defaultdict(list)  # (row, col) -> the kinds of its segments
     for r in records:
-        t = r["row"] * header["cols"] + r["col"]
-        x0[t] = min(x0.get(t, r["min"][0]), r["min"][0])
-    return x0
-
-
-def changing_failures(path, x0):
-    """The failed episodes of one run by place (junction_place), from the episode records' course and final_pos."""
-    _, records = unpack(path)
-    counts = collections.Counter()
-    for r in records:
-        if r["kind"] == "episode" and not r["success"]:
-            counts[junction_place(r["course"], r["final_pos"][0] - x0[r["tile"]])] += 1
-    return counts
-
-
-def pairs_per_row(header):
-    """The fewest and most ordered pairs of kinds that meet at a junction in one row of a grid of courses."""
-    cols, per = header["cols"], []
-    for row in range(header["rows"]):
-        pairs = set()
-        for spec in header["courses"][row * cols:(row + 1) * cols]:
-            kinds = [k for _, _, k in segments(spec)]
-            pairs.update(zip(kinds, kinds[1:]))
-        per.append(len(pairs))
+        if r.get("role") == "course":
+            kinds[(r["row"], r["col"])].append(r["type"] if r["type"] == "flat" else f"{r['type']}-{r['direction']}")
+    per = [len({p for col in range(header["cols"]) for p in zip(kinds[(row, col)], kinds[(row, col)][1:])})
+           for row in range(header["rows"])]
     return min(per), max(per)
 
 
@@ -409,7 +389,7 @@ def changing_set(name, title):
     first, last = terrain["first_level"], terrain["first_level"] + terrain["rows"] - 1
     n_courses = terrain["rows"] * terrain["cols"]
     tiles = head["args"].get("tiles") or ""
-    lo, hi = pairs_per_row(terrain)
+    lo, hi = pairs_per_row(rec(f"changing-{name}.mp"))
     k = len(terrain["kinds"].split(","))
     seg_lo, seg_hi = terrain["segment_length"]
     pairs = (f"every ordered pair of different kinds ({k * (k - 1)}) meets at a junction in every row" if lo == k * (k - 1)
@@ -449,9 +429,8 @@ def changing_set(name, title):
     out += ["", "Every single policy, the spawn seeds pooled: " + ", ".join(
         f"{p} {100 * successes[p] / episodes[p]:.1f} % ({successes[p]} of {episodes[p]})" for p in singles)
         + " (best single policy: the shipped policy other than the generalist and the student with the most successes)."]
-    x0 = tile_x0(rec(f"changing-{name}.mp"))
-    fails = {label: sum((changing_failures(f, x0) for f in runs(suffix)), collections.Counter())
-             for label, _, suffix in controllers}
+    fails = failure_places(rec(f"changing-{name}.mp"), [f for _, _, suffix in controllers for f in runs(suffix)],
+                           [label for label, _, suffix in controllers for _ in runs(suffix)])
     places = sorted({p for c in fails.values() for p in c}, key=lambda p: (-sum(c[p] for c in fails.values()), p))
     out += ["", f"Where the failed episodes ended: \"A -> B\" within {JUNCTION_M:g} m of a junction from kind A into "
             "kind B (either side of it), else on the kind (the episode records' final position along the course):", "",
@@ -576,7 +555,6 @@ def curves():
 
 
 def main():
-    COURSES.update(course_specs())
     path = os.path.join(ROOT, "docs", "RESULTS.md")
     text = open(path).read()
     if "<!-- results:changing -->" not in text:  # the section, once, before the learning curves

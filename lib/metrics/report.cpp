@@ -5,11 +5,13 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 
 #include "io/bad_value.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "io/stream.hpp"
 #include "metrics/gate_weights.hpp"
 #include "metrics/selection.hpp"
@@ -177,21 +179,32 @@ std::string finish(const Table& t, const ReportOptions& o, const Table* view, co
 
 }  // namespace
 
-std::vector<Episode> read_episodes(const std::vector<std::string>& inputs, const std::vector<std::string>& labels) {
+namespace {
+
+// Every episode record of every input, read, checked against its stream's bounds and labelled, with its record.
+void for_each_episode(const std::vector<std::string>& inputs, const std::vector<std::string>& labels,
+                      const std::function<void(const io::Fields&, const Episode&)>& take) {
   check_labels(inputs, labels);
-  std::vector<Episode> out;
   for (size_t i = 0; i < inputs.size(); ++i) {
     io::Reader r(inputs[i], kRolloutFormat, 1);
     std::string label = label_for(r, labels, i, inputs[i]);
     const StreamBounds bounds = bounds_of(r);
     while (const io::Fields* f = r.next())
       if (kind_of(*f) == "episode") {
-        out.push_back(episode_from_record(*f, label));
-        check_episode(*f, out.back(), bounds);
-        out.back().difficulty = difficulty_of(out.back(), bounds);
-        if (i < labels.size()) out.back().controller = label;  // an explicit label beats the record's controller
+        Episode e = episode_from_record(*f, label);
+        check_episode(*f, e, bounds);
+        e.difficulty = difficulty_of(e, bounds);
+        if (i < labels.size()) e.controller = label;  // an explicit label beats the record's controller
+        take(*f, e);
       }
   }
+}
+
+}  // namespace
+
+std::vector<Episode> read_episodes(const std::vector<std::string>& inputs, const std::vector<std::string>& labels) {
+  std::vector<Episode> out;
+  for_each_episode(inputs, labels, [&](const io::Fields&, const Episode& e) { out.push_back(e); });
   return out;
 }
 
@@ -383,6 +396,36 @@ std::string report_summary(const ReportOptions& o) {
   const std::vector<Episode> episodes = read_episodes(o.inputs, o.labels);
   const std::vector<SelectionStep> steps = read_selection_steps(o, false);
   return summary_table(episodes, selection_table(steps)).render(parse_format(o.format));
+}
+
+std::string report_failures(const ReportOptions& o) {
+  if (!o.plot.empty()) throw BadValue("plot", "failures draws no figure");
+  if (o.terrain.empty()) throw BadValue("terrain", "failures needs the courses the episodes ran on (a terrain stream)");
+  if (!(o.radius >= 0 && o.radius <= kMaxJunctionRadius))
+    throw BadValue("radius", "expected 0 to " + number_text(kMaxJunctionRadius) + " m");
+  const terrain::TerrainSet set = terrain::read_terrain(o.terrain);
+  const std::vector<CourseLayout> layouts = course_layouts(set, o.terrain);
+  std::vector<FailedEpisode> failed;
+  for_each_episode(o.inputs, o.labels, [&](const io::Fields& f, const Episode& e) {
+    if (e.tile < 0 || static_cast<size_t>(e.tile) >= layouts.size())
+      f.fail("tile", "a course tile of " + o.terrain + " (0 to " + std::to_string(layouts.size() - 1) + "), got " +
+                         std::to_string(e.tile));
+    // The course the episode ran on must be the terrain's (when its header names it): another terrain's places
+    // would be counted silently otherwise.
+    const std::string& spec = set.mode == "course"            ? set.course
+                              : set.tile_courses.empty()      ? std::string()
+                                                              : set.tile_courses[static_cast<size_t>(e.tile)];
+    if (!spec.empty()) {
+      const std::string ran = f.has("course") ? f.string("course") : std::string();
+      if (ran != spec)
+        f.fail("course", "tile " + std::to_string(e.tile) + "'s course in " + o.terrain + ", '" + spec + "', got '" +
+                             ran + "' (the episodes ran on another terrain)");
+    }
+    const std::vector<double> at = f.numbers("final_pos", 3);
+    if (!std::isfinite(at[0])) f.fail("final_pos", "finite numbers");
+    if (!e.success) failed.push_back({e.controller, e.tile, at[0], e.fell, f.has("timeout") && f.boolean("timeout")});
+  });
+  return failures_table(failed, layouts, o.radius).render(parse_format(o.format));
 }
 
 std::string report_curve(const ReportOptions& o) {
