@@ -53,3 +53,37 @@ hits() {
   found=$(grep -rl '#include <CLI/' "$ROOT/lib" | grep -v "^$ROOT/lib/app/" | sed "s|^$ROOT/||" || true)
   [ -z "$found" ] || fail "$(printf 'lib/ files outside lib/app that include CLI11:\n%s' "$found")"
 }
+
+@test "no shipped file under share/ holds an absolute path in its args" {
+  files=$(find "$ROOT/share" -type f \( -name '*.policy' -o -name '*.gate' -o -name '*.selector' -o -name '*.trainlog' \
+    -o -name '*.jsonl' \) | sort)
+  [ -n "$files" ] || fail "no shipped policy, gate, selector or log found"
+  # shellcheck disable=SC2086
+  run "$ROOT/scripts/relative-args.py" check $files
+  [ "$status" -eq 0 ] || fail "$(printf 'absolute paths in the args of shipped files:\n%s' "$output")"
+}
+
+@test "scripts/relative-args.py rewrites the args alone: a header's absolute path made relative, every other byte kept" {
+  enter_run_dir
+  terrain-gen --type flat --rows 1 --cols 1 --tile-size 3 --levels "$ROOT/share/terrains/levels.csv" -o t.mp
+  terrain-gen --type flat --rows 1 --cols 1 --tile-size 3 --levels "$ROOT/share/terrains/levels.csv" --json -o t.jsonl
+  cp t.mp before.mp
+  cp t.jsonl before.jsonl
+  run "$ROOT/scripts/relative-args.py" check t.mp t.jsonl
+  [ "$status" -eq 1 ] && [ "${#lines[@]}" -eq 2 ] || fail "check: $status: $output"
+  assert_line "t.mp: args.levels: $ROOT/share/terrains/levels.csv"
+  run "$ROOT/scripts/relative-args.py" rewrite --map "/no/such/tree/=" t.mp
+  [ "$status" -eq 1 ] && cmp t.mp before.mp || fail "a map that matches nothing: $status: $output"
+  "$ROOT/scripts/relative-args.py" rewrite --map "$ROOT/=" t.mp t.jsonl
+  "$ROOT/scripts/relative-args.py" check t.mp t.jsonl
+  [ "$(jq -r '.args.levels' < <(head -n 1 t.jsonl))" = share/terrains/levels.csv ]
+  # The records are the bytes they were (the stream after its header; the lines after the first).
+  cmp <(tail -n +2 t.jsonl) <(tail -n +2 before.jsonl)
+  /usr/bin/python3 - before.mp t.mp <<'PY'
+import sys, msgpack
+old, new = (list(msgpack.Unpacker(open(p, "rb"), raw=False)) for p in sys.argv[1:])
+assert old[1:] == new[1:], "records changed"
+assert list(old[0]) == list(new[0]) and all(old[0][k] == new[0][k] for k in old[0] if k != "args"), "header changed"
+assert new[0]["args"] == dict(old[0]["args"], levels="share/terrains/levels.csv"), new[0]["args"]
+PY
+}
