@@ -1,4 +1,4 @@
-// The training run: ppo-train's loop, signals and checkpoints, moved from its main.
+// The training run: ppo-train's whole job (warm start or resume, the loop, the log, checkpoints, stopping on a signal).
 #include "rl/training_run.hpp"
 
 #include <omp.h>

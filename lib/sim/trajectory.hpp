@@ -12,7 +12,7 @@ namespace wh::sim {
 using io::kTrajectoryFormat;
 inline constexpr int kTrajectoryMajor = 1;
 inline constexpr int kTrajectoryMinor = 0;
-// The action input moved to lib/io (it reads streams and knows nothing of the simulator); its names stay here.
+// The action input is lib/io's (it reads streams and knows nothing of the simulator); its names are here too.
 using io::ActionInput;
 using io::json_to_msgpack;
 using io::kActionsFormat;
