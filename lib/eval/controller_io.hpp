@@ -6,8 +6,7 @@
 #pragma once
 #include <array>
 #include <string>
-
-#include <CLI/CLI.hpp>
+#include <vector>
 
 #include "control/controller.hpp"
 #include "io/output_options.hpp"
@@ -62,9 +61,6 @@ class LockstepController {
   std::array<double, task::kObsSize> obs_in_{};
   std::array<float, task::kObsSize> obs_{};
 };
-
-// Adds --obs-in FILE (the controller runs outside the simulator) to rollout or moe-run.
-CLI::Option* add_obs_in_option(CLI::App& app, std::string& path);
 
 // Runs the controller on the records of `input` (a file, a FIFO or "-" for stdin; wheely.observations or
 // wheely.trajectory) until it ends: writes the wheely.actions header to `output` first (before the input is
