@@ -125,6 +125,11 @@ void World::reset(const Spawn& spawn) {
     torque_[k] = 0;
     target_[k] = map_.velocity_control[k] ? 0.0 : map_.default_pos[k];
   }
+  if (errors_.delay_steps > 0) {  // until the first command has gone through the delay, the motors hold the pose
+    for (int s = 0; s <= errors_.delay_steps; ++s)
+      std::copy(target_.begin(), target_.end(), delay_line_.begin() + static_cast<std::ptrdiff_t>(s * na));
+    delay_head_ = 0;
+  }
   dJointGroupEmpty(contact_group_);
   contact_count_ = 0;
   self_contact_count_ = 0;
@@ -149,13 +154,96 @@ void World::set_action(const double* action) {
     double a = action[k];
     if (!std::isfinite(a)) a = 0;  // callers reject non-finite input; never let one reach ODE
     a = std::clamp(a, -cfg_.action_clip, cfg_.action_clip);
-    target_[k] = map_.velocity_control[k] ? cfg_.wheel_action_scale * a
-                                          : map_.default_pos[k] + cfg_.leg_action_scale * a;
+    const double t =
+        map_.velocity_control[k] ? cfg_.wheel_action_scale * a : map_.default_pos[k] + cfg_.leg_action_scale * a;
+    target_[k] = errors_.lag > 0 ? errors_.lag * target_[k] + (1 - errors_.lag) * t : t;
   }
 }
 
 void World::set_targets(const double* targets) {
-  for (size_t k = 0; k < map_.size(); ++k) target_[k] = std::isfinite(targets[k]) ? targets[k] : 0.0;
+  for (size_t k = 0; k < map_.size(); ++k) {
+    const double t = std::isfinite(targets[k]) ? targets[k] : 0.0;
+    target_[k] = errors_.lag > 0 ? errors_.lag * target_[k] + (1 - errors_.lag) * t : t;
+  }
+}
+
+bool ActuatorErrors::any() const {
+  return delay_steps != 0 || lag != 0 || !strength.empty() || !kp_scale.empty() || !kd_scale.empty() ||
+         !coulomb.empty() || !viscous.empty();
+}
+
+void World::reserve_action_delay(int steps) {
+  if (steps < 0 || steps > kMaxActionDelaySteps)
+    throw UsageError("action delay: expected 0 to " + std::to_string(kMaxActionDelaySteps) + " physics steps");
+  const size_t need = static_cast<size_t>(steps + 1) * map_.size();
+  if (delay_line_.size() < need) delay_line_.resize(need);
+}
+
+void World::set_actuator_errors(const ActuatorErrors& e) {
+  const size_t na = map_.size();
+  if (e.delay_steps < 0 || e.delay_steps > kMaxActionDelaySteps)
+    throw UsageError("action delay: expected 0 to " + std::to_string(kMaxActionDelaySteps) + " physics steps");
+  if (!(e.lag >= 0 && e.lag < 1)) throw UsageError("action lag: expected a number in [0, 1)");
+  for (const auto* v : {&e.strength, &e.kp_scale, &e.kd_scale, &e.coulomb, &e.viscous}) {
+    if (!v->empty() && v->size() != na)
+      throw UsageError("actuator errors: expected " + std::to_string(na) + " values (one per joint), got " +
+                       std::to_string(v->size()));
+    for (double x : *v)
+      if (!std::isfinite(x) || x < 0) throw UsageError("actuator errors: expected finite values >= 0");
+  }
+  for (const auto* v : {&e.strength, &e.kp_scale, &e.kd_scale})
+    for (double x : *v)
+      if (!(x > 0)) throw UsageError("actuator errors: strength and gain scales must be above 0");
+  reserve_action_delay(e.delay_steps);
+  errors_ = e;
+  apply_gains();
+  for (int s = 0; s <= errors_.delay_steps && errors_.delay_steps > 0; ++s)  // (reset fills it again)
+    std::copy(target_.begin(), target_.end(), delay_line_.begin() + static_cast<std::ptrdiff_t>(s * na));
+  delay_head_ = 0;
+  // Joint friction: the friction motors built beside the joints' (build_robot), enabled only while some joint has
+  // friction, so that worlds without it step exactly the rows they had.
+  bool any_friction = false;
+  for (const auto* v : {&e.coulomb, &e.viscous})
+    for (double x : *v) any_friction = any_friction || x > 0;
+  for (size_t j = 0; j < friction_motors_.size(); ++j) {
+    dJointID f = friction_motors_[j];
+    if (!f) continue;
+    if (!any_friction) {
+      dJointDisable(f);
+      continue;
+    }
+    dJointEnable(f);
+    const int k = action_of_model_[j];
+    const double coulomb = e.coulomb.empty() ? 0.0 : e.coulomb[k], viscous = e.viscous.empty() ? 0.0 : e.viscous[k];
+    // Row 1 holds the joint still up to its Coulomb friction (ODE's dry friction), row 2 is a damper, tau = -c qd'
+    // (implicit); a row with FMax 0 is no row at all.
+    const double values[] = {0, coulomb, 0, viscous > 0 ? dInfinity : 0.0, viscous > 0 ? 1 / viscous : 0.0};
+    const int params[] = {dParamVel, dParamFMax, dParamVel2, dParamFMax2, dParamCFM2};
+    for (int p = 0; p < (viscous > 0 ? 5 : 4); ++p) {
+      if (motors_[j].prismatic) dJointSetLMotorParam(f, params[p], values[p]);
+      else dJointSetAMotorParam(f, params[p], values[p]);
+    }
+  }
+}
+
+// Each driven motor's gains and effort: the settings' and the URDF's, times this episode's scales (strength scales
+// the whole PD torque, so both gains and the effort).
+void World::apply_gains() {
+  for (size_t j = 0; j < motors_.size(); ++j) {
+    Motor& mo = motors_[j];
+    mo.effort = model_->joints[j].effort;
+    const int k = action_of_model_[j];
+    if (k < 0) continue;
+    mo.kp = mo.velocity_control ? cfg_.wheel_kp : cfg_.leg_kp;
+    mo.kd = mo.velocity_control ? cfg_.wheel_kd : cfg_.leg_kd;
+    if (!errors_.kp_scale.empty()) mo.kp *= errors_.kp_scale[k];
+    if (!errors_.kd_scale.empty()) mo.kd *= errors_.kd_scale[k];
+    if (!errors_.strength.empty()) {
+      mo.kp *= errors_.strength[k];
+      mo.kd *= errors_.strength[k];
+      mo.effort *= errors_.strength[k];
+    }
+  }
 }
 
 double World::joint_velocity(size_t k) const { return qdot_[k]; }

@@ -45,7 +45,8 @@ struct State {
   std::array<double, 3> imu_ang_vel{};        // gyro: angular velocity in the base frame
   std::array<double, 3> projected_gravity{};  // unit gravity direction in the base frame ((0,0,-1) when level)
   std::array<double, 3> imu_lin_acc{};        // accelerometer: (dv/dt - g) in the base frame, over the control step
-  std::vector<double> joint_pos, joint_vel, joint_torque, joint_target;  // action order
+  std::vector<double> joint_pos, joint_vel, joint_torque;  // action order
+  std::vector<double> joint_target;  // action order: what the motors drove to (the command, ActuatorErrors' delay ago)
   std::vector<uint8_t> body_contact;    // per body: touched the ground during the control step
   std::vector<double> contact_force;    // per body: magnitude of the net ground force, last physics step, N
   std::array<double, 3> ground_force{}; // sum of every ground force on the robot, last physics step, world, N
@@ -54,6 +55,20 @@ struct State {
   int contacts = 0;    // ground contact points in the last physics step
   int self_contacts = 0;  // contact points between the robot's own (non-adjacent) links, last physics step
   bool blown_up = false;  // the physics diverged; the other fields hold the last good state. Reset before stepping.
+};
+
+// The longest action delay a world takes, in physics steps (0.1 s at the shortest physics step, 1e-5 s).
+inline constexpr int kMaxActionDelaySteps = 10000;
+
+// How one episode's actuators differ from the model (drawn per episode by lib/task; the default: not at all).
+struct ActuatorErrors {
+  int delay_steps = 0;  // whole physics steps between a command (set_action, set_targets) and the motors acting on it
+  double lag = 0;       // each command moves the target 1 - lag of the way from the last one (0: all of it)
+  // Per driven joint, in action order; empty: 1, 1, 1, 0 and 0 for every joint. strength scales the motor's torque
+  // and effort; kp_scale, kd_scale its PD gains; coulomb (N m, or N) and viscous (N m s/rad, or N s/m) friction
+  // act on the joint whatever the motor does.
+  std::vector<double> strength, kp_scale, kd_scale, coulomb, viscous;
+  bool any() const;
 };
 
 class World {
@@ -83,6 +98,15 @@ class World {
   // Mass added at the base's centre of mass (domain randomisation; the authors use 0 to 1.5 kg).
   void set_added_base_mass(double kg);
   double added_base_mass() const { return added_mass_; }
+  // The actuators' delay, lag, strength, gain and friction errors, for the episodes from now on (the delay line
+  // starts full of the current targets; each reset fills it with the reset pose's). UsageError on a negative or
+  // non-finite value, a lag of 1 or more, a scale of 0 or a vector that is not one value per joint.
+  void set_actuator_errors(const ActuatorErrors& e);
+  const ActuatorErrors& actuator_errors() const { return errors_; }
+  // Room for a delay of this many physics steps, so that later episodes' errors allocate nothing.
+  void reserve_action_delay(int steps);
+  // The target the motors drive joint k to (action order) in this physics step: the command `delay_steps` ago.
+  double motor_target(size_t k) const { return motor_targets()[k]; }
   // Replace the terrain (between episodes; the robot should be reset afterwards).
   void set_ground(std::shared_ptr<const Ground> ground);
   // A push: set the base's horizontal velocity, carrying every link with it (joint velocities unchanged).
@@ -151,6 +175,11 @@ class World {
   };
 
   void build_robot();
+  void apply_gains();
+  void advance_delay_line();
+  const double* motor_targets() const {
+    return errors_.delay_steps > 0 ? &delay_line_[delay_head_ * map_.size()] : target_.data();
+  }
   double body_mass(size_t i) const { return model_->bodies[i].mass + (i == base_ ? added_mass_ : 0.0); }
   void apply_motors();
   void read_joints();
@@ -175,6 +204,12 @@ class World {
   uint64_t seed_ = 0;
   uint64_t reorder_seed_ = 0;
   std::unique_ptr<ode::LcpCache> lcp_cache_ = std::make_unique<ode::LcpCache>();
+  ActuatorErrors errors_;
+  std::vector<double> delay_line_;  // delay_steps + 1 commands of every joint, a ring; delay_head_ the applied one
+  size_t delay_head_ = 0;
+  // Per model joint (nullptr for those not driven): a motor of two rows about the joint's axis, one holding it still
+  // up to its Coulomb friction, one resisting its speed viscously; disabled while no joint has friction.
+  std::vector<dxJoint*> friction_motors_;
 
   dxWorld* world_ = nullptr;
   dxSpace* robot_space_ = nullptr;

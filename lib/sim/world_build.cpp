@@ -97,6 +97,7 @@ void World::build_robot() {
 
   adjacent_.assign(nb * nb, 0);
   motors_.assign(m.joints.size(), Motor{});
+  friction_motors_.assign(m.joints.size(), nullptr);
   std::vector<int> action_of(m.joints.size(), -1);
   for (size_t k = 0; k < map_.size(); ++k) action_of[map_.model_joint[k]] = static_cast<int>(k);
   for (size_t j = 0; j < m.joints.size(); ++j) {
@@ -142,6 +143,22 @@ void World::build_robot() {
       dJointSetAMotorParam(mo.motor, dParamFMax, 0);
     }
     dJointSetFeedback(mo.motor, as_feedback(motor_feedback_[j]));
+    // Its friction (ActuatorErrors): a motor of two rows about the same axis, made here with the joint's own so that
+    // its axis is the same bits in every world, and disabled (skipped by the solver) until some joint has friction.
+    if (action_of[j] >= 0) {
+      dJointID f = mo.prismatic ? dJointCreateLMotor(world_, nullptr) : dJointCreateAMotor(world_, nullptr);
+      dJointAttach(f, child, parent);
+      if (mo.prismatic) {
+        dJointSetLMotorNumAxes(f, 2);
+        for (int r = 0; r < 2; ++r) dJointSetLMotorAxis(f, r, 1, axis.x(), axis.y(), axis.z());
+      } else {
+        dJointSetAMotorMode(f, dAMotorUser);
+        dJointSetAMotorNumAxes(f, 2);
+        for (int r = 0; r < 2; ++r) dJointSetAMotorAxis(f, r, 1, axis.x(), axis.y(), axis.z());
+      }
+      dJointDisable(f);
+      friction_motors_[j] = f;
+    }
     const int k = action_of[j];
     if (k >= 0) {
       mo.velocity_control = map_.velocity_control[k];

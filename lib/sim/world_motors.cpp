@@ -47,6 +47,8 @@ void World::read_joints() {
 void World::apply_motors() {
   const double h = cfg_.dt;
   const bool lcp_tries_unbounded = solver_ == Solver::WorldStep && cfg_.sparse_lcp && ode::fast_lcp();
+  if (errors_.delay_steps > 0) advance_delay_line();
+  const double* target = motor_targets();
   for (size_t j = 0; j < motors_.size(); ++j) {
     Motor& mo = motors_[j];
     const double damping = cfg_.urdf_damping ? model_->joints[j].damping : 0.0;
@@ -56,11 +58,11 @@ void World::apply_motors() {
     if (k >= 0 && mo.velocity_control) {
       // tau = Kp (w* - qd') - Kd (qd' - qd) / h - c qd'
       denom = mo.kp + mo.kd / h + damping;
-      if (denom > 0) vel = (mo.kp * target_[k] + mo.kd * qd / h) / denom;
+      if (denom > 0) vel = (mo.kp * target[k] + mo.kd * qd / h) / denom;
     } else if (k >= 0) {
       // tau = Kp (q* - (q + h qd')) - Kd qd' - c qd'
       denom = mo.kp * h + mo.kd + damping;
-      if (denom > 0) vel = mo.kp * (target_[k] - q) / denom;
+      if (denom > 0) vel = mo.kp * (target[k] - q) / denom;
     } else {
       denom = damping;  // a joint the controller does not drive: only its URDF damping, if enabled
     }
@@ -101,6 +103,13 @@ void World::apply_motors() {
     else dJointGetHingeAxis(mo.joint, ax);
     axis_[j] = {ax[0], ax[1], ax[2]};
   }
+}
+
+// The delay line moves one physics step on: this step's command goes in, the one `delay_steps` older comes out.
+void World::advance_delay_line() {
+  const size_t na = map_.size(), slots = static_cast<size_t>(errors_.delay_steps) + 1;
+  std::copy(target_.begin(), target_.end(), delay_line_.begin() + static_cast<std::ptrdiff_t>(delay_head_ * na));
+  delay_head_ = (delay_head_ + 1) % slots;
 }
 
 // After a step: bounds every unbounded motor that exceeded its effort, and switches every motor that drove its

@@ -45,11 +45,12 @@ void World::sense() {
     prev_base_vel_[k] = vw[k];
   }
   for (int k = 0; k < 4; ++k) s.base_quat[k] = q[k];
+  const double* target = motor_targets();
   for (size_t k = 0; k < map_.size(); ++k) {
     s.joint_pos[k] = q_[k];
     s.joint_vel[k] = qdot_[k];
     s.joint_torque[k] = torque_[k];
-    s.joint_target[k] = target_[k];
+    s.joint_target[k] = target[k];
   }
   for (size_t i = 0; i < touched_.size(); ++i) s.body_contact[i] = touched_[i];
   s.power = substeps_ > 0 ? power_acc_ / substeps_ : 0.0;

@@ -98,6 +98,22 @@ io::Map World::save_state() const {
   m.put("blown_up", s.blown_up);
   m.put("friction", friction_);
   m.put("added_base_mass", added_mass_);
+  if (errors_.any()) {  // absent without actuator errors, so that those checkpoints keep their bytes
+    io::Map e;
+    e.put("delay_steps", errors_.delay_steps).put("lag", errors_.lag);
+    const std::pair<const char*, const std::vector<double>*> per_joint[] = {
+        {"strength", &errors_.strength}, {"kp_scale", &errors_.kp_scale}, {"kd_scale", &errors_.kd_scale},
+        {"coulomb", &errors_.coulomb}, {"viscous", &errors_.viscous}};
+    for (const auto& [key, v] : per_joint)
+      if (!v->empty()) put_raw(e, key, *v);
+    if (errors_.delay_steps > 0) {
+      const size_t line_size = static_cast<size_t>(errors_.delay_steps + 1) * map_.size();
+      put_raw(e, "delay_line",
+              std::vector<double>(delay_line_.begin(), delay_line_.begin() + static_cast<std::ptrdiff_t>(line_size)));
+      e.put("delay_head", static_cast<uint64_t>(delay_head_));
+    }
+    m.put("actuator_errors", e);
+  }
   return m;
 }
 
@@ -162,11 +178,41 @@ void World::load_state(const io::Fields& f) {
   s.blown_up = f.boolean("blown_up");
   set_friction(f.number("friction"));
   set_added_base_mass(f.number("added_base_mass"));
+  if (f.has("actuator_errors")) {
+    const io::Fields ef = f.map("actuator_errors");
+    ActuatorErrors e;
+    const int64_t delay = ef.integer("delay_steps");
+    if (delay < 0 || delay > kMaxActionDelaySteps)
+      ef.fail("delay_steps", "0 to " + std::to_string(kMaxActionDelaySteps));
+    e.delay_steps = static_cast<int>(delay);
+    e.lag = ef.number("lag");
+    const std::pair<const char*, std::vector<double>*> per_joint[] = {
+        {"strength", &e.strength}, {"kp_scale", &e.kp_scale}, {"kd_scale", &e.kd_scale}, {"coulomb", &e.coulomb},
+        {"viscous", &e.viscous}};
+    for (const auto& [key, v] : per_joint)
+      if (ef.has(key)) *v = get_raw<double>(ef, key, map_.size());
+    try {
+      set_actuator_errors(e);
+    } catch (const UsageError& x) {
+      f.fail("actuator_errors", std::string("errors a world takes (") + x.what() + ")");
+    }
+    if (e.delay_steps > 0) {
+      const size_t line_size = static_cast<size_t>(e.delay_steps + 1) * map_.size();
+      const std::vector<double> line = get_raw<double>(ef, "delay_line", line_size);
+      std::copy(line.begin(), line.end(), delay_line_.begin());
+      const int64_t head = ef.integer("delay_head");
+      if (head < 0 || head > e.delay_steps) ef.fail("delay_head", "0 to delay_steps");
+      delay_head_ = static_cast<size_t>(head);
+    }
+  } else if (errors_.any()) {
+    set_actuator_errors(ActuatorErrors{});
+  }
+  const double* target = motor_targets();
   for (size_t j = 0; j < map_.size(); ++j) {
     s.joint_pos[j] = q_[j];
     s.joint_vel[j] = qdot_[j];
     s.joint_torque[j] = torque_[j];
-    s.joint_target[j] = target_[j];
+    s.joint_target[j] = target[j];
   }
   dJointGroupEmpty(contact_group_);
   contact_count_ = 0;

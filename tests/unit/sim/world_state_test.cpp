@@ -67,3 +67,38 @@ TEST(SimWorldState, AStateOfAnotherRobotIsRefused) {
   World w(wheely(), cfg, Ground::plane(0), 1);
   EXPECT_THROW(w.load_state(io::Fields(oh.get(), "ckpt: world")), Error);
 }
+
+TEST(SimWorldState, ARestoredWorldKeepsItsActuatorErrorsAndDelayLine) {
+  SimConfig cfg;
+  ActuatorErrors e;
+  e.delay_steps = 3;
+  e.lag = 0.4;
+  e.strength.assign(16, 0.9);
+  e.kp_scale.assign(16, 1.1);
+  e.kd_scale.assign(16, 0.95);
+  e.coulomb.assign(16, 0.05);
+  e.viscous.assign(16, 0.01);
+  auto a = landed(cfg, 0.2);
+  a->set_actuator_errors(e);
+  Rng ra(2);
+  drive(*a, ra, 7);
+  const std::string bytes = a->save_state().bytes();
+  World b(wheely(), cfg, Ground::plane(0), 7);  // a world without errors takes them from the state
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  b.load_state(io::Fields(oh.get(), "ckpt: world"));
+  EXPECT_EQ(b.actuator_errors().delay_steps, 3);
+  EXPECT_EQ(b.actuator_errors().coulomb, e.coulomb);
+  Rng rb = ra;
+  drive(*a, ra, 15);
+  drive(b, rb, 15);
+  EXPECT_EQ(a->state().base_pos, b.state().base_pos);
+  EXPECT_EQ(a->state().joint_target, b.state().joint_target);
+  EXPECT_EQ(a->save_state().bytes(), b.save_state().bytes());
+  // And a state without errors takes them away again.
+  World clean(wheely(), cfg, Ground::plane(0), 7);
+  const std::string none = clean.save_state().bytes();
+  EXPECT_EQ(none.find("actuator_errors"), std::string::npos);
+  msgpack::object_handle on = msgpack::unpack(none.data(), none.size());
+  b.load_state(io::Fields(on.get(), "ckpt: world"));
+  EXPECT_FALSE(b.actuator_errors().any());
+}

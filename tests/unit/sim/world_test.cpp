@@ -264,3 +264,26 @@ TEST(SimWorld, SettingsBetweenStepsAreChecked) {
   w.set_ground(Ground::plane(0.2));
   EXPECT_EQ(w.ground().plane_z(), 0.2);
 }
+
+TEST(SimWorld, APushChangesTheRobotsMomentumByItsMassTimesTheBasesVelocityChange) {
+  SimConfig cfg;
+  auto w = landed(cfg, 0.3);
+  auto momentum = [&] {
+    std::array<double, 3> p{};
+    for (size_t i = 0; i < w->model().bodies.size(); ++i) {
+      if (!w->body(i)) continue;
+      const dReal* v = dBodyGetLinearVel(w->body(i));
+      for (int a = 0; a < 3; ++a) p[a] += w->model().bodies[i].mass * v[a];
+    }
+    return p;
+  };
+  double mass = 0;
+  for (const robot::Body& b : w->model().bodies) mass += b.mass;
+  const auto before = momentum();
+  const auto base = w->state().base_lin_vel;
+  w->push_base(0.8, 0.3);  // legged_gym's push: the base's horizontal velocity set, every link carried with it
+  const auto after = momentum();
+  EXPECT_NEAR(after[0] - before[0], mass * (0.8 - base[0]), 1e-9);
+  EXPECT_NEAR(after[1] - before[1], mass * (0.3 - base[1]), 1e-9);
+  EXPECT_EQ(after[2], before[2]);
+}
