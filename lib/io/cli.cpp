@@ -129,6 +129,7 @@ Map args_map(const CLI::App& app) {
     if (name.empty() || name == "help" || name == "version" || name == "help-all") continue;
     if (names_a_destination(name)) continue;
     std::vector<std::string> res = opt->results();
+    if (res.empty() && opt->get_group() == kGivenOnlyGroup) continue;
     if (res.empty()) {
       std::string def = opt->get_default_str();
       if (opt->get_type_size() == 0) {

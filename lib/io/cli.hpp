@@ -24,9 +24,14 @@ CLI::Validator whole_range(long long lo, long long hi);
 CLI::Validator rewritable_file();
 // Add -o/--output and --json (the output flags every stream-writing program shares).
 void add_output_options(CLI::App& app, OutputOptions& out);
+// The option group whose options the headers' args record only when given: settings added after files recorded
+// every option at its default (the perturbations of lib/task/settings), so that files written without them keep
+// their bytes.
+inline constexpr const char* kGivenOnlyGroup = "Perturbations";
 // The arguments the program ran with, as a map for stream headers (option name -> value or list), less the
-// options that only name a destination (-o, --log, --checkpoint, --preview, --plot). A default that is a shipped
-// file is recorded by its name in the data directory (robots/wheely.urdf), not by this machine's absolute path.
+// options that only name a destination (-o, --log, --checkpoint, --preview, --plot) and those of kGivenOnlyGroup
+// not given. A default that is a shipped file is recorded by its name in the data directory (robots/wheely.urdf),
+// not by this machine's absolute path.
 Map args_map(const CLI::App& app);
 // "program 0.1.0": what stream headers record.
 std::string producer(const std::string& program);

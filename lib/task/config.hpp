@@ -38,6 +38,7 @@ struct TaskConfig {
   double obs_scale_heading = 1.0;
   double obs_clip = 100;
   bool obs_noise = false;
+  bool obs_noise_gaussian = false;  // Gaussian noise, standard deviation level x scale, instead of uniform
   double noise_level = 1.0;
   double noise_ang_vel = 0.2, noise_gravity = 0.05, noise_dof_pos = 0.01, noise_dof_vel = 1.5, noise_heading = 0.05;
 
@@ -70,7 +71,23 @@ struct TaskConfig {
   double added_mass_min = 0.0, added_mass_max = 1.5;  // kg
   bool push_robots = false;
   double push_interval_s = 15, push_max_vel = 1.0;
+  bool push_impulse = false;  // a push adds the drawn velocity to the base's; false: sets it to it (legged_gym)
   bool random_start_time = true;  // stagger the first episodes' lengths so resets spread out (legged_gym)
+
+  // What a real robot does that the model does not, drawn per episode from the environment's generator (all 0:
+  // the model as built, and not one draw made). Observation noise, pushes and payload (added-mass) are above.
+  struct Hardware {
+    double latency_min = 0, latency_max = 0;  // s: the delay of the commanded targets, in whole physics steps
+    double action_lag_max = 0;     // each command moves the applied target 1 - lag of the way, lag in [0, max]
+    double imu_gyro_bias = 0;      // rad/s: each gyro axis's bias in [-b, b]
+    double imu_tilt_bias = 0;      // rad: the IMU's mounting roll and pitch in [-b, b] (turns the gravity vector)
+    double motor_strength_error = 0;  // each motor's torque and effort scaled by a factor in [1 - e, 1 + e]
+    double kp_error = 0, kd_error = 0;  // each motor's PD gains scaled by factors in [1 - e, 1 + e]
+    double joint_friction_max = 0;  // N m: each joint's Coulomb friction in [0, max]
+    double joint_damping_max = 0;   // N m s/rad: each joint's viscous friction in [0, max]
+    bool any() const;
+  };
+  Hardware hardware;
 
   // Throws UsageError naming the first setting out of range.
   void validate() const;

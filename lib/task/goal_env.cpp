@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+
+#include <Eigen/Geometry>
+
 #include "core/math.hpp"
 #include "core/error.hpp"
 
@@ -41,6 +44,15 @@ void TaskConfig::validate() const {
   need(added_mass_min >= 0 && added_mass_max >= added_mass_min, "need 0 <= added_mass_min <= added_mass_max");
   need(push_interval_s > 0 && push_max_vel >= 0, "push_interval_s must be > 0 and push_max_vel >= 0");
   need(soft_dof_pos_limit > 0 && soft_dof_pos_limit <= 1, "soft_dof_pos_limit must be in (0, 1]");
+  const Hardware& h = hardware;
+  need(h.latency_min >= 0 && h.latency_max >= h.latency_min && h.latency_max <= 0.1,
+       "need 0 <= latency-min <= latency-max <= 0.1 s");
+  need(h.action_lag_max >= 0 && h.action_lag_max < 1, "action-lag-max must be in [0, 1)");
+  need(h.imu_gyro_bias >= 0 && h.imu_tilt_bias >= 0, "imu-gyro-bias and imu-tilt-bias must be >= 0");
+  need(h.motor_strength_error >= 0 && h.motor_strength_error < 1 && h.kp_error >= 0 && h.kp_error < 1 &&
+           h.kd_error >= 0 && h.kd_error < 1,
+       "motor-strength-error, kp-error and kd-error must be in [0, 1)");
+  need(h.joint_friction_max >= 0 && h.joint_damping_max >= 0, "joint-friction-max and joint-damping-max must be >= 0");
 }
 
 double yaw_of(const std::array<double, 4>& q) {
@@ -89,6 +101,54 @@ GoalEnv::GoalEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig
   }
   prev_joint_vel_.assign(kActionSize, 0.0);
   max_steps_ = static_cast<long long>(std::llround(cfg_.episode_length_s / sim_cfg_.control_dt()));
+  // Every buffer the hardware draws fill, sized here, so that a reset allocates nothing.
+  const TaskConfig::Hardware& hw = cfg_.hardware;
+  if (hw.latency_max > 0) world_->reserve_action_delay(static_cast<int>(std::llround(hw.latency_max / sim_cfg_.dt)));
+  if (hw.motor_strength_error > 0) actuator_.strength.assign(kActionSize, 1.0);
+  if (hw.kp_error > 0) actuator_.kp_scale.assign(kActionSize, 1.0);
+  if (hw.kd_error > 0) actuator_.kd_scale.assign(kActionSize, 1.0);
+  if (hw.joint_friction_max > 0) actuator_.coulomb.assign(kActionSize, 0.0);
+  if (hw.joint_damping_max > 0) actuator_.viscous.assign(kActionSize, 0.0);
+}
+
+bool TaskConfig::Hardware::any() const {
+  return latency_max > 0 || action_lag_max > 0 || imu_gyro_bias > 0 || imu_tilt_bias > 0 || motor_strength_error > 0 ||
+         kp_error > 0 || kd_error > 0 || joint_friction_max > 0 || joint_damping_max > 0;
+}
+
+namespace {
+// The rotation that takes a vector in the base frame to the frame of an IMU mounted rolled and pitched by these
+// angles (rad), row by row.
+std::array<double, 9> imu_frame_from_base(double roll, double pitch) {
+  const Eigen::Matrix3d mount =
+      (Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  const Eigen::Matrix3d r = mount.transpose();
+  return {r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)};
+}
+}  // namespace
+
+void GoalEnv::draw_hardware() {
+  const TaskConfig::Hardware& hw = cfg_.hardware;
+  if (hw.latency_max > 0) {
+    const long long lo = std::llround(hw.latency_min / sim_cfg_.dt), hi = std::llround(hw.latency_max / sim_cfg_.dt);
+    actuator_.delay_steps = static_cast<int>(lo + static_cast<long long>(rng_.below(static_cast<uint64_t>(hi - lo + 1))));
+  }
+  if (hw.action_lag_max > 0) actuator_.lag = rng_.uniform(0.0, hw.action_lag_max);
+  if (hw.imu_gyro_bias > 0)
+    for (double& b : gyro_bias_) b = rng_.uniform(-hw.imu_gyro_bias, hw.imu_gyro_bias);
+  if (hw.imu_tilt_bias > 0) {
+    for (double& a : imu_roll_pitch_) a = rng_.uniform(-hw.imu_tilt_bias, hw.imu_tilt_bias);
+    imu_tilt_ = imu_frame_from_base(imu_roll_pitch_[0], imu_roll_pitch_[1]);
+  }
+  auto scales = [&](std::vector<double>& v, double e) {
+    for (double& x : v) x = rng_.uniform(1 - e, 1 + e);
+  };
+  scales(actuator_.strength, hw.motor_strength_error);  // (each vector is empty unless its setting is on)
+  scales(actuator_.kp_scale, hw.kp_error);
+  scales(actuator_.kd_scale, hw.kd_error);
+  for (double& x : actuator_.coulomb) x = rng_.uniform(0.0, hw.joint_friction_max);
+  for (double& x : actuator_.viscous) x = rng_.uniform(0.0, hw.joint_damping_max);
+  if (hw.latency_max > 0 || hw.action_lag_max > 0 || actuator_.any()) world_->set_actuator_errors(actuator_);
 }
 
 double GoalEnv::goal_distance() const { return planar_distance(world_->state().base_pos, goal_); }
@@ -112,6 +172,8 @@ void GoalEnv::reset(const terrain::Piece& piece, std::shared_ptr<const sim::Grou
   sim::Spawn spawn;
   spawn.ground = piece.spawn.sample(rng_);
   spawn.heading = piece.spawn.heading;
+  // After the spawn's draw, so that an evaluation with hardware errors starts from the same points as one without.
+  if (cfg_.hardware.any()) draw_hardware();
   world_->reset(spawn);
   action_.fill(0.0);
   last_action_.fill(0.0);
@@ -129,15 +191,22 @@ void GoalEnv::write_observation() {
   const sim::State& s = world_->state();
   float* o = obs_.data();
   auto noise = [&](double scale) {
-    return cfg_.obs_noise ? cfg_.noise_level * scale * rng_.uniform(-1.0, 1.0) : 0.0;
+    if (!cfg_.obs_noise) return 0.0;
+    return cfg_.noise_level * scale * (cfg_.obs_noise_gaussian ? rng_.normal() : rng_.uniform(-1.0, 1.0));
   };
   auto put = [&](int i, double v) {
     o[i] = static_cast<float>(std::clamp(v, -cfg_.obs_clip, cfg_.obs_clip));
   };
-  for (int a = 0; a < 3; ++a)
-    put(kObsAngVel + a, (s.imu_ang_vel[a] + noise(cfg_.noise_ang_vel)) * cfg_.obs_scale_ang_vel);
-  for (int a = 0; a < 3; ++a)
-    put(kObsGravity + a, (s.projected_gravity[a] + noise(cfg_.noise_gravity)) * cfg_.obs_scale_gravity);
+  // The IMU as this episode's is: the gyro with its bias, the gravity vector in the frame it is mounted in.
+  std::array<double, 3> gyro = s.imu_ang_vel, gravity = s.projected_gravity;
+  if (cfg_.hardware.imu_gyro_bias > 0)
+    for (int a = 0; a < 3; ++a) gyro[a] += gyro_bias_[a];
+  if (cfg_.hardware.imu_tilt_bias > 0)
+    for (int a = 0; a < 3; ++a)
+      gravity[a] = imu_tilt_[3 * a] * s.projected_gravity[0] + imu_tilt_[3 * a + 1] * s.projected_gravity[1] +
+                   imu_tilt_[3 * a + 2] * s.projected_gravity[2];
+  for (int a = 0; a < 3; ++a) put(kObsAngVel + a, (gyro[a] + noise(cfg_.noise_ang_vel)) * cfg_.obs_scale_ang_vel);
+  for (int a = 0; a < 3; ++a) put(kObsGravity + a, (gravity[a] + noise(cfg_.noise_gravity)) * cfg_.obs_scale_gravity);
   for (int k = 0; k < kLegJoints; ++k)
     put(kObsDofPos + k, (s.joint_pos[k] - default_pos_[k] + noise(cfg_.noise_dof_pos)) * cfg_.obs_scale_dof_pos);
   for (int k = 0; k < kActionSize; ++k)
@@ -154,8 +223,17 @@ StepResult GoalEnv::step(const float* action) {
   world_->set_action(action_.data());
   if (cfg_.push_robots && stats_.steps > 0) {
     long long interval = std::max<long long>(1, std::llround(cfg_.push_interval_s / sim_cfg_.control_dt()));
-    if ((stats_.steps + elapsed_offset_) % interval == 0)
-      world_->push_base(rng_.uniform(-cfg_.push_max_vel, cfg_.push_max_vel), rng_.uniform(-cfg_.push_max_vel, cfg_.push_max_vel));
+    if ((stats_.steps + elapsed_offset_) % interval == 0) {
+      if (cfg_.push_impulse) {  // a shove: the same change of velocity whatever the robot's speed
+        const double dvx = rng_.uniform(-cfg_.push_max_vel, cfg_.push_max_vel);
+        const double dvy = rng_.uniform(-cfg_.push_max_vel, cfg_.push_max_vel);
+        const std::array<double, 3>& v = world_->state().base_lin_vel;
+        world_->push_base(v[0] + dvx, v[1] + dvy);
+      } else {
+        world_->push_base(rng_.uniform(-cfg_.push_max_vel, cfg_.push_max_vel),
+                          rng_.uniform(-cfg_.push_max_vel, cfg_.push_max_vel));
+      }
+    }
   }
   world_->step();
   const sim::State& s = world_->state();
@@ -267,6 +345,8 @@ io::Map GoalEnv::save_state() const {
   m.put("elapsed_offset", elapsed_offset_);
   m.put("prev_abs_heading", prev_abs_heading_);
   m.put("obs", std::vector<float>(obs_.begin(), obs_.end()));  // float32 in msgpack: exact
+  if (cfg_.hardware.imu_gyro_bias > 0 || cfg_.hardware.imu_tilt_bias > 0)  // (the actuators' errors are the world's)
+    m.put("imu_bias", std::vector<double>{gyro_bias_[0], gyro_bias_[1], gyro_bias_[2], imu_roll_pitch_[0], imu_roll_pitch_[1]});
   io::Map e;
   e.put("success", stats_.success).put("fell", stats_.fell).put("timeout", stats_.timeout);
   e.put("duration", stats_.duration).put("start_distance", stats_.start_distance);
@@ -316,6 +396,12 @@ void GoalEnv::load_state(const io::Fields& f, const terrain::Piece& piece, std::
   stats_.level = static_cast<int>(e.integer("level"));
   std::vector<float> obs = f.floats("obs", kObsSize);
   std::copy(obs.begin(), obs.end(), obs_.begin());
+  if (cfg_.hardware.imu_gyro_bias > 0 || cfg_.hardware.imu_tilt_bias > 0) {
+    const std::vector<double> b = f.numbers("imu_bias", 5);
+    gyro_bias_ = {b[0], b[1], b[2]};
+    imu_roll_pitch_ = {b[3], b[4]};
+    imu_tilt_ = imu_frame_from_base(b[3], b[4]);
+  }
 }
 
 }  // namespace wh::task

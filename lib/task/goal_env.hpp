@@ -72,6 +72,8 @@ class GoalEnv {
  private:
   void write_observation();
   double heading_error() const;
+  // This episode's hardware errors (TaskConfig::hardware), drawn from the episode's generator.
+  void draw_hardware();
 
   std::shared_ptr<const robot::Model> model_;
   sim::SimConfig sim_cfg_;
@@ -92,6 +94,13 @@ class GoalEnv {
   double prev_abs_heading_ = 0;  // |heading error| after the last step, for the turn term
   double ground_low_ = 0;
   EpisodeStats stats_;
+  // This episode's draws of TaskConfig::hardware: the actuators' errors (their vectors sized once), the gyro's
+  // bias and the IMU's mounting roll and pitch (turning the gravity vector it reads by imu_tilt_, a rotation matrix
+  // row by row).
+  sim::ActuatorErrors actuator_;
+  std::array<double, 3> gyro_bias_{};
+  std::array<double, 2> imu_roll_pitch_{};
+  std::array<double, 9> imu_tilt_{1, 0, 0, 0, 1, 0, 0, 0, 1};
 };
 
 }  // namespace wh::task

@@ -25,6 +25,8 @@ struct Field {
   std::function<double&(C&)> num;  // numeric fields
   std::function<bool&(C&)> flag;   // boolean fields
   std::function<int&(C&)> integer; // integer fields
+  bool evaluated = false;  // the evaluation programs take it too (a perturbation: add_perturbation_options)
+  bool when_set = false;   // in maps only when it is not its default, so files written without it keep their bytes
 };
 
 template <typename C>
@@ -36,6 +38,19 @@ Field<C> flag(const char* n, const char* h, std::function<bool&(C&)> f) { return
 template <typename C>
 Field<C> integer(const char* n, double lo, double hi, const char* h, std::function<int&(C&)> f) {
   return {n, lo, hi, h, nullptr, nullptr, f};
+}
+
+// A setting rollout and moe-run take as well: what an evaluation may perturb.
+template <typename C>
+Field<C> evaluated(Field<C> f) {
+  f.evaluated = true;
+  return f;
+}
+// A perturbation added after files recorded every setting: taken by the evaluations, recorded only when set.
+template <typename C>
+Field<C> perturbation(Field<C> f) {
+  f.evaluated = f.when_set = true;
+  return f;
 }
 
 using S = sim::SimConfig;
@@ -98,13 +113,15 @@ const std::vector<Field<T>>& task_fields() {
         num<T>("obs-scale-dof-vel", 0, 1000, "Observation scale", [](T& c) -> double& { return c.obs_scale_dof_vel; }),
         num<T>("obs-scale-heading", 0, 1000, "Observation scale", [](T& c) -> double& { return c.obs_scale_heading; }),
         num<T>("obs-clip", 0.001, 1e6, "Observation clip", [](T& c) -> double& { return c.obs_clip; }),
-        flag<T>("obs-noise", "Add uniform observation noise", [](T& c) -> bool& { return c.obs_noise; }),
-        num<T>("noise-level", 0, 100, "Noise multiplier", [](T& c) -> double& { return c.noise_level; }),
-        num<T>("noise-ang-vel", 0, 100, "Noise, rad/s", [](T& c) -> double& { return c.noise_ang_vel; }),
-        num<T>("noise-gravity", 0, 100, "Noise", [](T& c) -> double& { return c.noise_gravity; }),
-        num<T>("noise-dof-pos", 0, 100, "Noise, rad", [](T& c) -> double& { return c.noise_dof_pos; }),
-        num<T>("noise-dof-vel", 0, 100, "Noise, rad/s", [](T& c) -> double& { return c.noise_dof_vel; }),
-        num<T>("noise-heading", 0, 100, "Noise, rad", [](T& c) -> double& { return c.noise_heading; }),
+        evaluated(flag<T>("obs-noise", "Add observation noise (uniform; Gaussian with --obs-noise-gaussian)", [](T& c) -> bool& { return c.obs_noise; })),
+        perturbation(flag<T>("obs-noise-gaussian", "Gaussian observation noise, of standard deviation the noise level x the group's "
+                             "noise (else uniform within that)", [](T& c) -> bool& { return c.obs_noise_gaussian; })),
+        evaluated(num<T>("noise-level", 0, 100, "Noise multiplier", [](T& c) -> double& { return c.noise_level; })),
+        evaluated(num<T>("noise-ang-vel", 0, 100, "Noise, rad/s", [](T& c) -> double& { return c.noise_ang_vel; })),
+        evaluated(num<T>("noise-gravity", 0, 100, "Noise", [](T& c) -> double& { return c.noise_gravity; })),
+        evaluated(num<T>("noise-dof-pos", 0, 100, "Noise, rad", [](T& c) -> double& { return c.noise_dof_pos; })),
+        evaluated(num<T>("noise-dof-vel", 0, 100, "Noise, rad/s", [](T& c) -> double& { return c.noise_dof_vel; })),
+        evaluated(num<T>("noise-heading", 0, 100, "Noise, rad", [](T& c) -> double& { return c.noise_heading; })),
         num<T>("soft-dof-pos-limit", 0.01, 1, "Fraction of the joint range free of the limit penalty",
                [](T& c) -> double& { return c.soft_dof_pos_limit; }),
         integer<T>("initial-levels", 1, 10, "Robots start spread over levels 1..N", [](T& c) -> int& { return c.initial_levels; }),
@@ -118,10 +135,33 @@ const std::vector<Field<T>>& task_fields() {
                 [](T& c) -> bool& { return c.randomize_base_mass; }),
         num<T>("added-mass-min", 0, 100, "Added base mass range, kg", [](T& c) -> double& { return c.added_mass_min; }),
         num<T>("added-mass-max", 0, 100, "Added base mass range, kg", [](T& c) -> double& { return c.added_mass_max; }),
-        flag<T>("push-robots", "Push the base at intervals", [](T& c) -> bool& { return c.push_robots; }),
-        num<T>("push-interval", 0.02, 3600, "Seconds between pushes", [](T& c) -> double& { return c.push_interval_s; }),
-        num<T>("push-max-vel", 0, 100, "Push speed bound, m/s", [](T& c) -> double& { return c.push_max_vel; }),
+        evaluated(flag<T>("push-robots", "Push the base at intervals", [](T& c) -> bool& { return c.push_robots; })),
+        evaluated(num<T>("push-interval", 0.02, 3600, "Seconds between pushes", [](T& c) -> double& { return c.push_interval_s; })),
+        evaluated(num<T>("push-max-vel", 0, 100, "Push speed bound, m/s", [](T& c) -> double& { return c.push_max_vel; })),
+        perturbation(flag<T>("push-impulse", "A push adds the drawn velocity to the base's, an impulse (else sets the base's "
+                             "to it, as legged_gym)", [](T& c) -> bool& { return c.push_impulse; })),
         flag<T>("random-start-time", "Stagger the first episodes", [](T& c) -> bool& { return c.random_start_time; }),
+        // The hardware's errors, drawn per episode (TaskConfig::Hardware); 0: none.
+        perturbation(num<T>("latency-min", 0, 0.1, "Shortest action latency drawn per episode, s (whole physics steps)",
+                            [](T& c) -> double& { return c.hardware.latency_min; })),
+        perturbation(num<T>("latency-max", 0, 0.1, "Longest action latency drawn per episode, s (0: none)",
+                            [](T& c) -> double& { return c.hardware.latency_max; })),
+        perturbation(num<T>("action-lag-max", 0, 0.95, "Each command moves the applied targets 1 - lag of the way, lag "
+                            "drawn per episode up to this", [](T& c) -> double& { return c.hardware.action_lag_max; })),
+        perturbation(num<T>("imu-gyro-bias", 0, 1, "Gyro bias per axis drawn per episode within +-this, rad/s",
+                            [](T& c) -> double& { return c.hardware.imu_gyro_bias; })),
+        perturbation(num<T>("imu-tilt-bias", 0, 0.5, "IMU mounting roll and pitch drawn per episode within +-this (turns "
+                            "the gravity vector read), rad", [](T& c) -> double& { return c.hardware.imu_tilt_bias; })),
+        perturbation(num<T>("motor-strength-error", 0, 0.9, "Each motor's torque and effort scaled by 1 +- up to this, "
+                            "drawn per episode", [](T& c) -> double& { return c.hardware.motor_strength_error; })),
+        perturbation(num<T>("kp-error", 0, 0.9, "Each motor's stiffness scaled by 1 +- up to this, drawn per episode",
+                            [](T& c) -> double& { return c.hardware.kp_error; })),
+        perturbation(num<T>("kd-error", 0, 0.9, "Each motor's damping scaled by 1 +- up to this, drawn per episode",
+                            [](T& c) -> double& { return c.hardware.kd_error; })),
+        perturbation(num<T>("joint-friction-max", 0, 10, "Each joint's Coulomb friction drawn per episode up to this, N m",
+                            [](T& c) -> double& { return c.hardware.joint_friction_max; })),
+        perturbation(num<T>("joint-damping-max", 0, 10, "Each joint's viscous friction drawn per episode up to this, "
+                            "N m s/rad", [](T& c) -> double& { return c.hardware.joint_damping_max; })),
     };
     return v;
   }();
@@ -149,15 +189,20 @@ void add_option(CLI::App& app, C& c, const Field<C>& f, const char* group) {
   o->group(group)->capture_default_str();
 }
 
+// The fields as flags in `group`, but those recorded only when set in io::kGivenOnlyGroup (so are their flags).
 template <typename C>
 void add_options(CLI::App& app, C& c, const std::vector<Field<C>>& fields, const char* group) {
-  for (const auto& f : fields) add_option(app, c, f, group);
+  for (const auto& f : fields) add_option(app, c, f, f.when_set ? io::kGivenOnlyGroup : group);
 }
 
 template <typename C>
 io::Map fields_to_map(C c, const std::vector<Field<C>>& fields) {
   io::Map m;
+  C defaults{};
   for (const auto& f : fields) {
+    if (f.when_set && (f.num ? f.num(c) == f.num(defaults)
+                             : f.integer ? f.integer(c) == f.integer(defaults) : f.flag(c) == f.flag(defaults)))
+      continue;
     if (f.num) m.put(f.name, f.num(c));
     else if (f.integer) m.put(f.name, f.integer(c));
     else m.put(f.name, f.flag(c));
@@ -184,6 +229,12 @@ void fields_from(C& c, const io::Fields& in, const std::vector<Field<C>>& fields
 
 const Field<S>* sim_field(const std::string& name) {
   for (const auto& f : sim_fields())
+    if (name == f.name) return &f;
+  return nullptr;
+}
+
+const Field<T>* task_field(const std::string& name) {
+  for (const auto& f : task_fields())
     if (name == f.name) return &f;
   return nullptr;
 }
@@ -232,6 +283,29 @@ void add_task_options(CLI::App& app, TaskConfig& c) {
         ->check(io::finite_range(-kRewardScaleMax, kRewardScaleMax))
         ->group("Rewards")
         ->capture_default_str();
+}
+
+void add_perturbation_options(CLI::App& app, TaskConfig& c) {
+  for (const auto& f : task_fields())
+    if (f.evaluated) add_option(app, c, f, io::kGivenOnlyGroup);
+}
+
+std::vector<std::string> given_perturbations(const CLI::App& app) {
+  std::vector<std::string> names;
+  for (const auto& f : task_fields())
+    if (f.evaluated && app.count(std::string("--") + f.name) > 0) names.push_back(f.name);
+  return names;
+}
+
+void copy_task_settings(const TaskConfig& from, TaskConfig& to, const std::vector<std::string>& names) {
+  TaskConfig source = from;  // (the table's accessors take a config they could write)
+  for (const std::string& name : names) {
+    const Field<T>* f = task_field(name);
+    if (!f) throw std::logic_error("copy_task_settings: no task setting '" + name + "'");
+    if (f->num) f->num(to) = f->num(source);
+    else if (f->integer) f->integer(to) = f->integer(source);
+    else f->flag(to) = f->flag(source);
+  }
 }
 
 io::Map to_map(const sim::SimConfig& c) {
