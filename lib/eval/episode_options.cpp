@@ -9,6 +9,7 @@
 #include "io/bad_value.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
+#include "task/settings.hpp"
 
 namespace wh::eval {
 
@@ -44,6 +45,7 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
   app.add_option("--shard", f.shard,
                  "Run only every N-th episode from the I-th (I/N, 0 <= I < N), for several processes or machines; "
                  "metrics reads the N outputs as one");
+  task::add_perturbation_options(app, f.perturbations);
   io::add_output_options(app, f.output);
 }
 
@@ -103,6 +105,8 @@ void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
     f.options.friction_range = parse_range(f.friction_range, "friction-range", 0.01, 10);
   if (!f.added_mass_range.empty() || app.count("--added-mass-range"))
     f.options.added_mass_range = parse_range(f.added_mass_range, "added-mass-range", 0, 100);
+  f.options.perturbations = f.perturbations;
+  f.options.perturbations_given = task::given_perturbations(app);
 }
 
 }  // namespace wh::eval

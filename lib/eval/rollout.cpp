@@ -177,9 +177,11 @@ task::TaskConfig rollout_task_config(const control::Controller& c, const Rollout
     // As legged_gym's play(): the robot as built, on the nominal friction, with clean sensors.
     t.randomize_friction = false;
     t.randomize_base_mass = false;
-    t.obs_noise = false;
-    t.push_robots = false;
+    t.obs_noise = t.obs_noise_gaussian = false;
+    t.push_robots = t.push_impulse = false;
+    t.hardware = task::TaskConfig::Hardware{};
   }
+  task::copy_task_settings(o.perturbations, t, o.perturbations_given);
   if (o.friction_range) {
     t.randomize_friction = true;
     t.friction_min = (*o.friction_range)[0];

@@ -36,6 +36,10 @@ struct RolloutOptions {
   // evaluated under one stated randomisation, whatever it was trained with.
   std::optional<std::array<double, 2>> friction_range;    // ground friction, [lo, hi]
   std::optional<std::array<double, 2>> added_mass_range;  // kg added to the base, [lo, hi]
+  // Task settings given as flags (observation noise, pushes, the hardware's errors: task::add_perturbation_options):
+  // the named ones of `perturbations` replace the controller's, whatever it was trained with.
+  task::TaskConfig perturbations;
+  std::vector<std::string> perturbations_given;
   int shard = 0, shards = 1;  // run only the episodes e with e % shards == shard (their numbers and seeds kept)
   double physics_dt = 0;      // s: physics step to evaluate at, the control period kept (0: the controller's own)
 };
@@ -61,8 +65,8 @@ uint64_t episode_seed(uint64_t seed, long long episode);
 // The piece under a point: one rule for rollouts and trajectories, in lib/terrain.
 using terrain::piece_under;
 
-// The sim and task settings a rollout runs with: the controller's, with the episode length and randomisation
-// options applied.
+// The sim and task settings a rollout runs with: the controller's, with the episode length, randomisation and
+// perturbation options applied.
 task::TaskConfig rollout_task_config(const control::Controller& c, const RolloutOptions& o);
 
 // The program's arguments for the stream header without --threads, which never changes the output, so that the

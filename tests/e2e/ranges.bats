@@ -175,3 +175,24 @@ expect_range_error() {
   [ "$(head -n 1 <<< "$output")" = "run,iteration,kl,mean_reward" ] || fail "$output"
   [ "$(wc -l <<< "$output")" -eq 3 ] || fail "$output"
 }
+
+@test "the perturbations: NaN, negative and too large values are usage errors in ppo-train, rollout and moe-run" {
+  local P="$ROOT/share/policies"
+  common=(-t ../flat.mp -o p.policy -n 1 --num-envs 2 --steps-per-env 2 --hidden 8 --threads 1)
+  for bad in "--latency-max nan" "--latency-min -0.01" "--latency-max 0.5" "--action-lag-max 1" "--imu-gyro-bias 2" \
+    "--imu-tilt-bias -1" "--motor-strength-error 0.95" "--kp-error nan" "--kd-error inf" "--joint-friction-max 11" \
+    "--joint-damping-max -1" "--obs-noise-gaussian yes"; do
+    # shellcheck disable=SC2086
+    expect_range_error ppo-train "${bad%% *}" "${common[@]}" $bad
+    # shellcheck disable=SC2086
+    expect_range_error rollout "${bad%% *}" --policy "$P/flat.policy" --terrain ../flat.mp -o out.mp $bad
+  done
+  expect_range_error moe-run "--latency-max" --oracle --expert flat="$P/flat.policy" --terrain ../flat.mp \
+    --latency-max 1e308 -o out.mp
+  expect_range_error rollout "latency-min <= latency-max" --policy "$P/flat.policy" --terrain ../flat.mp \
+    --latency-min 0.02 --latency-max 0.01 -o out.mp
+  expect_range_error ppo-train "latency-min <= latency-max" "${common[@]}" --latency-min 0.02
+  mkdir -p ../cfg && printf 'kp-error = 2\n' > ../cfg/hw.toml
+  expect_range_error rollout "--kp-error" --policy "$P/flat.policy" --terrain ../flat.mp --config ../cfg/hw.toml -o out.mp
+  expect_range_error ppo-train "--kp-error" "${common[@]}" --config ../cfg/hw.toml
+}
