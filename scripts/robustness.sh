@@ -1,0 +1,164 @@
+#!/usr/bin/env bash
+# The robustness table of docs/robustness.md: shipped controllers on Table II grids (each expert on its own kind's,
+# scripts/results.sh's Fig. 6 grids) clean, under each perturbation of the real robot alone (rollout's perturbation
+# flags: latency, sensor noise, motor errors, pushes, payload, joint friction) and under all of them together;
+# optionally the student on random mixed courses. Every run is seeded, so the same shipped files give the same
+# bytes; resumable: the records in OUT_DIR are kept and reused.
+# Usage: scripts/robustness.sh [BUILD_DIR [OUT_DIR]]   (defaults build, out/robustness)
+#   STAGE=eval  only run the evaluations;  STAGE=docs  only write the table from OUT_DIR;  default both
+#   EXPERTS=list     the experts, each on its own kind's grid (default: the seven kinds, scripts/kinds.sh)
+#   CONDITIONS=list  the columns (default: all of them, in the order below)
+#   PER_TILE=n       episodes a tile (default 10: 10 levels x 2 tiles x 10 = 200 episodes a cell)
+#   STUDENT=0        leave out the student, which by default runs on the changing-terrain courses of docs/RESULTS.md
+#                    (10 x 6 random courses of Table II's levels, terrain seed 6301, 120 s episodes),
+#                    COURSE_EPISODES=n a course (default 3: 180 a cell)
+#   THREADS=n        rollout --threads (default: every core)
+#   DOC=file         the page whose table block (between <!-- robustness:table --> and <!-- /robustness:table -->)
+#                    STAGE=docs rewrites (default docs/robustness.md); the table also goes to OUT_DIR/table.md
+# On one core of an AMD EPYC a cell of 100 episodes takes 2-5 s of CPU for an expert (10 s under every perturbation
+# at once) and 28 s for 120 of the student's course episodes; the whole table 19 minutes (docs/robustness.md).
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+BUILD="$(cd "${1:-$ROOT/build}" && pwd)"
+OUT="${2:-$ROOT/out/robustness}"
+STAGE="${STAGE:-all}"
+mkdir -p "$OUT"
+OUT="$(cd "$OUT" && pwd)"
+export PATH="$BUILD/bin:$PATH"
+# shellcheck source=kinds.sh
+. "$ROOT/scripts/kinds.sh"
+
+# The grids and spawn seed of scripts/results.sh (Fig. 6: terrain seed 6100 + the kind's index, spawn points 61).
+GRID_SEED=6100
+SPAWN=61
+PER_TILE="${PER_TILE:-10}"
+read -r -a EXPERT_LIST <<< "${EXPERTS:-${KINDS7[*]}}"
+
+# Each condition's rollout flags: one perturbation of the real robot at a time, then all of them (with the pushes
+# as impulses; pushes-set are legged_gym's, which set the base's velocity instead, for comparison).
+condition_flags() {
+  case "$1" in
+    clean) ;;
+    latency) echo "--latency-max 0.02 --action-lag-max 0.3" ;;
+    sensors) echo "--obs-noise true --obs-noise-gaussian true --imu-gyro-bias 0.1 --imu-tilt-bias 0.05" ;;
+    motors) echo "--motor-strength-error 0.15 --kp-error 0.15 --kd-error 0.15" ;;
+    pushes) echo "--push-robots true --push-impulse true --push-interval 2 --push-max-vel 0.5" ;;
+    pushes-set) echo "--push-robots true --push-interval 2 --push-max-vel 0.5" ;;  # legged_gym's: sets the velocity
+    payload) echo "--added-mass-range 0.5,1.5" ;;
+    friction) echo "--joint-friction-max 0.2 --joint-damping-max 0.01" ;;
+    all) local c; for c in latency sensors motors pushes payload friction; do condition_flags "$c"; done | paste -sd' ' ;;
+    *) echo "robustness.sh: unknown condition '$1'" >&2; exit 2 ;;
+  esac
+}
+ALL_CONDITIONS=(clean latency sensors motors pushes pushes-set payload friction all)
+read -r -a CONDITION_LIST <<< "${CONDITIONS:-${ALL_CONDITIONS[*]}}"
+for c in "${CONDITION_LIST[@]}"; do condition_flags "$c" > /dev/null; done
+
+# run_once FILE CMD...: runs CMD (which writes FILE atomically) unless FILE exists, and logs its CPU time.
+run_once() {
+  local file=$1; shift
+  [ -f "$file" ] && return 0
+  local start=$SECONDS
+  "$@"
+  echo "robustness: $(basename "$file"): $((SECONDS - start)) s ($(date -u +%T))" >&2
+}
+
+# index_of KIND: the kind's place in KINDS7 (its grid's seed).
+index_of() {
+  local i
+  for i in "${!KINDS7[@]}"; do [ "${KINDS7[$i]}" = "$1" ] && { echo "$i"; return 0; }; done
+  echo "robustness.sh: unknown kind '$1'" >&2; exit 2
+}
+
+evaluate() {
+  echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(nproc) cores" >&2
+  local kind cond
+  for kind in "${EXPERT_LIST[@]}"; do
+    # shellcheck disable=SC2046
+    run_once "$OUT/grid-$kind.mp" terrain-gen $(kind_flags "$kind") --rows 10 --cols 2 \
+      --seed $((GRID_SEED + $(index_of "$kind"))) -o "$OUT/grid-$kind.mp"
+    for cond in "${CONDITION_LIST[@]}"; do
+      # shellcheck disable=SC2046
+      run_once "$OUT/$kind-$cond.rollout" rollout --policy "$ROOT/share/policies/$kind.policy" \
+        --terrain "$OUT/grid-$kind.mp" --episodes-per-tile "$PER_TILE" --seed "$SPAWN" --summary-only \
+        ${THREADS:+--threads "$THREADS"} $(condition_flags "$cond") -o "$OUT/$kind-$cond.rollout"
+    done
+  done
+  if [ "${STUDENT:-1}" = 1 ]; then
+    run_once "$OUT/courses.mp" terrain-gen --random-courses --rows 10 --cols 6 --segments 9 --segment-length 4,6 \
+      --seed 6301 -o "$OUT/courses.mp"
+    for cond in "${CONDITION_LIST[@]}"; do
+      # shellcheck disable=SC2046
+      run_once "$OUT/student-$cond.rollout" rollout --policy "$ROOT/share/policies/student.policy" \
+        --terrain "$OUT/courses.mp" --episodes-per-tile "${COURSE_EPISODES:-3}" --episode-length 120 --seed "$SPAWN" \
+        --summary-only ${THREADS:+--threads "$THREADS"} $(condition_flags "$cond") -o "$OUT/student-$cond.rollout"
+    done
+  fi
+}
+
+# success FILE: "rate low high episodes" from metrics success (the 95 % Wilson interval).
+success() {
+  metrics success "$1" --by controller -f csv |
+    python3 -c 'import csv, sys; r = next(csv.DictReader(sys.stdin)); print(r["success_rate"], r["ci95_low"], r["ci95_high"], r["episodes"])'
+}
+
+# The table: one row a controller, one column a condition, success % (95 % interval); a cell more than 5 points
+# below its row's clean one in bold. Rows or cells without records say so.
+table() {
+  local rows=() kind cond
+  for kind in "${EXPERT_LIST[@]}"; do rows+=("$kind"); done
+  [ "${STUDENT:-1}" = 1 ] && rows+=(student)
+  local head="| controller (terrain) |" rule="|---|"
+  for cond in "${CONDITION_LIST[@]}"; do head+=" $cond |"; rule+="---|"; done
+  echo "$head"
+  echo "$rule"
+  local row
+  for row in "${rows[@]}"; do
+    local where="$row grid" line clean_rate=""
+    [ "$row" = student ] && where="random courses"
+    line="| $row ($where) |"
+    for cond in "${CONDITION_LIST[@]}"; do
+      local f="$OUT/$row-$cond.rollout"
+      if [ ! -f "$f" ]; then line+=" not run |"; continue; fi
+      local rate lo hi
+      read -r rate lo hi _ < <(success "$f")
+      [ "$cond" = clean ] && clean_rate=$rate
+      local cell
+      cell=$(python3 -c 'import sys; r, l, h = (100 * float(x) for x in sys.argv[1:4]); print(f"{r:.0f} ({l:.0f}-{h:.0f})")' \
+        "$rate" "$lo" "$hi")
+      if [ -n "$clean_rate" ] && python3 -c 'import sys; sys.exit(0 if 100 * (float(sys.argv[1]) - float(sys.argv[2])) > 5 + 1e-9 else 1)' \
+        "$clean_rate" "$rate"; then cell="**$cell**"; fi
+      line+=" $cell |"
+    done
+    echo "$line"
+  done
+  echo
+  local student=""
+  [ "${STUDENT:-1}" = 1 ] && student=", the student ${COURSE_EPISODES:-3} a course of the 60 random courses ($((${COURSE_EPISODES:-3} * 60)) a cell)"
+  echo "Success in % (95 % Wilson interval, \`metrics success\`): each expert ${PER_TILE} episodes a tile of its kind's 10 x 2" \
+    "grid ($((PER_TILE * 20)) a cell)$student; **bold**: more than 5 points below the row's clean cell."
+}
+
+write_docs() {
+  table > "$OUT/table.md"
+  local doc="${DOC:-$ROOT/docs/robustness.md}"
+  [ -f "$doc" ] || { cat "$OUT/table.md"; return 0; }
+  python3 - "$doc" "$OUT/table.md" <<'PY'
+import re, sys
+doc, table = sys.argv[1], open(sys.argv[2]).read().strip()
+text = open(doc).read()
+begin, end = "<!-- robustness:table -->", "<!-- /robustness:table -->"
+if begin not in text or end not in text:
+    sys.exit(f"robustness.sh: {doc} has no {begin} ... {end} block")
+open(doc, "w").write(re.sub(re.escape(begin) + ".*?" + re.escape(end), lambda m: begin + "\n" + table + "\n" + end, text,
+                            flags=re.S))
+PY
+  echo "robustness: the table is in $doc" >&2
+}
+
+case "$STAGE" in
+  eval) evaluate ;;
+  docs) write_docs ;;
+  all) evaluate; write_docs ;;
+  *) echo "robustness.sh: STAGE must be eval, docs or all, got '$STAGE'" >&2; exit 2 ;;
+esac
