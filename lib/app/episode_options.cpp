@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "app/cli.hpp"
+#include "app/setting_flags.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
 #include "core/text.hpp"
@@ -44,6 +45,7 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
   app.add_option("--shard", f.shard,
                  "Run only every N-th episode from the I-th (I/N, 0 <= I < N), for several processes or machines; "
                  "metrics reads the N outputs as one");
+  add_perturbation_options(app, f.perturbations);
   add_output_options(app, f.output);
 }
 
@@ -103,6 +105,8 @@ void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
     f.options.friction_range = parse_range(f.friction_range, "friction-range", 0.01, 10);
   if (!f.added_mass_range.empty() || app.count("--added-mass-range"))
     f.options.added_mass_range = parse_range(f.added_mass_range, "added-mass-range", 0, 100);
+  f.options.perturbations = f.perturbations;
+  f.options.perturbations_given = given_perturbations(app);
 }
 
 CLI::Option* add_obs_in_option(CLI::App& app, std::string& path) {
@@ -119,6 +123,11 @@ void refuse_episode_options(const CLI::App& app, const std::string& instead) {
     if (app.count(flag))
       throw UsageError(std::string(flag) + " sets up the simulated episodes; with " + instead +
                        " the controller runs outside the simulator: drop it");
+  // The perturbations act on the simulated robot and its sensors, which the records read in their place come from.
+  const std::vector<std::string> perturbations = given_perturbations(app);
+  if (!perturbations.empty())
+    throw UsageError("--" + perturbations.front() + " perturbs the simulated robot; with " + instead +
+                     " the controller runs outside the simulator: drop it");
 }
 
 }  // namespace wh::app

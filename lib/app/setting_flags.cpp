@@ -37,9 +37,10 @@ void add_option(CLI::App& app, C& c, const Field<C>& f, const char* group) {
   o->group(group)->capture_default_str();
 }
 
+// The fields as flags in `group`, but those recorded only when set in kGivenOnlyGroup (so are their flags).
 template <typename C>
 void add_options(CLI::App& app, C& c, const std::vector<Field<C>>& fields, const char* group) {
-  for (const auto& f : fields) add_option(app, c, f, group);
+  for (const auto& f : fields) add_option(app, c, f, f.when_set ? kGivenOnlyGroup : group);
 }
 
 // --solver: a name refused as it is read (a usage error naming the flag), so the callback cannot throw.
@@ -84,6 +85,18 @@ void add_task_options(CLI::App& app, TaskConfig& c) {
         ->check(finite_range(-kRewardScaleMax, kRewardScaleMax))
         ->group("Rewards")
         ->capture_default_str();
+}
+
+void add_perturbation_options(CLI::App& app, TaskConfig& c) {
+  for (const auto& f : task::task_fields())
+    if (f.evaluated) add_option(app, c, f, kGivenOnlyGroup);
+}
+
+std::vector<std::string> given_perturbations(const CLI::App& app) {
+  std::vector<std::string> names;
+  for (const auto& f : task::task_fields())
+    if (f.evaluated && app.count(std::string("--") + f.name) > 0) names.push_back(f.name);
+  return names;
 }
 
 }  // namespace wh::app

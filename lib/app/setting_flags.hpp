@@ -18,4 +18,10 @@ void add_task_options(CLI::App& app, task::TaskConfig& c);
 // still with the table's names, ranges, help and defaults. An unknown name is a programming error (logic_error).
 void add_sim_options(CLI::App& app, sim::SimConfig& c, const std::vector<std::string>& names);
 
+// The task settings an evaluation may perturb (observation noise, pushes, the hardware's errors: the table marks
+// them) as flags into `c`, grouped kGivenOnlyGroup ("Perturbations"), for rollout and moe-run.
+void add_perturbation_options(CLI::App& app, task::TaskConfig& c);
+// The names of those given, on the command line or in a --config file, in the table's order.
+std::vector<std::string> given_perturbations(const CLI::App& app);
+
 }  // namespace wh::app

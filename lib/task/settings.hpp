@@ -22,19 +22,26 @@ struct Field {
   std::function<double&(C&)> num;  // numeric fields
   std::function<bool&(C&)> flag;   // boolean fields
   std::function<int&(C&)> integer; // integer fields
+  bool evaluated = false;  // the evaluation programs take it too (a perturbation: app::add_perturbation_options)
+  bool when_set = false;   // in maps only when it is not its default, so files written without it keep their bytes
 };
 
 // The tables, in the order files and --help list them; the solver and the reward scales are apart (below).
 const std::vector<Field<sim::SimConfig>>& sim_fields();
 const std::vector<Field<TaskConfig>>& task_fields();
-// The simulation setting named `name`, or nullptr.
+// The simulation or task setting named `name`, or nullptr.
 const Field<sim::SimConfig>* sim_field(const std::string& name);
+const Field<TaskConfig>* task_field(const std::string& name);
 // Reward scales: any sign, but a finite size the returns can still be added up in.
 inline constexpr double kRewardScaleMax = 1e4;
 
+// The named task settings (the table's names; logic_error for another) copied from `from` into `to`.
+void copy_task_settings(const TaskConfig& from, TaskConfig& to, const std::vector<std::string>& names);
+
 io::Map to_map(const sim::SimConfig& c);
 io::Map to_map(const TaskConfig& c);
-// Fields absent from the map keep their defaults (older files); present ones are type-checked.
+// Fields absent from the map keep their defaults (older files); present ones are type-checked. The perturbations
+// added later (the hardware's errors) are written only when set.
 sim::SimConfig sim_config_from_fields(const io::Fields& f);
 TaskConfig task_config_from_fields(const io::Fields& f);
 

@@ -199,11 +199,17 @@ PY
     fail "$stderr"
 }
 
-@test "--obs-in: the episode options and the oracle are usage errors (exit 2)" {
+@test "--obs-in: the episode options, the perturbations and the oracle are usage errors (exit 2)" {
   for extra in "--terrain $D/flat.mp" "--seed 2" "--episode-length 3" "--summary-only"; do
     # shellcheck disable=SC2086
     run --separate-stderr timeout 20 rollout --policy "$P/flat.policy" --obs-in - $extra < /dev/null
     [ "$status" -eq 2 ] && [[ "$stderr" == "rollout: ${extra%% *} sets up the simulated episodes; with --obs-in"* ]] ||
+      fail "$extra: exit $status: $stderr"
+  done
+  for extra in "--latency-max 0.02" "--obs-noise true"; do
+    # shellcheck disable=SC2086
+    run --separate-stderr timeout 20 moe-run --gate "$P/gate.gate" --obs-in - $extra < /dev/null
+    [ "$status" -eq 2 ] && [[ "$stderr" == "moe-run: ${extra%% *} perturbs the simulated robot; with --obs-in"* ]] ||
       fail "$extra: exit $status: $stderr"
   done
   run --separate-stderr timeout 20 moe-run --oracle --expert flat="$P/flat.policy" --obs-in - < /dev/null
