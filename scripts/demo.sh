@@ -86,7 +86,7 @@ if [ "${DEMO_OTHER:-1}" = 1 ]; then
   step "the other stages, briefly: terrain-gen grids with previews, wheely-sim, the Bezier baseline, ppo-train"
   terrain-gen --type stairs --direction up --rows 10 --cols 2 --seed 1 -o "$out/stairs-up.mp" --preview "$out/stairs-up.png"
   terrain-gen --type flat --rows 1 --cols 1 -o "$out/flat.mp"
-  wheely-sim --terrain "$out/flat.mp" --mode drive --wheel-speed 10 --duration 5 --json | tail -n 1 | cut -c1-200 >&2
+  wheely-sim --terrain "$out/flat.mp" --mode drive --wheel-speed 10 --duration 5 --json | tail -n 2 | head -n 1 | cut -c1-200 >&2
   rollout --controller bezier --terrain "$out/stairs-up.mp" --tiles 4,8 --episode-length 120 \
     --summary-only -o "$out/bezier.rollout"
   metrics success "$out/bezier.rollout" --by controller,level >&2

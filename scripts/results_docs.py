@@ -178,11 +178,8 @@ def fig7():
 
 def joint_torques(path):
     """Mean |tau| per joint group over one run's step records, and the share of joint-steps at the effort limit."""
-    import msgpack  # Debian python3-msgpack
-    with open(path, "rb") as f:
-        u = msgpack.Unpacker(f, raw=False, strict_map_key=False)
-        header = next(u)
-        steps = [r["joint_torque"] for r in u if r["kind"] == "step"]
+    header, records = unpack(path)
+    steps = [r["joint_torque"] for r in records if r["kind"] == "step"]
     names = header["joint_names"]
     limit = [3.43 if n.endswith("_W") else 6.86 for n in names]  # robots/wheely.urdf's efforts
     n = len(steps)
@@ -318,10 +315,20 @@ CHANGING_SETS = [("table2", "Table II"), ("past", "Past the paper")]
 
 
 def unpack(path):
-    """A msgpack stream's header and an iterator over its records."""
+    """A msgpack stream's header and an iterator over its records, which ends at the end record (docs/formats.md)."""
     import msgpack  # Debian python3-msgpack
     u = msgpack.Unpacker(open(path, "rb"), raw=False, strict_map_key=False)
-    return next(u), u
+
+    def records():
+        n = 0
+        for r in u:
+            if "end_of_stream" in r:
+                if r.get("records") != n:
+                    sys.exit(f"{path}: the end record counts {r.get('records')} records, {n} came before it")
+                return
+            n += 1
+            yield r
+    return next(u), records()
 
 
 def tile_x0(terrain):

@@ -18,7 +18,7 @@ for h in "$@"; do
   "$BIN/rollout" --policy "$OUT/$tag.policy" --terrain "$OUT/eval.mp" --episodes-per-tile 10 --seed 7 \
     --summary-only --json -o "$OUT/$tag.eval.jsonl"
   wins=$(grep -c '"success":true' "$OUT/$tag.eval.jsonl" || true)
-  tail -n +2 "$OUT/$tag.jsonl" | jq -rs --arg h "$h" --arg wins "$wins" '
+  tail -n +2 "$OUT/$tag.jsonl" | grep -v '"end_of_stream"' | jq -rs --arg h "$h" --arg wins "$wins" '
     (map(select(.success_rate >= 0.9)) | first) as $hit
     | (if $hit then $hit.iteration else null end) as $it
     | (if $it then (.[:$it] | map(.time_total) | add) else null end) as $t

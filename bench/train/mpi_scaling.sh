@@ -14,7 +14,7 @@ echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
 args=(--config "$ROOT/share/configs/expert.toml" -t "$T/train.mp" -n "$ITERS" --seed 1 --json)
 # Mean over the iterations after the first (start-up) of samples/s and of seconds in collectives.
 summary() {
-  tail -n +3 "$1" | jq -s '{samples_per_second: ([.[].samples_per_second] | add / length),
+  tail -n +3 "$1" | grep -v '"end_of_stream"' | jq -s '{samples_per_second: ([.[].samples_per_second] | add / length),
     time_total: ([.[].time_total] | add / length), time_communication: ([.[].time_communication // 0] | add / length)}' -c
 }
 for r in $(seq "$ROUNDS"); do

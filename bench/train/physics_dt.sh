@@ -30,7 +30,7 @@ for round in $(seq "${ROUNDS:-2}"); do
     "$BIN/ppo-train" --config "$ROOT/share/configs/expert.toml" -t "$OUT/train-$KIND.mp" -o "$OUT/timing.policy" \
       -l "$OUT/timing.jsonl" --json -n 12 --seed 1 --threads 0 --dt "$dt" --decimation "$dec" 2> /dev/null
     # Iterations 3.. (the first ones pay for the robots' landing and the allocator warming up).
-    tail -n +4 "$OUT/timing.jsonl" | jq -rs --arg s "$dt x $dec" --arg r "$round" \
+    tail -n +4 "$OUT/timing.jsonl" | grep -v '"end_of_stream"' | jq -rs --arg s "$dt x $dec" --arg r "$round" \
       '"round \($r), dt \($s): \((map(.samples_per_second) | add / length) | floor) samples/s, physics \((map(.time_physics) | add) / (map(.time_total) | add) * 100 | floor) % of the loop"'
   done
 done | tee -a "$OUT/dt.md"

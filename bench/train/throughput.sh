@@ -17,7 +17,7 @@ loop() {  # label, ppo-train binary, extra ppo-train flags...
   "$bin" --config "$ROOT/share/configs/expert.toml" -t "$OUT/flat.mp" -o "$OUT/p.policy" \
     -l "$OUT/log.jsonl" --json -n "$ITERS" --num-envs "$ENVS" --hidden "$HIDDEN" --threads 0 --seed 1 "$@" 2>/dev/null
   # Iterations 3.. (the first ones pay for the robots' landing and the allocator warming up).
-  tail -n +4 "$OUT/log.jsonl" | jq -rs --arg h "$HIDDEN" --arg n "$ENVS" --arg l "$label" '
+  tail -n +4 "$OUT/log.jsonl" | grep -v '"end_of_stream"' | jq -rs --arg h "$HIDDEN" --arg n "$ENVS" --arg l "$label" '
     (map(.time_total) | add) as $t
     | "loop (\($l)): hidden \($h), \($n) robots x 24 steps: \((map(.samples_per_second) | add / length) | floor) samples/s; "
     + "physics \((map(.time_physics) | add) / $t * 1000 | floor / 10) %, "

@@ -19,7 +19,7 @@ namespace wh::eval {
 
 using io::kRolloutFormat;
 inline constexpr int kRolloutMajor = 1;
-inline constexpr int kRolloutMinor = 2;
+inline constexpr int kRolloutMinor = 3;  // 1.3: the end record
 
 struct RolloutOptions {
   int episodes_per_tile = 1;

@@ -8,6 +8,7 @@
 #include "core/text.hpp"
 #include "core/error.hpp"
 #include "io/json.hpp"
+#include "io/stream.hpp"
 
 namespace wh::io {
 
@@ -28,8 +29,7 @@ ActionInput::ActionInput(const std::string& path)
     fed_ = buffer_.size();
     buffer_.clear();
   }
-  const io::Fields* h = next();
-  record_ = 0;
+  const io::Fields* h = next_map();
   if (!h) throw Error(name_ + ": empty input: expected a wheely.actions stream header");
   const msgpack::object* f = h->find("format");
   if (!f || f->type != msgpack::type::STR)
@@ -38,13 +38,13 @@ ActionInput::ActionInput(const std::string& path)
   if (format_ != kActionsFormat && format_ != kTrajectoryFormat)
     throw Error(where() + ": format is '" + shown(format_) + "', expected 'wheely.actions' or 'wheely.trajectory'");
   const msgpack::object* v = h->find("version");
-  int major = 0, minor = 0;
   if (!v || v->type != msgpack::type::STR ||
-      std::sscanf(std::string(v->via.str.ptr, v->via.str.size).c_str(), "%d.%d", &major, &minor) != 2)
+      std::sscanf(std::string(v->via.str.ptr, v->via.str.size).c_str(), "%d.%d", &major_, &minor_) != 2)
     throw Error(where() + ": header has no 'version' string \"MAJOR.MINOR\"");
-  if (major > kActionsMajor)
-    throw Error(where() + ": " + format_ + " version " + std::to_string(major) + "." + std::to_string(minor) +
+  if (major_ > kActionsMajor)
+    throw Error(where() + ": " + format_ + " version " + std::to_string(major_) + "." + std::to_string(minor_) +
                 " is newer than this program reads (major 1)");
+  record_ = 0;
 }
 
 // Appends what the input has now to the text buffer (format detection and JSON Lines).
@@ -109,23 +109,49 @@ bool ActionInput::next_object(msgpack::object_handle& out) {
   }
 }
 
-const io::Fields* ActionInput::next() {
+const io::Fields* ActionInput::next_map() {
   if (!next_object(handle_)) {
     current_.reset();
     return nullptr;
   }
-  ++record_;
   const msgpack::object& o = handle_.get();
-  if (o.type != msgpack::type::MAP) throw Error(where() + ": expected a record (a map)");
+  const std::string at = position(record_ + 1);
+  if (o.type != msgpack::type::MAP) throw Error(at + ": expected a record (a map)");
   for (uint32_t i = 0; i < o.via.map.size; ++i)
-    if (o.via.map.ptr[i].key.type != msgpack::type::STR) throw Error(where() + ": expected a record with string keys");
-  current_.emplace(o, where());
+    if (o.via.map.ptr[i].key.type != msgpack::type::STR) throw Error(at + ": expected a record with string keys");
+  current_.emplace(o, at);
   return &*current_;
 }
 
-std::string ActionInput::where() const {
+const io::Fields* ActionInput::next() {
+  if (done_) return nullptr;
+  const io::Fields* r = next_map();
+  if (!r) {
+    done_ = true;
+    if (ends_with_end_record(format_, major_, minor_))
+      throw Error(name_ + ": " + (json_ ? "line " + std::to_string(line_ + 1) : "byte " + std::to_string(fed_)) + ": " +
+                  cut_text(format_, major_, minor_, record_));
+    return nullptr;
+  }
+  if (r->has(kEndOfStreamKey)) {
+    check_end_record(*r, record_);
+    done_ = true;
+    msgpack::object_handle after;
+    if (next_object(after))
+      throw Error(json_ ? name_ + ": line " + std::to_string(line_) + ": data after the end record: expected the stream to end there"
+                        : name_ + ": byte " + std::to_string(record_offset_) + ": data after the end record: expected the stream to end there");
+    current_.reset();
+    return nullptr;
+  }
+  ++record_;
+  return r;
+}
+
+std::string ActionInput::where() const { return position(record_); }
+
+std::string ActionInput::position(uint64_t record) const {
   if (json_) return name_ + ": line " + std::to_string(line_);
-  return name_ + ": byte " + std::to_string(record_offset_) + ": record " + std::to_string(record_);
+  return name_ + ": byte " + std::to_string(record_offset_) + ": record " + std::to_string(record);
 }
 
 void ActionInput::action(const io::Fields& record, size_t n, double* out) const {

@@ -16,7 +16,8 @@ namespace wh::io {
 inline constexpr int kActionsMajor = 1;
 
 // Reads action records from a file or stdin ("-"). The format is detected from the first byte: '{' starts
-// JSON Lines, anything else msgpack. The first object must be a wheely.actions or wheely.trajectory header.
+// JSON Lines, anything else msgpack. The first object must be a wheely.actions or wheely.trajectory header. The end
+// record ends the input (nothing may follow it); a version that has one must end with it (Error: the stream was cut).
 class ActionInput {
  public:
   explicit ActionInput(const std::string& path);
@@ -24,7 +25,7 @@ class ActionInput {
   ActionInput& operator=(const ActionInput&) = delete;
 
   const std::string& format() const { return format_; }
-  // The next record, or nullptr at the end of the input. Valid until the next call.
+  // The next record, or nullptr at the end of the input (its end record). Valid until the next call.
   const io::Fields* next();
   // Where the last record came from, for messages: "<stdin>: line 3" or "actions.mp: byte 118: record 2".
   std::string where() const;
@@ -34,11 +35,15 @@ class ActionInput {
  private:
   bool read_more();
   bool next_object(msgpack::object_handle& out);
+  const io::Fields* next_map();  // the next object, which must be a map with string keys; nullptr at the input's end
+  std::string position(uint64_t record) const;  // where() for the record numbered `record'
 
   std::string name_;
   InputFile input_;
   bool json_ = false;
   bool eof_ = false;
+  bool done_ = false;  // the end record, or the end of the input, was reached
+  int major_ = 0, minor_ = 0;
   std::string buffer_;  // JSON: unread text
   size_t line_ = 0;
   uint64_t record_ = 0;

@@ -60,6 +60,8 @@ Writer::Writer(const std::string& path, WriterOptions options) : path_(path), op
     out_ = std::make_unique<OutputFile>(path_);
     return;
   }
+  stream_ = true;  // its header is in the part copied
+  records_ = options_.resume_records;
   // A resumed log must already be there: it is copied up to the checkpoint into the new log's temporary file, so
   // the old one stays whole until the resumed run first publishes.
   std::ifstream old(path_, std::ios::binary);
@@ -100,9 +102,22 @@ void Writer::write_packed(const char* data, size_t size) {
   if (buffer_.size() >= kFlushBytes || options_.direct) flush_buffer();
 }
 
-void Writer::write_header(const StreamHeader& h) { write(header_map(h)); }
+void Writer::write_header(const StreamHeader& h) {
+  if (end_record_minor(h.format) >= 0 && !ends_with_end_record(h.format, h.version_major, h.version_minor))
+    throw Error(path_ + ": " + h.format + " " + std::to_string(h.version_major) + "." + std::to_string(h.version_minor) +
+                ": a stream written now is version 1." + std::to_string(end_record_minor(h.format)) +
+                " or later (it ends with the end record)");
+  put(header_map(h));
+  stream_ = true;
+  records_ = 0;
+}
 
 void Writer::write(const Map& record) {
+  put(record);
+  if (stream_) ++records_;
+}
+
+void Writer::put(const Map& record) {
   if (committed_) throw Error(path_ + ": write after commit");
   if (options_.json) {
     std::string bytes = record.bytes();
@@ -115,6 +130,7 @@ void Writer::write(const Map& record) {
 
 void Writer::commit() {
   if (committed_) return;
+  if (stream_) put(Map().put(kEndOfStreamKey, true).put(kEndRecordsKey, records_));
   flush_buffer();
   out_->commit();
   committed_ = true;
@@ -176,7 +192,12 @@ void check_log_to_resume(const std::string& log, bool json, const std::string& c
       const std::string packed = json_to_msgpack(line, where);
       msgpack::object_handle h = msgpack::unpack(packed.data(), packed.size());
       if (h.get().type != msgpack::type::MAP) throw Error(where + ": expected a " + std::string(kTrainLogFormat) + " record");
-      check_record(Fields(h.get(), where), number == 1);
+      const Fields record(h.get(), where);
+      if (number > 1 && record.has(kEndOfStreamKey)) {  // the Reader's rule: the end record ends the log
+        check_end_record(record, static_cast<uint64_t>(records));
+        break;
+      }
+      check_record(record, number == 1);
     }
   } else {
     ReaderLimits prefix;
@@ -314,18 +335,62 @@ void Reader::open_header(const std::string& expected_format, int supported_major
 }
 
 const Fields* Reader::next() {
-  if (!next_object()) {
+  if (done_ || !next_object()) {
+    if (!done_) end_without_end_record();
+    done_ = true;
     current_.reset();
     return nullptr;
   }
-  ++record_index_;
   const msgpack::object& o = handle_.get();
   if (o.type != msgpack::type::MAP) fail(record_offset_, "expected a " + format_ + " record (a map)");
   for (uint32_t i = 0; i < o.via.map.size; ++i)
     if (o.via.map.ptr[i].key.type != msgpack::type::STR)
       fail(record_offset_, "expected a " + format_ + " record with string keys");
   current_.emplace(o, name_ + ": byte " + std::to_string(record_offset_));
+  if (current_->has(kEndOfStreamKey)) {
+    check_end_record(*current_, record_index_);
+    if (!at_end()) fail(next_start_, "data after the end record: expected the stream to end there");
+    done_ = true;
+    current_.reset();
+    return nullptr;
+  }
+  ++record_index_;
   return &*current_;
+}
+
+bool Reader::at_end() {
+  while (fed_ == next_start_)
+    if (fill() == 0) return true;
+  return false;
+}
+
+void Reader::end_without_end_record() {
+  // A file's first bytes (a log up to its checkpoint) end where they were cut; older versions have no end record.
+  if (limits_.end != UINT64_MAX || !ends_with_end_record(format_, major_, minor_)) return;
+  if (end_record_may_be_missing(format_)) {
+    cut_ = true;
+    return;
+  }
+  fail(next_start_, cut_text(format_, major_, minor_, record_index_));
+}
+
+std::string Reader::cut_note() const {
+  return name_ + ": note: no end record after " + std::to_string(record_index_) +
+         " records: its run was stopped before it finished, or is still going; read to its last whole record";
+}
+
+void check_end_record(const Fields& end, uint64_t records) {
+  if (!end.boolean(kEndOfStreamKey)) end.fail(kEndOfStreamKey, "true (the end record)");
+  const msgpack::object& n = end.get(kEndRecordsKey);
+  if (n.type != msgpack::type::POSITIVE_INTEGER || n.via.u64 != records)
+    end.fail(kEndRecordsKey, "the count of the records before the end record, " + std::to_string(records) +
+                                 " (records are missing or were added)");
+}
+
+std::string cut_text(const std::string& format, int major, int minor, uint64_t records) {
+  return "the stream was cut: it ends after " + std::to_string(records) + " records without its end record (every " +
+         format + " " + std::to_string(major) + "." + std::to_string(minor) +
+         " stream ends with one: the program writing it did not finish)";
 }
 
 }  // namespace wh::io

@@ -1,4 +1,5 @@
-// msgpack streams: a header map, then records. Constant-memory reading and atomic, pipe-friendly writing.
+// msgpack streams: a header map, then records, then the end record. Constant-memory reading and atomic,
+// pipe-friendly writing.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -7,6 +8,7 @@
 
 #include <msgpack.hpp>
 
+#include "io/formats.hpp"
 #include "io/input_file.hpp"
 #include "io/json.hpp"
 #include "io/output_file.hpp"
@@ -37,10 +39,11 @@ struct WriterOptions {
   // temporary file, and the old log is left whole until publish().
   bool direct = false;
   long long resume_at = -1;
+  uint64_t resume_records = 0;  // the records in those bytes (the checkpoint's iterations), which the end record counts
 };
 
 // Writes a stream to a file or stdout ("-") through an OutputFile (atomically onto regular files); direct logs
-// are written in place.
+// are written in place. A stream (begun by write_header, or a resumed log) ends with the end record at commit.
 class Writer {
  public:
   Writer(const std::string& path, WriterOptions options = {});
@@ -50,7 +53,8 @@ class Writer {
 
   void write_header(const StreamHeader& h);
   void write(const Map& record);
-  // Flush everything; for files, fsync and rename into place. Without commit a file output is discarded.
+  // Write the end record (streams), flush everything; for files, fsync and rename into place. Without commit a file
+  // output is discarded, and a stream on stdout is left without its end record: its reader sees it was cut.
   void commit();
   // Flush and put the file in place now, then go on writing it there (direct logs at a checkpoint).
   void publish();
@@ -59,6 +63,7 @@ class Writer {
   long long bytes_written() const { return written_; }
 
  private:
+  void put(const Map& object);  // write one object, counted or not
   void write_packed(const char* data, size_t size);
   void flush_buffer();
 
@@ -66,6 +71,8 @@ class Writer {
   WriterOptions options_;
   std::unique_ptr<OutputFile> out_;
   bool committed_ = false;
+  bool stream_ = false;    // a header was written: commit ends the stream with the end record
+  uint64_t records_ = 0;   // records after the header so far
   long long written_ = 0;
   msgpack::sbuffer buffer_;
   std::string json_line_;
@@ -81,9 +88,12 @@ struct ReaderLimits {
   size_t max_depth = 32;
   size_t max_record_bytes = size_t(1) << 28;
   uint64_t end = UINT64_MAX;  // read no byte at or past this offset: the stream is a file's first `end` bytes
+                              // (which need not hold its end record)
 };
 
-// Reads a stream from a file or stdin ("-"); checks the header's format and major version.
+// Reads a stream from a file or stdin ("-"); checks the header's format and major version. The end record ends
+// the stream (its count checked, nothing after it); a stream whose version has one and ends without it is an Error
+// saying it was cut, but for training logs, read to their last whole record (cut() then says so).
 class Reader {
  public:
   // expected_format empty: accept any wheely.* format (the caller checks format()).
@@ -96,8 +106,12 @@ class Reader {
   const std::string& format() const { return format_; }
   int version_major() const { return major_; }
   int version_minor() const { return minor_; }
-  // The next record, or nullptr at a clean end of stream. Valid until the next call.
+  // The next record, or nullptr at the end of the stream (its end record, or the end of a stream without one).
+  // Valid until the next call.
   const Fields* next();
+  // True once a training log has ended without its end record (a killed or a running run): cut_note() says so.
+  bool cut() const { return cut_; }
+  std::string cut_note() const;
   // Byte offset of the record last returned.
   uint64_t record_offset() const { return record_offset_; }
   const std::string& name() const { return name_; }
@@ -112,6 +126,8 @@ class Reader {
   void open_header(const std::string& expected_format, int supported_major);
   bool next_object();  // fills handle_; false at clean EOF
   size_t fill();       // read more input into the unpacker; returns bytes read
+  bool at_end();       // no byte follows the last object
+  void end_without_end_record();  // the stream ended without its end record: fails unless that is allowed
   [[noreturn]] void fail(uint64_t offset, const std::string& what) const;
   std::string format_display() const;
 
@@ -129,11 +145,20 @@ class Reader {
   std::string format_;
   int major_ = 0, minor_ = 0;
   uint64_t record_offset_ = 0;
-  uint64_t record_index_ = 0;
+  uint64_t record_index_ = 0;  // records returned so far
+  bool done_ = false;          // the end was reached
+  bool cut_ = false;
   uint64_t fed_ = 0;         // bytes handed to the unpacker so far
   uint64_t next_start_ = 0;  // offset where the next object begins
   msgpack::object_handle header_handle_;
 };
+
+// The end record's checks, for every reader of records: `end' must say end_of_stream true and count `records',
+// the records before it (Error naming the field otherwise).
+void check_end_record(const Fields& end, uint64_t records);
+// What a reader says of a stream of this format and version that ends after `records' records without its end
+// record: it was cut.
+std::string cut_text(const std::string& format, int major, int minor, uint64_t records);
 
 // Before a run resumed from `checkpoint` continues the training log `log` (JSON Lines when json): the log's first
 // bytes, as many as the checkpoint records, must be a whole wheely.trainlog in that form with one record for each

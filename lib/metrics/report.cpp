@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -414,6 +415,7 @@ std::string report_curve(const ReportOptions& o) {
       rows.push_back(std::move(row));
       labels.push_back(label);
     }
+    if (r.cut()) std::fprintf(stderr, "metrics: %s\n", r.cut_note().c_str());
   }
   Table t = curve_table(rows, o.fields, labels);
   if (!o.plot.empty()) {

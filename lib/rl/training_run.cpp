@@ -115,6 +115,7 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   }
   io::StreamHeader header;
   header.format = kTrainLogFormat;
+  header.version_minor = io::kTrainLogMinor;
   header.producer = producer;
   header.args = args;
   header.extra.put("terrain", label);
@@ -128,6 +129,7 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     lo.json = o.json;
     lo.direct = o.log != "-";
     lo.resume_at = log_offset;
+    lo.resume_records = static_cast<uint64_t>(trainer.iteration());  // a resumed log holds a record an iteration
     log = std::make_unique<io::Writer>(o.log, lo);
     if (log_offset < 0) log->write_header(header);
   }

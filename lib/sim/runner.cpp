@@ -177,7 +177,7 @@ int run_sim(const SimOptions& o, const std::string& producer, const io::Map& arg
   wo.json = o.out.json;
   wo.direct = o.mode == "pipe";
   io::Writer sink(o.out.output, wo);
-  sink.write(io::header_map(h));
+  sink.write_header(h);
   int episode = 0;
   sink.write(state_record(w, labels_at(t, w.state(), episode, o.tile), nullptr));
 

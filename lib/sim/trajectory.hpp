@@ -11,7 +11,7 @@ namespace wh::sim {
 
 using io::kTrajectoryFormat;
 inline constexpr int kTrajectoryMajor = 1;
-inline constexpr int kTrajectoryMinor = 0;
+inline constexpr int kTrajectoryMinor = 1;  // 1.1: the end record
 // The action input moved to lib/io (it reads streams and knows nothing of the simulator); its names stay here.
 using io::ActionInput;
 using io::json_to_msgpack;

@@ -45,7 +45,7 @@ void write_terrain(io::Writer& out, const TerrainSet& set, const std::string& pr
   io::StreamHeader h;
   h.format = kFormat;
   h.version_major = kFormatMajor;
-  h.version_minor = set.approaches.empty() ? kFormatMinor : kFormatMinorApproach;
+  h.version_minor = kFormatMinor;
   h.producer = producer;
   h.args = args;
   h.extra = header_extra(set);

@@ -13,10 +13,9 @@
 
 namespace wh::terrain {
 
-inline constexpr const char* kFormat = "wheely.terrain";
+inline constexpr const char* kFormat = io::kTerrainFormat;
 inline constexpr int kFormatMajor = 1;
-inline constexpr int kFormatMinor = 0;
-inline constexpr int kFormatMinorApproach = 1;  // a stream whose tiles have approaches (Piece::approach)
+inline constexpr int kFormatMinor = 2;  // 1.1: tiles with approaches (Piece::approach); 1.2: the end record
 
 enum class Type { Flat, Stairs, Slope, Rough };
 enum class Direction { None, Up, Down };

@@ -3,6 +3,12 @@
 # SHA-256 per output. `record DIR` keeps the hashes in DIR/hashes.txt; `compare DIR` runs again and diffs.
 # Outputs that hold timings (the training log's samples_per_second and time_* fields) are hashed without them;
 # PNG previews are hashed both as files and as decoded pixels, so a change of compression alone is told apart.
+# Streams (msgpack or JSON Lines: terrain, trajectory, rollout, training log) are hashed as their records: the end
+# record set aside, once it is checked to count the records before it (a stream that ends without it fails the
+# check unless its header's version is older than the end record's), and the header without its `version'; so a
+# reference recorded by programs from before the end record (and their older versions) still compares, record by
+# record.
+# Each stream's format, version and records are listed in DIR/streams.txt (not compared).
 set -euo pipefail
 
 usage() { echo "usage: $0 record|compare DIR  (PATH must hold the programs, e.g. build/bin)" >&2; exit 2; }
@@ -43,6 +49,70 @@ for y in range(h):
             line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
     out += line; prev = line
 print(hashlib.sha256(bytes(ihdr[:4]).hex().encode() + bytes(out)).hexdigest())
+PY
+}
+
+# A stream as this check hashes it: "SHA256 SIZE" of its header without `version' and its records without the end
+# record, after checking that record's count; any other file as it is. The second line: format, version, records.
+stream_hash() {
+  /usr/bin/python3 - "$1" <<'PY'
+import hashlib, json, re, sys
+import msgpack  # Debian python3-msgpack
+# The first minor version with the end record, per stream format (docs/formats.md, "The end record").
+STREAMS = {"wheely.terrain": 2, "wheely.trajectory": 1, "wheely.actions": 1, "wheely.rollout": 3, "wheely.trainlog": 1}
+path = sys.argv[1]
+data = open(path, "rb").read()
+
+def done(content, info):
+    print(hashlib.sha256(content).hexdigest(), len(content))
+    print(info)
+    sys.exit(0)
+
+def older(version, fmt):  # a version from before the end record
+    major, minor = (int(x) for x in version.split("."))
+    return major == 1 and minor < STREAMS[fmt]
+
+def check_end(objects, fmt, version):  # the records without the end record
+    if objects and isinstance(objects[-1], dict) and "end_of_stream" in objects[-1]:
+        end = objects[-1]
+        if end != {"end_of_stream": True, "records": len(objects) - 1}:
+            sys.exit(f"{path}: end record {end} does not count the {len(objects) - 1} records before it")
+        return len(objects) - 1, "end record right"
+    if not older(version, fmt):
+        sys.exit(f"{path}: {fmt} {version} ends without its end record")
+    return len(objects), "no end record (older version)"
+
+if data[:1] == b"{":
+    lines = data.split(b"\n")
+    head = json.loads(lines[0])
+    if not isinstance(head, dict) or head.get("format") not in STREAMS or lines[-1] != b"":
+        done(data, "not a stream")
+    lines = lines[:-1]
+    n, said = check_end([json.loads(l) for l in lines[1:]], head["format"], head["version"])
+    header = re.sub(rb'"version":"[0-9]+[.][0-9]+",', b"", lines[0], count=1)
+    done(b"\n".join([header] + lines[1:1 + n]) + b"\n", f'{head["format"]} {head["version"]} {n} records, {said}')
+
+u = msgpack.Unpacker(raw=False, strict_map_key=False)
+u.feed(data)
+objects, ends = [], []
+try:
+    for o in u:
+        objects.append(o)
+        ends.append(u.tell())
+except Exception:
+    done(data, "not a stream")
+head = objects[0] if objects else None
+if not isinstance(head, dict) or head.get("format") not in STREAMS or ends[-1] != len(data):
+    done(data, "not a stream")
+n, said = check_end(objects[1:], head["format"], head["version"])
+header = bytearray(data[:ends[0]])
+at = header.index(b"\xa7version")  # the key, then its value: a fixstr
+cut = 8 + 1 + (header[at + 8] & 0x1F)
+del header[at:at + cut]
+if 0x80 <= header[0] <= 0x8F: header[0] -= 1  # one entry fewer (fixmap, or map 16)
+elif header[0] == 0xDE: header[1:3] = (int.from_bytes(header[1:3], "big") - 1).to_bytes(2, "big")
+else: sys.exit(f"{path}: header is not a map")
+done(bytes(header) + data[ends[0]:ends[n]], f'{head["format"]} {head["version"]} {n} records, {said}')
 PY
 }
 
@@ -87,17 +157,28 @@ ppo-train --terrain flat.terrain --iterations 4 --num-envs 8 --steps-per-env 16 
   --resume train.checkpoint -o resumed.policy 2> /dev/null
 
 : > hashes.txt
+: > streams.txt
 for f in $(ls | sort); do
-  case $f in hashes.txt) continue ;; esac
-  echo "$(sha256sum < "$f" | cut -c1-64) $(stat -c %s "$f") $f" >> hashes.txt
-  case $f in *.png) echo "$(png_pixels "$f") pixels $f" >> hashes.txt ;; esac
+  case $f in hashes.txt|streams.txt) continue ;; esac
+  case $f in
+    *.png) echo "$(sha256sum < "$f" | cut -c1-64) $(stat -c %s "$f") $f" >> hashes.txt
+      echo "$(png_pixels "$f") pixels $f" >> hashes.txt ;;
+    *) { read -r hash size; read -r info; } < <(stream_hash "$f") || { echo "bytes: $f: bad stream" >&2; exit 1; }
+      echo "$hash $size $f" >> hashes.txt
+      [ "$info" = "not a stream" ] || echo "$f: $info" >> streams.txt ;;
+  esac
 done
 
 if [ "$mode" = record ]; then
   mkdir -p "$dir"
   cp hashes.txt "$dir/hashes.txt"
+  cp streams.txt "$dir/streams.txt"
   cat hashes.txt
 else
+  if [ -e "$dir/streams.txt" ] && ! cmp -s "$dir/streams.txt" streams.txt; then
+    echo "streams (not compared: versions and end records; < reference, > now):"
+    diff "$dir/streams.txt" streams.txt || true
+  fi
   if diff "$dir/hashes.txt" hashes.txt; then echo "bytes: identical ($(wc -l < hashes.txt) hashes)"; else
     echo "bytes: differ (lines above: < reference, > now)"; exit 1; fi
 fi

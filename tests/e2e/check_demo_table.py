@@ -11,12 +11,20 @@ import msgpack
 
 
 def records(path):
-    """The records of a wheely.rollout stream, after its header."""
+    """The records of a wheely.rollout stream, after its header and up to its end record (which must count them)."""
     with open(path, "rb") as f:
         unpacker = msgpack.Unpacker(f, raw=False, strict_map_key=False)
         header = next(unpacker)
         assert header["format"] == "wheely.rollout", f"{path}: not a wheely.rollout stream"
-        yield from unpacker
+        n = 0
+        for r in unpacker:
+            if "end_of_stream" in r:
+                assert r == {"end_of_stream": True, "records": n}, f"{path}: end record {r} after {n} records"
+                assert unpacker.tell() == os.path.getsize(path), f"{path}: bytes after the end record"
+                return
+            n += 1
+            yield r
+        raise AssertionError(f"{path}: no end record after {n} records: the stream was cut")
 
 
 def wilson(k, n, z=1.959963984540054):

@@ -1,7 +1,8 @@
 #!/usr/bin/env bats
-# Hostile inputs end in one line and exit 1, never a crash or a shorter run: cut action streams, URDFs with a
-# link cycle, bad XML, deep nesting, sizes past ODE's range or shapes without sizes, huge boxes within it, action
-# records without an action, selector data that cannot be fitted, reports that cannot be written.
+# Hostile inputs end in one line and exit 1, never a crash or a shorter run: streams cut at a record boundary,
+# cut action streams, URDFs with a link cycle, bad XML, deep nesting, sizes past ODE's range or shapes without
+# sizes, huge boxes within it, action records without an action, selector data that cannot be fitted, reports that
+# cannot be written.
 
 load test_helper
 
@@ -28,6 +29,75 @@ expect_runtime_error() {
   # Pipe mode reads its actions through the same reader (tests/unit/sim/action_input_test.cpp cuts at every byte).
   run --separate-stderr bash -c "head -c 1360 traj.mp | wheely-sim --mode pipe > out.mp"
   [ "$status" -eq 1 ] && [[ "$stderr" == *"<stdin>: byte "* ]] || fail "pipe: exit $status: $stderr"
+}
+
+# The first KEEP records of a msgpack stream after its header, cut at a record boundary (no end record), to stdout.
+first_records() {
+  python3 - "$@" <<'PY'
+import msgpack, sys
+data = open(sys.argv[1], "rb").read()
+u = msgpack.Unpacker(raw=False, strict_map_key=False)
+u.feed(data)
+ends = []
+for _ in u:
+    ends.append(u.tell())
+sys.stdout.buffer.write(data[:ends[int(sys.argv[2])]])
+PY
+}
+
+@test "a stream cut at a record boundary is an error in every reader; a whole one reads, through a pipe too" {
+  terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o flat.mp
+  rollout --controller bezier --terrain flat.mp --episodes-per-tile 2 --episode-length 1 --summary-only -o whole.mp
+  first_records whole.mp 3 > cut.mp
+  local said="the stream was cut: it ends after 3 records without its end record (every wheely.rollout 1.3 stream"
+  expect_runtime_error metrics "cut.mp: byte $(stat -c %s cut.mp): $said" success cut.mp
+  # A killed producer upstream leaves a shorter, valid stream in the pipe: no longer read as the whole.
+  run --separate-stderr bash -c "head -c $(stat -c %s cut.mp) whole.mp | metrics success -"
+  [ "$status" -eq 1 ] && [[ "$stderr" == "metrics: <stdin>: byte "*": $said"* ]] || fail "exit $status: $stderr"
+  run --separate-stderr bash -c "terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 |
+    rollout --controller bezier --episodes-per-tile 2 --episode-length 1 --summary-only | metrics success -"
+  [ "$status" -eq 0 ] && [ "$output" = "$(metrics success whole.mp)" ] || fail "exit $status: $stderr"
+  # The other readers: a rollout's histories (selector-fit), a terrain (rollout, moe-run, ppo-train), a trajectory
+  # (wheely-sim replay), each refused the same way.
+  rollout --controller bezier --terrain flat.mp --episode-length 2 --history 1 --history-every 0.5 --summary-only \
+    -o windows.mp
+  first_records windows.mp 2 > windows-cut.mp
+  expect_runtime_error selector-fit "windows-cut.mp: byte " -o s.selector windows-cut.mp windows.mp
+  [[ "$stderr" == *": the stream was cut: it ends after 2 records"* ]] || fail "$stderr"
+  first_records flat.mp 1 > flat-cut.mp
+  local terrain_said="flat-cut.mp: byte $(stat -c %s flat-cut.mp): the stream was cut: it ends after 1 records"
+  expect_runtime_error rollout "$terrain_said" --controller bezier --terrain flat-cut.mp -o out.mp
+  expect_runtime_error moe-run "$terrain_said" --expert flat="$ROOT/share/policies/flat.policy" --oracle \
+    --terrain flat-cut.mp -o out.mp
+  expect_runtime_error ppo-train "$terrain_said" -t flat-cut.mp -n 1 -o p.policy
+  wheely-sim --duration 0.1 -o traj.mp
+  first_records traj.mp 3 > traj-cut.mp
+  expect_runtime_error wheely-sim "traj-cut.mp: byte $(stat -c %s traj-cut.mp): the stream was cut: it ends after 3" \
+    --mode replay --actions traj-cut.mp -o out.mp
+  [ ! -e out.mp ] && [ ! -e s.selector ] && [ ! -e p.policy ]
+}
+
+@test "streams of the versions before the end record read as before; a killed training run's log reads to its end" {
+  terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o flat.mp
+  rollout --controller bezier --terrain flat.mp --episodes-per-tile 2 --episode-length 1 --summary-only -o whole.mp
+  # The same records as version 1.2, which had no end record, read as the whole stream.
+  first_records whole.mp 4 | python3 -c 'import sys; d = sys.stdin.buffer.read(); sys.stdout.buffer.write(d.replace(b"\xa7version\xa31.3", b"\xa7version\xa31.2", 1))' > old.mp
+  cmp -s old.mp whole.mp && fail "not rewritten"
+  [ "$(metrics success old.mp)" = "$(metrics success whole.mp)" ]
+  first_records whole.mp 3 | python3 -c 'import sys; d = sys.stdin.buffer.read(); sys.stdout.buffer.write(d.replace(b"\xa7version\xa31.3", b"\xa7version\xa31.2", 1))' > old-short.mp
+  run --separate-stderr metrics success old-short.mp
+  [ "$status" -eq 0 ] && [ -z "$stderr" ] || fail "exit $status: $stderr"
+  # Every training log shipped (version 1.0) reads.
+  for log in "$ROOT"/share/policies/*.trainlog; do
+    run --separate-stderr metrics curve -f csv "$log"
+    [ "$status" -eq 0 ] && [ -z "$stderr" ] && [ "${#lines[@]}" -ge 2 ] || fail "$log: exit $status: $stderr"
+  done
+  # A log of this version without its end record, as a killed run leaves it: read whole, with a note.
+  ppo-train -t flat.mp -n 3 --num-envs 4 --steps-per-env 4 --hidden 8 --threads 1 -o p.policy -l run.log 2> /dev/null
+  first_records run.log 2 > killed.log
+  run --separate-stderr metrics curve -f csv killed.log
+  [ "$status" -eq 0 ] && [ "${#lines[@]}" -eq 3 ] || fail "exit $status: $output $stderr"
+  [ "$stderr" = "metrics: killed.log: note: no end record after 2 records: its run was stopped before it finished, or is still going; read to its last whole record" ] || fail "$stderr"
 }
 
 @test "a URDF with a link cycle or a link with two parents is an error in every program, not a crash" {

@@ -145,9 +145,11 @@ no_temporaries() {
   [ "$status" -eq 1 ] || fail "exit $status: $stderr"
   cmp old.log run.log
   no_temporaries
-  # One that succeeds continues it: the old log's bytes, then the third iteration.
+  # One that succeeds continues it: the old log's bytes up to its end record, then the third iteration.
   ppo-train "${small[@]}" -n 3 -o p.policy -l run.log --resume a.ck 2> /dev/null
-  cmp -n "$(stat -c %s old.log)" old.log run.log
+  end=$(python3 -c 'import msgpack; print(len(msgpack.packb({"end_of_stream": True, "records": 2})))')
+  cmp -n "$(($(stat -c %s old.log) - end))" old.log run.log
+  ! cmp -s -n "$(stat -c %s old.log)" old.log run.log || fail "the old end record was kept"
   [ "$(metrics curve -f csv run.log | tail -n +2 | wc -l)" -eq 3 ] || metrics curve -f csv run.log
   no_temporaries
 }
@@ -175,6 +177,10 @@ no_temporaries() {
   kill -KILL "$pid"
   wait "$pid" || true
   [ "$(metrics curve -f csv run.log | tail -n +2 | wc -l)" -ge 2 ]
+  # It has no end record: read to its last whole record, with a note (a cut rollout stream is an error).
+  run --separate-stderr metrics curve -f csv run.log
+  [ "$status" -eq 0 ] && [[ "$stderr" == "metrics: run.log: note: no end record after "*" records: "* ]] || \
+    fail "exit $status: $stderr"
   no_temporaries
 }
 
@@ -228,7 +234,7 @@ no_temporaries() {
   ppo-train "${small[@]}" -n 3 -o p.policy -l run.log --resume a.ck 2> /dev/null
   ppo-train "${small[@]}" -n 3 -o p.policy -l run.jsonl --json --resume c.ck 2> /dev/null
   [ "$(metrics curve -f csv run.log | tail -n +2 | wc -l)" -eq 3 ]
-  [ "$(tail -n +2 run.jsonl | wc -l)" -eq 3 ]
+  [ "$(records run.jsonl | wc -l)" -eq 3 ]
 }
 
 @test "ppo-train -l on a full disk: exit 1 with one line, and the log in place whole to its last record" {

@@ -22,13 +22,13 @@ log_values() {
 
 @test "mpirun -np 2: both processes hold identical parameters after every iteration, and it learns from both" {
   mpirun -np 2 ppo-train "${SMALL[@]}" -o "$T/p.policy" -l "$T/p.jsonl" --json -n 4
-  [ "$(tail -n +2 "$T/p.jsonl" | wc -l)" -eq 4 ]
+  [ "$(records "$T/p.jsonl" | wc -l)" -eq 4 ]
   # every record: two hashes, equal; and the parameters move from one iteration to the next
-  [ "$(tail -n +2 "$T/p.jsonl" | jq -s '[.[] | (.param_hashes | length == 2 and .[0] == .[1])] | all')" = true ]
-  [ "$(tail -n +2 "$T/p.jsonl" | jq -s '[.[].param_hashes[0]] | unique | length')" -eq 4 ]
-  [ "$(tail -n 1 "$T/p.jsonl" | jq .processes)" -eq 2 ]
+  [ "$(records "$T/p.jsonl" | jq -s '[.[] | (.param_hashes | length == 2 and .[0] == .[1])] | all')" = true ]
+  [ "$(records "$T/p.jsonl" | jq -s '[.[].param_hashes[0]] | unique | length')" -eq 4 ]
+  [ "$(records "$T/p.jsonl" | tail -n 1 | jq .processes)" -eq 2 ]
   # samples count both processes' robots: 8 robots x 8 steps x 4 iterations
-  [ "$(tail -n 1 "$T/p.jsonl" | jq .samples)" -eq 256 ]
+  [ "$(records "$T/p.jsonl" | tail -n 1 | jq .samples)" -eq 256 ]
   [ -s "$T/p.policy" ]
 }
 

@@ -19,13 +19,13 @@ log_values() {
   assert_success
   [ -s "$T/p.policy" ]
   [ "$(head -n 1 "$T/log.jsonl" | jq -r .format)" = "wheely.trainlog" ]
-  [ "$(tail -n +2 "$T/log.jsonl" | wc -l)" -eq 3 ]
+  [ "$(records "$T/log.jsonl" | wc -l)" -eq 3 ]
   for f in iteration mean_reward success_rate mean_level mean_episode_length value_loss surrogate_loss kl learning_rate \
            samples_per_second time_physics time_inference time_learning; do
-    [ "$(tail -n 1 "$T/log.jsonl" | jq "has(\"$f\")")" = true ] || fail "log lacks $f"
+    [ "$(records "$T/log.jsonl" | tail -n 1 | jq "has(\"$f\")")" = true ] || fail "log lacks $f"
   done
   # Table I (4), our two shaping terms (progress, turn) and the six regularisers, each logged separately
-  [ "$(tail -n 1 "$T/log.jsonl" | jq '.reward_terms | keys | length')" -eq 12 ]
+  [ "$(records "$T/log.jsonl" | tail -n 1 | jq '.reward_terms | keys | length')" -eq 12 ]
 }
 
 @test "same seed and threads: identical policy bytes and log values" {
@@ -43,7 +43,7 @@ log_values() {
   ppo-train -t "$T/flat.mp" -o "$T/part.policy" -l "$T/part.jsonl" --json -n 4 --checkpoint "$T/ck" --resume "$T/ck" "${SMALL[@]}"
   diff <(log_values "$T/full.jsonl") <(log_values "$T/part.jsonl")
   # The policies differ only in their recorded command lines.
-  [ "$(tail -n +2 "$T/part.jsonl" | wc -l)" -eq 4 ]
+  [ "$(records "$T/part.jsonl" | wc -l)" -eq 4 ]
 }
 
 @test "SIGINT writes a checkpoint and the policy, exits 130, and the run resumes" {
@@ -57,12 +57,14 @@ log_values() {
   [ "$code" -eq 130 ] || fail "exit status $code, expected 130"
   [ -s "$T/s.ck" ] && [ -s "$T/s.policy" ]
   grep -q "stopped by signal 2" "$T/err"
-  done_iterations=$(tail -n +2 "$T/s.jsonl" | wc -l)
+  done_iterations=$(records "$T/s.jsonl" | wc -l)
+  # A run stopped by a signal finishes its log: the end record counts its iterations.
+  [ "$(tail -n 1 "$T/s.jsonl")" = "{\"end_of_stream\":true,\"records\":$done_iterations}" ]
   run ppo-train -t "$T/flat.mp" -o "$T/s.policy" -l "$T/s.jsonl" --json -n $((done_iterations + 1)) --checkpoint "$T/s.ck" \
     --resume "$T/s.ck" "${SMALL[@]}"
   assert_success
-  [ "$(tail -n +2 "$T/s.jsonl" | wc -l)" -eq $((done_iterations + 1)) ]
-  [ "$(tail -n 1 "$T/s.jsonl" | jq .iteration)" -eq $((done_iterations + 1)) ]
+  [ "$(records "$T/s.jsonl" | wc -l)" -eq $((done_iterations + 1)) ]
+  [ "$(records "$T/s.jsonl" | tail -n 1 | jq .iteration)" -eq $((done_iterations + 1)) ]
 }
 
 @test "errors: usage exit 2, runtime exit 1, one line each, no policy left behind" {
@@ -85,9 +87,9 @@ log_values() {
   terrain-gen --type stairs --direction down --rows 2 --cols 1 --tile-size 3 -o "$T/sd.mp"
   ppo-train -t "$T/flat.mp" -t "$T/sd.mp" -o "$T/m.policy" -l "$T/m.jsonl" --json -n 3 "${SMALL[@]}"
   [ "$(head -n 1 "$T/m.jsonl" | jq -c .terrains)" = '["flat","stairs-down"]' ]
-  [ "$(tail -n 1 "$T/m.jsonl" | jq -c '.mean_level_by_terrain | keys')" = '["flat","stairs-down"]' ]
+  [ "$(records "$T/m.jsonl" | tail -n 1 | jq -c '.mean_level_by_terrain | keys')" = '["flat","stairs-down"]' ]
   # flat.mp has one row: its robots stay on level 1; stairs-down's four robots started on levels 1 and 2
-  [ "$(tail -n 1 "$T/m.jsonl" | jq .mean_level_by_terrain.flat)" = 1 ]
+  [ "$(records "$T/m.jsonl" | tail -n 1 | jq .mean_level_by_terrain.flat)" = 1 ]
   ppo-train -t "$T/flat.mp" -t "$T/sd.mp" -o "$T/p.policy" -l "$T/p.jsonl" --json -n 1 --checkpoint "$T/ck" "${SMALL[@]}"
   ppo-train -t "$T/flat.mp" -t "$T/sd.mp" -o "$T/p.policy" -l "$T/p.jsonl" --json -n 3 --resume "$T/ck" "${SMALL[@]}"
   diff <(log_values "$T/m.jsonl") <(log_values "$T/p.jsonl")
@@ -123,7 +125,7 @@ log_values() {
   ppo-train --config "$BATS_TEST_DIRNAME/../../share/configs/expert.toml" -t "$T/flat3.mp" -o "$T/smoke.policy" \
     -l "$T/smoke.jsonl" --json -n 80 --threads 2 --num-envs 128 --seed 1 \
     --episode-length 8 --success-radius 0.3 --position-radius 0.3
-  log() { tail -n +2 "$T/smoke.jsonl" | jq -s "$1"; }
+  log() { records "$T/smoke.jsonl" | jq -s "$1"; }
   first_reward=$(log '[.[:5][].mean_step_reward] | add / 5')
   last_reward=$(log '[.[-5:][].mean_step_reward] | add / 5')
   first_success=$(log '.[9].success_rate')

@@ -62,10 +62,10 @@ expect_error() {
   policy="$BATS_TEST_DIRNAME/../../share/policies/slope-up.policy"
   for run in a b; do
     rollout --policy "$policy" --terrain slopes.mp --episodes-per-tile 2 --episode-length 20 --seed 3 --threads 2 \
-      --summary-only --json | tail -n +2 > "t2$run.jsonl"
+      --summary-only --json | records > "t2$run.jsonl"
   done
   rollout --policy "$policy" --terrain slopes.mp --episodes-per-tile 2 --episode-length 20 --seed 3 --threads 1 \
-    --summary-only --json | tail -n +2 > t1.jsonl
+    --summary-only --json | records > t1.jsonl
   [ "$(wc -l < t1.jsonl)" -eq 20 ]
   cmp t1.jsonl t2a.jsonl
   cmp t1.jsonl t2b.jsonl
@@ -80,7 +80,8 @@ lines = [json.loads(l) for l in open(sys.argv[1])]
 h = lines[0]
 assert h["format"] == "wheely.rollout" and h["controller"] == "bezier" and h["seed"] == 4, h
 assert len(h["joint_names"]) == 16 and h["terrain"]["mode"] == "grid" and h["episodes"] == 4, h
-recs = lines[1:]
+recs = lines[1:-1]
+assert lines[-1] == {"end_of_stream": True, "records": len(recs)}, lines[-1]
 eps = [r for r in recs if r["kind"] == "episode"]
 steps = [r for r in recs if r["kind"] == "step"]
 hist = [r for r in recs if r["kind"] == "history"]
@@ -136,7 +137,7 @@ PY
   rollout "${common[@]}" --shard 0/2 --json -o s0.jsonl
   rollout "${common[@]}" --shard 1/2 --json -o s1.jsonl
   [ "$(tail -n +2 s0.jsonl | jq -c 'select(.kind == "episode") | .episode' | paste -sd,)" = "0,2,4" ]
-  diff <(tail -n +2 all.jsonl | jq -sc 'sort_by(.episode)') <(tail -q -n +2 s0.jsonl s1.jsonl | jq -sc 'sort_by(.episode)')
+  diff <(records all.jsonl | jq -sc 'sort_by(.episode)') <(records s0.jsonl s1.jsonl | jq -sc 'sort_by(.episode)')
   [ "$(head -n 1 s1.jsonl | jq -c '[.shard, .shards, .episodes]')" = "[1,2,3]" ]
   rollout "${common[@]}" -o all.mp
   rollout "${common[@]}" --shard 0/2 -o s0.mp

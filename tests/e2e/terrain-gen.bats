@@ -53,13 +53,13 @@ expect_usage_error() {
 import json, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
 h = lines[0]
-assert h["format"] == "wheely.terrain" and h["version"] == "1.0", h
+assert h["format"] == "wheely.terrain" and h["version"] == "1.2", h
 assert h["mode"] == "grid" and h["rows"] == 2 and h["cols"] == 3 and h["tile_size"] == 10, h
 assert h["producer"].startswith("terrain-gen "), h
 assert h["args"]["type"] == "stairs", h["args"]
 assert len(h["levels"]) == 10 and h["levels"][9]["stair_step_height_m"] == 0.1
-recs = lines[1:]
-assert len(recs) == 6
+recs = lines[1:-1]
+assert len(recs) == 6 and lines[-1] == {"end_of_stream": True, "records": 6}, lines[-1]
 for i, r in enumerate(recs):
     assert r["kind"] == "tile" and r["index"] == i and r["row"] == i // 3 and r["col"] == i % 3, r
     assert r["type"] == "stairs" and r["direction"] == "down"
@@ -141,7 +141,7 @@ EOF
   run python3 - c.jsonl <<'EOF'
 import json, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
-h, recs = lines[0], lines[1:]
+h, recs = lines[0], lines[1:-1]
 assert h["mode"] == "course" and h["course"] == "flat@4,stairs-up:6,slope-down:8,rough-up:3" and h["course_width"] == 4
 assert [r["role"] for r in recs] == ["spawn", "course", "course", "course", "course", "end"]
 assert [r["type"] for r in recs] == ["flat", "flat", "stairs", "slope", "rough", "flat"]
@@ -166,8 +166,8 @@ EOF
   run python3 - j.jsonl <<'EOF'
 import json, math, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
-h, recs = lines[0], lines[1:]
-assert h["version"] == "1.1" and h["approaches"] == "slope-down,flat" and h["approach_length"] == 3, h
+h, recs = lines[0], lines[1:-1]
+assert h["version"] == "1.2" and h["approaches"] == "slope-down,flat" and h["approach_length"] == 3, h
 assert [r["approach"]["type"] + "-" + r["approach"]["direction"] for r in recs[:3]] == ["slope-down", "flat-none", "slope-down"]
 r = recs[27]  # level 10, column 0: 3 m down at 14.5 degrees, then five 10 cm steps down
 a = r["approach"]
@@ -184,6 +184,6 @@ EOF
 @test "terrain-gen --config reads settings from TOML; flags win" {
   printf 'type = "slope"\ndirection = "down"\nrows = 2\ncols = 2\n' > cfg.toml
   terrain-gen --config cfg.toml --cols 1 --json > t.jsonl
-  run python3 -c 'import json,sys; ls=[json.loads(l) for l in sys.stdin]; h=ls[0]; print(h["type"], h["direction"], h["rows"], h["cols"], len(ls) - 1)' < t.jsonl
+  run python3 -c 'import json,sys; ls=[json.loads(l) for l in sys.stdin]; h=ls[0]; print(h["type"], h["direction"], h["rows"], h["cols"], ls[-1]["records"])' < t.jsonl
   assert_output "slope down 2 1 2"
 }

@@ -7,6 +7,11 @@ load '/usr/lib/bats/bats-assert/load'
 
 ROOT="$(cd "$BATS_TEST_DIRNAME/../.." && pwd)"
 
+# The records of JSON Lines streams, one a line: every line but the headers and the end records (docs/formats.md).
+records() {
+  jq -c 'select((has("format") or has("end_of_stream")) | not)' "$@"
+}
+
 # Runs the test in its own empty directory, $BATS_TEST_TMPDIR/run, so files a test writes never meet another's.
 enter_run_dir() {
   mkdir -p "$BATS_TEST_TMPDIR/run"

@@ -7,8 +7,8 @@ setup() {
   enter_run_dir
 }
 
-# Field of the last JSON line of a file, by a Python expression on record r.
-last() { python3 -c "import json,sys; r=[json.loads(l) for l in open('$1')][-1]; print($2)"; }
+# Field of the last record of a JSON Lines file (before its end record), by a Python expression on record r.
+last() { python3 -c "import json,sys; r=[x for x in map(json.loads, open('$1')) if 'end_of_stream' not in x][-1]; print($2)"; }
 
 # Exit status 2 or 1 with exactly one line on stderr and nothing on stdout.
 expect_error() {
@@ -34,12 +34,13 @@ expect_error() {
 @test "hold: the trajectory stream has its header and one record per control step" {
   run wheely-sim --duration 2 --json -o hold.json
   assert_success
-  [ "$(wc -l < hold.json)" -eq 102 ]  # header, the initial state, 100 steps at 50 Hz
+  [ "$(wc -l < hold.json)" -eq 103 ]  # header, the initial state, 100 steps at 50 Hz, the end record
   run python3 -c "
 import json
 lines = [json.loads(l) for l in open('hold.json')]
-h, recs = lines[0], lines[1:]
-assert h['format'] == 'wheely.trajectory' and h['version'] == '1.0', h['format']
+h, recs = lines[0], lines[1:-1]
+assert h['format'] == 'wheely.trajectory' and h['version'] == '1.1', h['format']
+assert lines[-1] == {'end_of_stream': True, 'records': 101}, lines[-1]
 assert h['joint_names'][:3] == ['FL_HU', 'FL_HL', 'FL_K'] and h['joint_names'][12:] == ['FL_W', 'FR_W', 'BL_W', 'BR_W']
 for key in ['t', 'terrain', 'level', 'base_pos', 'base_quat', 'base_lin_vel', 'base_ang_vel', 'joint_pos', 'joint_vel', 'joint_torque', 'power']:
     assert key in recs[-1], key
@@ -99,7 +100,7 @@ p.stdin.write('{"reset": true}\n'); p.stdin.flush()
 state = json.loads(p.stdout.readline())
 assert state["step"] == 0 and state["episode"] == 1
 p.stdin.close()
-assert p.stdout.read() == ""
+assert json.loads(p.stdout.read()) == {"end_of_stream": True, "records": 52}  # then the stream ends
 assert p.wait() == 0
 print("ok", len(header["joint_names"]))
 EOF
@@ -118,7 +119,7 @@ out += bytes([0x81]) + s('action') + bytes([0xdc]) + struct.pack('>H', 16) + b''
 sys.stdout.buffer.write(out)" > actions.mp
   run bash -c "wheely-sim --mode pipe --json < actions.mp | wc -l"
   assert_success
-  assert_output "3"
+  assert_output "4"
 }
 
 @test "a terrain tile from terrain-gen: stairs, with the tile's type and level in every record" {
@@ -218,7 +219,7 @@ for i in range(150):
   [ "$(head -n 1 a.json | jq '.body_names | length')" -eq 17 ]
   [ "$(head -n 1 a.json | jq -c '.joint_names[0:4]')" = '["FL_hip_joint","FL_thigh_joint","FL_calf_joint","FL_wheel_joint"]' ]
   # Dropped 2 cm, it stands on its four wheels (bodies 4, 8, 12, 16) with the footprint at the ground.
-  [ "$(tail -n 1 a.json | jq -c '[.body_contact | to_entries[] | select(.value) | .key]')" = "[4,8,12,16]" ]
-  [ "$(tail -n 1 a.json | jq '.base_pos[2] | fabs < 0.005')" = true ]
-  [ "$(tail -n 1 a.json | jq .blown_up)" = false ]
+  [ "$(records a.json | tail -n 1 | jq -c '[.body_contact | to_entries[] | select(.value) | .key]')" = "[4,8,12,16]" ]
+  [ "$(records a.json | tail -n 1 | jq '.base_pos[2] | fabs < 0.005')" = true ]
+  [ "$(records a.json | tail -n 1 | jq .blown_up)" = false ]
 }

@@ -233,11 +233,13 @@ TEST(Stream, RefusesBinaryToTerminal) {
 TEST(Stream, DirectLogKeepsFinishedRecordsAndResumesAtACheckpoint) {
   std::string path = wh::test::temp_dir("io_test") + "/log.mp";
   long long after_two = 0;
+  StreamHeader log_header = test_header(kTrainLogFormat);
+  log_header.version_minor = kTrainLogMinor;
   {
     WriterOptions o;
     o.direct = true;
     Writer w(path, o);
-    w.write_header(test_header());
+    w.write_header(log_header);
     w.publish();  // in place, as at the first checkpoint: from here on every record reaches the log as written
     for (int i = 0; i < 5; ++i) {
       Map r;
@@ -248,25 +250,30 @@ TEST(Stream, DirectLogKeepsFinishedRecordsAndResumesAtACheckpoint) {
     // no commit: as if the program were killed here; the records are on disk all the same
   }
   {
-    Reader r(path, "wheely.test", 1);
+    // A killed run's log has no end record: it is read to its last whole record, and the reader says so.
+    Reader r(path, kTrainLogFormat, 1);
     int n = 0;
     while (r.next()) ++n;
     EXPECT_EQ(n, 5);
+    EXPECT_TRUE(r.cut());
+    EXPECT_EQ(r.cut_note().rfind(path + ": note: no end record after 5 records", 0), 0u) << r.cut_note();
   }
   {
     WriterOptions o;
     o.direct = true;
     o.resume_at = after_two;  // a checkpoint taken after record 1
+    o.resume_records = 2;
     Writer w(path, o);
     Map r;
     r.put("i", 2);
     w.write(r);
     w.commit();
   }
-  Reader r(path, "wheely.test", 1);
+  Reader r(path, kTrainLogFormat, 1);
   std::vector<int64_t> seen;
   while (const Fields* f = r.next()) seen.push_back(f->integer("i"));
-  EXPECT_EQ(seen, (std::vector<int64_t>{0, 1, 2}));
+  EXPECT_EQ(seen, (std::vector<int64_t>{0, 1, 2}));  // and the end record, counting the two copied, checked
+  EXPECT_FALSE(r.cut());
 }
 
 TEST(Stream, AFullDiskLeavesADirectLogWholeToItsLastRecord) {
@@ -314,14 +321,17 @@ long long write_log(const std::string& path, const std::vector<int>& iterations,
   o.json = json;
   o.direct = true;
   Writer w(path, o);
-  w.write_header(test_header(kTrainLogFormat));
+  StreamHeader h = test_header(kTrainLogFormat);
+  h.version_minor = kTrainLogMinor;
+  w.write_header(h);
   for (int i : iterations) {
     Map r;
     r.put("iteration", i).put("mean_reward", 0.5 * i);
     w.write(r);
   }
+  const long long before_end = w.bytes_written();  // what a checkpoint records: the end record comes at commit
   w.commit();
-  return w.bytes_written();
+  return before_end;
 }
 
 // A checkpoint at this iteration that records this length of its log.
@@ -350,7 +360,7 @@ TEST(Stream, AResumedLogMustBeTheRunsOwnUpToItsCheckpoint) {
     EXPECT_EQ(problem(json), "");
     EXPECT_NE(problem(!json).find(json ? ": JSON Lines, and this run writes msgpack" : ": not JSON Lines"),
               std::string::npos) << problem(!json);
-    overwrite(log, good.substr(0, good.size() - 1));
+    overwrite(log, good.substr(0, static_cast<size_t>(three) - 1));
     EXPECT_NE(problem(json).find(log + ": shorter than the " + std::to_string(three) + " bytes"), std::string::npos)
         << problem(json);
     std::string rollout = good;
@@ -386,4 +396,108 @@ TEST(Stream, JsonKeepsIntegersBeyondTwoToThe53ExactAsStrings) {
   std::string json;
   to_json(oh.get(), json);
   EXPECT_EQ(json, "{\"small\":9007199254740992,\"seed\":\"18446744073709551557\",\"low\":\"-1152921504606846976\"}");
+}
+
+namespace {
+// A wheely.rollout stream of this minor version with n records, written by the Writer (JSON Lines when json).
+std::string rollout_stream(int minor, int n, bool json = false) {
+  const std::string path = wh::test::temp_dir("io_test") + (json ? "/end.jsonl" : "/end.mp");
+  WriterOptions o;
+  o.json = json;
+  Writer w(path, o);
+  StreamHeader h = test_header(kRolloutFormat);
+  h.version_minor = minor;
+  w.write_header(h);
+  for (int i = 0; i < n; ++i) w.write(Map().put("kind", "episode").put("episode", i));
+  w.commit();
+  return wh::test::read_file(path);
+}
+
+// The records a reader returns from these bytes.
+int records_of(const std::string& bytes, const std::string& format = kRolloutFormat) {
+  auto r = Reader::from_memory(bytes, "in.mp", format, 1);
+  int n = 0;
+  while (r->next()) ++n;
+  return n;
+}
+}  // namespace
+
+TEST(Stream, AStreamEndsWithItsEndRecordCountingTheRecordsBeforeIt) {
+  const std::string bytes = rollout_stream(3, 3);
+  const std::string end = Map().put("end_of_stream", true).put("records", 3).bytes();
+  ASSERT_GT(bytes.size(), end.size());
+  EXPECT_EQ(bytes.substr(bytes.size() - end.size()), end);
+  EXPECT_EQ(records_of(bytes), 3);  // the end record is the end, not a fourth record
+  const std::string json = rollout_stream(3, 2, true);
+  EXPECT_EQ(json.substr(json.rfind('\n', json.size() - 2) + 1), "{\"end_of_stream\":true,\"records\":2}\n");
+  EXPECT_EQ(records_of(rollout_stream(3, 0)), 0);
+  // A single-object file has none.
+  const std::string path = wh::test::temp_dir("io_test") + "/object.mp";
+  write_object_file(path, test_header(kPolicyFormat), Map().put("a", 1));
+  EXPECT_EQ(wh::test::read_file(path), [] {
+    Map m = header_map(test_header(kPolicyFormat));
+    m.put("a", 1);
+    return m.bytes();
+  }());
+}
+
+TEST(Stream, AStreamCutAtARecordBoundaryIsAnErrorSayingSo) {
+  const std::string whole = rollout_stream(3, 3);
+  const size_t header = header_map([] {
+                          StreamHeader h = test_header(kRolloutFormat);
+                          h.version_minor = 3;
+                          return h;
+                        }()).bytes().size();
+  const size_t record = Map().put("kind", "episode").put("episode", 0).bytes().size();
+  for (int kept = 0; kept <= 3; ++kept) {
+    const size_t cut = header + static_cast<size_t>(kept) * record;
+    EXPECT_EQ(error_of(whole.substr(0, cut), kRolloutFormat),
+              "in.mp: byte " + std::to_string(cut) + ": the stream was cut: it ends after " + std::to_string(kept) +
+                  " records without its end record (every wheely.rollout 1.3 stream ends with one: the program "
+                  "writing it did not finish)");
+  }
+  // Older versions have none, and end where their bytes do.
+  const std::string old = rollout_stream(3, 3).substr(0, header + 3 * record);
+  std::string old_header_bytes = old;
+  old_header_bytes.replace(old_header_bytes.find("1.3"), 3, "1.2");
+  EXPECT_EQ(records_of(old_header_bytes), 3);
+  EXPECT_EQ(records_of(old_header_bytes.substr(0, header + record)), 1);
+  // A file's first bytes (a log up to its checkpoint) need none either.
+  ReaderLimits prefix;
+  prefix.end = header + 2 * record;
+  auto r = Reader::from_memory(whole, "in.mp", kRolloutFormat, 1, prefix);
+  int n = 0;
+  while (r->next()) ++n;
+  EXPECT_EQ(n, 2);
+}
+
+TEST(Stream, AnEndRecordWithAnotherCountOrBytesAfterItIsAnError) {
+  const std::string whole = rollout_stream(3, 3);
+  const std::string end = Map().put("end_of_stream", true).put("records", 3).bytes();
+  const std::string body = whole.substr(0, whole.size() - end.size());
+  const std::string at = "in.mp: byte " + std::to_string(body.size()) + ": ";
+  EXPECT_EQ(error_of(body + Map().put("end_of_stream", true).put("records", 2).bytes(), kRolloutFormat),
+            at + "field 'records': expected the count of the records before the end record, 3 (records are missing "
+                 "or were added)");
+  EXPECT_EQ(error_of(body + Map().put("end_of_stream", true).bytes(), kRolloutFormat),
+            at + "field 'records': expected to be present");
+  EXPECT_EQ(error_of(body + Map().put("end_of_stream", false).put("records", 3).bytes(), kRolloutFormat),
+            at + "field 'end_of_stream': expected true (the end record)");
+  EXPECT_EQ(error_of(whole + Map().put("kind", "episode").bytes(), kRolloutFormat),
+            "in.mp: byte " + std::to_string(whole.size()) + ": data after the end record: expected the stream to end there");
+  EXPECT_EQ(error_of(whole + whole, kRolloutFormat),
+            "in.mp: byte " + std::to_string(whole.size()) + ": data after the end record: expected the stream to end there");
+  // An old version's end record is an end record too (a log of 1.0 resumed by this version ends with one).
+  std::string old = whole;
+  old.replace(old.find("1.3"), 3, "1.0");
+  EXPECT_EQ(records_of(old), 3);
+}
+
+TEST(Stream, AStreamOfAVersionWithoutTheEndRecordIsNotWrittenNow) {
+  const std::string path = wh::test::temp_dir("io_test") + "/old.mp";
+  Writer w(path);
+  StreamHeader h = test_header(kRolloutFormat);
+  h.version_minor = 2;
+  EXPECT_EQ(wh::test::error_of([&] { w.write_header(h); }),
+            path + ": wheely.rollout 1.2: a stream written now is version 1.3 or later (it ends with the end record)");
 }

@@ -27,7 +27,7 @@ std::string temp_path(const std::string& name) {
 std::string rollout_stream(const std::string& name, const std::vector<io::Map>& records) {
   io::StreamHeader h;
   h.format = metrics::kRolloutFormat;
-  h.version_minor = 1;
+  h.version_minor = 3;
   h.producer = "report_test";
   std::vector<io::Map> levels{io::Map().put("level", 1), io::Map().put("level", 2)};
   h.extra.put("terrain", io::Map().put("levels", levels));
@@ -59,6 +59,7 @@ io::Map step(size_t joints) {
 std::string trainlog(const std::string& name, const std::vector<io::Map>& records) {
   io::StreamHeader h;
   h.format = metrics::kTrainLogFormat;
+  h.version_minor = io::kTrainLogMinor;
   h.producer = "report_test";
   const std::string path = temp_path(name);
   io::Writer w(path);
@@ -117,7 +118,7 @@ TEST(MetricsRecords, TrainingLogIterationsMustBeWholeAndIncrease) {
 TEST(MetricsRecords, EpisodesCarryTheirLevelsPhysicalDifficulty) {
   io::StreamHeader h;
   h.format = metrics::kRolloutFormat;
-  h.version_minor = 1;
+  h.version_minor = 3;
   h.producer = "report_test";
   std::vector<io::Map> levels{
       io::Map().put("level", 1).put("stair_step_height_m", 0.08).put("smooth_slope_deg", 11.5).put("rough_slope_deg", 12.0)};

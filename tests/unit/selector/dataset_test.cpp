@@ -36,6 +36,7 @@ void write_stream(const std::string& path, const std::vector<Window>& windows, d
   io::StreamHeader h;
   h.format = "wheely.rollout";
   h.version_major = 1;
+  h.version_minor = 3;
   h.producer = "test";
   h.extra.put("control_dt", control_dt)
       .put("observation_layout", task::to_map(layout ? *layout : task::observation_layout(task::TaskConfig{})));

@@ -155,7 +155,7 @@ TEST(Replay, RolloutEpisodeTileGoalAndMixtureLabels) {
     io::Writer out(dir + "/moe.mp");
     io::StreamHeader h;
     h.format = "wheely.rollout";
-    h.version_minor = 2;
+    h.version_minor = 3;
     h.producer = "replay_test";
     h.extra.put("controller", "moe").put("robot", "wheely");
     std::vector<std::string> names;
@@ -234,7 +234,7 @@ TEST(Replay, BadInputIsRefused) {
     io::Writer out(dir + "/summary.mp");
     io::StreamHeader h;
     h.format = "wheely.rollout";
-    h.version_minor = 2;
+    h.version_minor = 3;
     h.producer = "replay_test";
     h.extra.put("controller", "bezier").put("robot", "wheely");
     std::vector<std::string> names(16);
@@ -253,6 +253,7 @@ TEST(Replay, BadInputIsRefused) {
     io::Writer out(dir + "/log.mp");
     io::StreamHeader h;
     h.format = "wheely.trainlog";
+    h.version_minor = io::kTrainLogMinor;
     h.producer = "replay_test";
     out.write_header(h);
     out.commit();
