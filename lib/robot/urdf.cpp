@@ -174,6 +174,45 @@ void check_depth(const std::string& xml, const std::string& name) {
   }
 }
 
+// The joints' tree, as urdfdom will read it (each <joint> under <robot>: its <parent link> and <child link>), before
+// urdfdom builds it: a link that is the child of two joints, or joints that form a cycle, are refused here, as
+// urdfdom links each parent to its children by shared pointers, and a cycle among them is never freed (it leaked
+// whether urdfdom then failed or the loader refused the tree).
+void check_joint_tree(const TiXmlElement& robot, const std::string& name) {
+  std::map<std::string, std::string> parent_of, joint_of;  // child link -> its parent link, and the joint between
+  for (const TiXmlElement* j = robot.FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const TiXmlElement* parent = j->FirstChildElement("parent");
+    const TiXmlElement* child = j->FirstChildElement("child");
+    const char* joint = j->Attribute("name");
+    const char* from = parent ? parent->Attribute("link") : nullptr;
+    const char* to = child ? child->Attribute("link") : nullptr;
+    if (!joint || !from || !to) continue;  // urdfdom names what is missing
+    if (std::string(from) == to)
+      throw Error(name + ": joint '" + shown(joint) + "': its child is its parent, link '" + shown(to) +
+                  "': the joints form a cycle");
+    auto [it, first] = joint_of.emplace(to, joint);
+    if (!first)
+      throw Error(name + ": link '" + shown(to) + "' has two parents (joints '" + shown(it->second) + "' and '" +
+                  shown(joint) + "'): a URDF is a tree, each link the child of one joint");
+    parent_of.emplace(to, from);
+  }
+  // Each link has one parent at most: going up from any link ends at a root unless it comes round.
+  std::map<std::string, int> state;  // 1: on the way up from the link being walked; 2: ends at a root
+  for (const auto& [start, unused] : parent_of) {
+    std::string at = start;
+    while (state[at] == 0) {
+      state[at] = 1;
+      auto up = parent_of.find(at);
+      if (up == parent_of.end()) break;
+      at = up->second;
+    }
+    if (state[at] == 1 && parent_of.count(at))
+      throw Error(name + ": joint '" + shown(joint_of.at(at)) + "': its child, link '" + shown(at) +
+                  "', is above its parent: the joints form a cycle");
+    for (at = start; state[at] == 1; at = parent_of.count(at) ? parent_of.at(at) : at) state[at] = 2;
+  }
+}
+
 // Parses the XML first: a malformed document or a bad number is reported with its line, not urdfdom's words.
 void check_xml(const std::string& xml, const std::string& name) {
   check_depth(xml, name);
@@ -185,6 +224,7 @@ void check_xml(const std::string& xml, const std::string& name) {
   const TiXmlElement* root = doc.RootElement();
   if (!root || root->ValueStr() != "robot") throw Error(name + ": expected a <robot> element at the top of the URDF");
   check_elements(*root, name);
+  check_joint_tree(*root, name);
 }
 
 // Collects urdfdom's console messages so a parse failure becomes one line naming the problem.
@@ -529,7 +569,8 @@ class Builder {
     merge_link(out.child, *child, Transform::Identity());
   }
 
-  // Each link is reached once, from its one parent: a second parent or a cycle would recurse without end.
+  // Each link is reached once, from its one parent: a second parent or a cycle would recurse without end
+  // (check_joint_tree refuses both before urdfdom reads the file; this keeps the walk finite whatever it is given).
   void reach(const urdf::Joint& j, const urdf::Link& child) {
     auto [it, first] = reached_by_.emplace(child.name, j.name);
     if (first) {

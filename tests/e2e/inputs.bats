@@ -109,7 +109,7 @@ PY
     "$ROOT/robots/wheely.urdf" > twice.urdf
   expect_runtime_error wheely-sim "cycle.urdf: link 'FL_hip' has two parents (joints 'FL_HU' and 'loop')" \
     --robot cycle.urdf -o out.mp
-  expect_runtime_error wheely-sim "twice.urdf: link 'FR_hip' has two parents (joints 'loop' and 'FR_HU')" \
+  expect_runtime_error wheely-sim "twice.urdf: link 'FR_hip' has two parents (joints 'FR_HU' and 'loop')" \
     --robot twice.urdf -o out.mp
   terrain-gen --type flat --rows 1 --cols 1 --tile-size 3 -o flat.mp
   expect_runtime_error rollout "has two parents" --controller bezier --robot cycle.urdf --terrain flat.mp -o out.mp

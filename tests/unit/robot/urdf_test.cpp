@@ -302,7 +302,7 @@ TEST(RobotUrdf, LinkWithTwoParentsOrACycleIsAnErrorNotAStackOverflow) {
                             "</link><link name='c'>" + link + "</link>" + joint("ab", "a", "b") + joint("ac", "a", "c") +
                             joint("bc", "b", "c") + "</robot>";
   std::string e = error_of(two_parents);
-  EXPECT_NE(e.find("link 'c' has two parents (joints 'bc' and 'ac')"), std::string::npos) << e;
+  EXPECT_NE(e.find("link 'c' has two parents (joints 'ac' and 'bc')"), std::string::npos) << e;
   EXPECT_EQ(e.rfind("bad.urdf: ", 0), 0u) << e;
   // b -> c -> d -> b under the root a.
   std::string cycle = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link + "</link><link name='c'>" +
@@ -315,8 +315,12 @@ TEST(RobotUrdf, LinkWithTwoParentsOrACycleIsAnErrorNotAStackOverflow) {
                             "<joint name='ab' type='fixed'><parent link='a'/><child link='b'/></joint>" +
                             "<joint name='ba' type='fixed'><parent link='b'/><child link='a'/></joint></robot>";
   e = error_of(fixed_cycle);
-  EXPECT_FALSE(e.empty());
-  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  EXPECT_EQ(e, "bad.urdf: joint 'ba': its child, link 'a', is above its parent: the joints form a cycle");
+  // A joint from a link to itself (urdfdom linked the link to itself, and the cycle was never freed); found by
+  // fuzzing, where urdfdom then failed on another joint (fuzz/corpus/urdf/self-joint-leak.urdf).
+  std::string self = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link + "</link>" +
+                     joint("ab", "a", "b") + joint("bb", "b", "b") + joint("zz", "b", "nowhere") + "</robot>";
+  EXPECT_EQ(error_of(self), "bad.urdf: joint 'bb': its child is its parent, link 'b': the joints form a cycle");
 }
 
 TEST(RobotUrdf, MalformedXmlAndBadNumbersNameTheLineAndElement) {
