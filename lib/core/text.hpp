@@ -1,5 +1,5 @@
-// Small text helpers the readers of hand-written input share (levels tables, course specs, flag values): the one
-// list splitter, and the one rule each for echoing a value and a number in a message.
+// Small text helpers the readers of hand-written input share (levels tables, course specs, flag values, URDFs): the
+// one list splitter, the UTF-8 check, and the one rule each for echoing a value and a number in a message.
 #pragma once
 #include <cerrno>
 #include <cmath>
@@ -50,6 +50,28 @@ inline std::string shown(const std::string& v) {
   size_t n = kShownChars;
   while (n > 0 && (static_cast<unsigned char>(v[n]) & 0xC0) == 0x80) --n;
   return v.substr(0, n) + "... (" + std::to_string(v.size()) + " bytes)";
+}
+
+// The offset of the first byte of s that is not well-formed UTF-8 (RFC 3629: no overlong form, no surrogate, nothing
+// past U+10FFFF, no sequence cut by the end), or npos when all of s is.
+inline size_t utf8_error(const std::string& s) {
+  for (size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    size_t follow = 0;
+    unsigned char lo = 0x80, hi = 0xBF;  // the first continuation byte's range
+    if (c < 0x80) follow = 0;
+    else if (c >= 0xC2 && c <= 0xDF) follow = 1;
+    else if (c >= 0xE0 && c <= 0xEF) follow = 2, lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
+    else if (c >= 0xF0 && c <= 0xF4) follow = 3, lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
+    else return i;
+    if (s.size() - i <= follow) return i;
+    for (size_t k = 1; k <= follow; ++k) {
+      const unsigned char b = static_cast<unsigned char>(s[i + k]);
+      if (b < (k == 1 ? lo : 0x80) || b > (k == 1 ? hi : 0xBF)) return i;
+    }
+    i += follow + 1;
+  }
+  return std::string::npos;
 }
 
 // v as a message (or a spec written back as text) shows it: printf's %g, six significant digits.

@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -213,8 +214,20 @@ void check_joint_tree(const TiXmlElement& robot, const std::string& name) {
   }
 }
 
+// A URDF is UTF-8 text: TinyXML steps over a character by its first byte's length, so a sequence cut short (at the
+// end, a fuzzed file) read past the text's end, and a stray byte swallowed the '<' after it.
+void check_text(const std::string& xml, const std::string& name) {
+  const size_t bad = std::min(utf8_error(xml), xml.find('\0'));
+  if (bad == std::string::npos) return;
+  char byte[8];
+  std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(xml[bad]));
+  throw Error(name + ": line " + std::to_string(1 + std::count(xml.begin(), xml.begin() + static_cast<long>(bad), '\n')) +
+              ": byte " + byte + (xml[bad] == '\0' ? " (NUL)" : "") + " is not UTF-8 text: expected a URDF in UTF-8");
+}
+
 // Parses the XML first: a malformed document or a bad number is reported with its line, not urdfdom's words.
 void check_xml(const std::string& xml, const std::string& name) {
+  check_text(xml, name);
   check_depth(xml, name);
   TiXmlDocument doc;
   doc.Parse(xml.c_str());

@@ -1,5 +1,5 @@
 // The shared text helpers: trim's character set, split_list's fields, parse_finite's whole-string, finite-only rule,
-// shown's cut and number_text's %g.
+// utf8_error's well-formed UTF-8, shown's cut and number_text's %g.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -49,4 +49,16 @@ TEST(CoreText, NumberTextIsPercentG) {
   EXPECT_EQ(wh::number_text(1e-05), "1e-05");
   EXPECT_EQ(wh::number_text(1234567), "1.23457e+06");
   EXPECT_EQ(wh::number_text(-0.25), "-0.25");
+}
+
+TEST(CoreText, Utf8ErrorFindsTheFirstByteOfNoWellFormedCharacter) {
+  EXPECT_EQ(wh::utf8_error(""), std::string::npos);
+  EXPECT_EQ(wh::utf8_error("plain <robot/> \xc2\xb0" "C \xe2\x82\xac \xf0\x9f\xa4\x96"), std::string::npos);  // degree, euro, robot
+  EXPECT_EQ(wh::utf8_error("ab\xed" "0"), 2u);         // a three-byte lead with one byte after it (the fuzzed URDF's end)
+  EXPECT_EQ(wh::utf8_error("ab\xe2\x82"), 2u);        // cut by the end
+  EXPECT_EQ(wh::utf8_error("10 \xb0" "C"), 3u);           // Latin-1's degree sign: a stray continuation byte
+  EXPECT_EQ(wh::utf8_error("\xc0\xaf"), 0u);          // an overlong '/'
+  EXPECT_EQ(wh::utf8_error("\xed\xa0\x80"), 0u);     // a surrogate
+  EXPECT_EQ(wh::utf8_error("\xf4\x90\x80\x80"), 0u);  // past U+10FFFF
+  EXPECT_EQ(wh::utf8_error("\xe3<link"), 0u);          // would swallow the '<'
 }

@@ -323,6 +323,19 @@ TEST(RobotUrdf, LinkWithTwoParentsOrACycleIsAnErrorNotAStackOverflow) {
   EXPECT_EQ(error_of(self), "bad.urdf: joint 'bb': its child is its parent, link 'b': the joints form a cycle");
 }
 
+// TinyXML steps over a UTF-8 character by its first byte's length: the fuzzed file that ended in "\xed" "0" made it
+// read past the text (an ASan report; fuzz/corpus/urdf/cut-utf8.urdf). Text that is not UTF-8 is refused first.
+TEST(RobotUrdf, TextThatIsNotUtf8IsRefusedBeforeTheXmlIsParsed) {
+  EXPECT_EQ(error_of("<robot name='t'>\n<link name='a'>\n  <inertial>\n    \xed" "0"),
+            "bad.urdf: line 4: byte 0xED is not UTF-8 text: expected a URDF in UTF-8");
+  EXPECT_EQ(error_of("<robot name='t'>\n<!-- 10 \xb0" "C -->\n</robot>"),
+            "bad.urdf: line 2: byte 0xB0 is not UTF-8 text: expected a URDF in UTF-8");
+  EXPECT_EQ(error_of(std::string("<robot name='t'>\0</robot>", 24)),
+            "bad.urdf: line 1: byte 0x00 (NUL) is not UTF-8 text: expected a URDF in UTF-8");
+  // UTF-8 in a comment is text like any other.
+  EXPECT_EQ(error_of("<robot name='t'>\n<!-- 10 \xc2\xb0" "C -->\n</robot>").find("UTF-8"), std::string::npos);
+}
+
 TEST(RobotUrdf, MalformedXmlAndBadNumbersNameTheLineAndElement) {
   EXPECT_EQ(error_of("<robot name='t'>\n<link name='a'>\n<inertial></link>\n</robot>"),
             "bad.urdf: line 3, column 11: malformed XML (Error reading end tag.)");
