@@ -217,7 +217,12 @@ long long run_controller_io(control::Controller& c, const std::string& input, co
     }
     ++answered;
   }
-  writer.commit();
+  try {
+    writer.commit();  // the action stream's end record
+  } catch (const BrokenPipe&) {
+    // The input has ended whole, so the peer has finished: one that exits after its last state (wheely-sim's
+    // --duration) reads no more, the end record included.
+  }
   return answered;
 }
 

@@ -97,7 +97,7 @@ PY
   # (recomputed here: within 1.5 m of a segment's start after the first, the nearest such; else its kind or a strip).
   run python3 - course.jsonl episodes.jsonl places.jsonl <<'PY'
 import collections, json, sys
-records = [json.loads(l) for l in open(sys.argv[1])][1:]
+records = [r for r in map(json.loads, open(sys.argv[1])) if "format" not in r and "end_of_stream" not in r]
 segs = [(r["min"][0], r["max"][0], r["type"] if r["type"] == "flat" else r["type"] + "-" + r["direction"])
         for r in records if r["role"] == "course"]
 def place(x):

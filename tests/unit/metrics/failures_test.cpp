@@ -146,7 +146,7 @@ std::string rollout_on(const std::string& name, const std::string& course, const
                        size_t successes = 0) {
   io::StreamHeader h;
   h.format = metrics::kRolloutFormat;
-  h.version_minor = 1;
+  h.version_minor = 3;  // 1.3: the stream ends with the end record
   h.producer = "failures_test";
   h.extra.put("controller", "gate");
   const std::string path = test::temp_dir("failures") + "/" + name;
