@@ -103,6 +103,10 @@ int main(int argc, char** argv) {
   app.add_option("--distill-gate", o.distill_gate,
                  "GATE: distil this gate into the student instead (the target: the gate's mix of its experts)")
       ->group("Student");
+  app.add_option("--distill-coef", o.ppo.distill_coef,
+                 "With --distill-gate or --distill-expert: train by PPO with this times the distillation loss added "
+                 "(0: the distillation loss alone, no PPO)")
+      ->check(wh::io::finite_range(0.0, 100.0))->capture_default_str()->group("Student");
   app.add_option("--hidden", hidden, "Actor hidden layer sizes")->capture_default_str()->group("Network");
   app.add_option("--critic-hidden", critic_hidden, "Critic hidden layer sizes (default: as the actor)")->group("Network");
   app.add_option("--init-std", o.net.init_std, "Initial action standard deviation")
@@ -163,8 +167,12 @@ int main(int argc, char** argv) {
     if ((app.count("--student-stride") || app.count("--encoder-channels") || app.count("--encoder-kernel") ||
          app.count("--encoder-stride")) && !app.count("--student-frames"))
       throw wh::UsageError("--student-stride and --encoder-* need --student-frames");
-    if ((!o.distill_experts.empty() || !o.distill_gate.empty()) && !app.count("--student-frames"))
-      throw wh::UsageError("--distill-expert and --distill-gate teach a student: give --student-frames too");
+    const bool teacher = !o.distill_experts.empty() || !o.distill_gate.empty();
+    if (teacher && !app.count("--student-frames") && o.init_policy.empty())
+      throw wh::UsageError("--distill-expert and --distill-gate teach a student: give --student-frames or an "
+                           "--init-policy student");
+    if (app.count("--distill-coef") && !teacher)
+      throw wh::UsageError("--distill-coef needs a teacher: --distill-gate or --distill-expert");
     if (!o.distill_experts.empty() && !o.distill_gate.empty())
       throw wh::UsageError("--distill-gate and --distill-expert: one teacher, not both");
     o.train.student = app.count("--student-frames") > 0;

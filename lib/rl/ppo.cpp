@@ -42,6 +42,7 @@ void PpoConfig::validate(const std::string& context) const {
   need(min_std > 0 && min_std < 1, "min_std must be in (0, 1)");
   need(gate_entropy_coef >= 0 && gate_entropy_coef <= 1, "gate_entropy_coef must be in [0, 1]");
   need(expert_lr_scale >= 0 && expert_lr_scale <= 1, "expert_lr_scale must be in [0, 1]");
+  need(distill_coef >= 0 && distill_coef <= 100, "distill_coef must be in [0, 100]");
 }
 
 io::Map PpoConfig::to_map() const {
@@ -54,6 +55,7 @@ io::Map PpoConfig::to_map() const {
   m.put("max_grad_norm", max_grad_norm).put("min_std", min_std);
   if (gate_entropy_coef != 0) m.put("gate_entropy_coef", gate_entropy_coef);  // gates only: other files keep their bytes
   if (expert_lr_scale != 0) m.put("expert_lr_scale", expert_lr_scale);
+  if (distill_coef != 0) m.put("distill_coef", distill_coef);  // PPO with a teacher only
   return m;
 }
 
@@ -108,11 +110,13 @@ Ppo::Ppo(const PpoConfig& config, ActorCritic& ac, int batch_size)
   ac_.reserve(minibatch_size_);
 }
 
-LossStats Ppo::compute_gradient(const Minibatch& mb) {
+LossStats Ppo::compute_gradient(const Minibatch& mb, const nn::Matrix* targets) {
   const int m = mb.size();
   const int d = ac_.spec().action_dim;
   if (m < 1 || m > dmean_.cols() || mb.actions.rows() != d)
     throw Error("ppo: minibatch of " + std::to_string(m) + " samples does not fit the update's buffers");
+  if (targets && (targets->rows() != d || targets->cols() != m))
+    throw Error("ppo: " + std::to_string(targets->cols()) + " teacher targets for a minibatch of " + std::to_string(m));
   const nn::ConstMatrixMap mu = ac_.mean_forward(mb.obs);
   const nn::ConstMatrixMap value = ac_.critic().forward(mb.critic_input());
   const nn::ConstVectorMap sigma = std::as_const(ac_).std();
@@ -173,6 +177,12 @@ LossStats Ppo::compute_gradient(const Minibatch& mb) {
   st.value /= m;
   st.kl /= m;
   st.clip_fraction /= m;
+  if (targets) {
+    // distill_coef x mean over samples and action dimensions of (mean - target)^2, as distill_update's loss.
+    const auto diff = (mu - *targets).eval();
+    st.distill = static_cast<double>(diff.squaredNorm()) / (static_cast<double>(m) * d);
+    dmean_.leftCols(m) += (static_cast<float>(2.0 * config_.distill_coef / (static_cast<double>(m) * d)) * diff);
+  }
   ac_.mean_backward(dmean_.leftCols(m), mb.obs, config_.gate_entropy_coef);
   if (ac_.spec().experts > 0) st.gate_entropy = nn::gate_entropy(ac_.gate_weights());
   ac_.critic().backward(dvalue_.leftCols(m));
@@ -200,6 +210,7 @@ PpoStats Ppo::distill_update(RolloutStorage& storage, const nn::Matrix& targets,
   target_mb_.resize(d, m);
   PpoStats out;
   out.distilled = true;
+  out.ppo = false;
   const size_t n = ac_.param_count();
   const float scale = 2.f / (static_cast<float>(m) * static_cast<float>(d));
   for (int e = 0; e < config_.epochs; ++e) {
@@ -228,18 +239,27 @@ PpoStats Ppo::distill_update(RolloutStorage& storage, const nn::Matrix& targets,
   return out;
 }
 
-PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor) {
+PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor, const nn::Matrix* targets) {
   if (storage.size() != batch_size_)
     throw Error("ppo update: storage holds " + std::to_string(storage.size()) + " samples, the update was sized for " +
                 std::to_string(batch_size_));
+  if (targets && (targets->rows() != ac_.spec().action_dim || targets->cols() != batch_size_))
+    throw Error("ppo update: " + std::to_string(targets->cols()) + " teacher targets, the update was sized for " +
+                std::to_string(batch_size_));
+  if (targets && comm_ && comm_->size() > 1) throw Error("ppo update: a teacher's targets need one process");
   shuffle(rng);
   PpoStats out;
+  out.distilled = targets != nullptr;
+  if (targets) target_mb_.resize(ac_.spec().action_dim, minibatch_size_);
   const size_t n = ac_.param_count();
   const float min_std = static_cast<float>(config_.min_std);
   for (int e = 0; e < config_.epochs; ++e) {
     for (int b = 0; b < config_.minibatches; ++b) {
-      storage.gather(perm_.data() + static_cast<size_t>(b) * static_cast<size_t>(minibatch_size_), minibatch_size_, mb_);
-      LossStats st = compute_gradient(mb_);
+      const int32_t* idx = perm_.data() + static_cast<size_t>(b) * static_cast<size_t>(minibatch_size_);
+      storage.gather(idx, minibatch_size_, mb_);
+      if (targets)
+        for (int j = 0; j < minibatch_size_; ++j) target_mb_.col(j) = targets->col(idx[j]);
+      LossStats st = compute_gradient(mb_, targets ? &target_mb_ : nullptr);
       if (comm_ && comm_->size() > 1) {
         comm_->mean_in_rank_order(ac_.grads(), n, grad_scratch_);
         double figures[6] = {st.surrogate, st.value, st.entropy, st.kl, st.clip_fraction, st.gate_entropy};
@@ -265,6 +285,7 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor) {
       out.kl += st.kl;
       out.clip_fraction += st.clip_fraction;
       out.gate_entropy += st.gate_entropy;
+      out.distill_loss += st.distill;
       ++out.updates;
     }
   }
@@ -275,6 +296,7 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor) {
   out.kl /= k;
   out.clip_fraction /= k;
   out.gate_entropy /= k;
+  out.distill_loss /= k;
   out.gate = ac_.spec().experts > 0;
   out.grad_norm /= k;
   out.learning_rate = lr_;

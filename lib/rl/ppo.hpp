@@ -36,6 +36,9 @@ struct PpoConfig {
   double min_std = 1e-6;           // floor on the std after each step: keeps log(std) finite (not in rsl_rl)
   double gate_entropy_coef = 0;    // a soft gate's bonus on its weights' entropy (against collapse onto one expert)
   double expert_lr_scale = 0;      // a gate's experts trained with it at this fraction of its learning rate (0: frozen)
+  // With a teacher: PPO's loss plus this times the distillation loss, which holds the student near what it was
+  // taught while PPO improves it (0: the distillation loss alone, no PPO).
+  double distill_coef = 0;
 
   // Throws wh::UsageError naming `context` and the setting for an out-of-range value.
   void validate(const std::string& context) const;
@@ -64,6 +67,7 @@ struct LossStats {
   double kl = 0;             // mean KL(old || current)
   double clip_fraction = 0;  // share of samples with |ratio - 1| > clip
   double gate_entropy = 0;   // a soft gate's mean weight entropy, nats (0 without one)
+  double distill = 0;        // mean squared error of the action means to the teacher's (0 without targets)
 };
 
 // Means over all minibatch updates of one PPO update.
@@ -71,8 +75,9 @@ struct PpoStats {
   double surrogate_loss = 0, value_loss = 0, entropy = 0, kl = 0, clip_fraction = 0;
   double gate_entropy = 0;   // a soft gate's mean weight entropy (logged only for gates)
   bool gate = false;
-  double distill_loss = 0;   // a distillation update's mean squared error of the action means (the PPO terms 0)
-  bool distilled = false;
+  double distill_loss = 0;   // the mean squared error of the action means to the teacher's targets
+  bool distilled = false;    // distill_loss was computed
+  bool ppo = true;           // the PPO terms were computed (not in a distillation update)
   double grad_norm = 0;      // before clipping
   double learning_rate = 0;  // after the update
   int updates = 0;
@@ -95,16 +100,18 @@ class Ppo {
 
   // The whole update from a storage whose returns are computed. The shuffle draws from rng. With train_actor
   // false only the critic learns (the actor's and std's gradients are zeroed, the learning rate is not adapted):
-  // a critic warm-up under a policy loaded from a file.
-  PpoStats update(RolloutStorage& storage, Rng& rng, bool train_actor = true);
+  // a critic warm-up under a policy loaded from a file. With targets (as for distill_update), the loss gains
+  // distill_coef times the distillation loss.
+  PpoStats update(RolloutStorage& storage, Rng& rng, bool train_actor = true, const nn::Matrix* targets = nullptr);
   // Distillation instead of PPO (DAgger's supervised step): the same epochs over the same shuffled minibatches,
   // the loss the mean over samples and action dimensions of (mean - target)^2, targets (action_dim x
   // storage.size(), column t * N + n) the teachers' mean actions for the stored observations. Only the actor learns;
   // the learning rate stays as configured.
   PpoStats distill_update(RolloutStorage& storage, const nn::Matrix& targets, Rng& rng);
   // Forward over mb, the loss terms, and the gradient of surrogate + value_coef value - entropy_coef entropy written
-  // into the actor-critic's grads(); no step.
-  LossStats compute_gradient(const Minibatch& mb);
+  // into the actor-critic's grads(); no step. With targets (action_dim x mb.size(), the teacher's mean actions for
+  // mb's samples) the loss gains distill_coef times their mean squared error.
+  LossStats compute_gradient(const Minibatch& mb, const nn::Matrix* targets = nullptr);
 
   // Learning rate and optimiser state, for checkpoints.
   io::Map state_to_map() const;

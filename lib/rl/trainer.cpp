@@ -422,8 +422,8 @@ PpoStats Trainer::update() {
   // The actor's first update after a critic warm-up starts a fresh Adam: moments that only the critic filled
   // (zero for the actor, with a bias correction long gone) would make its first steps about 3x the learning rate.
   if (opt_.critic_warmup > 0 && iteration_ == opt_.critic_warmup) ppo_->optimizer().reset();
-  return distills() ? ppo_->distill_update(storage_, targets_, rng_)
-                    : ppo_->update(storage_, rng_, iteration_ >= opt_.critic_warmup);
+  if (distills() && ppo_cfg_.distill_coef == 0) return ppo_->distill_update(storage_, targets_, rng_);
+  return ppo_->update(storage_, rng_, iteration_ >= opt_.critic_warmup, distills() ? &targets_ : nullptr);
 }
 
 io::Map Trainer::iteration_record(const PpoStats& stats, std::array<double, task::kTermCount>& step_terms) {
@@ -487,15 +487,14 @@ io::Map Trainer::iteration_record(const PpoStats& stats, std::array<double, task
   rec.put("mean_episode_length", w_len / wn * sim_cfg_.control_dt());
   rec.put("reward_terms", terms);
   rec.put("step_reward_terms", step_term_means);
-  if (stats.distilled) {
-    rec.put("distill_loss", stats.distill_loss);  // no PPO terms: nothing of them was computed
-  } else {
+  if (stats.ppo) {  // a distillation update computes none of these
     rec.put("value_loss", stats.value_loss);
     rec.put("surrogate_loss", stats.surrogate_loss);
     rec.put("entropy", stats.entropy);
     rec.put("kl", stats.kl);
     rec.put("clip_fraction", stats.clip_fraction);
   }
+  if (stats.distilled) rec.put("distill_loss", stats.distill_loss);
   rec.put("grad_norm", stats.grad_norm);
   rec.put("learning_rate", stats.learning_rate);
   rec.put("action_std", std_mean);

@@ -33,7 +33,8 @@ struct TrainOptions {
   int gate_frames = 0, gate_stride = 1;
   // A student: an actor that also reads student_frames earlier observations, student_stride control steps apart,
   // through a 1-D convolution (ActorCriticSpec's encoder sizes). With distill_experts it learns from the expert of
-  // the kind under each robot (the student acts, the expert labels: DAgger) instead of from PPO.
+  // the kind under each robot (the student acts, the expert labels: DAgger) instead of from PPO, or from PPO with
+  // the teacher's term when PpoConfig::distill_coef > 0.
   bool student = false;
   int student_frames = 0, student_stride = 1;
   std::vector<control::GateExpert> distill_experts;

@@ -77,6 +77,28 @@ PY
   [ "$status" -eq 0 ]
 }
 
+@test "PPO with the teacher's term: the log holds both losses, and the term holds the student near its teacher" {
+  args=(-t courses.mp --init-policy student.policy --distill-expert flat="$P/flat.policy"
+        --distill-expert stairs-up="$P/stairs-up.policy" --critic-warmup 1 --wheel-action-scale 5 --hidden 32,16
+        --num-envs 16 --steps-per-env 16 --seed 3 --threads 1 -n 6 --learning-rate 1e-2 --lr-max 1e-2)
+  ppo-train "${args[@]}" --distill-coef 50 -o held.policy -l held.log 2> /dev/null
+  ppo-train "${args[@]}" --distill-coef 0.001 -o free.policy -l free.log 2> /dev/null
+  /usr/bin/python3 - <<'PY'
+import msgpack
+def records(f):
+    return [r for r in msgpack.Unpacker(open(f, "rb"), raw=False) if "iteration" in r]
+held, free = records("held.log"), records("free.log")
+for r in held + free:
+    assert "distill_loss" in r and "kl" in r and "surrogate_loss" in r, sorted(r)
+# The same first iteration (the critic's alone); after it, the strong term keeps the imitation error lower.
+assert held[0]["distill_loss"] == free[0]["distill_loss"]
+last = lambda rs: sum(r["distill_loss"] for r in rs[-3:]) / 3
+assert last(held) < last(free), (last(held), last(free))
+p = msgpack.unpackb(open("held.policy", "rb").read(), raw=False)
+assert [t.split("=")[0] for t in p["training"]["distilled_from"]] == ["flat", "stairs-up"]
+PY
+}
+
 @test "a distillation run resumed from its checkpoint writes the bytes of the run it continues" {
   for teacher in experts gate; do
     if [ $teacher = experts ]; then t=(--distill-expert flat="$P/flat.policy" --distill-expert stairs-up="$P/stairs-up.policy")
@@ -131,4 +153,12 @@ assert p['training']['distilled_from'] == ['gate=$P/gate.gate'], p['training']['
     --student-frames 2 --wheel-action-scale 5 -n 1
   expect_error 2 ppo-train -t courses.mp --distill-gate "$P/gate.gate" --wheel-action-scale 5 -n 1
   expect_error 1 ppo-train -t courses.mp --distill-gate "$P/flat.policy" --student-frames 2 --wheel-action-scale 5 -n 1
+  # The teacher's term needs a teacher, and a coefficient in range.
+  expect_error 2 ppo-train -t courses.mp --init-policy student.policy --distill-coef 1 --wheel-action-scale 5 -n 1
+  expect_error 2 ppo-train -t courses.mp --init-policy student.policy --distill-gate "$P/gate.gate" --distill-coef nan \
+    --wheel-action-scale 5 -n 1
+  expect_error 2 ppo-train -t courses.mp --init-policy student.policy --distill-gate "$P/gate.gate" --distill-coef 101 \
+    --wheel-action-scale 5 -n 1
+  # A teacher needs a student: a plain policy cannot be distilled into.
+  expect_error 2 ppo-train -t courses.mp --init-policy "$P/flat.policy" --distill-gate "$P/gate.gate" --wheel-action-scale 5 -n 1
 }

@@ -26,11 +26,11 @@ namespace {
 
 // The PPO loss in double from parameters laid out as ActorCritic lays them.
 struct ReferenceLoss {
-  double surrogate = 0, value = 0, entropy = 0, total = 0;
+  double surrogate = 0, value = 0, entropy = 0, distill = 0, total = 0;
 };
 
 ReferenceLoss reference_loss(const ActorCriticSpec& spec, const std::vector<double>& p, const Minibatch& mb,
-                             const PpoConfig& c) {
+                             const PpoConfig& c, const nn::Matrix* targets = nullptr) {
   const nn::MlpSpec as = spec.actor_spec(), cs = spec.critic_spec();
   const double* pa = p.data();
   const double* pc = pa + as.param_count();
@@ -47,6 +47,11 @@ ReferenceLoss reference_loss(const ActorCriticSpec& spec, const std::vector<doub
       const double diff = mb.actions(i, j) - mu[static_cast<size_t>(i)];
       logp += -diff * diff / (2 * ps[i] * ps[i]) - std::log(ps[i]) - kLogSqrt2Pi;
     }
+    if (targets)
+      for (int i = 0; i < d; ++i) {
+        const double e = mu[static_cast<size_t>(i)] - (*targets)(i, j);
+        r.distill += e * e / (static_cast<double>(mb.size()) * d);
+      }
     const double ratio = std::exp(logp - mb.old_log_probs[j]);
     const double adv = mb.advantages[j];
     r.surrogate += std::max(-adv * ratio, -adv * std::clamp(ratio, 1 - c.clip, 1 + c.clip));
@@ -57,7 +62,7 @@ ReferenceLoss reference_loss(const ActorCriticSpec& spec, const std::vector<doub
   r.surrogate /= mb.size();
   r.value /= mb.size();
   for (int i = 0; i < d; ++i) r.entropy += 0.5 + kLogSqrt2Pi + std::log(ps[i]);
-  r.total = r.surrogate + c.value_coef * r.value - c.entropy_coef * r.entropy;
+  r.total = r.surrogate + c.value_coef * r.value - c.entropy_coef * r.entropy + c.distill_coef * r.distill;
   return r;
 }
 
@@ -189,6 +194,38 @@ TEST(RlPpo, MinibatchGradientMatchesFiniteDifferences) {
   }
 }
 
+TEST(RlPpo, GradientWithTheTeachersTermMatchesFiniteDifferences) {
+  Rng rng(23);
+  const ActorCriticSpec spec = rl_test::small_spec();
+  ActorCritic ac(spec, rng);
+  PpoConfig c;
+  c.entropy_coef = 0.05;
+  c.distill_coef = 2.5;
+  Ppo ppo(c, ac, 48);
+  Minibatch mb = perturbed_minibatch(ac, 12, rng);
+  nn::Matrix targets(spec.action_dim, 12);
+  for (int j = 0; j < 12; ++j)
+    for (int i = 0; i < spec.action_dim; ++i) targets(i, j) = static_cast<float>(rng.uniform(-1, 1));
+  const LossStats st = ppo.compute_gradient(mb, &targets);
+  std::vector<double> p(ac.params(), ac.params() + ac.param_count());
+  const ReferenceLoss ref = reference_loss(spec, p, mb, c, &targets);
+  EXPECT_GT(ref.distill, 0.01);
+  EXPECT_NEAR(st.distill, ref.distill, 1e-5);
+  EXPECT_NEAR(st.surrogate, ref.surrogate, 1e-5);
+  const double h = 1e-6;
+  for (size_t k = 0; k < p.size(); ++k) {
+    std::vector<double> pp = p, pm = p;
+    pp[k] += h;
+    pm[k] -= h;
+    const double fd =
+        (reference_loss(spec, pp, mb, c, &targets).total - reference_loss(spec, pm, mb, c, &targets).total) / (2 * h);
+    EXPECT_NEAR(ac.grads()[k], fd, 2e-4 * std::max(1.0, std::fabs(fd))) << "parameter " << k << " of " << p.size();
+  }
+  // Targets of the wrong size are refused, not read past.
+  nn::Matrix short_targets(spec.action_dim, 11);
+  EXPECT_THROW(ppo.compute_gradient(mb, &short_targets), Error);
+}
+
 TEST(RlPpo, KlOfTheCollectingPolicyIsNearZeroAndRaisesTheLearningRate) {
   Rng rng(5);
   ActorCritic ac(rl_test::small_spec(), rng);
@@ -240,6 +277,35 @@ TEST(RlPpo, UpdateIsDeterministicAndChangesEveryPart) {
     EXPECT_NE(initial.back(), result[run].back());
   }
   EXPECT_EQ(result[0], result[1]);
+}
+
+TEST(RlPpo, TheTeachersTermPullsTheMeansToTheTargets) {
+  // The same data and update, with and without the term: with it the action means end nearer the targets.
+  double error[2];
+  for (int with = 0; with < 2; ++with) {
+    Rng rng(31);
+    ActorCritic ac(rl_test::small_spec(), rng);
+    RolloutStorage st(6, 10, 3, 0, 2);
+    fill_storage(st, ac, rng);
+    nn::Matrix targets = nn::Matrix::Constant(2, st.size(), 0.5f);
+    PpoConfig c;
+    c.distill_coef = with ? 10.0 : 0.0;
+    c.adaptive_lr = false;  // a fixed rate large enough that 80 steps move the means well past PPO's own drift
+    c.learning_rate = 1e-2;
+    c.epochs = 20;
+    Ppo ppo(c, ac, st.size());
+    const PpoStats out = ppo.update(st, rng, true, &targets);
+    EXPECT_TRUE(out.ppo);
+    EXPECT_TRUE(out.distilled);
+    EXPECT_GT(out.distill_loss, 0.0);
+    Minibatch mb;
+    std::vector<int32_t> all(static_cast<size_t>(st.size()));
+    for (int i = 0; i < st.size(); ++i) all[static_cast<size_t>(i)] = i;
+    mb.resize(st.size(), 3, 0, 2);
+    st.gather(all.data(), st.size(), mb);
+    error[with] = static_cast<double>((ac.actor().forward(mb.obs).array() - 0.5f).square().mean());
+  }
+  EXPECT_LT(error[1], 0.5 * error[0]);
 }
 
 TEST(RlPpo, ResumeFromSavedStateMatchesAnUninterruptedRun) {
