@@ -9,12 +9,8 @@
 # Environment: FRAMES and STRIDE (the student's history: FRAMES earlier observations STRIDE control steps apart;
 # default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the head's layers, default 256,128,64), WARMUP (critic warm-up
 # iterations, default 20), TEACHER (experts: the kinds' experts, the default; gate: share/policies/gate.gate),
-# ROWS (levels, default 16), COURSE_SEED (the training grid's seed, default 8101), EXTRA (more flags for both stages),
-# REFINE (iterations of a second distillation, from the first one's student, on random courses at Table II's levels
-# alone: terrain-gen's default levels, REFINE_SEED's grid, default 8102; default 0, none; as
-# share/policies/student.policy was made: REFINE=150), and PPO then starts from the refined student.
-# Writes OUT_DIR/courses.mp, distilled.policy + distill.trainlog (and with REFINE courses-table2.mp, refined.policy +
-# refine.trainlog), student.policy + student.trainlog, command.txt.
+# ROWS (levels, default 16), COURSE_SEED (the training grid's seed, default 8101), EXTRA (more flags for both stages).
+# Writes OUT_DIR/courses.mp, distilled.policy + distill.trainlog, student.policy + student.trainlog, command.txt.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="${1:?usage: scripts/train-student.sh OUT_DIR [SEED] [DISTILL_ITERATIONS] [PPO_ITERATIONS]}"
@@ -39,29 +35,16 @@ distill=(ppo-train --config share/configs/expert.toml -t "$out/courses.mp" "${te
          --student-stride "$STRIDE" --hidden "$HIDDEN" --init-std 0.2 -n "$DISTILL" --seed "$SEED"
          --checkpoint "$out/distill.checkpoint" --checkpoint-every 25 -o "$out/distilled.policy"
          -l "$out/distill.trainlog" ${EXTRA:-})
-REFINE="${REFINE:-0}"
-refine_grid=(terrain-gen --random-courses --rows 10 --cols 20 --seed "${REFINE_SEED:-8102}" -o "$out/courses-table2.mp")
-refine=(ppo-train --config share/configs/expert.toml -t "$out/courses-table2.mp" --init-policy "$out/distilled.policy"
-        "${teachers[@]}" --hidden "$HIDDEN" -n "$REFINE" --seed "$SEED" --checkpoint "$out/refine.checkpoint"
-        --checkpoint-every 25 -o "$out/refined.policy" -l "$out/refine.trainlog" ${EXTRA:-})
-start="$out/distilled.policy"
-[ "$REFINE" -gt 0 ] && start="$out/refined.policy"
-ppo=(ppo-train --config share/configs/expert.toml -t "$out/courses.mp" --init-policy "$start"
+ppo=(ppo-train --config share/configs/expert.toml -t "$out/courses.mp" --init-policy "$out/distilled.policy"
      --critic-warmup "$WARMUP" --hidden "$HIDDEN" -n "$PPO" --seed "$SEED" --checkpoint "$out/student.checkpoint"
      --checkpoint-every 25 -o "$out/student.policy" -l "$out/student.trainlog" ${EXTRA:-})
 { printf '%q ' "${grid[@]}"; echo; printf '%q ' "${distill[@]}"; echo
-  [ "$REFINE" -gt 0 ] && { printf '%q ' "${refine_grid[@]}"; echo; printf '%q ' "${refine[@]}"; echo; }
   [ "$PPO" -gt 0 ] && { printf '%q ' "${ppo[@]}"; echo; }; true; } > "$out/command.txt"
 # A stage is done when its marker exists: an interrupted stage also writes its policy, so the file alone says nothing.
 resume() { [ -f "$1" ] && echo --resume "$1"; true; }
 if [ ! -f "$out/distill.done" ]; then
   "${distill[@]}" $(resume "$out/distill.checkpoint")
   touch "$out/distill.done"
-fi
-if [ "$REFINE" -gt 0 ] && [ ! -f "$out/refine.done" ]; then
-  [ -f "$out/courses-table2.mp" ] || "${refine_grid[@]}"
-  "${refine[@]}" $(resume "$out/refine.checkpoint")
-  touch "$out/refine.done"
 fi
 [ "$PPO" -gt 0 ] || exit 0
 "${ppo[@]}" $(resume "$out/student.checkpoint")
