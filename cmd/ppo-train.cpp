@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
   app.add_option("--distill-coef", o.ppo.distill_coef,
                  "With --distill-gate or --distill-expert: train by PPO with this times the distillation loss added "
                  "(0: the distillation loss alone, no PPO)")
-      ->check(wh::io::finite_range(0.0, 100.0))->capture_default_str()->group("Student");
+      ->check(wh::app::finite_range(0.0, 100.0))->capture_default_str()->group("Student");
   app.add_option("--hidden", hidden, "Actor hidden layer sizes")->capture_default_str()->group("Network");
   app.add_option("--critic-hidden", critic_hidden, "Critic hidden layer sizes (default: as the actor)")->group("Network");
   app.add_option("--init-std", o.net.init_std, "Initial action standard deviation")
