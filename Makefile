@@ -15,8 +15,9 @@ DEB_PACKAGES = g++ cmake make pkg-config libode-dev libeigen3-dev liburdfdom-dev
 # Only the end-to-end tests need these (chromium: loads a replay page headless; python3-msgpack:
 # tests/e2e/demo.bats reads the demo's streams without going through metrics; python3-onnx, python3-opencv and
 # python3-numpy: tests/e2e/export.bats checks the exported ONNX files with onnx's checker and runs them with
-# OpenCV's ONNX importer, an evaluator of its own); make test installs them too.
-DEB_PACKAGES_TEST = chromium python3-msgpack python3-onnx python3-opencv python3-numpy
+# OpenCV's ONNX importer, an evaluator of its own; parallel: GNU parallel, which bats --jobs runs the files with);
+# make test installs them too.
+DEB_PACKAGES_TEST = chromium python3-msgpack python3-onnx python3-opencv python3-numpy parallel
 FUZZ_PACKAGES = clang libclang-rt-14-dev
 
 .PHONY: all deps test-deps build compile test unit e2e demo install uninstall fuzz bench clean
@@ -54,8 +55,14 @@ compile: $(BUILD)/CMakeCache.txt
 unit: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
+# The bats files JOBS at a time, each file's tests in order (a file's tests share its setup_file fixtures); many
+# tests wait on a pipe, a FIFO's peer or Chromium more than they compute. The longest file (ppo-train.bats: the
+# smoke run's training) goes first, so that the other files fill the other jobs meanwhile instead of after it.
+# e2e builds first, so install.bats's make install finds the build current and relinks nothing under the others.
+E2E_FIRST = tests/e2e/ppo-train.bats
 e2e: build test-deps
-	PATH="$(CURDIR)/$(BUILD)/bin:$$PATH" bats tests/e2e
+	PATH="$(CURDIR)/$(BUILD)/bin:$$PATH" bats --jobs $(JOBS) --no-parallelize-within-files \
+	  $(E2E_FIRST) $(filter-out $(E2E_FIRST),$(sort $(wildcard tests/e2e/*.bats)))
 
 test: unit e2e
 
