@@ -63,12 +63,35 @@ endif()
 # The programs find share/ data next to themselves once installed, or in the source tree when run from build/.
 set(WHEELY_SHARE_INSTALL_DIR "${CMAKE_INSTALL_DATADIR}/wheely")
 
+# A second physics engine for sim2sim evaluation (rollout/moe-run --engine mujoco) where Debian's libmujoco-dev is
+# installed; without it the build is as before and --engine mujoco says so. ODE stays the default everywhere.
+option(WHEELY_MUJOCO "Build the MuJoCo engine when libmujoco-dev is found" ON)
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(MUJOCO_LIBRARY mujoco)
+set(WHEELY_HAVE_MUJOCO OFF)
+if(WHEELY_MUJOCO AND MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)
+  set(WHEELY_HAVE_MUJOCO ON)
+  message(STATUS "engines: ODE and MuJoCo (${MUJOCO_LIBRARY})")
+else()
+  message(STATUS "engines: ODE only (MuJoCo not found or WHEELY_MUJOCO off: apt-get install libmujoco-dev)")
+endif()
+
 file(GLOB WHEELY_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/*/*.cpp)
 list(FILTER WHEELY_LIB_SOURCES EXCLUDE REGEX "/lib/mpi/")
+if(NOT WHEELY_HAVE_MUJOCO)
+  list(FILTER WHEELY_LIB_SOURCES EXCLUDE REGEX "/lib/sim/mujoco_[a-z_]*\\.cpp$")
+endif()
 add_library(wheely STATIC ${WHEELY_LIB_SOURCES})
 target_include_directories(wheely PUBLIC ${CMAKE_SOURCE_DIR}/lib ${CLI11_INCLUDE_DIR} ${BOOST_INCLUDE_DIR})
 target_link_libraries(wheely PUBLIC PkgConfig::ODE PkgConfig::URDFDOM PkgConfig::TINYXML PkgConfig::ZLIB Eigen3::Eigen msgpackc-cxx OpenMP::OpenMP_CXX)
 target_compile_definitions(wheely PUBLIC MSGPACK_NO_BOOST)
+if(WHEELY_HAVE_MUJOCO)
+  target_include_directories(wheely PUBLIC ${MUJOCO_INCLUDE_DIR})
+  target_link_libraries(wheely PUBLIC ${MUJOCO_LIBRARY})
+  # Only the engine factory and the MuJoCo tests need to know: every other object is the same with or without it.
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/sim/simulator.cpp
+    ${CMAKE_SOURCE_DIR}/tests/unit/sim/mujoco_world_test.cpp PROPERTIES COMPILE_DEFINITIONS WHEELY_MUJOCO)
+endif()
 # Only the file that finds share/ needs the checkout's path and the version: other objects do not change with them.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/io/cli.cpp PROPERTIES COMPILE_DEFINITIONS
   "WHEELY_VERSION=\"${PROJECT_VERSION}\";WHEELY_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";WHEELY_SHARE_RELATIVE=\"../${WHEELY_SHARE_INSTALL_DIR}\"")
@@ -149,7 +172,7 @@ endif()
 
 # The benchmark programs (bench/*/run.sh runs them; `make bench`): built with every build, so a change that breaks
 # them fails the build and the tests, and linked through the library's target, so they get its flags and its
-# dependencies (ODE, urdfdom, tinyxml, zlib, OpenMP). mujoco_bench only where libmujoco-dev is installed.
+# dependencies (ODE, urdfdom, tinyxml, zlib, OpenMP). mujoco_bench only with the MuJoCo engine (WHEELY_MUJOCO).
 option(WHEELY_BENCH "Build the benchmark programs (bench/)" ON)
 if(WHEELY_BENCH)
   foreach(bench sim/ode_bench nn/update_bench nn/controller_bench nn/controller_pipe_bench)
@@ -158,12 +181,9 @@ if(WHEELY_BENCH)
     target_link_libraries(${name} PRIVATE wheely)
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
   endforeach()
-  find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
-  find_library(MUJOCO_LIBRARY mujoco)
-  if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)
+  if(WHEELY_HAVE_MUJOCO)
     add_executable(mujoco_bench ${CMAKE_SOURCE_DIR}/bench/sim/mujoco_bench.cpp)
-    target_include_directories(mujoco_bench PRIVATE ${MUJOCO_INCLUDE_DIR})
-    target_link_libraries(mujoco_bench PRIVATE wheely ${MUJOCO_LIBRARY})
+    target_link_libraries(mujoco_bench PRIVATE wheely)
     set_target_properties(mujoco_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
   else()
     message(STATUS "bench: no mujoco_bench (MuJoCo not found: apt-get install libmujoco-dev)")

@@ -2,7 +2,8 @@
 # Simulator benchmark: Wheely in ODE (lib/sim) and in MuJoCo 2.2.2 on the same URDF and terrain tiles (flat,
 # stairs, rough slope), 1 and 2 threads, dt 0.005, every robot rolling forward at 10 rad/s.
 # Usage: bench/sim/run.sh [BUILD_DIR] [SECONDS]   (a CMake build folder; default build)
-# Needs libmujoco-dev (benchmark-only): installed here with apt-get when missing and run as root.
+# Needs libmujoco-dev (the MuJoCo engine, an optional part of the build): installed here with apt-get when missing
+# and run as root.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 BUILD="$(cd "${1:-$ROOT/build}" && pwd)"

@@ -44,6 +44,13 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
   app.add_option("--shard", f.shard,
                  "Run only every N-th episode from the I-th (I/N, 0 <= I < N), for several processes or machines; "
                  "metrics reads the N outputs as one");
+  app.add_option("--engine", f.engine,
+                 "Physics engine of the episodes: ode (the default, as trained) or mujoco (where the build has it)")
+      ->capture_default_str();
+  app.add_option("--mujoco", f.mujoco,
+                 "With --engine mujoco: MuJoCo's own settings as KEY=VALUE,... (solref-time, solref-damping, "
+                 "solimp-min, solimp-max, solimp-width, condim, torsional-friction, rolling-friction, wheel-friction, "
+                 "elliptic, pd-damper, armature, damping, limit-solref-time, iterations, noslip-iterations)");
   io::add_output_options(app, f.output);
 }
 
@@ -103,12 +110,18 @@ void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
     f.options.friction_range = parse_range(f.friction_range, "friction-range", 0.01, 10);
   if (!f.added_mass_range.empty() || app.count("--added-mass-range"))
     f.options.added_mass_range = parse_range(f.added_mass_range, "added-mass-range", 0, 100);
+  f.options.engine = sim::parse_engine(f.engine, "engine");
+  if (!f.mujoco.empty() || app.count("--mujoco")) {
+    if (f.options.engine != sim::Engine::Mujoco)
+      throw BadValue("mujoco", f.mujoco, "sets MuJoCo's modelling: it needs " + BadValue::ref("engine") + " mujoco");
+    f.options.mujoco = sim::parse_mujoco_settings(f.mujoco, "mujoco");
+  }
 }
 
 void refuse_episode_options(const CLI::App& app, const std::string& instead) {
   for (const char* flag : {"--terrain", "--episodes-per-tile", "--levels", "--tiles", "--seed", "--threads",
                            "--summary-only", "--history", "--history-every", "--episode-length", "--domain-randomization",
-                           "--friction-range", "--added-mass-range", "--physics-dt", "--shard"})
+                           "--friction-range", "--added-mass-range", "--physics-dt", "--shard", "--engine", "--mujoco"})
     if (app.count(flag))
       throw UsageError(std::string(flag) + " sets up the simulated episodes; with " + instead +
                        " the controller runs outside the simulator: drop it");

@@ -15,16 +15,18 @@ struct EpisodeFlags {
   std::string levels, tiles;  // as given; parsed into options by finish_episode_options
   std::string shard;          // "I/N", parsed by finish_episode_options
   std::string friction_range, added_mass_range;  // "LO,HI", parsed by finish_episode_options
+  std::string engine = "ode", mujoco;         // parsed by finish_episode_options
   RolloutOptions options;
   io::OutputOptions output;
 };
 
 // Adds --terrain, --episodes-per-tile, --levels, --tiles, --seed, --threads, --summary-only, --history,
-// --history-every, --episode-length, --domain-randomization, --friction-range, --added-mass-range, --shard, -o
-// and --json.
+// --history-every, --episode-length, --domain-randomization, --friction-range, --added-mass-range, --shard,
+// --engine, --mujoco, -o and --json.
 void add_episode_options(CLI::App& app, EpisodeFlags& f);
-// After parsing: the level and tile lists, the shard and the randomisation ranges into options (UsageError on a
-// bad list, a level below 1, a bad shard or a range that is not LO,HI with LO <= HI in the flag's bounds).
+// After parsing: the level and tile lists, the shard, the randomisation ranges and the engine into options
+// (UsageError on a bad list, a level below 1, a bad shard, a range that is not LO,HI with LO <= HI in the flag's
+// bounds, an engine this build lacks, or MuJoCo settings without --engine mujoco).
 void finish_episode_options(const CLI::App& app, EpisodeFlags& f);
 // Throws UsageError naming the first episode option given (all but -o and --json): a run with `instead`
 // (--obs-in) simulates no episodes.

@@ -165,7 +165,13 @@ io::Map header_args(const io::Map& args) {
   const msgpack::object_map& m = oh.get().via.map;
   for (uint32_t i = 0; i < m.size; ++i) {
     const std::string_view key(m.ptr[i].key.via.str.ptr, m.ptr[i].key.via.str.size);
-    if (key != "threads" && key != "obs-in") out.put(key, m.ptr[i].val);
+    if (key == "threads" || key == "obs-in") continue;
+    // The engine's flags only when they ask for another engine: an ODE run's header is what it always was.
+    const msgpack::object& v = m.ptr[i].val;
+    const bool text = v.type == msgpack::type::STR;
+    const std::string_view value = text ? std::string_view(v.via.str.ptr, v.via.str.size) : std::string_view();
+    if ((key == "engine" && text && value == "ode") || (key == "mujoco" && text && value.empty())) continue;
+    out.put(key, v);
   }
   return out;
 }
@@ -213,13 +219,13 @@ class EpisodeRunner {
   }
 
   void run(const EpisodePlan& plan, control::Controller& controller, const std::string& name, EpisodeOutput& out) {
-    task::GoalEnv env(controller.setup().model, sim_, task_, plan.seed);
+    task::GoalEnv env(controller.setup().model, sim_, task_, plan.seed, o_.engine, o_.mujoco);
     const terrain::Piece& start = set_.start_piece(plan.tile);
     const bool course = set_.mode == "course";
     const int level = course ? course_level(set_) : start.level;
     env.reset(start, ground_, level);
     controller.reset();
-    const sim::State& s = env.world().state();
+    const sim::State& s = env.sim().state();
     const std::array<double, 3> spawn = s.base_pos;
     std::array<float, task::kActionSize> action{};
     std::vector<double> action_d(task::kActionSize);
@@ -264,7 +270,7 @@ class EpisodeRunner {
     e.put("energy", st.energy).put("mean_torque", st.torque_sum / steps);
     e.put("reward", st.reward);
     e.put("spawn", spawn).put("goal", start.goal.center).put("final_pos", s.base_pos);
-    e.put("friction", env.world().friction()).put("added_mass", env.world().added_base_mass());
+    e.put("friction", env.sim().friction()).put("added_mass", env.sim().added_base_mass());
     controller.annotate_episode(e);
   }
 
@@ -272,7 +278,7 @@ class EpisodeRunner {
   // Writes the step record of the state just reached and returns it (for the controller's fields).
   io::Map& write_step(const EpisodePlan& plan, const task::GoalEnv& env, const std::vector<double>& action,
                       EpisodeOutput& out) const {
-    const sim::State& s = env.world().state();
+    const sim::State& s = env.sim().state();
     const Label l = label_of(piece_under(world_, s.base_pos[0], s.base_pos[1]), s.base_pos[0]);
     io::Map& r = out.records.emplace_back();
     r.put("kind", "step").put("episode", plan.episode).put("t", s.t).put("step", s.step);
@@ -287,13 +293,13 @@ class EpisodeRunner {
   // Adds the observation the controller is about to act on; writes a window when one is due.
   void push_history(const EpisodePlan& plan, const task::GoalEnv& env, const float* obs, const terrain::Piece& under,
                     EpisodeOutput& out) {
-    const double x = env.world().state().base_pos[0];
+    const double x = env.sim().state().base_pos[0];
     history_.push(obs, terrain::kind_index(terrain::kind_at(under, x)));
     if (!history_.full() || history_.count() % every_ != 0) return;
     const float* window = history_.window();
     const size_t size = static_cast<size_t>(history_.steps()) * static_cast<size_t>(history_.obs_size());
     io::Map& r = out.records.emplace_back();
-    r.put("kind", "history").put("episode", plan.episode).put("t", env.world().state().t);
+    r.put("kind", "history").put("episode", plan.episode).put("t", env.sim().state().t);
     put_label(r, label_of(under, x));
     r.put("uniform", history_.uniform()).put("steps", history_.steps()).put("obs_size", history_.obs_size());
     r.put("obs", std::vector<float>(window, window + size));
@@ -383,6 +389,11 @@ long long run_rollout(const terrain::TerrainSet& set, const control::Controller&
   h.extra.put("control_dt", sim.control_dt()).put("episode_length", task.episode_length_s);
   h.extra.put("robot", setup.model->name);
   h.extra.put("sim", task::to_map(sim)).put("task", task::to_map(task));
+  if (o.engine != sim::Engine::Ode) {
+    // ODE streams carry no engine field (ODE is the default); another engine's names itself and its settings.
+    h.extra.put("engine", sim::engine_name(o.engine)).put("engine_version", sim::engine_version(o.engine));
+    h.extra.put("engine_settings", sim::mujoco_settings_text(o.mujoco));
+  }
   out.write_header(h);
 
   std::vector<std::unique_ptr<control::Controller>> controllers;

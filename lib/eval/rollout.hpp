@@ -13,6 +13,8 @@
 #include "io/formats.hpp"
 #include "io/record.hpp"
 #include "io/stream.hpp"
+#include "sim/mujoco_settings.hpp"
+#include "sim/simulator.hpp"
 #include "terrain/terrain.hpp"
 
 namespace wh::eval {
@@ -38,6 +40,8 @@ struct RolloutOptions {
   std::optional<std::array<double, 2>> added_mass_range;  // kg added to the base, [lo, hi]
   int shard = 0, shards = 1;  // run only the episodes e with e % shards == shard (their numbers and seeds kept)
   double physics_dt = 0;      // s: physics step to evaluate at, the control period kept (0: the controller's own)
+  sim::Engine engine = sim::Engine::Ode;  // the engine the episodes run in (policies are trained in ODE)
+  sim::MujocoSettings mujoco;             // MuJoCo's own modelling settings (engine mujoco)
 };
 
 // One planned episode: its number in the stream, the piece it runs on and the seed of its spawn (and

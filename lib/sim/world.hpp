@@ -1,4 +1,5 @@
-// One simulated environment: a robot (from a Model) on a Ground in its own ODE world, stepped at the control rate.
+// One simulated environment: a robot (from a Model) on a Ground in its own ODE world, stepped at the control rate
+// (the default Simulator, and the one training uses).
 // Everything the step loop touches is allocated at construction; step() allocates nothing itself.
 #pragma once
 #include <array>
@@ -13,6 +14,7 @@
 #include "sim/config.hpp"
 #include "sim/ground.hpp"
 #include "sim/ode_lcp.hpp"
+#include "sim/simulator.hpp"
 
 struct dxWorld;
 struct dxSpace;
@@ -24,39 +26,7 @@ struct dxThreadingImplementation;
 
 namespace wh::sim {
 
-// Where and how a robot starts: base frame spawn_height above `ground`, facing `heading`, at rest.
-struct Spawn {
-  std::array<double, 3> ground{0, 0, 0};  // the ground point under the base
-  double heading = 0;                     // yaw, rad (0: the base's +x along world +x)
-  double height = -1;                     // base frame above the ground point; < 0: SimConfig::spawn_height
-  std::vector<double> joint_pos;          // in action order; empty: the default pose
-};
-
-// What the simulator knows after each control step (ground truth and sensor readings). Vectors are sized once.
-struct State {
-  double t = 0;          // simulated time since the last reset, s
-  int64_t step = 0;      // control steps since the last reset
-  std::array<double, 3> base_pos{};       // base link frame origin, world
-  std::array<double, 4> base_quat{1, 0, 0, 0};  // w x y z, world
-  std::array<double, 3> base_lin_vel{};   // of the base frame origin, world
-  std::array<double, 3> base_ang_vel{};   // world
-  std::array<double, 3> base_lin_vel_body{};  // the same two in the base frame
-  std::array<double, 3> base_ang_vel_body{};
-  std::array<double, 3> imu_ang_vel{};        // gyro: angular velocity in the base frame
-  std::array<double, 3> projected_gravity{};  // unit gravity direction in the base frame ((0,0,-1) when level)
-  std::array<double, 3> imu_lin_acc{};        // accelerometer: (dv/dt - g) in the base frame, over the control step
-  std::vector<double> joint_pos, joint_vel, joint_torque, joint_target;  // action order
-  std::vector<uint8_t> body_contact;    // per body: touched the ground during the control step
-  std::vector<double> contact_force;    // per body: magnitude of the net ground force, last physics step, N
-  std::array<double, 3> ground_force{}; // sum of every ground force on the robot, last physics step, world, N
-  double power = 0;    // mean over the control step of sum |tau * qdot| over the driven joints, W
-  double energy = 0;   // integral of that since the reset, J
-  int contacts = 0;    // ground contact points in the last physics step
-  int self_contacts = 0;  // contact points between the robot's own (non-adjacent) links, last physics step
-  bool blown_up = false;  // the physics diverged; the other fields hold the last good state. Reset before stepping.
-};
-
-class World {
+class World final : public Simulator {
  public:
   World(std::shared_ptr<const robot::Model> model, const SimConfig& config, std::shared_ptr<const Ground> ground,
         uint64_t seed = 0);
@@ -64,37 +34,37 @@ class World {
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 
-  const robot::Model& model() const { return *model_; }
-  const robot::JointMap& joint_map() const { return map_; }
-  const SimConfig& config() const { return cfg_; }
+  Engine engine() const override { return Engine::Ode; }
+  const robot::Model& model() const override { return *model_; }
+  const robot::JointMap& joint_map() const override { return map_; }
+  const SimConfig& config() const override { return cfg_; }
   const Ground& ground() const { return *ground_; }
-  size_t action_size() const { return map_.size(); }
   Solver solver() const { return solver_; }
 
   // Place the robot at rest in the spawn pose; clears time, energy and the blow-up flag.
-  void reset(const Spawn& spawn);
+  void reset(const Spawn& spawn) override;
   // Policy actions (action order): clipped, then scaled about the default pose (legs) or zero (wheels).
-  void set_action(const double* action);
+  void set_action(const double* action) override;
   // Targets directly: position (rad or m) for position-controlled joints, velocity for the others.
-  void set_targets(const double* targets);
+  void set_targets(const double* targets) override;
   // Ground friction for this world's contacts (domain randomisation).
-  void set_friction(double mu);
-  double friction() const { return friction_; }
+  void set_friction(double mu) override;
+  double friction() const override { return friction_; }
   // Mass added at the base's centre of mass (domain randomisation; the authors use 0 to 1.5 kg).
-  void set_added_base_mass(double kg);
-  double added_base_mass() const { return added_mass_; }
+  void set_added_base_mass(double kg) override;
+  double added_base_mass() const override { return added_mass_; }
   // Replace the terrain (between episodes; the robot should be reset afterwards).
-  void set_ground(std::shared_ptr<const Ground> ground);
+  void set_ground(std::shared_ptr<const Ground> ground) override;
   // A push: set the base's horizontal velocity, carrying every link with it (joint velocities unchanged).
-  void push_base(double vx, double vy);
+  void push_base(double vx, double vy) override;
 
   // One control step: `decimation` physics steps, then sensing. No-op once blown up.
-  void step();
+  void step() override;
   // One physics step (tests); the state is not refreshed until sense().
   void physics_step();
   void sense();
-  const State& state() const { return state_; }
-  bool blown_up() const { return state_.blown_up; }
+  const State& state() const override { return state_; }
+  bool blown_up() const override { return state_.blown_up; }
   // Why and where the last blow-up was detected ("non-finite state", "... speed over the limit"; a body index).
   const char* blow_up_reason() const { return blow_up_reason_; }
   int blow_up_body() const { return blow_up_body_; }
@@ -113,7 +83,7 @@ class World {
   dxBody* body(size_t i) const { return bodies_[i]; }
   // The hinge or slider of a driven joint (action order).
   dxJoint* ode_joint(size_t k) const { return motors_[map_.model_joint[k]].joint; }
-  size_t base_body() const { return base_; }
+  size_t base_body() const override { return base_; }
   // Joint torque read back from the motor constraint in the last physics step (action order).
   double applied_torque(size_t k) const { return torque_[k]; }
   // Whether joint k's motor held its rated speed in the last physics step instead of applying the PD.
@@ -127,8 +97,8 @@ class World {
   double mechanical_energy() const;
   // The complete dynamic state (bodies, joint unwrapping, controller memory, sensing, episode clock), so that a
   // checkpointed world continues bit-exactly (lib/sim/world_state.cpp). The ground and the model are not included.
-  io::Map save_state() const;
-  void load_state(const io::Fields& f);
+  io::Map save_state() const override;
+  void load_state(const io::Fields& f) override;
 
  private:
   struct GeomInfo {

@@ -62,9 +62,9 @@ const char* end_reason_name(EndReason r) {
 }
 
 GoalEnv::GoalEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& sim_config,
-                 const TaskConfig& task_config, uint64_t seed)
+                 const TaskConfig& task_config, uint64_t seed, sim::Engine engine, const sim::MujocoSettings& mujoco)
     : model_(std::move(model)), sim_cfg_(sim_config), cfg_(task_config), rng_(seed) {
-  world_ = std::make_unique<sim::World>(model_, sim_cfg_, sim::Ground::plane(0), seed);
+  world_ = sim::make_simulator(engine, model_, sim_cfg_, sim::Ground::plane(0), seed, mujoco);
   const robot::JointMap& map = world_->joint_map();
   if (!map.wheely || map.size() != static_cast<size_t>(kActionSize))
     throw Error(model_->path + ": the goal task needs Wheely's 16 joints (FL/FR/BL/BR x HU/HL/K/W)");
@@ -95,6 +95,12 @@ double heading_error(const std::array<double, 3>& goal, const std::array<double,
                      const std::array<double, 4>& quat) {
   double to_goal = std::atan2(goal[1] - pos[1], goal[0] - pos[0]);
   return wrap_angle(to_goal - yaw_of(quat));
+}
+
+const sim::World& GoalEnv::ode_world() const {
+  if (world_->engine() != sim::Engine::Ode)
+    throw Error(std::string("this environment runs in ") + sim::engine_name(world_->engine()) + ", not ODE");
+  return static_cast<const sim::World&>(*world_);
 }
 
 double GoalEnv::goal_distance() const { return task::goal_distance(goal_, world_->state().base_pos); }

@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "core/rng.hpp"
+#include "sim/mujoco_settings.hpp"
+#include "sim/simulator.hpp"
 #include "sim/world.hpp"
 #include "task/config.hpp"
 #include "task/observation.hpp"
@@ -52,8 +54,9 @@ struct EpisodeStats {
 
 class GoalEnv {
  public:
+  // In `engine` (ODE unless told; MuJoCo with `mujoco`'s settings, for sim2sim evaluation).
   GoalEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig& sim_config, const TaskConfig& task_config,
-          uint64_t seed);
+          uint64_t seed, sim::Engine engine = sim::Engine::Ode, const sim::MujocoSettings& mujoco = {});
 
   // Start an episode on a piece: spawn on its strip (seeded), goal from the piece; friction and mass randomised.
   // `ground` is the piece's collision geometry (shared between environments).
@@ -63,8 +66,11 @@ class GoalEnv {
   // Current observation (kObsSize floats), valid after reset and every step.
   const float* observation() const { return obs_.data(); }
   const EpisodeStats& episode() const { return stats_; }
-  const sim::World& world() const { return *world_; }
-  sim::World& world() { return *world_; }
+  // The simulator, whichever engine; world(): the ODE World itself (Error in another engine).
+  const sim::Simulator& sim() const { return *world_; }
+  sim::Simulator& sim() { return *world_; }
+  const sim::World& world() const { return ode_world(); }
+  sim::World& world() { return const_cast<sim::World&>(ode_world()); }
   const terrain::Piece* piece() const { return piece_; }
   double goal_distance() const;
   // Stagger the episode clock (legged_gym's random episode start), in control steps.
@@ -76,12 +82,13 @@ class GoalEnv {
 
  private:
   void write_observation();
+  const sim::World& ode_world() const;
   double heading_error() const;
 
   std::shared_ptr<const robot::Model> model_;
   sim::SimConfig sim_cfg_;
   TaskConfig cfg_;
-  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<sim::Simulator> world_;
   std::shared_ptr<const sim::Ground> ground_;
   const terrain::Piece* piece_ = nullptr;
   Rng rng_;
