@@ -121,7 +121,8 @@ void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
 void refuse_episode_options(const CLI::App& app, const std::string& instead) {
   for (const char* flag : {"--terrain", "--episodes-per-tile", "--levels", "--tiles", "--seed", "--threads",
                            "--summary-only", "--history", "--history-every", "--episode-length", "--domain-randomization",
-                           "--friction-range", "--added-mass-range", "--physics-dt", "--shard", "--engine", "--mujoco"})
+                           "--friction-range", "--added-mass-range", "--physics-dt", "--shard", "--engine",
+                           "--mujoco"})
     if (app.count(flag))
       throw UsageError(std::string(flag) + " sets up the simulated episodes; with " + instead +
                        " the controller runs outside the simulator: drop it");

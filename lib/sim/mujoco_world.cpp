@@ -173,7 +173,8 @@ void MujocoWorld::set_friction(double mu) {
 
 void MujocoWorld::set_added_base_mass(double kg) {
   const robot::Body& b = model_->bodies[0];
-  if (!std::isfinite(kg) || kg <= -b.mass) throw UsageError("added base mass must be finite and above minus the base mass");
+  if (!std::isfinite(kg) || kg <= -b.mass)
+    throw UsageError("added base mass must be finite and above minus the base mass");
   added_mass_ = kg;
   mjModel* m = mj_.model.get();
   // A point mass at the centre of mass: the mass grows, the inertia about the centre does not.
@@ -326,7 +327,8 @@ void MujocoWorld::physics_step() {
     const double q = data_->qpos[mo.qpos], qd = data_->qvel[mo.dof];
     mo.qd0 = qd;
     const double target = target_[static_cast<size_t>(mo.action)];
-    const double damping = cfg_.urdf_damping ? model_->joints[static_cast<size_t>(map_.model_joint[static_cast<size_t>(mo.action)])].damping : 0.0;
+    const size_t joint = static_cast<size_t>(map_.model_joint[static_cast<size_t>(mo.action)]);
+    const double damping = cfg_.urdf_damping ? model_->joints[joint].damping : 0.0;
     // The ODE World's motor rows (world_motors.cpp): wheels tau = Kp (w* - qd') - Kd (qd' - qd) / h,
     // legs tau = Kp (q* - (q + h qd')) - Kd qd'.
     if (mo.velocity_control) {

@@ -17,10 +17,12 @@ have_mujoco() {
 
 @test "rollout --engine mujoco: a build without MuJoCo refuses it in one line, exit 2" {
   have_mujoco && skip "this build has MuJoCo"
-  run --separate-stderr rollout --policy "$ROOT/share/policies/flat.policy" --terrain ../flat.mp --engine mujoco -o out.mp
+  run --separate-stderr rollout --policy "$ROOT/share/policies/flat.policy" --terrain ../flat.mp --engine mujoco \
+    -o out.mp
   [ "$status" -eq 2 ] || fail "exit $status, expected 2 ($stderr)"
   [ "$(printf '%s\n' "$stderr" | wc -l)" -eq 1 ] || fail "expected one line: $stderr"
-  assert_equal "$stderr" "rollout: --engine 'mujoco': this build has no MuJoCo (install libmujoco-dev and configure again with CMake)"
+  local want="rollout: --engine 'mujoco': this build has no MuJoCo"
+  assert_equal "$stderr" "$want (install libmujoco-dev and configure again with CMake)"
   [ ! -e out.mp ]
 }
 
@@ -32,9 +34,10 @@ have_mujoco() {
   assert_output "$(printf 'mujoco\ttrue\tmujoco')"
   [ "$(jq -s '[.[] | select(.kind == "episode")] | length' mj.jsonl)" -eq 4 ]
   # Every step a finite state on the tile, the robot up on its wheels (base above 5 cm) until its episode ends.
-  run jq -s '[.[] | select(.kind == "step") | select((.base_pos[2] | isinfinite or isnan) or .base_pos[2] < 0.05)] | length' mj.jsonl
+  run jq -s '[.[] | select(.kind == "step") | .base_pos[2] | select(isinfinite or isnan or . < 0.05)] | length' mj.jsonl
   assert_output 0
-  run jq -s '[.[] | select(.kind == "episode") | .end] | map(. == "success" or . == "fall" or . == "timeout") | all' mj.jsonl
+  run jq -s '[.[] | select(.kind == "episode") | .end] | map(. == "success" or . == "fall" or . == "timeout") | all' \
+    mj.jsonl
   assert_output true
   # The same episodes and spawns as in ODE: the seeds and spawn points match, the physics need not.
   rollout --policy "$ROOT/share/policies/flat.policy" --terrain ../flat.mp --episodes-per-tile 2 --episode-length 3 \
@@ -62,7 +65,8 @@ have_mujoco() {
   expect_error 2 rollout --policy "$ROOT/share/policies/flat.policy" --terrain ../flat.mp --engine bullet
   expect_error 2 rollout --policy "$ROOT/share/policies/flat.policy" --terrain ../flat.mp --mujoco condim=4
   have_mujoco || skip "the --mujoco values need a build with MuJoCo"
-  expect_error 2 rollout --policy "$ROOT/share/policies/flat.policy" --terrain ../flat.mp --engine mujoco --mujoco condim=2.5
-  expect_error 2 rollout --policy "$ROOT/share/policies/flat.policy" --terrain ../flat.mp --engine mujoco --mujoco stiff=1
+  local flat=(--policy "$ROOT/share/policies/flat.policy" --terrain ../flat.mp)
+  expect_error 2 rollout "${flat[@]}" --engine mujoco --mujoco condim=2.5
+  expect_error 2 rollout "${flat[@]}" --engine mujoco --mujoco stiff=1
   expect_error 2 moe-run --oracle --expert flat="$ROOT/share/policies/flat.policy" --terrain ../flat.mp --engine ode2
 }

@@ -169,8 +169,8 @@ TEST(SimMujoco, HeightfieldAndStairsSitWhereTheTileSays) {
   for (const terrain::Box& b : sg->boxes()) {
     const mjtNum from[3] = {b.center[0], b.center[1], 10}, down[3] = {0, 0, -1};
     int geom = -1;
-    const mjtNum d =
-        mj_ray(ms.mj_model(), ms.mj_data(), from, down, nullptr, 1, mj_name2id(ms.mj_model(), mjOBJ_BODY, "base"), &geom);
+    const int robot = mj_name2id(ms.mj_model(), mjOBJ_BODY, "base");
+    const mjtNum d = mj_ray(ms.mj_model(), ms.mj_data(), from, down, nullptr, 1, robot, &geom);
     // A box under a taller one is hidden; every top seen is some box's top.
     bool some_top = false;
     for (const terrain::Box& o : sg->boxes()) some_top = some_top || std::abs((10 - d) - o.top()) < 1e-9;
