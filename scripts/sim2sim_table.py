@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""The sim2sim table: each policy's success in ODE and in each MuJoCo run (scripts/sim2sim.sh's files), pooled over
-its grids, with 95 % Wilson intervals and the difference in points. Usage: sim2sim_table.py OUT_DIR POLICY..."""
+"""The sim2sim tables: each policy's success in ODE and in MuJoCo (scripts/sim2sim.sh's files), pooled over its
+grids, with 95 % Wilson intervals and the difference in points; then MuJoCo with each other setting tried (a tag).
+Usage: sim2sim_table.py OUT_DIR POLICY..."""
 import glob
 import math
 import os
@@ -33,37 +34,58 @@ def outcomes(path):
 def cell(wins):
     k, n = sum(wins), len(wins)
     lo, hi = wilson(k, n)
-    return f'{100 * k / n:.0f} ({lo:.0f}-{hi:.0f}); {n}' if n else 'not run', (100 * k / n if n else None)
+    if not n:
+        return 'not run', None
+    return f'{100 * k / n:.0f} ({lo:.0f}-{hi:.0f}); {n}', 100 * k / n
 
 
 def main():
     out, policies = sys.argv[1], sys.argv[2:]
-    tags = sorted({os.path.basename(p).rsplit('-', 1)[1][:-len('.rollout')]
-                   for p in glob.glob(os.path.join(out, '*.rollout'))} - {'ode'})
-    tags = ['mujoco'] + [t for t in tags if t != 'mujoco']
-    print('| policy | grids | ODE | ' + ' | '.join(f'MuJoCo ({t})' for t in tags) + ' | ' +
-          ' | '.join(f'{t} - ODE (points)' for t in tags) + ' |')
-    print('|' + '---|' * (3 + 2 * len(tags)))
+    # A run's files are POLICY-GRID-TAG.rollout: its tag is what follows a policy's ODE file's POLICY-GRID-.
+    found = set()
+    for policy in policies:
+        for f in glob.glob(os.path.join(out, f'{policy}-*-ode.rollout')):
+            stem = os.path.basename(f)[:-len('ode.rollout')]
+            found |= {os.path.basename(g)[len(stem):-len('.rollout')]
+                      for g in glob.glob(os.path.join(out, stem + '*.rollout'))}
+    tags = ['mujoco'] + sorted(found - {'ode', 'mujoco'})
+    rows = {}
     for policy in policies:
         files = sorted(glob.glob(os.path.join(out, f'{policy}-*-ode.rollout')))
         grids = [os.path.basename(f)[len(policy) + 1:-len('-ode.rollout')] for f in files]
-        ode = [w for f in files for w in outcomes(f)]
-        text, p_ode = cell(ode)
-        row, diffs = [text], []
+        runs = {'ode': [w for f in files for w in outcomes(f)]}
         for t in tags:
-            mj = []
-            complete = True
-            for g in grids:
-                f = os.path.join(out, f'{policy}-{g}-{t}.rollout')
-                if os.path.exists(f):
-                    mj += outcomes(f)
-                else:
-                    complete = False
-            text, p = cell(mj) if complete else ('not run', None)
-            row.append(text)
-            diffs.append(f'{p - p_ode:+.0f}' if p is not None and p_ode is not None else '')
-        kinds = 'all seven' if len(grids) == 7 else ', '.join(grids)
-        print(f'| {policy} | {kinds} | ' + ' | '.join(row) + ' | ' + ' | '.join(diffs) + ' |')
+            paths = [os.path.join(out, f'{policy}-{g}-{t}.rollout') for g in grids]
+            if grids and all(os.path.exists(f) for f in paths):
+                runs[t] = [w for f in paths for w in outcomes(f)]
+        rows[policy] = ('all seven' if len(grids) == 7 else ', '.join(grids), runs)
+
+    # The table: ODE beside MuJoCo with its default settings, every policy.
+    print('| policy | grids | ODE | MuJoCo | MuJoCo - ODE (points) |')
+    print('|---|---|---|---|---|')
+    for policy, (kinds, runs) in rows.items():
+        ode, p_ode = cell(runs['ode'])
+        mj, p_mj = cell(runs.get('mujoco', []))
+        diff = f'{p_mj - p_ode:+.0f}' if p_mj is not None and p_ode is not None else ''
+        print(f'| {policy} | {kinds} | {ode} | {mj} | {diff} |')
+    # The candidate causes: MuJoCo with one setting changed, on the policies that were run with it.
+    variants = [t for t in tags if t != 'mujoco' and any(t in r for _, r in rows.values())]
+    if not variants:
+        return
+    print()
+    print('| policy | ODE | MuJoCo | ' + ' | '.join(f'MuJoCo, {t}' for t in variants) + ' |')
+    print('|' + '---|' * (3 + len(variants)))
+    for policy, (kinds, runs) in rows.items():
+        if not any(t in runs for t in variants):
+            continue
+        p_ode = cell(runs['ode'])[1]
+        texts = []
+        for t in ['ode', 'mujoco'] + variants:
+            text, p = cell(runs.get(t, []))
+            if t != 'ode' and p is not None:
+                text += f'; {p - p_ode:+.0f}'
+            texts.append(text)
+        print(f'| {policy} | ' + ' | '.join(texts) + ' |')
 
 
 if __name__ == '__main__':
