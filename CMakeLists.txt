@@ -93,7 +93,7 @@ if(WHEELY_HAVE_MUJOCO)
     ${CMAKE_SOURCE_DIR}/tests/unit/sim/mujoco_world_test.cpp PROPERTIES COMPILE_DEFINITIONS WHEELY_MUJOCO)
 endif()
 # Only the file that finds share/ needs the checkout's path and the version: other objects do not change with them.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/io/cli.cpp PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/app/cli.cpp PROPERTIES COMPILE_DEFINITIONS
   "WHEELY_VERSION=\"${PROJECT_VERSION}\";WHEELY_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";WHEELY_SHARE_RELATIVE=\"../${WHEELY_SHARE_INSTALL_DIR}\"")
 # --version names the commit and the build: a header regenerated at every build (git describe), rewritten only
 # when it changes, and included by cli.cpp alone.

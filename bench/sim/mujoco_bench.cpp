@@ -13,11 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "io/cli.hpp"
+#include "app/cli.hpp"
 #include "robot/model.hpp"
 #include "robot/wheely.hpp"
 #include "sim/mujoco_world.hpp"
-#include "sim/runner.hpp"
 #include "terrain/terrain.hpp"
 
 using namespace wh;
@@ -34,7 +33,7 @@ mjtNum ticks() {
 
 int main(int argc, char** argv) {
   CLI::App app{"MuJoCo robot-steps per second on a terrain tile"};
-  std::string robot = io::share_path("robots/wheely.urdf"), terrain = "plane", settings, xml_out;
+  std::string robot = app::share_path("robots/wheely.urdf"), terrain = "plane", settings, xml_out;
   int tile = 0, threads = 1, envs_per_thread = 8;
   double seconds = 4.0, wheel = 10.0;
   bool profile = false;
@@ -70,7 +69,7 @@ int main(int argc, char** argv) {
   // Robots spread along the spawn strip, in the default pose, rolling forward.
   const size_t n = static_cast<size_t>(threads * envs_per_thread);
   std::vector<std::unique_ptr<sim::MujocoWorld>> worlds;
-  const std::vector<double> signs = sim::forward_wheel_signs(*model);
+  const std::vector<double> signs = robot::forward_wheel_signs(*model);
   for (size_t i = 0; i < n; ++i) {
     auto w = std::make_unique<sim::MujocoWorld>(model, cfg, ground, ms);
     sim::Spawn sp;

@@ -6,8 +6,7 @@
 #pragma once
 #include <array>
 #include <string>
-
-#include <CLI/CLI.hpp>
+#include <vector>
 
 #include "control/controller.hpp"
 #include "io/output_options.hpp"
@@ -17,8 +16,8 @@
 namespace wh::eval {
 
 // The action stream a controller writes (wheely-sim's pipe mode reads it): 1.1 adds the header's controller,
-// joint and control keys.
-inline constexpr int kActionsMinor = 1;
+// joint and control keys, 1.2 the end record.
+inline constexpr int kActionsMinor = 2;
 // How long a peer that stopped reading our actions may take to close our input as well, before that counts as a
 // closed pipe rather than the end of the run (wheely-sim exits after its last state without reading the answer).
 inline constexpr int kPeerExitMs = 1000;
@@ -63,14 +62,13 @@ class LockstepController {
   std::array<float, task::kObsSize> obs_{};
 };
 
-// Adds --obs-in FILE (the controller runs outside the simulator) to rollout or moe-run.
-CLI::Option* add_obs_in_option(CLI::App& app, std::string& path);
-
 // Runs the controller on the records of `input` (a file, a FIFO or "-" for stdin; wheely.observations or
 // wheely.trajectory) until it ends: writes the wheely.actions header to `output` first (before the input is
 // opened: a simulator in pipe mode reads that header before it writes its own), then one action record for each
-// answered record, each written through at once. A reader that closes the action stream while records still come
-// is an Error; one that also ends the input within kPeerExitMs is the end of the run. Returns the records answered.
+// answered record, each written through at once, and the end record once the input has ended (with its own end
+// record, where its version has one). A reader that closes the action stream while records still come is an Error;
+// one that also ends the input within kPeerExitMs, or after the input's end, is the end of the run. Returns the
+// records answered.
 long long run_controller_io(control::Controller& c, const std::string& input, const io::OutputOptions& output,
                             const io::Map& args, const std::string& producer);
 

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <utility>
 
 #include "control/history.hpp"
 #include "core/text.hpp"
@@ -183,9 +184,11 @@ task::TaskConfig rollout_task_config(const control::Controller& c, const Rollout
     // As legged_gym's play(): the robot as built, on the nominal friction, with clean sensors.
     t.randomize_friction = false;
     t.randomize_base_mass = false;
-    t.obs_noise = false;
-    t.push_robots = false;
+    t.obs_noise = t.obs_noise_gaussian = false;
+    t.push_robots = t.push_impulse = false;
+    t.hardware = task::TaskConfig::Hardware{};
   }
+  task::copy_task_settings(o.perturbations, t, o.perturbations_given);
   if (o.friction_range) {
     t.randomize_friction = true;
     t.friction_min = (*o.friction_range)[0];
@@ -198,6 +201,25 @@ task::TaskConfig rollout_task_config(const control::Controller& c, const Rollout
   }
   t.random_start_time = false;
   t.validate();
+  if (o.engine == sim::Engine::Mujoco) {
+    // MuJoCo's world has no delay line, lag, actuator scales or joint friction yet (sim::MujocoWorld); the IMU's
+    // biases and the pushes are the task's and act in either engine. Refused, so that no table reads as perturbed.
+    const task::TaskConfig::Hardware& h = t.hardware;
+    const std::pair<const char*, bool> unmodelled[] = {
+        {"latency-max", h.latency_max > 0},         {"action-lag-max", h.action_lag_max > 0},
+        {"motor-strength-error", h.motor_strength_error > 0}, {"kp-error", h.kp_error > 0},
+        {"kd-error", h.kd_error > 0},                {"joint-friction-max", h.joint_friction_max > 0},
+        {"joint-damping-max", h.joint_damping_max > 0}};
+    for (const auto& [name, on] : unmodelled) {
+      if (!on) continue;
+      const bool given = std::find(o.perturbations_given.begin(), o.perturbations_given.end(), name) !=
+                         o.perturbations_given.end();
+      throw UsageError(std::string("--engine mujoco does not model ") +
+                       (given ? std::string("--") + name : std::string("the controller's ") + name +
+                                                              " (kept by --domain-randomization)") +
+                       " yet");
+    }
+  }
   return t;
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "core/error.hpp"
 
@@ -180,6 +181,21 @@ void MujocoWorld::set_added_base_mass(double kg) {
   // A point mass at the centre of mass: the mass grows, the inertia about the centre does not.
   m->body_mass[mj_.body_of[0]] = b.mass + kg;
   mj_setConst(m, data_);  // the subtree masses follow (it steps the data through qpos0: reset afterwards)
+}
+
+void MujocoWorld::set_actuator_errors(const ActuatorErrors& e) {
+  const std::pair<const char*, bool> errors[] = {
+      {"an action delay", e.delay_steps != 0}, {"an action lag", e.lag != 0},
+      {"motor strength errors", !e.strength.empty()}, {"kp errors", !e.kp_scale.empty()},
+      {"kd errors", !e.kd_scale.empty()}, {"joint Coulomb friction", !e.coulomb.empty()},
+      {"joint viscous friction", !e.viscous.empty()}};
+  for (const auto& [what, on] : errors)
+    if (on) throw UsageError(std::string("the MuJoCo engine does not model ") + what + " yet");
+}
+
+void MujocoWorld::reserve_action_delay(int steps) {
+  if (steps < 0 || steps > kMaxActionDelaySteps)
+    throw UsageError("action delay: expected 0 to " + std::to_string(kMaxActionDelaySteps) + " physics steps");
 }
 
 void MujocoWorld::set_ground(std::shared_ptr<const Ground> ground) {

@@ -31,6 +31,11 @@ class MujocoWorld final : public Simulator {
   double friction() const override { return friction_; }
   void set_added_base_mass(double kg) override;
   double added_base_mass() const override { return added_mass_; }
+  // Not modelled yet: UsageError naming the first error set, so that no episode runs without what it asked for.
+  void set_actuator_errors(const ActuatorErrors& e) override;
+  const ActuatorErrors& actuator_errors() const override { return errors_; }
+  // Nothing to reserve while no delay is modelled (UsageError out of 0 to kMaxActionDelaySteps, as the ODE world).
+  void reserve_action_delay(int steps) override;
   void set_ground(std::shared_ptr<const Ground> ground) override;
   void push_base(double vx, double vy) override;
   void step() override;
@@ -81,6 +86,7 @@ class MujocoWorld final : public Simulator {
   mjData* data_ = nullptr;
   bool dirty_ = true;  // the ground changed: compile before the next reset
   double friction_ = 1.0, added_mass_ = 0;
+  ActuatorErrors errors_;  // always none (set_actuator_errors)
   std::vector<Motor> motors_;  // one per driven joint, action order
   std::vector<double> target_;
   std::vector<double> saved_;  // qpos, qvel, qacc_warmstart before the step

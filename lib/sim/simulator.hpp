@@ -35,7 +35,8 @@ struct State {
   std::array<double, 3> imu_ang_vel{};        // gyro: angular velocity in the base frame
   std::array<double, 3> projected_gravity{};  // unit gravity direction in the base frame ((0,0,-1) when level)
   std::array<double, 3> imu_lin_acc{};        // accelerometer: (dv/dt - g) in the base frame, over the control step
-  std::vector<double> joint_pos, joint_vel, joint_torque, joint_target;  // action order
+  std::vector<double> joint_pos, joint_vel, joint_torque;  // action order
+  std::vector<double> joint_target;  // action order: what the motors drove to (the command, ActuatorErrors' delay ago)
   std::vector<uint8_t> body_contact;    // per body: touched the ground during the control step
   std::vector<double> contact_force;    // per body: magnitude of the net ground force, last physics step, N
   std::array<double, 3> ground_force{}; // sum of every ground force on the robot, last physics step, world, N
@@ -44,6 +45,20 @@ struct State {
   int contacts = 0;    // ground contact points in the last physics step
   int self_contacts = 0;  // contact points between the robot's own (non-adjacent) links, last physics step
   bool blown_up = false;  // the physics diverged; the other fields hold the last good state. Reset before stepping.
+};
+
+// The longest action delay a world takes, in physics steps (0.1 s at the shortest physics step, 1e-5 s).
+inline constexpr int kMaxActionDelaySteps = 10000;
+
+// How one episode's actuators differ from the model (drawn per episode by lib/task; the default: not at all).
+struct ActuatorErrors {
+  int delay_steps = 0;  // whole physics steps between a command (set_action, set_targets) and the motors acting on it
+  double lag = 0;       // each command moves the target 1 - lag of the way from the last one (0: all of it)
+  // Per driven joint, in action order; empty: 1, 1, 1, 0 and 0 for every joint. strength scales the motor's torque
+  // and effort; kp_scale, kd_scale its PD gains; coulomb (N m, or N) and viscous (N m s/rad, or N s/m) friction
+  // act on the joint whatever the motor does.
+  std::vector<double> strength, kp_scale, kd_scale, coulomb, viscous;
+  bool any() const;
 };
 
 // The engines an episode can run in. ODE is the default and the one every policy is trained in.
@@ -79,6 +94,12 @@ class Simulator {
   virtual double friction() const = 0;
   virtual void set_added_base_mass(double kg) = 0;
   virtual double added_base_mass() const = 0;
+  // The actuators' delay, lag, strength, gain and friction errors for the episodes from now on (an engine that
+  // does not model one of them: UsageError naming it).
+  virtual void set_actuator_errors(const ActuatorErrors& e) = 0;
+  virtual const ActuatorErrors& actuator_errors() const = 0;
+  // Room for a delay of this many physics steps, so that later episodes' errors allocate nothing.
+  virtual void reserve_action_delay(int steps) = 0;
   // Replace the terrain (between episodes; the robot should be reset afterwards).
   virtual void set_ground(std::shared_ptr<const Ground> ground) = 0;
   // A push: set the base's horizontal velocity, carrying every link with it.

@@ -53,6 +53,15 @@ class World final : public Simulator {
   // Mass added at the base's centre of mass (domain randomisation; the authors use 0 to 1.5 kg).
   void set_added_base_mass(double kg) override;
   double added_base_mass() const override { return added_mass_; }
+  // The actuators' delay, lag, strength, gain and friction errors, for the episodes from now on (the delay line
+  // starts full of the current targets; each reset fills it with the reset pose's). UsageError on a negative or
+  // non-finite value, a lag of 1 or more, a scale of 0 or a vector that is not one value per joint.
+  void set_actuator_errors(const ActuatorErrors& e) override;
+  const ActuatorErrors& actuator_errors() const override { return errors_; }
+  // Room for a delay of this many physics steps, so that later episodes' errors allocate nothing.
+  void reserve_action_delay(int steps) override;
+  // The target the motors drive joint k to (action order) in this physics step: the command `delay_steps` ago.
+  double motor_target(size_t k) const { return motor_targets()[k]; }
   // Replace the terrain (between episodes; the robot should be reset afterwards).
   void set_ground(std::shared_ptr<const Ground> ground) override;
   // A push: set the base's horizontal velocity, carrying every link with it (joint velocities unchanged).
@@ -121,6 +130,11 @@ class World final : public Simulator {
   };
 
   void build_robot();
+  void apply_gains();
+  void advance_delay_line();
+  const double* motor_targets() const {
+    return errors_.delay_steps > 0 ? &delay_line_[delay_head_ * map_.size()] : target_.data();
+  }
   double body_mass(size_t i) const { return model_->bodies[i].mass + (i == base_ ? added_mass_ : 0.0); }
   void apply_motors();
   void read_joints();
@@ -145,6 +159,12 @@ class World final : public Simulator {
   uint64_t seed_ = 0;
   uint64_t reorder_seed_ = 0;
   std::unique_ptr<ode::LcpCache> lcp_cache_ = std::make_unique<ode::LcpCache>();
+  ActuatorErrors errors_;
+  std::vector<double> delay_line_;  // delay_steps + 1 commands of every joint, a ring; delay_head_ the applied one
+  size_t delay_head_ = 0;
+  // Per model joint (nullptr for those not driven): a motor of two rows about the joint's axis, one holding it still
+  // up to its Coulomb friction, one resisting its speed viscously; disabled while no joint has friction.
+  std::vector<dxJoint*> friction_motors_;
 
   dxWorld* world_ = nullptr;
   dxSpace* robot_space_ = nullptr;

@@ -74,7 +74,10 @@ ObsLayout obs_layout_from_fields(const io::Fields& f) {
 
 void write_observation(const TaskConfig& c, const Sensors& s, const double* default_pos, const double* action,
                        double goal_distance, double heading_error, Rng* noise_rng, float* o) {
-  auto noise = [&](double scale) { return noise_rng ? c.noise_level * scale * noise_rng->uniform(-1.0, 1.0) : 0.0; };
+  auto noise = [&](double scale) {
+    if (!noise_rng) return 0.0;
+    return c.noise_level * scale * (c.obs_noise_gaussian ? noise_rng->normal() : noise_rng->uniform(-1.0, 1.0));
+  };
   auto put = [&](int i, double v) { o[i] = static_cast<float>(std::clamp(v, -c.obs_clip, c.obs_clip)); };
   for (int a = 0; a < 3; ++a) put(kObsAngVel + a, (s.imu_ang_vel[a] + noise(c.noise_ang_vel)) * c.obs_scale_ang_vel);
   for (int a = 0; a < 3; ++a)

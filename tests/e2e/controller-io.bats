@@ -130,7 +130,8 @@ lines = [json.loads(l) for l in open("actions.jsonl")]
 h = lines[0]
 assert h["format"] == "wheely.actions" and h["control_dt"] == 0.02, h
 assert len(h["joint_names"]) == len(h["default_joint_pos"]) == 16 and h["control"]["wheel_action_scale"] == 5, h
-acts = [r["action"] for r in lines[1:]]
+acts = [r["action"] for r in lines[1:-1]]
+assert lines[-1] == {"end_of_stream": True, "records": len(acts)}, lines[-1]
 assert len(acts) == len(steps) >= 150, (len(acts), len(steps))
 assert acts == steps, next(i for i, (a, b) in enumerate(zip(acts, steps)) if a != b)
 PY
@@ -139,18 +140,20 @@ PY
 
 @test "--obs-in: an episode-start marker resets the controller's state; without one it runs on" {
   close_loop course.mp 2 json moe-run --gate "$P/gate.gate"
-  # The first 60 states twice, the second time from step 0 again (a new episode), or renumbered on (the same one).
-  { head -n 61 states.jsonl; sed -n 2,61p states.jsonl; } > again.jsonl
-  { head -n 61 states.jsonl; sed -n 2,61p states.jsonl | jq -c '.step += 60'; } > on.jsonl
+  # The first 60 states twice, the second time from step 0 again (a new episode), or renumbered on (the same one);
+  # each stream ends with its end record.
+  end='{"end_of_stream": true, "records": 120}'
+  { head -n 61 states.jsonl; sed -n 2,61p states.jsonl; echo "$end"; } > again.jsonl
+  { head -n 61 states.jsonl; sed -n 2,61p states.jsonl | jq -c '.step += 60'; echo "$end"; } > on.jsonl
   for f in again on; do
     timeout 60 moe-run --gate "$P/gate.gate" --obs-in $f.jsonl --json -o $f-actions.jsonl
-    [ "$(wc -l < $f-actions.jsonl)" -eq 121 ] || fail "$f: $(wc -l < $f-actions.jsonl) lines"
+    [ "$(records $f-actions.jsonl | wc -l)" -eq 120 ] || fail "$f: $(records $f-actions.jsonl | wc -l) actions"
   done
   cmp <(sed -n 2,61p again-actions.jsonl) <(sed -n 62,121p again-actions.jsonl)
   ! cmp -s <(sed -n 2,61p on-actions.jsonl) <(sed -n 62,121p on-actions.jsonl)
   # A reset record starts an episode as step 0 does.
-  { head -n 61 states.jsonl; sed -n 2,61p states.jsonl | jq -c 'del(.step) | if .t == 0 then .reset = true else . end'; } \
-    > reset.jsonl
+  { head -n 61 states.jsonl; sed -n 2,61p states.jsonl | jq -c 'del(.step) | if .t == 0 then .reset = true else . end'
+    echo "$end"; } > reset.jsonl
   timeout 60 moe-run --gate "$P/gate.gate" --obs-in reset.jsonl --json -o reset-actions.jsonl
   cmp again-actions.jsonl reset-actions.jsonl
 }
@@ -174,8 +177,9 @@ PY
 
 @test "--obs-in: a stream cut inside a record, and a reader that closes the action stream, exit 1" {
   wheely-sim --terrain "$D/flat.mp" --wheel-action-scale 5 --duration 0.1 -o states.mp
+  # Cut inside the last state, before the end record (a few dozen bytes).
   size=$(stat -c %s states.mp)
-  run --separate-stderr bash -c "head -c $((size - 10)) states.mp | timeout 20 rollout --policy '$P/flat.policy' --obs-in - > /dev/null"
+  run --separate-stderr bash -c "head -c $((size - 60)) states.mp | timeout 20 rollout --policy '$P/flat.policy' --obs-in - > /dev/null"
   [ "$status" -eq 1 ] && [[ "$stderr" == "rollout: <stdin>: byte "*": truncated"* ]] || fail "exit $status: $stderr"
   # The reader of the actions (head) leaves at once; the states come later, and more of them than were answered:
   # exit 1, neither a hang nor a silent SIGPIPE.
@@ -199,11 +203,17 @@ PY
     fail "$stderr"
 }
 
-@test "--obs-in: the episode options and the oracle are usage errors (exit 2)" {
+@test "--obs-in: the episode options, the perturbations and the oracle are usage errors (exit 2)" {
   for extra in "--terrain $D/flat.mp" "--seed 2" "--episode-length 3" "--summary-only"; do
     # shellcheck disable=SC2086
     run --separate-stderr timeout 20 rollout --policy "$P/flat.policy" --obs-in - $extra < /dev/null
     [ "$status" -eq 2 ] && [[ "$stderr" == "rollout: ${extra%% *} sets up the simulated episodes; with --obs-in"* ]] ||
+      fail "$extra: exit $status: $stderr"
+  done
+  for extra in "--latency-max 0.02" "--obs-noise true"; do
+    # shellcheck disable=SC2086
+    run --separate-stderr timeout 20 moe-run --gate "$P/gate.gate" --obs-in - $extra < /dev/null
+    [ "$status" -eq 2 ] && [[ "$stderr" == "moe-run: ${extra%% *} perturbs the simulated robot; with --obs-in"* ]] ||
       fail "$extra: exit $status: $stderr"
   done
   run --separate-stderr timeout 20 moe-run --oracle --expert flat="$P/flat.policy" --obs-in - < /dev/null

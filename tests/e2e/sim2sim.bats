@@ -70,3 +70,30 @@ have_mujoco() {
   expect_error 2 rollout "${flat[@]}" --engine mujoco --mujoco stiff=1
   expect_error 2 moe-run --oracle --expert flat="$ROOT/share/policies/flat.policy" --terrain ../flat.mp --engine ode2
 }
+
+@test "rollout/moe-run --engine mujoco: the actuator perturbations it does not model are refused in one line, exit 2" {
+  have_mujoco || skip "this build has no MuJoCo (libmujoco-dev not found when it was configured)"
+  local flat=(--policy "$ROOT/share/policies/flat.policy" --terrain ../flat.mp --episode-length 1 --engine mujoco)
+  for p in "--latency-max 0.01" "--action-lag-max 0.3" "--motor-strength-error 0.1" "--kp-error 0.1" \
+    "--kd-error 0.1" "--joint-friction-max 0.2" "--joint-damping-max 0.01"; do
+    # shellcheck disable=SC2086 # the flag and its value
+    expect_error 2 rollout "${flat[@]}" $p
+    assert_equal "$stderr" "rollout: --engine mujoco does not model ${p%% *} yet"
+  done
+  expect_error 2 moe-run --oracle --expert flat="$ROOT/share/policies/flat.policy" --terrain ../flat.mp \
+    --episode-length 1 --engine mujoco --kp-error 0.1
+  assert_equal "$stderr" "moe-run: --engine mujoco does not model --kp-error yet"
+}
+
+@test "rollout --engine mujoco: pushes, impulses, observation noise and the IMU's biases act as in ODE" {
+  have_mujoco || skip "this build has no MuJoCo (libmujoco-dev not found when it was configured)"
+  local run=(--policy "$ROOT/share/policies/flat.policy" --terrain ../flat.mp --episodes-per-tile 1 --episode-length 2
+             --seed 4 --threads 1 --summary-only --engine mujoco --json)
+  rollout "${run[@]}" -o clean.jsonl
+  rollout "${run[@]}" --push-robots true --push-impulse true --push-interval 0.5 --push-max-vel 0.5 \
+    --obs-noise true --imu-gyro-bias 0.1 --imu-tilt-bias 0.05 -o pushed.jsonl
+  run jq -r '[.task."push-impulse", .task."imu-gyro-bias"] | @tsv' <(head -n 1 pushed.jsonl)
+  assert_output "$(printf 'true\t0.1')"
+  ! cmp -s <(jq -c 'select(.kind == "episode") | .final_pos' clean.jsonl) \
+    <(jq -c 'select(.kind == "episode") | .final_pos' pushed.jsonl)
+}

@@ -9,9 +9,9 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "io/bad_value.hpp"
-#include "io/cli.hpp"
+#include "app/cli.hpp"
 #include "sim/mujoco_settings.hpp"
-#include "sim/runner.hpp"
+#include "robot/wheely.hpp"
 #include "sim/simulator.hpp"
 #include "sim/world.hpp"
 #include "task/goal_env.hpp"
@@ -68,13 +68,13 @@ terrain::TerrainSet tile(terrain::Type type, terrain::Direction dir, int level) 
   spec.cols = 1;
   spec.first_level = level;
   spec.seed = 11;
-  return terrain::generate_grid(spec, terrain::read_levels(io::share_path("terrains/levels.csv")));
+  return terrain::generate_grid(spec, terrain::read_levels(app::share_path("terrains/levels.csv")));
 }
 
 // `seconds` of control steps holding the default pose with every wheel at `wheel` rad/s (forward).
 void drive(Simulator& w, double wheel, double seconds) {
   std::vector<double> targets(w.joint_map().default_pos);
-  const std::vector<double> signs = forward_wheel_signs(w.model());
+  const std::vector<double> signs = robot::forward_wheel_signs(w.model());
   for (size_t k = 0; k < targets.size(); ++k)
     if (w.joint_map().velocity_control[k]) targets[k] = signs[k] * wheel;
   w.set_targets(targets.data());
@@ -243,6 +243,39 @@ TEST(SimMujoco, TheTaskSeesTheSameObservationAtSpawn) {
   EXPECT_LT(mj.sim().state().projected_gravity[2], -0.99);
   EXPECT_LT(ode.sim().state().projected_gravity[2], -0.99);
   EXPECT_NEAR(mj.goal_distance(), ode.goal_distance(), 0.15);
+}
+
+// The actuators' errors are not modelled in MuJoCo yet: each one refused by name, none run without it; the IMU's
+// biases and the pushes are the task's, and run.
+TEST(SimMujoco, RefusesTheActuatorErrorsItDoesNotModel) {
+  MujocoWorld mj(wh::test::wheely(), SimConfig{}, Ground::plane(0));
+  mj.set_actuator_errors(ActuatorErrors{});  // none: accepted
+  mj.reserve_action_delay(20);
+  EXPECT_THROW(mj.reserve_action_delay(-1), UsageError);
+  ActuatorErrors e;
+  e.delay_steps = 4;
+  EXPECT_NE(wh::test::error_of<UsageError>([&] { mj.set_actuator_errors(e); }).find("action delay"),
+            std::string::npos);
+  e = ActuatorErrors{};
+  e.viscous.assign(12, 0.01);
+  EXPECT_NE(wh::test::error_of<UsageError>([&] { mj.set_actuator_errors(e); }).find("viscous"), std::string::npos);
+  EXPECT_FALSE(mj.actuator_errors().any());
+
+  const terrain::TerrainSet flat = tile(terrain::Type::Flat, terrain::Direction::None, 1);
+  auto ground = Ground::from_pieces(flat.world(0), 2.0);
+  task::TaskConfig t;
+  t.hardware.imu_gyro_bias = 0.1;
+  t.push_robots = t.push_impulse = true;
+  t.push_interval_s = 0.1;
+  task::GoalEnv env(wh::test::wheely(), SimConfig{}, t, 9, Engine::Mujoco);
+  env.reset(flat.pieces[0], ground, 1);
+  float zero[task::kActionSize] = {};
+  for (int i = 0; i < 20; ++i) env.step(zero);
+  EXPECT_FALSE(env.sim().blown_up());
+  t.hardware.kp_error = 0.1;
+  task::GoalEnv refused(wh::test::wheely(), SimConfig{}, t, 9, Engine::Mujoco);
+  EXPECT_NE(wh::test::error_of<UsageError>([&] { refused.reset(flat.pieces[0], ground, 1); }).find("kp errors"),
+            std::string::npos);
 }
 
 #endif

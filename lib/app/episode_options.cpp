@@ -1,19 +1,20 @@
 // The evaluation programs' episode flags declared once, checked, and turned into rollout options.
-#include "eval/episode_options.hpp"
+#include "app/episode_options.hpp"
 
 #include <cmath>
 #include <cstdio>
 
-#include "core/text.hpp"
-#include "io/cli.hpp"
-#include "io/bad_value.hpp"
+#include "app/cli.hpp"
+#include "app/setting_flags.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
+#include "core/text.hpp"
+#include "io/bad_value.hpp"
 
-namespace wh::eval {
+namespace wh::app {
 
 void add_episode_options(CLI::App& app, EpisodeFlags& f) {
-  RolloutOptions& ro = f.options;
+  eval::RolloutOptions& ro = f.options;
   app.add_option("--terrain", f.terrain, "Terrain stream (terrain-gen), - for stdin")->capture_default_str();
   app.add_option("--episodes-per-tile", ro.episodes_per_tile, "Episodes on each selected tile (or the course)")
       ->capture_default_str();
@@ -22,7 +23,7 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
   app.add_option("--seed", ro.seed, "Seed of the spawn points (and of any randomisation)")->capture_default_str();
   app.add_option("--threads", ro.threads, "Episodes run in parallel on this many threads (0: every core); the output "
                                           "does not depend on it")
-      ->check(io::thread_count())
+      ->check(thread_count())
       ->capture_default_str();
   app.add_flag("--summary-only", ro.summary_only, "Write only the episode records (and history windows), no steps");
   app.add_option("--history", ro.history, "Length of each history window, s")->capture_default_str();
@@ -51,7 +52,8 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
                  "With --engine mujoco: MuJoCo's own settings as KEY=VALUE,... (solref-time, solref-damping, "
                  "solimp-min, solimp-max, solimp-width, condim, torsional-friction, rolling-friction, wheel-friction, "
                  "elliptic, pd-damper, armature, damping, limit-solref-time, iterations, noslip-iterations)");
-  io::add_output_options(app, f.output);
+  add_perturbation_options(app, f.perturbations);
+  add_output_options(app, f.output);
 }
 
 namespace {
@@ -73,7 +75,7 @@ std::array<double, 2> parse_range(const std::string& text, const std::string& ke
 
 // The episode count and the spans in seconds within their bounds (core/limits.hpp), so that every one converts to
 // a whole number of control steps (past them a run would never end, or overflow into one-step episodes).
-void check_spans(const RolloutOptions& o) {
+void check_spans(const eval::RolloutOptions& o) {
   const std::string hour = number_text(kMaxEpisodeSeconds);
   if (o.episodes_per_tile < 1 || o.episodes_per_tile > kMaxEpisodesPerTile)
     throw BadValue("episodes-per-tile", std::to_string(o.episodes_per_tile),
@@ -92,8 +94,8 @@ void check_spans(const RolloutOptions& o) {
 }  // namespace
 
 void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
-  if (!f.levels.empty() || app.count("--levels")) f.options.levels = parse_int_list(f.levels, "levels");
-  if (!f.tiles.empty() || app.count("--tiles")) f.options.tiles = parse_int_list(f.tiles, "tiles");
+  if (!f.levels.empty() || app.count("--levels")) f.options.levels = eval::parse_int_list(f.levels, "levels");
+  if (!f.tiles.empty() || app.count("--tiles")) f.options.tiles = eval::parse_int_list(f.tiles, "tiles");
   for (int l : f.options.levels)
     if (l < 1) throw BadValue("levels", "levels start at 1");
   if (!f.shard.empty()) {
@@ -116,6 +118,15 @@ void finish_episode_options(const CLI::App& app, EpisodeFlags& f) {
       throw BadValue("mujoco", f.mujoco, "sets MuJoCo's modelling: it needs " + BadValue::ref("engine") + " mujoco");
     f.options.mujoco = sim::parse_mujoco_settings(f.mujoco, "mujoco");
   }
+  f.options.perturbations = f.perturbations;
+  f.options.perturbations_given = given_perturbations(app);
+}
+
+CLI::Option* add_obs_in_option(CLI::App& app, std::string& path) {
+  return app.add_option("--obs-in", path,
+                        "Run the controller outside the simulator: read one observation record a control step from "
+                        "FILE (- for stdin, or a FIFO: wheely-sim --mode pipe's states, a robot's driver) and "
+                        "write its action record at once to -o (a wheely.actions stream); no terrain, no episodes");
 }
 
 void refuse_episode_options(const CLI::App& app, const std::string& instead) {
@@ -126,6 +137,11 @@ void refuse_episode_options(const CLI::App& app, const std::string& instead) {
     if (app.count(flag))
       throw UsageError(std::string(flag) + " sets up the simulated episodes; with " + instead +
                        " the controller runs outside the simulator: drop it");
+  // The perturbations act on the simulated robot and its sensors, which the records read in their place come from.
+  const std::vector<std::string> perturbations = given_perturbations(app);
+  if (!perturbations.empty())
+    throw UsageError("--" + perturbations.front() + " perturbs the simulated robot; with " + instead +
+                     " the controller runs outside the simulator: drop it");
 }
 
-}  // namespace wh::eval
+}  // namespace wh::app
