@@ -66,12 +66,12 @@ int main(int argc, char** argv) {
   CLI::App* replay = app.add_subcommand("replay", "One episode as a self-contained 3-D HTML page (rollout, moe-run or "
                                                   "wheely-sim step records)");
   wh::viz::ReplayOptions ro;
-  ro.robot = wh::io::share_path("robots/wheely.urdf");
+  ro.robot = wh::io::share_path("robots/wheely.toml");
   replay->add_option("input", ro.input, "A wheely.rollout or wheely.trajectory stream (or - for stdin)")->capture_default_str();
   replay->add_option("-o,--output", ro.output, "The HTML page (- for stdout)")->capture_default_str();
   replay->add_option("-e,--episode", ro.episode, "Episode number (default: the first in the stream)")
       ->check(wh::io::whole_range(0, kLastEpisode));
-  replay->add_option("--robot", ro.robot, "The robot's URDF (its name must be the stream's robot)")->capture_default_str();
+  replay->add_option("--robot", ro.robot, "The robot file or URDF (its robot name must be the stream's)")->capture_default_str();
   replay->add_option("-t,--terrain", ro.terrain, "Terrain stream (default: the rollout header's description, or the "
                                                  "file wheely-sim names)");
   replay->add_option("--three-js", ro.three_js, "three.js to inline (Debian's libjs-three)")->capture_default_str();

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/limits.hpp"
 #include "rl/training_run.hpp"
+#include "task/robot_file.hpp"
 #include "task/settings.hpp"
 #ifdef WHEELY_MPI
 #include "mpi/mpi_comm.hpp"
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
   wh::io::setup_app(app, name, true);
 
   wh::rl::TrainingRunOptions o;
-  o.robot = wh::io::share_path("robots/wheely.urdf");
+  o.robot = wh::io::share_path("robots/wheely.toml");
   o.ppo.entropy_coef = 0.01;
   int threads = 0;
   std::string hidden = "128,64,32", critic_hidden;
@@ -48,7 +49,8 @@ int main(int argc, char** argv) {
   app.add_option("-t,--terrain", o.terrains,
                  "Terrain grid from terrain-gen, or - for stdin; repeat for several kinds (robots spread over them, "
                  "one curriculum per kind)")->required();
-  app.add_option("-r,--robot", o.robot, "Robot URDF")->capture_default_str();
+  app.add_option("-r,--robot", o.robot, "Robot file (TOML naming its URDF; a bare .urdf takes Wheely's conventions)")
+      ->capture_default_str();
   app.add_option("-o,--output", o.output, "Policy file to write (wheely.policy), atomically")->required();
   app.add_option("-l,--log", o.log, "Training log stream (wheely.trainlog), one record per iteration");
   app.add_flag("--json", o.json, "Write the log as JSON Lines");
@@ -171,6 +173,8 @@ int main(int argc, char** argv) {
     // A resumed log goes on from the old one's first bytes: they must be this run's log up to its checkpoint.
     if (!o.resume.empty() && !o.log.empty() && comm->rank() == 0)
       wh::io::check_log_to_resume(o.log, o.json, o.resume);
+    // The robot file's gains, scales, spawn height and observation scales, where the command line gives none.
+    wh::task::apply_robot_settings(o.robot, &app, o.sim, &o.task);
     return wh::rl::run_training(o, name, wh::io::producer(name), wh::io::args_map(app), *comm);
   };
 

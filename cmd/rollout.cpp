@@ -10,6 +10,7 @@
 #include "io/cli.hpp"
 #include "core/error.hpp"
 #include "robot/model.hpp"
+#include "task/robot_file.hpp"
 #include "terrain/terrain.hpp"
 
 int main(int argc, char** argv) {
@@ -19,7 +20,7 @@ int main(int argc, char** argv) {
   wh::io::setup_app(app, program, true);
 
   std::string policy_path, controller_name;
-  std::string robot_path = wh::io::share_path("robots/wheely.urdf");
+  std::string robot_path = wh::io::share_path("robots/wheely.toml");
   std::vector<std::string> package_paths;
   wh::eval::EpisodeFlags ep;
   wh::control::GaitConfig gait;
@@ -33,7 +34,7 @@ int main(int argc, char** argv) {
   wh::eval::add_episode_options(app, ep);
   std::string obs_in;
   wh::eval::add_obs_in_option(app, obs_in);
-  app.add_option("--robot", robot_path, "Robot URDF for a built-in controller")->capture_default_str();
+  app.add_option("--robot", robot_path, "Robot file (or bare URDF) for a built-in controller")->capture_default_str();
   app.add_option("--package-path", package_paths,
                  "Where the --robot URDF's package://NAME/ meshes are: DIR/NAME, DIR/share/NAME or DIR itself named "
                  "NAME; repeat for several, searched before ROS_PACKAGE_PATH");
@@ -74,7 +75,7 @@ int main(int argc, char** argv) {
         throw wh::UsageError("--controller: unknown controller '" + controller_name + "': expected bezier");
       wh::robot::LoadOptions load;
       load.package_paths = package_paths;
-      auto model = std::make_shared<const wh::robot::Model>(wh::robot::load_urdf(robot_path, load));
+      auto model = std::make_shared<const wh::robot::Model>(wh::task::load_robot(robot_path, load));
       controller = wh::control::make_builtin(controller_name, model, gait);
     }
     if (!obs_in.empty()) {

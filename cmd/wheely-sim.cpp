@@ -8,6 +8,7 @@
 #include "io/cli.hpp"
 #include "core/error.hpp"
 #include "sim/runner.hpp"
+#include "task/robot_file.hpp"
 #include "task/settings.hpp"
 
 int main(int argc, char** argv) {
@@ -16,11 +17,12 @@ int main(int argc, char** argv) {
                "drive at a wheel speed, replay an action stream, or step in lockstep with actions read from stdin."};
   wh::io::setup_app(app, program, true);
   wh::sim::SimOptions o;
-  o.robot = wh::io::share_path("robots/wheely.urdf");
+  o.robot = wh::io::share_path("robots/wheely.toml");
   bool no_self_collision = false;
 
   app.add_option("--mode", o.mode, "hold, drive, replay or pipe")->capture_default_str();
-  app.add_option("--robot", o.robot, "Robot URDF")->capture_default_str();
+  app.add_option("--robot", o.robot, "Robot file (TOML naming its URDF; a bare .urdf takes Wheely's conventions)")
+      ->capture_default_str();
   app.add_option("--package-path", o.package_paths,
                  "Where the URDF's package://NAME/ meshes are: DIR/NAME, DIR/share/NAME or DIR itself named NAME; "
                  "repeat for several, searched before ROS_PACKAGE_PATH");
@@ -57,6 +59,8 @@ int main(int argc, char** argv) {
         throw wh::UsageError("--heading '" + heading + "': expected radians, -6.28319 to 6.28319, or strip");
     }
     o.sim.self_collision = !no_self_collision;
+    // The robot file's gains, action scales and spawn height, where the command line gives none.
+    wh::task::apply_robot_settings(o.robot, &app, o.sim, nullptr);
     return wh::sim::run_sim(o, wh::io::producer(program), wh::io::args_map(app));
   });
 }

@@ -6,7 +6,9 @@
 #   KINDS: one kind (stairs-down), a comma list (flat,stairs-up), or "all" (the seven kinds)
 #   INIT_POLICY=FILE  fine-tune from this policy (ppo-train --init-policy); CRITIC_WARMUP=N (default 10 with it)
 #   EXTRA="..."       more ppo-train flags;  EVAL_EPISODES=N per tile (default 10: 200 episodes a kind)
+#   ROBOT=FILE        another robot file (ppo-train --robot), e.g. robots/go2w.toml; the default is Wheely's
 #   LEVELS=FILE       another difficulty table for every grid (terrain-gen --levels), e.g. share/terrains/beyond.csv
+#                     (share/terrains/go2w-levels.csv is Table II scaled to Go2-W)
 #   ROWS=N            levels in every grid (default 10; share/terrains/extended.csv has 20)
 #   JUNCTIONS=1       each kind also trains on a grid of junction tiles (terrain-gen --approach): 6 columns, each
 #                     tile's first 3 m another kind, the six other kinds in turn; evaluation stays on plain grids
@@ -61,6 +63,8 @@ done
 
 cmd=("$BIN/ppo-train" --config "$CONFIG" "${terrains[@]}" -o "$OUT/expert.policy"
      -l "$OUT/train.trainlog" -n "$ITERS" --seed "$SEED" --threads 0 --checkpoint "$OUT/train.ckpt")
+# The robot file as a relative path too: the policy records its text, the log its name as typed.
+[ -n "${ROBOT:-}" ] && cmd+=(--robot "$(realpath -m --relative-to=. "$ROBOT")")
 if [ -n "${INIT_POLICY:-}" ]; then
   cmd+=(--init-policy "$INIT_POLICY" --critic-warmup "${CRITIC_WARMUP:-10}")
 fi

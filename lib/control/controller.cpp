@@ -4,6 +4,7 @@
 #include "control/bezier_gait.hpp"
 #include "io/bad_value.hpp"
 #include "core/error.hpp"
+#include "task/robot_file.hpp"
 
 namespace wh::control {
 
@@ -12,6 +13,7 @@ std::unique_ptr<Controller> make_builtin(const std::string& name, std::shared_pt
   if (name == "bezier") {
     Setup s;
     s.name = "bezier";
+    task::apply_robot_settings(*model, nullptr, s.sim, &s.task);  // the robot file's gains and scales
     s.model = std::move(model);
     return std::make_unique<BezierGait>(std::move(s), gait);
   }

@@ -10,6 +10,7 @@
 #include "nn/serial.hpp"
 #include "robot/wheely.hpp"
 #include "task/observation.hpp"
+#include "task/robot_file.hpp"
 #include "task/settings.hpp"
 
 namespace wh::control {
@@ -41,8 +42,13 @@ std::shared_ptr<const Policy> read_policy_from(io::Reader& in, const std::string
   try {
     const io::Fields robot = f.map("robot");
     p->urdf = robot.string("urdf");
-    p->setup.model = std::make_shared<const robot::Model>(
-        robot::parse_urdf(p->urdf, base_dir.empty() ? "." : base_dir, in.name() + ": robot.urdf"));
+    robot::Model model = robot::parse_urdf(p->urdf, base_dir.empty() ? "." : base_dir, in.name() + ": robot.urdf");
+    if (robot.has("file")) {
+      // The robot file it was trained with: its joints, pose and fall bodies over the embedded URDF.
+      p->robot_file = robot.string("file");
+      model = task::robot_model(task::parse_robot_file(p->robot_file, in.name() + ": robot.file", ""), std::move(model));
+    }
+    p->setup.model = std::make_shared<const robot::Model>(std::move(model));
     p->setup.sim = task::sim_config_from_fields(f.map("sim"));
     p->setup.task = task::task_config_from_fields(f.map("task"));
     p->setup.sim.validate();
@@ -107,16 +113,19 @@ void check_same_setup(const Policy& p, const Policy& base, const std::string& ba
                                                     task::observation_layout(base.setup.task));
       !d.empty())
     throw Error(p.path + ": the expert was trained with other observations than " + other + ": " + d);
-  if (p.urdf != base.urdf) throw Error(p.path + ": the expert was trained on another robot than " + other);
+  if (p.urdf != base.urdf || p.robot_file != base.robot_file)
+    throw Error(p.path + ": the expert was trained on another robot" +
+                (p.urdf == base.urdf ? std::string(" file") : std::string()) + " than " + other);
   if (task::to_map(p.setup.sim).bytes() != task::to_map(base.setup.sim).bytes())
     throw Error(p.path + ": the expert was trained with other simulator settings than " + other);
 }
 
 void put_setup(io::Map& m, const std::string& robot_name, const std::string& urdf, const sim::SimConfig& sim,
-               const task::TaskConfig& task) {
+               const task::TaskConfig& task, const std::string& robot_file) {
   io::Map robot;
   robot.put("name", robot_name);
   robot.put("urdf", urdf);
+  if (!robot_file.empty()) robot.put("file", robot_file);
   m.put("robot", robot);
   m.put("sim", task::to_map(sim));
   m.put("task", task::to_map(task));
@@ -129,9 +138,9 @@ void put_setup(io::Map& m, const std::string& robot_name, const std::string& urd
 io::Map policy_map(const std::string& robot_name, const std::string& urdf, const sim::SimConfig& sim,
                    const task::TaskConfig& task, bool normalize_obs, const nn::RunningNormalizer& normalizer,
                    const nn::Mlp& actor, const std::vector<float>& action_std, const io::Map& training,
-                   const nn::ConvMlp* student, const FrameLayout& history) {
+                   const nn::ConvMlp* student, const FrameLayout& history, const std::string& robot_file) {
   io::Map m;
-  put_setup(m, robot_name, urdf, sim, task);
+  put_setup(m, robot_name, urdf, sim, task, robot_file);
   m.put("normalize_obs", normalize_obs);
   m.put("normalizer", normalizer.to_map());
   if (student) {

@@ -25,6 +25,7 @@ struct Policy {
   std::string path;
   Setup setup;  // name: the file's name without its directory and extension
   std::string urdf;
+  std::string robot_file;  // the robot file's text it was trained with; empty for a bare URDF
   bool normalize_obs = true;
   nn::RunningNormalizer normalizer;
   nn::MlpSpec actor_spec;  // a student's: its head
@@ -38,16 +39,18 @@ struct Policy {
   std::vector<float> student_params;
 };
 
-// Writes the fields every policy and gate file holds of what it runs with: the robot (its name and URDF text), the
-// simulator and task settings, and the observation and action names of this version.
+// Writes the fields every policy and gate file holds of what it runs with: the robot (its name, URDF text and,
+// when it came through one, its robot file's text), the simulator and task settings, and the observation and
+// action names of this version.
 void put_setup(io::Map& m, const std::string& robot_name, const std::string& urdf, const sim::SimConfig& sim,
-               const task::TaskConfig& task);
+               const task::TaskConfig& task, const std::string& robot_file = "");
 // The body of a wheely.policy file, as read_policy reads it: the setup, the normaliser, the actor (a student's: its
 // history, its convolution, and its head as the actor), the action std and how it was made (`training`).
 io::Map policy_map(const std::string& robot_name, const std::string& urdf, const sim::SimConfig& sim,
                    const task::TaskConfig& task, bool normalize_obs, const nn::RunningNormalizer& normalizer,
                    const nn::Mlp& actor, const std::vector<float>& action_std, const io::Map& training,
-                   const nn::ConvMlp* student = nullptr, const FrameLayout& history = {});
+                   const nn::ConvMlp* student = nullptr, const FrameLayout& history = {},
+                   const std::string& robot_file = "");
 
 // Reads and checks a policy file: its format, the 52 observation and 16 action names of this version, a network
 // of 52 inputs and 16 outputs, a 52-wide normaliser. Throws Error naming the file and the field.

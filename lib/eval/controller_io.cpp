@@ -56,7 +56,7 @@ LockstepController::LockstepController(control::Controller& c) : controller_(c) 
   const control::Setup& s = c.setup();
   const robot::JointMap map = robot::joint_map(*s.model);
   if (!map.wheely || map.size() != static_cast<size_t>(task::kActionSize))
-    throw Error(s.model->path + ": a controller needs Wheely's 16 joints (FL/FR/BL/BR x HU/HL/K/W)");
+    throw Error(s.model->path + ": a controller needs 12 leg joints and 4 wheels: give a robot file (robots/wheely.toml)");
   default_pos_ = map.default_pos;
   joint_names_ = map.names;
   action_clip_ = s.sim.action_clip;

@@ -27,7 +27,7 @@ inline constexpr int kPeerExitMs = 1000;
 // clipped as the simulator clips it, which is also the next observation's last action.
 class LockstepController {
  public:
-  // Throws Error unless the controller's robot has Wheely's 16 joints.
+  // Throws Error unless the controller's robot fills the 16 slots (a robot file, or Wheely's joint names).
   explicit LockstepController(control::Controller& c);
 
   // Reads the input's header: Error naming the key when it states a control period, joint names, default pose or

@@ -371,8 +371,7 @@ long long run_rollout(const terrain::TerrainSet& set, const control::Controller&
   h.args = header_args(args);
   h.extra.put("controller", controller.name());
   h.extra.put("controller_settings", controller.describe());
-  std::vector<std::string> joints(robot::wheely_joint_names().begin(), robot::wheely_joint_names().end());
-  h.extra.put("joint_names", joints);
+  h.extra.put("joint_names", robot::joint_map(*setup.model).names);  // as the model spells them
   std::vector<std::string> obs_names(task::observation_names().begin(), task::observation_names().end());
   h.extra.put("observation_names", obs_names);
   h.extra.put("observation_layout", task::to_map(task::observation_layout(task)));

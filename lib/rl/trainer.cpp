@@ -152,6 +152,8 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
 void Trainer::check_experts_fit(const std::vector<control::GateExpert>& experts, const char* flag) const {
   const control::Policy& first = *experts.front().policy;
   if (first.urdf != urdf_xml_) throw BadValue(flag, first.path + " was trained on another robot than --robot");
+  if (first.robot_file != robot_file_text())
+    throw BadValue(flag, first.path + " was trained with another robot file than --robot");
   if (task::to_map(first.setup.sim).bytes() != task::to_map(sim_cfg_).bytes())
     throw BadValue(flag, first.path + " was trained with other simulator settings than this run's (give its "
                                       "action scales, gains and time steps)");
@@ -552,11 +554,14 @@ io::Map Trainer::policy_map() const {
         experts[k].bytes = control::fine_tuned_expert_bytes(experts[k], ac_->expert(static_cast<int>(k)), how);
     }
     io::Map m = control::gate_map(gate_layout_, experts, opt_.normalize_obs, normalizer_, ac_->actor(), stdv, training);
-    control::put_setup(m, model_->name, urdf_xml_, sim_cfg_, task_cfg_);
+    control::put_setup(m, model_->name, urdf_xml_, sim_cfg_, task_cfg_, robot_file_text());
     return m;
   }
   return control::policy_map(model_->name, urdf_xml_, sim_cfg_, task_cfg_, opt_.normalize_obs, normalizer_,
-                             ac_->actor(), stdv, training, opt_.student ? &ac_->student() : nullptr, history_layout_);
+                             ac_->actor(), stdv, training, opt_.student ? &ac_->student() : nullptr, history_layout_,
+                             robot_file_text());
 }
+
+std::string Trainer::robot_file_text() const { return model_->spec ? model_->spec->text : std::string(); }
 
 }  // namespace wh::rl

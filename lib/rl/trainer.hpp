@@ -77,6 +77,8 @@ class Trainer {
   // The body of a wheely.policy file (a wheely.gate file when training a gate): everything needed to run it with no
   // other flags.
   io::Map policy_map() const;
+  // The robot file's text the model came with (policies record it); empty for a bare URDF.
+  std::string robot_file_text() const;
   bool trains_gate() const { return !opt_.gate_experts.empty(); }
   // A gate whose experts learn with it (PpoConfig::expert_lr_scale > 0) rather than frozen ones.
   bool trains_experts() const { return trains_gate() && ppo_cfg_.expert_lr_scale > 0; }

@@ -102,6 +102,12 @@ void Trainer::load_checkpoint(const io::Fields& f) {
   if (f.map("robot").string("urdf") != urdf_xml_)
     f.fail("robot", "the robot of this run: the checkpoint was made with another URDF (robot '" +
                         f.map("robot").string("name") + "'; resume with the --robot the run was started with)");
+  {
+    const io::Fields robot = f.map("robot");
+    if ((robot.has("file") ? robot.string("file") : std::string()) != robot_file_text())
+      f.fail("robot", "the robot of this run: the checkpoint was made with another robot file (resume with the "
+                      "--robot the run was started with)");
+  }
   const io::Fields training = f.map("training");
   std::vector<std::string> grids{training.string("terrain")};
   if (const msgpack::object* list = training.find("terrains")) {

@@ -17,6 +17,7 @@
 #include "io/input_file.hpp"
 #include "io/stream.hpp"
 #include "robot/model.hpp"
+#include "task/robot_file.hpp"
 #include "task/settings.hpp"
 #include "terrain/terrain.hpp"
 
@@ -48,10 +49,10 @@ std::string grid_label(const terrain::TerrainSet& set) {
 int run_training(const TrainingRunOptions& o, const std::string& program, const std::string& producer,
                  const io::Map& args, Comm& comm) {
   const bool lead = comm.rank() == 0;  // writes the policy, the log and the checkpoints
-  std::string urdf = io::read_whole_file(o.robot, "the robot description");
   robot::LoadOptions no_meshes;  // thread-parallel simulation
   no_meshes.allow_meshes = false;
-  auto model = std::make_shared<const robot::Model>(robot::load_urdf(o.robot, no_meshes));
+  auto model = std::make_shared<const robot::Model>(task::load_robot(o.robot, no_meshes));
+  std::string urdf = io::read_whole_file(model->path, "the robot description");
   std::vector<std::shared_ptr<const terrain::TerrainSet>> terrains;
   std::vector<std::string> labels;
   int stdin_uses = 0;

@@ -65,9 +65,21 @@ struct Frame {
   Transform origin = Transform::Identity();   // the link frame in the body's link frame
 };
 
+// What a robot file (task/robot_file.hpp) says of the model: which joints fill the action's slots, its default
+// pose and the bodies whose ground contact is a fall. A model loaded from a bare URDF has none.
+struct RobotSpec {
+  std::string file;                 // the robot file, as given
+  std::string text;                 // its bytes, as policy files record them
+  std::vector<std::string> joints;  // the model's joints in action order: the legs', then the wheels'
+  std::vector<double> default_pos;  // one per joint (rad; a wheel's is only its spawn angle)
+  size_t legs = 0;                  // joints[0..legs) take position targets, the rest (wheels) velocity targets
+  std::vector<std::string> fall_bodies;  // links whose body touching the ground ends an episode as a fall
+};
+
 struct Model {
   std::string name;
   std::string path;  // the URDF file
+  std::shared_ptr<const RobotSpec> spec;  // from a robot file; null for a bare URDF
   std::vector<Body> bodies;    // bodies[0] is the root; parents come before children
   std::vector<Joint> joints;   // moving joints, in the bodies' (depth-first, by name) order
   std::vector<Frame> frames;   // one per URDF link, in the order the links were reached

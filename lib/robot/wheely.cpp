@@ -1,4 +1,4 @@
-// Wheely's joint order and default pose, the one convention actions, observations and streams share.
+// The action's joint order and default pose: a robot file's, or for a bare URDF Wheely's names and pose.
 #include "robot/wheely.hpp"
 
 #include <algorithm>
@@ -22,6 +22,20 @@ const std::array<double, kWheelyJointCount>& wheely_default_pose() {
 
 JointMap joint_map(const Model& model) {
   JointMap map;
+  if (model.spec) {
+    // A robot file's joints fill the slots; robot_model checked they exist, their types and the pose.
+    map.wheely = model.spec->joints.size() == static_cast<size_t>(kWheelyJointCount) && model.spec->legs == 12;
+    for (size_t k = 0; k < model.spec->joints.size(); ++k) {
+      int i = 0;
+      while (model.joints[i].name != model.spec->joints[k]) ++i;  // robot_model checked it is there
+      const Joint& j = model.joints[i];
+      map.names.push_back(j.name);
+      map.model_joint.push_back(i);
+      map.default_pos.push_back(model.spec->default_pos[k]);
+      map.velocity_control.push_back(k >= model.spec->legs);
+    }
+    return map;
+  }
   std::vector<int> found;
   for (const char* n : wheely_joint_names()) found.push_back(model.joint_index(n));
   map.wheely = std::none_of(found.begin(), found.end(), [](int i) { return i < 0; });

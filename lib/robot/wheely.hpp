@@ -1,4 +1,7 @@
-// Wheely's joint conventions: the one joint order used by actions, observations and streams, and the default pose.
+// The action's joint slots: the one joint order used by actions, observations and streams, and the default pose.
+// A robot file (task/robot_file.hpp) names which of its joints fill the 16 slots; the slots, and so the observation
+// and action names every policy records, are named after Wheely's joints, the robot they were first laid out for.
+// A bare URDF without a robot file (policy files made before robot files) keeps Wheely's names and default pose.
 #pragma once
 #include <array>
 #include <string>
@@ -17,15 +20,18 @@ const std::array<double, kWheelyJointCount>& wheely_default_pose();
 
 // Which model joints the controller drives, in action order, and how.
 struct JointMap {
-  bool wheely = false;                  // the model has all 16 Wheely joints (matched ignoring '_' and case)
+  bool wheely = false;                  // the 16 slots are filled: by a robot file, or Wheely's joint names
+                                        // (matched ignoring '_' and case) in a bare URDF
   std::vector<std::string> names;       // controlled joints as the model spells them, in action order
   std::vector<int> model_joint;         // index into Model::joints of each
-  std::vector<double> default_pos;      // default position of each (Wheely pose, else 0 clamped to the limits)
+  std::vector<double> default_pos;      // default position of each (the robot file's; a bare URDF: Wheely's pose,
+                                        // else 0 clamped to the limits)
   std::vector<bool> velocity_control;   // continuous joints take velocity targets, the others position targets
   size_t size() const { return names.size(); }
 };
 
-// Wheely order when the model has every Wheely joint; otherwise every moving joint in model order.
+// The robot file's joints when the model has one; else Wheely order when the model has every Wheely joint;
+// otherwise every moving joint in model order.
 JointMap joint_map(const Model& model);
 
 }  // namespace wh::robot

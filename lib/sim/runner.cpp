@@ -11,6 +11,7 @@
 #include "io/stream.hpp"
 #include "robot/model.hpp"
 #include "robot/wheely.hpp"
+#include "task/robot_file.hpp"
 #include "sim/trajectory.hpp"
 #include "sim/world.hpp"
 #include "terrain/terrain.hpp"
@@ -118,7 +119,7 @@ int run_sim(const SimOptions& o, const std::string& producer, const io::Map& arg
 
   robot::LoadOptions load;
   load.package_paths = o.package_paths;
-  auto model = std::make_shared<const robot::Model>(robot::load_urdf(o.robot, load));
+  auto model = std::make_shared<const robot::Model>(task::load_robot(o.robot, load));
   std::vector<double> drive(robot::joint_map(*model).size(), 0.0);
   if (o.mode == "drive") {
     std::vector<double> signs = forward_wheel_signs(*model);

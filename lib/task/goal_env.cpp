@@ -67,7 +67,7 @@ GoalEnv::GoalEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig
   world_ = std::make_unique<sim::World>(model_, sim_cfg_, sim::Ground::plane(0), seed);
   const robot::JointMap& map = world_->joint_map();
   if (!map.wheely || map.size() != static_cast<size_t>(kActionSize))
-    throw Error(model_->path + ": the goal task needs Wheely's 16 joints (FL/FR/BL/BR x HU/HL/K/W)");
+    throw Error(model_->path + ": the goal task needs 12 leg joints and 4 wheels: give a robot file (robots/wheely.toml)");
   default_pos_ = map.default_pos;
   soft_lower_.assign(kActionSize, -1e9);
   soft_upper_.assign(kActionSize, 1e9);
@@ -78,10 +78,22 @@ GoalEnv::GoalEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig
     soft_lower_[k] = mid - half;
     soft_upper_[k] = mid + half;
   }
-  for (size_t b = 0; b < model_->bodies.size(); ++b) {
-    const std::string& n = model_->bodies[b].name;
-    if (b == world_->base_body() || name_ends_with(n, "upper_leg")) terminal_bodies_.push_back(static_cast<int>(b));
-    else if (!name_ends_with(n, "wheel")) penalised_bodies_.push_back(static_cast<int>(b));
+  if (model_->spec) {
+    // The robot file's fall bodies end the episode; every other body but the wheels pays the collision term.
+    std::vector<bool> terminal(model_->bodies.size(), false), wheel(model_->bodies.size(), false);
+    for (const std::string& link : model_->spec->fall_bodies) terminal[model_->frames[model_->frame_index(link)].body] = true;
+    for (int k = kLegJoints; k < kActionSize; ++k) wheel[model_->joints[map.model_joint[k]].child] = true;
+    for (size_t b = 0; b < model_->bodies.size(); ++b) {
+      if (terminal[b]) terminal_bodies_.push_back(static_cast<int>(b));
+      else if (!wheel[b]) penalised_bodies_.push_back(static_cast<int>(b));
+    }
+  } else {
+    // A bare URDF: Wheely's names (the base and the upper legs end it; the wheels are free).
+    for (size_t b = 0; b < model_->bodies.size(); ++b) {
+      const std::string& n = model_->bodies[b].name;
+      if (b == world_->base_body() || name_ends_with(n, "upper_leg")) terminal_bodies_.push_back(static_cast<int>(b));
+      else if (!name_ends_with(n, "wheel")) penalised_bodies_.push_back(static_cast<int>(b));
+    }
   }
   prev_joint_vel_.assign(kActionSize, 0.0);
   max_steps_ = static_cast<long long>(std::llround(cfg_.episode_length_s / sim_cfg_.control_dt()));

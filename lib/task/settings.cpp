@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/math.hpp"
@@ -232,6 +233,25 @@ void add_task_options(CLI::App& app, TaskConfig& c) {
         ->check(io::finite_range(-kRewardScaleMax, kRewardScaleMax))
         ->group("Rewards")
         ->capture_default_str();
+}
+
+bool setting_range(const std::string& name, double& lo, double& hi) {
+  for (const auto& f : sim_fields())
+    if (f.num && name == f.name) return lo = f.lo, hi = f.hi, true;
+  for (const auto& f : task_fields())
+    if (f.num && name == f.name) return lo = f.lo, hi = f.hi, true;
+  return false;
+}
+
+double set_setting(const std::string& name, double value, sim::SimConfig& sim, TaskConfig* task) {
+  for (const auto& f : sim_fields())
+    if (f.num && name == f.name) return std::exchange(f.num(sim), value);
+  for (const auto& f : task_fields())
+    if (f.num && name == f.name) {
+      if (!task) return value;
+      return std::exchange(f.num(*task), value);
+    }
+  throw std::logic_error("set_setting: no numeric setting '" + name + "'");
 }
 
 io::Map to_map(const sim::SimConfig& c) {

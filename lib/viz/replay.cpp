@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "io/stream.hpp"
+#include "task/robot_file.hpp"
 
 namespace wh::viz {
 
@@ -152,11 +153,11 @@ Replay read_replay(const ReplayOptions& o) {
   }
   if (h.has("control_dt")) r.control_dt = h.number("control_dt");
 
-  r.model = robot::load_urdf(o.robot);
+  r.model = task::load_robot(o.robot);
   const char* name_key = rollout ? "robot" : "robot_name";
   if (h.has(name_key) && h.string(name_key) != r.model.name)
     throw Error(in.name() + ": header '" + name_key + "': robot '" + h.string(name_key) + "' is not " + o.robot +
-                "'s ('" + r.model.name + "'): give its URDF with --robot");
+                "'s ('" + r.model.name + "'): give its robot file or URDF with --robot");
   const PoseSolver solver(r.model, string_list(h, "joint_names"), in.name());
   const size_t joints = r.model.joints.size();
 

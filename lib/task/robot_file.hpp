@@ -1,0 +1,46 @@
+// Robot files: the TOML file beside a URDF that says how the task drives that robot (which joints fill the
+// action's slots, its default pose, gains, action scales, spawn height, fall contacts, observation scales and
+// limits), read and checked here, and applied to the model and to the settings a command line leaves unset.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "robot/model.hpp"
+#include "robot/urdf.hpp"
+#include "sim/config.hpp"
+#include "task/config.hpp"
+
+namespace wh::task {
+
+struct RobotFile {
+  std::string path;       // as given (messages name it so)
+  std::string urdf_path;  // its `urdf`, resolved against the robot file's directory
+  robot::RobotSpec spec;  // joints, default pose, fall bodies and the file's text
+  // Settings it gives, by their flag names (leg-kp, spawn-height, obs-scale-dof-vel, ...), in the file's order.
+  std::vector<std::pair<std::string, double>> settings;
+  // Limits that replace the URDF's: joint name -> N m (or N) and rad/s (or m/s).
+  std::vector<std::pair<std::string, double>> effort, velocity;
+};
+
+// Parses a robot file's text; `name` stands for the file in messages, `dir` is where its `urdf` path starts.
+// Throws Error naming the file, the line, the key and what was expected.
+RobotFile parse_robot_file(const std::string& text, const std::string& name, const std::string& dir);
+RobotFile read_robot_file(const std::string& path);
+
+// The model a robot file describes, from its URDF's model: the limits it gives applied, its joints and bodies
+// checked against the model (legs position-controlled, wheels continuous), and its spec attached.
+robot::Model robot_model(const RobotFile& file, robot::Model urdf);
+// What --robot names: a robot file (its URDF loaded through it), or a bare URDF (path ending in .urdf), which
+// keeps the conventions of files made before robot files (Wheely's joint names, else every joint in model order).
+robot::Model load_robot(const std::string& path, const robot::LoadOptions& options = {});
+
+// Sets every setting the model's robot file gives, except those given on app's command line or in its --config
+// (they win); app may be null (a built-in controller: the robot file's values). Defaults shown in headers follow.
+void apply_robot_settings(const robot::Model& model, CLI::App* app, sim::SimConfig& sim, TaskConfig* task);
+// The same for what --robot names, before its URDF is loaded (nothing for a bare URDF).
+void apply_robot_settings(const std::string& robot_path, CLI::App* app, sim::SimConfig& sim, TaskConfig* task);
+
+}  // namespace wh::task
