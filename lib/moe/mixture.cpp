@@ -65,6 +65,9 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
     if (std::abs(s.control_dt - dt) > 1e-12)
       throw Error(s.path + ": the selector was fitted on histories at " + std::to_string(s.control_dt) +
                   " s a step, the experts run at " + std::to_string(dt) + " s");
+    if (!s.robot.empty() && s.robot != base.setup.model->name)
+      throw Error(s.path + ": the selector was fitted on robot '" + s.robot + "', the experts drive '" +
+                  base.setup.model->name + "'");
     if (const std::string d = task::layout_difference(base_layout, s.layout); !d.empty())
       throw Error(base.path + ": the expert was trained with other observations than selector " + s.path +
                   " expects: " + d);

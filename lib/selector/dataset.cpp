@@ -55,11 +55,16 @@ WindowSet read_histories(const std::vector<std::string>& inputs, double rate_s) 
       throw Error(in.name() + ": histories of " + std::to_string(layout.names.size()) +
                   " observations, expected this version's " + std::to_string(ours.names.size()) + " (" +
                   task::layout_difference(layout, ours) + ")");
+    // The robot the histories were recorded on: a selector fitted on one robot's observations serves its experts.
+    const std::string robot = h.has("robot") ? h.string("robot") : std::string();
     if (set.control_dt == 0) {
+      set.robot = robot;
       set.control_dt = dt;
       set.layout = layout;
       set.obs_size = static_cast<int>(layout.names.size());
       set.shape.every = std::max(1, static_cast<int>(std::lround(rate_s / dt)));
+    } else if (robot != set.robot) {
+      throw Error(in.name() + ": histories of robot '" + robot + "', expected '" + set.robot + "' like the first input");
     } else if (dt != set.control_dt) {
       throw Error(in.name() + ": control_dt " + std::to_string(dt) + " s, expected " + std::to_string(set.control_dt) +
                   " s like the first input");

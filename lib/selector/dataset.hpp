@@ -17,6 +17,7 @@ struct WindowSet {
   int obs_size = 0;
   double control_dt = 0;
   task::ObsLayout layout;
+  std::string robot;            // the robot the histories were recorded on (the rollout headers' name)
   std::vector<float> rows;      // per window: shape.rows() x obs_size raw observations, oldest first
   std::vector<int> kind;        // index into terrain::all_kinds()
   std::vector<int> level;
@@ -28,7 +29,7 @@ struct WindowSet {
 };
 
 // Reads every input's history records, keeping every `rate_s`-th second's row (rounded to control steps).
-// All inputs must agree on control dt, window length and observation layout, and the layout must be this
+// All inputs must agree on control dt, window length, robot and observation layout, and the layout must be this
 // version's (52 observations); throws Error naming the file, the record and what was expected.
 WindowSet read_histories(const std::vector<std::string>& inputs, double rate_s);
 

@@ -217,8 +217,9 @@ FitResult fit_selector(const WindowSet& data, const WindowSet* test, const FitOp
   if (test && test->size() == 0)
     throw Error("the --test inputs hold no history windows (rollout --history-every)");
   if (test && (test->shape.steps != data.shape.steps || test->shape.every != data.shape.every ||
-               test->control_dt != data.control_dt || !task::layout_difference(test->layout, data.layout).empty()))
-    throw Error("--test windows differ from the training windows in length, rate or observations");
+               test->control_dt != data.control_dt || test->robot != data.robot ||
+               !task::layout_difference(test->layout, data.layout).empty()))
+    throw Error("--test windows differ from the training windows in length, rate, robot or observations");
   FitResult r;
   Selector& sel = r.selector;
   for (size_t k = 0; k < terrain::all_kinds().size(); ++k)
@@ -232,6 +233,7 @@ FitResult fit_selector(const WindowSet& data, const WindowSet* test, const FitOp
   sel.control_dt = data.control_dt;
   sel.shape = data.shape;
   sel.layout = data.layout;
+  sel.robot = data.robot;
 
   // Episodes to one side or the other, never split.
   Rng rng(o.seed);

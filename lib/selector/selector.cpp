@@ -30,6 +30,7 @@ io::Map selector_map(const Selector& s) {
   m.put("control_dt", s.control_dt).put("window_s", s.window_s()).put("rate_s", s.rate_s());
   m.put("window_steps", s.shape.steps).put("every", s.shape.every).put("rows", s.shape.rows());
   m.put("observation_layout", task::to_map(s.layout));
+  if (!s.robot.empty()) m.put("robot", s.robot);
   m.put("normalizer", s.normalizer.to_map());
   m.put("network", s.net->to_map());
   m.put("training", s.training);
@@ -71,6 +72,7 @@ std::shared_ptr<const Selector> read_selector(const std::string& path) {
     if (s->shape.steps < 1 || s->shape.every < 1 || s->shape.every > s->shape.steps)
       f.fail("every", "1 <= every <= window_steps");
     s->layout = task::obs_layout_from_fields(f.map("observation_layout"));
+    if (f.has("robot")) s->robot = f.string("robot");
     s->normalizer = nn::RunningNormalizer::from_fields(f.map("normalizer"), true);
     if (s->normalizer.dim() != s->obs_size()) f.fail("normalizer", "one entry per observation element");
     std::unique_ptr<SelectorNet> net = SelectorNet::from_fields(f.map("network"));

@@ -38,6 +38,7 @@ struct Selector {
   double control_dt = 0.02;          // s per history row
   WindowShape shape;
   task::ObsLayout layout;            // the observations it was fitted on
+  std::string robot;                 // the robot whose histories it was fitted on (its URDF's name); older: empty
   nn::RunningNormalizer normalizer;  // per observation element, over every row of the training windows
   std::shared_ptr<const SelectorNet> net;
   io::Map training;                  // how it was fitted: inputs, seed, the models compared, their reports

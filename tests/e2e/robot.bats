@@ -67,6 +67,26 @@ PY
   [[ "$stderr" == *"another robot"* ]] || fail "message does not say why: $stderr"
 }
 
+@test "a selector records the robot its histories came from; moe-run refuses it for another robot's experts" {
+  terrain-gen --type flat --rows 1 --cols 1 --tile-size 3 -o f3.mp
+  terrain-gen --type stairs --direction up --rows 1 --cols 1 --tile-size 3 -o s3.mp
+  ppo-train --robot "$GO2W" -t f3.mp -o go2w.policy -n 1 --num-envs 4 --minibatches 2 --steps-per-env 8 --threads 1 \
+    -l a.log 2> /dev/null
+  for t in f3 s3; do
+    rollout --policy go2w.policy --terrain $t.mp --episodes-per-tile 2 --episode-length 3 --history 1 --history-every 0.25 \
+      --summary-only --threads 1 -o h-$t.mp
+  done
+  selector-fit h-f3.mp h-s3.mp --epochs 2 --batch 8 --seed 3 -q -o go2w.selector > /dev/null
+  [ "$(/usr/bin/env python3 -c "import msgpack; print(msgpack.unpackb(open('go2w.selector', 'rb').read(), raw=False)['robot'])")" \
+    = go2w_description ]
+  terrain-gen --course "flat@3,stairs-up:2@3" -o course.mp
+  P="$ROOT/share/policies"
+  expect_error 1 moe-run --selector go2w.selector --expert flat="$P/flat.policy" --expert stairs-up="$P/stairs-up.policy" \
+    --terrain course.mp
+  [[ "$stderr" == *"go2w.selector: the selector was fitted on robot 'go2w_description', the experts drive 'wheely'" ]] \
+    || fail "$stderr"
+}
+
 @test "a bad robot file: one line naming the file, its line and the key, exit 1" {
   sed 's/^leg_kp = 80$/leg_kp = sixty/' "$GO2W" > bad.toml
   sed -i 's|^urdf = "go2w/go2w.urdf"|urdf = "'"$ROOT"'/robots/go2w/go2w.urdf"|' bad.toml

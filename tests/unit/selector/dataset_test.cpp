@@ -32,13 +32,14 @@ struct Window {
 
 // A rollout stream of history records at control_dt, with this version's layout unless `layout` is given.
 void write_stream(const std::string& path, const std::vector<Window>& windows, double control_dt = 0.02,
-                  const task::ObsLayout* layout = nullptr, int obs_size = task::kObsSize) {
+                  const task::ObsLayout* layout = nullptr, int obs_size = task::kObsSize, const char* robot = nullptr) {
   io::StreamHeader h;
   h.format = "wheely.rollout";
   h.version_major = 1;
   h.producer = "test";
   h.extra.put("control_dt", control_dt)
       .put("observation_layout", task::to_map(layout ? *layout : task::observation_layout(task::TaskConfig{})));
+  if (robot) h.extra.put("robot", robot);
   io::Writer w(path);
   w.write_header(h);
   io::Map episode;
@@ -111,6 +112,12 @@ TEST(SelectorDataset, InputsThatDisagreeOrAreNotThisVersionsAreRefused) {
   EXPECT_NE(kind.find("field 'direction': expected one of the seven terrain kinds (flat has direction none)"),
             std::string::npos)
       << kind;
+  // Histories of two robots: a selector serves one robot's experts.
+  write_stream(dir + "/wheely.mp", {{"flat", "none", 1, 0, 0}}, 0.02, nullptr, task::kObsSize, "wheely");
+  write_stream(dir + "/go2w.mp", {{"stairs", "up", 1, 0, 0}}, 0.02, nullptr, task::kObsSize, "go2w_description");
+  EXPECT_EQ(error_of({dir + "/wheely.mp", dir + "/go2w.mp"}),
+            dir + "/go2w.mp: histories of robot 'go2w_description', expected 'wheely' like the first input");
+  EXPECT_EQ(read_histories({dir + "/go2w.mp"}, 0.08).robot, "go2w_description");
   // A control period of 0 would make the window's rate infinite steps: refused, naming the header field.
   write_stream(dir + "/dt0.mp", {{"flat", "none", 1, 0, 0}}, 0);
   EXPECT_EQ(error_of({dir + "/dt0.mp"}), dir + "/dt0.mp: header: field 'control_dt': expected a positive number of "
