@@ -113,9 +113,12 @@ void check_same_setup(const Policy& p, const Policy& base, const std::string& ba
                                                     task::observation_layout(base.setup.task));
       !d.empty())
     throw Error(p.path + ": the expert was trained with other observations than " + other + ": " + d);
-  if (p.urdf != base.urdf || p.robot_file != base.robot_file)
-    throw Error(p.path + ": the expert was trained on another robot" +
-                (p.urdf == base.urdf ? std::string(" file") : std::string()) + " than " + other);
+  if (p.urdf != base.urdf) throw Error(p.path + ": the expert was trained on another robot than " + other);
+  // One URDF driven otherwise (another pose, other joints or fall bodies); a robot file that restates a bare
+  // URDF's conventions (an expert made before robot files) drives it alike.
+  if (!task::same_drive(*p.setup.model, *base.setup.model))
+    throw Error(p.path + ": the expert was trained with another robot file than " + other +
+                " (other joints, default pose or fall bodies)");
   if (task::to_map(p.setup.sim).bytes() != task::to_map(base.setup.sim).bytes())
     throw Error(p.path + ": the expert was trained with other simulator settings than " + other);
 }

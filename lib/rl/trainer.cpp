@@ -14,6 +14,7 @@
 #include "io/stream.hpp"
 #include "nn/softmax.hpp"
 #include "task/observation.hpp"
+#include "task/robot_file.hpp"
 #include "task/settings.hpp"
 
 namespace wh::rl {
@@ -152,8 +153,9 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
 void Trainer::check_experts_fit(const std::vector<control::GateExpert>& experts, const char* flag) const {
   const control::Policy& first = *experts.front().policy;
   if (first.urdf != urdf_xml_) throw BadValue(flag, first.path + " was trained on another robot than --robot");
-  if (first.robot_file != robot_file_text())
-    throw BadValue(flag, first.path + " was trained with another robot file than --robot");
+  if (!task::same_drive(*first.setup.model, *model_))
+    throw BadValue(flag, first.path + " was trained with another robot file than --robot (other joints, default "
+                                      "pose or fall bodies)");
   if (task::to_map(first.setup.sim).bytes() != task::to_map(sim_cfg_).bytes())
     throw BadValue(flag, first.path + " was trained with other simulator settings than this run's (give its "
                                       "action scales, gains and time steps)");

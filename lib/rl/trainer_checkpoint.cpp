@@ -9,6 +9,8 @@
 #include "core/limits.hpp"
 #include "io/stream.hpp"
 #include "rl/trainer.hpp"
+#include "robot/urdf.hpp"
+#include "task/robot_file.hpp"
 #include "task/settings.hpp"
 
 namespace wh::rl {
@@ -102,9 +104,15 @@ void Trainer::load_checkpoint(const io::Fields& f) {
   if (f.map("robot").string("urdf") != urdf_xml_)
     f.fail("robot", "the robot of this run: the checkpoint was made with another URDF (robot '" +
                         f.map("robot").string("name") + "'; resume with the --robot the run was started with)");
-  {
-    const io::Fields robot = f.map("robot");
-    if ((robot.has("file") ? robot.string("file") : std::string()) != robot_file_text())
+  if (const io::Fields robot = f.map("robot");
+      (robot.has("file") ? robot.string("file") : std::string()) != robot_file_text()) {
+    // Another robot file's text (or none: a checkpoint made before robot files) is refused unless it drives the
+    // URDF alike: the same joints, pose and fall bodies.
+    robot::Model theirs = robot::parse_urdf(urdf_xml_, ".", f.context() + ": robot.urdf");
+    if (robot.has("file"))
+      theirs = task::robot_model(task::parse_robot_file(robot.string("file"), f.context() + ": robot.file", ""),
+                                 std::move(theirs));
+    if (!task::same_drive(theirs, *model_))
       f.fail("robot", "the robot of this run: the checkpoint was made with another robot file (resume with the "
                       "--robot the run was started with)");
   }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <filesystem>
 #include <cstdio>
 #include <memory>
 
@@ -51,8 +52,11 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   const bool lead = comm.rank() == 0;  // writes the policy, the log and the checkpoints
   robot::LoadOptions no_meshes;  // thread-parallel simulation
   no_meshes.allow_meshes = false;
+  // A bare URDF is read first, as before robot files, so that a missing one says "cannot read".
+  const bool bare = std::filesystem::path(o.robot).extension() == ".urdf";
+  std::string urdf = bare ? io::read_whole_file(o.robot, "the robot description") : std::string();
   auto model = std::make_shared<const robot::Model>(task::load_robot(o.robot, no_meshes));
-  std::string urdf = io::read_whole_file(model->path, "the robot description");
+  if (!bare) urdf = io::read_whole_file(model->path, "the robot description");
   std::vector<std::shared_ptr<const terrain::TerrainSet>> terrains;
   std::vector<std::string> labels;
   int stdin_uses = 0;

@@ -5,15 +5,9 @@
 #include <cmath>
 #include "core/math.hpp"
 #include "core/error.hpp"
+#include "task/robot_file.hpp"
 
 namespace wh::task {
-
-namespace {
-
-bool name_ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-}  // namespace
 
 const char* term_name(int term) {
   static const char* names[kTermCount] = {"proximity", "position",    "heading",   "success",        "progress", "turn",
@@ -78,23 +72,10 @@ GoalEnv::GoalEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig
     soft_lower_[k] = mid - half;
     soft_upper_[k] = mid + half;
   }
-  if (model_->spec) {
-    // The robot file's fall bodies end the episode; every other body but the wheels pays the collision term.
-    std::vector<bool> terminal(model_->bodies.size(), false), wheel(model_->bodies.size(), false);
-    for (const std::string& link : model_->spec->fall_bodies) terminal[model_->frames[model_->frame_index(link)].body] = true;
-    for (int k = kLegJoints; k < kActionSize; ++k) wheel[model_->joints[map.model_joint[k]].child] = true;
-    for (size_t b = 0; b < model_->bodies.size(); ++b) {
-      if (terminal[b]) terminal_bodies_.push_back(static_cast<int>(b));
-      else if (!wheel[b]) penalised_bodies_.push_back(static_cast<int>(b));
-    }
-  } else {
-    // A bare URDF: Wheely's names (the base and the upper legs end it; the wheels are free).
-    for (size_t b = 0; b < model_->bodies.size(); ++b) {
-      const std::string& n = model_->bodies[b].name;
-      if (b == world_->base_body() || name_ends_with(n, "upper_leg")) terminal_bodies_.push_back(static_cast<int>(b));
-      else if (!name_ends_with(n, "wheel")) penalised_bodies_.push_back(static_cast<int>(b));
-    }
-  }
+  // Which bodies end the episode on touching the ground, and which pay the collision term.
+  const ContactRoles roles = contact_roles(*model_);
+  terminal_bodies_ = roles.fall;
+  penalised_bodies_ = roles.penalised;
   prev_joint_vel_.assign(kActionSize, 0.0);
   max_steps_ = static_cast<long long>(std::llround(cfg_.episode_length_s / sim_cfg_.control_dt()));
 }

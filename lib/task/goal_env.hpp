@@ -90,7 +90,7 @@ class GoalEnv {
   std::array<double, kActionSize> action_{}, last_action_{};
   std::vector<double> prev_joint_vel_;
   std::vector<double> default_pos_, soft_lower_, soft_upper_;
-  std::vector<int> terminal_bodies_;   // base and upper legs: touching the ground is a fall
+  std::vector<int> terminal_bodies_;   // the robot's fall bodies (contact_roles): touching the ground is a fall
   std::vector<int> penalised_bodies_;  // other non-wheel links: touching the ground costs the collision term
   long long max_steps_ = 0;
   long long elapsed_offset_ = 0;

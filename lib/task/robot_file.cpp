@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "core/text.hpp"
 #include "io/input_file.hpp"
+#include "robot/wheely.hpp"
 #include "task/observation.hpp"
 #include "task/settings.hpp"
 
@@ -236,6 +237,38 @@ robot::Model load_robot(const std::string& path, const robot::LoadOptions& optio
   if (std::filesystem::path(path).extension() == ".urdf") return robot::load_urdf(path, options);
   const RobotFile file = read_robot_file(path);
   return robot_model(file, robot::load_urdf(file.urdf_path, options));
+}
+
+ContactRoles contact_roles(const robot::Model& m) {
+  ContactRoles r;
+  const size_t base = m.fixed_base() ? 1 : 0;
+  if (m.spec) {
+    const robot::JointMap map = robot::joint_map(m);
+    std::vector<bool> fall(m.bodies.size(), false), wheel(m.bodies.size(), false);
+    for (const std::string& link : m.spec->fall_bodies) fall[static_cast<size_t>(m.frames[m.frame_index(link)].body)] = true;
+    fall[base] = true;
+    for (size_t k = m.spec->legs; k < map.size(); ++k) wheel[static_cast<size_t>(m.joints[map.model_joint[k]].child)] = true;
+    for (size_t b = 0; b < m.bodies.size(); ++b) {
+      if (fall[b]) r.fall.push_back(static_cast<int>(b));
+      else if (!wheel[b]) r.penalised.push_back(static_cast<int>(b));
+    }
+    return r;
+  }
+  auto ends_with = [](const std::string& s, const std::string& tail) {
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  for (size_t b = 0; b < m.bodies.size(); ++b) {
+    const std::string& n = m.bodies[b].name;
+    if (b == base || ends_with(n, "upper_leg")) r.fall.push_back(static_cast<int>(b));
+    else if (!ends_with(n, "wheel")) r.penalised.push_back(static_cast<int>(b));
+  }
+  return r;
+}
+
+bool same_drive(const robot::Model& a, const robot::Model& b) {
+  const robot::JointMap ma = robot::joint_map(a), mb = robot::joint_map(b);
+  return ma.model_joint == mb.model_joint && ma.default_pos == mb.default_pos &&
+         ma.velocity_control == mb.velocity_control && contact_roles(a) == contact_roles(b);
 }
 
 namespace {

@@ -37,6 +37,19 @@ robot::Model robot_model(const RobotFile& file, robot::Model urdf);
 // keeps the conventions of files made before robot files (Wheely's joint names, else every joint in model order).
 robot::Model load_robot(const std::string& path, const robot::LoadOptions& options = {});
 
+// Which bodies touching the ground end an episode as a fall, and which pay the collision term (all others but the
+// wheels), by body index: a robot file's `contacts.fall`; for a bare URDF the base and bodies named *upper_leg
+// (Wheely's), the wheels being bodies named *wheel.
+struct ContactRoles {
+  std::vector<int> fall, penalised;
+  bool operator==(const ContactRoles&) const = default;
+};
+ContactRoles contact_roles(const robot::Model& model);
+// Whether the task drives two models of one URDF alike: the same joints in the action's slots, at the same default
+// pose, and the same contact roles. So a policy made before robot files (a bare URDF) and one trained through a
+// robot file that restates its conventions (robots/wheely.toml) are one robot's.
+bool same_drive(const robot::Model& a, const robot::Model& b);
+
 // Sets every setting the model's robot file gives, except those given on app's command line or in its --config
 // (they win); app may be null (a built-in controller: the robot file's values). Defaults shown in headers follow.
 void apply_robot_settings(const robot::Model& model, CLI::App* app, sim::SimConfig& sim, TaskConfig* task);

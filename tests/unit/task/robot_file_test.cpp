@@ -220,3 +220,19 @@ TEST(RobotFile, AMissingFileOrUrdfIsNamed) {
   }
   EXPECT_NE(test::error_of([&] { load_robot(path); }).find(dir + "/none.urdf"), std::string::npos);
 }
+
+TEST(RobotFile, PoliciesOfOneUrdfMixOnlyWhenDrivenAlike) {
+  const robot::Model bare = robot::load_urdf(kRobots + "/wheely.urdf");
+  const robot::Model with = load_robot(kRobots + "/wheely.toml");
+  // Wheely's file restates the bare URDF's conventions: policies made before robot files mix with its runs.
+  EXPECT_TRUE(same_drive(bare, with));
+  EXPECT_EQ(contact_roles(bare), contact_roles(with));
+  EXPECT_EQ(contact_roles(with).fall.size(), 5u);  // the base and the four upper legs
+  const std::string pose = "default_pose_deg = [-5, 30, -60, 5, -30, 60, -5, 30, -60, 5, -30, 60]\n";
+  EXPECT_FALSE(same_drive(with, load_text(wheely_text("[joints]\ndefault_pose_deg = [-5, 31, -60, 5, -30, 60, -5, "
+                                                      "30, -60, 5, -30, 60]\n", pose))));
+  const std::string fall = "fall = [\"base\", \"FL_upper_leg\", \"FR_upper_leg\", \"BL_upper_leg\", \"BR_upper_leg\"]\n";
+  EXPECT_FALSE(same_drive(with, load_text(wheely_text("[contacts]\nfall = [\"base\"]\n", fall))));
+  // Gains are settings, recorded and compared as such, not part of how the joints are driven here.
+  EXPECT_TRUE(same_drive(with, load_text(wheely_text("[gains]\nleg_kp = 30\n", "leg_kp = 20\n"))));
+}
