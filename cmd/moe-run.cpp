@@ -1,11 +1,11 @@
 // moe-run: the mixture of experts (a selector and one expert policy per terrain kind, or a soft gate over experts)
 // on rollout's runner.
+#include "app/cli.hpp"
+#include "app/episode_options.hpp"
+#include "core/error.hpp"
 #include "eval/controller_io.hpp"
-#include "eval/episode_options.hpp"
 #include "eval/rollout.hpp"
 #include "export/export.hpp"
-#include "io/cli.hpp"
-#include "core/error.hpp"
 #include "moe/gate.hpp"
 #include "moe/mixture.hpp"
 #include "terrain/terrain.hpp"
@@ -16,12 +16,12 @@ int main(int argc, char** argv) {
                "the selector names the terrain kind from the last window of blind observations and that kind's "
                "expert acts. Writes rollout's wheely.rollout stream, with the acting expert, the selector's "
                "probabilities and the true kind in every step record."};
-  wh::io::setup_app(app, program, true);
+  wh::app::setup_app(app, program, true);
 
   std::string selector_path;
   std::vector<std::string> expert_specs;
   wh::moe::MixtureOptions mo;
-  wh::eval::EpisodeFlags ep;
+  wh::app::EpisodeFlags ep;
   app.add_option("--selector", selector_path, "A wheely.selector file (selector-fit)");
   app.add_option("--expert", expert_specs, "An expert per class: KIND=POLICY, e.g. stairs-up=stairs-up.policy (repeat; "
                                            "in a --config TOML: expert = [\"flat=flat.policy\", ...])")
@@ -51,12 +51,12 @@ int main(int argc, char** argv) {
   std::string export_path;
   app.add_option("--export", export_path, "Write the --gate, or the --selector alone, for a robot instead of running "
                                           "episodes: FILE.onnx (an ONNX model) or FILE.c (one C99 file)");
-  wh::eval::add_episode_options(app, ep);
+  wh::app::add_episode_options(app, ep);
   std::string obs_in;
-  wh::eval::add_obs_in_option(app, obs_in);
+  wh::app::add_obs_in_option(app, obs_in);
 
-  return wh::io::run_main(app, program, argc, argv, [&] {
-    wh::eval::finish_episode_options(app, ep);
+  return wh::app::run_main(app, program, argc, argv, [&] {
+    wh::app::finish_episode_options(app, ep);
     if (!export_path.empty()) {
       if (app.count("--output") || app.count("--json"))
         throw wh::UsageError("--export writes FILE and no stream: drop -o and --json");
@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
       const wh::exporter::Model model = gate_path.empty()
                                             ? wh::exporter::from_selector(*wh::selector::read_selector(selector_path))
                                             : wh::exporter::from_gate(*wh::control::read_gate(gate_path));
-      wh::exporter::write_model(model, export_path, wh::io::producer(program));
+      wh::exporter::write_model(model, export_path, wh::app::producer(program));
       return 0;
     }
     std::unique_ptr<wh::control::Controller> controller;
@@ -94,13 +94,13 @@ int main(int argc, char** argv) {
       controller = std::make_unique<wh::moe::MixtureController>(selector, std::move(experts), mo);
     }
     if (!obs_in.empty()) {
-      wh::eval::refuse_episode_options(app, "--obs-in");
-      wh::eval::run_controller_io(*controller, obs_in, ep.output, wh::io::args_map(app), wh::io::producer(program));
+      wh::app::refuse_episode_options(app, "--obs-in");
+      wh::eval::run_controller_io(*controller, obs_in, ep.output, wh::app::args_map(app), wh::app::producer(program));
       return 0;
     }
     wh::terrain::TerrainSet set = wh::terrain::read_terrain(ep.terrain);
     wh::io::Writer writer(ep.output.output, {ep.output.json});
-    wh::eval::run_rollout(set, *controller, ep.options, writer, wh::io::args_map(app), wh::io::producer(program));
+    wh::eval::run_rollout(set, *controller, ep.options, writer, wh::app::args_map(app), wh::app::producer(program));
     writer.commit();
     return 0;
   });

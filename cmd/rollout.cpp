@@ -1,14 +1,14 @@
 // rollout: run a trained policy or a built-in controller on a terrain stream and write a wheely.rollout stream.
 #include <CLI/CLI.hpp>
 
+#include "app/cli.hpp"
+#include "app/episode_options.hpp"
 #include "control/bezier_gait.hpp"
 #include "control/policy.hpp"
+#include "core/error.hpp"
 #include "eval/controller_io.hpp"
-#include "eval/episode_options.hpp"
 #include "eval/rollout.hpp"
 #include "export/export.hpp"
-#include "io/cli.hpp"
-#include "core/error.hpp"
 #include "robot/model.hpp"
 #include "task/robot_file.hpp"
 #include "terrain/terrain.hpp"
@@ -17,12 +17,12 @@ int main(int argc, char** argv) {
   const std::string program = "rollout";
   CLI::App app{"Evaluate a policy or a built-in controller on a terrain stream: seeded episodes of the goal task on "
                "every selected tile, in parallel, written in episode order as a wheely.rollout stream."};
-  wh::io::setup_app(app, program, true);
+  wh::app::setup_app(app, program, true);
 
   std::string policy_path, controller_name;
-  std::string robot_path = wh::io::share_path("robots/wheely.toml");
+  std::string robot_path = wh::app::share_path("robots/wheely.toml");
   std::vector<std::string> package_paths;
-  wh::eval::EpisodeFlags ep;
+  wh::app::EpisodeFlags ep;
   wh::control::GaitConfig gait;
 
   CLI::Option* o_policy = app.add_option("--policy", policy_path, "A wheely.policy file (ppo-train): run its mean action");
@@ -31,9 +31,9 @@ int main(int argc, char** argv) {
   std::string export_path;
   app.add_option("--export", export_path, "Write the --policy for a robot instead of running episodes: FILE.onnx (an "
                                           "ONNX model) or FILE.c (one C99 file)");
-  wh::eval::add_episode_options(app, ep);
+  wh::app::add_episode_options(app, ep);
   std::string obs_in;
-  wh::eval::add_obs_in_option(app, obs_in);
+  wh::app::add_obs_in_option(app, obs_in);
   app.add_option("--robot", robot_path, "Robot file (or bare URDF) for a built-in controller")->capture_default_str();
   app.add_option("--package-path", package_paths,
                  "Where the --robot URDF's package://NAME/ meshes are: DIR/NAME, DIR/share/NAME or DIR itself named "
@@ -51,17 +51,17 @@ int main(int argc, char** argv) {
   G("--stance-height", gait.stance_height, -1, 0.3, "Wheel centre below the hip joint, m (< 0: the default pose's)");
   G("--steer-gain", gait.steer_gain, 0, 100, "Step-length difference per rad of heading error");
 
-  return wh::io::run_main(app, program, argc, argv, [&] {
+  return wh::app::run_main(app, program, argc, argv, [&] {
     if (policy_path.empty() && controller_name.empty())
       throw wh::UsageError("expected --policy FILE or --controller bezier (see rollout --help)");
-    wh::eval::finish_episode_options(app, ep);
+    wh::app::finish_episode_options(app, ep);
     if (!export_path.empty()) {
       if (policy_path.empty())
         throw wh::UsageError("--export: the built-in controllers are not exportable (expected --policy FILE)");
       if (app.count("--output") || app.count("--json"))
         throw wh::UsageError("--export writes FILE and no stream: drop -o and --json");
       wh::exporter::write_model(wh::exporter::from_policy(*wh::control::read_policy(policy_path)), export_path,
-                                wh::io::producer(program));
+                                wh::app::producer(program));
       return 0;
     }
     std::unique_ptr<wh::control::Controller> controller;
@@ -79,13 +79,13 @@ int main(int argc, char** argv) {
       controller = wh::control::make_builtin(controller_name, model, gait);
     }
     if (!obs_in.empty()) {
-      wh::eval::refuse_episode_options(app, "--obs-in");
-      wh::eval::run_controller_io(*controller, obs_in, ep.output, wh::io::args_map(app), wh::io::producer(program));
+      wh::app::refuse_episode_options(app, "--obs-in");
+      wh::eval::run_controller_io(*controller, obs_in, ep.output, wh::app::args_map(app), wh::app::producer(program));
       return 0;
     }
     wh::terrain::TerrainSet set = wh::terrain::read_terrain(ep.terrain);
     wh::io::Writer writer(ep.output.output, {ep.output.json});
-    wh::eval::run_rollout(set, *controller, ep.options, writer, wh::io::args_map(app), wh::io::producer(program));
+    wh::eval::run_rollout(set, *controller, ep.options, writer, wh::app::args_map(app), wh::app::producer(program));
     writer.commit();
     return 0;
   });

@@ -132,6 +132,8 @@ int main(int argc, char** argv) {
       if (s >= kWarmUp) us.push_back(1e6 * std::chrono::duration<double>(t1 - t0).count());
       if (h.get().type != msgpack::type::MAP) throw Error("the controller answered something other than a record");
     }
+    // The states' end record: the stream (wheely-sim's, which has one) ends whole, not cut.
+    write_all(obs, io::Map().put(io::kEndOfStreamKey, true).put(io::kEndRecordsKey, steps).bytes());
     ::close(obs);
     ::close(act);
     int status = 0;

@@ -13,7 +13,7 @@ std::unique_ptr<Controller> make_builtin(const std::string& name, std::shared_pt
   if (name == "bezier") {
     Setup s;
     s.name = "bezier";
-    task::apply_robot_settings(*model, nullptr, s.sim, &s.task);  // the robot file's gains and scales
+    task::apply_robot_settings(*model, s.sim, &s.task);  // the robot file's gains and scales
     s.model = std::move(model);
     return std::make_unique<BezierGait>(std::move(s), gait);
   }

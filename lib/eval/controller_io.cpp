@@ -167,13 +167,6 @@ bool LockstepController::answer(const io::Fields& r, double* action) {
   return true;
 }
 
-CLI::Option* add_obs_in_option(CLI::App& app, std::string& path) {
-  return app.add_option("--obs-in", path,
-                        "Run the controller outside the simulator: read one observation record a control step from "
-                        "FILE (- for stdin, or a FIFO: wheely-sim --mode pipe's states, a robot's driver) and "
-                        "write its action record at once to -o (a wheely.actions stream); no terrain, no episodes");
-}
-
 long long run_controller_io(control::Controller& c, const std::string& input, const io::OutputOptions& output,
                             const io::Map& args, const std::string& producer) {
   LockstepController lockstep(c);
@@ -224,7 +217,12 @@ long long run_controller_io(control::Controller& c, const std::string& input, co
     }
     ++answered;
   }
-  writer.commit();
+  try {
+    writer.commit();  // the action stream's end record
+  } catch (const BrokenPipe&) {
+    // The input has ended whole, so the peer has finished: one that exits after its last state (wheely-sim's
+    // --duration) reads no more, the end record included.
+  }
   return answered;
 }
 

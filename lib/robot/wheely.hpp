@@ -1,7 +1,8 @@
-// The action's joint slots: the one joint order used by actions, observations and streams, and the default pose.
-// A robot file (task/robot_file.hpp) names which of its joints fill the 16 slots; the slots, and so the observation
-// and action names every policy records, are named after Wheely's joints, the robot they were first laid out for.
-// A bare URDF without a robot file (policy files made before robot files) keeps Wheely's names and default pose.
+// The action's joint slots: the one joint order used by actions, observations and streams, the default pose, and
+// which way each wheel rolls the robot forward. A robot file (task/robot_file.hpp) names which of its joints fill
+// the 16 slots; the slots, and so the observation and action names every policy records, are named after Wheely's
+// joints, the robot they were first laid out for. A bare URDF without a robot file (policy files made before robot
+// files) keeps Wheely's names and default pose.
 #pragma once
 #include <array>
 #include <string>
@@ -33,5 +34,10 @@ struct JointMap {
 // The robot file's joints when the model has one; else Wheely order when the model has every Wheely joint;
 // otherwise every moving joint in model order.
 JointMap joint_map(const Model& model);
+
+// Per wheel (velocity-controlled joint, action order): +1 if a positive speed rolls the robot forward (+x of
+// the base), -1 if backward; 0 for position-controlled joints. Throws UsageError when a wheel's axis does not
+// tell (it lies along the base's x axis).
+std::vector<double> forward_wheel_signs(const Model& model);
 
 }  // namespace wh::robot

@@ -52,7 +52,8 @@ struct Sensors {
 // The observation (kObsSize floats) a policy acts on, from the sensors, the robot's default leg pose (kLegJoints),
 // the action being applied (kActionSize, already clipped), and the two commands: the planar distance to the goal
 // (m; 'reached' within the position radius) and the heading error (rad). Each element scaled and clipped as c
-// says; with `noise` (c.obs_noise), uniform noise drawn from it in element order. The one place an observation is
+// says; with `noise` (c.obs_noise), noise drawn from it in element order: uniform within the noise level x the
+// group's noise, or Gaussian of that deviation with c.obs_noise_gaussian. The one place an observation is
 // made: the task's environments and a controller fed from outside the simulator alike.
 void write_observation(const TaskConfig& c, const Sensors& s, const double* default_pos, const double* action,
                        double goal_distance, double heading_error, Rng* noise, float* out);

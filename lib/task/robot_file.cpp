@@ -1,4 +1,4 @@
-// Reading robot files (TOML, through the parser --config files go through), checking them against their URDF,
+// Reading robot files (TOML, io/toml), checking them against their URDF,
 // and applying them to the model and the settings.
 #include "task/robot_file.hpp"
 
@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "core/text.hpp"
 #include "io/input_file.hpp"
+#include "io/toml.hpp"
 #include "robot/wheely.hpp"
 #include "task/observation.hpp"
 #include "task/settings.hpp"
@@ -101,18 +102,11 @@ RobotFile parse_robot_file(const std::string& text, const std::string& name, con
   f.spec.file = name;
   f.spec.text = text;
   const Place place(text, name);
-  std::vector<CLI::ConfigItem> items;
-  try {
-    std::istringstream in(text);
-    items = CLI::ConfigTOML().from_config(in);
-  } catch (const CLI::Error& e) {
-    throw Error(name + ": not a TOML robot file: " + e.what());
-  }
+  const std::vector<io::TomlItem> items = io::parse_toml(text, name);
   std::vector<std::string> legs, wheels, pose_rad, pose_deg;
   bool have_legs = false, have_wheels = false, have_rad = false, have_deg = false, have_fall = false;
   std::set<std::string> seen;
-  for (const CLI::ConfigItem& it : items) {
-    if (it.name == "++" || it.name == "--") continue;  // the parser's marks for entering and leaving a [section]
+  for (const io::TomlItem& it : items) {
     std::string section;
     for (size_t i = 0; i < it.parents.size(); ++i) section += (i ? "." : "") + it.parents[i];
     const std::string key = it.fullname();
@@ -272,27 +266,27 @@ bool same_drive(const robot::Model& a, const robot::Model& b) {
 }
 
 namespace {
-void apply_settings(const RobotFile& file, CLI::App* app, sim::SimConfig& sim, TaskConfig* task) {
+std::vector<std::pair<std::string, double>> apply_settings(const RobotFile& file, sim::SimConfig& sim, TaskConfig* task,
+                                                           const SettingGiven& given) {
+  std::vector<std::pair<std::string, double>> changed;
   for (const auto& [setting, value] : file.settings) {
-    CLI::Option* opt = app ? app->get_option_no_throw("--" + setting) : nullptr;
-    if (opt && opt->count() > 0) continue;  // given on the command line or in --config: it wins
-    const double was = set_setting(setting, value, sim, task);
-    if (opt && was != value) {
-      // What headers record of an option not given is its default: the robot file's value, as CLI11 writes one.
-      std::ostringstream s;
-      s << value;
-      opt->default_str(s.str());
-    }
+    if (given && given(setting)) continue;  // given on the command line or in --config: it wins
+    if (set_setting(setting, value, sim, task) != value) changed.emplace_back(setting, value);
   }
+  return changed;
 }
 }  // namespace
 
-void apply_robot_settings(const robot::Model& model, CLI::App* app, sim::SimConfig& sim, TaskConfig* task) {
-  if (model.spec) apply_settings(parse_robot_file(model.spec->text, model.spec->file, ""), app, sim, task);
+std::vector<std::pair<std::string, double>> apply_robot_settings(const robot::Model& model, sim::SimConfig& sim,
+                                                                 TaskConfig* task, const SettingGiven& given) {
+  if (!model.spec) return {};
+  return apply_settings(parse_robot_file(model.spec->text, model.spec->file, ""), sim, task, given);
 }
 
-void apply_robot_settings(const std::string& robot_path, CLI::App* app, sim::SimConfig& sim, TaskConfig* task) {
-  if (std::filesystem::path(robot_path).extension() != ".urdf") apply_settings(read_robot_file(robot_path), app, sim, task);
+std::vector<std::pair<std::string, double>> apply_robot_settings(const std::string& robot_path, sim::SimConfig& sim,
+                                                                 TaskConfig* task, const SettingGiven& given) {
+  if (std::filesystem::path(robot_path).extension() == ".urdf") return {};
+  return apply_settings(read_robot_file(robot_path), sim, task, given);
 }
 
 }  // namespace wh::task

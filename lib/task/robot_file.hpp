@@ -2,11 +2,10 @@
 // action's slots, its default pose, gains, action scales, spawn height, fall contacts, observation scales and
 // limits), read and checked here, and applied to the model and to the settings a command line leaves unset.
 #pragma once
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "robot/model.hpp"
 #include "robot/urdf.hpp"
@@ -50,10 +49,14 @@ ContactRoles contact_roles(const robot::Model& model);
 // robot file that restates its conventions (robots/wheely.toml) are one robot's.
 bool same_drive(const robot::Model& a, const robot::Model& b);
 
-// Sets every setting the model's robot file gives, except those given on app's command line or in its --config
-// (they win); app may be null (a built-in controller: the robot file's values). Defaults shown in headers follow.
-void apply_robot_settings(const robot::Model& model, CLI::App* app, sim::SimConfig& sim, TaskConfig* task);
+// Sets every setting the model's robot file gives, except those `given` says the command line or its --config gave
+// (they win; none without it: a built-in controller takes the robot file's values). Returns those it changed, with
+// their new values (app::apply_robot_settings makes them the flags' defaults, so headers record them so).
+using SettingGiven = std::function<bool(const std::string& setting)>;
+std::vector<std::pair<std::string, double>> apply_robot_settings(const robot::Model& model, sim::SimConfig& sim,
+                                                                 TaskConfig* task, const SettingGiven& given = {});
 // The same for what --robot names, before its URDF is loaded (nothing for a bare URDF).
-void apply_robot_settings(const std::string& robot_path, CLI::App* app, sim::SimConfig& sim, TaskConfig* task);
+std::vector<std::pair<std::string, double>> apply_robot_settings(const std::string& robot_path, sim::SimConfig& sim,
+                                                                 TaskConfig* task, const SettingGiven& given = {});
 
 }  // namespace wh::task

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <cstring>
 
+#include "app/cli.hpp"
 #include "control/policy.hpp"
 #include "eval/controller_io.hpp"
 #include "eval/rollout.hpp"
-#include "io/cli.hpp"
 #include "sim/ground.hpp"
 #include "sim/trajectory.hpp"
 #include "task/goal_env.hpp"
@@ -22,7 +22,7 @@ using namespace wh::eval;
 namespace {
 
 std::shared_ptr<const control::Policy> student() {
-  static auto p = control::read_policy(io::share_path("policies/student.policy"));
+  static auto p = control::read_policy(app::share_path("policies/student.policy"));
   return p;
 }
 
@@ -46,7 +46,7 @@ struct Episode {
     g.rows = 1;
     g.cols = 1;
     g.tile_size = 3;
-    set = terrain::generate_grid(g, terrain::read_levels(io::share_path("terrains/levels.csv")));
+    set = terrain::generate_grid(g, terrain::read_levels(app::share_path("terrains/levels.csv")));
     const control::PolicyController c(student());
     const task::TaskConfig task = rollout_task_config(c, RolloutOptions{});
     env = std::make_unique<task::GoalEnv>(student()->setup.model, student()->setup.sim, task, 7);

@@ -302,7 +302,7 @@ TEST(RobotUrdf, LinkWithTwoParentsOrACycleIsAnErrorNotAStackOverflow) {
                             "</link><link name='c'>" + link + "</link>" + joint("ab", "a", "b") + joint("ac", "a", "c") +
                             joint("bc", "b", "c") + "</robot>";
   std::string e = error_of(two_parents);
-  EXPECT_NE(e.find("link 'c' has two parents (joints 'bc' and 'ac')"), std::string::npos) << e;
+  EXPECT_NE(e.find("link 'c' has two parents (joints 'ac' and 'bc')"), std::string::npos) << e;
   EXPECT_EQ(e.rfind("bad.urdf: ", 0), 0u) << e;
   // b -> c -> d -> b under the root a.
   std::string cycle = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link + "</link><link name='c'>" +
@@ -315,8 +315,25 @@ TEST(RobotUrdf, LinkWithTwoParentsOrACycleIsAnErrorNotAStackOverflow) {
                             "<joint name='ab' type='fixed'><parent link='a'/><child link='b'/></joint>" +
                             "<joint name='ba' type='fixed'><parent link='b'/><child link='a'/></joint></robot>";
   e = error_of(fixed_cycle);
-  EXPECT_FALSE(e.empty());
-  EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  EXPECT_EQ(e, "bad.urdf: joint 'ba': its child, link 'a', is above its parent: the joints form a cycle");
+  // A joint from a link to itself (urdfdom linked the link to itself, and the cycle was never freed); found by
+  // fuzzing, where urdfdom then failed on another joint (fuzz/corpus/urdf/self-joint-leak.urdf).
+  std::string self = "<robot name='t'><link name='a'>" + link + "</link><link name='b'>" + link + "</link>" +
+                     joint("ab", "a", "b") + joint("bb", "b", "b") + joint("zz", "b", "nowhere") + "</robot>";
+  EXPECT_EQ(error_of(self), "bad.urdf: joint 'bb': its child is its parent, link 'b': the joints form a cycle");
+}
+
+// TinyXML steps over a UTF-8 character by its first byte's length: the fuzzed file that ended in "\xed" "0" made it
+// read past the text (an ASan report; fuzz/corpus/urdf/cut-utf8.urdf). Text that is not UTF-8 is refused first.
+TEST(RobotUrdf, TextThatIsNotUtf8IsRefusedBeforeTheXmlIsParsed) {
+  EXPECT_EQ(error_of("<robot name='t'>\n<link name='a'>\n  <inertial>\n    \xed" "0"),
+            "bad.urdf: line 4: byte 0xED is not UTF-8 text: expected a URDF in UTF-8");
+  EXPECT_EQ(error_of("<robot name='t'>\n<!-- 10 \xb0" "C -->\n</robot>"),
+            "bad.urdf: line 2: byte 0xB0 is not UTF-8 text: expected a URDF in UTF-8");
+  EXPECT_EQ(error_of(std::string("<robot name='t'>\0</robot>", 24)),
+            "bad.urdf: line 1: byte 0x00 (NUL) is not UTF-8 text: expected a URDF in UTF-8");
+  // UTF-8 in a comment is text like any other.
+  EXPECT_EQ(error_of("<robot name='t'>\n<!-- 10 \xc2\xb0" "C -->\n</robot>").find("UTF-8"), std::string::npos);
 }
 
 TEST(RobotUrdf, MalformedXmlAndBadNumbersNameTheLineAndElement) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "app/setting_flags.hpp"
 #include "robot/wheely.hpp"
 #include "sim/world.hpp"
 #include "task/goal_env.hpp"
@@ -64,7 +65,7 @@ TEST(RobotFile, WheelysFileGivesTheBuiltInSettings) {
   const robot::Model m = load_robot(kRobots + "/wheely.toml");
   sim::SimConfig sim;
   TaskConfig task;
-  apply_robot_settings(m, nullptr, sim, &task);
+  apply_robot_settings(m, sim, &task);
   EXPECT_EQ(to_map(sim).bytes(), to_map(sim::SimConfig{}).bytes());
   EXPECT_EQ(to_map(task).bytes(), to_map(TaskConfig{}).bytes());
 }
@@ -110,7 +111,7 @@ TEST(RobotFile, LeftOutKeysTakeTheirDefaults) {
   ASSERT_EQ(m.spec->fall_bodies.size(), 1u);
   EXPECT_EQ(m.spec->fall_bodies[0], m.bodies[0].name);
   sim::SimConfig sim;
-  apply_robot_settings(m, nullptr, sim, nullptr);
+  apply_robot_settings(m, sim, nullptr);
   EXPECT_EQ(to_map(sim).bytes(), to_map(sim::SimConfig{}).bytes());
 }
 
@@ -122,7 +123,7 @@ TEST(RobotFile, SettingsAndLimitsApply) {
   const robot::Model g = load_robot(kRobots + "/go2w.toml");
   sim::SimConfig sim;
   TaskConfig task;
-  apply_robot_settings(g, nullptr, sim, &task);
+  apply_robot_settings(g, sim, &task);
   EXPECT_EQ(sim.leg_kp, 80);
   EXPECT_EQ(sim.leg_kd, 2);
   EXPECT_EQ(sim.spawn_height, 0.42);
@@ -136,15 +137,14 @@ TEST(RobotFile, SettingsAndLimitsApply) {
 }
 
 TEST(RobotFile, TheCommandLineWinsOverTheFile) {
-  const robot::Model g = load_robot(kRobots + "/go2w.toml");
   CLI::App app;
   sim::SimConfig sim;
   TaskConfig task;
-  add_sim_options(app, sim);
-  add_task_options(app, task);
+  wh::app::add_sim_options(app, sim);
+  wh::app::add_task_options(app, task);
   const char* argv[] = {"p", "--leg-kp", "33"};
   app.parse(3, const_cast<char**>(argv));
-  apply_robot_settings(g, &app, sim, &task);
+  wh::app::apply_robot_settings(kRobots + "/go2w.toml", app, sim, &task);
   EXPECT_EQ(sim.leg_kp, 33);  // given
   EXPECT_EQ(sim.leg_kd, 2);   // the file's
   EXPECT_EQ(app.get_option("--leg-kd")->get_default_str(), "2");  // what a header records as its default
