@@ -10,11 +10,12 @@ setup() {
   GO2W="$ROOT/robots/go2w.toml"
 }
 
-# Height (m) and tilt (degrees) of the base in the last record of a JSON trajectory.
+# Height (m) and tilt (degrees) of the base in the last step record of a JSON trajectory (its header and end record
+# set aside).
 height_and_tilt() {
-  python3 -c "
+  records "$1" | python3 -c "
 import json, math, sys
-r = [json.loads(l) for l in open('$1')][-1]
+r = [json.loads(l) for l in sys.stdin][-1]
 w, x, y, z = r['base_quat']
 print('%.3f %.1f' % (r['base_pos'][2], math.degrees(math.acos(max(-1.0, min(1.0, 1 - 2 * (x * x + y * y)))))))"
 }
@@ -33,7 +34,7 @@ print('%.3f %.1f' % (r['base_pos'][2], math.degrees(math.acos(max(-1.0, min(1.0,
 @test "Go2-W drives forward under a constant wheel command and stays upright" {
   wheely-sim --robot "$GO2W" --mode drive --wheel-speed 10 --duration 4 --json -o drive.json
   read -r z tilt < <(height_and_tilt drive.json)
-  x=$(tail -n 1 drive.json | jq '.base_pos[0]')
+  x=$(records drive.json | tail -n 1 | jq '.base_pos[0]')
   # 10 rad/s on 0.086 m wheels is 0.86 m/s: more than 2 m in 4 s once it is rolling.
   python3 -c "assert $x > 2.0 and 0.36 <= $z <= 0.44 and $tilt <= 5, ($x, $z, $tilt)"
 }
