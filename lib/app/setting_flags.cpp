@@ -1,11 +1,13 @@
 // The settings table (task/settings) as the programs' flags: --NAME for every field, its range checked as it is read.
 #include "app/setting_flags.hpp"
 
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "app/cli.hpp"
+#include "task/robot_file.hpp"
 #include "task/settings.hpp"
 
 namespace wh::app {
@@ -97,6 +99,20 @@ std::vector<std::string> given_perturbations(const CLI::App& app) {
   for (const auto& f : task::task_fields())
     if (f.evaluated && app.count(std::string("--") + f.name) > 0) names.push_back(f.name);
   return names;
+}
+
+void apply_robot_settings(const std::string& robot_path, CLI::App& app, sim::SimConfig& sim, TaskConfig* task) {
+  auto given = [&](const std::string& setting) {
+    const CLI::Option* opt = app.get_option_no_throw("--" + setting);
+    return opt && opt->count() > 0;
+  };
+  for (const auto& [setting, value] : task::apply_robot_settings(robot_path, sim, task, given))
+    if (CLI::Option* opt = app.get_option_no_throw("--" + setting)) {
+      // What headers record of an option not given is its default: the robot file's value, as CLI11 writes one.
+      std::ostringstream s;
+      s << value;
+      opt->default_str(s.str());
+    }
 }
 
 }  // namespace wh::app

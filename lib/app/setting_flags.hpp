@@ -24,4 +24,8 @@ void add_perturbation_options(CLI::App& app, task::TaskConfig& c);
 // The names of those given, on the command line or in a --config file, in the table's order.
 std::vector<std::string> given_perturbations(const CLI::App& app);
 
+// The robot file --robot names (nothing for a bare URDF): its settings where the command line and --config give
+// none, each then the flag's default, so a header's args record the value the run used.
+void apply_robot_settings(const std::string& robot_path, CLI::App& app, sim::SimConfig& sim, task::TaskConfig* task);
+
 }  // namespace wh::app

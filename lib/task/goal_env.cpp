@@ -8,15 +8,9 @@
 
 #include "core/math.hpp"
 #include "core/error.hpp"
+#include "task/robot_file.hpp"
 
 namespace wh::task {
-
-namespace {
-
-bool name_ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-}  // namespace
 
 const char* term_name(int term) {
   static const char* names[kTermCount] = {"proximity", "position",    "heading",   "success",        "progress", "turn",
@@ -79,7 +73,7 @@ GoalEnv::GoalEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig
   world_ = sim::make_simulator(engine, model_, sim_cfg_, sim::Ground::plane(0), seed, mujoco);
   const robot::JointMap& map = world_->joint_map();
   if (!map.wheely || map.size() != static_cast<size_t>(kActionSize))
-    throw Error(model_->path + ": the goal task needs Wheely's 16 joints (FL/FR/BL/BR x HU/HL/K/W)");
+    throw Error(model_->path + ": the goal task needs 12 leg joints and 4 wheels: give a robot file (robots/wheely.toml)");
   default_pos_ = map.default_pos;
   soft_lower_.assign(kActionSize, -1e9);
   soft_upper_.assign(kActionSize, 1e9);
@@ -90,11 +84,10 @@ GoalEnv::GoalEnv(std::shared_ptr<const robot::Model> model, const sim::SimConfig
     soft_lower_[k] = mid - half;
     soft_upper_[k] = mid + half;
   }
-  for (size_t b = 0; b < model_->bodies.size(); ++b) {
-    const std::string& n = model_->bodies[b].name;
-    if (b == world_->base_body() || name_ends_with(n, "upper_leg")) terminal_bodies_.push_back(static_cast<int>(b));
-    else if (!name_ends_with(n, "wheel")) penalised_bodies_.push_back(static_cast<int>(b));
-  }
+  // Which bodies end the episode on touching the ground, and which pay the collision term.
+  const ContactRoles roles = contact_roles(*model_);
+  terminal_bodies_ = roles.fall;
+  penalised_bodies_ = roles.penalised;
   prev_joint_vel_.assign(kActionSize, 0.0);
   max_steps_ = static_cast<long long>(std::llround(cfg_.episode_length_s / sim_cfg_.control_dt()));
   // Every buffer the hardware draws fill, sized here, so that a reset allocates nothing.

@@ -5,6 +5,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.hpp"
@@ -216,6 +217,25 @@ void copy_task_settings(const TaskConfig& from, TaskConfig& to, const std::vecto
     else if (f->integer) f->integer(to) = f->integer(source);
     else f->flag(to) = f->flag(source);
   }
+}
+
+bool setting_range(const std::string& name, double& lo, double& hi) {
+  for (const auto& f : sim_fields())
+    if (f.num && name == f.name) return lo = f.lo, hi = f.hi, true;
+  for (const auto& f : task_fields())
+    if (f.num && name == f.name) return lo = f.lo, hi = f.hi, true;
+  return false;
+}
+
+double set_setting(const std::string& name, double value, sim::SimConfig& sim, TaskConfig* task) {
+  for (const auto& f : sim_fields())
+    if (f.num && name == f.name) return std::exchange(f.num(sim), value);
+  for (const auto& f : task_fields())
+    if (f.num && name == f.name) {
+      if (!task) return value;
+      return std::exchange(f.num(*task), value);
+    }
+  throw std::logic_error("set_setting: no numeric setting '" + name + "'");
 }
 
 io::Map to_map(const sim::SimConfig& c) {

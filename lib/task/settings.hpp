@@ -38,6 +38,11 @@ inline constexpr double kRewardScaleMax = 1e4;
 // The named task settings (the table's names; logic_error for another) copied from `from` into `to`.
 void copy_task_settings(const TaskConfig& from, TaskConfig& to, const std::vector<std::string>& names);
 
+// A numeric simulation or task setting by its flag name without dashes ("leg-kp", "obs-scale-dof-vel"): its range,
+// and setting it (robot files give these), which returns the value it had. False when there is no such setting.
+bool setting_range(const std::string& name, double& lo, double& hi);
+double set_setting(const std::string& name, double value, sim::SimConfig& sim, TaskConfig* task);
+
 io::Map to_map(const sim::SimConfig& c);
 io::Map to_map(const TaskConfig& c);
 // Fields absent from the map keep their defaults (older files); present ones are type-checked. The perturbations
