@@ -12,7 +12,8 @@
 # a marker just before a block (a roff comment after the previous block, `.\" example-test: FROM => TO`; in
 # Markdown an HTML comment on the lines just above the fence, `<!-- example-test: FROM => TO -->`) runs the block
 # with every FROM replaced by TO, and fails if FROM is not in it. `example-test: needs CMD` skips a block where
-# CMD is not installed; `example-test: skip: REASON` never runs it (README's `make test`, which runs this file).
+# CMD is not installed (`needs mujoco-engine`: where the build has no MuJoCo engine); `example-test: skip: REASON`
+# never runs it (README's `make test`, which runs this file).
 
 load test_helper
 
@@ -36,6 +37,13 @@ example_failed() {
 trap '\''example_failed $LINENO "${PIPESTATUS[@]}"'\'' ERR
 '
 
+# Whether this build has the MuJoCo engine (an optional part): a block marked `needs mujoco-engine` runs only then.
+have_mujoco_engine() {
+  terrain-gen --type flat --rows 1 --cols 1 --tile-size 3 -o "$BATS_TEST_TMPDIR/engine-probe.mp" &&
+    ! rollout --controller bezier --terrain "$BATS_TEST_TMPDIR/engine-probe.mp" --episode-length 0.02 --engine mujoco \
+      -o /dev/null 2>&1 | grep -q "this build has no MuJoCo"
+}
+
 # run_examples DOC: runs DOC's example blocks (DOC relative to the source tree, or absolute) in the current
 # directory. Each failure returns as well as failing, so that it fails under `run` too (no errexit there).
 run_examples() {
@@ -52,7 +60,8 @@ run_examples() {
       continue
     fi
     while read -r cmd; do
-      command -v "$cmd" > /dev/null || missing="$missing $cmd"
+      if [ "$cmd" = mujoco-engine ]; then have_mujoco_engine || missing="$missing $cmd"
+      else command -v "$cmd" > /dev/null || missing="$missing $cmd"; fi
     done < "$b/needs"
     if [ -n "$missing" ]; then
       echo "# $where: not run, not installed:$missing" >&3

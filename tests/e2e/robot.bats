@@ -13,7 +13,7 @@ setup() {
 # Height (m) and tilt (degrees) of the base in the last step record of a JSON trajectory (its header and end record
 # set aside).
 height_and_tilt() {
-  records "$1" | python3 -c "
+  records "$1" | /usr/bin/python3 -c "
 import json, math, sys
 r = [json.loads(l) for l in sys.stdin][-1]
 w, x, y, z = r['base_quat']
@@ -24,7 +24,7 @@ print('%.3f %.1f' % (r['base_pos'][2], math.degrees(math.acos(max(-1.0, min(1.0,
   wheely-sim --robot "$GO2W" --mode hold --duration 5 --json -o hold.json
   read -r z tilt < <(height_and_tilt hold.json)
   # Spawned at 0.42 m, the wheels 2 cm clear of the ground: it drops onto them and stays within 4 cm, within 3 deg.
-  python3 -c "assert 0.38 <= $z <= 0.42 and $tilt <= 3, ($z, $tilt)"
+  /usr/bin/python3 -c "assert 0.38 <= $z <= 0.42 and $tilt <= 3, ($z, $tilt)"
   [ "$(head -n 1 hold.json | jq -r '.joint_names[1]')" = FL_thigh_joint ]
   [ "$(head -n 1 hold.json | jq '.default_joint_pos[1:3]' -c)" = "[0.8,-1.5]" ]
   [ "$(head -n 1 hold.json | jq '.control.leg_kp')" = 80 ]
@@ -36,14 +36,14 @@ print('%.3f %.1f' % (r['base_pos'][2], math.degrees(math.acos(max(-1.0, min(1.0,
   read -r z tilt < <(height_and_tilt drive.json)
   x=$(records drive.json | tail -n 1 | jq '.base_pos[0]')
   # 10 rad/s on 0.086 m wheels is 0.86 m/s: more than 2 m in 4 s once it is rolling.
-  python3 -c "assert $x > 2.0 and 0.36 <= $z <= 0.44 and $tilt <= 5, ($x, $z, $tilt)"
+  /usr/bin/python3 -c "assert $x > 2.0 and 0.36 <= $z <= 0.44 and $tilt <= 5, ($x, $z, $tilt)"
 }
 
 @test "a 3-iteration Go2-W policy records its robot file and rolls out" {
   terrain-gen --type flat --rows 1 --cols 2 --tile-size 4 -o flat.mp
   ppo-train --robot "$GO2W" -t flat.mp -o go2w.policy -l log.jsonl --json -n 3 --num-envs 8 --steps-per-env 8 \
     --hidden 32,32 --episode-length 4 --threads 2 --seed 3
-  python3 - "$GO2W" <<'PY'
+  /usr/bin/python3 - "$GO2W" <<'PY'
 import msgpack, sys
 with open('go2w.policy', 'rb') as f:
     recs = list(msgpack.Unpacker(f, raw=False))
@@ -78,7 +78,7 @@ PY
       --summary-only --threads 1 -o h-$t.mp
   done
   selector-fit h-f3.mp h-s3.mp --epochs 2 --batch 8 --seed 3 -q -o go2w.selector > /dev/null
-  [ "$(/usr/bin/env python3 -c "import msgpack; print(msgpack.unpackb(open('go2w.selector', 'rb').read(), raw=False)['robot'])")" \
+  [ "$(/usr/bin/python3 -c "import msgpack; print(msgpack.unpackb(open('go2w.selector', 'rb').read(), raw=False)['robot'])")" \
     = go2w_description ]
   terrain-gen --course "flat@3,stairs-up:2@3" -o course.mp
   P="$ROOT/share/policies"
