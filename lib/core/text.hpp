@@ -74,10 +74,11 @@ inline size_t utf8_error(const std::string& s) {
   return std::string::npos;
 }
 
-// v as a message (or a spec written back as text) shows it: printf's %g, six significant digits.
-inline std::string number_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
+// v in printf's %g with `significant` digits, the one number formatter: 6 (the default) for messages and specs
+// written back as text, 9 and 17 for float32 and float64 values that must read back exactly.
+inline std::string number_text(double v, int significant = 6) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", significant, v);
   return buf;
 }
 

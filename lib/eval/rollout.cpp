@@ -10,7 +10,6 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <sstream>
 #include <utility>
 
 #include "control/history.hpp"
@@ -346,11 +345,8 @@ sim::SimConfig with_physics_dt(sim::SimConfig sim, double physics_dt) {
   // The control period must stay exactly what the policy was trained at: only whole divisions of it.
   if (decimation < 1 || decimation > 1000 ||
       std::abs(static_cast<double>(decimation) * physics_dt - control_dt) > 1e-9 * control_dt) {
-    std::ostringstream m;
-    std::ostringstream v;
-    v << physics_dt;
-    m << "expected the control period " << control_dt << " s divided by a whole number from 1 to 1000";
-    throw BadValue("physics-dt", v.str(), m.str());
+    throw BadValue("physics-dt", number_text(physics_dt), "expected the control period " + number_text(control_dt) +
+                                                              " s divided by a whole number from 1 to 1000");
   }
   sim.dt = physics_dt;
   sim.decimation = static_cast<int>(decimation);

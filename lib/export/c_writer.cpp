@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "core/text.hpp"
+
 namespace wh::exporter {
 
 namespace {
@@ -380,9 +382,7 @@ std::string c_identifier(const std::string& stem) {
 }
 
 std::string c_float(float v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", static_cast<double>(v));
-  std::string s = buf;
+  std::string s = number_text(static_cast<double>(v), 9);
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s + "f";
 }

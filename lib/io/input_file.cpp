@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -58,10 +59,13 @@ bool InputFile::wait(int timeout_ms) {
 }
 
 std::string read_whole_file(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a directory, expected " + what);
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(path + ": cannot read " + what);
-  std::stringstream ss;
+  if (!f) throw Error(path + ": cannot open " + what + ": " + std::strerror(errno));
+  std::ostringstream ss;
   ss << f.rdbuf();
+  if (f.bad()) throw Error(path + ": cannot read " + what);
   return ss.str();
 }
 

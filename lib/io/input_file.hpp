@@ -8,7 +8,8 @@ namespace wh::io {
 // The name messages use for an input path: "<stdin>" for "-", else the path.
 std::string display_name(const std::string& path);
 
-// A whole regular file's bytes; Error "PATH: cannot read WHAT" when it cannot be opened.
+// A whole file's bytes: the one reader of whole files. `what` names it in errors ("the levels table"): "PATH: is a
+// directory, expected WHAT", "PATH: cannot open WHAT: <the system's reason>", "PATH: cannot read WHAT".
 std::string read_whole_file(const std::string& path, const std::string& what);
 
 // An input path opened for reading. Errors name display_name(path); `expected` ends the directory message

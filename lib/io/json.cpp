@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 
 namespace wh::io {
 
@@ -243,8 +244,7 @@ void to_json(const msgpack::object& o, std::string& out) {
       if (!std::isfinite(o.via.f64)) {
         out += "null";
       } else {
-        std::snprintf(buf, sizeof buf, o.type == msgpack::type::FLOAT32 ? "%.9g" : "%.17g", o.via.f64);
-        out += buf;
+        out += number_text(o.via.f64, o.type == msgpack::type::FLOAT32 ? 9 : 17);
       }
       break;
     case msgpack::type::STR: json_string(out, std::string_view(o.via.str.ptr, o.via.str.size)); break;

@@ -7,11 +7,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <algorithm>
 #include <map>
+#include <sstream>
 
 #include "core/error.hpp"
+#include "io/input_file.hpp"
 #include "io/output_file.hpp"
 
 namespace wh::metrics {
@@ -138,12 +139,11 @@ void plot(const Table& table, const PlotSpec& spec) {
   int rc = std::system(cmd.c_str());
   std::string err, figure;
   {
-    std::ifstream e(temp_dir + "/err.txt");
+    std::istringstream e(io::read_whole_file(temp_dir + "/err.txt", "gnuplot's messages"));
     std::getline(e, err);
-    std::ifstream f(temp_out, std::ios::binary);
-    figure.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
   }
   const bool drawn = fs::exists(temp_out);
+  if (drawn) figure = io::read_whole_file(temp_out, "gnuplot's figure");
   fs::remove_all(temp_dir);
   if (rc != 0 || !drawn) {
     if (WIFEXITED(rc) && WEXITSTATUS(rc) == 127)

@@ -6,6 +6,7 @@
 
 #include "io/bad_value.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "io/json.hpp"
 
 namespace wh::metrics {
@@ -27,8 +28,8 @@ std::string Cell::text(bool full_precision) const {
   }
   double d = std::get<double>(value);
   if (!std::isfinite(d)) return full_precision ? "" : "-";
-  if (full_precision) std::snprintf(buf, sizeof buf, "%.10g", d);
-  else std::snprintf(buf, sizeof buf, "%.*f", decimals, d);
+  if (full_precision) return number_text(d, 10);
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, d);
   return buf;
 }
 

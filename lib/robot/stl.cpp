@@ -1,17 +1,15 @@
 // STL meshes: binary or ASCII STL read into a triangle mesh with shared vertices.
 #include "robot/stl.hpp"
 
-#include <cerrno>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <sstream>
 
 #include "core/text.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
+#include "io/input_file.hpp"
 
 namespace wh::robot {
 
@@ -46,9 +44,7 @@ int add_vertex(TriMesh& m, std::map<VertexKey, int>& index, const Vec3& v, const
 }  // namespace
 
 TriMesh read_stl(const std::string& path, const Vec3& scale) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(path + ": cannot open mesh file: " + std::strerror(errno));
-  std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::string data = io::read_whole_file(path, "a mesh file");
   TriMesh m;
   m.path = path;
   std::map<VertexKey, int> index;

@@ -3,13 +3,11 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <locale>
 #include <map>
 #include <mutex>
@@ -23,6 +21,7 @@
 #include "core/text.hpp"
 #include "core/error.hpp"
 #include "core/limits.hpp"
+#include "io/input_file.hpp"
 #include "robot/stl.hpp"
 
 namespace wh::robot {
@@ -712,11 +711,7 @@ Model parse_urdf(const std::string& xml, const std::string& base_dir, const std:
 }
 
 Model load_urdf(const std::string& path, const LoadOptions& options) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a directory, expected a URDF file");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(path + ": cannot open URDF: " + std::strerror(errno));
-  std::string xml((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::string xml = io::read_whole_file(path, "a URDF file");
   std::string dir = std::filesystem::path(path).parent_path().string();
   if (dir.empty()) dir = ".";
   return parse_urdf(xml, dir, path, options);

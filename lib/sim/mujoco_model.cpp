@@ -7,16 +7,13 @@
 #include <mutex>
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 
 namespace wh::sim {
 
 namespace {
 
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
+std::string num(double v) { return number_text(v, 17); }
 
 std::string vec3(double x, double y, double z) { return num(x) + " " + num(y) + " " + num(z); }
 

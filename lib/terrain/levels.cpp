@@ -1,14 +1,12 @@
 // The difficulty table (Table II of the paper) read from its CSV file.
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "core/text.hpp"
 #include "core/error.hpp"
+#include "io/input_file.hpp"
 #include "terrain/terrain.hpp"
 
 namespace wh::terrain {
@@ -70,14 +68,7 @@ LevelTable parse_levels(const std::string& text, const std::string& name) {
 }
 
 LevelTable read_levels(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a directory, expected a levels table (CSV)");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(path + ": cannot open the levels table: " + std::strerror(errno));
-  std::ostringstream buf;
-  buf << f.rdbuf();
-  if (f.bad()) throw Error(path + ": cannot read the levels table");
-  return parse_levels(buf.str(), path);
+  return parse_levels(io::read_whole_file(path, "a levels table (CSV)"), path);
 }
 
 }  // namespace wh::terrain

@@ -4,10 +4,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 
 #include "core/error.hpp"
+#include "io/input_file.hpp"
 #include "io/json.hpp"
 #include "io/output_file.hpp"
 #include "viz/page.hpp"
@@ -226,16 +225,6 @@ std::string replay_json(const Replay& r) {
   return j + "}";
 }
 
-// The whole text of a file; throws Error naming it.
-std::string read_text(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot read " + what);
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) throw Error(path + ": cannot read " + what);
-  return s.str();
-}
-
 // A script's text made safe inside <script>: "</script" cannot occur, and "<\/" means the same in any JS literal.
 std::string script_safe(std::string s) {
   for (size_t at = s.find("</"); at != std::string::npos; at = s.find("</", at + 3)) s.replace(at, 2, "<\\/");
@@ -255,7 +244,7 @@ std::string replay_html(const Replay& r, const std::string& three_js) {
 }
 
 void write_replay(const ReplayOptions& o) {
-  const std::string three = read_text(o.three_js, "three.js (install the Debian package libjs-three, or give --three-js)");
+  const std::string three = io::read_whole_file(o.three_js, "three.js (install the Debian package libjs-three, or give --three-js)");
   const Replay r = read_replay(o);
   io::write_file(o.output, replay_html(r, three));
 }

@@ -1,6 +1,7 @@
 #!/usr/bin/env bats
 # The documents state what the tree is: no words of the process that wrote them and no paths of the machine they
-# were written on, in docs/, README.md, the man pages and share/policies/*.md; RESULTS.md's generated blocks undated;
+# were written on, in docs/, README.md, the man pages and share/policies/*.md; the reference pages undated and in
+# the present tense; RESULTS.md's generated blocks undated;
 # scripts/ standing without bench/; lib/'s stages standing without the programs' drivers (lib/app).
 
 load test_helper
@@ -16,6 +17,23 @@ pages() {
 # grep -n over the pages for an extended regular expression (case-insensitive); prints the hits, path from ROOT.
 hits() {
   pages | sort | xargs grep -nHiE -- "$1" | sed "s|^$ROOT/||" || true
+}
+
+# The reference pages alone: the pages less the dated history (docs/CHANGELOG.md) and what was tried
+# (docs/experiments/).
+reference_hits() {
+  pages | grep -v -e '/docs/CHANGELOG\.md$' -e '/docs/experiments/' | sort | xargs grep -nHiE -- "$1" |
+    sed "s|^$ROOT/||" || true
+}
+
+@test "the reference pages carry no dates: the dated history is docs/CHANGELOG.md's and docs/experiments/'" {
+  found=$(reference_hits '\b20[0-9]{2}-(0[1-9]|1[0-2])-[0-3][0-9]\b')
+  [ -z "$found" ] || fail "$(printf 'dates in the reference pages:\n%s' "$found")"
+}
+
+@test "the reference pages state the present: no words that tell how they came to be" {
+  found=$(reference_hits '\b(used to|previously|no longer|formerly|at first|so far|until now|not yet|recently|yesterday|this week)\b')
+  [ -z "$found" ] || fail "$(printf 'words of history in the reference pages:\n%s' "$found")"
 }
 
 @test "the pages name no work process: sessions, work periods, leads, engineers, helpers, issues" {

@@ -139,7 +139,7 @@ stream_base() {
   assert_output --partial "no step records of episode 5"
   run metrics replay "$DATA/run.mp" --three-js missing.js -o page.html
   assert_failure 1
-  assert_output --partial "missing.js: cannot read three.js (install the Debian package libjs-three"
+  assert_output --partial "missing.js: cannot open three.js (install the Debian package libjs-three"
   run metrics replay "$DATA/run.mp" --frame 3
   assert_failure 2
   [ "$(cat page.html)" = old ]

@@ -1,5 +1,5 @@
 // The shared text helpers: trim's character set, split_list's fields, parse_finite's whole-string, finite-only rule,
-// utf8_error's well-formed UTF-8, shown's cut and number_text's %g.
+// utf8_error's well-formed UTF-8, shown's cut and number_text's %g, at six digits and at digits that read back exactly.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -49,6 +49,16 @@ TEST(CoreText, NumberTextIsPercentG) {
   EXPECT_EQ(wh::number_text(1e-05), "1e-05");
   EXPECT_EQ(wh::number_text(1234567), "1.23457e+06");
   EXPECT_EQ(wh::number_text(-0.25), "-0.25");
+}
+
+TEST(CoreText, NumberTextWithMoreDigitsReadsBackExactly) {
+  EXPECT_EQ(wh::number_text(0.1, 17), "0.10000000000000001");
+  EXPECT_EQ(wh::number_text(static_cast<double>(0.1f), 9), "0.100000001");
+  EXPECT_EQ(wh::number_text(1234567, 10), "1234567");
+  for (const double v : {0.1, 1.0 / 3.0, -2.5e-300, 6.02214076e23, 1e308})
+    EXPECT_EQ(std::stod(wh::number_text(v, 17)), v);
+  for (const float v : {0.1f, 1.0f / 3.0f, -3.4e38f, 1e-30f})
+    EXPECT_EQ(std::stof(wh::number_text(static_cast<double>(v), 9)), v);
 }
 
 TEST(CoreText, Utf8ErrorFindsTheFirstByteOfNoWellFormedCharacter) {

@@ -1,5 +1,5 @@
 // Opening inputs (lib/io/input_file): "-" is stdin by the name "<stdin>", a file reads its bytes to the end, and a
-// missing file or a directory is an Error naming the path.
+// missing file or a directory is an Error naming the path; read_whole_file, the one whole-file reader, likewise.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -50,5 +50,28 @@ TEST(IoInputFile, MissingFilesAndDirectoriesNameThePath) {
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()), dir + "/missing.mp: cannot open: No such file or directory");
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(IoInputFile, ReadWholeFileGivesEveryByteAndNamesWhatItExpected) {
+  const std::string dir = test::temp_dir("input_file_whole");
+  const std::string path = dir + "/in.bin";
+  std::string bytes(70000, '\0');
+  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>(i * 13 + 1);
+  write_file(path, bytes);
+  EXPECT_EQ(read_whole_file(path, "a test file"), bytes);
+  write_file(path, "");
+  EXPECT_EQ(read_whole_file(path, "a test file"), "");
+  const auto message = [](const std::string& p) {
+    try {
+      read_whole_file(p, "a levels table (CSV)");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message(dir), dir + ": is a directory, expected a levels table (CSV)");
+  EXPECT_EQ(message(dir + "/missing.csv"),
+            dir + "/missing.csv: cannot open a levels table (CSV): No such file or directory");
   std::filesystem::remove_all(dir);
 }

@@ -145,7 +145,7 @@ TEST(RlTrainingRun, BadRunsAreRefusedBeforeTraining) {
     run(o);
     ADD_FAILURE() << "a missing robot was accepted";
   } catch (const Error& e) {
-    EXPECT_EQ(std::string(e.what()), dir + "/missing.urdf: cannot read the robot description");
+    EXPECT_EQ(std::string(e.what()), dir + "/missing.urdf: cannot open the robot description: No such file or directory");
   }
   EXPECT_FALSE(std::filesystem::exists(o.output));
   std::filesystem::remove_all(dir);

@@ -54,7 +54,7 @@ TEST(RobotStl, BadFilesStopWithOneLineNamingTheFile) {
   EXPECT_NE(err(write("short.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\n"))
                 .find("a facet with 2 vertices"),
             std::string::npos);
-  EXPECT_NE(err(dir + "/missing.stl").find("cannot open mesh file"), std::string::npos);
+  EXPECT_NE(err(dir + "/missing.stl").find("cannot open a mesh file"), std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

@@ -270,7 +270,7 @@ TEST(RobotUrdf, MissingOrUnreadableFilesAreErrors) {
     load_urdf(kData + "/no_such.urdf");
     FAIL();
   } catch (const wh::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("no_such.urdf: cannot open URDF"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("no_such.urdf: cannot open a URDF file"), std::string::npos);
   }
   try {
     load_urdf(kData);
