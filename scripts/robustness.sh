@@ -12,6 +12,8 @@
 #   STUDENT=0        leave out the student, which by default runs on the changing-terrain courses of docs/RESULTS.md
 #                    (10 x 6 random courses of Table II's levels, terrain seed 6301, 120 s episodes),
 #                    COURSE_EPISODES=n a course (default 3: 180 a cell)
+#   POLICY_DIR=dir   where the experts' and the student's KIND.policy files are (default share/policies): a
+#                    candidate's table before it ships
 #   THREADS=n        rollout --threads (default: every core)
 #   DOC=file         the page whose table block (between <!-- robustness:table --> and <!-- /robustness:table -->)
 #                    STAGE=docs rewrites (default docs/robustness.md); the table also goes to OUT_DIR/table.md
@@ -32,6 +34,7 @@ export PATH="$BUILD/bin:$PATH"
 GRID_SEED=6100
 SPAWN=61
 PER_TILE="${PER_TILE:-10}"
+POLICY_DIR="$(cd "${POLICY_DIR:-$ROOT/share/policies}" && pwd)"
 read -r -a EXPERT_LIST <<< "${EXPERTS:-${KINDS7[*]}}"
 
 # Each condition's rollout flags: one perturbation of the real robot at a time, then all of them (with the pushes
@@ -79,7 +82,7 @@ evaluate() {
       --seed $((GRID_SEED + $(index_of "$kind"))) -o "$OUT/grid-$kind.mp"
     for cond in "${CONDITION_LIST[@]}"; do
       # shellcheck disable=SC2046
-      run_once "$OUT/$kind-$cond.rollout" rollout --policy "$ROOT/share/policies/$kind.policy" \
+      run_once "$OUT/$kind-$cond.rollout" rollout --policy "$POLICY_DIR/$kind.policy" \
         --terrain "$OUT/grid-$kind.mp" --episodes-per-tile "$PER_TILE" --seed "$SPAWN" --summary-only \
         ${THREADS:+--threads "$THREADS"} $(condition_flags "$cond") -o "$OUT/$kind-$cond.rollout"
     done
@@ -89,7 +92,7 @@ evaluate() {
       --seed 6301 -o "$OUT/courses.mp"
     for cond in "${CONDITION_LIST[@]}"; do
       # shellcheck disable=SC2046
-      run_once "$OUT/student-$cond.rollout" rollout --policy "$ROOT/share/policies/student.policy" \
+      run_once "$OUT/student-$cond.rollout" rollout --policy "$POLICY_DIR/student.policy" \
         --terrain "$OUT/courses.mp" --episodes-per-tile "${COURSE_EPISODES:-3}" --episode-length 120 --seed "$SPAWN" \
         --summary-only ${THREADS:+--threads "$THREADS"} $(condition_flags "$cond") -o "$OUT/student-$cond.rollout"
     done
