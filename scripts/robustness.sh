@@ -15,8 +15,9 @@
 #   POLICY_DIR=dir   where the experts' and the student's KIND.policy files are (default share/policies): a
 #                    candidate's table before it ships
 #   THREADS=n        rollout --threads (default: every core)
-#   DOC=file         the page whose table block (between <!-- robustness:table --> and <!-- /robustness:table -->)
+#   DOC=file         the page whose table block (between <!-- robustness:BLOCK --> and <!-- /robustness:BLOCK -->)
 #                    STAGE=docs rewrites (default docs/robustness.md); the table also goes to OUT_DIR/table.md
+#   BLOCK=name       that block's name (default table; docs/robustness.md's fine-tuned experts: robust)
 # On one core of an AMD EPYC a cell of 100 episodes takes 2-5 s of CPU for an expert (10 s under every perturbation
 # at once) and 28 s for 120 of the student's course episodes; the whole table 19 minutes (docs/robustness.md).
 set -euo pipefail
@@ -146,11 +147,11 @@ write_docs() {
   table > "$OUT/table.md"
   local doc="${DOC:-$ROOT/docs/robustness.md}"
   [ -f "$doc" ] || { cat "$OUT/table.md"; return 0; }
-  python3 - "$doc" "$OUT/table.md" <<'PY'
+  python3 - "$doc" "$OUT/table.md" "${BLOCK:-table}" <<'PY'
 import re, sys
-doc, table = sys.argv[1], open(sys.argv[2]).read().strip()
+doc, table, block = sys.argv[1], open(sys.argv[2]).read().strip(), sys.argv[3]
 text = open(doc).read()
-begin, end = "<!-- robustness:table -->", "<!-- /robustness:table -->"
+begin, end = f"<!-- robustness:{block} -->", f"<!-- /robustness:{block} -->"
 if begin not in text or end not in text:
     sys.exit(f"robustness.sh: {doc} has no {begin} ... {end} block")
 open(doc, "w").write(re.sub(re.escape(begin) + ".*?" + re.escape(end), lambda m: begin + "\n" + table + "\n" + end, text,
