@@ -12,9 +12,12 @@
 #   STUDENT=0        leave out the student, which by default runs on the changing-terrain courses of docs/RESULTS.md
 #                    (10 x 6 random courses of Table II's levels, terrain seed 6301, 120 s episodes),
 #                    COURSE_EPISODES=n a course (default 3: 180 a cell)
+#   POLICY_DIR=dir   where the experts' and the student's KIND.policy files are (default share/policies): a
+#                    candidate's table before it ships
 #   THREADS=n        rollout --threads (default: every core)
-#   DOC=file         the page whose table block (between <!-- robustness:table --> and <!-- /robustness:table -->)
+#   DOC=file         the page whose table block (between <!-- robustness:BLOCK --> and <!-- /robustness:BLOCK -->)
 #                    STAGE=docs rewrites (default docs/robustness.md); the table also goes to OUT_DIR/table.md
+#   BLOCK=name       that block's name (default table; docs/robustness.md's fine-tuned experts: robust)
 # On one core of an AMD EPYC a cell of 100 episodes takes 2-5 s of CPU for an expert (10 s under every perturbation
 # at once) and 28 s for 120 of the student's course episodes; the whole table 19 minutes (docs/robustness.md).
 set -euo pipefail
@@ -32,6 +35,7 @@ export PATH="$BUILD/bin:$PATH"
 GRID_SEED=6100
 SPAWN=61
 PER_TILE="${PER_TILE:-10}"
+POLICY_DIR="$(cd "${POLICY_DIR:-$ROOT/share/policies}" && pwd)"
 read -r -a EXPERT_LIST <<< "${EXPERTS:-${KINDS7[*]}}"
 
 # Each condition's rollout flags: one perturbation of the real robot at a time, then all of them (with the pushes
@@ -79,7 +83,7 @@ evaluate() {
       --seed $((GRID_SEED + $(index_of "$kind"))) -o "$OUT/grid-$kind.mp"
     for cond in "${CONDITION_LIST[@]}"; do
       # shellcheck disable=SC2046
-      run_once "$OUT/$kind-$cond.rollout" rollout --policy "$ROOT/share/policies/$kind.policy" \
+      run_once "$OUT/$kind-$cond.rollout" rollout --policy "$POLICY_DIR/$kind.policy" \
         --terrain "$OUT/grid-$kind.mp" --episodes-per-tile "$PER_TILE" --seed "$SPAWN" --summary-only \
         ${THREADS:+--threads "$THREADS"} $(condition_flags "$cond") -o "$OUT/$kind-$cond.rollout"
     done
@@ -89,7 +93,7 @@ evaluate() {
       --seed 6301 -o "$OUT/courses.mp"
     for cond in "${CONDITION_LIST[@]}"; do
       # shellcheck disable=SC2046
-      run_once "$OUT/student-$cond.rollout" rollout --policy "$ROOT/share/policies/student.policy" \
+      run_once "$OUT/student-$cond.rollout" rollout --policy "$POLICY_DIR/student.policy" \
         --terrain "$OUT/courses.mp" --episodes-per-tile "${COURSE_EPISODES:-3}" --episode-length 120 --seed "$SPAWN" \
         --summary-only ${THREADS:+--threads "$THREADS"} $(condition_flags "$cond") -o "$OUT/student-$cond.rollout"
     done
@@ -143,11 +147,11 @@ write_docs() {
   table > "$OUT/table.md"
   local doc="${DOC:-$ROOT/docs/robustness.md}"
   [ -f "$doc" ] || { cat "$OUT/table.md"; return 0; }
-  python3 - "$doc" "$OUT/table.md" <<'PY'
+  python3 - "$doc" "$OUT/table.md" "${BLOCK:-table}" <<'PY'
 import re, sys
-doc, table = sys.argv[1], open(sys.argv[2]).read().strip()
+doc, table, block = sys.argv[1], open(sys.argv[2]).read().strip(), sys.argv[3]
 text = open(doc).read()
-begin, end = "<!-- robustness:table -->", "<!-- /robustness:table -->"
+begin, end = f"<!-- robustness:{block} -->", f"<!-- /robustness:{block} -->"
 if begin not in text or end not in text:
     sys.exit(f"robustness.sh: {doc} has no {begin} ... {end} block")
 open(doc, "w").write(re.sub(re.escape(begin) + ".*?" + re.escape(end), lambda m: begin + "\n" + table + "\n" + end, text,
