@@ -271,6 +271,9 @@ int run_main(CLI::App& app, const std::string& program, int argc, char** argv, c
     std::signal(SIGPIPE, SIG_DFL);
     std::raise(SIGPIPE);
     return 141;
+  } catch (const Stopped& e) {
+    // A signal ended a wait on a FIFO's reader: as a run stopped by it, saying what was not written.
+    return fail(128 + e.signal, "stopped by signal " + std::to_string(e.signal) + ": " + e.what());
   } catch (const BadValue& e) {
     // The library names settings by key; on this command line they are flags.
     return fail(2, e.render([&app](const std::string& key) { return flag_for(app, key); }));

@@ -41,8 +41,8 @@ std::string version_text(const std::string& program);
 
 // The flag that gives setting `key` on app's command line ("--spawn"), or the bare key where app has none.
 std::string flag_for(const CLI::App& app, const std::string& key);
-// Parse argv, run body, map exceptions to one-line errors and exit statuses
-// (a wh::BadValue names its settings as this program's flags). Returns the exit status.
+// Parse argv, run body, map exceptions to one-line errors and exit statuses (a wh::BadValue names its settings as
+// this program's flags; wh::Stopped exits 128 + its signal). Returns the exit status.
 int run_main(CLI::App& app, const std::string& program, int argc, char** argv, const std::function<int()>& body);
 
 // Where share/ data lives: $WHEELY_SHARE, then next to the installed binary, then the source tree.

@@ -20,4 +20,11 @@ struct BrokenPipe : std::runtime_error {
   BrokenPipe() : std::runtime_error("broken pipe") {}
 };
 
+// A stop signal (core/stop_signal) ended an open or a write that waited on a reader (a FIFO): the run ends as
+// stopped by that signal (exit 128 + signal), the message saying what was left unwritten.
+struct Stopped : std::runtime_error {
+  Stopped(int sig, const std::string& what) : std::runtime_error(what), signal(sig) {}
+  int signal;
+};
+
 }  // namespace wh

@@ -2,11 +2,15 @@
 #include "io/output_file.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <chrono>
+#include <climits>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
@@ -15,6 +19,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/stop_signal.hpp"
 
 namespace wh::io {
 
@@ -121,11 +126,35 @@ mode_t new_file_mode() {
   return 0666 & ~mask;
 }
 
+// After a stop signal, how long a write waits for its reader to take more (a pipe's reader that is alive gets the
+// rest of the record; one that reads nothing ends the run).
+constexpr int kStopGraceMs = 1000;
+
+// Whether fd takes more bytes within kStopGraceMs (other signals do not cut the wait short).
+bool takes_more_soon(int fd) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(kStopGraceMs);
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    struct pollfd p {fd, POLLOUT, 0};
+    const int n = ::poll(&p, 1, static_cast<int>(std::max<long long>(0, left.count())));
+    if (n == 0) return false;
+    if (n > 0 || errno != EINTR) return true;  // room, or an error the write reports
+  }
+}
+
 }  // namespace
 
 void write_all(int fd, const char* data, size_t size, const std::string& name) {
   while (size > 0) {
-    ssize_t n = ::write(fd, data, size);
+    size_t chunk = size;
+    if (const int sig = stop_signal()) {
+      // Write only what the reader has room for (a pipe takes PIPE_BUF bytes once poll says it may), so that a
+      // reader that reads nothing cannot hold the write for ever.
+      if (!takes_more_soon(fd))
+        throw Stopped(sig, name + ": not written whole (its reader took nothing for a second)");
+      chunk = std::min<size_t>(size, PIPE_BUF);
+    }
+    ssize_t n = ::write(fd, data, chunk);
     if (n < 0) {
       if (errno == EINTR) continue;
       if (errno == EPIPE) throw BrokenPipe();
@@ -147,7 +176,19 @@ OutputFile::OutputFile(const std::string& path) : name_(path) {
   if (!exists && errno != ENOENT) throw Error(path + ": cannot write: " + errno_text());
   if (names_open_descriptor(path) || (exists && (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)))) {
     // Truncating is right for a regular file behind /dev/stdout and meaningless elsewhere.
-    fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC | (exists && S_ISREG(st.st_mode) ? O_TRUNC : 0));
+    const int flags = O_WRONLY | O_CLOEXEC | (exists && S_ISREG(st.st_mode) ? O_TRUNC : 0);
+    const std::string no_reader = path + ": not written (no reader opened it)";
+    if (exists && S_ISFIFO(st.st_mode) && stop_signal() != 0) {
+      // Stopping already: a reader that is there takes the output, none will come.
+      fd_ = ::open(path.c_str(), flags | O_NONBLOCK);
+      if (fd_ < 0 && errno == ENXIO) throw Stopped(stop_signal(), no_reader);
+      if (fd_ >= 0) ::fcntl(fd_, F_SETFL, ::fcntl(fd_, F_GETFL) & ~O_NONBLOCK);
+    } else {
+      // A FIFO's open waits for its reader; a stop signal ends the wait (any other signal: it goes on waiting).
+      do fd_ = ::open(path.c_str(), flags);
+      while (fd_ < 0 && errno == EINTR && stop_signal() == 0);
+      if (fd_ < 0 && errno == EINTR) throw Stopped(stop_signal(), no_reader);
+    }
     if (fd_ < 0) throw Error(path + ": cannot open for writing: " + errno_text());
     owns_fd_ = true;
     return;

@@ -12,6 +12,7 @@ namespace wh::io {
 // >(cmd)) and the open descriptors /dev/stdout, /dev/stderr and /dev/fd/N are written straight through; a
 // symbolic link is followed to the file it names. Directories, block devices, sockets and read-only files are
 // refused. A temporary file never outlives the process: the destructor, exit() and fatal signals remove it.
+// Once a stop signal has been caught (core/stop_signal), a FIFO's open that waits for a reader throws Stopped.
 class OutputFile {
  public:
   explicit OutputFile(const std::string& path);
@@ -44,6 +45,7 @@ class OutputFile {
 };
 
 // write(2) until every byte is out, retrying on EINTR; a closed pipe throws BrokenPipe, other errors Error naming name.
+// After a stop signal, a reader that takes nothing for a second throws Stopped.
 void write_all(int fd, const char* data, size_t size, const std::string& name);
 // Write bytes to path (or stdout for "-") through an OutputFile.
 void write_file(const std::string& path, std::string_view bytes);

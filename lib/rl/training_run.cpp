@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <csignal>
 #include <filesystem>
 #include <cstdio>
@@ -15,6 +14,7 @@
 #include "control/policy.hpp"
 #include "io/bad_value.hpp"
 #include "core/error.hpp"
+#include "core/stop_signal.hpp"
 #include "io/input_file.hpp"
 #include "io/stream.hpp"
 #include "robot/model.hpp"
@@ -25,10 +25,6 @@
 namespace wh::rl {
 
 namespace {
-
-std::atomic<int> g_signal{0};
-extern "C" void on_signal(int sig) { g_signal.store(sig); }
-
 
 // A grid's name in the log: its kind, and what tells a kind's other grids apart: junction tiles
 // ("stairs-up/junctions") and levels that do not start at the table's first ("stairs-up/11-20", past Table II).
@@ -146,6 +142,8 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   std::vector<std::string> terms;
   for (int k = 0; k < task::kTermCount; ++k) terms.push_back(task::term_name(k));
   header.extra.put("reward_terms", terms);
+  // From here a signal stops the run, a log or policy waiting on a FIFO's reader included.
+  catch_stop_signals();
   std::unique_ptr<io::Writer> log;
   if (!o.log.empty() && lead) {
     io::WriterOptions lo;
@@ -173,8 +171,6 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     state.put("log_bytes", log ? log->bytes_written() : 0LL);
     io::write_object_file(o.checkpoint, policy_header(kCheckpointFormat), state);
   };
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
 
   bool tty = ::isatty(STDERR_FILENO);
   int threads_used = omp_get_max_threads();
@@ -187,7 +183,7 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   int start_iteration = trainer.iteration();
   // Every rank stops at the same iteration: a signal to any of them stops all.
   bool stop = false;
-  while (trainer.iteration() < o.iterations && !(stop = comm.any(g_signal.load() != 0))) {
+  while (trainer.iteration() < o.iterations && !(stop = comm.any(stop_signal() != 0))) {
     io::Map rec = trainer.run_iteration();
     if (log) log->write(rec);
     const auto& t = trainer.last_times();
@@ -203,15 +199,25 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     if (trainer.iteration() % o.checkpoint_every == 0) save_checkpoint();
   }
   if (tty && lead) std::fprintf(stderr, "\n");
-  const int sig = stop ? (g_signal.load() != 0 ? g_signal.load() : SIGTERM) : 0;
-  // The policy first: a run that cannot write it has not succeeded, and leaves an old log as it was.
+  // The policy first: a run that cannot write it has not succeeded, and leaves an old log as it was. A signal while
+  // it waits on a FIFO's reader stops the run there: the checkpoint is still written.
   io::Map policy = trainer.policy_map();  // every rank takes part
-  if (lead) io::write_object_file(o.output, policy_header(gate ? control::kGateFormat : kPolicyFormat), policy);
+  std::string unwritten;
+  if (lead) {
+    try {
+      io::write_object_file(o.output, policy_header(gate ? control::kGateFormat : kPolicyFormat), policy);
+    } catch (const Stopped& e) {
+      stop = true;
+      unwritten = std::string(", ") + e.what();
+    }
+  }
+  stop = comm.any(stop);  // every rank saves the checkpoint with the lead
+  const int sig = stop ? (stop_signal() != 0 ? stop_signal() : SIGTERM) : 0;
   if (stop || trainer.iteration() % o.checkpoint_every != 0) save_checkpoint();
   if (log) log->commit();
   if (stop && lead)
-    std::fprintf(stderr, "%s: stopped by signal %d at iteration %d%s\n", program.c_str(), sig, trainer.iteration(),
-                 o.checkpoint.empty() ? "" : ", checkpoint written");
+    std::fprintf(stderr, "%s: stopped by signal %d at iteration %d%s%s\n", program.c_str(), sig, trainer.iteration(),
+                 unwritten.c_str(), o.checkpoint.empty() ? "" : ", checkpoint written");
   return stop ? 128 + sig : 0;
 }
 

@@ -201,6 +201,38 @@ no_temporaries() {
   no_temporaries
 }
 
+@test "ppo-train -o, -l onto a FIFO nobody reads: SIGTERM stops the run, saying so; --resume from one too" {
+  terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o flat.mp
+  small=(-t flat.mp -n 1 --num-envs 4 --steps-per-env 4 --hidden 8 --threads 1)
+  mkfifo out.fifo log.fifo ck.fifo
+  # The policy's open(2) on a FIFO with no reader was restarted after SIGTERM: only SIGKILL (137) ended the run.
+  stopped() {
+    run --separate-stderr timeout --preserve-status -k 5 -s TERM 3 ppo-train "${small[@]}" "$@"
+    [ "$status" -eq 143 ] || fail "$*: exit $status, expected 143 (stopped by SIGTERM; stderr: $stderr)"
+  }
+  stopped -o out.fifo --checkpoint a.ck
+  last=$(printf '%s\n' "$stderr" | tail -n 1)
+  [ "$last" = "ppo-train: stopped by signal 15 at iteration 1, out.fifo: not written (no reader opened it), checkpoint written" ] ||
+    fail "$stderr"
+  [ -s a.ck ] && [ -p out.fifo ] || fail "no checkpoint, or the FIFO replaced"
+  stopped -o p.policy -l log.fifo
+  [ "$stderr" = "ppo-train: stopped by signal 15: log.fifo: not written (no reader opened it)" ] || fail "$stderr"
+  # A reader that holds the FIFO open and reads nothing: the write of a policy larger than a pipe holds waited
+  # for ever.
+  sleep 10 < out.fifo &
+  reader=$!
+  stopped -o out.fifo --hidden 128,128
+  kill "$reader"
+  last=$(printf '%s\n' "$stderr" | tail -n 1)
+  [ "$last" = "ppo-train: stopped by signal 15 at iteration 1, out.fifo: not written whole (its reader took nothing for a second)" ] ||
+    fail "$stderr"
+  [ ! -e p.policy ]
+  # A checkpoint FIFO with no writer: the run ends on the signal before it trains.
+  stopped -o p.policy --resume ck.fifo
+  [ ! -e p.policy ]
+  no_temporaries
+}
+
 @test "ppo-train --resume: a log that is not the run's own up to its checkpoint is refused and kept" {
   terrain-gen --type flat --rows 1 --cols 2 --tile-size 3 -o flat.mp
   small=(-t flat.mp --num-envs 4 --steps-per-env 4 --hidden 8 --threads 1 --seed 5)

@@ -1,9 +1,12 @@
 // What many unit tests need: a scratch directory, a file's bytes, the shipped robot (loaded once), the message an
-// error gives and a record's bytes unpacked.
+// error gives, a record's bytes unpacked and a child process stopped by a signal.
 #pragma once
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iterator>
 #include <memory>
@@ -12,6 +15,7 @@
 #include <msgpack.hpp>
 
 #include "core/error.hpp"
+#include "core/stop_signal.hpp"
 #include "io/record.hpp"
 #include "robot/model.hpp"
 
@@ -51,6 +55,34 @@ std::string error_of(Fn fn) {
 inline msgpack::object_handle unpack(const io::Map& m) {
   const std::string bytes = m.bytes();
   return msgpack::unpack(bytes.data(), bytes.size());
+}
+
+// Runs body in a child process that catches stop signals (core/stop_signal) and signals `sig` to it every 50 ms,
+// once it has begun body, until it exits (the first may come before body blocks): body's return value, which is
+// the child's exit status, or -1 when it died of a signal or did not end within 5 s.
+inline int exit_status_under_signal(const std::function<int()>& body, int sig) {
+  int ready[2];
+  if (::pipe(ready) != 0) return -1;
+  const pid_t child = ::fork();
+  if (child < 0) return -1;
+  if (child == 0) {
+    catch_stop_signals();
+    if (::write(ready[1], "r", 1) != 1) ::_exit(126);
+    ::_exit(body());
+  }
+  ::close(ready[1]);
+  char c;
+  const bool began = ::read(ready[0], &c, 1) == 1;
+  ::close(ready[0]);
+  for (int tries = 0; began && tries < 100; ++tries) {
+    int status = 0;
+    if (::waitpid(child, &status, WNOHANG) == child) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    ::kill(child, sig);
+    ::usleep(50 * 1000);
+  }
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+  return -1;
 }
 
 }  // namespace wh::test

@@ -1,5 +1,6 @@
 // OutputFile: whole or nothing onto regular files, straight through to FIFOs and devices, nothing else damaged.
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -158,6 +159,64 @@ TEST(OutputFile, FatalSignalRemovesTheTemporaryFile) {
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM);
   EXPECT_EQ(wh::test::read_file(d + "/out.bin"), "old");
   EXPECT_EQ(entries(d), 1u);
+}
+
+TEST(OutputFile, AStopSignalEndsAWaitForAFifosReader) {
+  const std::string d = fresh_dir("stop");
+  const std::string fifo = d + "/out.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  // No reader: the open waited for one for ever, SIGTERM restarting it.
+  auto stopped_with = [&](const std::string& expect) {
+    return [&fifo, expect] {
+      try {
+        OutputFile f(fifo);
+        f.write(std::string(1 << 20, 'x'));  // more than a pipe holds
+      } catch (const wh::Stopped& e) {
+        return e.signal == SIGTERM && std::string(e.what()) == fifo + expect ? 0 : 1;
+      }
+      return 2;
+    };
+  };
+  EXPECT_EQ(wh::test::exit_status_under_signal(stopped_with(": not written (no reader opened it)"), SIGTERM), 0);
+  // A reader that reads nothing: the write waited for ever.
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(reader, 0);
+  EXPECT_EQ(wh::test::exit_status_under_signal(
+                stopped_with(": not written whole (its reader took nothing for a second)"), SIGTERM),
+            0);
+  ::close(reader);
+  fs::remove_all(d);
+}
+
+TEST(OutputFile, AfterAStopSignalAFifosReaderStillGetsItAll) {
+  const std::string d = fresh_dir("stop_reader");
+  const std::string fifo = d + "/out.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string bytes(1 << 18, 'y');  // four times what a pipe holds
+  const pid_t writer = ::fork();
+  ASSERT_GE(writer, 0);
+  if (writer == 0) {
+    wh::catch_stop_signals();
+    ::raise(SIGTERM);  // stopping already: the reader waiting in its open still gets the output, whole
+    ::usleep(200 * 1000);
+    try {
+      OutputFile f(fifo);
+      f.write(bytes);
+      f.commit();
+    } catch (const std::exception&) {
+      ::_exit(1);
+    }
+    ::_exit(wh::stop_signal() == SIGTERM ? 0 : 2);
+  }
+  std::ifstream in(fifo, std::ios::binary);
+  ::usleep(300 * 1000);  // a slow reader, within the second a stopping writer waits
+  const std::string got((std::istreambuf_iterator<char>(in)), {});
+  int status = 0;
+  ASSERT_EQ(::waitpid(writer, &status, 0), writer);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
+  EXPECT_EQ(got.size(), bytes.size());
+  EXPECT_TRUE(got == bytes);
+  fs::remove_all(d);
 }
 
 TEST(OutputFile, ExitWithoutUnwindingRemovesTheTemporaryFile) {
