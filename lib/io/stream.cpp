@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -26,6 +27,11 @@ constexpr size_t kFlushBytes = 1 << 20;
 constexpr size_t kReadChunk = 1 << 16;
 
 std::string errno_text() { return std::strerror(errno); }
+
+// The CRC-32 of `size` more bytes after those `crc` was taken over.
+uint32_t crc32_update(uint32_t crc, const char* data, size_t size) {
+  return static_cast<uint32_t>(::crc32_z(crc, reinterpret_cast<const Bytef*>(data), size));
+}
 
 }  // namespace
 
@@ -76,6 +82,7 @@ Writer::Writer(const std::string& path, WriterOptions options) : path_(path), op
       throw Error(path_ + ": shorter than the " + std::to_string(options_.resume_at) +
                   " bytes the checkpoint recorded: expected the log of the run being resumed");
     out_->write(chunk.data(), static_cast<size_t>(want));
+    crc_ = crc32_update(crc_, chunk.data(), static_cast<size_t>(want));
     written_ += want;
   }
 }
@@ -85,6 +92,7 @@ Writer::~Writer() = default;
 void Writer::flush_buffer() {
   if (buffer_.size() == 0) return;
   out_->write(buffer_.data(), buffer_.size());
+  crc_ = crc32_update(crc_, buffer_.data(), buffer_.size());
   written_ += static_cast<long long>(buffer_.size());
   buffer_.clear();
 }
@@ -145,12 +153,13 @@ void Writer::publish() {
 void check_log_to_resume(const std::string& log, bool json, const std::string& checkpoint) {
   struct stat st;
   if (::stat(checkpoint.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return;
-  long long bytes = 0, iteration = 0;
+  long long bytes = 0, iteration = 0, crc = -1;  // crc -1: a checkpoint written before it was recorded
   {
     Reader ck(checkpoint, kCheckpointFormat, 1);
     if (!ck.header().has("log_bytes") || !ck.header().has("iteration")) return;  // the run says what it lacks
     bytes = ck.header().integer("log_bytes");
     iteration = ck.header().integer("iteration");
+    if (ck.header().has("log_crc32")) crc = ck.header().integer("log_crc32");
   }
   if (bytes <= 0)
     throw BadValue("log", log, "the run being resumed wrote no log (" + checkpoint + " records none): resume without it");
@@ -208,6 +217,21 @@ void check_log_to_resume(const std::string& log, bool json, const std::string& c
   if (records != iteration)
     throw Error(log + ": its first " + std::to_string(bytes) + " bytes hold " + std::to_string(records) +
                 " iterations, and the checkpoint is at iteration " + std::to_string(iteration) + whose);
+  if (crc < 0) return;
+  // Shaped right is not yet the run's own: a number changed inside a record, or another run's header, reads as well.
+  in.clear();
+  in.seekg(0);
+  std::string chunk(size_t{1} << 20, '\0');
+  uint32_t have = 0;
+  for (long long at = 0; at < bytes;) {
+    const long long want = std::min<long long>(static_cast<long long>(chunk.size()), bytes - at);
+    if (!in.read(chunk.data(), want)) throw Error(log + ": cannot read the log being resumed: " + errno_text());
+    have = crc32_update(have, chunk.data(), static_cast<size_t>(want));
+    at += want;
+  }
+  if (have != static_cast<uint64_t>(crc))
+    throw Error(log + ": not this run's log up to its checkpoint (the checksum of its first " + std::to_string(bytes) +
+                " bytes differs from the one " + checkpoint + " records)" + whose);
 }
 
 void write_object_file(const std::string& path, const StreamHeader& h, const Map& body, WriterOptions options) {

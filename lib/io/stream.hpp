@@ -61,6 +61,8 @@ class Writer {
   const std::string& path() const { return path_; }
   // Bytes of the stream written so far (resumed direct logs: counting the part copied from the old log).
   long long bytes_written() const { return written_; }
+  // The CRC-32 (zlib's) of those bytes: a checkpoint records it, and a resumed run's log must match it.
+  uint32_t checksum() const { return crc_; }
 
  private:
   void put(const Map& object);  // write one object, counted or not
@@ -74,6 +76,7 @@ class Writer {
   bool stream_ = false;    // a header was written: commit ends the stream with the end record
   uint64_t records_ = 0;   // records after the header so far
   long long written_ = 0;
+  uint32_t crc_ = 0;  // of the written_ bytes
   msgpack::sbuffer buffer_;
   std::string json_line_;
 };
@@ -162,7 +165,8 @@ std::string cut_text(const std::string& format, int major, int minor, uint64_t r
 
 // Before a run resumed from `checkpoint` continues the training log `log` (JSON Lines when json): the log's first
 // bytes, as many as the checkpoint records, must be a whole wheely.trainlog in that form with one record for each
-// iteration up to the checkpoint's, or Error says what differs (a checkpoint whose run wrote no log: BadValue).
+// iteration up to the checkpoint's and, where the checkpoint records their checksum (`log_crc32`), those very
+// bytes, or Error says what differs (a checkpoint whose run wrote no log: BadValue).
 // A checkpoint that is not a regular file is left to the run to read: it can be read only once.
 void check_log_to_resume(const std::string& log, bool json, const std::string& checkpoint);
 

@@ -169,6 +169,7 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     if (log) log->publish();
     if (o.checkpoint.empty()) return;
     state.put("log_bytes", log ? log->bytes_written() : 0LL);
+    state.put("log_crc32", log ? static_cast<long long>(log->checksum()) : 0LL);  // a resume checks the log by it
     io::write_object_file(o.checkpoint, policy_header(kCheckpointFormat), state);
   };
 

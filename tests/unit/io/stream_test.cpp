@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cmath>
 #include <csignal>
@@ -315,8 +316,9 @@ TEST(Stream, AFullDiskLeavesADirectLogWholeToItsLastRecord) {
 }
 
 namespace {
-// A ppo-train log with these iteration records (JSON Lines when json); returns its length.
-long long write_log(const std::string& path, const std::vector<int>& iterations, bool json) {
+// A ppo-train log with these iteration records (JSON Lines when json); returns its length (and in *crc the
+// checksum a checkpoint records).
+long long write_log(const std::string& path, const std::vector<int>& iterations, bool json, uint32_t* crc = nullptr) {
   WriterOptions o;
   o.json = json;
   o.direct = true;
@@ -330,14 +332,17 @@ long long write_log(const std::string& path, const std::vector<int>& iterations,
     w.write(r);
   }
   const long long before_end = w.bytes_written();  // what a checkpoint records: the end record comes at commit
+  if (crc) *crc = w.checksum();
   w.commit();
   return before_end;
 }
 
-// A checkpoint at this iteration that records this length of its log.
-void write_checkpoint(const std::string& path, int iteration, long long log_bytes) {
+// A checkpoint at this iteration that records this length of its log (and its checksum, unless crc < 0: a
+// checkpoint written before it was recorded).
+void write_checkpoint(const std::string& path, int iteration, long long log_bytes, long long crc = -1) {
   Map state;
   state.put("iteration", iteration).put("log_bytes", log_bytes);
+  if (crc >= 0) state.put("log_crc32", crc);
   write_object_file(path, test_header(kCheckpointFormat), state);
 }
 
@@ -385,6 +390,45 @@ TEST(Stream, AResumedLogMustBeTheRunsOwnUpToItsCheckpoint) {
     write_checkpoint(ck, 3, 0);
     EXPECT_NE(wh::test::error_of<wh::BadValue>([&] { check_log_to_resume(log, json, ck); }).find("wrote no log"),
               std::string::npos);
+  }
+}
+
+TEST(Stream, AResumedLogMustBeTheBytesItsCheckpointsChecksumCovers) {
+  const std::string dir = wh::test::temp_dir("io_test");
+  const std::string log = dir + "/sum.log", ck = dir + "/sum.ck";
+  auto problem = [&](bool json) { return wh::test::error_of([&] { check_log_to_resume(log, json, ck); }); };
+  for (bool json : {false, true}) {
+    SCOPED_TRACE(json ? "JSON Lines" : "msgpack");
+    uint32_t crc = 0;
+    const long long three = write_log(log, {1, 2, 3}, json, &crc);
+    const std::string good = wh::test::read_file(log);
+    EXPECT_EQ(crc, ::crc32_z(0, reinterpret_cast<const Bytef*>(good.data()), static_cast<size_t>(three)));
+    write_checkpoint(ck, 3, three, crc);
+    EXPECT_EQ(problem(json), "");
+    // Shaped as the run's log, and not its bytes: each passed the shape check and was copied into the new log.
+    const std::string differs = log + ": not this run's log up to its checkpoint (the checksum of its first " +
+                                std::to_string(three) + " bytes differs from the one " + ck + " records)";
+    std::string number = good;  // a number inside a record: 1.5 as 1.7, or a byte of its float64
+    if (json)
+      number.replace(number.find("1.5"), 3, "1.7");
+    else
+      number[number.find("\xcb\x3f\xf8") + 3] = '\x01';
+    std::string seed = good;  // the header's args: seed 7 as 8
+    seed[json ? seed.find("\"seed\":7") + 7 : seed.find("seed") + 4] = json ? '8' : '\x08';
+    std::string key = good;  // a key of the header's args
+    key[key.find("seed")] = 'S';
+    for (const std::string& changed : {number, seed, key}) {
+      ASSERT_EQ(changed.size(), good.size());
+      overwrite(log, changed);
+      EXPECT_EQ(problem(json).rfind(differs, 0), 0u) << problem(json);
+    }
+    // Bytes past the checkpoint's are not its concern: the run went on and died inside a record.
+    overwrite(log, good + "\x01\x02");
+    EXPECT_EQ(problem(json), "");
+    // A checkpoint written before the checksum was recorded: the log's shape alone is checked.
+    overwrite(log, number);
+    write_checkpoint(ck, 3, three);
+    EXPECT_EQ(problem(json), "");
   }
 }
 
