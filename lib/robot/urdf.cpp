@@ -129,6 +129,10 @@ void check_elements(const TiXmlElement& e, const std::string& name) {
   const TiXmlElement* up = e.Parent() ? e.Parent()->ToElement() : nullptr;
   if (e.ValueStr() == "geometry" && up && (is_under(*up, "collision", "link") || is_under(*up, "visual", "link")))
     check_geometry(e, name);
+  // urdfdom drops a link's <collision> or <visual> without a <geometry>, and the link would collide with nothing.
+  if ((is_under(e, "collision", "link") || is_under(e, "visual", "link")) && !e.FirstChildElement("geometry"))
+    throw Error(at_line(name, e) + ": no <geometry>: expected a <geometry> holding one of <box>, <cylinder>, " +
+                "<capsule>, <sphere> or <mesh>");
   for (const TiXmlElement* c = e.FirstChildElement(); c; c = c->NextSiblingElement()) check_elements(*c, name);
 }
 

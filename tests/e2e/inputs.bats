@@ -164,7 +164,7 @@ sys.stdout.write("<robot name=\"deep\">\n" + "<a>" * n + "</a>" * n + "</robot>\
   [ "$(jq -s '[.[] | select(has("step"))] | length' out.jsonl)" -ge 11 ] || fail "$(wc -l < out.jsonl) lines"
 }
 
-@test "URDF shapes without their size and geometry without a shape are refused" {
+@test "URDF shapes without their size, geometry without a shape and collisions without geometry are refused" {
   local urdf="$ROOT/robots/wheely.urdf"
   sed '0,/<box size="0.13 0.035 0.03"\/>/s//<box\/>/' "$urdf" > box.urdf
   sed '0,/<cylinder radius="0.05" length="0.015"\/>/s//<cylinder length="0.015"\/>/' "$urdf" > cylinder.urdf
@@ -172,6 +172,9 @@ sys.stdout.write("<robot name=\"deep\">\n" + "<a>" * n + "</a>" * n + "</robot>\
   expect_runtime_error wheely-sim "box.urdf: line 36: <box>: no 'size' attribute" --robot box.urdf -o out.mp
   expect_runtime_error wheely-sim "cylinder.urdf: line 58: <cylinder>: no 'radius' attribute" --robot cylinder.urdf -o out.mp
   expect_runtime_error wheely-sim "empty.urdf: line 36: <geometry>: no shape" --robot empty.urdf -o out.mp
+  # A collision without a <geometry> loaded with exit 0, the link colliding with nothing.
+  sed '0,/<geometry><box size="0.13 0.035 0.03"\/><\/geometry>/s///' "$urdf" > none.urdf
+  expect_runtime_error wheely-sim "none.urdf: line 34: <collision>: no <geometry>" --robot none.urdf -o out.mp
 }
 
 @test "wheely-sim replay: an action record without an action is an error, as in pipe mode" {

@@ -573,6 +573,10 @@ TEST(RobotUrdf, ShapesWithoutTheirSizeAndGeometryWithoutAShapeAreRefused) {
       {"<collision><geometry/></collision>",
        "bad.urdf: line 1: <geometry>: no shape: expected one of <box>, <cylinder>, <capsule>, <sphere> or <mesh>"},
       {"<visual><geometry><cone radius='1'/></geometry></visual>", "<geometry>: no shape"},
+      // No <geometry> at all: urdfdom dropped the collision, and the link collided with nothing.
+      {"<collision><origin xyz='0 0 0'/></collision>",
+       "bad.urdf: line 1: <collision>: no <geometry>: expected a <geometry> holding one of <box>, <cylinder>"},
+      {"<visual/>", "bad.urdf: line 1: <visual>: no <geometry>"},
   };
   for (const Case& c : cases) {
     const std::string e = error_of(one_link(kGoodInertial, c.collision));
