@@ -44,7 +44,8 @@ WindowSet read_histories(const std::vector<std::string>& inputs, double rate_s) 
     io::Reader in(input, "wheely.rollout", 1);
     const io::Fields& h = in.header();
     const double dt = h.number("control_dt");
-    if (!(dt > 0)) h.fail("control_dt", "a positive number of seconds (the control period the windows were taken at)");
+    if (const std::string problem = task::control_period_problem(dt); !problem.empty())
+      h.fail("control_dt", problem + " (the control period the windows were taken at)");
     task::ObsLayout layout;
     try {
       layout = stream_layout(h);

@@ -2,10 +2,12 @@
 #include "selector/selector.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "core/error.hpp"
 #include "nn/softmax.hpp"
+#include "task/settings.hpp"
 
 namespace wh::selector {
 
@@ -23,6 +25,10 @@ int Selector::class_of(terrain::Kind k) const {
 }
 
 io::Map selector_map(const Selector& s) {
+  // Its readers refuse what no run's control period gives: a selector that could not be read back is not written.
+  if (const std::string problem = task::control_period_problem(s.control_dt); !problem.empty() ||
+      !std::isfinite(s.window_s()))
+    throw Error("selector: control_dt: expected " + (problem.empty() ? "a finite window" : problem));
   std::vector<std::string> kind_names;
   for (const terrain::Kind& k : s.kinds) kind_names.push_back(terrain::kind_name(k));
   io::Map m;
@@ -66,7 +72,8 @@ std::shared_ptr<const Selector> read_selector(const std::string& path) {
       s->kinds.push_back(terrain::parse_kind(std::string(k.via.str.ptr, k.via.str.size)));
     }
     s->control_dt = f.number("control_dt");
-    if (!(s->control_dt > 0)) f.fail("control_dt", "a positive number of seconds");
+    if (const std::string problem = task::control_period_problem(s->control_dt); !problem.empty())
+      f.fail("control_dt", problem);
     s->shape.steps = static_cast<int>(f.integer("window_steps"));
     s->shape.every = static_cast<int>(f.integer("every"));
     if (s->shape.steps < 1 || s->shape.every < 1 || s->shape.every > s->shape.steps)

@@ -227,6 +227,21 @@ bool setting_range(const std::string& name, double& lo, double& hi) {
   return false;
 }
 
+void control_period_range(double& lo, double& hi) {
+  const Field<S>* dt = sim_field("dt");
+  const Field<S>* decimation = sim_field("decimation");
+  lo = dt->lo * decimation->lo;
+  hi = dt->hi * decimation->hi;
+}
+
+std::string control_period_problem(double dt) {
+  double lo = 0, hi = 0;
+  control_period_range(lo, hi);
+  if (dt >= lo && dt <= hi) return "";
+  return "a control period of " + number_text(lo) + " to " + number_text(hi) + " s (--dt times --decimation), got " +
+         number_text(dt);
+}
+
 double set_setting(const std::string& name, double value, sim::SimConfig& sim, TaskConfig* task) {
   for (const auto& f : sim_fields())
     if (f.num && name == f.name) return std::exchange(f.num(sim), value);

@@ -43,6 +43,12 @@ void copy_task_settings(const TaskConfig& from, TaskConfig& to, const std::vecto
 bool setting_range(const std::string& name, double& lo, double& hi);
 double set_setting(const std::string& name, double value, sim::SimConfig& sim, TaskConfig* task);
 
+// The control periods the settings allow, s: the physics step's range times the decimation's. A stream's or a
+// file's control_dt outside it was made by no run of these programs (1e308 s gave a selector an infinite window).
+void control_period_range(double& lo, double& hi);
+// "" when dt lies in that range, else what was expected ("a control period of 1e-05 to 50 s (...), got 1e+308").
+std::string control_period_problem(double dt);
+
 io::Map to_map(const sim::SimConfig& c);
 io::Map to_map(const TaskConfig& c);
 // Fields absent from the map keep their defaults (older files); present ones are type-checked. The perturbations

@@ -187,7 +187,7 @@ sys.stdout.write("<robot name=\"deep\">\n" + "<a>" * n + "</a>" * n + "</robot>\
   [ "$status" -eq 1 ] && [[ "$stderr" == *"<stdin>: line 3: field 'action': expected to be present" ]] || fail "$stderr"
 }
 
-@test "selector-fit: a lost report, a training split of one kind and an empty test set fail with one line" {
+@test "selector-fit: a lost report, a training split of one kind, an empty test set and a control period no run gives fail with one line" {
   terrain-gen --type flat --rows 1 --cols 1 --tile-size 4 -o flat.mp
   terrain-gen --type stairs --direction up --rows 1 --cols 1 --tile-size 4 -o stairs.mp
   local h=(--controller bezier --episode-length 1.5 --history 0.5 --history-every 0.5 --summary-only --threads 1)
@@ -209,6 +209,21 @@ sys.stdout.write("<robot name=\"deep\">\n" + "<a>" * n + "</a>" * n + "</robot>\
   expect_runtime_error selector-fit "none.mp: no history windows to test on" \
     "${fit[@]}" h-flat.mp h-stairs.mp --test none.mp -o t.selector
   [ ! -e t.selector ]
+  # A header's control_dt no run gives: 1e308 s wrote a selector with window_s inf (exit 0), 1e-300 s was taken.
+  for dt in 1e308 1e-300; do
+    /usr/bin/python3 - "$dt" <<'PY'
+import msgpack, sys
+data = open('h-stairs.mp', 'rb').read()
+unpacker = msgpack.Unpacker(raw=False)
+unpacker.feed(data)
+header = next(unpacker)
+header['control_dt'] = float(sys.argv[1])
+open('h-dt.mp', 'wb').write(msgpack.packb(header) + data[unpacker.tell():])
+PY
+    expect_runtime_error selector-fit "h-dt.mp: header: field 'control_dt': expected a control period of 1e-05 to 50 s" \
+      "${fit[@]}" h-dt.mp h-flat.mp -o dt.selector
+    [ ! -e dt.selector ]
+  done
 }
 
 @test "metrics curve --plot: a log with no records says so, not that gnuplot failed" {

@@ -119,10 +119,20 @@ TEST(SelectorDataset, InputsThatDisagreeOrAreNotThisVersionsAreRefused) {
   EXPECT_EQ(error_of({dir + "/wheely.mp", dir + "/go2w.mp"}),
             dir + "/go2w.mp: histories of robot 'go2w_description', expected 'wheely' like the first input");
   EXPECT_EQ(read_histories({dir + "/go2w.mp"}, 0.08).robot, "go2w_description");
-  // A control period of 0 would make the window's rate infinite steps: refused, naming the header field.
+  // A control period no run gives, refused naming the header field: 0 made the window's rate infinite steps,
+  // 1e308 s wrote a selector with window_s inf, 1e-300 s overflowed the rate's step count.
   write_stream(dir + "/dt0.mp", {{"flat", "none", 1, 0, 0}}, 0);
-  EXPECT_EQ(error_of({dir + "/dt0.mp"}), dir + "/dt0.mp: header: field 'control_dt': expected a positive number of "
-                                              "seconds (the control period the windows were taken at)");
+  EXPECT_EQ(error_of({dir + "/dt0.mp"}), dir + "/dt0.mp: header: field 'control_dt': expected a control period of "
+                                              "1e-05 to 50 s (--dt times --decimation), got 0 (the control period "
+                                              "the windows were taken at)");
+  for (double dt : {1e308, 1e-300, 50.001, -0.02}) {
+    write_stream(dir + "/dt.mp", {{"flat", "none", 1, 0, 0}}, dt);
+    const std::string e = error_of({dir + "/dt.mp"});
+    EXPECT_EQ(e.rfind(dir + "/dt.mp: header: field 'control_dt': expected a control period of 1e-05 to 50 s", 0), 0u)
+        << e;
+  }
+  write_stream(dir + "/dt.mp", {{"flat", "none", 1, 0, 0}}, 50);
+  EXPECT_EQ(read_histories({dir + "/dt.mp"}, 100).control_dt, 50);
   try {
     read_histories({dir + "/a.mp"}, 0);
     ADD_FAILURE() << "a zero rate was accepted";

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "core/rng.hpp"
 #include "core/error.hpp"
@@ -146,4 +147,28 @@ TEST(SelectorFit, ASelectorFileWhoseNormaliserSawNoSamplesIsRefused) {
   std::filesystem::remove(path);
   EXPECT_NE(e.find("field 'count': expected a positive number of samples"), std::string::npos) << e;
   EXPECT_EQ(e.rfind(path, 0), 0u) << e;
+}
+
+TEST(SelectorFit, ASelectorWithAControlPeriodNoRunGivesIsNeitherWrittenNorRead) {
+  FitOptions o = toy_options(Arch::mlp);
+  o.epochs = 1;
+  FitResult r = fit_selector(toy_windows(6, 4, 8), nullptr, o);
+  const std::string path = (std::filesystem::temp_directory_path() / "wheely-selector-dt.selector").string();
+  // 1e308 s gave window_s inf in the file.
+  Selector huge = r.selector;
+  huge.control_dt = 1e308;
+  EXPECT_EQ(test::error_of([&] { write_selector(path, huge, "test", io::Map()); }),
+            "selector: control_dt: expected a control period of 1e-05 to 50 s (--dt times --decimation), got 1e+308");
+  EXPECT_FALSE(std::filesystem::exists(path));
+  // A file that says so (written by hand) is refused on reading.
+  write_selector(path, r.selector, "test", io::Map());
+  std::string bytes = test::read_file(path);
+  const std::string dt = io::Map().put("control_dt", 0.02).bytes().substr(1);  // the key and its float64
+  ASSERT_NE(bytes.find(dt), std::string::npos);
+  bytes.replace(bytes.find(dt), dt.size(), io::Map().put("control_dt", 1e308).bytes().substr(1));
+  std::ofstream(path, std::ios::binary) << bytes;
+  const std::string e = test::error_of([&] { read_selector(path); });
+  std::filesystem::remove(path);
+  EXPECT_EQ(e.rfind(path, 0), 0u) << e;
+  EXPECT_NE(e.find("field 'control_dt': expected a control period of 1e-05 to 50 s"), std::string::npos) << e;
 }
