@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
       ->check(wh::app::whole_range(1, kMaxRows))->capture_default_str();
   app.add_option("--conv-hidden", o.conv_hidden, "Hidden layers of the convolution's head")
       ->delimiter(',')->allow_extra_args(false)->check(wh::app::whole_range(1, kMaxWidth))->capture_default_str();
-  app.add_flag("--no-balance", [&](std::int64_t) { o.balance = false; }, "Do not weight the classes by inverse frequency");
+  app.add_flag("--no-balance", [&](std::int64_t given) { o.balance = given <= 0; },  // --no-balance=false: -1
+               "Do not weight the classes by inverse frequency");
   app.add_flag("-q,--quiet", o.quiet, "No progress lines on stderr");
 
   return wh::app::run_main(app, program, argc, argv, [&] {

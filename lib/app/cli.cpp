@@ -23,8 +23,27 @@ std::string version_text(const std::string& program) {
   return producer(program) + "\ncommit " + WHEELY_COMMIT + "\nbuilt " + WHEELY_BUILD_FLAGS;
 }
 
+namespace {
+// CLI11's help, with a boolean option's default as it is given on the command line: BOOLEAN=true, not the
+// BOOLEAN=1 its default captures (1 is refused).
+class HelpFormatter : public CLI::Formatter {
+ public:
+  std::string make_option_opts(const CLI::Option* opt) const override {
+    std::string text = CLI::Formatter::make_option_opts(opt);
+    const std::string type = opt->get_type_name();
+    const std::string value = opt->get_default_str();
+    if (type.rfind("BOOLEAN", 0) != 0 || (value != "1" && value != "0")) return text;
+    const std::string written = get_label(type) + "=" + value;
+    const size_t at = text.find(written);
+    if (at != std::string::npos) text.replace(at, written.size(), get_label(type) + (value == "1" ? "=true" : "=false"));
+    return text;
+  }
+};
+}  // namespace
+
 void setup_app(CLI::App& app, const std::string& program, bool with_config) {
   app.name(program);
+  app.formatter(std::make_shared<HelpFormatter>());
   app.set_version_flag("--version", version_text(program));
   if (with_config) app.set_config("--config", "", "Read settings from a TOML file (flags given on the command line win)");
   app.option_defaults()->always_capture_default();
@@ -224,7 +243,16 @@ std::string whole_number_problem(std::string& value, bool is_unsigned) {
 // and no NaN or infinity for a number (CLI11's Range, and options without one, let them through).
 void check_values_strictly(CLI::App& app) {
   for (CLI::Option* opt : app.get_options()) {
-    if (opt->get_type_size() == 0) continue;  // flags take no value
+    if (opt->get_expected_max() == 0) {
+      // A flag given a value (--json=2, a TOML key = 2 or "yes"): CLI11 took any number, and -1, 0 and no as false.
+      opt->transform(CLI::Validator(
+          [](std::string& value) -> std::string {
+            if (value == "true" || value == "false") return "";
+            return "expected true or false (or no value), got '" + shown(value) + "'";
+          },
+          ""));
+      continue;
+    }
     const std::string full = opt->get_type_name();  // "INT" or "INT:" and its validators' descriptions
     const std::string type = full.substr(0, full.find(':'));
     opt->transform(CLI::Validator(

@@ -144,6 +144,18 @@ expect_range_error() {
   expect_range_error ppo-train "--gamma: " "${common[@]}" --gamma ''
   expect_range_error ppo-train "--normalize-obs: expected true or false, got '2'" "${common[@]}" --normalize-obs 2
   expect_range_error ppo-train "--curriculum: expected true or false, got 'yes'" "${common[@]}" --curriculum yes
+  # A flag given a value: 2 set it, -1, 0 and no unset it, from a TOML file too.
+  expect_range_error ppo-train "--json: expected true or false (or no value), got '2'" "${common[@]}" --json=2
+  expect_range_error rollout "--summary-only: expected true or false (or no value), got '0'" --controller bezier \
+    --terrain ../flat.mp --summary-only=0 -o out.mp
+  expect_range_error wheely-sim "--no-self-collision: expected true or false (or no value), got '2'" \
+    --no-self-collision=2 -o out.mp
+  for value in 2 '"yes"'; do
+    printf 'summary-only = %s\n' "$value" > ../flag.toml
+    expect_range_error rollout "--summary-only: expected true or false (or no value), got '${value//\"/}'" \
+      --controller bezier --terrain ../flat.mp --config ../flag.toml -o out.mp
+  done
+  ppo-train --help | grep -q -- "--normalize-obs BOOLEAN=true" || fail "--help: $(ppo-train --help | grep -- --normalize-obs)"
   expect_range_error ppo-train "--seed: expected a whole number 0 to 18446744073709551615, got '-1'" "${common[@]}" --seed -1
   expect_range_error terrain-gen "--seed: expected a whole number 0 to 18446744073709551615, got '1e20'" \
     --type rough --direction up --seed 1e20 -o out.mp

@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -183,6 +184,45 @@ TEST(AppCli, ValuesAreTakenAsWrittenOrRefused) {
   EXPECT_EQ(x, -2);
   EXPECT_EQ(run(app, {"prog", "--n", "-007"}, [] { return 0; }).status, 0);
   EXPECT_EQ(n, -7);
+}
+
+TEST(AppCli, AFlagGivenAValueTakesTrueOrFalseAndHelpWritesBooleansSo) {
+  // CLI11 took any number for a flag (--json=2 set it), and -1, 0 and no as false, from a TOML file too.
+  auto app_with = [](CLI::App& app, bool& json, bool& on) {
+    setup_app(app, "prog", true);
+    app.add_flag("--json", json, "JSON");
+    app.add_option("--on", on, "On")->capture_default_str();
+  };
+  const std::string dir = wh::test::temp_dir("cli_flag_test");
+  for (const std::string value : {"2", "-1", "0", "no", "yes", "1"}) {
+    CLI::App app;
+    bool json = false, on = true;
+    app_with(app, json, on);
+    const Outcome r = run(app, {"prog", "--json=" + value}, [] { return 0; });
+    EXPECT_EQ(r.status, 2) << value;
+    EXPECT_EQ(r.err, "prog: --json: expected true or false (or no value), got '" + value + "' (see prog --help)\n");
+    CLI::App from_file;
+    app_with(from_file, json, on);
+    std::ofstream(dir + "/flag.toml") << "json = " << (value == "yes" ? "\"yes\"" : value) << "\n";
+    const Outcome f = run(from_file, {"prog", "--config", dir + "/flag.toml"}, [] { return 0; });
+    EXPECT_EQ(f.status, 2) << value;
+    EXPECT_NE(f.err.find("--json: expected true or false (or no value), got '" + value + "'"), std::string::npos) << f.err;
+  }
+  for (const auto& [args, want] : std::vector<std::pair<std::vector<std::string>, bool>>{
+           {{"prog"}, false}, {{"prog", "--json"}, true}, {{"prog", "--json=true"}, true}, {{"prog", "--json=false"}, false}}) {
+    CLI::App app;
+    bool json = args.size() > 1 && !want, on = true;  // set to what it should not be, where given
+    app_with(app, json, on);
+    EXPECT_EQ(run(app, args, [] { return 0; }).status, 0);
+    EXPECT_EQ(json, want) << args.size();
+  }
+  CLI::App app;
+  bool json = false, on = true;
+  app_with(app, json, on);
+  const std::string help = app.help();
+  EXPECT_NE(help.find("--on BOOLEAN=true"), std::string::npos) << help;
+  EXPECT_EQ(help.find("BOOLEAN=1"), std::string::npos) << help;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(AppCli, WholeRangeSaysItsBounds) {
