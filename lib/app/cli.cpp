@@ -8,11 +8,14 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "core/limits.hpp"
 #include "core/text.hpp"
 #include "io/bad_value.hpp"
+#include "io/toml.hpp"
 #include "wheely_build_info.hpp"
 
 namespace wh::app {
@@ -35,9 +38,51 @@ class HelpFormatter : public CLI::Formatter {
     if (type.rfind("BOOLEAN", 0) != 0 || (value != "1" && value != "0")) return text;
     const std::string written = get_label(type) + "=" + value;
     const size_t at = text.find(written);
-    if (at != std::string::npos) text.replace(at, written.size(), get_label(type) + (value == "1" ? "=true" : "=false"));
+    if (at != std::string::npos)
+      text.replace(at, written.size(), get_label(type) + (value == "1" ? "=true" : "=false"));
     return text;
   }
+};
+}  // namespace
+
+namespace {
+// CLI11's TOML reader, refusing a key that names no option of the program (CLI11 ignored it: a misspelt "gama"
+// left the run at its default gamma), with the file and line.
+class KnownKeysToml : public CLI::ConfigTOML {
+ public:
+  explicit KnownKeysToml(const CLI::App& app) : app_(app) {}
+  // The file's items, or ConfigError naming the first key that no option takes.
+  std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
+    const std::string text(std::istreambuf_iterator<char>(input), {});
+    std::istringstream copy(text);
+    std::vector<CLI::ConfigItem> given = CLI::ConfigTOML::from_config(copy);
+    for (const CLI::ConfigItem& item : given) {
+      if (item.name == "++" || item.name == "--" || known(item)) continue;  // "++", "--": a section's bounds
+      const CLI::Option* config = app_.get_config_ptr();
+      const std::string file = config && !config->results().empty() ? config->results().back() : "the --config file";
+      throw CLI::ConfigError(file + line_of(text, item.fullname()) + ": unknown key '" + shown(item.fullname()) + "'");
+    }
+    return given;
+  }
+
+ private:
+  // Whether CLI11 gives the item to an option: the lookup of App::_parse_single_config, sections none's.
+  bool known(const CLI::ConfigItem& item) const {
+    if (!item.parents.empty()) return false;
+    const std::string& key = item.name;
+    return app_.get_option_no_throw("--" + key) || (key.size() == 1 && app_.get_option_no_throw("-" + key)) ||
+           app_.get_option_no_throw(key);
+  }
+  // ": line N" where the key is set, or "" where the robot files' reader does not follow the text.
+  static std::string line_of(const std::string& text, const std::string& fullname) {
+    try {
+      for (const io::TomlItem& t : io::parse_toml(text, "config"))
+        if (t.fullname() == fullname) return ": line " + std::to_string(t.line);
+    } catch (const Error&) {
+    }
+    return "";
+  }
+  const CLI::App& app_;
 };
 }  // namespace
 
@@ -45,7 +90,10 @@ void setup_app(CLI::App& app, const std::string& program, bool with_config) {
   app.name(program);
   app.formatter(std::make_shared<HelpFormatter>());
   app.set_version_flag("--version", version_text(program));
-  if (with_config) app.set_config("--config", "", "Read settings from a TOML file (flags given on the command line win)");
+  if (with_config) {
+    app.set_config("--config", "", "Read settings from a TOML file (flags given on the command line win)");
+    app.config_formatter(std::make_shared<KnownKeysToml>(app));
+  }
   app.option_defaults()->always_capture_default();
 }
 

@@ -55,6 +55,23 @@ setup() {
   done
 }
 
+@test "a --config file's key that is no option is a usage error naming the file and line, in every program" {
+  # CLI11 ignored it: a misspelt gamma left the run at its default.
+  printf '# settings\ngama = 0.9\n' > "$BATS_TEST_TMPDIR/bad.toml"
+  local with_config=0
+  for p in "${PROGRAMS[@]}"; do
+    "$p" --help | grep -q -- '--config' || continue
+    with_config=$((with_config + 1))
+    run --separate-stderr "$p" --config "$BATS_TEST_TMPDIR/bad.toml"
+    [ "$status" -eq 2 ] || fail "$p: exit $status, expected 2 (stderr: $stderr)"
+    [ "$stderr" = "$p: $BATS_TEST_TMPDIR/bad.toml: line 2: unknown key 'gama' (see $p --help)" ] || fail "$p: $stderr"
+  done
+  [ "$with_config" -ge 6 ] || fail "only $with_config programs take --config"
+  # The shipped configuration is all ppo-train's keys: the run gets as far as its terrain.
+  run --separate-stderr ppo-train --config "$ROOT/share/configs/expert.toml" -t "$BATS_TEST_TMPDIR/none.mp" -o p.policy
+  [ "$status" -eq 1 ] && [[ "$stderr" == *"none.mp"* ]] || fail "exit $status: $stderr"
+}
+
 @test "every program has a man page with the standard sections, and it lints clean" {
   for p in "${PROGRAMS[@]}"; do
     page="$ROOT/man/man1/$p.1"

@@ -225,6 +225,40 @@ TEST(AppCli, AFlagGivenAValueTakesTrueOrFalseAndHelpWritesBooleansSo) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(AppCli, AConfigFilesKeysMustBeOptionsOfTheProgram) {
+  // CLI11 ignored a key no option takes: a misspelt gamma left the run at its default.
+  const std::string dir = wh::test::temp_dir("cli_config_test");
+  double gamma = 0.99;
+  int n = 1;
+  auto app_with = [&](CLI::App& app) {
+    setup_app(app, "prog", true);
+    app.add_option("--gamma", gamma);
+    app.add_option("-n,--iterations", n);
+  };
+  struct Case {
+    std::string text, expect;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"iterations = 3\n# a comment\n\ngama = 0.9\n", ": line 4: unknown key 'gama'"},
+           {"[ppo]\ngamma = 0.9\n", ": line 2: unknown key 'ppo.gamma'"},
+           {"ppo.gamma = 0.9\n", ": line 1: unknown key 'ppo.gamma'"}}) {
+    std::ofstream(dir + "/bad.toml") << c.text;
+    CLI::App app;
+    app_with(app);
+    const Outcome r = run(app, {"prog", "--config", dir + "/bad.toml"}, [] { return 0; });
+    EXPECT_EQ(r.status, 2) << c.text;
+    EXPECT_EQ(r.err, "prog: " + dir + "/bad.toml" + c.expect + " (see prog --help)\n") << c.text;
+  }
+  // Long names and one-letter ones are taken.
+  std::ofstream(dir + "/good.toml") << "gamma = 0.5\nn = 7\n";
+  CLI::App app;
+  app_with(app);
+  EXPECT_EQ(run(app, {"prog", "--config", dir + "/good.toml"}, [] { return 0; }).status, 0);
+  EXPECT_EQ(gamma, 0.5);
+  EXPECT_EQ(n, 7);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(AppCli, WholeRangeSaysItsBounds) {
   CLI::App app;
   setup_app(app, "prog", false);
