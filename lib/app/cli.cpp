@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iterator>
+#include <regex>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -319,6 +320,29 @@ void check_values_strictly(CLI::App& app) {
 }
 }  // namespace
 
+namespace {
+// A bound as CLI11's Range prints it (std::to_string: "0.001000") as the programs write numbers ("0.001").
+std::string bound_text(const std::string& printed) {
+  char* end = nullptr;
+  const double v = std::strtod(printed.c_str(), &end);
+  return end && *end == '\0' && end != printed.c_str() ? number_text(v) : printed;
+}
+
+// CLI11's words for a number past its range or its type, as the programs' own say it: "--rows: Value 99999 not in
+// range 1 to 1000" as "--rows: expected 1 to 1000, got 99999", "Could not convert: --n = 1e30's digits" as
+// "--n: expected a number it can hold, got ...". Other messages as they are.
+std::string in_our_words(const std::string& message) {
+  static const std::regex range("^(.+): Value (.*) not in range (\\S+) to (\\S+)$");
+  static const std::regex conversion("^Could not convert: (\\S+) = (.*)$");
+  std::smatch m;
+  if (std::regex_match(message, m, range))
+    return m[1].str() + ": expected " + bound_text(m[3].str()) + " to " + bound_text(m[4].str()) + ", got " + m[2].str();
+  if (std::regex_match(message, m, conversion))
+    return m[1].str() + ": expected a number it can hold, got " + m[2].str();
+  return message;
+}
+}  // namespace
+
 int run_main(CLI::App& app, const std::string& program, int argc, char** argv, const std::function<int()>& body) {
   take_last_values(app);
   check_values_strictly(app);
@@ -337,7 +361,7 @@ int run_main(CLI::App& app, const std::string& program, int argc, char** argv, c
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    return fail(2, std::string(e.what()) + " (see " + program + " --help)");
+    return fail(2, in_our_words(e.what()) + " (see " + program + " --help)");
   }
   try {
     return body();

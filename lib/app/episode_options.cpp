@@ -17,7 +17,7 @@ void add_episode_options(CLI::App& app, EpisodeFlags& f) {
   eval::RolloutOptions& ro = f.options;
   app.add_option("--terrain", f.terrain, "Terrain stream (terrain-gen), - for stdin")->capture_default_str();
   app.add_option("--episodes-per-tile", ro.episodes_per_tile, "Episodes on each selected tile (or the course)")
-      ->capture_default_str();
+      ->check(whole_range(1, kMaxEpisodesPerTile))->capture_default_str();
   app.add_option("--levels", f.levels, "Only tiles of these levels: e.g. 6,8,10 or 1-5");
   app.add_option("--tiles", f.tiles, "Only these tile indices (row-major): e.g. 0,3 or 0-9");
   app.add_option("--seed", ro.seed, "Seed of the spawn points (and of any randomisation)")->capture_default_str();

@@ -59,6 +59,7 @@ WindowSet read_histories(const std::vector<std::string>& inputs, double rate_s) 
     // The robot the histories were recorded on: a selector fitted on one robot's observations serves its experts.
     const std::string robot = h.has("robot") ? h.string("robot") : std::string();
     if (set.control_dt == 0) {
+      set.source = in.name();
       set.robot = robot;
       set.control_dt = dt;
       set.layout = layout;

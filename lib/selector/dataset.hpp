@@ -18,6 +18,7 @@ struct WindowSet {
   double control_dt = 0;
   task::ObsLayout layout;
   std::string robot;            // the robot the histories were recorded on (the rollout headers' name)
+  std::string source;           // the first input's name, for messages
   std::vector<float> rows;      // per window: shape.rows() x obs_size raw observations, oldest first
   std::vector<int> kind;        // index into terrain::all_kinds()
   std::vector<int> level;

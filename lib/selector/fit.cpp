@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/rng.hpp"
+#include "core/text.hpp"
 #include "io/bad_value.hpp"
 #include "core/error.hpp"
 #include "io/stream.hpp"
@@ -216,10 +217,22 @@ FitResult fit_selector(const WindowSet& data, const WindowSet* test, const FitOp
   if (o.batch < 1) throw BadValue("batch", "expected at least 1");
   if (test && test->size() == 0)
     throw Error("the --test inputs hold no history windows (rollout --history-every)");
-  if (test && (test->shape.steps != data.shape.steps || test->shape.every != data.shape.every ||
-               test->control_dt != data.control_dt || test->robot != data.robot ||
-               !task::layout_difference(test->layout, data.layout).empty()))
-    throw Error("--test windows differ from the training windows in length, rate, robot or observations");
+  if (test) {
+    const std::string differ = test->source + ": --test windows differ from the training windows (" + data.source +
+                               ") in ";
+    const std::string layout = task::layout_difference(test->layout, data.layout);
+    if (test->control_dt != data.control_dt)
+      throw Error(differ + "control period: " + number_text(test->control_dt) + " s against " +
+                  number_text(data.control_dt) + " s");
+    if (test->shape.steps != data.shape.steps)
+      throw Error(differ + "length: " + std::to_string(test->shape.steps) + " steps against " +
+                  std::to_string(data.shape.steps));
+    if (test->shape.every != data.shape.every)
+      throw Error(differ + "rate: every " + std::to_string(test->shape.every) + " steps against every " +
+                  std::to_string(data.shape.every));
+    if (test->robot != data.robot) throw Error(differ + "robot: '" + test->robot + "' against '" + data.robot + "'");
+    if (!layout.empty()) throw Error(differ + "observations: " + layout);
+  }
   FitResult r;
   Selector& sel = r.selector;
   for (size_t k = 0; k < terrain::all_kinds().size(); ++k)

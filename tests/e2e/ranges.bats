@@ -111,8 +111,14 @@ expect_range_error() {
   expect_range_error rollout "--history-every '1e+308'" --controller bezier --terrain ../flat.mp --history-every 1e308 -o out.mp
   expect_range_error rollout "--episode-length '1e+308': expected 0.02 to 3600 seconds" \
     --controller bezier --terrain ../flat.mp --episode-length 1e308 -o out.mp
-  expect_range_error rollout "--episodes-per-tile '1000000000': expected 1 to 100000" \
+  expect_range_error rollout "--episodes-per-tile: expected 1 to 100000, got 1000000000" \
     --controller bezier --terrain ../flat.mp --episodes-per-tile 1000000000 -o out.mp
+  # Past the count's type CLI11 said "Could not convert: --episodes-per-tile = 1000...", past a range "Value 99999
+  # not in range 1 to 1000".
+  expect_range_error rollout "--episodes-per-tile: expected 1 to 100000, got '100000000000000000000'" \
+    --controller bezier --terrain ../flat.mp --episodes-per-tile 100000000000000000000 -o out.mp
+  expect_range_error terrain-gen "--rows: expected 1 to 1000, got 99999 (see terrain-gen --help)" --type flat --rows 99999 -o out.mp
+  expect_range_error terrain-gen "--tile-size: expected 0.001 to 1000, got 5000" --type flat --tile-size 5000 -o out.mp
   local P="$ROOT/share/policies"
   for span in --select-every --min-dwell --blend; do
     expect_range_error moe-run "$span: expected at most 3600 seconds" --oracle --expert flat="$P/flat.policy" \

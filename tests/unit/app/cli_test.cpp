@@ -271,6 +271,26 @@ TEST(AppCli, WholeRangeSaysItsBounds) {
   EXPECT_EQ(e, 9);
 }
 
+TEST(AppCli, CLI11sRangeAndConversionErrorsReadAsTheProgramsOwn) {
+  // "--rows: Value 99999 not in range 1 to 1000" and "Could not convert: --n = 1000...": CLI11's words.
+  auto error_for = [](const std::vector<std::string>& args) {
+    CLI::App app;
+    setup_app(app, "prog", false);
+    int rows = 1, n = 0;
+    double size = 1;
+    app.add_option("--rows", rows)->check(CLI::Range(1, 1000));
+    app.add_option("--size", size)->check(CLI::Range(0.001, 1000.0));
+    app.add_option("--n", n);
+    const Outcome r = run(app, args, [] { return 0; });
+    EXPECT_EQ(r.status, 2);
+    return r.err;
+  };
+  EXPECT_EQ(error_for({"prog", "--rows", "99999"}), "prog: --rows: expected 1 to 1000, got 99999 (see prog --help)\n");
+  EXPECT_EQ(error_for({"prog", "--size", "5000"}), "prog: --size: expected 0.001 to 1000, got 5000 (see prog --help)\n");
+  EXPECT_EQ(error_for({"prog", "--n", "100000000000000000000"}),
+            "prog: --n: expected a number it can hold, got 100000000000000000000 (see prog --help)\n");
+}
+
 TEST(AppCli, ARewrittenFileMustBeARegularOneOrNew) {
   CLI::App app;
   setup_app(app, "prog", false);

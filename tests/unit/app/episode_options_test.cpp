@@ -112,8 +112,11 @@ TEST(AppEpisodeOptions, RandomisationRangesArriveOrAreRefused) {
 TEST(AppEpisodeOptions, EpisodeCountsAndSpansHaveBoundsThatKeepStepCountsExact) {
   // Past these a run never ended (1e9 episodes), took 15.6 GB (a 1e6 s window) or overflowed its seconds-to-steps
   // conversion into one-step episodes and windows (1e308 s), with exit status 0.
-  EXPECT_EQ(usage_error({"--episodes-per-tile", "1000000000"}), "episodes-per-tile '1000000000': expected 1 to 100000");
-  EXPECT_EQ(bad_value_key({"--episodes-per-tile", "0"}), "episodes-per-tile");
+  // The count is refused as it is parsed, past its type too (CLI11's "Could not convert" named no bound).
+  const std::string count = "parse: --episodes-per-tile: expected 1 to 100000, got ";
+  EXPECT_EQ(usage_error({"--episodes-per-tile", "1000000000"}), count + "1000000000");
+  EXPECT_EQ(usage_error({"--episodes-per-tile", "0"}), count + "0");
+  EXPECT_EQ(usage_error({"--episodes-per-tile", "100000000000000000000"}), count + "'100000000000000000000'");
   for (const char* length : {"1e308", "3601", "0.01", "-1", "nan"}) {
     EXPECT_NE(usage_error({"--episode-length", length}).find("': expected 0.02 to 3600 seconds (0: the controller's own), "
                                                               "as ppo-train's"),

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "core/rng.hpp"
 #include "core/error.hpp"
@@ -171,4 +172,23 @@ TEST(SelectorFit, ASelectorWithAControlPeriodNoRunGivesIsNeitherWrittenNorRead) 
   std::filesystem::remove(path);
   EXPECT_EQ(e.rfind(path, 0), 0u) << e;
   EXPECT_NE(e.find("field 'control_dt': expected a control period of 1e-05 to 50 s"), std::string::npos) << e;
+}
+
+TEST(SelectorFit, TestWindowsThatDifferSayFromWhichFileAndInWhat) {
+  // It said "in length, rate, robot or observations", naming no file.
+  WindowSet train = toy_windows(6, 4, 7);
+  train.source = "train.mp";
+  auto differs = [&](const std::function<void(WindowSet&)>& change) {
+    WindowSet held = toy_windows(6, 4, 9);
+    held.source = "held.mp";
+    change(held);
+    return test::error_of([&] { fit_selector(train, &held, toy_options(Arch::mlp)); });
+  };
+  const std::string start = "held.mp: --test windows differ from the training windows (train.mp) in ";
+  EXPECT_EQ(differs([](WindowSet& w) { w.control_dt = 0.01; }), start + "control period: 0.01 s against 0.02 s");
+  EXPECT_EQ(differs([](WindowSet& w) { w.shape.steps = 24; }), start + "length: 24 steps against 12");
+  EXPECT_EQ(differs([](WindowSet& w) { w.shape.every = 2; }), start + "rate: every 2 steps against every 1");
+  EXPECT_EQ(differs([](WindowSet& w) { w.robot = "go2w_description"; }), start + "robot: 'go2w_description' against ''");
+  EXPECT_EQ(differs([](WindowSet& w) { w.layout.names[2] = "d"; }).rfind(start + "observations: ", 0), 0u);
+  EXPECT_EQ(differs([](WindowSet&) {}), "");
 }
