@@ -8,11 +8,15 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
+#include <regex>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "core/limits.hpp"
 #include "core/text.hpp"
 #include "io/bad_value.hpp"
+#include "io/toml.hpp"
 #include "wheely_build_info.hpp"
 
 namespace wh::app {
@@ -23,10 +27,74 @@ std::string version_text(const std::string& program) {
   return producer(program) + "\ncommit " + WHEELY_COMMIT + "\nbuilt " + WHEELY_BUILD_FLAGS;
 }
 
+namespace {
+// CLI11's help, with a boolean option's default as it is given on the command line: BOOLEAN=true, not the
+// BOOLEAN=1 its default captures (1 is refused).
+class HelpFormatter : public CLI::Formatter {
+ public:
+  std::string make_option_opts(const CLI::Option* opt) const override {
+    std::string text = CLI::Formatter::make_option_opts(opt);
+    const std::string type = opt->get_type_name();
+    const std::string value = opt->get_default_str();
+    if (type.rfind("BOOLEAN", 0) != 0 || (value != "1" && value != "0")) return text;
+    const std::string written = get_label(type) + "=" + value;
+    const size_t at = text.find(written);
+    if (at != std::string::npos)
+      text.replace(at, written.size(), get_label(type) + (value == "1" ? "=true" : "=false"));
+    return text;
+  }
+};
+}  // namespace
+
+namespace {
+// CLI11's TOML reader, refusing a key that names no option of the program (CLI11 ignored it: a misspelt "gama"
+// left the run at its default gamma), with the file and line.
+class KnownKeysToml : public CLI::ConfigTOML {
+ public:
+  explicit KnownKeysToml(const CLI::App& app) : app_(app) {}
+  // The file's items, or ConfigError naming the first key that no option takes.
+  std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
+    const std::string text(std::istreambuf_iterator<char>(input), {});
+    std::istringstream copy(text);
+    std::vector<CLI::ConfigItem> given = CLI::ConfigTOML::from_config(copy);
+    for (const CLI::ConfigItem& item : given) {
+      if (item.name == "++" || item.name == "--" || known(item)) continue;  // "++", "--": a section's bounds
+      const CLI::Option* config = app_.get_config_ptr();
+      const std::string file = config && !config->results().empty() ? config->results().back() : "the --config file";
+      throw CLI::ConfigError(file + line_of(text, item.fullname()) + ": unknown key '" + shown(item.fullname()) + "'");
+    }
+    return given;
+  }
+
+ private:
+  // Whether CLI11 gives the item to an option: the lookup of App::_parse_single_config, sections none's.
+  bool known(const CLI::ConfigItem& item) const {
+    if (!item.parents.empty()) return false;
+    const std::string& key = item.name;
+    return app_.get_option_no_throw("--" + key) || (key.size() == 1 && app_.get_option_no_throw("-" + key)) ||
+           app_.get_option_no_throw(key);
+  }
+  // ": line N" where the key is set, or "" where the robot files' reader does not follow the text.
+  static std::string line_of(const std::string& text, const std::string& fullname) {
+    try {
+      for (const io::TomlItem& t : io::parse_toml(text, "config"))
+        if (t.fullname() == fullname) return ": line " + std::to_string(t.line);
+    } catch (const Error&) {
+    }
+    return "";
+  }
+  const CLI::App& app_;
+};
+}  // namespace
+
 void setup_app(CLI::App& app, const std::string& program, bool with_config) {
   app.name(program);
+  app.formatter(std::make_shared<HelpFormatter>());
   app.set_version_flag("--version", version_text(program));
-  if (with_config) app.set_config("--config", "", "Read settings from a TOML file (flags given on the command line win)");
+  if (with_config) {
+    app.set_config("--config", "", "Read settings from a TOML file (flags given on the command line win)");
+    app.config_formatter(std::make_shared<KnownKeysToml>(app));
+  }
   app.option_defaults()->always_capture_default();
 }
 
@@ -224,7 +292,16 @@ std::string whole_number_problem(std::string& value, bool is_unsigned) {
 // and no NaN or infinity for a number (CLI11's Range, and options without one, let them through).
 void check_values_strictly(CLI::App& app) {
   for (CLI::Option* opt : app.get_options()) {
-    if (opt->get_type_size() == 0) continue;  // flags take no value
+    if (opt->get_expected_max() == 0) {
+      // A flag given a value (--json=2, a TOML key = 2 or "yes"): CLI11 took any number, and -1, 0 and no as false.
+      opt->transform(CLI::Validator(
+          [](std::string& value) -> std::string {
+            if (value == "true" || value == "false") return "";
+            return "expected true or false (or no value), got '" + shown(value) + "'";
+          },
+          ""));
+      continue;
+    }
     const std::string full = opt->get_type_name();  // "INT" or "INT:" and its validators' descriptions
     const std::string type = full.substr(0, full.find(':'));
     opt->transform(CLI::Validator(
@@ -240,6 +317,29 @@ void check_values_strictly(CLI::App& app) {
         ""));
   }
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) check_values_strictly(*sub);
+}
+}  // namespace
+
+namespace {
+// A bound as CLI11's Range prints it (std::to_string: "0.001000") as the programs write numbers ("0.001").
+std::string bound_text(const std::string& printed) {
+  char* end = nullptr;
+  const double v = std::strtod(printed.c_str(), &end);
+  return end && *end == '\0' && end != printed.c_str() ? number_text(v) : printed;
+}
+
+// CLI11's words for a number past its range or its type, as the programs' own say it: "--rows: Value 99999 not in
+// range 1 to 1000" as "--rows: expected 1 to 1000, got 99999", "Could not convert: --n = 1e30's digits" as
+// "--n: expected a number it can hold, got ...". Other messages as they are.
+std::string in_our_words(const std::string& message) {
+  static const std::regex range("^(.+): Value (.*) not in range (\\S+) to (\\S+)$");
+  static const std::regex conversion("^Could not convert: (\\S+) = (.*)$");
+  std::smatch m;
+  if (std::regex_match(message, m, range))
+    return m[1].str() + ": expected " + bound_text(m[3].str()) + " to " + bound_text(m[4].str()) + ", got " + m[2].str();
+  if (std::regex_match(message, m, conversion))
+    return m[1].str() + ": expected a number it can hold, got " + m[2].str();
+  return message;
 }
 }  // namespace
 
@@ -261,7 +361,7 @@ int run_main(CLI::App& app, const std::string& program, int argc, char** argv, c
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    return fail(2, std::string(e.what()) + " (see " + program + " --help)");
+    return fail(2, in_our_words(e.what()) + " (see " + program + " --help)");
   }
   try {
     return body();
@@ -271,6 +371,9 @@ int run_main(CLI::App& app, const std::string& program, int argc, char** argv, c
     std::signal(SIGPIPE, SIG_DFL);
     std::raise(SIGPIPE);
     return 141;
+  } catch (const Stopped& e) {
+    // A signal ended a wait on a FIFO's reader: as a run stopped by it, saying what was not written.
+    return fail(128 + e.signal, "stopped by signal " + std::to_string(e.signal) + ": " + e.what());
   } catch (const BadValue& e) {
     // The library names settings by key; on this command line they are flags.
     return fail(2, e.render([&app](const std::string& key) { return flag_for(app, key); }));

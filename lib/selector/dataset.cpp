@@ -44,7 +44,8 @@ WindowSet read_histories(const std::vector<std::string>& inputs, double rate_s) 
     io::Reader in(input, "wheely.rollout", 1);
     const io::Fields& h = in.header();
     const double dt = h.number("control_dt");
-    if (!(dt > 0)) h.fail("control_dt", "a positive number of seconds (the control period the windows were taken at)");
+    if (const std::string problem = task::control_period_problem(dt); !problem.empty())
+      h.fail("control_dt", problem + " (the control period the windows were taken at)");
     task::ObsLayout layout;
     try {
       layout = stream_layout(h);
@@ -58,6 +59,7 @@ WindowSet read_histories(const std::vector<std::string>& inputs, double rate_s) 
     // The robot the histories were recorded on: a selector fitted on one robot's observations serves its experts.
     const std::string robot = h.has("robot") ? h.string("robot") : std::string();
     if (set.control_dt == 0) {
+      set.source = in.name();
       set.robot = robot;
       set.control_dt = dt;
       set.layout = layout;

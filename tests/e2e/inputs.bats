@@ -164,7 +164,7 @@ sys.stdout.write("<robot name=\"deep\">\n" + "<a>" * n + "</a>" * n + "</robot>\
   [ "$(jq -s '[.[] | select(has("step"))] | length' out.jsonl)" -ge 11 ] || fail "$(wc -l < out.jsonl) lines"
 }
 
-@test "URDF shapes without their size and geometry without a shape are refused" {
+@test "URDF shapes without their size, geometry without a shape and collisions without geometry are refused" {
   local urdf="$ROOT/robots/wheely.urdf"
   sed '0,/<box size="0.13 0.035 0.03"\/>/s//<box\/>/' "$urdf" > box.urdf
   sed '0,/<cylinder radius="0.05" length="0.015"\/>/s//<cylinder length="0.015"\/>/' "$urdf" > cylinder.urdf
@@ -172,6 +172,9 @@ sys.stdout.write("<robot name=\"deep\">\n" + "<a>" * n + "</a>" * n + "</robot>\
   expect_runtime_error wheely-sim "box.urdf: line 36: <box>: no 'size' attribute" --robot box.urdf -o out.mp
   expect_runtime_error wheely-sim "cylinder.urdf: line 58: <cylinder>: no 'radius' attribute" --robot cylinder.urdf -o out.mp
   expect_runtime_error wheely-sim "empty.urdf: line 36: <geometry>: no shape" --robot empty.urdf -o out.mp
+  # A collision without a <geometry> loaded with exit 0, the link colliding with nothing.
+  sed '0,/<geometry><box size="0.13 0.035 0.03"\/><\/geometry>/s///' "$urdf" > none.urdf
+  expect_runtime_error wheely-sim "none.urdf: line 34: <collision>: no <geometry>" --robot none.urdf -o out.mp
 }
 
 @test "wheely-sim replay: an action record without an action is an error, as in pipe mode" {
@@ -184,7 +187,7 @@ sys.stdout.write("<robot name=\"deep\">\n" + "<a>" * n + "</a>" * n + "</robot>\
   [ "$status" -eq 1 ] && [[ "$stderr" == *"<stdin>: line 3: field 'action': expected to be present" ]] || fail "$stderr"
 }
 
-@test "selector-fit: a lost report, a training split of one kind and an empty test set fail with one line" {
+@test "selector-fit: a lost report, a training split of one kind, an empty test set and a control period no run gives fail with one line" {
   terrain-gen --type flat --rows 1 --cols 1 --tile-size 4 -o flat.mp
   terrain-gen --type stairs --direction up --rows 1 --cols 1 --tile-size 4 -o stairs.mp
   local h=(--controller bezier --episode-length 1.5 --history 0.5 --history-every 0.5 --summary-only --threads 1)
@@ -206,6 +209,21 @@ sys.stdout.write("<robot name=\"deep\">\n" + "<a>" * n + "</a>" * n + "</robot>\
   expect_runtime_error selector-fit "none.mp: no history windows to test on" \
     "${fit[@]}" h-flat.mp h-stairs.mp --test none.mp -o t.selector
   [ ! -e t.selector ]
+  # A header's control_dt no run gives: 1e308 s wrote a selector with window_s inf (exit 0), 1e-300 s was taken.
+  for dt in 1e308 1e-300; do
+    /usr/bin/python3 - "$dt" <<'PY'
+import msgpack, sys
+data = open('h-stairs.mp', 'rb').read()
+unpacker = msgpack.Unpacker(raw=False)
+unpacker.feed(data)
+header = next(unpacker)
+header['control_dt'] = float(sys.argv[1])
+open('h-dt.mp', 'wb').write(msgpack.packb(header) + data[unpacker.tell():])
+PY
+    expect_runtime_error selector-fit "h-dt.mp: header: field 'control_dt': expected a control period of 1e-05 to 50 s" \
+      "${fit[@]}" h-dt.mp h-flat.mp -o dt.selector
+    [ ! -e dt.selector ]
+  done
 }
 
 @test "metrics curve --plot: a log with no records says so, not that gnuplot failed" {

@@ -111,8 +111,14 @@ expect_range_error() {
   expect_range_error rollout "--history-every '1e+308'" --controller bezier --terrain ../flat.mp --history-every 1e308 -o out.mp
   expect_range_error rollout "--episode-length '1e+308': expected 0.02 to 3600 seconds" \
     --controller bezier --terrain ../flat.mp --episode-length 1e308 -o out.mp
-  expect_range_error rollout "--episodes-per-tile '1000000000': expected 1 to 100000" \
+  expect_range_error rollout "--episodes-per-tile: expected 1 to 100000, got 1000000000" \
     --controller bezier --terrain ../flat.mp --episodes-per-tile 1000000000 -o out.mp
+  # Past the count's type CLI11 said "Could not convert: --episodes-per-tile = 1000...", past a range "Value 99999
+  # not in range 1 to 1000".
+  expect_range_error rollout "--episodes-per-tile: expected 1 to 100000, got '100000000000000000000'" \
+    --controller bezier --terrain ../flat.mp --episodes-per-tile 100000000000000000000 -o out.mp
+  expect_range_error terrain-gen "--rows: expected 1 to 1000, got 99999 (see terrain-gen --help)" --type flat --rows 99999 -o out.mp
+  expect_range_error terrain-gen "--tile-size: expected 0.001 to 1000, got 5000" --type flat --tile-size 5000 -o out.mp
   local P="$ROOT/share/policies"
   for span in --select-every --min-dwell --blend; do
     expect_range_error moe-run "$span: expected at most 3600 seconds" --oracle --expert flat="$P/flat.policy" \
@@ -144,6 +150,18 @@ expect_range_error() {
   expect_range_error ppo-train "--gamma: " "${common[@]}" --gamma ''
   expect_range_error ppo-train "--normalize-obs: expected true or false, got '2'" "${common[@]}" --normalize-obs 2
   expect_range_error ppo-train "--curriculum: expected true or false, got 'yes'" "${common[@]}" --curriculum yes
+  # A flag given a value: 2 set it, -1, 0 and no unset it, from a TOML file too.
+  expect_range_error ppo-train "--json: expected true or false (or no value), got '2'" "${common[@]}" --json=2
+  expect_range_error rollout "--summary-only: expected true or false (or no value), got '0'" --controller bezier \
+    --terrain ../flat.mp --summary-only=0 -o out.mp
+  expect_range_error wheely-sim "--no-self-collision: expected true or false (or no value), got '2'" \
+    --no-self-collision=2 -o out.mp
+  for value in 2 '"yes"'; do
+    printf 'summary-only = %s\n' "$value" > ../flag.toml
+    expect_range_error rollout "--summary-only: expected true or false (or no value), got '${value//\"/}'" \
+      --controller bezier --terrain ../flat.mp --config ../flag.toml -o out.mp
+  done
+  ppo-train --help | grep -q -- "--normalize-obs BOOLEAN=true" || fail "--help: $(ppo-train --help | grep -- --normalize-obs)"
   expect_range_error ppo-train "--seed: expected a whole number 0 to 18446744073709551615, got '-1'" "${common[@]}" --seed -1
   expect_range_error terrain-gen "--seed: expected a whole number 0 to 18446744073709551615, got '1e20'" \
     --type rough --direction up --seed 1e20 -o out.mp

@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -185,6 +186,79 @@ TEST(AppCli, ValuesAreTakenAsWrittenOrRefused) {
   EXPECT_EQ(n, -7);
 }
 
+TEST(AppCli, AFlagGivenAValueTakesTrueOrFalseAndHelpWritesBooleansSo) {
+  // CLI11 took any number for a flag (--json=2 set it), and -1, 0 and no as false, from a TOML file too.
+  auto app_with = [](CLI::App& app, bool& json, bool& on) {
+    setup_app(app, "prog", true);
+    app.add_flag("--json", json, "JSON");
+    app.add_option("--on", on, "On")->capture_default_str();
+  };
+  const std::string dir = wh::test::temp_dir("cli_flag_test");
+  for (const std::string value : {"2", "-1", "0", "no", "yes", "1"}) {
+    CLI::App app;
+    bool json = false, on = true;
+    app_with(app, json, on);
+    const Outcome r = run(app, {"prog", "--json=" + value}, [] { return 0; });
+    EXPECT_EQ(r.status, 2) << value;
+    EXPECT_EQ(r.err, "prog: --json: expected true or false (or no value), got '" + value + "' (see prog --help)\n");
+    CLI::App from_file;
+    app_with(from_file, json, on);
+    std::ofstream(dir + "/flag.toml") << "json = " << (value == "yes" ? "\"yes\"" : value) << "\n";
+    const Outcome f = run(from_file, {"prog", "--config", dir + "/flag.toml"}, [] { return 0; });
+    EXPECT_EQ(f.status, 2) << value;
+    EXPECT_NE(f.err.find("--json: expected true or false (or no value), got '" + value + "'"), std::string::npos) << f.err;
+  }
+  for (const auto& [args, want] : std::vector<std::pair<std::vector<std::string>, bool>>{
+           {{"prog"}, false}, {{"prog", "--json"}, true}, {{"prog", "--json=true"}, true}, {{"prog", "--json=false"}, false}}) {
+    CLI::App app;
+    bool json = args.size() > 1 && !want, on = true;  // set to what it should not be, where given
+    app_with(app, json, on);
+    EXPECT_EQ(run(app, args, [] { return 0; }).status, 0);
+    EXPECT_EQ(json, want) << args.size();
+  }
+  CLI::App app;
+  bool json = false, on = true;
+  app_with(app, json, on);
+  const std::string help = app.help();
+  EXPECT_NE(help.find("--on BOOLEAN=true"), std::string::npos) << help;
+  EXPECT_EQ(help.find("BOOLEAN=1"), std::string::npos) << help;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(AppCli, AConfigFilesKeysMustBeOptionsOfTheProgram) {
+  // CLI11 ignored a key no option takes: a misspelt gamma left the run at its default.
+  const std::string dir = wh::test::temp_dir("cli_config_test");
+  double gamma = 0.99;
+  int n = 1;
+  auto app_with = [&](CLI::App& app) {
+    setup_app(app, "prog", true);
+    app.add_option("--gamma", gamma);
+    app.add_option("-n,--iterations", n);
+  };
+  struct Case {
+    std::string text, expect;
+  };
+  for (const Case& c : std::vector<Case>{
+           {"iterations = 3\n# a comment\n\ngama = 0.9\n", ": line 4: unknown key 'gama'"},
+           {"[ppo]\ngamma = 0.9\n", ": line 2: unknown key 'ppo.gamma'"},
+           {"ppo.gamma = 0.9\n", ": line 1: unknown key 'ppo.gamma'"}}) {
+    std::ofstream(dir + "/bad.toml") << c.text;
+    CLI::App app;
+    app_with(app);
+    const Outcome r = run(app, {"prog", "--config", dir + "/bad.toml"}, [] { return 0; });
+    EXPECT_EQ(r.status, 2) << c.text;
+    EXPECT_EQ(r.err, "prog: " + dir + "/bad.toml" + c.expect + " (see prog --help)\n") << c.text;
+  }
+  // Long names and one-letter ones are taken.
+  std::ofstream(dir + "/good.toml") << "gamma = 0.5\nn = 7\n";
+  CLI::App app;
+  app_with(app);
+  EXPECT_EQ(run(app, {"prog", "--config", dir + "/good.toml"}, [] { return 0; }).status, 0);
+  EXPECT_EQ(gamma, 0.5);
+  EXPECT_EQ(n, 7);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(AppCli, WholeRangeSaysItsBounds) {
   CLI::App app;
   setup_app(app, "prog", false);
@@ -195,6 +269,26 @@ TEST(AppCli, WholeRangeSaysItsBounds) {
   EXPECT_NE(r.err.find("-e: expected 0 to 9, got -5"), std::string::npos) << r.err;
   EXPECT_EQ(run(app, {"prog", "-e", "9"}, [] { return 0; }).status, 0);
   EXPECT_EQ(e, 9);
+}
+
+TEST(AppCli, CLI11sRangeAndConversionErrorsReadAsTheProgramsOwn) {
+  // "--rows: Value 99999 not in range 1 to 1000" and "Could not convert: --n = 1000...": CLI11's words.
+  auto error_for = [](const std::vector<std::string>& args) {
+    CLI::App app;
+    setup_app(app, "prog", false);
+    int rows = 1, n = 0;
+    double size = 1;
+    app.add_option("--rows", rows)->check(CLI::Range(1, 1000));
+    app.add_option("--size", size)->check(CLI::Range(0.001, 1000.0));
+    app.add_option("--n", n);
+    const Outcome r = run(app, args, [] { return 0; });
+    EXPECT_EQ(r.status, 2);
+    return r.err;
+  };
+  EXPECT_EQ(error_for({"prog", "--rows", "99999"}), "prog: --rows: expected 1 to 1000, got 99999 (see prog --help)\n");
+  EXPECT_EQ(error_for({"prog", "--size", "5000"}), "prog: --size: expected 0.001 to 1000, got 5000 (see prog --help)\n");
+  EXPECT_EQ(error_for({"prog", "--n", "100000000000000000000"}),
+            "prog: --n: expected a number it can hold, got 100000000000000000000 (see prog --help)\n");
 }
 
 TEST(AppCli, ARewrittenFileMustBeARegularOneOrNew) {

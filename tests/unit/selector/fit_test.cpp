@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 
 #include "core/rng.hpp"
 #include "core/error.hpp"
@@ -146,4 +148,47 @@ TEST(SelectorFit, ASelectorFileWhoseNormaliserSawNoSamplesIsRefused) {
   std::filesystem::remove(path);
   EXPECT_NE(e.find("field 'count': expected a positive number of samples"), std::string::npos) << e;
   EXPECT_EQ(e.rfind(path, 0), 0u) << e;
+}
+
+TEST(SelectorFit, ASelectorWithAControlPeriodNoRunGivesIsNeitherWrittenNorRead) {
+  FitOptions o = toy_options(Arch::mlp);
+  o.epochs = 1;
+  FitResult r = fit_selector(toy_windows(6, 4, 8), nullptr, o);
+  const std::string path = (std::filesystem::temp_directory_path() / "wheely-selector-dt.selector").string();
+  // 1e308 s gave window_s inf in the file.
+  Selector huge = r.selector;
+  huge.control_dt = 1e308;
+  EXPECT_EQ(test::error_of([&] { write_selector(path, huge, "test", io::Map()); }),
+            "selector: control_dt: expected a control period of 1e-05 to 50 s (--dt times --decimation), got 1e+308");
+  EXPECT_FALSE(std::filesystem::exists(path));
+  // A file that says so (written by hand) is refused on reading.
+  write_selector(path, r.selector, "test", io::Map());
+  std::string bytes = test::read_file(path);
+  const std::string dt = io::Map().put("control_dt", 0.02).bytes().substr(1);  // the key and its float64
+  ASSERT_NE(bytes.find(dt), std::string::npos);
+  bytes.replace(bytes.find(dt), dt.size(), io::Map().put("control_dt", 1e308).bytes().substr(1));
+  std::ofstream(path, std::ios::binary) << bytes;
+  const std::string e = test::error_of([&] { read_selector(path); });
+  std::filesystem::remove(path);
+  EXPECT_EQ(e.rfind(path, 0), 0u) << e;
+  EXPECT_NE(e.find("field 'control_dt': expected a control period of 1e-05 to 50 s"), std::string::npos) << e;
+}
+
+TEST(SelectorFit, TestWindowsThatDifferSayFromWhichFileAndInWhat) {
+  // It said "in length, rate, robot or observations", naming no file.
+  WindowSet train = toy_windows(6, 4, 7);
+  train.source = "train.mp";
+  auto differs = [&](const std::function<void(WindowSet&)>& change) {
+    WindowSet held = toy_windows(6, 4, 9);
+    held.source = "held.mp";
+    change(held);
+    return test::error_of([&] { fit_selector(train, &held, toy_options(Arch::mlp)); });
+  };
+  const std::string start = "held.mp: --test windows differ from the training windows (train.mp) in ";
+  EXPECT_EQ(differs([](WindowSet& w) { w.control_dt = 0.01; }), start + "control period: 0.01 s against 0.02 s");
+  EXPECT_EQ(differs([](WindowSet& w) { w.shape.steps = 24; }), start + "length: 24 steps against 12");
+  EXPECT_EQ(differs([](WindowSet& w) { w.shape.every = 2; }), start + "rate: every 2 steps against every 1");
+  EXPECT_EQ(differs([](WindowSet& w) { w.robot = "go2w_description"; }), start + "robot: 'go2w_description' against ''");
+  EXPECT_EQ(differs([](WindowSet& w) { w.layout.names[2] = "d"; }).rfind(start + "observations: ", 0), 0u);
+  EXPECT_EQ(differs([](WindowSet&) {}), "");
 }
