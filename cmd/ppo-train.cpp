@@ -177,9 +177,6 @@ int main(int argc, char** argv) {
     if (!o.distill_experts.empty() && !o.distill_gate.empty())
       throw wh::UsageError("--distill-gate and --distill-expert: one teacher, not both");
     o.train.student = app.count("--student-frames") > 0;
-    // A resumed log goes on from the old one's first bytes: they must be this run's log up to its checkpoint.
-    if (!o.resume.empty() && !o.log.empty() && comm->rank() == 0)
-      wh::io::check_log_to_resume(o.log, o.json, o.resume);
     // The robot file's gains, scales, spawn height and observation scales, where the command line gives none.
     wh::app::apply_robot_settings(o.robot, app, o.sim, &o.task);
     return wh::rl::run_training(o, name, wh::app::producer(name), wh::app::args_map(app), *comm);

@@ -16,6 +16,10 @@ inline constexpr const char* kRolloutFormat = "wheely.rollout";
 inline constexpr const char* kTerrainFormat = "wheely.terrain";
 
 inline constexpr int kTrainLogMinor = 1;  // wheely.trainlog 1.1: ends with the end record
+// A training log record's wall-clock fields: runs of the same settings differ in them alone, so the checksum a
+// checkpoint records of its log (log_checksum) leaves them out.
+inline constexpr std::string_view kTrainLogClockKeys[] = {"samples_per_second", "time_physics", "time_inference",
+                                                          "time_learning", "time_total", "time_communication"};
 
 // The end record, the last object of every stream the Writer writes: {"end_of_stream": true, "records": N}, N the
 // records between the header and it. A stream cut at a record boundary is told from a whole one by its absence.

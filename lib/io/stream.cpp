@@ -28,12 +28,36 @@ constexpr size_t kReadChunk = 1 << 16;
 
 std::string errno_text() { return std::strerror(errno); }
 
-// The CRC-32 of `size` more bytes after those `crc` was taken over.
-uint32_t crc32_update(uint32_t crc, const char* data, size_t size) {
-  return static_cast<uint32_t>(::crc32_z(crc, reinterpret_cast<const Bytef*>(data), size));
-}
-
 }  // namespace
+
+uint32_t log_checksum(uint32_t crc, const msgpack::object& object) {
+  std::string text;
+  if (object.type == msgpack::type::MAP) {
+    // A map of the same entries less the wall-clock ones (the zone holds no copy of their values).
+    msgpack::zone zone;
+    msgpack::object kept = object;
+    kept.via.map.ptr = static_cast<msgpack::object_kv*>(
+        zone.allocate_align(sizeof(msgpack::object_kv) * std::max<uint32_t>(object.via.map.size, 1)));
+    kept.via.map.size = 0;
+    for (uint32_t i = 0; i < object.via.map.size; ++i) {
+      const msgpack::object& key = object.via.map.ptr[i].key;
+      const bool clock = key.type == msgpack::type::STR &&
+                         std::find(std::begin(kTrainLogClockKeys), std::end(kTrainLogClockKeys),
+                                   std::string_view(key.via.str.ptr, key.via.str.size)) != std::end(kTrainLogClockKeys);
+      if (!clock) kept.via.map.ptr[kept.via.map.size++] = object.via.map.ptr[i];
+    }
+    to_json(kept, text);
+  } else {
+    to_json(object, text);
+  }
+  // Read back and written again: a JSON Lines log's objects are the text read back, and a number may print
+  // otherwise once read (a float32's 9 digits are 17 as the float64 read back).
+  const std::string packed = json_to_msgpack(text, "checksum");
+  const msgpack::object_handle again = msgpack::unpack(packed.data(), packed.size());
+  text.clear();
+  to_json(again.get(), text);
+  return static_cast<uint32_t>(::crc32_z(crc, reinterpret_cast<const Bytef*>(text.data()), text.size()));
+}
 
 Map header_map(const StreamHeader& h) {
   Map m;
@@ -82,7 +106,6 @@ Writer::Writer(const std::string& path, WriterOptions options) : path_(path), op
       throw Error(path_ + ": shorter than the " + std::to_string(options_.resume_at) +
                   " bytes the checkpoint recorded: expected the log of the run being resumed");
     out_->write(chunk.data(), static_cast<size_t>(want));
-    crc_ = crc32_update(crc_, chunk.data(), static_cast<size_t>(want));
     written_ += want;
   }
 }
@@ -92,7 +115,6 @@ Writer::~Writer() = default;
 void Writer::flush_buffer() {
   if (buffer_.size() == 0) return;
   out_->write(buffer_.data(), buffer_.size());
-  crc_ = crc32_update(crc_, buffer_.data(), buffer_.size());
   written_ += static_cast<long long>(buffer_.size());
   buffer_.clear();
 }
@@ -127,6 +149,11 @@ void Writer::write(const Map& record) {
 
 void Writer::put(const Map& record) {
   if (committed_) throw Error(path_ + ": write after commit");
+  if (options_.checksum) {
+    const std::string bytes = record.bytes();
+    const msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+    options_.checksum = log_checksum(*options_.checksum, oh.get());
+  }
   if (options_.json) {
     std::string bytes = record.bytes();
     write_packed(bytes.data(), bytes.size());
@@ -150,13 +177,13 @@ void Writer::publish() {
   out_->publish();
 }
 
-void check_log_to_resume(const std::string& log, bool json, const std::string& checkpoint) {
+std::optional<uint32_t> check_log_to_resume(const std::string& log, bool json, const std::string& checkpoint) {
   struct stat st;
-  if (::stat(checkpoint.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return;
+  if (::stat(checkpoint.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
   long long bytes = 0, iteration = 0, crc = -1;  // crc -1: a checkpoint written before it was recorded
   {
     Reader ck(checkpoint, kCheckpointFormat, 1);
-    if (!ck.header().has("log_bytes") || !ck.header().has("iteration")) return;  // the run says what it lacks
+    if (!ck.header().has("log_bytes") || !ck.header().has("iteration")) return std::nullopt;  // the run says why
     bytes = ck.header().integer("log_bytes");
     iteration = ck.header().integer("iteration");
     if (ck.header().has("log_crc32")) crc = ck.header().integer("log_crc32");
@@ -177,7 +204,9 @@ void check_log_to_resume(const std::string& log, bool json, const std::string& c
                                 : ": not JSON Lines, and this run writes them (--json): resume as the run was started"));
   // Each record must be the next iteration, and the checkpoint's bytes must end at the record of its iteration.
   long long records = 0;
+  uint32_t have = 0;  // the checksum of the objects so far
   auto check_record = [&](const Fields& r, bool header) {
+    have = log_checksum(have, r.object());
     if (header) {
       const std::string format = r.string("format");
       if (format != kTrainLogFormat) r.fail("format", std::string("'") + kTrainLogFormat + "', got '" + shown(format) + "'");
@@ -212,26 +241,17 @@ void check_log_to_resume(const std::string& log, bool json, const std::string& c
     ReaderLimits prefix;
     prefix.end = static_cast<uint64_t>(bytes);
     Reader r(log, kTrainLogFormat, 1, prefix);
+    have = log_checksum(have, r.header().object());
     while (const Fields* f = r.next()) check_record(*f, false);
   }
   if (records != iteration)
     throw Error(log + ": its first " + std::to_string(bytes) + " bytes hold " + std::to_string(records) +
                 " iterations, and the checkpoint is at iteration " + std::to_string(iteration) + whose);
-  if (crc < 0) return;
   // Shaped right is not yet the run's own: a number changed inside a record, or another run's header, reads as well.
-  in.clear();
-  in.seekg(0);
-  std::string chunk(size_t{1} << 20, '\0');
-  uint32_t have = 0;
-  for (long long at = 0; at < bytes;) {
-    const long long want = std::min<long long>(static_cast<long long>(chunk.size()), bytes - at);
-    if (!in.read(chunk.data(), want)) throw Error(log + ": cannot read the log being resumed: " + errno_text());
-    have = crc32_update(have, chunk.data(), static_cast<size_t>(want));
-    at += want;
-  }
-  if (have != static_cast<uint64_t>(crc))
-    throw Error(log + ": not this run's log up to its checkpoint (the checksum of its first " + std::to_string(bytes) +
-                " bytes differs from the one " + checkpoint + " records)" + whose);
+  if (crc >= 0 && have != static_cast<uint64_t>(crc))
+    throw Error(log + ": not this run's log up to its checkpoint (the checksum of its header and first " +
+                std::to_string(records) + " records differs from the one " + checkpoint + " records)" + whose);
+  return have;
 }
 
 void write_object_file(const std::string& path, const StreamHeader& h, const Map& body, WriterOptions options) {

@@ -40,6 +40,9 @@ struct WriterOptions {
   bool direct = false;
   long long resume_at = -1;
   uint64_t resume_records = 0;  // the records in those bytes (the checkpoint's iterations), which the end record counts
+  // Keep log_checksum() over the objects written, starting from this value (0, or a resumed log's first bytes'
+  // checksum); none kept without it.
+  std::optional<uint32_t> checksum = std::nullopt;
 };
 
 // Writes a stream to a file or stdout ("-") through an OutputFile (atomically onto regular files); direct logs
@@ -61,8 +64,9 @@ class Writer {
   const std::string& path() const { return path_; }
   // Bytes of the stream written so far (resumed direct logs: counting the part copied from the old log).
   long long bytes_written() const { return written_; }
-  // The CRC-32 (zlib's) of those bytes: a checkpoint records it, and a resumed run's log must match it.
-  uint32_t checksum() const { return crc_; }
+  // log_checksum() over the objects written so far (with options.checksum): a checkpoint records it, and a resumed
+  // run's log must give the same.
+  std::optional<uint32_t> checksum() const { return options_.checksum; }
 
  private:
   void put(const Map& object);  // write one object, counted or not
@@ -76,7 +80,6 @@ class Writer {
   bool stream_ = false;    // a header was written: commit ends the stream with the end record
   uint64_t records_ = 0;   // records after the header so far
   long long written_ = 0;
-  uint32_t crc_ = 0;  // of the written_ bytes
   msgpack::sbuffer buffer_;
   std::string json_line_;
 };
@@ -163,12 +166,18 @@ void check_end_record(const Fields& end, uint64_t records);
 // record: it was cut.
 std::string cut_text(const std::string& format, int major, int minor, uint64_t records);
 
+// The CRC-32 (zlib's) over one more object of a training log after those `crc` covers: its JSON text without the
+// wall-clock fields (kTrainLogClockKeys), read back and written again, so that every run of the same settings, in
+// either form (msgpack or JSON Lines), gives the same.
+uint32_t log_checksum(uint32_t crc, const msgpack::object& object);
+
 // Before a run resumed from `checkpoint` continues the training log `log` (JSON Lines when json): the log's first
 // bytes, as many as the checkpoint records, must be a whole wheely.trainlog in that form with one record for each
 // iteration up to the checkpoint's and, where the checkpoint records their checksum (`log_crc32`), those very
-// bytes, or Error says what differs (a checkpoint whose run wrote no log: BadValue).
-// A checkpoint that is not a regular file is left to the run to read: it can be read only once.
-void check_log_to_resume(const std::string& log, bool json, const std::string& checkpoint);
+// objects, or Error says what differs (a checkpoint whose run wrote no log: BadValue). Returns the checksum of
+// those objects; nothing for a checkpoint that is not a regular file (left to the run to read: it can be read
+// only once) or that records no log's length.
+std::optional<uint32_t> check_log_to_resume(const std::string& log, bool json, const std::string& checkpoint);
 
 // Single-object files (policies, selectors, checkpoints): one map carrying the header keys too.
 void write_object_file(const std::string& path, const StreamHeader& h, const Map& body, WriterOptions options = {});

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "control/gate.hpp"
 #include "control/policy.hpp"
@@ -46,6 +47,11 @@ std::string grid_label(const terrain::TerrainSet& set) {
 int run_training(const TrainingRunOptions& o, const std::string& program, const std::string& producer,
                  const io::Map& args, Comm& comm) {
   const bool lead = comm.rank() == 0;  // writes the policy, the log and the checkpoints
+  // A resumed log goes on from the old one's first bytes: they must be this run's log up to its checkpoint (checked
+  // before anything is built, and its checksum kept for the checkpoints to come).
+  std::optional<uint32_t> resumed_log_checksum;
+  if (!o.resume.empty() && !o.log.empty() && lead)
+    resumed_log_checksum = io::check_log_to_resume(o.log, o.json, o.resume);
   robot::LoadOptions no_meshes;  // thread-parallel simulation
   no_meshes.allow_meshes = false;
   // A bare URDF is read first, as before robot files, so that a missing one says "cannot read".
@@ -130,6 +136,9 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     io::Reader r(o.resume, kCheckpointFormat, 1);
     trainer.load_checkpoint(r.header());
     if (r.header().has("log_bytes")) log_offset = r.header().integer("log_bytes");
+    // A checkpoint the log was not checked against (it could be read only once) gives the checksum it records.
+    if (!resumed_log_checksum && r.header().has("log_crc32"))
+      resumed_log_checksum = static_cast<uint32_t>(r.header().integer("log_crc32"));
     if (lead) std::fprintf(stderr, "%s: resumed %s at iteration %d\n", program.c_str(), o.resume.c_str(), trainer.iteration());
   }
   io::StreamHeader header;
@@ -151,6 +160,10 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     lo.direct = o.log != "-";
     lo.resume_at = log_offset;
     lo.resume_records = static_cast<uint64_t>(trainer.iteration());  // a resumed log holds a record an iteration
+    // Its checksum goes into the checkpoints: from 0, or from the resumed log's (none known: the checkpoints
+    // record none, and a resume from them checks the log's shape alone).
+    if (log_offset < 0) lo.checksum = 0;
+    else lo.checksum = resumed_log_checksum;
     log = std::make_unique<io::Writer>(o.log, lo);
     if (log_offset < 0) log->write_header(header);
   }
@@ -169,7 +182,7 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
     if (log) log->publish();
     if (o.checkpoint.empty()) return;
     state.put("log_bytes", log ? log->bytes_written() : 0LL);
-    state.put("log_crc32", log ? static_cast<long long>(log->checksum()) : 0LL);  // a resume checks the log by it
+    if (log && log->checksum()) state.put("log_crc32", static_cast<long long>(*log->checksum()));  // a resume checks it
     io::write_object_file(o.checkpoint, policy_header(kCheckpointFormat), state);
   };
 

@@ -262,19 +262,21 @@ no_temporaries() {
   expect_refused run.log "run.log: not JSON Lines, and this run writes them (--json)" 1 --resume a.ck --json
   expect_refused run.log "--log 'run.log': the run being resumed wrote no log" 2 --resume nolog.ck
   # Shaped as the run's log and not its bytes (each was copied into the new log, exit 0): a float inside the
-  # checkpoint's last record, the header's seed, a key of the header's args.
+  # checkpoint's last record (its learning rate), the header's seed, a key of the header's args.
   /usr/bin/python3 - a.ck <<'PY'
 import msgpack, sys
 size = msgpack.unpackb(open(sys.argv[1], 'rb').read(), raw=False)['log_bytes']
 log = open('run.log', 'rb').read()
-for name, changed in [('float.log', log[:size - 1] + bytes([log[size - 1] ^ 1]) + log[size:]),
+at = log.rindex(b'\xadlearning_rate\xcb', 0, size) + 22  # the float64's last byte
+for name, changed in [('float.log', log[:at] + bytes([log[at] ^ 1]) + log[at + 1:]),
                       ('seed.log', log.replace(b'\xa4seed\xa15', b'\xa4seed\xa16', 1)),
                       ('key.log', log.replace(b'\xa4seed', b'\xa4sEed', 1))]:
     assert changed != log and len(changed) == len(log)
     open(name, 'wb').write(changed)
 PY
   for log in float.log seed.log key.log; do
-    expect_refused "$log" "$log: not this run's log up to its checkpoint (the checksum of its first " 1 --resume a.ck
+    expect_refused "$log" "$log: not this run's log up to its checkpoint (the checksum of its header and first 2 records" \
+      1 --resume a.ck
   done
   no_temporaries
   # The run's own log resumes, in either form.

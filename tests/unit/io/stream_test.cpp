@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <unistd.h>
-#include <zlib.h>
 
 #include <cmath>
 #include <csignal>
@@ -318,21 +317,25 @@ TEST(Stream, AFullDiskLeavesADirectLogWholeToItsLastRecord) {
 namespace {
 // A ppo-train log with these iteration records (JSON Lines when json); returns its length (and in *crc the
 // checksum a checkpoint records).
-long long write_log(const std::string& path, const std::vector<int>& iterations, bool json, uint32_t* crc = nullptr) {
+// Each record took `seconds` a step of its iteration (a wall-clock field, as the trainer's).
+long long write_log(const std::string& path, const std::vector<int>& iterations, bool json, uint32_t* crc = nullptr,
+                    double seconds = 0.25) {
   WriterOptions o;
   o.json = json;
   o.direct = true;
+  o.checksum = 0;
   Writer w(path, o);
   StreamHeader h = test_header(kTrainLogFormat);
   h.version_minor = kTrainLogMinor;
   w.write_header(h);
   for (int i : iterations) {
     Map r;
-    r.put("iteration", i).put("mean_reward", 0.5 * i);
+    r.put("iteration", i).put("mean_reward", 0.5 * i).put("action_std", 0.3f * static_cast<float>(i));
+    r.put("time_total", seconds * i);
     w.write(r);
   }
   const long long before_end = w.bytes_written();  // what a checkpoint records: the end record comes at commit
-  if (crc) *crc = w.checksum();
+  if (crc) *crc = *w.checksum();
   w.commit();
   return before_end;
 }
@@ -393,21 +396,32 @@ TEST(Stream, AResumedLogMustBeTheRunsOwnUpToItsCheckpoint) {
   }
 }
 
-TEST(Stream, AResumedLogMustBeTheBytesItsCheckpointsChecksumCovers) {
+TEST(Stream, AResumedLogMustBeTheObjectsItsCheckpointsChecksumCovers) {
   const std::string dir = wh::test::temp_dir("io_test");
   const std::string log = dir + "/sum.log", ck = dir + "/sum.ck";
   auto problem = [&](bool json) { return wh::test::error_of([&] { check_log_to_resume(log, json, ck); }); };
+  // The checksum leaves the wall-clock fields out and is the same for either form: every run of the same settings
+  // records the same checkpoint.
+  uint32_t msgpack_crc = 0, json_crc = 0, slower_crc = 0;
+  write_log(log, {1, 2, 3}, false, &msgpack_crc);
+  write_log(log, {1, 2, 3}, true, &json_crc);
+  write_log(log, {1, 2, 3}, false, &slower_crc, 0.5);
+  EXPECT_EQ(msgpack_crc, json_crc);
+  EXPECT_EQ(msgpack_crc, slower_crc);
+  uint32_t other_crc = 0;
+  write_log(log, {1, 2, 4}, false, &other_crc);
+  EXPECT_NE(msgpack_crc, other_crc);
   for (bool json : {false, true}) {
     SCOPED_TRACE(json ? "JSON Lines" : "msgpack");
     uint32_t crc = 0;
     const long long three = write_log(log, {1, 2, 3}, json, &crc);
     const std::string good = wh::test::read_file(log);
-    EXPECT_EQ(crc, ::crc32_z(0, reinterpret_cast<const Bytef*>(good.data()), static_cast<size_t>(three)));
     write_checkpoint(ck, 3, three, crc);
     EXPECT_EQ(problem(json), "");
-    // Shaped as the run's log, and not its bytes: each passed the shape check and was copied into the new log.
-    const std::string differs = log + ": not this run's log up to its checkpoint (the checksum of its first " +
-                                std::to_string(three) + " bytes differs from the one " + ck + " records)";
+    EXPECT_EQ(check_log_to_resume(log, json, ck), std::optional<uint32_t>(crc));
+    // Shaped as the run's log, and not its objects: each passed the shape check and was copied into the new log.
+    const std::string differs = log + ": not this run's log up to its checkpoint (the checksum of its header and "
+                                      "first 3 records differs from the one " + ck + " records)";
     std::string number = good;  // a number inside a record: 1.5 as 1.7, or a byte of its float64
     if (json)
       number.replace(number.find("1.5"), 3, "1.7");
@@ -422,8 +436,15 @@ TEST(Stream, AResumedLogMustBeTheBytesItsCheckpointsChecksumCovers) {
       overwrite(log, changed);
       EXPECT_EQ(problem(json).rfind(differs, 0), 0u) << problem(json);
     }
-    // Bytes past the checkpoint's are not its concern: the run went on and died inside a record.
-    overwrite(log, good + "\x01\x02");
+    // A wall-clock field is the run's to differ in (time_total 0.5 as 0.7), and bytes past the checkpoint's are not
+    // its concern (the run went on and died inside a record).
+    std::string clock = good;
+    if (json)
+      clock.replace(clock.find("\"time_total\":0.5"), 16, "\"time_total\":0.7");
+    else
+      clock[clock.find("time_total\xcb\x3f\xe0") + 13] = '\x01';
+    ASSERT_NE(clock, good);
+    overwrite(log, clock + "\x01\x02");
     EXPECT_EQ(problem(json), "");
     // A checkpoint written before the checksum was recorded: the log's shape alone is checked.
     overwrite(log, number);
