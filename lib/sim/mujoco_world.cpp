@@ -25,7 +25,7 @@ MujocoWorld::MujocoWorld(std::shared_ptr<const robot::Model> model, const SimCon
   friction_ = cfg_.friction;
   const size_t na = map_.size(), nb = model_->bodies.size();
   target_.assign(na, 0);
-  touched_.assign(nb, 0);
+  tally_.resize(nb);
   net_force_.assign(nb, {0, 0, 0});
   state_.joint_pos.assign(na, 0);
   state_.joint_vel.assign(na, 0);
@@ -135,13 +135,7 @@ void MujocoWorld::reset(const Spawn& spawn) {
   root[6] = std::sin(spawn.heading / 2);
   mj_forward(mm, data_);
   bad_warnings_ = data_->warning[mjWARN_BADQACC].number;
-  std::fill(touched_.begin(), touched_.end(), 0);
-  std::fill(state_.contact_force.begin(), state_.contact_force.end(), 0.0);
-  state_.ground_force = {0, 0, 0};
-  state_.contacts = state_.self_contacts = 0;
-  power_acc_ = 0;
-  substeps_ = 0;
-  prev_base_vel_ = {0, 0, 0};
+  tally_.begin_episode(state_);
   state_.t = 0;
   state_.step = 0;
   state_.energy = 0;
@@ -210,8 +204,7 @@ void MujocoWorld::push_base(double vx, double vy) {
   // The free joint's linear velocity is every link's common part: the links keep their joint velocities.
   data_->qvel[mj_.free_dof] += dvx;
   data_->qvel[mj_.free_dof + 1] += dvy;
-  prev_base_vel_[0] += dvx;
-  prev_base_vel_[1] += dvy;
+  tally_.shift_base_vel(dvx, dvy);
 }
 
 // Each motor's row for its mode, as ODE solves it: tau = gain (vel - qd'), implicit in the end-of-step velocity qd'.
@@ -389,10 +382,9 @@ void MujocoWorld::physics_step() {
     mo.held = mo.mode == Mode::Hold;
     power += std::abs(mo.tau * data_->qvel[mo.dof]);
   }
-  power_acc_ += power;
+  tally_.add_physics_step(power);
   state_.energy += power * h;
   accumulate_contacts();
-  ++substeps_;
 }
 
 // Ground contacts of the last physics step: per body the net force and a touch flag, and the counts.
@@ -417,7 +409,7 @@ void MujocoWorld::accumulate_contacts() {
     const int b = b2 >= 0 ? b2 : b1;
     for (int k = 0; k < 3; ++k)
       net_force_[static_cast<size_t>(b)][k] += s * (f[0] * c.frame[k] + f[1] * c.frame[3 + k] + f[2] * c.frame[6 + k]);
-    touched_[static_cast<size_t>(b)] = 1;
+    tally_.touched[static_cast<size_t>(b)] = 1;
   }
   state_.ground_force = {0, 0, 0};
   for (size_t b = 0; b < net_force_.size(); ++b) {
@@ -431,9 +423,7 @@ void MujocoWorld::accumulate_contacts() {
 
 void MujocoWorld::step() {
   if (state_.blown_up) return;
-  power_acc_ = 0;
-  substeps_ = 0;
-  std::fill(touched_.begin(), touched_.end(), 0);
+  tally_.begin_step();
   for (int s = 0; s < cfg_.decimation; ++s) {
     physics_step();
     if (state_.blown_up) return;
@@ -451,7 +441,7 @@ void MujocoWorld::sense() {
   mju_quat2Mat(R, p + 3);
   const double T = cfg_.control_dt();
   double acc[3];
-  for (int k = 0; k < 3; ++k) acc[k] = (v[k] - prev_base_vel_[k]) / T + (k == 2 ? cfg_.gravity : 0.0);
+  for (int k = 0; k < 3; ++k) acc[k] = (v[k] - tally_.prev_base_vel[k]) / T + (k == 2 ? cfg_.gravity : 0.0);
   for (int k = 0; k < 3; ++k) {
     s.base_pos[k] = p[k];
     s.base_lin_vel[k] = v[k];
@@ -462,7 +452,7 @@ void MujocoWorld::sense() {
     s.projected_gravity[k] = -R[6 + k];
     s.imu_lin_acc[k] = R[k] * acc[0] + R[3 + k] * acc[1] + R[6 + k] * acc[2];
   }
-  for (int k = 0; k < 3; ++k) prev_base_vel_[k] = v[k];
+  for (int k = 0; k < 3; ++k) tally_.prev_base_vel[k] = v[k];
   for (int k = 0; k < 4; ++k) s.base_quat[k] = p[3 + k];
   for (size_t k = 0; k < map_.size(); ++k) {
     const Motor& mo = motors_[k];
@@ -471,8 +461,7 @@ void MujocoWorld::sense() {
     s.joint_torque[k] = mo.tau;
     s.joint_target[k] = target_[k];
   }
-  for (size_t i = 0; i < touched_.size(); ++i) s.body_contact[i] = touched_[i];
-  s.power = substeps_ > 0 ? power_acc_ / substeps_ : 0.0;
+  tally_.write(s);
 }
 
 io::Map MujocoWorld::save_state() const {

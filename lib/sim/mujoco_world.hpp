@@ -6,6 +6,7 @@
 
 #include "sim/mujoco_model.hpp"
 #include "sim/simulator.hpp"
+#include "sim/step_tally.hpp"
 
 namespace wh::sim {
 
@@ -90,14 +91,11 @@ class MujocoWorld final : public Simulator {
   std::vector<Motor> motors_;  // one per driven joint, action order
   std::vector<double> target_;
   std::vector<double> saved_;  // qpos, qvel, qacc_warmstart before the step
-  std::vector<uint8_t> touched_;
+  StepTally tally_;
   std::vector<std::array<double, 3>> net_force_;
-  double power_acc_ = 0;
-  int substeps_ = 0;
   int bad_warnings_ = 0;
   long long resteps_ = 0;
   const char* blow_up_reason_ = "";
-  std::array<double, 3> prev_base_vel_{};
   State state_;
 };
 

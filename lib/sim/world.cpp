@@ -61,7 +61,7 @@ World::World(std::shared_ptr<const robot::Model> model, const SimConfig& config,
   motor_feedback_.assign(nj, {});
   feedback_.assign(kContactCapacity, {});
   contact_bodies_.assign(kContactCapacity, {0, false});
-  touched_.assign(nb, 0);
+  tally_.resize(nb);
   state_.joint_pos.assign(na, 0);
   state_.joint_vel.assign(na, 0);
   state_.joint_torque.assign(na, 0);
@@ -133,13 +133,7 @@ void World::reset(const Spawn& spawn) {
   dJointGroupEmpty(contact_group_);
   contact_count_ = 0;
   self_contact_count_ = 0;
-  std::fill(touched_.begin(), touched_.end(), 0);
-  std::fill(state_.contact_force.begin(), state_.contact_force.end(), 0.0);
-  state_.ground_force = {0, 0, 0};
-  state_.contacts = state_.self_contacts = 0;
-  power_acc_ = 0;
-  substeps_ = 0;
-  prev_base_vel_ = {0, 0, 0};
+  tally_.begin_episode(state_);
   // The reordering seed restarts with each episode, so an episode depends only on the world seed and its inputs.
   reorder_seed_ = seed_ * 0x9e3779b97f4a7c15ull + 0x2545f4914f6cdd1dull;
   state_.t = 0;
@@ -284,8 +278,7 @@ void World::push_base(double vx, double vy) {
     const dReal* v = dBodyGetLinearVel(b);
     dBodySetLinearVel(b, v[0] + dvx, v[1] + dvy, v[2]);
   }
-  prev_base_vel_[0] += dvx;  // a push is not an acceleration the IMU would see over the step
-  prev_base_vel_[1] += dvy;
+  tally_.shift_base_vel(dvx, dvy);
 }
 
 }  // namespace wh::sim

@@ -15,6 +15,7 @@
 #include "sim/ground.hpp"
 #include "sim/ode_lcp.hpp"
 #include "sim/simulator.hpp"
+#include "sim/step_tally.hpp"
 
 struct dxWorld;
 struct dxSpace;
@@ -198,10 +199,7 @@ class World final : public Simulator {
   bool has_speed_limits_ = false;
   int contact_count_ = 0;
   int self_contact_count_ = 0;
-  std::vector<uint8_t> touched_;
-  double power_acc_ = 0;
-  int substeps_ = 0;
-  std::array<double, 3> prev_base_vel_{};
+  StepTally tally_;
   State state_;
   Timing timing_;
   using Clock = std::chrono::steady_clock;

@@ -135,7 +135,7 @@ void World::accumulate_contacts() {
     const auto* fb = reinterpret_cast<const dJointFeedback*>(feedback_[i].data());
     auto& f = net_force_[contact_bodies_[i].body];
     for (int k = 0; k < 3; ++k) f[k] += fb->f1[k];
-    touched_[contact_bodies_[i].body] = 1;
+    tally_.touched[contact_bodies_[i].body] = 1;
   }
   state_.ground_force = {0, 0, 0};
   for (size_t b = 0; b < net_force_.size(); ++b) {

@@ -31,7 +31,8 @@ void World::sense() {
   Vec3 vb = Rm.transpose() * vw, wb = Rm.transpose() * ww;
   Vec3 gb = Rm.transpose() * Vec3(0, 0, -1);
   const double T = cfg_.control_dt();
-  Vec3 acc = (vw - Vec3(prev_base_vel_[0], prev_base_vel_[1], prev_base_vel_[2])) / T + Vec3(0, 0, cfg_.gravity);
+  const auto& pv = tally_.prev_base_vel;
+  Vec3 acc = (vw - Vec3(pv[0], pv[1], pv[2])) / T + Vec3(0, 0, cfg_.gravity);
   Vec3 accb = Rm.transpose() * acc;
   for (int k = 0; k < 3; ++k) {
     s.base_pos[k] = origin[k];
@@ -42,7 +43,7 @@ void World::sense() {
     s.imu_ang_vel[k] = wb[k];
     s.projected_gravity[k] = gb[k];
     s.imu_lin_acc[k] = accb[k];
-    prev_base_vel_[k] = vw[k];
+    tally_.prev_base_vel[k] = vw[k];
   }
   for (int k = 0; k < 4; ++k) s.base_quat[k] = q[k];
   const double* target = motor_targets();
@@ -52,8 +53,7 @@ void World::sense() {
     s.joint_torque[k] = torque_[k];
     s.joint_target[k] = target[k];
   }
-  for (size_t i = 0; i < touched_.size(); ++i) s.body_contact[i] = touched_[i];
-  s.power = substeps_ > 0 ? power_acc_ / substeps_ : 0.0;
+  tally_.write(s);
 }
 
 std::array<double, 3> World::com_position() const {

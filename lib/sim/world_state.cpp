@@ -90,7 +90,7 @@ io::Map World::save_state() const {
   put_raw(m, "target", target_);
   put_raw(m, "sensed", sensed);
   put_raw(m, "body_contact", s.body_contact);
-  put_raw(m, "prev_base_vel", std::vector<double>(prev_base_vel_.begin(), prev_base_vel_.end()));
+  put_raw(m, "prev_base_vel", std::vector<double>(tally_.prev_base_vel.begin(), tally_.prev_base_vel.end()));
   m.put("reorder_seed", reorder_seed_);
   put_raw(m, "lcp_at_bound", lcp_cache_->at_bound());
   m.put("step", s.step);
@@ -164,7 +164,7 @@ void World::load_state(const io::Fields& f) {
   s.energy = sensed[i++];
   s.body_contact = get_raw<uint8_t>(f, "body_contact", s.body_contact.size());
   std::vector<double> pv = get_raw<double>(f, "prev_base_vel", 3);
-  prev_base_vel_ = {pv[0], pv[1], pv[2]};
+  tally_.prev_base_vel = {pv[0], pv[1], pv[2]};
   const msgpack::object& rs = f.get("reorder_seed");
   if (rs.type != msgpack::type::POSITIVE_INTEGER) f.fail("reorder_seed", "an unsigned integer");
   reorder_seed_ = rs.via.u64;

@@ -87,10 +87,9 @@ void World::physics_step() {
     power += std::abs(tau * qd_model_[j]);
   }
   for (size_t k = 0; k < map_.size(); ++k) torque_[k] = tau_model_[map_.model_joint[k]];
-  power_acc_ += power;
+  tally_.add_physics_step(power);
   state_.energy += power * cfg_.dt;
   accumulate_contacts();
-  ++substeps_;
   ++timing_.steps;
   if (timed) {
     auto t4 = Clock::now();
@@ -128,9 +127,7 @@ void World::restore_bodies() {
 
 void World::step() {
   if (state_.blown_up) return;
-  power_acc_ = 0;
-  substeps_ = 0;
-  std::fill(touched_.begin(), touched_.end(), 0);
+  tally_.begin_step();
   for (int s = 0; s < cfg_.decimation; ++s) {
     physics_step();
     if (state_.blown_up) return;  // keep the last good state
