@@ -2,18 +2,23 @@
 # The robustness table of docs/robustness.md: shipped controllers on Table II grids (each expert on its own kind's,
 # scripts/results.sh's Fig. 6 grids) clean, under each perturbation of the real robot alone (rollout's perturbation
 # flags: latency, sensor noise, motor errors, pushes, payload, joint friction) and under all of them together;
-# optionally the student on random mixed courses. Every run is seeded, so the same shipped files give the same
-# bytes; resumable: the records in OUT_DIR are kept and reused.
+# the climber on the stairs-up grid; the controllers for changing terrain (the student, the generalist, the soft
+# gate and the paper's mixture) on random mixed courses. Every run is seeded, so the same shipped files give the
+# same bytes; resumable: the records in OUT_DIR are kept and reused.
 # Usage: scripts/robustness.sh [BUILD_DIR [OUT_DIR]]   (defaults build, out/robustness)
 #   STAGE=eval  only run the evaluations;  STAGE=docs  only write the table from OUT_DIR;  default both
-#   EXPERTS=list     the experts, each on its own kind's grid (default: the seven kinds, scripts/kinds.sh)
+#   EXPERTS=list     the experts, each on its own kind's grid (default: the seven kinds, scripts/kinds.sh); EXPERTS= none
 #   CONDITIONS=list  the columns (default: all of them, in the order below)
 #   PER_TILE=n       episodes a tile (default 10: 10 levels x 2 tiles x 10 = 200 episodes a cell)
-#   STUDENT=0        leave out the student, which by default runs on the changing-terrain courses of docs/RESULTS.md
-#                    (10 x 6 random courses of Table II's levels, terrain seed 6301, 120 s episodes),
-#                    COURSE_EPISODES=n a course (default 3: 180 a cell)
-#   POLICY_DIR=dir   where the experts' and the student's KIND.policy files are (default share/policies): a
-#                    candidate's table before it ships
+#   CLIMBER=0        leave out the climber (climber.policy on the stairs-up grid)
+#   COURSE_ROWS=list the controllers on the changing-terrain courses of docs/RESULTS.md (10 x 6 random courses of
+#                    Table II's levels, terrain seed 6301, 120 s episodes), COURSE_EPISODES=n a course (default 3:
+#                    180 a cell); default: student generalist gate mixture (the mixture: terrain.selector over the
+#                    seven experts of POLICY_DIR, as scripts/mixture.sh runs it); COURSE_ROWS= leaves them out
+#   POLICY_DIR=dir   where the controllers' files are (KIND.policy, climber.policy, student.policy,
+#                    generalist.policy, gate.gate; default share/policies): a candidate's table before it ships;
+#                    a row whose file POLICY_DIR lacks is left out, and so is the mixture unless all seven experts
+#                    are there
 #   THREADS=n        rollout --threads (default: every core)
 #   DOC=file         the page whose table block (between <!-- robustness:BLOCK --> and <!-- /robustness:BLOCK -->)
 #                    STAGE=docs rewrites (default docs/robustness.md); the table also goes to OUT_DIR/table.md
@@ -28,15 +33,23 @@ STAGE="${STAGE:-all}"
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 export PATH="$BUILD/bin:$PATH"
-# shellcheck source=kinds.sh
-. "$ROOT/scripts/kinds.sh"
+# shellcheck source=mixture.sh
+. "$ROOT/scripts/mixture.sh"
 
 # The grids and spawn seed of scripts/results.sh (Fig. 6: terrain seed 6100 + the kind's index, spawn points 61).
 GRID_SEED=6100
 SPAWN=61
 PER_TILE="${PER_TILE:-10}"
 POLICY_DIR="$(cd "${POLICY_DIR:-$ROOT/share/policies}" && pwd)"
-read -r -a EXPERT_LIST <<< "${EXPERTS:-${KINDS7[*]}}"
+read -r -a EXPERT_LIST <<< "${EXPERTS-${KINDS7[*]}}"
+read -r -a COURSE_LIST <<< "${COURSE_ROWS-student generalist gate mixture}"
+for row in "${COURSE_LIST[@]}"; do
+  case "$row" in
+    student|generalist|gate|mixture) ;;
+    *) echo "robustness.sh: COURSE_ROWS: unknown controller '$row' (expected student, generalist, gate, mixture)" >&2
+       exit 2 ;;
+  esac
+done
 
 # Each condition's rollout flags: one perturbation of the real robot at a time, then all of them (with the pushes
 # as impulses; pushes-set are legged_gym's, which set the base's velocity instead, for comparison).
@@ -74,31 +87,74 @@ index_of() {
   echo "robustness.sh: unknown kind '$1'" >&2; exit 2
 }
 
+# course_file ROW: the file a course controller runs from POLICY_DIR (the mixture: its first expert), or nothing.
+course_file() {
+  case "$1" in
+    gate) echo "$POLICY_DIR/gate.gate" ;;
+    mixture) echo "$POLICY_DIR/${KINDS7[0]}.policy" ;;
+    *) echo "$POLICY_DIR/$1.policy" ;;
+  esac
+}
+
+# has_row ROW: whether POLICY_DIR holds what the row runs (for the mixture, all seven experts).
+has_row() {
+  local k
+  if [ "$1" = mixture ]; then
+    for k in "${KINDS7[@]}"; do [ -f "$POLICY_DIR/$k.policy" ] || return 1; done
+    return 0
+  fi
+  [ -f "$(course_file "$1")" ]
+}
+
+# course_command ROW: the program and options that run ROW on the courses (rollout, or moe-run for the gate and
+# the mixture).
+course_command() {
+  local k
+  case "$1" in
+    gate) echo moe-run --gate "$POLICY_DIR/gate.gate" ;;
+    mixture)
+      printf '%s ' moe-run --selector "$ROOT/share/policies/terrain.selector" --default-expert "$MIXTURE_DEFAULT"
+      for k in "${KINDS7[@]}"; do printf -- '--expert %s ' "$k=$POLICY_DIR/$k.policy"; done
+      echo ;;
+    *) echo rollout --policy "$POLICY_DIR/$1.policy" ;;
+  esac
+}
+
 evaluate() {
   echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'), $(nproc) cores" >&2
-  local kind cond
-  for kind in "${EXPERT_LIST[@]}"; do
+  local kind cond row
+  local grid_rows=("${EXPERT_LIST[@]}")
+  [ "${CLIMBER:-1}" = 1 ] && [ -f "$POLICY_DIR/climber.policy" ] && grid_rows+=(climber)
+  for row in "${grid_rows[@]}"; do
+    kind=$(grid_kind "$row")
     # shellcheck disable=SC2046
     run_once "$OUT/grid-$kind.mp" terrain-gen $(kind_flags "$kind") --rows 10 --cols 2 \
       --seed $((GRID_SEED + $(index_of "$kind"))) -o "$OUT/grid-$kind.mp"
     for cond in "${CONDITION_LIST[@]}"; do
       # shellcheck disable=SC2046
-      run_once "$OUT/$kind-$cond.rollout" rollout --policy "$POLICY_DIR/$kind.policy" \
+      run_once "$OUT/$row-$cond.rollout" rollout --policy "$POLICY_DIR/$row.policy" \
         --terrain "$OUT/grid-$kind.mp" --episodes-per-tile "$PER_TILE" --seed "$SPAWN" --summary-only \
-        ${THREADS:+--threads "$THREADS"} $(condition_flags "$cond") -o "$OUT/$kind-$cond.rollout"
+        ${THREADS:+--threads "$THREADS"} $(condition_flags "$cond") -o "$OUT/$row-$cond.rollout"
     done
   done
-  if [ "${STUDENT:-1}" = 1 ]; then
-    run_once "$OUT/courses.mp" terrain-gen --random-courses --rows 10 --cols 6 --segments 9 --segment-length 4,6 \
-      --seed 6301 -o "$OUT/courses.mp"
+  [ "${#COURSE_LIST[@]}" -gt 0 ] && run_once "$OUT/courses.mp" terrain-gen --random-courses --rows 10 --cols 6 \
+    --segments 9 --segment-length 4,6 --seed 6301 -o "$OUT/courses.mp"
+  for row in "${COURSE_LIST[@]}"; do
+    if ! has_row "$row"; then
+      echo "robustness: $row: not in $POLICY_DIR, left out" >&2
+      continue
+    fi
     for cond in "${CONDITION_LIST[@]}"; do
       # shellcheck disable=SC2046
-      run_once "$OUT/student-$cond.rollout" rollout --policy "$POLICY_DIR/student.policy" \
+      run_once "$OUT/$row-$cond.rollout" $(course_command "$row") \
         --terrain "$OUT/courses.mp" --episodes-per-tile "${COURSE_EPISODES:-3}" --episode-length 120 --seed "$SPAWN" \
-        --summary-only ${THREADS:+--threads "$THREADS"} $(condition_flags "$cond") -o "$OUT/student-$cond.rollout"
+        --summary-only ${THREADS:+--threads "$THREADS"} $(condition_flags "$cond") -o "$OUT/$row-$cond.rollout"
     done
-  fi
+  done
 }
+
+# grid_kind ROW: the kind whose grid a grid row runs on (the climber: stairs-up's).
+grid_kind() { if [ "$1" = climber ]; then echo stairs-up; else echo "$1"; fi; }
 
 # success FILE: "rate low high episodes" from metrics success (the 95 % Wilson interval).
 success() {
@@ -109,17 +165,21 @@ success() {
 # The table: one row a controller, one column a condition, success % (95 % interval); a cell more than 5 points
 # below its row's clean one in bold. Rows or cells without records say so.
 table() {
-  local rows=() kind cond
+  local rows=() kind cond row
   for kind in "${EXPERT_LIST[@]}"; do rows+=("$kind"); done
-  [ "${STUDENT:-1}" = 1 ] && rows+=(student)
+  [ "${CLIMBER:-1}" = 1 ] && [ -f "$OUT/climber-clean.rollout" ] && rows+=(climber)
+  local courses=0
+  for row in "${COURSE_LIST[@]}"; do
+    has_row "$row" && { rows+=("$row"); courses=1; }
+  done
   local head="| controller (terrain) |" rule="|---|"
   for cond in "${CONDITION_LIST[@]}"; do head+=" $cond |"; rule+="---|"; done
   echo "$head"
   echo "$rule"
   local row
   for row in "${rows[@]}"; do
-    local where="$row grid" line clean_rate=""
-    [ "$row" = student ] && where="random courses"
+    local where="$(grid_kind "$row") grid" line clean_rate=""
+    [[ " ${COURSE_LIST[*]} " == *" $row "* ]] && where="random courses"
     line="| $row ($where) |"
     for cond in "${CONDITION_LIST[@]}"; do
       local f="$OUT/$row-$cond.rollout"
@@ -137,10 +197,11 @@ table() {
     echo "$line"
   done
   echo
-  local student=""
-  [ "${STUDENT:-1}" = 1 ] && student=", the student ${COURSE_EPISODES:-3} a course of the 60 random courses ($((${COURSE_EPISODES:-3} * 60)) a cell)"
+  local climber_note="" course_note=""
+  [[ " ${rows[*]} " == *" climber "* ]] && climber_note="; the climber on stairs-up's"
+  [ "$courses" = 1 ] && course_note=", the controllers for changing terrain ${COURSE_EPISODES:-3} a course of the 60 random courses ($((${COURSE_EPISODES:-3} * 60)) a cell)"
   echo "Success in % (95 % Wilson interval, \`metrics success\`): each expert ${PER_TILE} episodes a tile of its kind's 10 x 2" \
-    "grid ($((PER_TILE * 20)) a cell)$student; **bold**: more than 5 points below the row's clean cell."
+    "grid ($((PER_TILE * 20)) a cell$climber_note)$course_note; **bold**: more than 5 points below the row's clean cell."
 }
 
 write_docs() {
