@@ -5,22 +5,34 @@ Usage: scripts/relative-args.py check FILE...
        scripts/relative-args.py rewrite --map [KEY:]PREFIX=REPLACEMENT... FILE...
 
 A FILE is a policy, gate or selector (one msgpack map), a msgpack stream (a training log: the header, then records) or
-JSON Lines (the header is the first line). `check` prints every string of the header's args that is an absolute path
-(FILE: args.KEY: PATH) and exits 1 when there is one. `rewrite` replaces the PREFIX of each args string that starts
-with it by REPLACEMENT (the longest PREFIX first; KEY: only in that option's value), in place and atomically; every
-byte outside the args value stays as it was, and it refuses (exit 1, the file untouched) when a path would stay
-absolute, when a map matches nothing, or when the rewritten file does not read back as the old one with only the args
-changed. A run made with absolute paths (scripts/train-kinds.sh DIR given as /...) is shipped after
-`rewrite --map /path/of/the/tree/= --map /path/of/DIR/=DIR/`."""
+JSON Lines (the header is the first line); a NAME=PATH string (--expert, --gate-expert) counts by its PATH. `check`
+prints every string of the header's args that is an absolute path (FILE: args.KEY: PATH) and exits 1 when there is
+one. `rewrite` replaces the PREFIX of each args string that starts with it by REPLACEMENT (the longest PREFIX first;
+KEY: only in that option's value), in place and atomically; every byte outside the args value stays as it was, and it
+refuses (exit 1, the file untouched) when a path would stay absolute, when a map matches nothing, or when the
+rewritten file does not read back as the old one with only the args changed. A run made with absolute paths
+(scripts/train-kinds.sh DIR given as /...) is shipped after `rewrite --map /path/of/the/tree/= --map
+/path/of/DIR/=DIR/`."""
 import json
 import os
+import re
 import sys
 
 import msgpack  # Debian python3-msgpack
 
 
+# A NAME=PATH value (--expert, --gate-expert, --distill-expert): the name, then the path.
+NAMED_PATH = re.compile(r"^([A-Za-z0-9_.-]+=)(.*)$", re.S)
+
+
+def split_named(value):
+    """(name and '=', path) of a NAME=PATH value, ('', value) of any other."""
+    m = NAMED_PATH.match(value)
+    return (m.group(1), m.group(2)) if m else ("", value)
+
+
 def is_absolute(value):
-    return isinstance(value, str) and value.startswith("/")
+    return isinstance(value, str) and split_named(value)[1].startswith("/")
 
 
 def strings(args):
@@ -84,10 +96,11 @@ def parse_map(text):
 def relative(key, value, maps, used):
     if not isinstance(value, str):
         return value
+    name, path = split_named(value)
     for i, (only, prefix, replacement) in enumerate(maps):
-        if (only is None or only == key) and value.startswith(prefix):
+        if (only is None or only == key) and path.startswith(prefix):
             used.add(i)
-            return replacement + value[len(prefix):]
+            return name + replacement + path[len(prefix):]
     return value
 
 

@@ -105,3 +105,20 @@ assert list(old[0]) == list(new[0]) and all(old[0][k] == new[0][k] for k in old[
 assert new[0]["args"] == dict(old[0]["args"], levels="share/terrains/levels.csv"), new[0]["args"]
 PY
 }
+
+@test "scripts/relative-args.py: a NAME=PATH value (--expert, --gate-expert) is found and rewritten by its path" {
+  enter_run_dir
+  terrain-gen --type flat --rows 1 --cols 1 --tile-size 3 -o t.mp
+  moe-run --oracle --expert "flat=$ROOT/share/policies/flat.policy" --terrain t.mp --episode-length 0.1 \
+    --summary-only -o m.mp
+  run "$ROOT/scripts/relative-args.py" check m.mp
+  [ "$status" -eq 1 ] || fail "check: $status: $output"
+  assert_output "m.mp: args.expert: flat=$ROOT/share/policies/flat.policy"
+  "$ROOT/scripts/relative-args.py" rewrite --map "$ROOT/=" m.mp
+  "$ROOT/scripts/relative-args.py" check m.mp
+  /usr/bin/python3 - m.mp <<'PY'
+import sys, msgpack
+header = next(iter(msgpack.Unpacker(open(sys.argv[1], "rb"), raw=False)))
+assert header["args"]["expert"] == ["flat=share/policies/flat.policy"], header["args"]["expert"]
+PY
+}
