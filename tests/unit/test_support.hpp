@@ -1,10 +1,13 @@
-// What many unit tests need: a scratch directory, a file's bytes, the shipped robot (loaded once), the message an
-// error gives, a record's bytes unpacked and a child process stopped by a signal.
+// What many unit tests need: a scratch directory, a file's bytes, a shipped policy's path, a big-endian field, the
+// shipped robot (loaded once), the message an error gives, a record's bytes unpacked and a child process stopped by
+// a signal.
 #pragma once
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <fstream>
@@ -32,6 +35,16 @@ inline std::string temp_dir(const std::string& name) {
 inline std::string read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+// The path of a file shipped under share/policies/ in the source tree.
+inline std::string shipped(const std::string& file) { return std::string(WHEELY_SOURCE_DIR) + "/share/policies/" + file; }
+
+// The big-endian 32-bit number at byte `at` of s (PNG chunk lengths and fields).
+inline uint32_t be32(const std::string& s, size_t at) {
+  return static_cast<uint32_t>(static_cast<unsigned char>(s[at])) << 24 |
+         static_cast<uint32_t>(static_cast<unsigned char>(s[at + 1])) << 16 |
+         static_cast<uint32_t>(static_cast<unsigned char>(s[at + 2])) << 8 | static_cast<unsigned char>(s[at + 3]);
 }
 
 // The robot in the source tree (robots/wheely.urdf), shared by every test.

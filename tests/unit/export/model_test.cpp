@@ -14,6 +14,7 @@
 #include "moe/gate.hpp"
 #include "robot/wheely.hpp"
 #include "selector/selector.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::exporter;
@@ -22,7 +23,7 @@ namespace {
 
 using Vec = std::vector<float>;
 
-std::string shipped(const std::string& file) { return std::string(WHEELY_SOURCE_DIR) + "/share/policies/" + file; }
+using wh::test::shipped;
 
 float activate(float v, nn::Activation a) {
   switch (a) {

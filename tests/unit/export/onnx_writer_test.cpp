@@ -12,13 +12,14 @@
 #include "control/policy.hpp"
 #include "export/onnx_writer.hpp"
 #include "selector/selector.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 using namespace wh::exporter;
 
 namespace {
 
-std::string shipped(const std::string& file) { return std::string(WHEELY_SOURCE_DIR) + "/share/policies/" + file; }
+using wh::test::shipped;
 
 // The length-delimited fields of a message, by field number (varints and fixed fields skipped).
 std::multimap<int, std::string> fields(const std::string& m) {

@@ -25,11 +25,11 @@ using namespace wh::moe;
 
 namespace {
 
-std::shared_ptr<const control::Policy> shipped(const std::string& kind) {
+std::shared_ptr<const control::Policy> shipped_expert(const std::string& kind) {
   return control::read_policy(app::share_path("policies/" + kind + ".policy"));
 }
 
-Expert expert(const std::string& kind) { return {terrain::parse_kind(kind), shipped(kind)}; }
+Expert expert(const std::string& kind) { return {terrain::parse_kind(kind), shipped_expert(kind)}; }
 
 MixtureOptions oracle() {
   MixtureOptions o;
@@ -75,7 +75,7 @@ TEST(MoeMixture, ExpertSpecsAreKindEqualsFile) {
 TEST(MoeMixture, OracleSwitchesToTheTrueKindsExpertAndActsAsIt) {
   MixtureController m(nullptr, {expert("flat"), expert("stairs-up")}, oracle());
   EXPECT_EQ(m.name(), "oracle");
-  control::PolicyController flat(shipped("flat")), stairs(shipped("stairs-up"));
+  control::PolicyController flat(shipped_expert("flat")), stairs(shipped_expert("stairs-up"));
   std::array<float, task::kObsSize> obs{};
   for (int i = 0; i < task::kObsSize; ++i) obs[static_cast<size_t>(i)] = 0.01f * static_cast<float>(i % 7);
   std::array<float, task::kActionSize> got{}, want{};
@@ -112,7 +112,7 @@ TEST(MoeMixture, ABlendHandsTheActionOverLinearly) {
   MixtureOptions o = oracle();
   o.blend = 0.04;
   MixtureController m(nullptr, {expert("flat"), expert("stairs-up")}, o);
-  control::PolicyController flat(shipped("flat")), stairs(shipped("stairs-up"));
+  control::PolicyController flat(shipped_expert("flat")), stairs(shipped_expert("stairs-up"));
   ASSERT_NEAR(flat.policy().setup.sim.control_dt(), 0.02, 1e-12);
   std::array<float, task::kObsSize> obs{};
   for (int i = 0; i < task::kObsSize; ++i) obs[static_cast<size_t>(i)] = 0.01f * static_cast<float>(i % 7);

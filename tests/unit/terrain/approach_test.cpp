@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/math.hpp"
 #include "io/bad_value.hpp"
 #include "core/error.hpp"
 #include "io/record.hpp"
@@ -16,7 +17,7 @@ using terrain_test::shipped_levels;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using wh::kPi;
 
 GridSpec junction_grid(Kind own, std::vector<Kind> approaches, int rows = 10, int cols = 1) {
   GridSpec s = grid_of(own.type, own.direction, rows, cols);

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "core/math.hpp"
 #include "core/error.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"
@@ -12,7 +13,7 @@ using terrain_test::shipped_levels;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using wh::kPi;
 double tan_deg(double d) { return std::tan(d * kPi / 180.0); }
 
 std::string spec_error(const std::string& spec) {

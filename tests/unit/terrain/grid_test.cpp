@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/math.hpp"
 #include "core/error.hpp"
 #include "terrain/terrain.hpp"
 #include "terrain_test_util.hpp"
@@ -15,7 +16,7 @@ using terrain_test::shipped_levels;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using wh::kPi;
 double sign_of(Direction d) { return d == Direction::Down ? -1.0 : 1.0; }
 
 }  // namespace

@@ -10,16 +10,13 @@
 
 #include "core/error.hpp"
 #include "viz/png.hpp"
+#include "../test_support.hpp"
 
 using namespace wh;
 
 namespace {
 
-uint32_t be32(const std::string& s, size_t at) {
-  return static_cast<uint32_t>(static_cast<unsigned char>(s[at])) << 24 |
-         static_cast<uint32_t>(static_cast<unsigned char>(s[at + 1])) << 16 |
-         static_cast<uint32_t>(static_cast<unsigned char>(s[at + 2])) << 8 | static_cast<unsigned char>(s[at + 3]);
-}
+using wh::test::be32;
 
 }  // namespace
 
