@@ -162,6 +162,9 @@ if(WHEELY_TESTS)
   file(GLOB WHEELY_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/unit/*/*_test.cpp)
   add_executable(wheely_unit_tests ${WHEELY_UNIT_TESTS})
   target_link_libraries(wheely_unit_tests PRIVATE wheely GTest::gtest GTest::gtest_main)
+  # The test files at -O1 (the library they test keeps the build's -O3): their compile is most of make test's time,
+  # and their own code is glue around the library's calls (docs/experiments/test-build-time.md).
+  target_compile_options(wheely_unit_tests PRIVATE -O1)
   target_compile_definitions(wheely_unit_tests PRIVATE WHEELY_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
     WHEELY_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   include(GoogleTest)
