@@ -13,10 +13,10 @@ MIXTURE_DEFAULT=rough-down
 # picked on validation courses (terrain-courses-selector.md), as its short window's probabilities flicker.
 REFIT_MOE_FLAGS=(--min-dwell 0.2 --margin 0.4)
 
-# The mixture's --expert flags: share/policies/KIND.policy for each of the seven kinds.
+# The mixture's --expert flags, one word a line: DIR/KIND.policy for each of the seven kinds (DIR: share/policies).
 expert_flags() {
-  local k
-  for k in "${KINDS7[@]}"; do printf -- '--expert\n%s\n' "$k=$ROOT/share/policies/$k.policy"; done
+  local k dir=${1:-$ROOT/share/policies}
+  for k in "${KINDS7[@]}"; do printf -- '--expert\n%s\n' "$k=$dir/$k.policy"; done
 }
 
 # The distinct single policies shipped, one per file (a link such as slope-up.policy -> stairs-up.policy counted

@@ -87,35 +87,24 @@ index_of() {
   echo "robustness.sh: unknown kind '$1'" >&2; exit 2
 }
 
-# course_file ROW: the file a course controller runs from POLICY_DIR (the mixture: its first expert), or nothing.
-course_file() {
-  case "$1" in
-    gate) echo "$POLICY_DIR/gate.gate" ;;
-    mixture) echo "$POLICY_DIR/${KINDS7[0]}.policy" ;;
-    *) echo "$POLICY_DIR/$1.policy" ;;
-  esac
-}
-
 # has_row ROW: whether POLICY_DIR holds what the row runs (for the mixture, all seven experts).
 has_row() {
   local k
-  if [ "$1" = mixture ]; then
-    for k in "${KINDS7[@]}"; do [ -f "$POLICY_DIR/$k.policy" ] || return 1; done
-    return 0
-  fi
-  [ -f "$(course_file "$1")" ]
+  case "$1" in
+    gate) [ -f "$POLICY_DIR/gate.gate" ] ;;
+    mixture) for k in "${KINDS7[@]}"; do [ -f "$POLICY_DIR/$k.policy" ] || return 1; done ;;
+    *) [ -f "$POLICY_DIR/$1.policy" ] ;;
+  esac
 }
 
 # course_command ROW: the program and options that run ROW on the courses (rollout, or moe-run for the gate and
 # the mixture).
 course_command() {
-  local k
   case "$1" in
     gate) echo moe-run --gate "$POLICY_DIR/gate.gate" ;;
     mixture)
-      printf '%s ' moe-run --selector "$ROOT/share/policies/terrain.selector" --default-expert "$MIXTURE_DEFAULT"
-      for k in "${KINDS7[@]}"; do printf -- '--expert %s ' "$k=$POLICY_DIR/$k.policy"; done
-      echo ;;
+      echo moe-run --selector "$ROOT/share/policies/terrain.selector" --default-expert "$MIXTURE_DEFAULT" \
+        $(expert_flags "$POLICY_DIR") ;;
     *) echo rollout --policy "$POLICY_DIR/$1.policy" ;;
   esac
 }
