@@ -82,6 +82,12 @@ if(NOT WHEELY_HAVE_MUJOCO)
   list(FILTER WHEELY_LIB_SOURCES EXCLUDE REGEX "/lib/sim/mujoco_[a-z_]*\\.cpp$")
 endif()
 add_library(wheely STATIC ${WHEELY_LIB_SOURCES})
+# The library's cold parts at -O1 (options, metrics' reports, pages and plots, exports; the programs' mains below
+# too): they run once a command, and their compile is a good part of make test's time
+# (docs/experiments/test-build-time.md). The physics, networks, training and streams keep the build's -O3.
+file(GLOB WHEELY_COLD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/app/*.cpp ${CMAKE_SOURCE_DIR}/lib/export/*.cpp
+  ${CMAKE_SOURCE_DIR}/lib/metrics/*.cpp ${CMAKE_SOURCE_DIR}/lib/viz/*.cpp)
+set_source_files_properties(${WHEELY_COLD_SOURCES} PROPERTIES COMPILE_OPTIONS -O1)
 target_include_directories(wheely PUBLIC ${CMAKE_SOURCE_DIR}/lib ${CLI11_INCLUDE_DIR} ${BOOST_INCLUDE_DIR})
 target_link_libraries(wheely PUBLIC PkgConfig::ODE PkgConfig::URDFDOM PkgConfig::TINYXML PkgConfig::ZLIB Eigen3::Eigen msgpackc-cxx OpenMP::OpenMP_CXX)
 target_compile_definitions(wheely PUBLIC MSGPACK_NO_BOOST)
@@ -123,7 +129,7 @@ foreach(src ${WHEELY_PROGRAMS})
   get_filename_component(prog ${src} NAME_WE)
   add_executable(${prog} ${src})
   target_link_libraries(${prog} PRIVATE wheely)
-  target_compile_options(${prog} PRIVATE ${WHEELY_WARNINGS})
+  target_compile_options(${prog} PRIVATE ${WHEELY_WARNINGS} -O1)
   set_target_properties(${prog} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
   install(TARGETS ${prog} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
