@@ -59,3 +59,25 @@ HISTORY_COURSES=("flat@3,stairs-up:7,slope-up:5@5,flat@2,rough-down:6@5"
                  "flat@2,rough-up:8@6,flat@2,slope-up:8@5,stairs-down:3"
                  "flat@2,stairs-up:9,stairs-down:9,flat@2,slope-up:3@5"
                  "flat@2,rough-down:3@5,slope-down:9@5,flat@3,stairs-up:2")
+
+# training_grids DIR ROWS COURSE_SEED [KIND...]: the training ground of the gate and the student, made where missing:
+# DIR/courses.mp (random courses, 20 a level over ROWS levels of share/terrains/extended.csv) and each KIND's own
+# grid DIR/train-KIND.mp (10 levels x 4, seed 1, as its expert's). DIR relative to the tree, from its root. Sets
+# TRAIN_TERRAINS (ppo-train's -t flags) and TRAIN_GRID_COMMANDS (each grid's terrain-gen command line, for the
+# record); an unknown KIND exits 2 naming it.
+training_grids() {
+  local dir=$1 rows=$2 seed=$3 k
+  shift 3
+  for k in "$@"; do kind_flags "$k" > /dev/null; done
+  TRAIN_TERRAINS=() TRAIN_GRID_COMMANDS=()
+  _training_grid "$dir/courses.mp" --random-courses --levels share/terrains/extended.csv --rows "$rows" --cols 20 \
+    --seed "$seed"
+  # shellcheck disable=SC2046
+  for k in "$@"; do _training_grid "$dir/train-$k.mp" $(kind_flags "$k") --rows 10 --cols 4 --seed 1; done
+}
+_training_grid() {  # FILE FLAGS...: one grid of training_grids
+  local file=$1; shift
+  [ -f "$file" ] || terrain-gen "$@" -o "$file"
+  TRAIN_GRID_COMMANDS+=("$(printf '%q ' terrain-gen "$@" -o "$file")")
+  TRAIN_TERRAINS+=(-t "$file")
+}

@@ -5,8 +5,11 @@
 # Usage: scripts/train-gate.sh OUT_DIR [SEED] [ITERATIONS]   (the programs on PATH; run from anywhere)
 # Environment: FRAMES and STRIDE (the gate's history: FRAMES earlier observations STRIDE control steps apart;
 # default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the gate's layers, default 128,64), ROWS (levels, default 16),
-# COURSE_SEED (the training grid's seed, default 8101), EXTRA (more ppo-train flags).
-# Writes OUT_DIR/courses.mp, OUT_DIR/gate.gate, OUT_DIR/train.trainlog, OUT_DIR/command.txt.
+# COURSE_SEED (the training grid's seed, default 8101), GRIDS (kinds whose own training grids, those of
+# share/policies/KIND.md, join the courses: e.g. "stairs-down rough-down"; the robots are spread evenly over the
+# grids, each with its own curriculum; default none), EXTRA (more ppo-train flags).
+# Writes OUT_DIR/courses.mp (and OUT_DIR/train-KIND.mp for GRIDS), OUT_DIR/gate.gate, OUT_DIR/train.trainlog,
+# OUT_DIR/command.txt.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="${1:?usage: scripts/train-gate.sh OUT_DIR [SEED] [ITERATIONS]}"
@@ -20,14 +23,13 @@ rel() { realpath --relative-to="$ROOT" "$1"; }
 out=$(rel "$OUT")
 experts=()
 for k in "${KINDS7[@]}"; do experts+=(--gate-expert "$k=share/policies/$k.policy"); done
-[ -f "$out/courses.mp" ] || terrain-gen --random-courses --levels share/terrains/extended.csv --rows "$ROWS" --cols 20 \
-  --seed "$COURSE_SEED" -o "$out/courses.mp"
+# shellcheck disable=SC2086  # GRIDS: a list of kinds
+training_grids "$out" "$ROWS" "$COURSE_SEED" ${GRIDS:-}
 resume=()
 [ -f "$out/checkpoint" ] && resume=(--resume "$out/checkpoint")
-cmd=(ppo-train --config share/configs/expert.toml -t "$out/courses.mp" "${experts[@]}" --gate-frames "$FRAMES"
+cmd=(ppo-train --config share/configs/expert.toml "${TRAIN_TERRAINS[@]}" "${experts[@]}" --gate-frames "$FRAMES"
      --gate-stride "$STRIDE" --hidden "$HIDDEN" --init-std 0.3 --gate-entropy-coef 0.001 -n "$ITERATIONS"
      --seed "$SEED" --checkpoint "$out/checkpoint" --checkpoint-every 25 -o "$out/gate.gate" -l "$out/train.trainlog"
      ${EXTRA:-})
-{ printf '%q ' terrain-gen --random-courses --levels share/terrains/extended.csv --rows "$ROWS" --cols 20 --seed "$COURSE_SEED" \
-  -o "$out/courses.mp"; echo; printf '%q ' "${cmd[@]}"; echo; } > "$out/command.txt"
+{ printf '%s\n' "${TRAIN_GRID_COMMANDS[@]}"; printf '%q ' "${cmd[@]}"; echo; } > "$out/command.txt"
 "${cmd[@]}" "${resume[@]}"

@@ -8,9 +8,12 @@
 # PPO_ITERATIONS 0: distillation only, as share/policies/student.policy was made)
 # Environment: FRAMES and STRIDE (the student's history: FRAMES earlier observations STRIDE control steps apart;
 # default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the head's layers, default 256,128,64), WARMUP (critic warm-up
-# iterations, default 20), TEACHER (experts: the kinds' experts, the default; gate: share/policies/gate.gate),
-# ROWS (levels, default 16), COURSE_SEED (the training grid's seed, default 8101), EXTRA (more flags for both stages).
-# Writes OUT_DIR/courses.mp, distilled.policy + distill.trainlog, student.policy + student.trainlog, command.txt.
+# iterations, default 20), TEACHER (experts: the kinds' experts, the default; gate: the gate file GATE, default
+# share/policies/gate.gate), ROWS (levels, default 16), COURSE_SEED (the training grid's seed, default 8101), GRIDS
+# (kinds whose own training grids join the courses, as for scripts/train-gate.sh; default none), EXTRA (more flags
+# for both stages).
+# Writes OUT_DIR/courses.mp (and train-KIND.mp for GRIDS), distilled.policy + distill.trainlog, student.policy +
+# student.trainlog, command.txt.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="${1:?usage: scripts/train-student.sh OUT_DIR [SEED] [DISTILL_ITERATIONS] [PPO_ITERATIONS]}"
@@ -20,25 +23,27 @@ ROWS="${ROWS:-16}" COURSE_SEED="${COURSE_SEED:-8101}"
 source "$ROOT/scripts/mixture.sh"
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")  # before the cd: OUT_DIR is relative to the caller's directory
+GATE=${GATE:-$ROOT/share/policies/gate.gate}  # relative to the caller's directory too
+[ "${TEACHER:-experts}" != gate ] || [ -f "$GATE" ] || { echo "train-student.sh: GATE: no gate file '$GATE'" >&2; exit 2; }
+GATE=$(realpath "$GATE")
 cd "$ROOT"  # the command lines below, as recorded, use paths relative to the tree
 out=$(realpath --relative-to="$ROOT" "$OUT")
 teachers=()
 case "${TEACHER:-experts}" in
   experts) for k in "${KINDS7[@]}"; do teachers+=(--distill-expert "$k=share/policies/$k.policy"); done ;;
-  gate) teachers=(--distill-gate share/policies/gate.gate) ;;
+  gate) teachers=(--distill-gate "$(realpath --relative-to="$ROOT" "$GATE")") ;;
   *) echo "train-student.sh: TEACHER must be experts or gate, not '$TEACHER'" >&2; exit 2 ;;
 esac
-grid=(terrain-gen --random-courses --levels share/terrains/extended.csv --rows "$ROWS" --cols 20 --seed "$COURSE_SEED"
-      -o "$out/courses.mp")
-[ -f "$out/courses.mp" ] || "${grid[@]}"
-distill=(ppo-train --config share/configs/expert.toml -t "$out/courses.mp" "${teachers[@]}" --student-frames "$FRAMES"
+# shellcheck disable=SC2086  # GRIDS: a list of kinds
+training_grids "$out" "$ROWS" "$COURSE_SEED" ${GRIDS:-}
+distill=(ppo-train --config share/configs/expert.toml "${TRAIN_TERRAINS[@]}" "${teachers[@]}" --student-frames "$FRAMES"
          --student-stride "$STRIDE" --hidden "$HIDDEN" --init-std 0.2 -n "$DISTILL" --seed "$SEED"
          --checkpoint "$out/distill.checkpoint" --checkpoint-every 25 -o "$out/distilled.policy"
          -l "$out/distill.trainlog" ${EXTRA:-})
-ppo=(ppo-train --config share/configs/expert.toml -t "$out/courses.mp" --init-policy "$out/distilled.policy"
+ppo=(ppo-train --config share/configs/expert.toml "${TRAIN_TERRAINS[@]}" --init-policy "$out/distilled.policy"
      --critic-warmup "$WARMUP" --hidden "$HIDDEN" -n "$PPO" --seed "$SEED" --checkpoint "$out/student.checkpoint"
      --checkpoint-every 25 -o "$out/student.policy" -l "$out/student.trainlog" ${EXTRA:-})
-{ printf '%q ' "${grid[@]}"; echo; printf '%q ' "${distill[@]}"; echo
+{ printf '%s\n' "${TRAIN_GRID_COMMANDS[@]}"; printf '%q ' "${distill[@]}"; echo
   [ "$PPO" -gt 0 ] && { printf '%q ' "${ppo[@]}"; echo; }; true; } > "$out/command.txt"
 # A stage is done when its marker exists: an interrupted stage also writes its policy, so the file alone says nothing.
 resume() { [ -f "$1" ] && echo --resume "$1"; true; }
