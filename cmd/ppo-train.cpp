@@ -71,6 +71,10 @@ int main(int argc, char** argv) {
   app.add_option("--critic-warmup", o.train.critic_warmup,
                  "Iterations at the start in which only the critic learns (with --init-policy)")
       ->check(CLI::Range(0LL, wh::kMaxIterations))->capture_default_str()->group("Network");
+  app.add_flag("--privileged-critic", o.train.privileged_critic,
+               "The critic also reads what the robot cannot sense: the kind of ground under it, the ground's height "
+               "ahead, its true velocity and the episode's physical errors (the actor, and the policy, stay blind)")
+      ->group("Network");
   app.add_option("--gate-expert", o.gate_experts,
                  "KIND=POLICY: train a soft gate over these frozen experts (repeat, one per kind) instead of a "
                  "policy; -o then writes a wheely.gate file")->group("Gate");

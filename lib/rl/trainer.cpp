@@ -14,6 +14,7 @@
 #include "io/stream.hpp"
 #include "nn/softmax.hpp"
 #include "task/observation.hpp"
+#include "task/privileged.hpp"
 #include "task/robot_file.hpp"
 #include "task/settings.hpp"
 
@@ -66,6 +67,8 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
   ActorCriticSpec spec = net;
   spec.obs_dim = task::kObsSize;
   spec.action_dim = task::kActionSize;
+  if (opt_.privileged_critic && comm_->size() > 1)
+    throw BadValue("privileged-critic", "a privileged critic trains in one process (not under mpirun)");
   if (trains_gate()) {
     if (comm_->size() > 1) throw BadValue("gate-expert", "a gate trains in one process (not under mpirun)");
     gate_layout_.experts = static_cast<int>(opt_.gate_experts.size());
@@ -129,6 +132,7 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
   }
   if (uses_history()) history_ = control::FrameHistory(history_layout_, local_envs_);
   input_rows_ = spec.obs_dim;
+  if (opt_.privileged_critic) spec.critic_obs_dim = input_rows_ + task::kPrivilegedSize;
   Rng init = rng_.split(2);
   ac_ = std::make_unique<ActorCritic>(spec, init);
   for (size_t k = 0; trains_experts() && k < opt_.gate_experts.size(); ++k) {
@@ -140,10 +144,16 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
   int batch = local_envs_ * ppo_cfg_.steps_per_env;
   ppo_ = std::make_unique<Ppo>(ppo_cfg_, *ac_, batch);
   ppo_->set_comm(comm_);
-  storage_ = RolloutStorage(ppo_cfg_.steps_per_env, local_envs_, input_rows_, 0, task::kActionSize);
+  const int critic_rows = opt_.privileged_critic ? input_rows_ + task::kPrivilegedSize : 0;
+  storage_ = RolloutStorage(ppo_cfg_.steps_per_env, local_envs_, input_rows_, critic_rows, task::kActionSize);
   normalizer_ = nn::RunningNormalizer(task::kObsSize, opt_.normalizer);
   batch_moments_ = nn::RunningNormalizer(task::kObsSize, opt_.normalizer);
   obs_norm_.resize(input_rows_, local_envs_);
+  if (opt_.privileged_critic) {
+    privileged_normalizer_ = nn::RunningNormalizer(task::kPrivilegedSize, opt_.normalizer);
+    privileged_.resize(static_cast<size_t>(local_envs_) * task::kPrivilegedSize);
+    critic_norm_.resize(critic_rows, local_envs_);
+  }
   last_values_.resize(local_envs_);
   venv_->reset_all();
   record_history(true);
@@ -300,6 +310,20 @@ void Trainer::inputs_into(nn::MatrixMap out) {
   }
 }
 
+void Trainer::critic_inputs_into(const nn::ConstMatrixRef& actor_in, nn::MatrixMap out, bool learn) {
+  out.topRows(input_rows_) = actor_in;
+  venv_->privileged_into(privileged_.data());
+  const nn::ConstMatrixMap raw(privileged_.data(), task::kPrivilegedSize, local_envs_);
+  // The critic's own normaliser learns from every collected step, a warm-up's too: it never acts.
+  if (opt_.normalize_obs) {
+    if (learn) privileged_normalizer_.update(raw);
+    auto rows = out.bottomRows(task::kPrivilegedSize);
+    privileged_normalizer_.normalize(raw, rows);
+  } else {
+    out.bottomRows(task::kPrivilegedSize) = raw;
+  }
+}
+
 void Trainer::label_step(int t) {
   const int n = local_envs_;
   if (opt_.distill_gate) {
@@ -391,7 +415,13 @@ void Trainer::collect(std::array<double, task::kTermCount>& step_terms) {
     double t0 = now();
     nn::MatrixMap obs_t = storage_.obs(t);
     inputs_into(obs_t);
-    ac_->act(obs_t, obs_t, rng_, storage_.actions(t), storage_.means(t), storage_.log_probs(t), storage_.values(t));
+    if (opt_.privileged_critic) {
+      nn::MatrixMap critic_t = storage_.critic_obs(t);
+      critic_inputs_into(obs_t, critic_t, true);
+      ac_->act(obs_t, critic_t, rng_, storage_.actions(t), storage_.means(t), storage_.log_probs(t), storage_.values(t));
+    } else {
+      ac_->act(obs_t, obs_t, rng_, storage_.actions(t), storage_.means(t), storage_.log_probs(t), storage_.values(t));
+    }
     storage_.set_stds(t, std::as_const(*ac_).std());
     if (distills()) label_step(t);
     double t1 = now();
@@ -414,7 +444,12 @@ void Trainer::collect(std::array<double, task::kTermCount>& step_terms) {
   }
   double t3 = now();
   inputs_into(nn::MatrixMap(obs_norm_.data(), input_rows_, n));
-  last_values_ = ac_->evaluate(obs_norm_);
+  if (opt_.privileged_critic) {
+    critic_inputs_into(obs_norm_, nn::MatrixMap(critic_norm_.data(), critic_norm_.rows(), n), false);
+    last_values_ = ac_->evaluate(critic_norm_);
+  } else {
+    last_values_ = ac_->evaluate(obs_norm_);
+  }
   t_inf += now() - t3;
   times_.physics = t_phys;
   times_.inference = t_inf;
@@ -538,6 +573,7 @@ io::Map Trainer::policy_map() const {
   training.put("seed", opt_.seed);
   training.put("success_rate", window_success_rate());
   training.put("mean_level", mean_level());
+  if (opt_.privileged_critic) training.put("privileged_critic", true);
   if (distills()) {
     std::vector<std::string> teachers;
     if (opt_.distill_gate) teachers.push_back("gate=" + opt_.distill_gate->path);

@@ -40,6 +40,9 @@ struct TrainOptions {
   std::vector<control::GateExpert> distill_experts;
   // Or the teacher is a trained gate: its mix of its experts, from its own history of each robot.
   std::shared_ptr<const control::Gate> distill_gate;
+  // An asymmetric critic: it reads the actor's inputs and every robot's privileged values (task/privileged.hpp),
+  // normalised by a running normaliser of their own; the actor, and so the policy file, stays blind.
+  bool privileged_critic = false;
 };
 
 // Where the wall time of one iteration went.
@@ -108,6 +111,9 @@ class Trainer {
   void label_step(int t);
   // Folds this step's observations (every rank's) into the normaliser.
   void update_normalizer();
+  // The critic's input for the actor's inputs `actor_in`: them, then the privileged values, normalised (by a
+  // normaliser that first learns from them when `learn`: the collected steps, not the last values' bootstrap).
+  void critic_inputs_into(const nn::ConstMatrixRef& actor_in, nn::MatrixMap out, bool learn);
   // Moves the iteration's finished episodes (every rank's, in rank order) into the window.
   void gather_episodes();
   void load_rank_state(const io::Fields& f);
@@ -131,6 +137,10 @@ class Trainer {
   RolloutStorage storage_;
   nn::RunningNormalizer normalizer_;
   nn::Matrix obs_norm_;
+  // The privileged critic's: its normaliser, every robot's raw values and the critic's input for the last values.
+  nn::RunningNormalizer privileged_normalizer_;
+  std::vector<float> privileged_;
+  nn::Matrix critic_norm_;
   nn::RowVector last_values_;
   int iteration_ = 0;
   long long samples_ = 0;

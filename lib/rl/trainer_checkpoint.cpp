@@ -10,6 +10,7 @@
 #include "io/stream.hpp"
 #include "rl/trainer.hpp"
 #include "robot/urdf.hpp"
+#include "task/privileged.hpp"
 #include "task/robot_file.hpp"
 #include "task/settings.hpp"
 
@@ -55,6 +56,7 @@ io::Map Trainer::checkpoint_map() const {
   m.put("envs", venv_->save_state());
   if (uses_history()) m.put(trains_gate() ? "gate_history" : "history_state", history_.save_state());  // "history" is a student's layout
   if (opt_.distill_gate) m.put("teacher_history_state", teacher_history_.save_state());
+  if (opt_.privileged_critic) m.put("privileged_normalizer", privileged_normalizer_.to_map());
   std::vector<io::Map> window;
   for (const auto& e : window_) {
     io::Map w;
@@ -141,12 +143,20 @@ void Trainer::load_checkpoint(const io::Fields& f) {
     f.fail("training", "this run's --seed " + std::to_string(opt_.seed) + ", but it was made with another seed");
   check_same_settings(f, "sim", task::to_map(sim_cfg_));
   check_same_settings(f, "task", task::to_map(task_cfg_));
+  if (f.has("privileged_normalizer") != opt_.privileged_critic)
+    f.fail("privileged_normalizer", std::string("a run ") + (opt_.privileged_critic ? "with" : "without") +
+                                        " --privileged-critic, as this one (resume with the flags the run was started with)");
   iteration_ = static_cast<int>(iteration);
   samples_ = samples;
   ActorCritic loaded = ActorCritic::from_fields(f.map("actor_critic"));
   ac_->copy_params_from(loaded);
   ppo_->load_state(f.map("ppo"));
   normalizer_ = nn::RunningNormalizer::from_fields(f.map("normalizer"));
+  if (opt_.privileged_critic) {
+    privileged_normalizer_ = nn::RunningNormalizer::from_fields(f.map("privileged_normalizer"));
+    if (privileged_normalizer_.dim() != task::kPrivilegedSize)
+      f.fail("privileged_normalizer", std::to_string(task::kPrivilegedSize) + " privileged values' statistics");
+  }
   const int64_t processes = f.has("processes") ? f.integer("processes") : 1;
   if (processes != comm_->size())
     f.fail("processes", std::to_string(comm_->size()) + " process" + (comm_->size() == 1 ? "" : "es") +

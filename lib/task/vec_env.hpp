@@ -52,6 +52,8 @@ class VecEnv {
   const GoalEnv& env(int i) const { return *envs_[i]; }
   // The terrain kind under robot i now (the privileged label a distillation teacher is chosen by).
   terrain::Kind kind_under(int i) const;
+  // Every robot's privileged values (size() x kPrivilegedSize, task/privileged.hpp): what an asymmetric critic reads.
+  void privileged_into(float* out) const;
   // Every kind a robot of this run can stand on (each tile's pieces and approaches), in all_kinds() order.
   std::vector<terrain::Kind> kinds() const;
   // Every environment's episode and curriculum state, for checkpoints that resume exactly.

@@ -150,7 +150,7 @@ PY
     [ "$(records $f-actions.jsonl | wc -l)" -eq 120 ] || fail "$f: $(records $f-actions.jsonl | wc -l) actions"
   done
   cmp <(sed -n 2,61p again-actions.jsonl) <(sed -n 62,121p again-actions.jsonl)
-  ! cmp -s <(sed -n 2,61p on-actions.jsonl) <(sed -n 62,121p on-actions.jsonl)
+  cmp -s <(sed -n 2,61p on-actions.jsonl) <(sed -n 62,121p on-actions.jsonl) && fail "the two episodes acted alike"
   # A reset record starts an episode as step 0 does.
   { head -n 61 states.jsonl; sed -n 2,61p states.jsonl | jq -c 'del(.step) | if .t == 0 then .reset = true else . end'
     echo "$end"; } > reset.jsonl

@@ -40,7 +40,7 @@ setup() {
 
 @test "rollout --export FILE.c: a policy as one C99 file, compiled with -Werror, gives the policy's actions" {
   rollout --policy "$P/flat.policy" --export flat.c
-  ! grep -E '#include <(stdio|stdlib|string)\.h>' flat.c
+  grep -E '#include <(stdio|stdlib|string)\.h>' flat.c && fail "flat.c includes the C library"
   grep -q '^void flat_step(const float\* obs, float\* action) {' flat.c
   run $CHECK c policy flat.c flat-rec.mp --source "$P/flat.policy" --sim-header sim-header.json
   assert_success

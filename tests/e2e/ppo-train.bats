@@ -108,12 +108,28 @@ log_values() {
          jq -c 'select(.kind == "episode") | del(.controller)'; }
   # Same actor: the same episodes; once the actor learns, they differ.
   diff <(ep "$T/base.policy") <(ep "$T/warm.policy")
-  ! diff -q <(ep "$T/base.policy") <(ep "$T/moved.policy") >/dev/null
+  diff -q <(ep "$T/base.policy") <(ep "$T/moved.policy") >/dev/null && fail "the actor did not move after the warm-up"
   run --separate-stderr ppo-train -t "$T/flat.mp" -o "$T/x.policy" -n 1 --init-policy "$T/base.policy" \
     --num-envs 8 --wheel-action-scale 5 --hidden 16
   [ "$status" -eq 2 ]; [[ "$stderr" == *"base.policy"*"--hidden"* ]]
   run --separate-stderr ppo-train -t "$T/flat.mp" -o "$T/x.policy" -n 1 --critic-warmup 2 "${SMALL[@]}"
   [ "$status" -eq 2 ]
+}
+
+@test "--privileged-critic: the policy stays blind and runs as any; a checkpoint resumes only with the flag" {
+  ppo-train -t "$T/flat.mp" -o "$T/blind.policy" -n 2 "${SMALL[@]}"
+  ppo-train -t "$T/flat.mp" -o "$T/priv.policy" -n 2 --privileged-critic --checkpoint "$T/ck" "${SMALL[@]}"
+  # The critic learns from more, so the actor's updates differ; the file holds the actor alone and says how.
+  cmp -s "$T/blind.policy" "$T/priv.policy" && fail "the privileged critic changed nothing"
+  python3 -c 'import msgpack, sys
+p = msgpack.unpackb(open(sys.argv[1], "rb").read(), raw=False)
+assert p["training"]["privileged_critic"] is True, p["training"]
+assert p["actor"]["inputs"] == 52, p["actor"]["inputs"]' "$T/priv.policy"
+  run rollout --policy "$T/priv.policy" --terrain "$T/flat.mp" --episodes-per-tile 1 --episode-length 1 --summary-only
+  assert_success
+  run --separate-stderr ppo-train -t "$T/flat.mp" -o "$T/q.policy" -n 3 --resume "$T/ck" "${SMALL[@]}"
+  [ "$status" -eq 1 ]; [[ "$stderr" == *"--privileged-critic"* ]]
+  [ ! -e "$T/q.policy" ]
 }
 
 @test "smoke: a short run on flat ground learns to reach the goal (success and reward rise past thresholds)" {

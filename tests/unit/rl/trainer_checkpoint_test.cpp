@@ -10,6 +10,7 @@
 #include "io/record.hpp"
 #include "robot/model.hpp"
 #include "rl/trainer.hpp"
+#include "task/privileged.hpp"
 #include "terrain/terrain.hpp"
 #include "../terrain/terrain_test_util.hpp"
 
@@ -24,6 +25,7 @@ struct RunSettings {
   task::TaskConfig task;
   uint64_t seed = 3;
   terrain::Type type = terrain::Type::Flat;
+  bool privileged = false;  // an asymmetric critic (--privileged-critic)
 };
 
 // A small trainer over two robots on one 3 m grid.
@@ -31,6 +33,7 @@ std::unique_ptr<rl::Trainer> trainer_for(const RunSettings& run) {
   rl::TrainOptions o;
   o.num_envs = 2;
   o.seed = run.seed;
+  o.privileged_critic = run.privileged;
   rl::PpoConfig ppo;
   ppo.steps_per_env = 2;
   ppo.minibatches = 1;
@@ -123,4 +126,27 @@ TEST(Checkpoint, AnotherRobotIsRefused) {
   robot.put("name", "other").put("urdf", "<robot name='other'/>");
   const std::string bytes = with_field(trainer_for(run)->checkpoint_map().bytes(), "robot", robot);
   EXPECT_NE(resume_error(run, bytes).find("ck: field 'robot': expected the robot of this run"), std::string::npos);
+}
+
+TEST(Checkpoint, APrivilegedCriticResumesExactlyAndOnlyWithTheFlag) {
+  RunSettings run;
+  run.privileged = true;
+  auto a = trainer_for(run);
+  a->run_iteration();
+  const std::string bytes = a->checkpoint_map().bytes();
+  a->run_iteration();
+  auto b = trainer_for(run);
+  msgpack::object_handle oh = msgpack::unpack(bytes.data(), bytes.size());
+  b->load_checkpoint(io::Fields(oh.get(), "ck"));
+  b->run_iteration();
+  EXPECT_EQ(b->parameter_hash(), a->parameter_hash());
+  // The critic reads the actor's 52 rows and the privileged ones; the actor, and the policy file, only the 52.
+  const io::Fields ac(oh.get(), "ck");
+  EXPECT_EQ(ac.map("actor_critic").integer("critic_obs_dim"), task::kObsSize + task::kPrivilegedSize);
+  EXPECT_TRUE(ac.map("training").boolean("privileged_critic"));
+  RunSettings blind = run;
+  blind.privileged = false;
+  EXPECT_NE(resume_error(blind, bytes).find("--privileged-critic"), std::string::npos);
+  const std::string blind_bytes = trainer_for(blind)->checkpoint_map().bytes();
+  EXPECT_NE(resume_error(run, blind_bytes).find("with --privileged-critic"), std::string::npos);
 }
