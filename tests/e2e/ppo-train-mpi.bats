@@ -48,3 +48,10 @@ log_values() {
   [[ "$output" == *"divide evenly over the 2 processes"* ]]
   [ ! -e "$T/x.policy" ]
 }
+
+@test "mpirun -np 2: a privileged critic is refused, named" {
+  run mpirun -np 2 ppo-train "${SMALL[@]}" --privileged-critic -o "$T/x.policy" -n 1
+  [ "$status" -ne 0 ]
+  [[ "$output" == *"privileged-critic: "*"one process"* ]]
+  [ ! -e "$T/x.policy" ]
+}
