@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
 # Trains the soft gate over the seven shipped experts on random mixed courses (terrain-gen --random-courses, rows at
-# the levels of share/terrains/extended.csv: Table II's ten, then six past it), the recipe of share/policies/gate.md.
+# the levels of share/terrains/extended.csv) beside the descents' own grids: the recipe of share/policies/gate.md.
 # Resumable: run it again after an interruption and it continues from OUT_DIR/checkpoint.
 # Usage: scripts/train-gate.sh OUT_DIR [SEED] [ITERATIONS]   (the programs on PATH; run from anywhere)
 # Environment: FRAMES and STRIDE (the gate's history: FRAMES earlier observations STRIDE control steps apart;
-# default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the gate's layers, default 128,64), ROWS (levels, default 16),
-# COURSE_SEED (the training grid's seed, default 8101), GRIDS (kinds whose own training grids, those of
-# share/policies/KIND.md, join the courses: e.g. "stairs-down rough-down"; the robots are spread evenly over the
-# grids, each with its own curriculum; default none), EXTRA (more ppo-train flags).
+# default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the gate's layers, default 128,64), ROWS (the courses' levels, default
+# 10: Table II's), COURSE_SEED (the courses' seed, default 8101), GRIDS (kinds whose own training grids, 10 levels x 4
+# of seed 1 as their experts', join the courses, the robots spread evenly over the grids, each with its own
+# curriculum; default "stairs-down rough-down", GRIDS= for the courses alone), EXTRA (more ppo-train flags).
 # Writes OUT_DIR/courses.mp (and OUT_DIR/train-KIND.mp for GRIDS), OUT_DIR/gate.gate, OUT_DIR/train.trainlog,
 # OUT_DIR/command.txt.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="${1:?usage: scripts/train-gate.sh OUT_DIR [SEED] [ITERATIONS]}"
 SEED="${2:-1}" ITERATIONS="${3:-250}"
-FRAMES="${FRAMES:-5}" STRIDE="${STRIDE:-5}" HIDDEN="${HIDDEN:-128,64}" ROWS="${ROWS:-16}" COURSE_SEED="${COURSE_SEED:-8101}"
+FRAMES="${FRAMES:-5}" STRIDE="${STRIDE:-5}" HIDDEN="${HIDDEN:-128,64}" ROWS="${ROWS:-10}" COURSE_SEED="${COURSE_SEED:-8101}"
 source "$ROOT/scripts/mixture.sh"
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")  # before the cd: OUT_DIR is relative to the caller's directory
@@ -24,7 +24,7 @@ out=$(rel "$OUT")
 experts=()
 for k in "${KINDS7[@]}"; do experts+=(--gate-expert "$k=share/policies/$k.policy"); done
 # shellcheck disable=SC2086  # GRIDS: a list of kinds
-training_grids "$out" "$ROWS" "$COURSE_SEED" ${GRIDS:-}
+training_grids "$out" "$ROWS" "$COURSE_SEED" ${GRIDS-stairs-down rough-down}
 resume=()
 [ -f "$out/checkpoint" ] && resume=(--resume "$out/checkpoint")
 cmd=(ppo-train --config share/configs/expert.toml "${TRAIN_TERRAINS[@]}" "${experts[@]}" --gate-frames "$FRAMES"

@@ -9,9 +9,9 @@
 # Environment: FRAMES and STRIDE (the student's history: FRAMES earlier observations STRIDE control steps apart;
 # default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the head's layers, default 256,128,64), WARMUP (critic warm-up
 # iterations, default 20), TEACHER (experts: the kinds' experts, the default; gate: the gate file GATE, default
-# share/policies/gate.gate), ROWS (levels, default 16), COURSE_SEED (the training grid's seed, default 8101), GRIDS
-# (kinds whose own training grids join the courses, as for scripts/train-gate.sh; default none), EXTRA (more flags
-# for both stages).
+# share/policies/gate.gate), ROWS, COURSE_SEED and GRIDS (the training ground, as scripts/train-gate.sh's: courses
+# over 10 levels of seed 8101 and the stairs-down and rough-down grids by default), EXTRA (more flags for both
+# stages).
 # Writes OUT_DIR/courses.mp (and train-KIND.mp for GRIDS), distilled.policy + distill.trainlog, student.policy +
 # student.trainlog, command.txt.
 set -euo pipefail
@@ -19,7 +19,7 @@ ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="${1:?usage: scripts/train-student.sh OUT_DIR [SEED] [DISTILL_ITERATIONS] [PPO_ITERATIONS]}"
 SEED="${2:-1}" DISTILL="${3:-100}" PPO="${4:-200}"
 FRAMES="${FRAMES:-5}" STRIDE="${STRIDE:-5}" HIDDEN="${HIDDEN:-256,128,64}" WARMUP="${WARMUP:-20}"
-ROWS="${ROWS:-16}" COURSE_SEED="${COURSE_SEED:-8101}"
+ROWS="${ROWS:-10}" COURSE_SEED="${COURSE_SEED:-8101}"
 source "$ROOT/scripts/mixture.sh"
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")  # before the cd: OUT_DIR is relative to the caller's directory
@@ -35,7 +35,7 @@ case "${TEACHER:-experts}" in
   *) echo "train-student.sh: TEACHER must be experts or gate, not '$TEACHER'" >&2; exit 2 ;;
 esac
 # shellcheck disable=SC2086  # GRIDS: a list of kinds
-training_grids "$out" "$ROWS" "$COURSE_SEED" ${GRIDS:-}
+training_grids "$out" "$ROWS" "$COURSE_SEED" ${GRIDS-stairs-down rough-down}
 distill=(ppo-train --config share/configs/expert.toml "${TRAIN_TERRAINS[@]}" "${teachers[@]}" --student-frames "$FRAMES"
          --student-stride "$STRIDE" --hidden "$HIDDEN" --init-std 0.2 -n "$DISTILL" --seed "$SEED"
          --checkpoint "$out/distill.checkpoint" --checkpoint-every 25 -o "$out/distilled.policy"
