@@ -121,7 +121,7 @@ log_values() {
   ppo-train -t "$T/flat.mp" -o "$T/priv.policy" -n 2 --privileged-critic --checkpoint "$T/ck" "${SMALL[@]}"
   # The critic learns from more, so the actor's updates differ; the file holds the actor alone and says how.
   cmp -s "$T/blind.policy" "$T/priv.policy" && fail "the privileged critic changed nothing"
-  python3 -c 'import msgpack, sys
+  /usr/bin/python3 -c 'import msgpack, sys
 p = msgpack.unpackb(open(sys.argv[1], "rb").read(), raw=False)
 assert p["training"]["privileged_critic"] is True, p["training"]
 assert p["actor"]["inputs"] == 52, p["actor"]["inputs"]' "$T/priv.policy"
