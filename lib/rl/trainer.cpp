@@ -144,15 +144,14 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
   int batch = local_envs_ * ppo_cfg_.steps_per_env;
   ppo_ = std::make_unique<Ppo>(ppo_cfg_, *ac_, batch);
   ppo_->set_comm(comm_);
-  const int critic_rows = opt_.privileged_critic ? input_rows_ + task::kPrivilegedSize : 0;
-  storage_ = RolloutStorage(ppo_cfg_.steps_per_env, local_envs_, input_rows_, critic_rows, task::kActionSize);
+  storage_ = RolloutStorage(ppo_cfg_.steps_per_env, local_envs_, input_rows_, spec.critic_obs_dim, task::kActionSize);
   normalizer_ = nn::RunningNormalizer(task::kObsSize, opt_.normalizer);
   batch_moments_ = nn::RunningNormalizer(task::kObsSize, opt_.normalizer);
   obs_norm_.resize(input_rows_, local_envs_);
   if (opt_.privileged_critic) {
     privileged_normalizer_ = nn::RunningNormalizer(task::kPrivilegedSize, opt_.normalizer);
     privileged_.resize(static_cast<size_t>(local_envs_) * task::kPrivilegedSize);
-    critic_norm_.resize(critic_rows, local_envs_);
+    critic_norm_.resize(spec.critic_obs_dim, local_envs_);
   }
   last_values_.resize(local_envs_);
   venv_->reset_all();
@@ -415,13 +414,10 @@ void Trainer::collect(std::array<double, task::kTermCount>& step_terms) {
     double t0 = now();
     nn::MatrixMap obs_t = storage_.obs(t);
     inputs_into(obs_t);
-    if (opt_.privileged_critic) {
-      nn::MatrixMap critic_t = storage_.critic_obs(t);
-      critic_inputs_into(obs_t, critic_t, true);
-      ac_->act(obs_t, critic_t, rng_, storage_.actions(t), storage_.means(t), storage_.log_probs(t), storage_.values(t));
-    } else {
-      ac_->act(obs_t, obs_t, rng_, storage_.actions(t), storage_.means(t), storage_.log_probs(t), storage_.values(t));
-    }
+    // The critic reads the actor's rows, or those and the privileged values.
+    nn::MatrixMap critic_t = opt_.privileged_critic ? storage_.critic_obs(t) : obs_t;
+    if (opt_.privileged_critic) critic_inputs_into(obs_t, critic_t, true);
+    ac_->act(obs_t, critic_t, rng_, storage_.actions(t), storage_.means(t), storage_.log_probs(t), storage_.values(t));
     storage_.set_stds(t, std::as_const(*ac_).std());
     if (distills()) label_step(t);
     double t1 = now();
@@ -444,12 +440,9 @@ void Trainer::collect(std::array<double, task::kTermCount>& step_terms) {
   }
   double t3 = now();
   inputs_into(nn::MatrixMap(obs_norm_.data(), input_rows_, n));
-  if (opt_.privileged_critic) {
+  if (opt_.privileged_critic)
     critic_inputs_into(obs_norm_, nn::MatrixMap(critic_norm_.data(), critic_norm_.rows(), n), false);
-    last_values_ = ac_->evaluate(critic_norm_);
-  } else {
-    last_values_ = ac_->evaluate(obs_norm_);
-  }
+  last_values_ = ac_->evaluate(opt_.privileged_critic ? critic_norm_ : obs_norm_);
   t_inf += now() - t3;
   times_.physics = t_phys;
   times_.inference = t_inf;

@@ -17,12 +17,13 @@ double ground_height(const std::vector<const terrain::Piece*>& world, double x, 
 void write_privileged(const sim::Simulator& sim, const std::vector<const terrain::Piece*>& world, float* out) {
   const sim::State& st = sim.state();
   const double x = st.base_pos[0], y = st.base_pos[1], z = st.base_pos[2];
+  const terrain::Piece& here = terrain::piece_under(world, x, y);
   for (int k = 0; k < terrain::kKindCount; ++k) out[kPrivKind + k] = 0.f;
-  const int kind = terrain::kind_index(terrain::kind_at(terrain::piece_under(world, x, y), x));
+  const int kind = terrain::kind_index(terrain::kind_at(here, x));
   if (kind >= 0) out[kPrivKind + kind] = 1.f;
   for (int k = 0; k < 3; ++k) out[kPrivLinVel + k] = static_cast<float>(st.base_lin_vel_body[static_cast<size_t>(k)]);
   const double yaw = yaw_of(st.base_quat), c = std::cos(yaw), s = std::sin(yaw);
-  double under = ground_height(world, x, y);
+  double under = here.height_at(x, y);
   if (!std::isfinite(under)) under = z;
   for (int k = 0; k < kPrivHeightPoints; ++k) {
     const double d = privileged_height_offset(k);

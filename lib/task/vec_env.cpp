@@ -181,16 +181,13 @@ void VecEnv::load_state(const io::Fields& f) {
 
 terrain::Kind VecEnv::kind_under(int i) const {
   const sim::State& st = envs_[static_cast<size_t>(i)]->sim().state();
-  const std::vector<const terrain::Piece*>& world = worlds_[grids_[static_cast<size_t>(grid_of(i))].first_ground +
-                                                            static_cast<size_t>(tile_of(i))];
+  const std::vector<const terrain::Piece*>& world = world_of(i);
   return terrain::kind_at(terrain::piece_under(world, st.base_pos[0], st.base_pos[1]), st.base_pos[0]);
 }
 
 void VecEnv::privileged_into(float* out) const {
   for (int i = 0; i < size(); ++i)
-    write_privileged(envs_[static_cast<size_t>(i)]->sim(),
-                     worlds_[grids_[static_cast<size_t>(grid_of(i))].first_ground + static_cast<size_t>(tile_of(i))],
-                     out + static_cast<size_t>(i) * kPrivilegedSize);
+    write_privileged(envs_[static_cast<size_t>(i)]->sim(), world_of(i), out + static_cast<size_t>(i) * kPrivilegedSize);
 }
 
 std::vector<terrain::Kind> VecEnv::kinds() const {

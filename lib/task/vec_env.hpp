@@ -71,6 +71,10 @@ class VecEnv {
     size_t first_ground = 0;
   };
   int tile_of(int env) const { return row_[env] * grids_[grid_of(env)].cols + col_[env]; }
+  // The pieces of robot env's tile now.
+  const std::vector<const terrain::Piece*>& world_of(int env) const {
+    return worlds_[grids_[static_cast<size_t>(grid_of(env))].first_ground + static_cast<size_t>(tile_of(env))];
+  }
 
   TaskConfig cfg_;
   std::vector<Grid> grids_;
