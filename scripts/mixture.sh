@@ -13,10 +13,15 @@ MIXTURE_DEFAULT=rough-down
 # picked on validation courses (terrain-courses-selector.md), as its short window's probabilities flicker.
 REFIT_MOE_FLAGS=(--min-dwell 0.2 --margin 0.4)
 
-# The mixture's --expert flags, one word a line: DIR/KIND.policy for each of the seven kinds (DIR: share/policies).
+# expert_flags [DIR] [FLAG]: the seven experts' flags, one word a line: FLAG KIND=DIR/KIND.policy for each kind
+# (DIR: share/policies; FLAG: moe-run's --expert, or ppo-train's --gate-expert and --distill-expert); a missing file
+# is named on stderr and ends the list, so a caller checks for all 14 words.
 expert_flags() {
-  local k dir=${1:-$ROOT/share/policies}
-  for k in "${KINDS7[@]}"; do printf -- '--expert\n%s\n' "$k=$dir/$k.policy"; done
+  local k dir=${1:-$ROOT/share/policies} flag=${2:---expert}
+  for k in "${KINDS7[@]}"; do
+    [ -f "$dir/$k.policy" ] || { echo "$(basename "$0"): no expert file '$dir/$k.policy'" >&2; return 1; }
+    printf -- '%s\n%s\n' "$flag" "$k=$dir/$k.policy"
+  done
 }
 
 # The distinct single policies shipped, one per file (a link such as slope-up.policy -> stairs-up.policy counted

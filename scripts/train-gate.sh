@@ -7,7 +7,9 @@
 # default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the gate's layers, default 128,64), ROWS (the courses' levels, default
 # 10: Table II's), COURSE_SEED (the courses' seed, default 8101), GRIDS (kinds whose own training grids, 10 levels x 4
 # of seed 1 as their experts', join the courses, the robots spread evenly over the grids, each with its own
-# curriculum; default "stairs-down rough-down", GRIDS= for the courses alone), EXTRA (more ppo-train flags).
+# curriculum; default "stairs-down rough-down", GRIDS= for the courses alone), EXPERT_DIR (the folder of the seven
+# KIND.policy experts, relative to the tree; default share/policies, share/policies/robust for the robust gate),
+# EXTRA (more ppo-train flags).
 # Writes OUT_DIR/courses.mp (and OUT_DIR/train-KIND.mp for GRIDS), OUT_DIR/gate.gate, OUT_DIR/train.trainlog,
 # OUT_DIR/command.txt.
 set -euo pipefail
@@ -21,8 +23,8 @@ OUT=$(realpath "$OUT")  # before the cd: OUT_DIR is relative to the caller's dir
 cd "$ROOT"  # the command lines below, as recorded, use paths relative to the tree
 rel() { realpath --relative-to="$ROOT" "$1"; }
 out=$(rel "$OUT")
-experts=()
-for k in "${KINDS7[@]}"; do experts+=(--gate-expert "$k=share/policies/$k.policy"); done
+mapfile -t experts < <(expert_flags "${EXPERT_DIR:-share/policies}" --gate-expert)
+[ "${#experts[@]}" -eq 14 ] || exit 2  # expert_flags named the missing file
 # shellcheck disable=SC2086  # GRIDS: a list of kinds
 training_grids "$out" "$ROWS" "$COURSE_SEED" ${GRIDS-stairs-down rough-down}
 resume=()

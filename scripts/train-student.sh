@@ -9,9 +9,9 @@
 # Environment: FRAMES and STRIDE (the student's history: FRAMES earlier observations STRIDE control steps apart;
 # default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the head's layers, default 256,128,64), WARMUP (critic warm-up
 # iterations, default 20), TEACHER (experts: the kinds' experts, the default; gate: the gate file GATE, default
-# share/policies/gate.gate), ROWS, COURSE_SEED and GRIDS (the training ground, as scripts/train-gate.sh's: courses
-# over 10 levels of seed 8101 and the stairs-down and rough-down grids by default), EXTRA (more flags for both
-# stages).
+# share/policies/gate.gate), EXPERT_DIR (the experts' folder relative to the tree, default share/policies), ROWS,
+# COURSE_SEED and GRIDS (the training ground, as scripts/train-gate.sh's: courses over 10 levels of seed 8101 and the
+# stairs-down and rough-down grids by default), EXTRA (more flags for both stages).
 # Writes OUT_DIR/courses.mp (and train-KIND.mp for GRIDS), distilled.policy + distill.trainlog, student.policy +
 # student.trainlog, command.txt.
 set -euo pipefail
@@ -30,7 +30,8 @@ cd "$ROOT"  # the command lines below, as recorded, use paths relative to the tr
 out=$(realpath --relative-to="$ROOT" "$OUT")
 teachers=()
 case "${TEACHER:-experts}" in
-  experts) for k in "${KINDS7[@]}"; do teachers+=(--distill-expert "$k=share/policies/$k.policy"); done ;;
+  experts) mapfile -t teachers < <(expert_flags "${EXPERT_DIR:-share/policies}" --distill-expert)
+           [ "${#teachers[@]}" -eq 14 ] || exit 2 ;;  # expert_flags named the missing file
   gate) teachers=(--distill-gate "$(realpath --relative-to="$ROOT" "$GATE")") ;;
   *) echo "train-student.sh: TEACHER must be experts or gate, not '$TEACHER'" >&2; exit 2 ;;
 esac
