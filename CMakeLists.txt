@@ -56,8 +56,10 @@ endif()
 
 set(WHEELY_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC bug 105329).
-  list(APPEND WHEELY_WARNINGS -Wno-restrict)
+  # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC bug 105329), and at -O3 false
+  # -Wstringop-overflow, -Wstringop-overread and -Warray-bounds ones inside std::string's inlined copies once the
+  # standard headers come from a precompiled header (where their lines no longer count as a system header's).
+  list(APPEND WHEELY_WARNINGS -Wno-restrict -Wno-stringop-overflow -Wno-stringop-overread -Wno-array-bounds)
 endif()
 
 # The programs find share/ data next to themselves once installed, or in the source tree when run from build/.
@@ -81,19 +83,17 @@ list(FILTER WHEELY_LIB_SOURCES EXCLUDE REGEX "/lib/mpi/")
 if(NOT WHEELY_HAVE_MUJOCO)
   list(FILTER WHEELY_LIB_SOURCES EXCLUDE REGEX "/lib/sim/mujoco_[a-z_]*\\.cpp$")
 endif()
-add_library(wheely STATIC ${WHEELY_LIB_SOURCES})
 # The library's cold parts at -O1 (options, metrics' reports, pages and plots, exports; the programs' mains below
 # too): they run once a command, and their compile is a good part of make test's time
-# (docs/experiments/test-build-time.md). The physics, networks, training and streams keep the build's -O3.
+# (docs/experiments/test-build-time.md). The physics, networks, training and streams keep the build's -O3. The cold
+# parts are an object library of their own, so that each part's precompiled headers are made at its own -O.
 file(GLOB WHEELY_COLD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lib/app/*.cpp ${CMAKE_SOURCE_DIR}/lib/export/*.cpp
   ${CMAKE_SOURCE_DIR}/lib/metrics/*.cpp ${CMAKE_SOURCE_DIR}/lib/viz/*.cpp)
-set_source_files_properties(${WHEELY_COLD_SOURCES} PROPERTIES COMPILE_OPTIONS -O1)
-target_include_directories(wheely PUBLIC ${CMAKE_SOURCE_DIR}/lib ${CLI11_INCLUDE_DIR} ${BOOST_INCLUDE_DIR})
-target_link_libraries(wheely PUBLIC PkgConfig::ODE PkgConfig::URDFDOM PkgConfig::TINYXML PkgConfig::ZLIB Eigen3::Eigen msgpackc-cxx OpenMP::OpenMP_CXX)
-target_compile_definitions(wheely PUBLIC MSGPACK_NO_BOOST)
+list(REMOVE_ITEM WHEELY_LIB_SOURCES ${WHEELY_COLD_SOURCES})
+add_library(wheely_cold OBJECT ${WHEELY_COLD_SOURCES})
+target_compile_options(wheely_cold PRIVATE -O1)
+add_library(wheely STATIC ${WHEELY_LIB_SOURCES} $<TARGET_OBJECTS:wheely_cold>)
 if(WHEELY_HAVE_MUJOCO)
-  target_include_directories(wheely PUBLIC ${MUJOCO_INCLUDE_DIR})
-  target_link_libraries(wheely PUBLIC ${MUJOCO_LIBRARY})
   # Only the engine factory and the MuJoCo tests need to know: every other object is the same with or without it.
   set_source_files_properties(${CMAKE_SOURCE_DIR}/lib/sim/simulator.cpp
     ${CMAKE_SOURCE_DIR}/tests/unit/sim/mujoco_world_test.cpp PROPERTIES COMPILE_DEFINITIONS WHEELY_MUJOCO)
@@ -112,17 +112,32 @@ add_custom_target(wheely_build_info
           "-DBUILD_FLAGS=${WHEELY_BUILD_FLAGS}" -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
   BYPRODUCTS ${CMAKE_BINARY_DIR}/wheely_build_info.hpp
   VERBATIM)
-add_dependencies(wheely wheely_build_info)
-target_include_directories(wheely PRIVATE ${CMAKE_BINARY_DIR})
-target_compile_options(wheely PRIVATE ${WHEELY_WARNINGS})
-if(WHEELY_MARCH)
-  target_compile_options(wheely PUBLIC -march=${WHEELY_MARCH})
-  if(WHEELY_MARCH STREQUAL "native" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    # GCC 12 warns falsely inside Eigen's AVX-512 kernels.
-    target_compile_options(wheely PUBLIC -Wno-maybe-uninitialized)
+# Precompiled headers: parsing the standard library, msgpack, Eigen and ODE is about half of a file's compile
+# (docs/experiments/test-build-time.md); they are parsed once a target instead of once a file. No output changes.
+set(WHEELY_PCH_HEADERS <algorithm> <cmath> <filesystem> <fstream> <functional> <map> <memory> <sstream> <string>
+  <vector> <Eigen/Core> <Eigen/Geometry> <msgpack.hpp> <ode/ode.h>)
+foreach(part wheely wheely_cold)
+  target_include_directories(${part} PUBLIC ${CMAKE_SOURCE_DIR}/lib ${CLI11_INCLUDE_DIR} ${BOOST_INCLUDE_DIR})
+  target_link_libraries(${part} PUBLIC PkgConfig::ODE PkgConfig::URDFDOM PkgConfig::TINYXML PkgConfig::ZLIB
+    Eigen3::Eigen msgpackc-cxx OpenMP::OpenMP_CXX)
+  target_compile_definitions(${part} PUBLIC MSGPACK_NO_BOOST)
+  if(WHEELY_HAVE_MUJOCO)
+    target_include_directories(${part} PUBLIC ${MUJOCO_INCLUDE_DIR})
+    target_link_libraries(${part} PUBLIC ${MUJOCO_LIBRARY})
   endif()
-endif()
-set_target_properties(wheely PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  add_dependencies(${part} wheely_build_info)
+  target_include_directories(${part} PRIVATE ${CMAKE_BINARY_DIR})
+  target_compile_options(${part} PRIVATE ${WHEELY_WARNINGS})
+  if(WHEELY_MARCH)
+    target_compile_options(${part} PUBLIC -march=${WHEELY_MARCH})
+    if(WHEELY_MARCH STREQUAL "native" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      # GCC 12 warns falsely inside Eigen's AVX-512 kernels.
+      target_compile_options(${part} PUBLIC -Wno-maybe-uninitialized)
+    endif()
+  endif()
+  set_target_properties(${part} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_precompile_headers(${part} PRIVATE ${WHEELY_PCH_HEADERS})
+endforeach()
 
 file(GLOB WHEELY_PROGRAMS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cmd/*.cpp)
 foreach(src ${WHEELY_PROGRAMS})
@@ -171,6 +186,7 @@ if(WHEELY_TESTS)
   # The test files at -O1 (the library they test keeps the build's -O3): their compile is most of make test's time,
   # and their own code is glue around the library's calls (docs/experiments/test-build-time.md).
   target_compile_options(wheely_unit_tests PRIVATE -O1)
+  target_precompile_headers(wheely_unit_tests PRIVATE ${WHEELY_PCH_HEADERS} <gtest/gtest.h>)
   target_compile_definitions(wheely_unit_tests PRIVATE WHEELY_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
     WHEELY_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   include(GoogleTest)
