@@ -56,10 +56,11 @@ endif()
 
 set(WHEELY_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC bug 105329), and at -O3 false
+  # GCC 12 reports false -Wrestrict positives inside std::string concatenation (GCC bug 105329), and false
   # -Wstringop-overflow, -Wstringop-overread and -Warray-bounds ones inside std::string's inlined copies once the
   # standard headers come from a precompiled header (where their lines no longer count as a system header's).
-  list(APPEND WHEELY_WARNINGS -Wno-restrict -Wno-stringop-overflow -Wno-stringop-overread -Wno-array-bounds)
+  set(WHEELY_PCH_QUIET -Wno-stringop-overflow -Wno-stringop-overread -Wno-array-bounds)
+  list(APPEND WHEELY_WARNINGS -Wno-restrict ${WHEELY_PCH_QUIET})
 endif()
 
 # The programs find share/ data next to themselves once installed, or in the source tree when run from build/.
@@ -185,7 +186,7 @@ if(WHEELY_TESTS)
   target_link_libraries(wheely_unit_tests PRIVATE wheely GTest::gtest GTest::gtest_main)
   # The test files at -O1 (the library they test keeps the build's -O3): their compile is most of make test's time,
   # and their own code is glue around the library's calls (docs/experiments/test-build-time.md).
-  target_compile_options(wheely_unit_tests PRIVATE -O1)
+  target_compile_options(wheely_unit_tests PRIVATE -O1 ${WHEELY_PCH_QUIET})
   target_precompile_headers(wheely_unit_tests PRIVATE ${WHEELY_PCH_HEADERS} <gtest/gtest.h>)
   target_compile_definitions(wheely_unit_tests PRIVATE WHEELY_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
     WHEELY_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
