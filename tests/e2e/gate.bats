@@ -1,7 +1,7 @@
 #!/usr/bin/env bats
 # Changing terrain: terrain-gen --random-courses | ppo-train --gate-expert | moe-run --gate | metrics gate on a tiny
 # grid of courses with the shipped flat and stairs-up experts; a resumed gate run equals an uninterrupted one; a gate
-# trained on from its file with its experts; one-line errors for bad inputs.
+# trained on from its file with its experts; one-line errors for bad inputs, the training scripts' too.
 
 load test_helper
 
@@ -144,4 +144,16 @@ for a, b in zip(s['experts'], h['experts']): assert load(a['policy'])['actor'] =
   expect_error 2 terrain-gen --random-courses --segment-length 0.2,0.5
   expect_error 2 terrain-gen --random-courses --type flat
   expect_error 2 terrain-gen --segments 3
+}
+
+@test "train-gate.sh and train-student.sh: an EXPERT_DIR without the seven experts exits 2 naming the file" {
+  mkdir -p few && cp "$P/flat.policy" few/
+  EXPERT_DIR="$D/few" run --separate-stderr "$ROOT/scripts/train-gate.sh" gate-few 1 1
+  [ "$status" -eq 2 ] || fail "train-gate.sh: exit $status, expected 2 (stderr: $stderr)"
+  [ "$stderr" = "train-gate.sh: no expert file '$D/few/stairs-up.policy'" ] || fail "train-gate.sh: $stderr"
+  [ -z "$(ls gate-few)" ] || fail "train-gate.sh: wrote $(ls gate-few)"
+  TEACHER=experts EXPERT_DIR="$D/few" run --separate-stderr "$ROOT/scripts/train-student.sh" student-few 1 1 0
+  [ "$status" -eq 2 ] || fail "train-student.sh: exit $status, expected 2 (stderr: $stderr)"
+  [ "$stderr" = "train-student.sh: no expert file '$D/few/stairs-up.policy'" ] || fail "train-student.sh: $stderr"
+  [ -z "$(ls student-few)" ] || fail "train-student.sh: wrote $(ls student-few)"
 }
