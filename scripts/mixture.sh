@@ -15,7 +15,7 @@ REFIT_MOE_FLAGS=(--min-dwell 0.2 --margin 0.4)
 
 # expert_flags [DIR] [FLAG]: the seven experts' flags, one word a line: FLAG KIND=DIR/KIND.policy for each kind
 # (DIR: share/policies; FLAG: moe-run's --expert, or ppo-train's --gate-expert and --distill-expert); a missing file
-# is named on stderr and ends the list, so a caller checks for all 14 words.
+# is named on stderr and ends the list, so a caller checks for two words a kind.
 expert_flags() {
   local k dir=${1:-$ROOT/share/policies} flag=${2:---expert}
   for k in "${KINDS7[@]}"; do

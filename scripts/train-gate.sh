@@ -24,7 +24,7 @@ cd "$ROOT"  # the command lines below, as recorded, use paths relative to the tr
 rel() { realpath --relative-to="$ROOT" "$1"; }
 out=$(rel "$OUT")
 mapfile -t experts < <(expert_flags "${EXPERT_DIR:-share/policies}" --gate-expert)
-[ "${#experts[@]}" -eq 14 ] || exit 2  # expert_flags named the missing file
+[ "${#experts[@]}" -eq $((2 * ${#KINDS7[@]})) ] || exit 2  # expert_flags named the missing file
 # shellcheck disable=SC2086  # GRIDS: a list of kinds
 training_grids "$out" "$ROWS" "$COURSE_SEED" ${GRIDS-stairs-down rough-down}
 resume=()

@@ -31,7 +31,7 @@ out=$(realpath --relative-to="$ROOT" "$OUT")
 teachers=()
 case "${TEACHER:-experts}" in
   experts) mapfile -t teachers < <(expert_flags "${EXPERT_DIR:-share/policies}" --distill-expert)
-           [ "${#teachers[@]}" -eq 14 ] || exit 2 ;;  # expert_flags named the missing file
+           [ "${#teachers[@]}" -eq $((2 * ${#KINDS7[@]})) ] || exit 2 ;;  # expert_flags named the missing file
   gate) teachers=(--distill-gate "$(realpath --relative-to="$ROOT" "$GATE")") ;;
   *) echo "train-student.sh: TEACHER must be experts or gate, not '$TEACHER'" >&2; exit 2 ;;
 esac
