@@ -6,6 +6,7 @@
 #include "eval/controller_io.hpp"
 #include "eval/rollout.hpp"
 #include "export/export.hpp"
+#include "moe/ensemble.hpp"
 #include "moe/gate.hpp"
 #include "moe/mixture.hpp"
 #include "terrain/terrain.hpp"
@@ -48,6 +49,12 @@ int main(int argc, char** argv) {
   CLI::Option* o_topk = app.add_option("--top-k", go.top_k, "With --gate: only the k heaviest experts act, renormalised (0: all)")
       ->capture_default_str();
   o_topk->needs(o_gate);
+  std::vector<std::string> ensemble_paths;
+  app.add_option("--ensemble", ensemble_paths,
+                 "A member of an ensemble (repeat, two or more): a wheely.gate or wheely.policy file; every member acts "
+                 "on each observation and the action is the mean of theirs")
+      ->allow_extra_args(false)
+      ->excludes(o_gate);
   std::string export_path;
   app.add_option("--export", export_path, "Write the --gate, or the --selector alone, for a robot instead of running "
                                           "episodes: FILE.onnx (an ONNX model) or FILE.c (one C99 file)");
@@ -73,16 +80,26 @@ int main(int argc, char** argv) {
       return 0;
     }
     std::unique_ptr<wh::control::Controller> controller;
-    if (!gate_path.empty()) {
+    // A gate or an ensemble takes none of the selector's mixture's options.
+    const auto refuse_mixture_options = [&app](const char* instead) {
       for (const char* other : {"--selector", "--expert", "--oracle", "--default-expert", "--select-every", "--min-dwell",
                                 "--margin", "--confidence", "--blend"})
-        if (app.count(other)) throw wh::UsageError(std::string(other) + " applies to the selector's mixture, not --gate");
+        if (app.count(other))
+          throw wh::UsageError(std::string(other) + " applies to the selector's mixture, not " + instead);
+    };
+    if (!ensemble_paths.empty()) {
+      refuse_mixture_options("--ensemble");
+      std::vector<std::unique_ptr<wh::control::Controller>> members;
+      for (const std::string& path : ensemble_paths) members.push_back(wh::moe::read_ensemble_member(path));
+      controller = std::make_unique<wh::moe::EnsembleController>(std::move(members));
+    } else if (!gate_path.empty()) {
+      refuse_mixture_options("--gate");
       controller = std::make_unique<wh::moe::GateController>(wh::control::read_gate(gate_path), go);
     } else {
       if (mo.oracle && !obs_in.empty())
         throw wh::UsageError("--oracle switches on the true kind under the robot, which --obs-in's records lack");
       if (mo.oracle && !selector_path.empty()) throw wh::UsageError("--oracle switches on the true kind: drop --selector");
-      if (!mo.oracle && selector_path.empty()) throw wh::UsageError("expected --selector FILE, --oracle or --gate FILE");
+      if (!mo.oracle && selector_path.empty()) throw wh::UsageError("expected --selector FILE, --oracle, --gate FILE or --ensemble FILE ...");
       if (expert_specs.empty()) throw wh::UsageError("expected at least one --expert KIND=POLICY");
       std::vector<wh::moe::Expert> experts;
       for (const std::string& spec : expert_specs) {

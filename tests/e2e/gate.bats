@@ -1,7 +1,8 @@
 #!/usr/bin/env bats
 # Changing terrain: terrain-gen --random-courses | ppo-train --gate-expert | moe-run --gate | metrics gate on a tiny
 # grid of courses with the shipped flat and stairs-up experts; a resumed gate run equals an uninterrupted one; a gate
-# trained on from its file with its experts; one-line errors for bad inputs, the training scripts' too.
+# trained on from its file with its experts; an ensemble of a gate and a policy; one-line errors for bad inputs, the
+# training scripts' too.
 
 load test_helper
 
@@ -132,7 +133,40 @@ for a, b in zip(s['experts'], h['experts']): assert load(a['policy'])['actor'] =
   expect_error 1 ppo-train -t courses.mp --init-gate "$P/flat.policy" -n 1
 }
 
+@test "moe-run --ensemble: a gate and a policy acting together; two copies of one gate act as that gate" {
+  moe-run --ensemble gate.gate --ensemble "$P/flat.policy" --terrain courses.mp --tiles 0 --episodes-per-tile 1 \
+    --episode-length 5 --seed 3 --threads 1 -o ens.mp
+  /usr/bin/python3 - <<'PY'
+import msgpack
+recs = list(msgpack.Unpacker(open("ens.mp", "rb"), raw=False))
+h = recs[0]
+assert h["controller"] == "ensemble", h["controller"]
+assert [m["kind"] for m in h["controller_settings"]["members"]] == ["gate", "policy"], h["controller_settings"]
+steps = [r for r in recs if r.get("kind") == "step"]
+assert steps and all(abs(sum(r["gate_weights"]) - 1) < 1e-5 for r in steps)
+assert all(r["ensemble_spread"] >= 0 for r in steps) and any(r["ensemble_spread"] > 0 for r in steps)
+PY
+  moe-run --ensemble gate.gate --ensemble gate.gate --terrain courses.mp --tiles 0 --episodes-per-tile 1 \
+    --episode-length 5 --seed 3 --threads 1 -o twice.mp
+  moe-run --gate gate.gate --terrain courses.mp --tiles 0 --episodes-per-tile 1 --episode-length 5 --seed 3 \
+    --threads 1 -o once.mp
+  /usr/bin/python3 - <<'PY'
+import msgpack
+def steps(f):
+    return [r for r in msgpack.Unpacker(open(f, "rb"), raw=False) if r.get("kind") == "step"]
+a, b = steps("twice.mp"), steps("once.mp")
+assert len(a) == len(b) > 0
+assert all(x["action"] == y["action"] and x["base_pos"] == y["base_pos"] for x, y in zip(a, b))
+assert all(x["ensemble_spread"] == 0 for x in a)
+PY
+}
+
 @test "gate errors: one line, the right status, no output" {
+  expect_error 2 moe-run --ensemble gate.gate --terrain courses.mp
+  expect_error 2 moe-run --ensemble gate.gate --ensemble "$P/flat.policy" --gate gate.gate --terrain courses.mp
+  expect_error 2 moe-run --ensemble gate.gate --ensemble "$P/flat.policy" --selector "$P/terrain.selector" --terrain courses.mp
+  expect_error 1 moe-run --ensemble gate.gate --ensemble courses.mp --terrain courses.mp
+  expect_error 1 moe-run --ensemble gate.gate --ensemble "$P/go2w/flat.policy" --terrain courses.mp
   expect_error 2 moe-run --gate gate.gate --selector "$P/terrain.selector" --terrain courses.mp
   expect_error 2 moe-run --top-k 1 --selector "$P/terrain.selector" --expert flat="$P/flat.policy" --terrain courses.mp
   expect_error 2 moe-run --gate gate.gate --top-k 3 --terrain courses.mp
