@@ -13,14 +13,25 @@ MIXTURE_DEFAULT=rough-down
 # picked on validation courses (terrain-courses-selector.md), as its short window's probabilities flicker.
 REFIT_MOE_FLAGS=(--min-dwell 0.2 --margin 0.4)
 
-# expert_flags [DIR] [FLAG]: the seven experts' flags, one word a line: FLAG KIND=DIR/KIND.policy for each kind
-# (DIR: share/policies; FLAG: moe-run's --expert, or ppo-train's --gate-expert and --distill-expert); a missing file
-# is named on stderr and ends the list, so a caller checks for two words a kind.
+# expert_flags [DIRS] [FLAG]: the seven experts' flags, one word a line: FLAG KIND=DIR/KIND.policy for each kind
+# (DIRS: share/policies, or folders separated by colons, searched in order for each kind's file, as
+# share/policies/past:share/policies; FLAG: moe-run's --expert, or ppo-train's --gate-expert and --distill-expert);
+# a missing file is named on stderr and ends the list, so a caller checks for two words a kind.
 expert_flags() {
-  local k dir=${1:-$ROOT/share/policies} flag=${2:---expert}
+  local k d found dirs=${1:-$ROOT/share/policies} flag=${2:---expert}
+  local -a list
+  IFS=: read -r -a list <<< "$dirs"
   for k in "${KINDS7[@]}"; do
-    [ -f "$dir/$k.policy" ] || { echo "$(basename "$0"): no expert file '$dir/$k.policy'" >&2; return 1; }
-    printf -- '%s\n%s\n' "$flag" "$k=$dir/$k.policy"
+    found=""
+    for d in "${list[@]}"; do
+      [ -f "$d/$k.policy" ] && { found="$d/$k.policy"; break; }
+    done
+    if [ -z "$found" ]; then
+      if [ "${#list[@]}" -eq 1 ]; then echo "$(basename "$0"): no expert file '$dirs/$k.policy'" >&2
+      else echo "$(basename "$0"): no expert file '$k.policy' in any of '$dirs'" >&2; fi
+      return 1
+    fi
+    printf -- '%s\n%s\n' "$flag" "$k=$found"
   done
 }
 

@@ -9,7 +9,8 @@
 # Environment: FRAMES and STRIDE (the student's history: FRAMES earlier observations STRIDE control steps apart;
 # default 5 and 5, 0.5 s at 50 Hz), HIDDEN (the head's layers, default 256,128,64), WARMUP (critic warm-up
 # iterations, default 20), TEACHER (experts: the kinds' experts, the default; gate: the gate file GATE, default
-# share/policies/gate.gate), EXPERT_DIR (the experts' folder relative to the tree, default share/policies), ROWS,
+# share/policies/gate.gate), EXPERT_DIR (the experts' folder relative to the tree, default share/policies; folders
+# separated by colons are searched in order for each kind, as scripts/train-gate.sh's), ROWS,
 # COURSE_SEED and GRIDS (the training ground, as scripts/train-gate.sh's: courses over 10 levels of seed 8101 and the
 # stairs-down and rough-down grids by default), EXTRA (more flags for both stages).
 # Writes OUT_DIR/courses.mp (and train-KIND.mp for GRIDS), distilled.policy + distill.trainlog, student.policy +

@@ -190,4 +190,17 @@ PY
   [ "$status" -eq 2 ] || fail "train-student.sh: exit $status, expected 2 (stderr: $stderr)"
   [ "$stderr" = "train-student.sh: no expert file '$D/few/stairs-up.policy'" ] || fail "train-student.sh: $stderr"
   [ -z "$(ls student-few)" ] || fail "train-student.sh: wrote $(ls student-few)"
+  EXPERT_DIR="$D/few:$D/none" run --separate-stderr "$ROOT/scripts/train-gate.sh" gate-few 1 1
+  [ "$status" -eq 2 ] || fail "train-gate.sh, two folders: exit $status, expected 2 (stderr: $stderr)"
+  [ "$stderr" = "train-gate.sh: no expert file 'stairs-up.policy' in any of '$D/few:$D/none'" ] || fail "$stderr"
+}
+
+@test "expert_flags: folders separated by colons are searched in order for each kind's file" {
+  mkdir -p first && cp "$P/rough-down.policy" first/
+  run bash -c ". '$ROOT/scripts/mixture.sh' && expert_flags '$D/first:$P' --gate-expert"
+  [ "$status" -eq 0 ]
+  [ "${#lines[@]}" -eq 14 ]
+  [ "${lines[1]}" = "flat=$P/flat.policy" ]
+  [ "${lines[13]}" = "rough-down=$D/first/rough-down.policy" ]
+  [ "$(printf '%s\n' "${lines[@]}" | grep -c -- '^--gate-expert$')" -eq 7 ]
 }
