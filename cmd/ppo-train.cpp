@@ -77,10 +77,11 @@ int main(int argc, char** argv) {
       ->group("Network");
   app.add_option("--gate-expert", o.gate_experts,
                  "KIND=POLICY: train a soft gate over these frozen experts (repeat, one per kind) instead of a "
-                 "policy; -o then writes a wheely.gate file")->group("Gate");
+                 "policy; -o then writes a wheely.gate file. With --init-gate: this file replaces the gate's expert "
+                 "of that kind")->group("Gate");
   app.add_option("--init-gate", o.init_gate,
-                 "GATE: go on training this gate file (its network, action std, normaliser, history and experts) "
-                 "instead of a fresh one over --gate-expert; the critic starts fresh")->group("Gate");
+                 "GATE: go on training this gate file (its network, action std, normaliser, history and experts, "
+                 "but those --gate-expert replaces) instead of a fresh one; the critic starts fresh")->group("Gate");
   app.add_option("--expert-lr-scale", o.ppo.expert_lr_scale,
                  "Train the gate's experts with it at this fraction of its learning rate (0: the experts stay frozen)")
       ->check(wh::app::finite_range(0.0, 1.0))->capture_default_str()->group("Gate");
@@ -159,7 +160,7 @@ int main(int argc, char** argv) {
       throw wh::UsageError("--critic-warmup needs --init-policy, --gate-expert or --init-gate");
     if (!gate && (app.count("--gate-entropy-coef") || app.count("--expert-lr-scale")))
       throw wh::UsageError("--gate-entropy-coef and --expert-lr-scale need --gate-expert or --init-gate");
-    if (o.gate_experts.empty() && (app.count("--gate-frames") || app.count("--gate-stride")))
+    if ((o.gate_experts.empty() || !o.init_gate.empty()) && (app.count("--gate-frames") || app.count("--gate-stride")))
       throw wh::UsageError(o.init_gate.empty() ? "--gate-frames and --gate-stride need --gate-expert"
                                                : "--gate-frames and --gate-stride come from the --init-gate file");
     const bool student_flags = app.count("--student-frames") || app.count("--student-stride") ||

@@ -1,6 +1,8 @@
 // The gate file: its layout, its experts (loaded, checked and embedded), written and read here.
 #include "control/gate.hpp"
 
+#include <algorithm>
+
 #include <cstring>
 #include <filesystem>
 
@@ -61,6 +63,18 @@ std::vector<GateExpert> load_gate_experts(const std::vector<std::string>& specs,
     out.push_back(std::move(e));
   }
   return out;
+}
+
+std::vector<GateExpert> replace_gate_experts(std::vector<GateExpert> experts, std::vector<GateExpert> replacements,
+                                             const char* flag) {
+  for (GateExpert& r : replacements) {
+    auto it = std::find_if(experts.begin(), experts.end(), [&](const GateExpert& e) { return e.kind == r.kind; });
+    if (it == experts.end())
+      throw BadValue(flag, terrain::kind_name(r.kind), "the gate has no expert of this kind to replace");
+    check_same_setup(*r.policy, *experts.front().policy, "the gate's first expert");
+    *it = std::move(r);
+  }
+  return experts;
 }
 
 io::Map gate_map(const GateLayout& layout, const std::vector<GateExpert>& experts, bool normalize_obs,

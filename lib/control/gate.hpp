@@ -44,6 +44,11 @@ struct GateExpert {
 // one's robot, simulator settings and observations; throws UsageError naming `flag`, or Error naming the file.
 std::vector<GateExpert> load_gate_experts(const std::vector<std::string>& specs, const char* flag = "gate-expert");
 
+// `experts` with each of `replacements` put in place of the expert of its kind (the gate keeps its order); throws
+// UsageError naming `flag` for a kind `experts` lacks, Error naming the file unless it runs as the first expert.
+std::vector<GateExpert> replace_gate_experts(std::vector<GateExpert> experts, std::vector<GateExpert> replacements,
+                                             const char* flag = "gate-expert");
+
 // Everything a gate file holds that running it needs; read-only once loaded.
 struct Gate {
   std::string path;

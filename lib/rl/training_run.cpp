@@ -79,14 +79,13 @@ int run_training(const TrainingRunOptions& o, const std::string& program, const 
   const bool gate = !o.gate_experts.empty() || !o.init_gate.empty();
   if (gate && !o.init_policy.empty())
     throw BadValue("init-policy", "a gate starts over its experts, or from --init-gate: give no --init-policy");
-  if (!o.gate_experts.empty() && !o.init_gate.empty())
-    throw BadValue("init-gate", "the experts come from the gate file: give no --gate-expert");
   if (!o.gate_experts.empty()) train.gate_experts = control::load_gate_experts(o.gate_experts);
-  // The initial gate is read on a resume too: its experts and history layout are the run's.
+  // The initial gate is read on a resume too: its experts (those --gate-expert names replaced) and history layout
+  // are the run's.
   std::shared_ptr<const control::Gate> init_gate;
   if (!o.init_gate.empty()) {
     init_gate = control::read_gate(o.init_gate);
-    train.gate_experts = init_gate->experts;
+    train.gate_experts = control::replace_gate_experts(init_gate->experts, std::move(train.gate_experts));
     train.gate_frames = init_gate->layout.frames;
     train.gate_stride = init_gate->layout.stride;
   }

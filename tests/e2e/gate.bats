@@ -125,12 +125,29 @@ for a, b in zip(s['experts'], h['experts']): assert load(a['policy'])['actor'] =
     --threads 1 -o tuned.mp
   [ -s tuned.mp ]
   expect_error 2 ppo-train "${args[@]}" --gate-frames 3 -n 1
-  expect_error 2 ppo-train "${args[@]}" --gate-expert flat="$P/flat.policy" -n 1
+  expect_error 2 ppo-train "${args[@]}" --gate-expert rough-down="$P/rough-down.policy" -n 1
+  expect_error 2 ppo-train "${args[@]}" --gate-expert flat="$P/flat.policy" --gate-frames 2 -n 1
+  expect_error 1 ppo-train "${args[@]}" --gate-expert flat="$P/go2w/flat.policy" -n 1
   expect_error 2 ppo-train "${args[@]}" --init-policy "$P/flat.policy" -n 1
   expect_error 2 ppo-train "${args[@]}" --hidden 8 -n 1
   expect_error 2 ppo-train -t courses.mp --expert-lr-scale 0.1 -n 1
   expect_error 2 ppo-train "${args[@]}" --expert-lr-scale 2 -n 1
   expect_error 1 ppo-train -t courses.mp --init-gate "$P/flat.policy" -n 1
+}
+
+@test "ppo-train --init-gate --gate-expert: that kind's expert replaced by the file, the others and their order kept" {
+  ppo-train -t courses.mp --init-gate gate.gate --gate-expert stairs-up="$P/slope-up.policy" --wheel-action-scale 5 \
+    --hidden 16 --num-envs 8 --steps-per-env 8 --seed 6 --threads 1 -n 1 -o swapped.gate 2> /dev/null
+  /usr/bin/python3 - "$P" <<'PY'
+import msgpack, sys
+P = sys.argv[1]
+start, swapped = (msgpack.unpackb(open(f, "rb").read(), raw=False) for f in ("gate.gate", "swapped.gate"))
+assert [e["kind"] for e in swapped["experts"]] == ["flat", "stairs-up"]
+assert swapped["experts"][0] == start["experts"][0]
+assert swapped["experts"][1]["source"] == P + "/slope-up.policy", swapped["experts"][1]["source"]
+assert swapped["experts"][1]["policy"] == open(P + "/slope-up.policy", "rb").read()
+assert swapped["layout"] == start["layout"]
+PY
 }
 
 @test "moe-run --ensemble: a gate and a policy acting together; two copies of one gate act as that gate" {
