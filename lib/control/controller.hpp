@@ -49,6 +49,11 @@ class Controller {
   Setup setup_;
 };
 
+// Throws Error unless a controller of setup `a` may act on the observations made for one of setup `b`: the same
+// observations, the robot driven alike (joints, default pose, fall bodies) and the same simulator settings. The
+// message is `who` + ": trained with ... than " + `than` (a mixture's or a gate's experts, an ensemble's members).
+void check_same_drive(const Setup& a, const Setup& b, const std::string& who, const std::string& than);
+
 struct GaitConfig;
 // A built-in controller by name ("bezier") on a model, with default sim and task settings; throws UsageError for
 // other names.

@@ -109,18 +109,8 @@ std::pair<terrain::Kind, std::string> parse_expert_spec(const std::string& spec)
 
 void check_same_setup(const Policy& p, const Policy& base, const std::string& base_role) {
   const std::string other = base_role + " " + base.path;
-  if (const std::string d = task::layout_difference(task::observation_layout(p.setup.task),
-                                                    task::observation_layout(base.setup.task));
-      !d.empty())
-    throw Error(p.path + ": the expert was trained with other observations than " + other + ": " + d);
   if (p.urdf != base.urdf) throw Error(p.path + ": the expert was trained on another robot than " + other);
-  // One URDF driven otherwise (another pose, other joints or fall bodies); a robot file that restates a bare
-  // URDF's conventions (an expert made before robot files) drives it alike.
-  if (!task::same_drive(*p.setup.model, *base.setup.model))
-    throw Error(p.path + ": the expert was trained with another robot file than " + other +
-                " (other joints, default pose or fall bodies)");
-  if (task::to_map(p.setup.sim).bytes() != task::to_map(base.setup.sim).bytes())
-    throw Error(p.path + ": the expert was trained with other simulator settings than " + other);
+  check_same_drive(p.setup, base.setup, p.path + ": the expert", other);
 }
 
 void put_setup(io::Map& m, const std::string& robot_name, const std::string& urdf, const sim::SimConfig& sim,

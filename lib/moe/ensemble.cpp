@@ -11,32 +11,17 @@
 #include "io/stream.hpp"
 #include "moe/gate.hpp"
 #include "task/observation.hpp"
-#include "task/robot_file.hpp"
-#include "task/settings.hpp"
 
 namespace wh::moe {
 namespace {
 
-// Error unless member n (from 1) runs as the first does: one robot driven alike, the same simulator settings and
-// observations.
-void check_member(const control::Controller& m, size_t n, const control::Controller& first) {
-  const control::Setup& a = m.setup();
-  const control::Setup& b = first.setup();
-  const std::string who = "ensemble member " + std::to_string(n) + " ('" + m.name() + "')";
-  const std::string than = " than the first member '" + first.name() + "'";
-  if (!task::same_drive(*a.model, *b.model))
-    throw Error(who + ": trained on another robot or robot file" + than + " (joints, default pose or fall bodies)");
-  if (task::to_map(a.sim).bytes() != task::to_map(b.sim).bytes())
-    throw Error(who + ": trained with other simulator settings" + than);
-  if (const std::string d = task::layout_difference(task::observation_layout(a.task), task::observation_layout(b.task));
-      !d.empty())
-    throw Error(who + ": trained with other observations" + than + ": " + d);
-}
-
 control::Setup ensemble_setup(const std::vector<std::unique_ptr<control::Controller>>& members) {
   if (members.size() < 2)
     throw UsageError("an ensemble needs at least two members, got " + std::to_string(members.size()));
-  for (size_t i = 1; i < members.size(); ++i) check_member(*members[i], i + 1, *members.front());
+  for (size_t i = 1; i < members.size(); ++i)
+    control::check_same_drive(members[i]->setup(), members.front()->setup(),
+                              "ensemble member " + std::to_string(i + 1) + " ('" + members[i]->name() + "')",
+                              "the first member '" + members.front()->name() + "'");
   control::Setup s = members.front()->setup();
   s.name = "ensemble";
   return s;

@@ -135,7 +135,7 @@ TEST(MoeEnsemble, RefusesTooFewMembersOtherSettingsAndOtherFiles) {
   const std::string msg = test::error_of([&] {
     EnsembleController e(members(expert("stairs-up"), std::make_unique<control::PolicyController>(other)));
   });
-  EXPECT_NE(msg.find("ensemble member 2 ('slippery'): trained with other simulator settings than the first member"),
+  EXPECT_NE(msg.find("ensemble member 2 ('slippery') was trained with other simulator settings than the first member"),
             std::string::npos)
       << msg;
 
