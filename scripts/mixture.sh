@@ -15,7 +15,7 @@ REFIT_MOE_FLAGS=(--min-dwell 0.2 --margin 0.4)
 
 # expert_flags [DIRS] [FLAG]: the seven experts' flags, one word a line: FLAG KIND=DIR/KIND.policy for each kind
 # (DIRS: share/policies, or folders separated by colons, searched in order for each kind's file, as
-# share/policies/past:share/policies; FLAG: moe-run's --expert, or ppo-train's --gate-expert and --distill-expert);
+# share/policies/robust:share/policies; FLAG: moe-run's --expert, or ppo-train's --gate-expert and --distill-expert);
 # a missing file is named on stderr and ends the list, so a caller checks for two words a kind.
 expert_flags() {
   local k d found dirs=${1:-$ROOT/share/policies} flag=${2:---expert}

@@ -9,7 +9,7 @@
 # of seed 1 as their experts', join the courses, the robots spread evenly over the grids, each with its own
 # curriculum; default "stairs-down rough-down", GRIDS= for the courses alone), EXPERT_DIR (the folder of the seven
 # KIND.policy experts, relative to the tree; default share/policies, share/policies/robust for the robust gate; folders
-# separated by colons are searched in order for each kind, as share/policies/past:share/policies),
+# separated by colons are searched in order for each kind, as share/policies/robust:share/policies),
 # EXTRA (more ppo-train flags).
 # Writes OUT_DIR/courses.mp (and OUT_DIR/train-KIND.mp for GRIDS), OUT_DIR/gate.gate, OUT_DIR/train.trainlog,
 # OUT_DIR/command.txt.
