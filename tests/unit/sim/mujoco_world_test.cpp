@@ -2,6 +2,7 @@
 // where the tile says, the PD within its effort; and, in a build without MuJoCo, the one-line refusal.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -124,6 +125,58 @@ TEST(SimMujoco, NoSlipHoldsTheHipsAsOdesFrictionDoes) {
     const double crept = std::abs(creeping.state().joint_pos[k] - ode.state().joint_pos[k]);
     EXPECT_LT(held, 0.01) << k;
     if (crept > 0.01) EXPECT_LT(held, crept / 3) << k;
+  }
+}
+
+namespace {
+
+// Pushed to `speed` forward with its wheels held still, so that they slide: the base's highest rise above where it
+// stood and the control steps on which a wheel was off the ground, over the next half second.
+struct Slide { double rise = 0; int steps_off = 0; };
+Slide slide(Simulator& w, double speed) {
+  drive(w, 0, 1);
+  const double z0 = w.state().base_pos[2];
+  w.push_base(speed, 0);
+  Slide out;
+  const robot::Model& m = w.model();
+  for (int i = 0; i < 25; ++i) {
+    drive(w, 0, w.config().control_dt());
+    out.rise = std::max(out.rise, w.state().base_pos[2] - z0);
+    for (size_t b = 0; b < m.bodies.size(); ++b)
+      if (m.bodies[b].name.find("wheel") != std::string::npos && !w.state().body_contact[b]) {
+        ++out.steps_off;
+        break;
+      }
+  }
+  return out;
+}
+
+}  // namespace
+
+// The modelling difference that takes the flat expert from 100 % in ODE to 21 % in MuJoCo (docs/sim2sim.md): ODE's
+// Coulomb contact brakes a sliding wheel without lifting it, at any friction; MuJoCo's soft contact turns the slide
+// into a lift that throws the robot up (1.5 cm at 2 m/s, wheels off the ground on 10 of 25 steps), less so on
+// wheels of lower friction.
+TEST(SimMujoco, ASlidingRobotIsThrownUpWhereOdesStaysOnItsWheels) {
+  for (double speed : {1.0, 2.0, 3.0}) {
+    for (double friction : {0.3, 1.0}) {
+      SimConfig cfg;
+      cfg.friction = friction;
+      World ode(wh::test::wheely(), cfg, Ground::plane(0), 7);
+      const Slide o = slide(ode, speed);
+      EXPECT_LT(o.rise, 0.003) << speed << " m/s, friction " << friction;
+      EXPECT_EQ(o.steps_off, 0) << speed << " m/s, friction " << friction;
+    }
+    if (speed < 2) continue;
+    SimConfig cfg;
+    MujocoWorld mj(wh::test::wheely(), cfg, Ground::plane(0));
+    MujocoSettings low;
+    low.wheel_friction = 0.3;
+    MujocoWorld mj_low(wh::test::wheely(), cfg, Ground::plane(0), low);
+    const Slide j = slide(mj, speed), l = slide(mj_low, speed);
+    EXPECT_GT(j.rise, 0.01) << speed;
+    EXPECT_GE(j.steps_off, 5) << speed;
+    EXPECT_LT(l.rise, j.rise / 2) << speed;
   }
 }
 
