@@ -151,6 +151,27 @@ Slide slide(Simulator& w, double speed) {
   return out;
 }
 
+// The mean yaw rate (rad/s) over half a second of driving at `forward` rad/s on every wheel, the left wheels
+// `differential` rad/s slower and the right ones that much faster, after 1.5 s at `forward` and 0.5 s into the turn.
+double turn_rate(Simulator& w, double forward, double differential) {
+  drive(w, 0, 1);
+  drive(w, forward, 1.5);
+  std::vector<double> targets(w.joint_map().default_pos);
+  const std::vector<double> signs = robot::forward_wheel_signs(w.model());
+  for (size_t k = 0; k < targets.size(); ++k) {
+    if (!w.joint_map().velocity_control[k]) continue;
+    const bool left = w.joint_map().names[k][1] == 'L';  // FL_W, BL_W
+    targets[k] = signs[k] * (forward + (left ? -differential : differential));
+  }
+  w.set_targets(targets.data());
+  double sum = 0;
+  for (int i = 0; i < 50; ++i) {
+    w.step();
+    if (i >= 25) sum += w.state().base_ang_vel[2];
+  }
+  return sum / 25;
+}
+
 }  // namespace
 
 // The modelling difference that takes the flat expert from 100 % in ODE to 21 % in MuJoCo (docs/sim2sim.md): ODE's
@@ -177,6 +198,22 @@ TEST(SimMujoco, ASlidingRobotIsThrownUpWhereOdesStaysOnItsWheels) {
     EXPECT_GT(j.rise, 0.01) << speed;
     EXPECT_GE(j.steps_off, 5) << speed;
     EXPECT_LT(l.rise, j.rise / 2) << speed;
+  }
+}
+
+// What the stair policies and the climber part on (docs/sim2sim.md): standing, the wheels turn the robot as fast in
+// MuJoCo as in ODE; driving at 2 m/s, MuJoCo's sliding wheels turn it about a third slower, so a policy that steers
+// for ODE arrives beside its goal.
+TEST(SimMujoco, TurnsLessAtSpeedThanOdeDoes) {
+  SimConfig cfg;
+  for (double forward : {0.0, 40.0}) {
+    World ode(wh::test::wheely(), cfg, Ground::plane(0), 7);
+    MujocoWorld mj(wh::test::wheely(), cfg, Ground::plane(0));
+    const double o = turn_rate(ode, forward, 10), j = turn_rate(mj, forward, 10);
+    ASSERT_FALSE(mj.blown_up());
+    EXPECT_GT(o, 1.5) << forward;
+    if (forward == 0) EXPECT_NEAR(j, o, 0.1 * o);
+    else EXPECT_LT(j, 0.75 * o);
   }
 }
 
