@@ -83,6 +83,48 @@ void drive(Simulator& w, double wheel, double seconds) {
   for (int i = 0; i < n; ++i) w.step();
 }
 
+// Pushed to `speed` forward with its wheels held still, so that they slide: the base's highest rise above where it
+// stood and the control steps on which a wheel was off the ground, over the next half second.
+struct Slide { double rise = 0; int steps_off = 0; };
+Slide slide(Simulator& w, double speed) {
+  drive(w, 0, 1);
+  const double z0 = w.state().base_pos[2];
+  w.push_base(speed, 0);
+  Slide out;
+  const robot::Model& m = w.model();
+  for (int i = 0; i < 25; ++i) {
+    w.step();
+    out.rise = std::max(out.rise, w.state().base_pos[2] - z0);
+    for (size_t b = 0; b < m.bodies.size(); ++b)
+      if (m.bodies[b].name.find("wheel") != std::string::npos && !w.state().body_contact[b]) {
+        ++out.steps_off;
+        break;
+      }
+  }
+  return out;
+}
+
+// The mean yaw rate (rad/s) over half a second of driving at `forward` rad/s on every wheel, the left wheels
+// `differential` rad/s slower and the right ones that much faster, after 1.5 s at `forward` and 0.5 s into the turn.
+double turn_rate(Simulator& w, double forward, double differential) {
+  drive(w, 0, 1);
+  drive(w, forward, 1.5);
+  std::vector<double> targets(w.joint_map().default_pos);
+  const std::vector<double> signs = robot::forward_wheel_signs(w.model());
+  for (size_t k = 0; k < targets.size(); ++k) {
+    if (!w.joint_map().velocity_control[k]) continue;
+    const bool left = w.joint_map().names[k][1] == 'L';  // FL_W, BL_W
+    targets[k] = signs[k] * (forward + (left ? -differential : differential));
+  }
+  w.set_targets(targets.data());
+  double sum = 0;
+  for (int i = 0; i < 50; ++i) {
+    w.step();
+    if (i >= 25) sum += w.state().base_ang_vel[2];
+  }
+  return sum / 25;
+}
+
 }  // namespace
 
 TEST(SimMujoco, StandsAtOdesHeightOnItsWheels) {
@@ -127,52 +169,6 @@ TEST(SimMujoco, NoSlipHoldsTheHipsAsOdesFrictionDoes) {
     if (crept > 0.01) EXPECT_LT(held, crept / 3) << k;
   }
 }
-
-namespace {
-
-// Pushed to `speed` forward with its wheels held still, so that they slide: the base's highest rise above where it
-// stood and the control steps on which a wheel was off the ground, over the next half second.
-struct Slide { double rise = 0; int steps_off = 0; };
-Slide slide(Simulator& w, double speed) {
-  drive(w, 0, 1);
-  const double z0 = w.state().base_pos[2];
-  w.push_base(speed, 0);
-  Slide out;
-  const robot::Model& m = w.model();
-  for (int i = 0; i < 25; ++i) {
-    drive(w, 0, w.config().control_dt());
-    out.rise = std::max(out.rise, w.state().base_pos[2] - z0);
-    for (size_t b = 0; b < m.bodies.size(); ++b)
-      if (m.bodies[b].name.find("wheel") != std::string::npos && !w.state().body_contact[b]) {
-        ++out.steps_off;
-        break;
-      }
-  }
-  return out;
-}
-
-// The mean yaw rate (rad/s) over half a second of driving at `forward` rad/s on every wheel, the left wheels
-// `differential` rad/s slower and the right ones that much faster, after 1.5 s at `forward` and 0.5 s into the turn.
-double turn_rate(Simulator& w, double forward, double differential) {
-  drive(w, 0, 1);
-  drive(w, forward, 1.5);
-  std::vector<double> targets(w.joint_map().default_pos);
-  const std::vector<double> signs = robot::forward_wheel_signs(w.model());
-  for (size_t k = 0; k < targets.size(); ++k) {
-    if (!w.joint_map().velocity_control[k]) continue;
-    const bool left = w.joint_map().names[k][1] == 'L';  // FL_W, BL_W
-    targets[k] = signs[k] * (forward + (left ? -differential : differential));
-  }
-  w.set_targets(targets.data());
-  double sum = 0;
-  for (int i = 0; i < 50; ++i) {
-    w.step();
-    if (i >= 25) sum += w.state().base_ang_vel[2];
-  }
-  return sum / 25;
-}
-
-}  // namespace
 
 // The modelling difference that takes the flat expert from 100 % in ODE to 21 % in MuJoCo (docs/sim2sim.md): ODE's
 // Coulomb contact brakes a sliding wheel without lifting it, at any friction; MuJoCo's soft contact turns the slide
