@@ -1,5 +1,6 @@
 // The second engine (lib/sim/mujoco_world): the same robot standing, driving and sensing as in ODE, the terrain
-// where the tile says, the PD within its effort; and, in a build without MuJoCo, the one-line refusal.
+// where the tile says, the PD within its effort; where it parts from ODE (a slide's lift, the turn rate at speed);
+// and, in a build without MuJoCo, the one-line refusal.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -72,12 +73,14 @@ terrain::TerrainSet tile(terrain::Type type, terrain::Direction dir, int level) 
   return terrain::generate_grid(spec, terrain::read_levels(app::share_path("terrains/levels.csv")));
 }
 
-// `seconds` of control steps holding the default pose with every wheel at `wheel` rad/s (forward).
-void drive(Simulator& w, double wheel, double seconds) {
+// `seconds` of control steps holding the default pose with every wheel at `wheel` rad/s (forward), the left ones
+// (FL_W, BL_W) `differential` rad/s below it and the right ones that much above it.
+void drive(Simulator& w, double wheel, double seconds, double differential = 0) {
   std::vector<double> targets(w.joint_map().default_pos);
   const std::vector<double> signs = robot::forward_wheel_signs(w.model());
   for (size_t k = 0; k < targets.size(); ++k)
-    if (w.joint_map().velocity_control[k]) targets[k] = signs[k] * wheel;
+    if (w.joint_map().velocity_control[k])
+      targets[k] = signs[k] * (wheel + (w.joint_map().names[k][1] == 'L' ? -differential : differential));
   w.set_targets(targets.data());
   const int n = static_cast<int>(std::lround(seconds / w.config().control_dt()));
   for (int i = 0; i < n; ++i) w.step();
@@ -104,23 +107,16 @@ Slide slide(Simulator& w, double speed) {
   return out;
 }
 
-// The mean yaw rate (rad/s) over half a second of driving at `forward` rad/s on every wheel, the left wheels
-// `differential` rad/s slower and the right ones that much faster, after 1.5 s at `forward` and 0.5 s into the turn.
+// The mean yaw rate (rad/s) over the second half second of a turn (drive's `differential` about `forward` rad/s),
+// after 1.5 s straight at `forward`.
 double turn_rate(Simulator& w, double forward, double differential) {
   drive(w, 0, 1);
   drive(w, forward, 1.5);
-  std::vector<double> targets(w.joint_map().default_pos);
-  const std::vector<double> signs = robot::forward_wheel_signs(w.model());
-  for (size_t k = 0; k < targets.size(); ++k) {
-    if (!w.joint_map().velocity_control[k]) continue;
-    const bool left = w.joint_map().names[k][1] == 'L';  // FL_W, BL_W
-    targets[k] = signs[k] * (forward + (left ? -differential : differential));
-  }
-  w.set_targets(targets.data());
+  drive(w, forward, 0.5, differential);
   double sum = 0;
-  for (int i = 0; i < 50; ++i) {
+  for (int i = 0; i < 25; ++i) {
     w.step();
-    if (i >= 25) sum += w.state().base_ang_vel[2];
+    sum += w.state().base_ang_vel[2];
   }
   return sum / 25;
 }
@@ -172,8 +168,8 @@ TEST(SimMujoco, NoSlipHoldsTheHipsAsOdesFrictionDoes) {
 
 // The modelling difference that takes the flat expert from 100 % in ODE to 21 % in MuJoCo (docs/sim2sim.md): ODE's
 // Coulomb contact brakes a sliding wheel without lifting it, at any friction; MuJoCo's soft contact turns the slide
-// into a lift that throws the robot up (1.5 cm at 2 m/s, wheels off the ground on 10 of 25 steps), less so on
-// wheels of lower friction.
+// into a lift that throws the robot up (1.5 cm at 2 m/s, wheels off the ground on 10 of 25 steps); on wheels of
+// lower friction it rises less (though off the ground as often).
 TEST(SimMujoco, ASlidingRobotIsThrownUpWhereOdesStaysOnItsWheels) {
   for (double speed : {1.0, 2.0, 3.0}) {
     for (double friction : {0.3, 1.0}) {
@@ -191,15 +187,17 @@ TEST(SimMujoco, ASlidingRobotIsThrownUpWhereOdesStaysOnItsWheels) {
     low.wheel_friction = 0.3;
     MujocoWorld mj_low(wh::test::wheely(), cfg, Ground::plane(0), low);
     const Slide j = slide(mj, speed), l = slide(mj_low, speed);
+    ASSERT_FALSE(mj.blown_up());
+    ASSERT_FALSE(mj_low.blown_up());
     EXPECT_GT(j.rise, 0.01) << speed;
     EXPECT_GE(j.steps_off, 5) << speed;
     EXPECT_LT(l.rise, j.rise / 2) << speed;
   }
 }
 
-// What the stair policies and the climber part on (docs/sim2sim.md): standing, the wheels turn the robot as fast in
-// MuJoCo as in ODE; driving at 2 m/s, MuJoCo's sliding wheels turn it about a third slower, so a policy that steers
-// for ODE arrives beside its goal.
+// What the stairs-up expert and the climber part on (docs/sim2sim.md): standing, the wheels turn the robot as fast in
+// MuJoCo as in ODE; driving at 2 m/s, at least a quarter slower in MuJoCo (a third, measured), so a policy that
+// steers for ODE corrects its line to the goal too late.
 TEST(SimMujoco, TurnsLessAtSpeedThanOdeDoes) {
   SimConfig cfg;
   for (double forward : {0.0, 40.0}) {
