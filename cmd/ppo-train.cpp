@@ -11,6 +11,7 @@
 #include "core/limits.hpp"
 #include "core/text.hpp"
 #include "rl/training_run.hpp"
+#include "terrain/terrain.hpp"
 #ifdef WHEELY_MPI
 #include "mpi/mpi_comm.hpp"
 #endif
@@ -92,6 +93,14 @@ int main(int argc, char** argv) {
   app.add_option("--gate-entropy-coef", o.ppo.gate_entropy_coef,
                  "Bonus on the entropy of the gate's weights (keeps it from collapsing onto one expert early)")
       ->check(wh::app::finite_range(0.0, 1.0))->capture_default_str()->group("Gate");
+  std::string gate_label_kinds = "stairs-up,stairs-down";
+  app.add_option("--gate-label-coef", o.ppo.gate_label_coef,
+                 "Teach the gate, beside PPO, to weigh the expert of the kind under each robot on the kinds of "
+                 "--gate-label-kinds: this times the mean cross-entropy of its weights is added to the loss (the "
+                 "kind is known in training only; the gate stays blind)")
+      ->check(wh::app::finite_range(0.0, 100.0))->capture_default_str()->group("Gate");
+  app.add_option("--gate-label-kinds", gate_label_kinds, "The kinds on which --gate-label-coef teaches the gate")
+      ->capture_default_str()->group("Gate");
   app.add_option("--student-frames", o.train.student_frames,
                  "Train a student: a policy that also reads this many earlier observations through a 1-D convolution")
       ->check(CLI::Range(0, 200))->capture_default_str()->group("Student");
@@ -158,8 +167,16 @@ int main(int argc, char** argv) {
     const bool gate = !o.gate_experts.empty() || !o.init_gate.empty();
     if (o.train.critic_warmup > 0 && o.init_policy.empty() && !gate)
       throw wh::UsageError("--critic-warmup needs --init-policy, --gate-expert or --init-gate");
-    if (!gate && (app.count("--gate-entropy-coef") || app.count("--expert-lr-scale")))
-      throw wh::UsageError("--gate-entropy-coef and --expert-lr-scale need --gate-expert or --init-gate");
+    if (!gate && (app.count("--gate-entropy-coef") || app.count("--expert-lr-scale") ||
+                  app.count("--gate-label-coef") || app.count("--gate-label-kinds")))
+      throw wh::UsageError("--gate-entropy-coef, --expert-lr-scale and --gate-label-* need --gate-expert or --init-gate");
+    if (app.count("--gate-label-kinds") && !(o.ppo.gate_label_coef > 0))
+      throw wh::UsageError("--gate-label-kinds needs --gate-label-coef above 0");
+    try {
+      o.train.gate_label_kinds = wh::terrain::parse_kinds(gate_label_kinds);
+    } catch (const wh::UsageError& e) {
+      throw wh::UsageError(std::string("--gate-label-kinds: ") + e.what());
+    }
     if ((o.gate_experts.empty() || !o.init_gate.empty()) && (app.count("--gate-frames") || app.count("--gate-stride")))
       throw wh::UsageError(o.init_gate.empty() ? "--gate-frames and --gate-stride need --gate-expert"
                                                : "--gate-frames and --gate-stride come from the --init-gate file");

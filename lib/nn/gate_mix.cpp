@@ -1,6 +1,7 @@
 // The soft gate's output layer: softmax weights, the experts' mix, its backward pass and the weights' entropy.
 #include "nn/gate_mix.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -16,6 +17,14 @@ void check_shapes(Eigen::Index k, Eigen::Index b, const ConstMatrixRef& expert_m
       a_cols != b)
     throw Error(std::string("gate mix ") + what + ": shapes do not match (" + std::to_string(k) + " experts, " +
                 std::to_string(expert_means.rows()) + " stacked mean rows, " + std::to_string(b) + " samples)");
+}
+// A sample's label: its expert's row, or -1 for none.
+int checked_label(const int32_t* labels, Eigen::Index j, Eigen::Index k) {
+  const int32_t l = labels[j];
+  if (l < -1 || l >= k)
+    throw Error("gate label of sample " + std::to_string(j) + " is " + std::to_string(l) + ": expected -1 (none) to " +
+                std::to_string(k - 1));
+  return l;
 }
 }  // namespace
 
@@ -63,6 +72,33 @@ double gate_entropy(const ConstMatrixRef& weights) {
       if (w > 0) total -= w * std::log(w);
     }
   return total / static_cast<double>(weights.cols());
+}
+
+double gate_label_loss(const ConstMatrixRef& weights, const int32_t* labels) {
+  const Eigen::Index k = weights.rows(), b = weights.cols();
+  if (b == 0) return 0.0;
+  double total = 0;
+  for (Eigen::Index j = 0; j < b; ++j) {
+    const int l = checked_label(labels, j, k);
+    // A weight that underflowed to 0 costs as much as the smallest positive float's: finite, and still the worst.
+    if (l >= 0) total -= std::log(std::max(static_cast<double>(weights(l, j)), 1e-38));
+  }
+  return total / static_cast<double>(b);
+}
+
+void gate_label_backward(const ConstMatrixRef& weights, const int32_t* labels, double coef, Eigen::Ref<Matrix> dlogits) {
+  const Eigen::Index k = weights.rows(), b = weights.cols();
+  if (dlogits.rows() != k || dlogits.cols() != b)
+    throw Error("gate label backward: " + std::to_string(dlogits.rows()) + " x " + std::to_string(dlogits.cols()) +
+                " gradients for " + std::to_string(k) + " x " + std::to_string(b) + " weights");
+  if (b == 0 || coef == 0) return;
+  const float c = static_cast<float>(coef / static_cast<double>(b));
+  for (Eigen::Index j = 0; j < b; ++j) {
+    const int l = checked_label(labels, j, k);
+    if (l < 0) continue;
+    // d(-log softmax(z)_l)/dz_e = w_e - [e == l].
+    for (Eigen::Index e = 0; e < k; ++e) dlogits(e, j) += c * (weights(e, j) - (e == l ? 1.f : 0.f));
+  }
 }
 
 }  // namespace wh::nn

@@ -2,6 +2,8 @@
 // weighted mix of the experts' mean actions (MoE-Loco's soft mixture), with its backward pass and the weights'
 // entropy (a bonus on it keeps the gate from collapsing onto one expert early).
 #pragma once
+#include <cstdint>
+
 #include "nn/mlp.hpp"
 
 namespace wh::nn {
@@ -16,5 +18,11 @@ void gate_mix_backward(const ConstMatrixRef& weights, const ConstMatrixRef& expe
                        double entropy_coef, Eigen::Ref<Matrix> dlogits);
 // The mean over samples of the weights' entropy, nats.
 double gate_entropy(const ConstMatrixRef& weights);
+// The supervised term on a gate's weights: the mean over the B samples of -log weights(labels[j], j), where a
+// label of -1 marks a sample that adds nothing (it still counts in B). Throws wh::Error for a label outside -1..K-1.
+double gate_label_loss(const ConstMatrixRef& weights, const int32_t* labels);
+// Adds coef x d(gate_label_loss)/d(logits) to dlogits (K x B): coef / B (weights - onehot(label)) on each labelled
+// sample. Allocation-free; throws as gate_label_loss.
+void gate_label_backward(const ConstMatrixRef& weights, const int32_t* labels, double coef, Eigen::Ref<Matrix> dlogits);
 
 }  // namespace wh::nn

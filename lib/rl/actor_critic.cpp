@@ -139,7 +139,7 @@ nn::ConstMatrixMap ActorCritic::mean_forward(const nn::ConstMatrixRef& obs) {
   return nn::ConstMatrixMap(mix_.data(), spec_.action_dim, b);
 }
 
-void ActorCritic::mean_backward(const nn::ConstMatrixRef& dmean, const nn::ConstMatrixRef& obs, double gate_entropy_coef) {
+void ActorCritic::mean_backward(const nn::ConstMatrixRef& dmean, const nn::ConstMatrixRef& obs, const GateTerms& gate) {
   if (spec_.has_encoder()) {
     student_.backward(obs, dmean);
     return;
@@ -150,14 +150,15 @@ void ActorCritic::mean_backward(const nn::ConstMatrixRef& dmean, const nn::Const
   }
   const Eigen::Index b = dmean.cols(), f = spec_.actor_inputs();
   if (b != batch_ || obs.cols() != b) throw Error("actor-critic: the gate's backward pass does not follow its forward");
-  if (!spec_.trains_experts()) {
-    nn::gate_mix_backward(weights_.leftCols(b), obs.bottomRows(obs.rows() - f), dmean, gate_entropy_coef,
+  if (spec_.trains_experts())
+    nn::gate_mix_backward(weights_.leftCols(b), expert_means_.leftCols(b), dmean, gate.entropy_coef, dlogits_.leftCols(b));
+  else
+    nn::gate_mix_backward(weights_.leftCols(b), obs.bottomRows(obs.rows() - f), dmean, gate.entropy_coef,
                           dlogits_.leftCols(b));
-    actor_.backward(dlogits_.leftCols(b));
-    return;
-  }
-  nn::gate_mix_backward(weights_.leftCols(b), expert_means_.leftCols(b), dmean, gate_entropy_coef, dlogits_.leftCols(b));
+  if (gate.labels && gate.label_coef > 0)
+    nn::gate_label_backward(weights_.leftCols(b), gate.labels, gate.label_coef, dlogits_.leftCols(b));
   actor_.backward(dlogits_.leftCols(b));
+  if (!spec_.trains_experts()) return;
   // Each expert's mean enters the mix with its weight: d(loss)/d(mean_k) = w_k d(loss)/d(mix).
   for (int k = 0; k < spec_.experts; ++k) {
     dexpert_.leftCols(b) = dmean.array().rowwise() * weights_.row(k).leftCols(b).array();

@@ -8,6 +8,7 @@
 // is that many frames, the current one first, and a 1-D convolution over them feeds the MLP beside the current frame.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,13 @@ struct ActorCriticSpec {
   size_t actor_param_count() const;
   // Throws wh::UsageError naming `context` for a bad size or a non-positive init_std.
   void validate(const std::string& context) const;
+};
+
+// A gate's own terms in the loss, beside what flows back through its mix.
+struct GateTerms {
+  double entropy_coef = 0;          // -entropy_coef x the mean entropy of the weights
+  const int32_t* labels = nullptr;  // per sample of the batch: the expert it should weigh, or -1 (nn::gate_label_loss)
+  double label_coef = 0;            // label_coef x the mean cross-entropy of the weights against the labels
 };
 
 class ActorCritic {
@@ -99,8 +107,8 @@ class ActorCritic {
   // Action means (action_dim x B) for obs (obs_dim x B): the MLP's output, or the gate's mix of the experts' means.
   nn::ConstMatrixMap mean_forward(const nn::ConstMatrixRef& obs);
   // Back-propagates d(loss)/d(means) through the last mean_forward (on the same obs) into the actor's gradients;
-  // a gate adds -gate_entropy_coef times the mean entropy of its weights to the loss.
-  void mean_backward(const nn::ConstMatrixRef& dmean, const nn::ConstMatrixRef& obs, double gate_entropy_coef = 0);
+  // a gate adds its terms' gradients to its logits'.
+  void mean_backward(const nn::ConstMatrixRef& dmean, const nn::ConstMatrixRef& obs, const GateTerms& gate = {});
   // The gate's weights of the last mean_forward (experts x B); empty without a gate.
   nn::ConstMatrixMap gate_weights() const;
   // Values (1 x B), valid until the next critic forward.

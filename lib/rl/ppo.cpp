@@ -43,6 +43,7 @@ void PpoConfig::validate(const std::string& context) const {
   need(gate_entropy_coef >= 0 && gate_entropy_coef <= 1, "gate_entropy_coef must be in [0, 1]");
   need(expert_lr_scale >= 0 && expert_lr_scale <= 1, "expert_lr_scale must be in [0, 1]");
   need(distill_coef >= 0 && distill_coef <= 100, "distill_coef must be in [0, 100]");
+  need(gate_label_coef >= 0 && gate_label_coef <= 100, "gate_label_coef must be in [0, 100]");
 }
 
 io::Map PpoConfig::to_map() const {
@@ -56,6 +57,7 @@ io::Map PpoConfig::to_map() const {
   if (gate_entropy_coef != 0) m.put("gate_entropy_coef", gate_entropy_coef);  // gates only: other files keep their bytes
   if (expert_lr_scale != 0) m.put("expert_lr_scale", expert_lr_scale);
   if (distill_coef != 0) m.put("distill_coef", distill_coef);  // PPO with a teacher only
+  if (gate_label_coef != 0) m.put("gate_label_coef", gate_label_coef);  // labelled gates only
   return m;
 }
 
@@ -89,6 +91,7 @@ io::Map PpoStats::to_map() const {
   m.put("updates", updates);
   if (gate) m.put("gate_entropy", gate_entropy);
   if (distilled) m.put("distill_loss", distill_loss);
+  if (labelled) m.put("gate_label_loss", gate_label_loss);
   return m;
 }
 
@@ -110,7 +113,7 @@ Ppo::Ppo(const PpoConfig& config, ActorCritic& ac, int batch_size)
   ac_.reserve(minibatch_size_);
 }
 
-LossStats Ppo::compute_gradient(const Minibatch& mb, const nn::Matrix* targets) {
+LossStats Ppo::compute_gradient(const Minibatch& mb, const nn::Matrix* targets, const int32_t* labels) {
   const int m = mb.size();
   const int d = ac_.spec().action_dim;
   if (m < 1 || m > dmean_.cols() || mb.actions.rows() != d)
@@ -183,8 +186,11 @@ LossStats Ppo::compute_gradient(const Minibatch& mb, const nn::Matrix* targets) 
     st.distill = static_cast<double>(diff.squaredNorm()) / (static_cast<double>(m) * d);
     dmean_.leftCols(m) += (static_cast<float>(2.0 * config_.distill_coef / (static_cast<double>(m) * d)) * diff);
   }
-  ac_.mean_backward(dmean_.leftCols(m), mb.obs, config_.gate_entropy_coef);
+  const bool labelled = labels && config_.gate_label_coef > 0 && ac_.spec().experts > 0;
+  ac_.mean_backward(dmean_.leftCols(m), mb.obs,
+                    {config_.gate_entropy_coef, labelled ? labels : nullptr, config_.gate_label_coef});
   if (ac_.spec().experts > 0) st.gate_entropy = nn::gate_entropy(ac_.gate_weights());
+  if (labelled) st.gate_label = nn::gate_label_loss(ac_.gate_weights(), labels);
   ac_.critic().backward(dvalue_.leftCols(m));
   nn::VectorMap gstd = ac_.std_grad();
   const double ent = config_.entropy_coef;
@@ -239,7 +245,8 @@ PpoStats Ppo::distill_update(RolloutStorage& storage, const nn::Matrix& targets,
   return out;
 }
 
-PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor, const nn::Matrix* targets) {
+PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor, const nn::Matrix* targets,
+                     const std::vector<int32_t>* labels) {
   if (storage.size() != batch_size_)
     throw Error("ppo update: storage holds " + std::to_string(storage.size()) + " samples, the update was sized for " +
                 std::to_string(batch_size_));
@@ -247,10 +254,15 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor, const 
     throw Error("ppo update: " + std::to_string(targets->cols()) + " teacher targets, the update was sized for " +
                 std::to_string(batch_size_));
   if (targets && comm_ && comm_->size() > 1) throw Error("ppo update: a teacher's targets need one process");
+  if (labels && static_cast<int>(labels->size()) != batch_size_)
+    throw Error("ppo update: " + std::to_string(labels->size()) + " gate labels, the update was sized for " +
+                std::to_string(batch_size_));
   shuffle(rng);
   PpoStats out;
   out.distilled = targets != nullptr;
+  out.labelled = labels && config_.gate_label_coef > 0 && ac_.spec().experts > 0;
   if (targets) target_mb_.resize(ac_.spec().action_dim, minibatch_size_);
+  if (labels) label_mb_.resize(static_cast<size_t>(minibatch_size_));
   const size_t n = ac_.param_count();
   const float min_std = static_cast<float>(config_.min_std);
   for (int e = 0; e < config_.epochs; ++e) {
@@ -259,12 +271,14 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor, const 
       storage.gather(idx, minibatch_size_, mb_);
       if (targets)
         for (int j = 0; j < minibatch_size_; ++j) target_mb_.col(j) = targets->col(idx[j]);
-      LossStats st = compute_gradient(mb_, targets ? &target_mb_ : nullptr);
+      if (labels)
+        for (int j = 0; j < minibatch_size_; ++j) label_mb_[static_cast<size_t>(j)] = (*labels)[static_cast<size_t>(idx[j])];
+      LossStats st = compute_gradient(mb_, targets ? &target_mb_ : nullptr, labels ? label_mb_.data() : nullptr);
       if (comm_ && comm_->size() > 1) {
         comm_->mean_in_rank_order(ac_.grads(), n, grad_scratch_);
-        double figures[6] = {st.surrogate, st.value, st.entropy, st.kl, st.clip_fraction, st.gate_entropy};
-        comm_->mean_in_rank_order(figures, 6, stat_scratch_);
-        st = {figures[0], figures[1], figures[2], figures[3], figures[4], figures[5]};
+        double figures[7] = {st.surrogate, st.value, st.entropy, st.kl, st.clip_fraction, st.gate_entropy, st.gate_label};
+        comm_->mean_in_rank_order(figures, 7, stat_scratch_);
+        st = {figures[0], figures[1], figures[2], figures[3], figures[4], figures[5], 0.0, figures[6]};
       }
       if (!std::isfinite(st.surrogate) || !std::isfinite(st.value) || !std::isfinite(st.kl))
         throw Error("ppo update: non-finite loss at epoch " + std::to_string(e) + ", minibatch " + std::to_string(b) +
@@ -286,6 +300,7 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor, const 
       out.clip_fraction += st.clip_fraction;
       out.gate_entropy += st.gate_entropy;
       out.distill_loss += st.distill;
+      out.gate_label_loss += st.gate_label;
       ++out.updates;
     }
   }
@@ -297,6 +312,7 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor, const 
   out.clip_fraction /= k;
   out.gate_entropy /= k;
   out.distill_loss /= k;
+  out.gate_label_loss /= k;
   out.gate = ac_.spec().experts > 0;
   out.grad_norm /= k;
   out.learning_rate = lr_;

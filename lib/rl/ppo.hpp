@@ -39,6 +39,9 @@ struct PpoConfig {
   // With a teacher: PPO's loss plus this times the distillation loss, which holds the student near what it was
   // taught while PPO improves it (0: the distillation loss alone, no PPO).
   double distill_coef = 0;
+  // A soft gate taught, beside PPO, which expert to weigh where a label says (the kind under each robot, on the kinds
+  // the trainer labels): this times the mean cross-entropy of its weights against the labels (0: no labels).
+  double gate_label_coef = 0;
 
   // Throws wh::UsageError naming `context` and the setting for an out-of-range value.
   void validate(const std::string& context) const;
@@ -68,6 +71,7 @@ struct LossStats {
   double clip_fraction = 0;  // share of samples with |ratio - 1| > clip
   double gate_entropy = 0;   // a soft gate's mean weight entropy, nats (0 without one)
   double distill = 0;        // mean squared error of the action means to the teacher's (0 without targets)
+  double gate_label = 0;     // a gate's mean cross-entropy against its labels (0 without them)
 };
 
 // Means over all minibatch updates of one PPO update.
@@ -77,6 +81,8 @@ struct PpoStats {
   bool gate = false;
   double distill_loss = 0;   // the mean squared error of the action means to the teacher's targets
   bool distilled = false;    // distill_loss was computed
+  double gate_label_loss = 0;  // a labelled gate's mean cross-entropy against its labels
+  bool labelled = false;       // gate_label_loss was computed
   bool ppo = true;           // the PPO terms were computed (not in a distillation update)
   double grad_norm = 0;      // before clipping
   double learning_rate = 0;  // after the update
@@ -101,8 +107,10 @@ class Ppo {
   // The whole update from a storage whose returns are computed. The shuffle draws from rng. With train_actor
   // false only the critic learns (the actor's and std's gradients are zeroed, the learning rate is not adapted):
   // a critic warm-up under a policy loaded from a file. With targets (as for distill_update), the loss gains
-  // distill_coef times the distillation loss.
-  PpoStats update(RolloutStorage& storage, Rng& rng, bool train_actor = true, const nn::Matrix* targets = nullptr);
+  // distill_coef times the distillation loss. With labels (storage.size(), sample t * N + n: the expert a gate should
+  // weigh there, or -1) and gate_label_coef, gate_label_coef times the gate's cross-entropy against them.
+  PpoStats update(RolloutStorage& storage, Rng& rng, bool train_actor = true, const nn::Matrix* targets = nullptr,
+                  const std::vector<int32_t>* labels = nullptr);
   // Distillation instead of PPO (DAgger's supervised step): the same epochs over the same shuffled minibatches,
   // the loss the mean over samples and action dimensions of (mean - target)^2, targets (action_dim x
   // storage.size(), column t * N + n) the teachers' mean actions for the stored observations. Only the actor learns;
@@ -110,8 +118,9 @@ class Ppo {
   PpoStats distill_update(RolloutStorage& storage, const nn::Matrix& targets, Rng& rng);
   // Forward over mb, the loss terms, and the gradient of surrogate + value_coef value - entropy_coef entropy written
   // into the actor-critic's grads(); no step. With targets (action_dim x mb.size(), the teacher's mean actions for
-  // mb's samples) the loss gains distill_coef times their mean squared error.
-  LossStats compute_gradient(const Minibatch& mb, const nn::Matrix* targets = nullptr);
+  // mb's samples) the loss gains distill_coef times their mean squared error; with labels (mb.size(), as update's)
+  // gate_label_coef times the gate's cross-entropy against them.
+  LossStats compute_gradient(const Minibatch& mb, const nn::Matrix* targets = nullptr, const int32_t* labels = nullptr);
 
   // Learning rate and optimiser state, for checkpoints.
   io::Map state_to_map() const;
@@ -130,6 +139,7 @@ class Ppo {
   std::vector<int32_t> perm_;
   Minibatch mb_;
   nn::Matrix dmean_, target_mb_;
+  std::vector<int32_t> label_mb_;
   nn::RowVector dvalue_;
   Eigen::VectorXd dstd_;
   Comm* comm_ = nullptr;

@@ -90,6 +90,22 @@ Trainer::Trainer(const TrainOptions& options, const PpoConfig& ppo, const ActorC
     for (size_t k = 0; !trains_experts() && k < opt_.gate_experts.size(); ++k)
       gate_experts_.push_back(std::make_unique<control::PolicyController>(opt_.gate_experts[k].policy, local_envs_));
     expert_actions_.resize(static_cast<size_t>(local_envs_) * task::kActionSize);
+    if (ppo_cfg_.gate_label_coef > 0) {
+      if (opt_.gate_label_kinds.empty())
+        throw BadValue("gate-label-kinds", "expected the kinds on which the gate is taught (" +
+                                               BadValue::ref("gate-label-coef") + " is set)");
+      labelled_expert_.fill(-1);
+      for (const terrain::Kind k : opt_.gate_label_kinds) {
+        const auto e = std::find_if(opt_.gate_experts.begin(), opt_.gate_experts.end(),
+                                    [&](const control::GateExpert& g) { return g.kind == k; });
+        if (e == opt_.gate_experts.end())
+          throw BadValue("gate-label-kinds", terrain::kind_name(k), "a kind one of the gate's experts is for");
+        labelled_expert_[static_cast<size_t>(terrain::kind_index(k))] = static_cast<int>(e - opt_.gate_experts.begin());
+      }
+      gate_labels_.assign(static_cast<size_t>(local_envs_) * static_cast<size_t>(ppo_cfg_.steps_per_env), -1);
+    }
+  } else if (ppo_cfg_.gate_label_coef > 0) {
+    throw BadValue("gate-label-coef", "labels teach a gate: give --gate-expert or --init-gate too");
   }
   if (opt_.student) {
     if (trains_gate()) throw BadValue("student-frames", "a gate is not a student: give --gate-expert or --student-frames");
@@ -359,6 +375,15 @@ void Trainer::label_step(int t) {
   }
 }
 
+void Trainer::label_gate_step(int t) {
+  const int n = local_envs_;
+  for (int i = 0; i < n; ++i) {
+    const int kind = terrain::kind_index(venv_->kind_under(i));
+    gate_labels_[static_cast<size_t>(t) * static_cast<size_t>(n) + static_cast<size_t>(i)] =
+        kind < 0 ? -1 : labelled_expert_[static_cast<size_t>(kind)];
+  }
+}
+
 void Trainer::record_history(bool all_start) {
   if (!uses_history()) return;
   const float* obs = venv_->observations();
@@ -420,6 +445,7 @@ void Trainer::collect(std::array<double, task::kTermCount>& step_terms) {
     ac_->act(obs_t, critic_t, rng_, storage_.actions(t), storage_.means(t), storage_.log_probs(t), storage_.values(t));
     storage_.set_stds(t, std::as_const(*ac_).std());
     if (distills()) label_step(t);
+    if (!gate_labels_.empty()) label_gate_step(t);
     double t1 = now();
     venv_->step(storage_.actions(t).data());
     record_history(false);
@@ -455,7 +481,8 @@ PpoStats Trainer::update() {
   // (zero for the actor, with a bias correction long gone) would make its first steps about 3x the learning rate.
   if (opt_.critic_warmup > 0 && iteration_ == opt_.critic_warmup) ppo_->optimizer().reset();
   if (distills() && ppo_cfg_.distill_coef == 0) return ppo_->distill_update(storage_, targets_, rng_);
-  return ppo_->update(storage_, rng_, iteration_ >= opt_.critic_warmup, distills() ? &targets_ : nullptr);
+  return ppo_->update(storage_, rng_, iteration_ >= opt_.critic_warmup, distills() ? &targets_ : nullptr,
+                      gate_labels_.empty() ? nullptr : &gate_labels_);
 }
 
 io::Map Trainer::iteration_record(const PpoStats& stats, std::array<double, task::kTermCount>& step_terms) {
@@ -531,6 +558,12 @@ io::Map Trainer::iteration_record(const PpoStats& stats, std::array<double, task
   rec.put("learning_rate", stats.learning_rate);
   rec.put("action_std", std_mean);
   if (trains_gate()) rec.put("gate_entropy", stats.gate_entropy);
+  if (stats.labelled) {
+    // The term's loss, and the share of the iteration's samples it taught (on a labelled kind).
+    const auto taught = std::count_if(gate_labels_.begin(), gate_labels_.end(), [](int32_t l) { return l >= 0; });
+    rec.put("gate_label_loss", stats.gate_label_loss);
+    rec.put("gate_labelled", static_cast<double>(taught) / static_cast<double>(gate_labels_.size()));
+  }
   rec.put("samples_per_second", static_cast<double>(batch) / times_.total);
   rec.put("time_physics", times_.physics);
   rec.put("time_inference", times_.inference);

@@ -31,6 +31,9 @@ struct TrainOptions {
   // A soft gate over these frozen experts instead of a policy (empty: a policy); its history layout.
   std::vector<control::GateExpert> gate_experts;
   int gate_frames = 0, gate_stride = 1;
+  // With PpoConfig::gate_label_coef > 0: the kinds on which the gate is taught to weigh the expert of the kind under
+  // each robot (privileged, in training only: the gate itself stays blind); each must be one of its experts'.
+  std::vector<terrain::Kind> gate_label_kinds;
   // A student: an actor that also reads student_frames earlier observations, student_stride control steps apart,
   // through a 1-D convolution (ActorCriticSpec's encoder sizes). With distill_experts it learns from the expert of
   // the kind under each robot (the student acts, the expert labels: DAgger) instead of from PPO, or from PPO with
@@ -109,6 +112,9 @@ class Trainer {
   void check_experts_fit(const std::vector<control::GateExpert>& experts, const char* flag) const;
   // Writes column t * N + i of targets_: the mean action of the expert of the kind under robot i now.
   void label_step(int t);
+  // Writes sample t * N + i of gate_labels_: the gate's expert of the kind under robot i now where that kind is
+  // labelled, else -1.
+  void label_gate_step(int t);
   // Folds this step's observations (every rank's) into the normaliser.
   void update_normalizer();
   // The critic's input for the actor's inputs `actor_in`: them, then the privileged values, normalised (by a
@@ -159,6 +165,9 @@ class Trainer {
   control::FrameLayout history_layout_;  // a gate's or a student's
   control::FrameHistory history_;
   std::vector<std::unique_ptr<control::PolicyController>> gate_experts_;
+  // A labelled gate: each kind's expert to weigh there (-1: not labelled), and the iteration's labels.
+  std::array<int, terrain::kKindCount> labelled_expert_{};
+  std::vector<int32_t> gate_labels_;
   std::vector<float> expert_actions_;  // one expert's actions for every robot
   // Distillation: the teachers, each kind's teacher (-1: none), the kind under each robot, the labels.
   std::vector<std::unique_ptr<control::PolicyController>> teachers_;

@@ -1,7 +1,7 @@
 #!/usr/bin/env bats
 # Changing terrain: terrain-gen --random-courses | ppo-train --gate-expert | moe-run --gate | metrics gate on a tiny
 # grid of courses with the shipped flat and stairs-up experts; a resumed gate run equals an uninterrupted one; a gate
-# trained on from its file with its experts; an ensemble of a gate and a policy; one-line errors for bad inputs, the
+# trained on from its file with its experts; a gate taught the kind under it; an ensemble of a gate and a policy; one-line errors for bad inputs, the
 # training scripts' too.
 
 load test_helper
@@ -148,6 +148,43 @@ assert swapped["experts"][1]["source"] == P + "/slope-up.policy", swapped["exper
 assert swapped["experts"][1]["policy"] == open(P + "/slope-up.policy", "rb").read()
 assert swapped["layout"] == start["layout"]
 PY
+}
+
+@test "ppo-train --gate-label-coef: the gate learns to weigh the labelled kind's expert there; the log holds the term" {
+  # 50 steps a robot an iteration, so that robots reach the stairs; a fixed rate, so that 6 iterations teach it.
+  args=(-t courses.mp --init-gate gate.gate --wheel-action-scale 5 --hidden 16 --num-envs 8 --steps-per-env 50 --seed 6
+        --threads 1 -n 6 --adaptive-lr false --learning-rate 3e-3)
+  ppo-train "${args[@]}" --gate-label-coef 20 --gate-label-kinds stairs-up -l labelled.log -o labelled.gate 2> /dev/null
+  ppo-train "${args[@]}" -l plain.log -o plain.gate 2> /dev/null
+  run metrics curve labelled.log --fields gate_label_loss,gate_labelled -f csv
+  [ "$status" -eq 0 ]
+  # The cross-entropy per labelled sample falls over the run; some samples, never all, are on stairs up.
+  awk -F, 'NR > 1 && ($4 < 0 || $4 >= 1) { exit 1 }
+           NR > 1 && $4 > 0 { r = $3 / $4; if (!n++) first = r; last = r }
+           END { exit !(n >= 2 && last < 0.1 * first) }' <<< "$output"
+  # A gate run without labels logs no such term.
+  run metrics curve plain.log --fields gate_label_loss -f csv
+  [ "$status" -eq 1 ]
+  [[ "$output" == *"field 'gate_label_loss'"* ]]
+  # On stairs-up ground the taught gate weighs the stairs-up expert more than the untaught one does.
+  for g in labelled plain; do
+    moe-run --gate $g.gate --terrain courses.mp --episodes-per-tile 1 --episode-length 20 --seed 3 --threads 1 -o $g.mp
+  done
+  /usr/bin/python3 - <<'PY'
+import msgpack
+def stairs_weight(f):
+    w = [r["gate_weights"][1] for r in msgpack.Unpacker(open(f, "rb"), raw=False)
+         if r.get("kind") == "step" and r["terrain_kind"] == "stairs-up"]
+    assert w, f
+    return sum(w) / len(w)
+taught, plain = stairs_weight("labelled.mp"), stairs_weight("plain.mp")
+assert taught > plain + 0.1, (taught, plain)
+PY
+  expect_error 2 ppo-train "${args[@]}" --gate-label-kinds stairs-up
+  expect_error 2 ppo-train "${args[@]}" --gate-label-coef 1 --gate-label-kinds rough-down
+  expect_error 2 ppo-train "${args[@]}" --gate-label-coef 1 --gate-label-kinds stairs
+  expect_error 2 ppo-train "${args[@]}" --gate-label-coef -1
+  expect_error 2 ppo-train -t courses.mp --gate-label-coef 1 -n 1
 }
 
 @test "moe-run --ensemble: a gate and a policy acting together; two copies of one gate act as that gate" {

@@ -7,6 +7,7 @@
 #include "core/rng.hpp"
 #include "core/error.hpp"
 #include "nn/gate_mix.hpp"
+#include "nn/softmax.hpp"
 #include "nn_test_util.hpp"
 
 using namespace wh;
@@ -79,4 +80,47 @@ TEST(NnGateMix, EntropyIsLogKForUniformWeightsAndZeroForOneExpert) {
 TEST(NnGateMix, RefusesMeansThatDoNotMatchTheExperts) {
   Matrix logits = Matrix::Zero(3, 2), means = Matrix::Zero(7, 2), w(3, 2), mix(2, 2);
   EXPECT_THROW(gate_mix_forward(logits, means, w, mix), Error);
+}
+
+TEST(NnGateMix, LabelLossIsTheMeanCrossEntropyOfTheLabelledSamplesOverAllOfThem) {
+  Matrix w(3, 4);
+  w << 0.5f, 0.2f, 0.1f, 1.f / 3, 0.3f, 0.2f, 0.1f, 1.f / 3, 0.2f, 0.6f, 0.8f, 1.f / 3;
+  const int32_t labels[4] = {0, 2, -1, 1};
+  // Sample 2 is unlabelled: it adds nothing but still counts among the 4.
+  EXPECT_NEAR(gate_label_loss(w, labels), -(std::log(0.5) + std::log(0.6) + std::log(1.0 / 3)) / 4, 1e-6);
+  const int32_t none[4] = {-1, -1, -1, -1};
+  EXPECT_EQ(gate_label_loss(w, none), 0.0);
+}
+
+TEST(NnGateMix, LabelBackwardAddsTheCrossEntropysGradientAgainstFiniteDifferences) {
+  Rng rng(11);
+  const Matrix logits = nn_test::random_matrix(4, 3, rng) * 2.f;
+  const int32_t labels[3] = {2, -1, 0};
+  const double coef = 0.7;
+  auto loss = [&](const Matrix& z) {
+    Matrix w(4, 3);
+    softmax(z, w);
+    return coef * gate_label_loss(w, labels);
+  };
+  Matrix w(4, 3);
+  softmax(logits, w);
+  Matrix dlogits = Matrix::Constant(4, 3, 0.25f);  // added to what is there, as after gate_mix_backward
+  gate_label_backward(w, labels, coef, dlogits);
+  for (int j = 0; j < 3; ++j)
+    for (int e = 0; e < 4; ++e) {
+      Matrix up = logits, down = logits;
+      up(e, j) += 1e-2f;
+      down(e, j) -= 1e-2f;
+      const double fd = (loss(up) - loss(down)) / 2e-2;
+      EXPECT_NEAR(dlogits(e, j) - 0.25f, fd, 5e-4) << "expert " << e << " sample " << j;
+    }
+  // The unlabelled sample's gradient is untouched.
+  for (int e = 0; e < 4; ++e) EXPECT_EQ(dlogits(e, 1), 0.25f);
+}
+
+TEST(NnGateMix, RefusesALabelOutsideTheExperts) {
+  Matrix w = Matrix::Constant(3, 2, 1.f / 3), d = Matrix::Zero(3, 2);
+  const int32_t high[2] = {0, 3}, low[2] = {-2, 0};
+  EXPECT_THROW(gate_label_loss(w, high), Error);
+  EXPECT_THROW(gate_label_backward(w, low, 1.0, d), Error);
 }

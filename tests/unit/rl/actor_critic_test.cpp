@@ -16,19 +16,26 @@
 #include "rl/storage.hpp"
 #include "rl_test_util.hpp"
 #include "../test_support.hpp"
+#include "nn/gate_mix.hpp"
 
 using namespace wh;
 using namespace wh::rl;
 
 namespace {
 
-// The gradient mean_backward writes for loss = sum(means .* c) against central differences of that loss, for the
-// parameters from `begin` to `end` (the actor's); the last mean_forward may be on any input.
+// The gradient mean_backward writes for loss = sum(means .* c) (plus a gate's label term, with `gate`) against
+// central differences of that loss, for the parameters from `begin` to `end` (the actor's); the last mean_forward
+// may be on any input.
 void expect_actor_gradient_matches_finite_differences(ActorCritic& ac, const nn::Matrix& obs, const nn::Matrix& c,
-                                                      size_t begin, size_t end, const char* what) {
-  auto loss = [&]() { return static_cast<double>((ac.mean_forward(obs).array() * c.array()).sum()); };
+                                                      size_t begin, size_t end, const char* what,
+                                                      const GateTerms& gate = {}) {
+  auto loss = [&]() {
+    double l = static_cast<double>((ac.mean_forward(obs).array() * c.array()).sum());
+    if (gate.labels) l += gate.label_coef * nn::gate_label_loss(ac.gate_weights(), gate.labels);
+    return l;
+  };
   loss();
-  ac.mean_backward(c, obs);
+  ac.mean_backward(c, obs, gate);
   const std::vector<float> grads(ac.grads(), ac.grads() + end);
   for (size_t p = begin; p < end; ++p) {
     const float keep = ac.params()[p];
@@ -119,6 +126,20 @@ TEST(RlActorCritic, GateMixesTheExpertsMeansAndItsGradientMatchesFiniteDifferenc
   ActorCritic back = ActorCritic::from_fields(io::Fields(oh.get(), "gate.mp: actor_critic"));
   EXPECT_EQ(back.spec().experts, 2);
   EXPECT_EQ(0, std::memcmp(ac.params(), back.params(), ac.param_count() * sizeof(float)));
+}
+
+TEST(RlActorCritic, GateLabelTermsGradientMatchesFiniteDifferences) {
+  // The gate taught expert 1 on sample 0 and expert 0 on sample 2 (sample 1 unlabelled), beside the mix's loss.
+  const ActorCriticSpec spec = small_gate_spec(2 * 2);
+  Rng rng(14);
+  ActorCritic ac(spec, rng);
+  nn::Matrix obs(7, 3);
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 7; ++i) obs(i, j) = static_cast<float>(rng.uniform(-1, 1));
+  const nn::Matrix c = nn::Matrix::Random(2, 3);
+  const int32_t labels[3] = {1, -1, 0};
+  expect_actor_gradient_matches_finite_differences(ac, obs, c, 0, ac.actor().param_count(), "labelled gate",
+                                                   {0.0, labels, 0.8});
 }
 
 TEST(RlActorCritic, GateTrainingItsExpertsMixesTheirNetworksAndEveryGradientMatchesFiniteDifferences) {

@@ -308,6 +308,44 @@ TEST(RlPpo, TheTeachersTermPullsTheMeansToTheTargets) {
   EXPECT_LT(error[1], 0.5 * error[0]);
 }
 
+TEST(RlPpo, TheGateLabelTermPullsTheWeightsToTheLabels) {
+  // A gate over 2 experts, the same data and update with and without the term, every other sample labelled expert 1:
+  // with it the gate weighs expert 1 more on those samples, and the term's loss is logged.
+  double weight[2];
+  for (int with = 0; with < 2; ++with) {
+    Rng rng(33);
+    ActorCriticSpec spec = rl_test::small_spec();
+    spec.obs_dim = 3 + 2 * 2;
+    spec.experts = 2;
+    ActorCritic ac(spec, rng);
+    RolloutStorage st(6, 10, spec.obs_dim, 0, 2);
+    fill_storage(st, ac, rng);
+    std::vector<int32_t> labels(static_cast<size_t>(st.size()));
+    for (size_t i = 0; i < labels.size(); ++i) labels[i] = i % 2 ? 1 : -1;
+    PpoConfig c;
+    c.gate_label_coef = with ? 5.0 : 0.0;
+    c.adaptive_lr = false;
+    c.learning_rate = 1e-2;
+    c.epochs = 20;
+    Ppo ppo(c, ac, st.size());
+    const PpoStats out = ppo.update(st, rng, true, nullptr, &labels);
+    EXPECT_EQ(out.labelled, with == 1);
+    EXPECT_EQ(out.gate_label_loss > 0.0, with == 1);
+    Minibatch mb;
+    std::vector<int32_t> all(static_cast<size_t>(st.size()));
+    for (int i = 0; i < st.size(); ++i) all[static_cast<size_t>(i)] = i;
+    mb.resize(st.size(), spec.obs_dim, 0, 2);
+    st.gather(all.data(), st.size(), mb);
+    ac.mean_forward(mb.obs);
+    const nn::ConstMatrixMap w = ac.gate_weights();
+    double sum = 0;
+    for (int j = 1; j < st.size(); j += 2) sum += w(1, j);
+    weight[with] = sum / (st.size() / 2);
+  }
+  EXPECT_GT(weight[1], 0.9);
+  EXPECT_GT(weight[1], weight[0] + 0.2);
+}
+
 TEST(RlPpo, ResumeFromSavedStateMatchesAnUninterruptedRun) {
   auto iteration = [](ActorCritic& ac, Ppo& ppo, RolloutStorage& st, uint64_t it) {
     Rng rng(1000 + it);
