@@ -101,6 +101,10 @@ int main(int argc, char** argv) {
       ->check(wh::app::finite_range(0.0, 100.0))->capture_default_str()->group("Gate");
   app.add_option("--gate-label-kinds", gate_label_kinds, "The kinds on which --gate-label-coef teaches the gate")
       ->capture_default_str()->group("Gate");
+  app.add_option("--gate-label-after", o.train.gate_label_after,
+                 "Metres onto a labelled kind's ground before its steps are labelled (the ground that far behind the "
+                 "base of the same kind)")
+      ->check(wh::app::finite_range(0.0, 100.0))->capture_default_str()->group("Gate");
   app.add_option("--student-frames", o.train.student_frames,
                  "Train a student: a policy that also reads this many earlier observations through a 1-D convolution")
       ->check(CLI::Range(0, 200))->capture_default_str()->group("Student");
@@ -168,10 +172,10 @@ int main(int argc, char** argv) {
     if (o.train.critic_warmup > 0 && o.init_policy.empty() && !gate)
       throw wh::UsageError("--critic-warmup needs --init-policy, --gate-expert or --init-gate");
     if (!gate && (app.count("--gate-entropy-coef") || app.count("--expert-lr-scale") ||
-                  app.count("--gate-label-coef") || app.count("--gate-label-kinds")))
+                  app.count("--gate-label-coef") || app.count("--gate-label-kinds") || app.count("--gate-label-after")))
       throw wh::UsageError("--gate-entropy-coef, --expert-lr-scale and --gate-label-* need --gate-expert or --init-gate");
-    if (app.count("--gate-label-kinds") && !(o.ppo.gate_label_coef > 0))
-      throw wh::UsageError("--gate-label-kinds needs --gate-label-coef above 0");
+    if ((app.count("--gate-label-kinds") || app.count("--gate-label-after")) && !(o.ppo.gate_label_coef > 0))
+      throw wh::UsageError("--gate-label-kinds and --gate-label-after need --gate-label-coef above 0");
     try {
       o.train.gate_label_kinds = wh::terrain::parse_kinds(gate_label_kinds);
     } catch (const wh::UsageError& e) {

@@ -377,10 +377,14 @@ void Trainer::label_step(int t) {
 
 void Trainer::label_gate_step(int t) {
   const int n = local_envs_;
+  const double after = opt_.gate_label_after;
   for (int i = 0; i < n; ++i) {
-    const int kind = terrain::kind_index(venv_->kind_under(i));
-    gate_labels_[static_cast<size_t>(t) * static_cast<size_t>(n) + static_cast<size_t>(i)] =
-        kind < 0 ? -1 : labelled_expert_[static_cast<size_t>(kind)];
+    const terrain::Kind under = venv_->kind_under(i);
+    const int kind = terrain::kind_index(under);
+    int label = kind < 0 ? -1 : labelled_expert_[static_cast<size_t>(kind)];
+    // Near the start of a kind's ground a blind gate cannot know it yet: labelled only once well onto it.
+    if (label >= 0 && after > 0 && !venv_->onto_kind(i, after)) label = -1;
+    gate_labels_[static_cast<size_t>(t) * static_cast<size_t>(n) + static_cast<size_t>(i)] = label;
   }
 }
 

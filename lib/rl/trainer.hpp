@@ -34,6 +34,7 @@ struct TrainOptions {
   // With PpoConfig::gate_label_coef > 0: the kinds on which the gate is taught to weigh the expert of the kind under
   // each robot (privileged, in training only: the gate itself stays blind); each must be one of its experts'.
   std::vector<terrain::Kind> gate_label_kinds;
+  double gate_label_after = 0;  // m: a step is labelled once the ground this far behind the base is of its kind too
   // A student: an actor that also reads student_frames earlier observations, student_stride control steps apart,
   // through a 1-D convolution (ActorCriticSpec's encoder sizes). With distill_experts it learns from the expert of
   // the kind under each robot (the student acts, the expert labels: DAgger) instead of from PPO, or from PPO with

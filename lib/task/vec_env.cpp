@@ -185,6 +185,14 @@ terrain::Kind VecEnv::kind_under(int i) const {
   return terrain::kind_at(terrain::piece_under(world, st.base_pos[0], st.base_pos[1]), st.base_pos[0]);
 }
 
+bool VecEnv::onto_kind(int i, double d) const {
+  const sim::State& st = envs_[static_cast<size_t>(i)]->sim().state();
+  const double x = st.base_pos[0] - d;
+  const terrain::Piece& p = terrain::piece_under(world_of(i), x, st.base_pos[1]);
+  if (p.kind == "tile" && x <= p.spawn.max[0]) return false;
+  return terrain::kind_at(p, x) == kind_under(i);
+}
+
 void VecEnv::privileged_into(float* out) const {
   for (int i = 0; i < size(); ++i)
     write_privileged(envs_[static_cast<size_t>(i)]->sim(), world_of(i), out + static_cast<size_t>(i) * kPrivilegedSize);

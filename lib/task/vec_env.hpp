@@ -52,6 +52,9 @@ class VecEnv {
   const GoalEnv& env(int i) const { return *envs_[i]; }
   // The terrain kind under robot i now (the privileged label a distillation teacher is chosen by).
   terrain::Kind kind_under(int i) const;
+  // Whether robot i has come at least d metres onto the ground of the kind under it: the point d behind its base
+  // (along the tiles' x) is of that kind too, and not on a tile's (flat) spawn strip.
+  bool onto_kind(int i, double d) const;
   // Every robot's privileged values (size() x kPrivilegedSize, task/privileged.hpp): what an asymmetric critic reads.
   void privileged_into(float* out) const;
   // Every kind a robot of this run can stand on (each tile's pieces and approaches), in all_kinds() order.

@@ -181,6 +181,8 @@ taught, plain = stairs_weight("labelled.mp"), stairs_weight("plain.mp")
 assert taught > plain + 0.1, (taught, plain)
 PY
   expect_error 2 ppo-train "${args[@]}" --gate-label-kinds stairs-up
+  expect_error 2 ppo-train "${args[@]}" --gate-label-after 0.5
+  expect_error 2 ppo-train "${args[@]}" --gate-label-coef 1 --gate-label-after -1
   expect_error 2 ppo-train "${args[@]}" --gate-label-coef 1 --gate-label-kinds rough-down
   expect_error 2 ppo-train "${args[@]}" --gate-label-coef 1 --gate-label-kinds stairs
   expect_error 2 ppo-train "${args[@]}" --gate-label-coef -1

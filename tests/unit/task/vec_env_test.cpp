@@ -1,5 +1,5 @@
-// Environments stepped together (lib/task/vec_env): the curriculum promotes, demotes and wraps, one per grid, and
-// a saved state continues exactly.
+// Environments stepped together (lib/task/vec_env): the curriculum promotes, demotes and wraps, one per grid, a
+// saved state continues exactly, and how far a robot is onto the kind under it.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -109,4 +109,32 @@ TEST(TaskVecEnv, ASavedStateContinuesExactly) {
   EXPECT_EQ(0, std::memcmp(a.observations(), b.observations(), 2 * kObsSize * sizeof(float)));
   EXPECT_EQ(a.rewards()[0], b.rewards()[0]);
   EXPECT_EQ(a.rewards()[1], b.rewards()[1]);
+}
+
+TEST(TaskVecEnv, OntoKindIsWhetherTheGroundThatFarBehindIsOfTheKindUnderTheRobot) {
+  // A course (a grid of one) of a flat segment (x 0-4) and a stairs-up one (x 4-10), the robot spawned at x 4.3, on the stairs:
+  // 0.2 m behind it is stairs too, 0.5 m behind is the flat segment. On a tile, its spawn strip counts as no kind.
+  auto course = std::make_shared<terrain::TerrainSet>();
+  course->mode = "courses";  // a grid of one course
+  course->rows = course->cols = 1;
+  terrain::Piece flat = task_test::flat_tile(0, 8.0), stairs = task_test::flat_tile(4, 4.0);
+  flat.kind = stairs.kind = "segment";
+  flat.max[0] = 4;
+  stairs.index = 1;
+  stairs.type = terrain::Type::Stairs;
+  stairs.direction = terrain::Direction::Up;
+  flat.spawn.min = {4.3, 5};
+  flat.spawn.max = {4.3, 5};
+  flat.spawn.margin = 0;
+  course->pieces = {flat, stairs};
+  VecEnv on_course(wh::test::wheely(), sim::SimConfig{}, quiet_task(), course, 1, 3);
+  on_course.reset_all();
+  ASSERT_EQ(on_course.kind_under(0), (terrain::Kind{terrain::Type::Stairs, terrain::Direction::Up}));
+  EXPECT_TRUE(on_course.onto_kind(0, 0.2));
+  EXPECT_FALSE(on_course.onto_kind(0, 0.5));
+  auto grid = grid_of(1, 3.0);  // spawn strip x 0-1, the robot at 0.3-0.7
+  VecEnv on_tile(wh::test::wheely(), sim::SimConfig{}, quiet_task(), grid, 1, 3);
+  on_tile.reset_all();
+  EXPECT_FALSE(on_tile.onto_kind(0, 0.0));
+  EXPECT_TRUE(on_tile.onto_kind(0, -1.0));  // the point 1 m ahead is past the strip
 }
