@@ -9,8 +9,10 @@
 # of seed 1 as their experts', join the courses, the robots spread evenly over the grids, each with its own
 # curriculum; default "stairs-down rough-down", GRIDS= for the courses alone), EXPERT_DIR (the folder of the seven
 # KIND.policy experts, relative to the tree; default share/policies, share/policies/robust for the robust gate; folders
-# separated by colons are searched in order for each kind, as share/policies/robust:share/policies),
-# EXTRA (more ppo-train flags).
+# separated by colons are searched in order for each kind, as share/policies/robust:share/policies), LABEL_COEF,
+# LABEL_KINDS and LABEL_AFTER (the gate taught to weigh the expert of the kind under each robot on those kinds once it
+# is that far onto them: ppo-train's --gate-label-*; default 1, "stairs-up,stairs-down,rough-down" and 0.5 m;
+# LABEL_COEF=0 for none), EXTRA (more ppo-train flags).
 # Writes OUT_DIR/courses.mp (and OUT_DIR/train-KIND.mp for GRIDS), OUT_DIR/gate.gate, OUT_DIR/train.trainlog,
 # OUT_DIR/command.txt.
 set -euo pipefail
@@ -18,6 +20,7 @@ ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="${1:?usage: scripts/train-gate.sh OUT_DIR [SEED] [ITERATIONS]}"
 SEED="${2:-1}" ITERATIONS="${3:-250}"
 FRAMES="${FRAMES:-5}" STRIDE="${STRIDE:-5}" HIDDEN="${HIDDEN:-128,64}" ROWS="${ROWS:-10}" COURSE_SEED="${COURSE_SEED:-8101}"
+LABEL_COEF="${LABEL_COEF:-1}" LABEL_KINDS="${LABEL_KINDS:-stairs-up,stairs-down,rough-down}" LABEL_AFTER="${LABEL_AFTER:-0.5}"
 source "$ROOT/scripts/mixture.sh"
 mkdir -p "$OUT"
 OUT=$(realpath "$OUT")  # before the cd: OUT_DIR is relative to the caller's directory
@@ -30,8 +33,10 @@ mapfile -t experts < <(expert_flags "${EXPERT_DIR:-share/policies}" --gate-exper
 training_grids "$out" "$ROWS" "$COURSE_SEED" ${GRIDS-stairs-down rough-down}
 resume=()
 [ -f "$out/checkpoint" ] && resume=(--resume "$out/checkpoint")
+labels=()
+[ "$LABEL_COEF" != 0 ] && labels=(--gate-label-coef "$LABEL_COEF" --gate-label-kinds "$LABEL_KINDS" --gate-label-after "$LABEL_AFTER")
 cmd=(ppo-train --config share/configs/expert.toml "${TRAIN_TERRAINS[@]}" "${experts[@]}" --gate-frames "$FRAMES"
-     --gate-stride "$STRIDE" --hidden "$HIDDEN" --init-std 0.3 --gate-entropy-coef 0.001 -n "$ITERATIONS"
+     --gate-stride "$STRIDE" --hidden "$HIDDEN" --init-std 0.3 --gate-entropy-coef 0.001 "${labels[@]}" -n "$ITERATIONS"
      --seed "$SEED" --checkpoint "$out/checkpoint" --checkpoint-every 25 -o "$out/gate.gate" -l "$out/train.trainlog"
      ${EXTRA:-})
 { printf '%s\n' "${TRAIN_GRID_COMMANDS[@]}"; printf '%q ' "${cmd[@]}"; echo; } > "$out/command.txt"
