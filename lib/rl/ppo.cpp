@@ -186,7 +186,7 @@ LossStats Ppo::compute_gradient(const Minibatch& mb, const nn::Matrix* targets, 
     st.distill = static_cast<double>(diff.squaredNorm()) / (static_cast<double>(m) * d);
     dmean_.leftCols(m) += (static_cast<float>(2.0 * config_.distill_coef / (static_cast<double>(m) * d)) * diff);
   }
-  const bool labelled = labels && config_.gate_label_coef > 0 && ac_.spec().experts > 0;
+  const bool labelled = labels && labels_teach();
   ac_.mean_backward(dmean_.leftCols(m), mb.obs,
                     {config_.gate_entropy_coef, labelled ? labels : nullptr, config_.gate_label_coef});
   if (ac_.spec().experts > 0) st.gate_entropy = nn::gate_entropy(ac_.gate_weights());
@@ -257,10 +257,11 @@ PpoStats Ppo::update(RolloutStorage& storage, Rng& rng, bool train_actor, const 
   if (labels && static_cast<int>(labels->size()) != batch_size_)
     throw Error("ppo update: " + std::to_string(labels->size()) + " gate labels, the update was sized for " +
                 std::to_string(batch_size_));
+  if (!labels_teach()) labels = nullptr;  // nothing to gather
   shuffle(rng);
   PpoStats out;
   out.distilled = targets != nullptr;
-  out.labelled = labels && config_.gate_label_coef > 0 && ac_.spec().experts > 0;
+  out.labelled = labels != nullptr;
   if (targets) target_mb_.resize(ac_.spec().action_dim, minibatch_size_);
   if (labels) label_mb_.resize(static_cast<size_t>(minibatch_size_));
   const size_t n = ac_.param_count();

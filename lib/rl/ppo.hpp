@@ -129,6 +129,8 @@ class Ppo {
  private:
   // One permutation of the batch for all of an update's epochs (Fisher-Yates from the top, as rsl_rl v1.0.2).
   void shuffle(Rng& rng);
+  // Whether gate labels given to an update teach anything: a gate, and a label term in the loss.
+  bool labels_teach() const { return config_.gate_label_coef > 0 && ac_.spec().experts > 0; }
 
   PpoConfig config_;
   ActorCritic& ac_;
