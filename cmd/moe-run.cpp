@@ -40,6 +40,10 @@ int main(int argc, char** argv) {
   app.add_option("--blend", mo.blend,
                  "Seconds over which a switch hands the action linearly from the old expert to the new (0: at once)")
       ->capture_default_str();
+  app.add_option("--smooth", mo.smooth,
+                 "Seconds: the hand-over reads an exponential running average of the selector's probabilities with "
+                 "this time constant instead of each answer alone (0: each answer)")
+      ->capture_default_str();
   app.add_flag("--oracle", mo.oracle, "Switch on the true kind under the robot instead of the selector (no --selector)");
   std::string gate_path;
   wh::moe::GateOptions go;
@@ -83,7 +87,7 @@ int main(int argc, char** argv) {
     // A gate or an ensemble takes none of the selector's mixture's options.
     const auto refuse_mixture_options = [&app](const char* instead) {
       for (const char* other : {"--selector", "--expert", "--oracle", "--default-expert", "--select-every", "--min-dwell",
-                                "--margin", "--confidence", "--blend"})
+                                "--margin", "--confidence", "--blend", "--smooth"})
         if (app.count(other))
           throw wh::UsageError(std::string(other) + " applies to the selector's mixture, not " + instead);
     };

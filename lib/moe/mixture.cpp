@@ -50,15 +50,17 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
   if (!(o_.margin >= 0 && o_.margin < 1)) throw BadValue("margin", "expected a fraction in [0, 1)");
   if (!(o_.confidence >= 0 && o_.confidence <= 1)) throw BadValue("confidence", "expected a probability in [0, 1]");
   if (!(o_.blend >= 0) || !std::isfinite(o_.blend)) throw BadValue("blend", "expected 0 or more seconds");
+  if (!(o_.smooth >= 0) || !std::isfinite(o_.smooth)) throw BadValue("smooth", "expected 0 or more seconds");
   // Spans of at most the longest episode: each then converts to a whole number of control steps without overflow.
   for (const auto& [key, span] : {std::pair<const char*, double>{"select-every", o_.select_every},
-                                  {"min-dwell", o_.min_dwell}, {"blend", o_.blend}})
+                                  {"min-dwell", o_.min_dwell}, {"blend", o_.blend}, {"smooth", o_.smooth}})
     if (span > kMaxEpisodeSeconds)
       throw BadValue(key, "expected at most " + std::to_string(static_cast<int>(kMaxEpisodeSeconds)) +
                               " seconds (the longest episode)");
   select_steps_ = std::max<long long>(1, std::llround(o_.select_every / dt));
   dwell_steps_ = std::llround(o_.min_dwell / dt);
   blend_steps_ = std::llround(o_.blend / dt);
+  if (o_.smooth > 0) smooth_keep_ = static_cast<float>(std::exp(-static_cast<double>(select_steps_) * dt / o_.smooth));
   if (!o_.oracle) {
     if (!selector_) throw BadValue("selector", "expected FILE (or " + BadValue::ref("oracle") + ")");
     const selector::Selector& s = *selector_;
@@ -84,6 +86,7 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
     classifier_ = std::make_unique<selector::Classifier>(selector_);
     history_ = control::ObsHistory(selector_->shape.steps, selector_->obs_size());
     probs_.assign(selector_->classes.size(), 0.f);
+    smoothed_.assign(selector_->classes.size(), 0.f);
   }
   expert_steps_.assign(experts_.size(), 0);
   old_action_.assign(task::kActionSize, 0.f);
@@ -93,7 +96,8 @@ MixtureController::MixtureController(std::shared_ptr<const selector::Selector> s
 MixtureController::MixtureController(const MixtureController& other)
     : Controller(other), selector_(other.selector_), experts_(other.experts_), o_(other.o_), default_(other.default_),
       class_expert_(other.class_expert_), select_steps_(other.select_steps_), dwell_steps_(other.dwell_steps_),
-      blend_steps_(other.blend_steps_), history_(other.history_), probs_(other.probs_), old_action_(other.old_action_),
+      blend_steps_(other.blend_steps_), smooth_keep_(other.smooth_keep_), history_(other.history_),
+      probs_(other.probs_), smoothed_(other.smoothed_), old_action_(other.old_action_),
       expert_steps_(other.expert_steps_) {
   for (const Expert& e : experts_) policies_.push_back(std::make_unique<control::PolicyController>(e.policy));
   if (other.classifier_) classifier_ = std::make_unique<selector::Classifier>(selector_);
@@ -127,6 +131,7 @@ io::Map MixtureController::describe() const {
   m.put("select_every", o_.select_every).put("select_steps", select_steps_);
   m.put("min_dwell", o_.min_dwell).put("margin", o_.margin).put("confidence", o_.confidence);
   m.put("blend", o_.blend).put("blend_steps", blend_steps_);
+  if (o_.smooth > 0) m.put("smooth", o_.smooth);
   return m;
 }
 
@@ -134,6 +139,7 @@ void MixtureController::reset() {
   for (auto& p : policies_) p->reset();
   history_.clear();
   std::fill(probs_.begin(), probs_.end(), 0.f);
+  std::fill(smoothed_.begin(), smoothed_.end(), 0.f);
   std::fill(expert_steps_.begin(), expert_steps_.end(), 0);
   acting_ = default_;
   best_class_ = -1;
@@ -153,15 +159,20 @@ void MixtureController::act(const float* obs, double t, float* action) {
     if (history_.full() && (history_.count() - history_.steps()) % select_steps_ == 0) {
       const float* p = classifier_->classify(history_.window());
       std::copy(p, p + probs_.size(), probs_.begin());
-      best_class_ = static_cast<int>(std::max_element(probs_.begin(), probs_.end()) - probs_.begin());
+      // The hand-over reads the answer itself, or the running average that starts at the first answer.
+      if (smooth_keep_ > 0)
+        for (size_t c = 0; c < probs_.size(); ++c)
+          smoothed_[c] = selections_ == 0 ? probs_[c] : smooth_keep_ * smoothed_[c] + (1.f - smooth_keep_) * probs_[c];
+      const std::vector<float>& read = smooth_keep_ > 0 ? smoothed_ : probs_;
+      best_class_ = static_cast<int>(std::max_element(read.begin(), read.end()) - read.begin());
       if (selections_++ == 0) first_selection_t_ = t;
       // Unsure: the default expert (a robust all-rounder, when so chosen) rather than a guess's specialist, with no
       // margin to pass; sure: the most probable kind's, when it leads the acting kind by the margin.
-      const float best_p = probs_[static_cast<size_t>(best_class_)];
+      const float best_p = read[static_cast<size_t>(best_class_)];
       const bool unsure = best_p < static_cast<float>(o_.confidence);
       const int candidate = unsure ? default_ : class_expert_[static_cast<size_t>(best_class_)];
       const int acting_class = selector_->class_of(experts_[static_cast<size_t>(acting_)].kind);
-      const float acting_p = acting_class >= 0 ? probs_[static_cast<size_t>(acting_class)] : 0.f;
+      const float acting_p = acting_class >= 0 ? read[static_cast<size_t>(acting_class)] : 0.f;
       const bool leads = unsure || best_p - acting_p >= static_cast<float>(o_.margin);
       if (candidate != acting_ && held_ >= dwell_steps_ && leads) want = candidate;
     }
@@ -194,6 +205,7 @@ void MixtureController::annotate_step(io::Map& r) const {
   if (best_class_ >= 0) {
     r.put("selected", selector_->classes[static_cast<size_t>(best_class_)]);
     r.put("probs", probs_);
+    if (smooth_keep_ > 0) r.put("smoothed", smoothed_);
   }
   if (blend_from_ >= 0)
     r.put("blend_from", terrain::kind_name(experts_[static_cast<size_t>(blend_from_)].kind))

@@ -22,6 +22,7 @@ struct MixtureOptions {
   double margin = 0.0;        // the new kind's probability must exceed the acting one's by this much
   double confidence = 0.0;    // below this top probability the default expert acts (0: never)
   double blend = 0.0;         // s over which a switch hands the action from the old expert to the new (0: at once)
+  double smooth = 0.0;        // s: time constant of the probabilities' running average the hand-over reads (0: none)
   std::string default_expert = "flat";
   bool oracle = false;
 };
@@ -47,8 +48,9 @@ class MixtureController : public control::Controller {
   void act(const float* obs, double t, float* action) override;
   void see_ground(terrain::Kind k) override { ground_ = k; }
   // expert (the acting expert's kind), probs (the selector's last answer, one per class; absent before the
-  // first), selected (the selector's most probable class); while a switch blends, blend_from (the old expert's
-  // kind) and blend_weight (the new expert's share of this step's action).
+  // first), selected (the most probable class of what the hand-over reads), with smoothing smoothed (that running
+  // average); while a switch blends, blend_from (the old expert's kind) and blend_weight (the new expert's share
+  // of this step's action).
   void annotate_step(io::Map& r) const override;
   // switches, selections, the first selection's time, steps per expert.
   void annotate_episode(io::Map& r) const override;
@@ -63,11 +65,13 @@ class MixtureController : public control::Controller {
   int default_ = 0;
   std::vector<int> class_expert_;  // per selector class: its expert
   long long select_steps_ = 1, dwell_steps_ = 0, blend_steps_ = 0;
+  float smooth_keep_ = 0.f;  // the running average's share kept at each selection: exp(-selection period / smooth)
   // Per episode.
   std::vector<std::unique_ptr<control::PolicyController>> policies_;
   std::unique_ptr<selector::Classifier> classifier_;
   control::ObsHistory history_;
   std::vector<float> probs_;
+  std::vector<float> smoothed_;  // the running average of probs_ (with smoothing)
   std::vector<float> old_action_;  // the old expert's action while a switch blends
   std::vector<long long> expert_steps_;
   terrain::Kind ground_;

@@ -120,7 +120,7 @@ expect_range_error() {
   expect_range_error terrain-gen "--rows: expected 1 to 1000, got 99999 (see terrain-gen --help)" --type flat --rows 99999 -o out.mp
   expect_range_error terrain-gen "--tile-size: expected 0.001 to 1000, got 5000" --type flat --tile-size 5000 -o out.mp
   local P="$ROOT/share/policies"
-  for span in --select-every --min-dwell --blend; do
+  for span in --select-every --min-dwell --blend --smooth; do
     expect_range_error moe-run "$span: expected at most 3600 seconds" --oracle --expert flat="$P/flat.policy" \
       --terrain ../flat.mp --episode-length 1 $span 1e308 -o out.mp
   done

@@ -183,9 +183,14 @@ TEST(MoeMixture, ExpertsAndOptionsAreChecked) {
   EXPECT_EQ(test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); }),
             "min-dwell: expected 0 or more seconds");
   EXPECT_EQ(bad_value_key([&] { MixtureController(nullptr, {expert("flat")}, o); }), "min-dwell");
+  o = oracle();
+  o.smooth = -0.5;
+  EXPECT_EQ(test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); }),
+            "smooth: expected 0 or more seconds");
   // A span past the longest episode overflowed its conversion to control steps: 1e308 s selected every step,
   // never held and never blended.
-  for (double MixtureOptions::*span : {&MixtureOptions::select_every, &MixtureOptions::min_dwell, &MixtureOptions::blend}) {
+  for (double MixtureOptions::*span :
+       {&MixtureOptions::select_every, &MixtureOptions::min_dwell, &MixtureOptions::blend, &MixtureOptions::smooth}) {
     o = oracle();
     o.*span = 1e308;
     const std::string e = test::error_of<std::exception>([&] { MixtureController(nullptr, {expert("flat")}, o); });
@@ -245,4 +250,79 @@ TEST(MoeMixture, UnderTheConfidenceTheDefaultExpertActs) {
   ASSERT_LT(top, 1.f);
   EXPECT_EQ(std::get<0>(run(fallback, std::nextafter(top, 2.f))), fallback);
   EXPECT_EQ(std::get<0>(run(fallback, top)), selected);
+}
+
+TEST(MoeMixture, SmoothingAveragesTheAnswersAndHandsOverLater) {
+  // The shipped selector and the seven experts on two constant observations, level and pitched: each names its
+  // own kind. With --smooth the hand-over reads the running average k s + (1 - k) p of the answers (k =
+  // exp(-selection period / smooth), starting at the first answer), so after the change it switches later.
+  const auto sel = selector::read_selector(app::share_path("policies/terrain.selector"));
+  std::vector<Expert> experts;
+  for (const char* k : {"flat", "stairs-up", "stairs-down", "slope-up", "slope-down", "rough-up", "rough-down"})
+    experts.push_back(expert(k));
+  std::array<float, task::kObsSize> level{};
+  for (int i = 0; i < task::kObsSize; ++i) level[static_cast<size_t>(i)] = 0.02f * static_cast<float>(i % 5);
+  level[5] = -1.f;  // gravity straight down
+  std::array<float, task::kObsSize> pitched = level;
+  pitched[3] = -0.3f;  // gravity tilted in x: nose up
+  pitched[5] = -0.95f;
+  std::array<float, task::kActionSize> action{};
+  struct Step {
+    std::string expert, selected;
+    std::vector<float> probs, smoothed;
+    long long selections;
+  };
+  // Runs 300 steps level, then 300 pitched; each step's record and the selection count so far.
+  auto run = [&](double smooth) {
+    MixtureOptions o;
+    o.min_dwell = 0;
+    o.smooth = smooth;
+    MixtureController m(sel, experts, o);
+    std::vector<Step> steps;
+    for (int t = 0; t < 600; ++t) {
+      m.act(t < 300 ? level.data() : pitched.data(), 0.02 * t, action.data());
+      io::Map r, e;
+      m.annotate_step(r);
+      m.annotate_episode(e);
+      const std::string rb = r.bytes(), eb = e.bytes();
+      msgpack::object_handle ro = msgpack::unpack(rb.data(), rb.size()), eo = msgpack::unpack(eb.data(), eb.size());
+      const io::Fields f(ro.get(), "step"), g(eo.get(), "episode");
+      Step s{f.string("expert"), f.has("selected") ? f.string("selected") : "", {}, {}, g.integer("selections")};
+      if (f.has("probs")) s.probs = f.floats("probs");
+      if (f.has("smoothed")) s.smoothed = f.floats("smoothed");
+      steps.push_back(s);
+    }
+    return steps;
+  };
+  const std::vector<Step> plain = run(0), smooth = run(1.0);
+  ASSERT_NE(plain[299].selected, plain[599].selected);  // the two observations name two kinds
+  EXPECT_TRUE(plain[599].smoothed.empty());              // no smoothing, no smoothed record
+  const float keep = static_cast<float>(std::exp(-0.1 / 1.0));
+  int checked = 0;
+  for (size_t t = 1; t < smooth.size(); ++t) {
+    if (smooth[t].selections == 0) continue;
+    ASSERT_EQ(smooth[t].smoothed.size(), smooth[t].probs.size());
+    EXPECT_EQ(smooth[t].probs, plain[t].probs) << t;  // the selector's answers are the same with or without
+    for (size_t c = 0; c < smooth[t].probs.size(); ++c) {
+      const float want = smooth[t].selections == 1 ? smooth[t].probs[c]
+                         : smooth[t].selections == smooth[t - 1].selections
+                             ? smooth[t - 1].smoothed[c]
+                             : keep * smooth[t - 1].smoothed[c] + (1.f - keep) * smooth[t].probs[c];
+      EXPECT_NEAR(smooth[t].smoothed[c], want, 1e-6) << t << " " << c;
+      ++checked;
+    }
+    const auto& s = smooth[t].smoothed;
+    EXPECT_EQ(smooth[t].selected, sel->classes[static_cast<size_t>(std::max_element(s.begin(), s.end()) - s.begin())]);
+  }
+  EXPECT_GT(checked, 1000);
+  // The first step on which each run's acting expert is the pitched observation's kind's.
+  auto first_on = [&](const std::vector<Step>& steps) {
+    for (size_t t = 300; t < steps.size(); ++t)
+      if (steps[t].expert == plain[599].selected) return static_cast<int>(t);
+    return -1;
+  };
+  const int t_plain = first_on(plain), t_smooth = first_on(smooth);
+  ASSERT_GT(t_plain, 300);
+  ASSERT_GT(t_smooth, 0);
+  EXPECT_GT(t_smooth, t_plain);
 }
