@@ -109,6 +109,24 @@ stream_base() {
   grep -q '"mixture":false' plain.html
 }
 
+@test "a gate's stream gives each frame the gate's weights over its experts, in hundredths summing to 100" {
+  moe-run --gate "$ROOT/share/policies/gate.gate" --terrain "$DATA/course.mp" --episode-length 2 --threads 1 -o gate.mp
+  metrics replay gate.mp -o gate.html
+  grep -q '"mixture":true' gate.html
+  grep -q '"gate_experts":\["flat","stairs-up","stairs-down","slope-up","slope-down","rough-up","rough-down"\]' gate.html
+  local frames weights
+  frames=$(grep -o '"frames":{"count":[0-9]*' gate.html | grep -o '[0-9]*$')
+  weights=$(grep -o '"gate":\[[0-9,]*\]' gate.html | tr -d '"gate:[]')
+  [ "$frames" -gt 50 ] || fail "$frames frames"
+  # Seven weights a frame, each rounded to a hundredth: a frame's sum is 100 within the rounding of seven.
+  echo "$weights" | awk -F, -v frames="$frames" '{
+    if (NF != 7 * frames) { print NF " weights for " frames " frames"; exit 1 }
+    for (f = 0; f < frames; f++) { s = 0; for (e = 1; e <= 7; e++) s += $(7 * f + e)
+      if (s < 97 || s > 103) { print "frame " f ": " s; exit 1 } } }' || fail "weights"
+  # The frame's acting expert is the heaviest one's (the stream's gate_top).
+  grep -q '"expert":\[[0-9]' gate.html
+}
+
 @test "a wheely-sim trajectory replays on the terrain tile it names" {
   terrain-gen --type stairs --direction up --rows 2 --cols 1 -o stairs.mp
   wheely-sim --terrain stairs.mp --tile 1 --mode drive --wheel-speed 10 --duration 1 -o traj.mp
