@@ -24,8 +24,9 @@
 # Measure mode: scripts/selector-refit.sh --measure OUT_DIR NAME SELECTOR [MOE-RUN FLAGS...]
 #   The mixture with SELECTOR (oracle: moe-run --oracle, the true kind's expert) and the flags (e.g. --min-dwell
 #   0.2 --margin 0.4) on fresh courses no fit uses, step records kept only until measured. SET=grid (default):
-#   terrain-gen --random-courses 10 x 14 from terrain seed MEASURE_SEED (default 9901), one episode a tile, spawn
-#   seed 99, 60 s episodes, split by level into levels 1-2 and 3-10. SET=courses: scripts/kinds.sh's three
+#   terrain-gen --random-courses ROWS x COLS (default 10 x 14) from terrain seed MEASURE_SEED (default 9901), one
+#   episode a tile, spawn seed 99, EPISODE_LENGTH (default 60 s) episodes, split by level into levels 1-2 and
+#   3-ROWS (1-ROWS alone under 3 rows). SET=courses: scripts/kinds.sh's three
 #   COURSES (terrain seeds 6201-6203, as docs/RESULTS.md), COURSE_EPISODES (default 40) episodes each from spawn
 #   seed 61, 120 s episodes. Appends to OUT_DIR/measure.csv one row per part: name,set,part,episodes,successes,
 #   success_rate,ci95_low,ci95_high,selection_accuracy,switches_per_change,changes,resolved,mean_delay_s,
@@ -65,14 +66,19 @@ if [ "${1:-}" = --measure ]; then
   [ $# -ge 4 ] || usage
   out=$2 name=$3 selector=$4
   shift 4
+  case ${SET:-grid} in grid | courses) ;; *) usage ;; esac
   mkdir -p "$out"
   case ${SET:-grid} in
     grid)
+      rows=${ROWS:-10}
       grid="$out/measure-grid-${MEASURE_SEED:-9901}.mp"
-      [ -f "$grid" ] || terrain-gen --random-courses --rows 10 --cols 14 --seed "${MEASURE_SEED:-9901}" -o "$grid"
-      for levels in 1-2 3-10; do
+      [ -f "$grid" ] || terrain-gen --random-courses --rows "$rows" --cols "${COLS:-14}" --seed "${MEASURE_SEED:-9901}" \
+        -o "$grid"
+      parts=("1-$rows")
+      [ "$rows" -ge 3 ] && parts=(1-2 "3-$rows")
+      for levels in "${parts[@]}"; do
         measure_part "$out" "$name" "grid${MEASURE_SEED:-9901}" "$levels" "$selector" --terrain "$grid" --levels "$levels" \
-          --episodes-per-tile 1 --seed 99 --episode-length 60 "$@"
+          --episodes-per-tile 1 --seed 99 --episode-length "${EPISODE_LENGTH:-60}" "$@"
       done ;;
     courses)
       for i in "${!COURSES[@]}"; do

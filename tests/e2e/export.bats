@@ -3,6 +3,7 @@
 # checker and, run step by step by OpenCV's importer, gives the actions (a gate's weights, a selector's
 # probabilities) its controller recorded on the same observations; each C file compiles as C99 with every warning
 # an error and gives them too (tests/e2e/check_export.py, 1e-5). Bad input: one line, nothing written.
+# OpenCV runs the models because Debian 12's python3-onnx (1.12) predates onnx.reference, its reference evaluator.
 
 load test_helper
 
