@@ -1,5 +1,5 @@
-// Environments stepped together (lib/task/vec_env): the curriculum promotes, demotes and wraps, one per grid, a
-// saved state continues exactly, and how far a robot is onto the kind under it.
+// Environments stepped together (lib/task/vec_env): the curriculum promotes, demotes and wraps, one per grid (a grid
+// of courses beside a kind's grid too), a saved state continues exactly, and how far a robot is onto the kind under it.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -8,6 +8,7 @@
 
 #include <msgpack.hpp>
 
+#include "app/cli.hpp"
 #include "io/record.hpp"
 #include "task/vec_env.hpp"
 #include "task_test_util.hpp"
@@ -84,6 +85,54 @@ TEST(TaskCurriculum, SeveralGridsKeepOneCurriculumEach) {
   EXPECT_EQ(venv.level_of(1), 1);
   EXPECT_EQ(venv.level_of(3), 1);
   EXPECT_LE(venv.level_of(0), 4);  // A's robots stay inside A's four rows
+}
+
+TEST(TaskCurriculum, ACourseGridBesideAKindsGridPromotesByCourseSuccessOverItsOwnRows) {
+  // Grid A: random mixed courses (rows at levels 1-3), each robot started on its course's goal, so every episode
+  // succeeds at once; grid B: a kind's grid where every episode times out far from the goal. Course success
+  // promotes over A's rows, B's robots are demoted over B's, and each robot's level is its course's row level.
+  TaskConfig c = quiet_task();
+  c.initial_levels = 2;
+  c.episode_length_s = 0.1;
+  terrain::CourseGridSpec spec;
+  spec.rows = 3;
+  spec.cols = 2;
+  spec.segments = 2;
+  spec.kinds = {{terrain::Type::Flat, terrain::Direction::None}, {terrain::Type::Slope, terrain::Direction::Up}};
+  spec.seed = 5;
+  auto courses = std::make_shared<terrain::TerrainSet>(
+      terrain::generate_course_grid(spec, terrain::read_levels(app::share_path("terrains/levels.csv"))));
+  ASSERT_EQ(courses->mode, "courses");
+  std::vector<bool> started(static_cast<size_t>(courses->tile_count()), false);
+  for (terrain::Piece& start : courses->pieces) {  // each tile's first piece is its spawn segment
+    const int t = courses->tile_of(start);
+    if (started[static_cast<size_t>(t)]) continue;
+    started[static_cast<size_t>(t)] = true;
+    start.spawn.min = start.spawn.max = {start.goal.center[0], start.goal.center[1]};
+    start.spawn.z = start.goal.center[2];
+    start.spawn.margin = 0;
+    EXPECT_EQ(start.level, 1 + t / spec.cols);  // the course's row is its level
+  }
+  VecEnv venv(wh::test::wheely(), sim::SimConfig{}, c,
+              std::vector<std::shared_ptr<const terrain::TerrainSet>>{courses, grid_of(2, 9.0)}, 4, 7);
+  ASSERT_EQ(venv.grid_count(), 2);
+  venv.reset_all();
+  EXPECT_EQ(venv.level_of(0), 1);
+  EXPECT_EQ(venv.level_of(2), 2);
+  EXPECT_EQ(venv.level_of(3), 2);
+  float zero[4 * kActionSize] = {};
+  venv.step(zero);  // every course reached at once
+  for (const Finished& f : venv.finished())
+    if (venv.grid_of(f.env) == 0) EXPECT_EQ(f.reason, EndReason::Success);
+  EXPECT_EQ(venv.level_of(0), 2);
+  EXPECT_EQ(venv.level_of(2), 3);
+  EXPECT_DOUBLE_EQ(venv.mean_level_of_grid(0), 2.5);
+  for (int i = 0; i < 5; ++i) venv.step(zero);  // B times out: demoted to its first row and kept there
+  EXPECT_EQ(venv.level_of(1), 1);
+  EXPECT_EQ(venv.level_of(3), 1);
+  EXPECT_GE(venv.level_of(0), 1);  // A's robots stay inside A's three rows
+  EXPECT_LE(venv.level_of(0), 3);
+  EXPECT_LE(venv.level_of(2), 3);
 }
 
 TEST(TaskVecEnv, ASavedStateContinuesExactly) {
