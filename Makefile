@@ -112,6 +112,8 @@ fuzz:
 bench: build
 	./bench/sim/run.sh $(BUILD)
 	BUILD=$(BUILD) ./bench/nn/run.sh
+	BUILD=$(BUILD) ./bench/nn/controllers.sh
+	BUILD=$(BUILD) ./bench/nn/controller-pipe.sh
 	./bench/train/throughput.sh $(BUILD)
 
 clean:
