@@ -55,6 +55,32 @@ TEST(TaskCurriculum, DemotesWhenLessThanHalfTheWayCovered) {
   EXPECT_EQ(venv.level_of(0), 1);  // already at the bottom: stays
 }
 
+namespace {
+// Four robots over two grids with two initial levels: on grid A every episode succeeds at once, on grid B every one
+// times out far from the goal. Robots 0 and 2 on A start on levels 1 and 2 and are promoted; 1 and 3 on B are
+// demoted to B's first row and kept there; A's robots stay inside its `rows_a` rows.
+void expect_first_grid_promoted_second_demoted(VecEnv& venv, int rows_a) {
+  venv.reset_all();
+  EXPECT_EQ(venv.level_of(0), 1);
+  EXPECT_EQ(venv.level_of(2), 2);
+  EXPECT_EQ(venv.level_of(3), 2);
+  float zero[4 * kActionSize] = {};
+  venv.step(zero);  // A succeeds at once
+  for (const Finished& f : venv.finished())
+    if (venv.grid_of(f.env) == 0) EXPECT_EQ(f.reason, EndReason::Success);
+  EXPECT_EQ(venv.level_of(0), 2);
+  EXPECT_EQ(venv.level_of(2), 3);
+  EXPECT_DOUBLE_EQ(venv.mean_level_of_grid(0), 2.5);
+  for (int i = 0; i < 5; ++i) venv.step(zero);  // B times out: demoted to its first row and kept there
+  EXPECT_EQ(venv.level_of(1), 1);
+  EXPECT_EQ(venv.level_of(3), 1);
+  for (int i : {0, 2}) {
+    EXPECT_GE(venv.level_of(i), 1);
+    EXPECT_LE(venv.level_of(i), rows_a);
+  }
+}
+}  // namespace
+
 TEST(TaskCurriculum, SeveralGridsKeepOneCurriculumEach) {
   // Grid A: every episode succeeds at once (promotion); grid B: every episode times out far from the goal
   // (demotion). Robot i trains on grid i % 2, and each moves over its own grid's rows only.
@@ -71,20 +97,7 @@ TEST(TaskCurriculum, SeveralGridsKeepOneCurriculumEach) {
   ASSERT_EQ(venv.grid_count(), 2);
   EXPECT_EQ(venv.grid_of(0), 0);
   EXPECT_EQ(venv.grid_of(3), 1);
-  venv.reset_all();
-  // Robots 0, 2 on grid A start on levels 1, 2; robots 1, 3 on grid B on levels 1, 2.
-  EXPECT_EQ(venv.level_of(0), 1);
-  EXPECT_EQ(venv.level_of(2), 2);
-  EXPECT_EQ(venv.level_of(3), 2);
-  float zero[4 * kActionSize] = {};
-  venv.step(zero);  // A succeeds at once
-  EXPECT_EQ(venv.level_of(0), 2);
-  EXPECT_EQ(venv.level_of(2), 3);
-  EXPECT_DOUBLE_EQ(venv.mean_level_of_grid(0), 2.5);
-  for (int i = 0; i < 5; ++i) venv.step(zero);  // B times out: demoted to its first row and kept there
-  EXPECT_EQ(venv.level_of(1), 1);
-  EXPECT_EQ(venv.level_of(3), 1);
-  EXPECT_LE(venv.level_of(0), 4);  // A's robots stay inside A's four rows
+  expect_first_grid_promoted_second_demoted(venv, 4);
 }
 
 TEST(TaskCurriculum, ACourseGridBesideAKindsGridPromotesByCourseSuccessOverItsOwnRows) {
@@ -116,23 +129,7 @@ TEST(TaskCurriculum, ACourseGridBesideAKindsGridPromotesByCourseSuccessOverItsOw
   VecEnv venv(wh::test::wheely(), sim::SimConfig{}, c,
               std::vector<std::shared_ptr<const terrain::TerrainSet>>{courses, grid_of(2, 9.0)}, 4, 7);
   ASSERT_EQ(venv.grid_count(), 2);
-  venv.reset_all();
-  EXPECT_EQ(venv.level_of(0), 1);
-  EXPECT_EQ(venv.level_of(2), 2);
-  EXPECT_EQ(venv.level_of(3), 2);
-  float zero[4 * kActionSize] = {};
-  venv.step(zero);  // every course reached at once
-  for (const Finished& f : venv.finished())
-    if (venv.grid_of(f.env) == 0) EXPECT_EQ(f.reason, EndReason::Success);
-  EXPECT_EQ(venv.level_of(0), 2);
-  EXPECT_EQ(venv.level_of(2), 3);
-  EXPECT_DOUBLE_EQ(venv.mean_level_of_grid(0), 2.5);
-  for (int i = 0; i < 5; ++i) venv.step(zero);  // B times out: demoted to its first row and kept there
-  EXPECT_EQ(venv.level_of(1), 1);
-  EXPECT_EQ(venv.level_of(3), 1);
-  EXPECT_GE(venv.level_of(0), 1);  // A's robots stay inside A's three rows
-  EXPECT_LE(venv.level_of(0), 3);
-  EXPECT_LE(venv.level_of(2), 3);
+  expect_first_grid_promoted_second_demoted(venv, 3);
 }
 
 TEST(TaskVecEnv, ASavedStateContinuesExactly) {
