@@ -7,7 +7,7 @@
 # Usage: scripts/results.sh [BUILD_DIR [OUT_DIR]]   (defaults build, out/results)
 #   STAGE=eval  only run the evaluations;  STAGE=docs  only rebuild the tables and figures from OUT_DIR
 #   BLOCKS=list with STAGE=docs: only these blocks of docs/RESULTS.md (fig6, fig7, fig8, bezier, beyond, mixture,
-#               mixture-past, changing, curves), the others kept as they are
+#               mixture-past, changing, gate-weights, curves), the others kept as they are
 #   SPAWN=N     another spawn seed for every evaluation (with STAGE=eval only; default 61)
 #   PARTS=list  the evaluations to run, in this order (default all): courses, pastcourses, fig6, traces, beyond,
 #               bezier, generalist, changing; several processes given different parts share the work

@@ -9,6 +9,7 @@ go into the blocks, so the same records give the same file."""
 import collections
 import csv
 import io
+import math
 import os
 import re
 import subprocess
@@ -450,6 +451,33 @@ def changing_set(name, title):
     return "\n".join(out) + "\n"
 
 
+def gate_weights():
+    """`metrics gate` on the gate's runs of each changing-terrain set: its weights by the kind under the robot (a
+    drift to uniform weights, or a fall onto one expert, shows here)."""
+    out = []
+    for name, title in CHANGING_SETS:
+        files = sorted(f for f in os.listdir(OUT) if re.fullmatch(rf"changing-{name}-s\d+-gate\.rollout", f))
+        if not files:
+            continue
+        rows = metrics("gate", *(rec(f) for f in files))
+        experts = [k[2:] for k in rows[0] if k.startswith("w_")]
+        seeds = ", ".join(re.search(r"-s(\d+)-", f).group(1) for f in files)
+        out += [f"**{title}** (spawn seeds {seeds}):", "",
+                "| kind under the robot | steps | heaviest is the kind's | entropy | " + " | ".join(experts) + " |",
+                "|---|---|---|---|" + "---|" * len(experts)]
+        for r in rows:
+            out.append(f"| {r['terrain_kind']} | {r['steps']} | {100 * float(r['top_is_truth']):.1f} % | "
+                       f"{float(r['entropy']):.2f} | " + " | ".join(f"{float(r['w_' + e]):.2f}" for e in experts) + " |")
+        out.append("")
+    if not out:
+        return missing("changing")
+    k = len(experts)
+    return ("\n".join(out) + "\nThe soft gate's weights on the changing-terrain courses above, by the kind under the "
+            "robot (`metrics gate` on its step records): the share of steps whose heaviest expert is that kind's, the weights' "
+            f"mean entropy (nats; uniform over {k} experts: {math.log(k):.2f}; one expert alone: 0) and each expert's "
+            "mean weight.\n")
+
+
 def on_own_grids():
     """The gate and the student against each kind's expert on that kind's Fig. 6 grid (all ten levels pooled)."""
     others = [c for c in ("gate", "student") if any(have(f"fig6-{k}-{c}.rollout") for k in KINDS)]
@@ -492,6 +520,9 @@ spawn seeds (scripts/results.sh's part `changing`).
 
 <!-- results:changing -->
 <!-- /results:changing -->
+
+<!-- results:gate-weights -->
+<!-- /results:gate-weights -->
 
 """
 
@@ -569,7 +600,7 @@ def main():
         text = text[:at] + CHANGING_SECTION + text[at:] if at >= 0 else text + "\n" + CHANGING_SECTION
     for name, make in (("fig6", fig6), ("fig7", fig7), ("fig8", fig8), ("bezier", bezier), ("beyond", beyond),
                        ("mixture", mixture), ("mixture-past", lambda: mixture("pastcourse")), ("changing", changing),
-                       ("curves", curves)):
+                       ("gate-weights", gate_weights), ("curves", curves)):
         pattern = re.compile(rf"(<!-- results:{name} -->\n).*?(<!-- /results:{name} -->)", re.S)
         if not pattern.search(text):
             sys.exit(f"{path}: no <!-- results:{name} --> ... <!-- /results:{name} --> block")
