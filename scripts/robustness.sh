@@ -14,11 +14,14 @@
 #   COURSE_ROWS=list the controllers on the changing-terrain courses of docs/RESULTS.md (10 x 6 random courses of
 #                    Table II's levels, terrain seed 6301, 120 s episodes), COURSE_EPISODES=n a course (default 3:
 #                    180 a cell); default: student generalist gate mixture (the mixture: terrain.selector over the
-#                    seven experts of POLICY_DIR, as scripts/mixture.sh runs it); COURSE_ROWS= leaves them out
+#                    seven experts of POLICY_DIR, as scripts/mixture.sh runs it); mixture-refit, the same with
+#                    terrain-courses.selector and its hand-over settings (REFIT_MOE_FLAGS); COURSE_ROWS= leaves them out
 #   POLICY_DIR=dir   where the controllers' files are (KIND.policy, climber.policy, student.policy,
 #                    generalist.policy, gate.gate; default share/policies): a candidate's table before it ships;
 #                    a row whose file POLICY_DIR lacks is left out, and so is the mixture unless all seven experts
 #                    are there
+#   LEVELS=file      another difficulty table for the experts' grids (terrain-gen --levels), e.g.
+#                    share/terrains/go2w-levels.csv for share/policies/go2w (each policy drives the robot it names)
 #   THREADS=n        rollout --threads (default: every core)
 #   DOC=file         the page whose table block (between <!-- robustness:BLOCK --> and <!-- /robustness:BLOCK -->)
 #                    STAGE=docs rewrites (default docs/robustness.md); the table also goes to OUT_DIR/table.md
@@ -45,8 +48,9 @@ read -r -a EXPERT_LIST <<< "${EXPERTS-${KINDS7[*]}}"
 read -r -a COURSE_LIST <<< "${COURSE_ROWS-student generalist gate mixture}"
 for row in "${COURSE_LIST[@]}"; do
   case "$row" in
-    student|generalist|gate|mixture) ;;
-    *) echo "robustness.sh: COURSE_ROWS: unknown controller '$row' (expected student, generalist, gate, mixture)" >&2
+    student|generalist|gate|mixture|mixture-refit) ;;
+    *) echo "robustness.sh: COURSE_ROWS: unknown controller '$row' (expected student, generalist, gate, mixture," \
+         "mixture-refit)" >&2
        exit 2 ;;
   esac
 done
@@ -92,7 +96,7 @@ has_row() {
   local k
   case "$1" in
     gate) [ -f "$POLICY_DIR/gate.gate" ] ;;
-    mixture) for k in "${KINDS7[@]}"; do [ -f "$POLICY_DIR/$k.policy" ] || return 1; done ;;
+    mixture|mixture-refit) for k in "${KINDS7[@]}"; do [ -f "$POLICY_DIR/$k.policy" ] || return 1; done ;;
     *) [ -f "$POLICY_DIR/$1.policy" ] ;;
   esac
 }
@@ -105,6 +109,9 @@ course_command() {
     mixture)
       echo moe-run --selector "$ROOT/share/policies/terrain.selector" --default-expert "$MIXTURE_DEFAULT" \
         $(expert_flags "$POLICY_DIR") ;;
+    mixture-refit)
+      echo moe-run --selector "$ROOT/share/policies/terrain-courses.selector" --default-expert "$MIXTURE_DEFAULT" \
+        "${REFIT_MOE_FLAGS[@]}" $(expert_flags "$POLICY_DIR") ;;
     *) echo rollout --policy "$POLICY_DIR/$1.policy" ;;
   esac
 }
@@ -117,7 +124,7 @@ evaluate() {
   for row in "${grid_rows[@]}"; do
     kind=$(grid_kind "$row")
     # shellcheck disable=SC2046
-    run_once "$OUT/grid-$kind.mp" terrain-gen $(kind_flags "$kind") --rows 10 --cols 2 \
+    run_once "$OUT/grid-$kind.mp" terrain-gen $(kind_flags "$kind") ${LEVELS:+--levels "$LEVELS"} --rows 10 --cols 2 \
       --seed $((GRID_SEED + $(index_of "$kind"))) -o "$OUT/grid-$kind.mp"
     for cond in "${CONDITION_LIST[@]}"; do
       # shellcheck disable=SC2046

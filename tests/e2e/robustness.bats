@@ -50,10 +50,26 @@ setup() {
   [ "$(grep -c '^|' out/table.md)" -eq 3 ] || fail "expected the header, the rule and one row: $(cat out/table.md)"
 }
 
+@test "robustness.sh LEVELS: another robot's policies on grids of its own difficulty table, and the mixture-refit row left out without its experts" {
+  EXPERTS=stairs-up CLIMBER=0 COURSE_ROWS=mixture-refit CONDITIONS=clean PER_TILE=1 THREADS=1 \
+    POLICY_DIR="$ROOT/share/policies/go2w" LEVELS="$ROOT/share/terrains/go2w-levels.csv" DOC=none.md \
+    run --separate-stderr "$ROOT/scripts/robustness.sh" "$BUILD" out
+  [ "$status" -eq 0 ] || fail "exit $status: $stderr"
+  # The grid is terrain-gen's of that table, byte for byte, and not the default table's.
+  terrain-gen --type stairs --direction up --levels "$ROOT/share/terrains/go2w-levels.csv" --rows 10 --cols 2 \
+    --seed 6101 -o want.mp
+  cmp out/grid-stairs-up.mp want.mp
+  terrain-gen --type stairs --direction up --rows 10 --cols 2 --seed 6101 -o wheely.mp
+  ! cmp -s out/grid-stairs-up.mp wheely.mp || fail "LEVELS did not change the grid"
+  [ "$(metrics success out/stairs-up-clean.rollout --by controller -f csv | tail -n 1 | cut -d, -f2)" = 20 ]
+  [[ "$stderr" == *"robustness: mixture-refit: not in $ROOT/share/policies/go2w, left out"* ]] || fail "$stderr"
+  [ "$(grep -c '^|' out/table.md)" -eq 3 ] || fail "expected the header, the rule and one row: $(cat out/table.md)"
+}
+
 @test "robustness.sh: an unknown controller, condition or stage is refused in one line, exit 2" {
   COURSE_ROWS="student gaet" run --separate-stderr "$ROOT/scripts/robustness.sh" "$BUILD" out
   [ "$status" -eq 2 ] || fail "exit $status"
-  assert_equal "$stderr" "robustness.sh: COURSE_ROWS: unknown controller 'gaet' (expected student, generalist, gate, mixture)"
+  assert_equal "$stderr" "robustness.sh: COURSE_ROWS: unknown controller 'gaet' (expected student, generalist, gate, mixture, mixture-refit)"
   CONDITIONS="clean wind" run --separate-stderr "$ROOT/scripts/robustness.sh" "$BUILD" out
   [ "$status" -eq 2 ] || fail "exit $status"
   assert_equal "$stderr" "robustness.sh: unknown condition 'wind'"
