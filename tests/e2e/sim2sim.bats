@@ -1,6 +1,7 @@
 #!/usr/bin/env bats
 # rollout and moe-run --engine mujoco end to end: the same episodes in MuJoCo where the build has it (skipped, with
-# the reason, where it does not), the one-line refusal where it does not, and ODE's headers left as they were.
+# the reason, where it does not), the one-line refusal where it does not, and ODE's headers left as they were;
+# scripts/sim2sim.sh on a few episodes of another robot's policy and levels.
 
 load test_helper
 
@@ -96,4 +97,23 @@ have_mujoco() {
   assert_output "$(printf 'true\t0.1')"
   ! cmp -s <(jq -c 'select(.kind == "episode") | .final_pos' clean.jsonl) \
     <(jq -c 'select(.kind == "episode") | .final_pos' pushed.jsonl)
+}
+
+@test "sim2sim.sh: a policy folder and a levels table of its own, the grid terrain-gen's, the table's row from its runs" {
+  local build engines=ode
+  build="$(cd "$(dirname "$(command -v rollout)")/.." && pwd)"
+  have_mujoco && engines="ode mujoco"
+  ENGINES="$engines" POLICIES=stairs-up SHARD=0/200 POLICY_DIR="$ROOT/share/policies/go2w" \
+    LEVELS="$ROOT/share/terrains/go2w-levels.csv" PYTHON=/usr/bin/python3 \
+    run --separate-stderr "$ROOT/scripts/sim2sim.sh" "$build" out
+  [ "$status" -eq 0 ] || fail "exit $status: $stderr"
+  terrain-gen --type stairs --direction up --levels "$ROOT/share/terrains/go2w-levels.csv" --rows 10 --cols 2 \
+    --seed 6101 -o want.mp
+  cmp out/grid-stairs-up.mp want.mp
+  # Shard 0 of 200 of the grid's 1,000 episodes: 5, by Go2-W's policy (the robot its file names).
+  [ "$(metrics success out/stairs-up-stairs-up-ode.rollout --by controller -f csv | tail -n 1 | cut -d, -f2)" = 5 ]
+  local row
+  row=$(grep '^| stairs-up |' <<< "$output")
+  [[ "$row" == "| stairs-up | stairs-up | "*"; 5 | "* ]] || fail "row: $row"
+  if [ "$engines" = ode ]; then [[ "$row" == *"| not run |  |" ]] || fail "row: $row"; fi
 }
