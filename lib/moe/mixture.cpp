@@ -160,10 +160,10 @@ void MixtureController::act(const float* obs, double t, float* action) {
       const float* p = classifier_->classify(history_.window());
       std::copy(p, p + probs_.size(), probs_.begin());
       // The hand-over reads the answer itself, or the running average that starts at the first answer.
-      if (smooth_keep_ > 0)
+      if (o_.smooth > 0)
         for (size_t c = 0; c < probs_.size(); ++c)
           smoothed_[c] = selections_ == 0 ? probs_[c] : smooth_keep_ * smoothed_[c] + (1.f - smooth_keep_) * probs_[c];
-      const std::vector<float>& read = smooth_keep_ > 0 ? smoothed_ : probs_;
+      const std::vector<float>& read = o_.smooth > 0 ? smoothed_ : probs_;
       best_class_ = static_cast<int>(std::max_element(read.begin(), read.end()) - read.begin());
       if (selections_++ == 0) first_selection_t_ = t;
       // Unsure: the default expert (a robust all-rounder, when so chosen) rather than a guess's specialist, with no
@@ -205,7 +205,7 @@ void MixtureController::annotate_step(io::Map& r) const {
   if (best_class_ >= 0) {
     r.put("selected", selector_->classes[static_cast<size_t>(best_class_)]);
     r.put("probs", probs_);
-    if (smooth_keep_ > 0) r.put("smoothed", smoothed_);
+    if (o_.smooth > 0) r.put("smoothed", smoothed_);
   }
   if (blend_from_ >= 0)
     r.put("blend_from", terrain::kind_name(experts_[static_cast<size_t>(blend_from_)].kind))

@@ -325,4 +325,10 @@ TEST(MoeMixture, SmoothingAveragesTheAnswersAndHandsOverLater) {
   ASSERT_GT(t_plain, 300);
   ASSERT_GT(t_smooth, 0);
   EXPECT_GT(t_smooth, t_plain);
+  // A time constant so short that nothing is kept still records the average, which is then each answer: the
+  // records say what the header does, and the hand-over is the plain one's.
+  const std::vector<Step> instant = run(1e-9);
+  ASSERT_EQ(instant[599].smoothed.size(), instant[599].probs.size());
+  EXPECT_EQ(instant[599].smoothed, instant[599].probs);
+  EXPECT_EQ(first_on(instant), t_plain);
 }
