@@ -87,7 +87,6 @@ if [ "${1:-}" = --measure ]; then
         measure_part "$out" "$name" courses "$((i + 1))" "$selector" --terrain "$c" \
           --episodes-per-tile "${COURSE_EPISODES:-40}" --seed 61 --episode-length 120 "$@"
       done ;;
-    *) usage ;;
   esac
   exit 0
 fi

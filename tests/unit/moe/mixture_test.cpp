@@ -7,6 +7,7 @@
 #include <cmath>
 #include <tuple>
 #include <string>
+#include <vector>
 
 #include <msgpack.hpp>
 
@@ -18,6 +19,7 @@
 #include "moe/mixture.hpp"
 #include "selector/selector.hpp"
 #include "task/observation.hpp"
+#include "terrain/terrain.hpp"
 #include "../test_support.hpp"
 
 using namespace wh;
@@ -30,6 +32,21 @@ std::shared_ptr<const control::Policy> shipped_expert(const std::string& kind) {
 }
 
 Expert expert(const std::string& kind) { return {terrain::parse_kind(kind), shipped_expert(kind)}; }
+
+// The seven shipped experts, in the kinds' order.
+std::vector<Expert> seven_experts() {
+  std::vector<Expert> experts;
+  for (const terrain::Kind& k : terrain::all_kinds()) experts.push_back(expert(terrain::kind_name(k)));
+  return experts;
+}
+
+// A constant blind observation of a robot standing level (gravity straight down), the rest a fixed pattern.
+std::array<float, task::kObsSize> level_observation() {
+  std::array<float, task::kObsSize> obs{};
+  for (int i = 0; i < task::kObsSize; ++i) obs[static_cast<size_t>(i)] = 0.02f * static_cast<float>(i % 5);
+  obs[5] = -1.f;
+  return obs;
+}
 
 MixtureOptions oracle() {
   MixtureOptions o;
@@ -220,12 +237,8 @@ TEST(MoeMixture, UnderTheConfidenceTheDefaultExpertActs) {
   // so the confidence just above its top probability keeps the default expert on, and at it the selector's
   // kind takes over.
   const auto sel = selector::read_selector(app::share_path("policies/terrain.selector"));
-  std::vector<Expert> experts;
-  for (const char* k : {"flat", "stairs-up", "stairs-down", "slope-up", "slope-down", "rough-up", "rough-down"})
-    experts.push_back(expert(k));
-  std::array<float, task::kObsSize> obs{};
-  for (int i = 0; i < task::kObsSize; ++i) obs[static_cast<size_t>(i)] = 0.02f * static_cast<float>(i % 5);
-  obs[5] = -1.f;  // gravity straight down
+  const std::vector<Expert> experts = seven_experts();
+  const std::array<float, task::kObsSize> obs = level_observation();
   std::array<float, task::kActionSize> action{};
   // Runs the window and one selection more; returns the acting expert and the selector's top (kind, probability).
   auto run = [&](const std::string& default_kind, double confidence) {
@@ -257,12 +270,8 @@ TEST(MoeMixture, SmoothingAveragesTheAnswersAndHandsOverLater) {
   // own kind. With --smooth the hand-over reads the running average k s + (1 - k) p of the answers (k =
   // exp(-selection period / smooth), starting at the first answer), so after the change it switches later.
   const auto sel = selector::read_selector(app::share_path("policies/terrain.selector"));
-  std::vector<Expert> experts;
-  for (const char* k : {"flat", "stairs-up", "stairs-down", "slope-up", "slope-down", "rough-up", "rough-down"})
-    experts.push_back(expert(k));
-  std::array<float, task::kObsSize> level{};
-  for (int i = 0; i < task::kObsSize; ++i) level[static_cast<size_t>(i)] = 0.02f * static_cast<float>(i % 5);
-  level[5] = -1.f;  // gravity straight down
+  const std::vector<Expert> experts = seven_experts();
+  const std::array<float, task::kObsSize> level = level_observation();
   std::array<float, task::kObsSize> pitched = level;
   pitched[3] = -0.3f;  // gravity tilted in x: nose up
   pitched[5] = -0.95f;
